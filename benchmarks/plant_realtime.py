@@ -1,0 +1,29 @@
+"""Real-time factor of open-loop plant stepping (RK4 at 1 kHz, 60 s simulated).
+
+Prints the best of five runs and the median, measured now on this machine.
+"""
+
+import math
+import statistics
+import time
+
+from rip_sim.integrate import simulate_open_loop
+from rip_sim.params import PlantParams
+
+
+def main() -> None:
+    params = PlantParams()
+    torques = [0.2 * math.sin(0.002 * k) for k in range(60000)]
+    walls = []
+    for _ in range(5):
+        start = time.perf_counter()
+        simulate_open_loop(params, (0.0, math.pi - 0.1, 0.0, 0.0), torques, 0.001, 0.001)
+        walls.append(time.perf_counter() - start)
+    print('plant RK4 at 1 kHz, 60 s simulated, 5 runs')
+    print(f'  wall time   best {min(walls):.3f} s   median {statistics.median(walls):.3f} s')
+    print(f'  real-time factor   best {60 / min(walls):.0f}x   median {60 / statistics.median(walls):.0f}x'
+          '   (floor 200x)')
+
+
+if __name__ == '__main__':
+    main()

@@ -1,0 +1,13 @@
+"""Exceptions of rip_bringup: one root, specific subclasses. The CLI prints them as one line."""
+
+
+class RipToolError(Exception):
+    """Root of every error the `rip` command reports to the user (exit code 2)."""
+
+
+class UsageError(RipToolError):
+    """A command-line value is malformed (e.g. --set without NAME=VALUE)."""
+
+
+class InputFileError(RipToolError):
+    """An input file is missing or malformed."""

@@ -1,0 +1,13 @@
+"""Exceptions of rip_sim: one root, specific subclasses."""
+
+
+class RipSimError(Exception):
+    """Root of every error raised by rip_sim."""
+
+
+class ParameterError(RipSimError, ValueError):
+    """A plant or sensor parameter is out of its valid range."""
+
+
+class InputError(RipSimError, ValueError):
+    """An input sequence (e.g. a torque CSV) is malformed."""
