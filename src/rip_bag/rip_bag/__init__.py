@@ -1,0 +1,1 @@
+"""rip_bag package."""

@@ -1,0 +1,6 @@
+"""rip_msgs: the interface contract of the RIP stack, as code.
+
+Topic names, joint names, node names, QoS profiles and the conversions between ROS messages
+and the plain tuples the pure core works with. Only standard interfaces are used
+(sensor_msgs, std_msgs, trajectory_msgs, rosgraph_msgs), so nothing needs compiling.
+"""

@@ -1,0 +1,80 @@
+"""Conversions between messages and the core's plain tuples, at the node boundary.
+
+States are (q1, q2, dq1, dq2) in rad and rad/s; times are integer nanoseconds.
+"""
+
+from __future__ import annotations
+
+from builtin_interfaces.msg import Duration, Time
+from sensor_msgs.msg import JointState
+from std_msgs.msg import Float64, String
+from trajectory_msgs.msg import JointTrajectoryPoint
+
+from rip_msgs.names import ARM_JOINT, JOINT_NAMES, PENDULUM_JOINT
+
+
+class ConversionError(ValueError):
+    """A message does not carry what the contract says it must."""
+
+
+def time_to_ns(stamp: Time) -> int:
+    return stamp.sec * 1_000_000_000 + stamp.nanosec
+
+
+def ns_to_time(ns: int) -> Time:
+    return Time(sec=ns // 1_000_000_000, nanosec=ns % 1_000_000_000)
+
+
+def make_joint_state(stamp_ns: int, state, applied_torque: float) -> JointState:
+    """JointState for (q1, q2, dq1, dq2) with effort [applied arm torque, 0]."""
+    msg = JointState()
+    msg.header.stamp = ns_to_time(stamp_ns)
+    msg.name = list(JOINT_NAMES)
+    msg.position = [float(state[0]), float(state[1])]
+    msg.velocity = [float(state[2]), float(state[3])]
+    msg.effort = [float(applied_torque), 0.0]
+    return msg
+
+
+def joint_state_to_tuple(msg: JointState) -> tuple[int, tuple[float, float, float, float], float]:
+    """(stamp_ns, (q1, q2, dq1, dq2), applied arm torque) by joint name, any order."""
+    try:
+        ia, ip = msg.name.index(ARM_JOINT), msg.name.index(PENDULUM_JOINT)
+    except ValueError:
+        raise ConversionError(f'joint_states must name {ARM_JOINT} and {PENDULUM_JOINT}, '
+                              f'got {list(msg.name)}') from None
+    if len(msg.position) != len(msg.name) or len(msg.velocity) != len(msg.name):
+        raise ConversionError('joint_states needs one position and one velocity per name')
+    effort = msg.effort[ia] if len(msg.effort) == len(msg.name) else 0.0
+    return (time_to_ns(msg.header.stamp),
+            (msg.position[ia], msg.position[ip], msg.velocity[ia], msg.velocity[ip]),
+            effort)
+
+
+def make_reference(time_s: float, position: float, velocity: float,
+                   acceleration: float) -> JointTrajectoryPoint:
+    """Arm reference point: q_d, q_d', q_d'' at `time_s` (time_from_start)."""
+    msg = JointTrajectoryPoint()
+    msg.positions = [float(position)]
+    msg.velocities = [float(velocity)]
+    msg.accelerations = [float(acceleration)]
+    ns = int(round(time_s * 1e9))
+    msg.time_from_start = Duration(sec=ns // 1_000_000_000, nanosec=ns % 1_000_000_000)
+    return msg
+
+
+def reference_to_tuple(msg: JointTrajectoryPoint) -> tuple[float, float, float]:
+    """(q_d, q_d', q_d''); a missing derivative counts as zero."""
+    if not msg.positions:
+        raise ConversionError('reference needs a position')
+    v = msg.velocities[0] if msg.velocities else 0.0
+    a = msg.accelerations[0] if msg.accelerations else 0.0
+    return msg.positions[0], v, a
+
+
+def make_float(value: float) -> Float64:
+    return Float64(data=float(value))
+
+
+def make_string(text: str) -> String:
+    return String(data=text)

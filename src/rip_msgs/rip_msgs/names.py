@@ -1,0 +1,58 @@
+"""Names of the graph: namespace, nodes, topics, joints. No other module spells a topic.
+
+Topic names are relative; every node of the stack runs in NAMESPACE, so e.g. JOINT_STATES
+resolves to /rip/joint_states. SI units and REP-103 throughout.
+
+| topic            | type                                  | content                                   |
+|------------------|---------------------------------------|-------------------------------------------|
+| joint_states     | sensor_msgs/JointState                | [arm, pendulum] position rad, velocity    |
+|                  |                                       | rad/s, effort [applied arm torque N m, 0] |
+| torque_cmd       | std_msgs/Float64                      | commanded arm torque, N m                 |
+| reference        | trajectory_msgs/JointTrajectoryPoint  | arm q_d, q_d', q_d'' (rad, rad/s, rad/s^2)|
+| disturbance      | std_msgs/Float64                      | torque on the pendulum, N m (sim only)    |
+| controller/mode  | std_msgs/String (latched)             | IDLE, SWING_UP, BALANCE, SAFE             |
+| controller/<d>   | std_msgs/Float64                      | diagnostics, see DIAGNOSTICS              |
+| driver/fault     | std_msgs/String (latched)             | '' when healthy, else the fault reason    |
+"""
+
+NAMESPACE = '/rip'
+
+# Node names (the executables of the same name live in the packages given).
+PLANT_NODE = 'plant'             # rip_sim/plant
+DRIVER_NODE = 'driver'           # rip_driver/daq_driver
+REFERENCE_NODE = 'reference'     # rip_controller/reference
+CONTROLLER_NODE = 'controller'   # rip_controller/controller
+RECORDER_NODE = 'recorder'       # rip_bag/recorder
+
+ARM_JOINT = 'arm_joint'
+PENDULUM_JOINT = 'pendulum_joint'
+JOINT_NAMES = (ARM_JOINT, PENDULUM_JOINT)
+
+JOINT_STATES = 'joint_states'
+TORQUE_CMD = 'torque_cmd'
+REFERENCE = 'reference'
+DISTURBANCE = 'disturbance'
+MODE = 'controller/mode'
+DRIVER_FAULT = 'driver/fault'
+CLOCK = '/clock'
+
+# Controller diagnostics, each a std_msgs/Float64 on controller/<name>:
+#   y        filtered tracking error of eq. (17)           [rad/s]
+#   e1, e2   arm and pendulum tracking errors, eq. (11)     [rad]
+#   F_hat    neural estimate of F (eq. 26)                  [rad/s^2]
+#   G_hat    neural estimate of G (eq. 27), after Remark 2  [rad/(s^2 N m)]
+#   Wf_norm  Euclidean norm of the F network output weights
+#   Wg_norm  Euclidean norm of the G network output weights
+DIAGNOSTICS = ('y', 'e1', 'e2', 'F_hat', 'G_hat', 'Wf_norm', 'Wg_norm')
+
+
+def diagnostic_topic(name: str) -> str:
+    """controller/<name> for one of DIAGNOSTICS."""
+    if name not in DIAGNOSTICS:
+        raise KeyError(f'unknown diagnostic {name!r}; known: {", ".join(DIAGNOSTICS)}')
+    return f'controller/{name}'
+
+
+def qualified(topic: str) -> str:
+    """The absolute name of a relative topic in NAMESPACE (absolute names pass through)."""
+    return topic if topic.startswith('/') else f'{NAMESPACE}/{topic}'

@@ -1,0 +1,32 @@
+"""QoS profiles for the control loop, the latched status topics and the recorder.
+
+Control loop (joint_states, torque_cmd, reference, disturbance):
+  RELIABLE - over loopback/shared memory a retransmission costs microseconds, and lock-step
+  simulation must never lose the command that releases the next plant step.
+  Publishers keep the last 10 samples so a recorder that is a moment late still gets every
+  sample; loop subscribers keep only the newest one, because a controller must act on the
+  current state and a plant on the current command, never work through a queue of stale
+  ones. VOLATILE: a late joiner gets no old sample.
+
+Status (controller/mode, driver/fault): RELIABLE + TRANSIENT_LOCAL depth 1 ("latched"), so a
+node or tool that starts later learns the current mode/fault at once.
+"""
+
+from rclpy.qos import (DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy)
+
+CONTROL_PUB_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10,
+                             reliability=ReliabilityPolicy.RELIABLE,
+                             durability=DurabilityPolicy.VOLATILE)
+
+CONTROL_SUB_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
+                             reliability=ReliabilityPolicy.RELIABLE,
+                             durability=DurabilityPolicy.VOLATILE)
+
+LATCHED_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
+                         reliability=ReliabilityPolicy.RELIABLE,
+                         durability=DurabilityPolicy.TRANSIENT_LOCAL)
+
+# Diagnostics are for plots: the newest value matters, a lost one does not.
+DIAGNOSTIC_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10,
+                            reliability=ReliabilityPolicy.RELIABLE,
+                            durability=DurabilityPolicy.VOLATILE)
