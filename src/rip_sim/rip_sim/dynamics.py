@@ -33,6 +33,7 @@ import math
 
 import numpy as np
 
+from rip_sim.jit import njit
 from rip_sim.params import PlantParams
 
 State = tuple[float, float, float, float]
@@ -64,22 +65,45 @@ def friction_vector(p: PlantParams, arm_velocity: float, pendulum_velocity: floa
     return np.array([p.P6 * arm_velocity, p.P7 * pendulum_velocity])
 
 
+@njit
+def _accelerations(P1, P2, P3, P4, P5, P6, P7, q2, dq1, dq2, u, d):
+    s, c = math.sin(q2), math.cos(q2)
+    m11 = P1 + P2 * s * s
+    m12 = P3 * c
+    det = m11 * P4 - m12 * m12
+    p2sc = P2 * s * c
+    h1 = u - 2.0 * p2sc * dq1 * dq2 + P3 * s * dq2 * dq2 - P6 * dq1  # eq. (8) + u
+    h2 = d + p2sc * dq1 * dq1 + P5 * s - P7 * dq2                    # eq. (9) + d
+    return (P4 * h1 - m12 * h2) / det, (m11 * h2 - m12 * h1) / det
+
+
+@njit
+def rk4_kernel(P1, P2, P3, P4, P5, P6, P7, q1, q2, w1, w2, u, d, dt):
+    """One RK4 step of the state (q1, q2, w1, w2) with u, d held; see integrate.rk4_step."""
+    h = 0.5 * dt
+    a1, b1 = _accelerations(P1, P2, P3, P4, P5, P6, P7, q2, w1, w2, u, d)
+    w1b, w2b = w1 + h * a1, w2 + h * b1
+    a2, b2 = _accelerations(P1, P2, P3, P4, P5, P6, P7, q2 + h * w2, w1b, w2b, u, d)
+    w1c, w2c = w1 + h * a2, w2 + h * b2
+    a3, b3 = _accelerations(P1, P2, P3, P4, P5, P6, P7, q2 + h * w2b, w1c, w2c, u, d)
+    w1d, w2d = w1 + dt * a3, w2 + dt * b3
+    a4, b4 = _accelerations(P1, P2, P3, P4, P5, P6, P7, q2 + dt * w2c, w1d, w2d, u, d)
+    k = dt / 6.0
+    return (q1 + k * (w1 + 2.0 * w1b + 2.0 * w1c + w1d),
+            q2 + k * (w2 + 2.0 * w2b + 2.0 * w2c + w2d),
+            w1 + k * (a1 + 2.0 * a2 + 2.0 * a3 + a4),
+            w2 + k * (b1 + 2.0 * b2 + 2.0 * b3 + b4))
+
+
 def accelerations(p: PlantParams, state: State, torque: float,
                   disturbance: float = 0.0) -> tuple[float, float]:
     """Joint accelerations (q1'', q2'') [rad/s^2] for arm torque u and pendulum torque d.
 
-    Scalar closed form of M^-1 ([u, d] - C q' - g - f_v); the hot path of every simulation,
-    so it avoids numpy. Tests tie it to the matrix functions above.
+    Scalar closed form of M^-1 ([u, d] - C q' - g - f_v), compiled (rip_sim.jit) because it
+    is the hot path of every simulation. Tests tie it to the matrix functions above.
     """
-    _, q2, dq1, dq2 = state
-    s, c = math.sin(q2), math.cos(q2)
-    m11 = p.P1 + p.P2 * s * s
-    m12 = p.P3 * c
-    det = m11 * p.P4 - m12 * m12
-    p2sc = p.P2 * s * c
-    h1 = torque - 2.0 * p2sc * dq1 * dq2 + p.P3 * s * dq2 * dq2 - p.P6 * dq1  # eq. (8) + u
-    h2 = disturbance + p2sc * dq1 * dq1 + p.P5 * s - p.P7 * dq2                # eq. (9) + d
-    return (p.P4 * h1 - m12 * h2) / det, (m11 * h2 - m12 * h1) / det
+    return _accelerations(p.P1, p.P2, p.P3, p.P4, p.P5, p.P6, p.P7, float(state[1]),
+                          float(state[2]), float(state[3]), float(torque), float(disturbance))
 
 
 def affine_terms(p: PlantParams, state: State) -> tuple[float, float, float, float]:

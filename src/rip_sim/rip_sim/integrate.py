@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import math
 
-from rip_sim.dynamics import State, accelerations
+from rip_sim.dynamics import State, rk4_kernel
 from rip_sim.errors import ParameterError
 from rip_sim.params import PlantParams
 
@@ -12,20 +12,9 @@ from rip_sim.params import PlantParams
 def rk4_step(p: PlantParams, state: State, torque: float, disturbance: float,
              dt: float) -> State:
     """Advance `state` by `dt` [s] with torque u and disturbance d held (zero-order hold)."""
-    q1, q2, w1, w2 = state
-    h = 0.5 * dt
-    a1, b1 = accelerations(p, state, torque, disturbance)
-    w1b, w2b = w1 + h * a1, w2 + h * b1
-    a2, b2 = accelerations(p, (q1 + h * w1, q2 + h * w2, w1b, w2b), torque, disturbance)
-    w1c, w2c = w1 + h * a2, w2 + h * b2
-    a3, b3 = accelerations(p, (q1 + h * w1b, q2 + h * w2b, w1c, w2c), torque, disturbance)
-    w1d, w2d = w1 + dt * a3, w2 + dt * b3
-    a4, b4 = accelerations(p, (q1 + dt * w1c, q2 + dt * w2c, w1d, w2d), torque, disturbance)
-    k = dt / 6.0
-    return (q1 + k * (w1 + 2.0 * w1b + 2.0 * w1c + w1d),
-            q2 + k * (w2 + 2.0 * w2b + 2.0 * w2c + w2d),
-            w1 + k * (a1 + 2.0 * a2 + 2.0 * a3 + a4),
-            w2 + k * (b1 + 2.0 * b2 + 2.0 * b3 + b4))
+    return rk4_kernel(p.P1, p.P2, p.P3, p.P4, p.P5, p.P6, p.P7, float(state[0]),
+                      float(state[1]), float(state[2]), float(state[3]), float(torque),
+                      float(disturbance), float(dt))
 
 
 def substeps_per_period(period: float, dt: float) -> int:

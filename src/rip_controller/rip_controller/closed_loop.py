@@ -1,0 +1,93 @@
+"""Headless closed loop: the plant (RK4, fine step), the sensor model and the controller.
+
+Timing, identical to the node graph in lock-step mode: at each control tick t_k = k T the
+sensor samples the true state, the controller computes a torque from that sample and the
+reference at t_k, and the plant integrates with that torque held until t_{k+1}
+(`plant_dt` steps, disturbances evaluated at each step's start).
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from rip_controller.gains import ControllerParams
+from rip_controller.reference import ReferenceGenerator, ReferenceParams
+from rip_controller.supervisor import Controller, Mode, Transition
+from rip_sim.integrate import rk4_step, substeps_per_period
+from rip_sim.params import PlantParams
+from rip_sim.sensors import SensorModel, SensorParams
+
+HANGING = (0.0, math.pi, 0.0, 0.0)
+
+# Recorded per control tick; the same names the bag analysis uses (rip_analysis.series).
+SERIES_FIELDS = ('time', 'q1', 'q2', 'dq1', 'dq2', 'q_d', 'torque', 'mode', 'y', 'e1', 'e2',
+                 'F_hat', 'G_hat', 'Wf_norm', 'Wg_norm')
+
+
+@dataclass(frozen=True)
+class PendulumPush:
+    """A torque on the pendulum joint [N m] from `start` [s] for `duration` [s]."""
+    start: float
+    duration: float
+    torque: float
+
+    def at(self, t: float) -> float:
+        return self.torque if self.start <= t < self.start + self.duration else 0.0
+
+
+@dataclass(frozen=True)
+class ClosedLoopSetup:
+    plant: PlantParams = PlantParams()
+    sensors: SensorParams = SensorParams()          # sample_rate is the control rate
+    controller: ControllerParams = ControllerParams()
+    reference: ReferenceParams = ReferenceParams()
+    initial_state: tuple[float, float, float, float] = HANGING
+    duration: float = 20.0                         # s
+    plant_dt: float = 0.001                        # s, RK4 step
+    pushes: tuple[PendulumPush, ...] = ()
+
+
+@dataclass
+class ClosedLoopRun:
+    setup: ClosedLoopSetup
+    series: dict[str, np.ndarray]
+    transitions: list[Transition] = field(default_factory=list)
+    wall_time_s: float = 0.0
+
+
+def run_closed_loop(setup: ClosedLoopSetup) -> ClosedLoopRun:
+    period = setup.sensors.sample_period
+    substeps = substeps_per_period(period, setup.plant_dt)
+    h = period / substeps
+    ticks = int(round(setup.duration / period))
+    sensor = SensorModel(setup.sensors)
+    reference = ReferenceGenerator(setup.reference)
+    controller = Controller(setup.controller)
+    plant = setup.plant
+    rows = np.full((ticks, len(SERIES_FIELDS)), np.nan)
+    modes = list(Mode)
+    x = tuple(float(v) for v in setup.initial_state)
+    start = time.perf_counter()
+    for k in range(ticks):
+        t = k * period
+        measured = sensor.sample(x)
+        ref = reference.sample(t)
+        out = controller.step(t, measured, ref, period)
+        row = rows[k]
+        row[0], row[1], row[2], row[3], row[4] = t, x[0], x[1], x[2], x[3]
+        row[5], row[6], row[7] = ref[0], out.torque, modes.index(out.mode)
+        if out.law is not None:
+            law = out.law
+            row[8], row[9], row[10], row[11], row[12] = law.y, law.e1, law.e2, law.F_hat, law.G_hat
+        row[13], row[14] = out.weight_norms
+        u = out.torque
+        for i in range(substeps):
+            d = sum(p.at(t + i * h) for p in setup.pushes) if setup.pushes else 0.0
+            x = rk4_step(plant, x, u, d, h)
+    wall = time.perf_counter() - start
+    series = {name: rows[:, i] for i, name in enumerate(SERIES_FIELDS)}
+    return ClosedLoopRun(setup, series, list(controller.transitions), wall)

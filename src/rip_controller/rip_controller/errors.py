@@ -1,0 +1,13 @@
+"""Exceptions of rip_controller: one root, specific subclasses."""
+
+
+class RipControllerError(Exception):
+    """Root of every error raised by rip_controller."""
+
+
+class TrajectoryError(RipControllerError, ValueError):
+    """A reference trajectory parameter is invalid."""
+
+
+class GainError(RipControllerError, ValueError):
+    """A controller gain or limit is invalid (out of range, non-finite, violates eq. 18)."""

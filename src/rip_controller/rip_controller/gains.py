@@ -1,0 +1,124 @@
+"""Controller parameters: the paper's gains, the adaptive networks, swing-up and supervision.
+
+Names are the ROS parameter names of the controller node. Units in the comments.
+
+Sign conventions of the adaptive networks (DESIGN.md, slip 5): the update laws are written as
+    W_f' = K_f y phi_f - |K_f| k_wf |y| (W_f - W_f0)           (41) + leakage
+    W_g' = K_g y u phi_g - |K_g| k_wg |y| (W_g - W_g0)          (42) + leakage
+with y' = ... - F - G u (eq. 19). The Lyapunov function (32) then decreases only for
+K_f < 0 and K_g < 0, which are the paper's values (K_f = -10, K_g = -2.5 in simulation,
+-0.85 / -0.65 on the rig); the text's "W' = -K y phi" with negative K is a sign slip.
+
+k_wf, k_wg (the paper's undefined k_w, DESIGN.md slip 8) are read as e-modification gains:
+a leakage toward the initial weights W0, proportional to |y|, which keeps the weights
+bounded when the estimation error cannot reach zero (noise, quantization) and vanishes
+when tracking is perfect.
+
+The singular robust term u_s of eq. (43) is replaced by the bounded u_s = eta tanh(y / w):
+it enters u with the sign of k3 y, adding -eta y tanh(y/w) <= 0 to V' - extra damping of
+at most eta [rad/s^2].
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass, fields, replace
+
+from rip_controller.errors import GainError
+from rip_controller.tracking import check_gain_condition
+from rip_sim.params import PlantParams
+
+BALANCE_LAWS = ('adaptive', 'exact')
+WEIGHT_INITS = ('nominal', 'zero')
+
+
+@dataclass(frozen=True)
+class ControllerParams:
+    # filtered error and closed-loop gains, eqs. (17), (20), (31)
+    k1: float = 1.0            # 1/s     weight of e1 in y
+    k2: float = 5.0            # 1/s     weight of e2 in y
+    k3: float = 18.0           # 1/s     decay rate of y
+    # adaptive networks, eqs. (24)-(27), (41), (42)
+    K_f: float = -10.0         # learning gain of the F network (must be < 0, see above)
+    K_g: float = -2.5          # learning gain of the G network (must be < 0)
+    k_wf: float = 0.1          # e-modification gain of the F network [1]
+    k_wg: float = 0.35         # e-modification gain of the G network [1]
+    G_min: float = 1.0         # G_hat is kept <= -G_min (Remark 2) [rad/(s^2 N m)]
+    eta: float = 0.0           # bound of the robust term u_s [rad/s^2]
+    robust_width: float = 0.1  # y scale of the robust term's tanh [rad/s]
+    hidden_neurons: int = 10   # hidden neurons per network
+    nn_seed: int = 1           # seed of the fixed random input weights V in [-1, 1]
+    weight_init: str = 'nominal'   # 'nominal': W0 fitted to the nominal model; 'zero'
+    law: str = 'adaptive'      # 'adaptive' (eq. 31) or 'exact' (eq. 20, needs the model)
+    u_max: float = 1.0         # torque saturation [N m]
+    # swing-up (energy pumping with arm centring) and mode supervision
+    swing_gain: float = 20.0           # rad/s^2 of arm acceleration per J rad/s of E q2'
+    swing_energy_margin: float = 0.2   # target energy above upright [J]
+    swing_arm_kp: float = 2.0          # 1/s^2  arm centring during swing-up
+    swing_arm_kd: float = 2.0          # 1/s
+    swing_u_max: float = 1.0           # torque limit during swing-up [N m]
+    catch_angle: float = 0.35          # |q2| below which balance takes over [rad]
+    catch_velocity: float = 6.0        # |q2'| below which balance takes over [rad/s]
+    fall_angle: float = 0.7            # |q2| above which balance has failed [rad]
+    arm_limit: float = 6.0             # |q1| above which the supervisor goes SAFE [rad]
+    # nominal model used by the exact law, the weight initialisation and condition (18)
+    model: PlantParams = PlantParams()
+
+    def __post_init__(self) -> None:
+        for f in fields(self):
+            value = getattr(self, f.name)
+            if isinstance(value, float) and not math.isfinite(value):
+                raise GainError(f'{f.name} must be finite, got {value!r}')
+        positive = ('k1', 'k2', 'k3', 'G_min', 'robust_width', 'u_max', 'swing_u_max',
+                    'catch_angle', 'catch_velocity', 'fall_angle', 'arm_limit')
+        for name in positive:
+            if not getattr(self, name) > 0.0:
+                raise GainError(f'{name} must be > 0, got {getattr(self, name)!r}')
+        for name in ('K_f', 'K_g'):
+            if not getattr(self, name) < 0.0:
+                raise GainError(
+                    f'{name} must be < 0: the update W\' = {name} y phi decreases the Lyapunov '
+                    f'function (32) only for a negative gain (got {getattr(self, name)!r})')
+        for name in ('k_wf', 'k_wg', 'eta', 'swing_gain', 'swing_energy_margin',
+                     'swing_arm_kp', 'swing_arm_kd'):
+            if getattr(self, name) < 0.0:
+                raise GainError(f'{name} must be >= 0, got {getattr(self, name)!r}')
+        if not 1 <= self.hidden_neurons <= 1000:
+            raise GainError(f'hidden_neurons must be in [1, 1000], got {self.hidden_neurons}')
+        if self.weight_init not in WEIGHT_INITS:
+            raise GainError(f'weight_init must be one of {WEIGHT_INITS}, got {self.weight_init!r}')
+        if self.law not in BALANCE_LAWS:
+            raise GainError(f'law must be one of {BALANCE_LAWS}, got {self.law!r}')
+        limit = math.acos(self.model.P4 / self.model.P3) if self.model.P3 > self.model.P4 else 0.0
+        if not self.catch_angle < self.fall_angle <= limit:
+            raise GainError(
+                f'need catch_angle < fall_angle <= arccos(P4/P3) = {limit:.3f} rad, the region '
+                f'where G < 0 (eq. 19a); got catch_angle={self.catch_angle}, '
+                f'fall_angle={self.fall_angle}')
+        check = check_gain_condition(self.model, self.k1, self.k2)
+        if not check.satisfied:
+            raise GainError('gains violate condition (18): ' + '; '.join(check.failures))
+
+    def with_values(self, **changes) -> 'ControllerParams':
+        """A validated copy; `model.P1`-style keys change the nominal model."""
+        model_changes = {k.split('.', 1)[1]: float(v) for k, v in changes.items()
+                         if k.startswith('model.')}
+        plain = {k: v for k, v in changes.items() if not k.startswith('model.')}
+        unknown = set(plain) - {f.name for f in fields(self)} | ({'model'} & set(plain))
+        if unknown:
+            raise GainError(f'unknown controller parameter(s): {", ".join(sorted(unknown))}')
+        for name, value in plain.items():
+            expected = type(getattr(self, name))
+            if expected is float and isinstance(value, int) and not isinstance(value, bool):
+                plain[name] = float(value)
+            elif not isinstance(plain[name], expected) or isinstance(plain[name], bool) != (expected is bool):
+                raise GainError(f'{name} must be of type {expected.__name__}, '
+                                f'got {type(value).__name__} {value!r}')
+        model = self.model.with_values(**model_changes) if model_changes else self.model
+        return replace(self, model=model, **plain)
+
+    def flat(self) -> dict[str, object]:
+        """All parameters with the nominal model flattened as model.P1 ... model.P7."""
+        out = {k: v for k, v in asdict(self).items() if k != 'model'}
+        out.update({f'model.{k}': v for k, v in self.model.as_dict().items()})
+        return out

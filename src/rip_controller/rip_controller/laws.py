@@ -1,0 +1,127 @@
+"""Balance/tracking laws: the exact-model law (20) and the adaptive neural law (31).
+
+Both compute the arm torque u [N m] from the measured state, the arm reference and the
+filtered error y of eq. (17), using
+
+    y' = k1 e1' + k2 e2' + q_d1'' - F - G u                               (19)
+
+Exact law (20):    u = (k1 e1' + k2 e2' + q_d1'' - F + k3 y) / G
+                   gives y' = -k3 y on the true model.
+Adaptive law (31): u = (k1 e1' + k2 e2' + q_d1'' - F_hat + k3 y + u_s) / G_hat
+                   with F_hat, G_hat from the networks of `neural`, the update laws of
+                   `gains` (signs per DESIGN.md), G_hat <= -G_min by projection (Remark 2)
+                   and the bounded robust term u_s = eta tanh(y / robust_width).
+
+The weights are integrated with forward Euler over the control period, using the torque
+actually applied (after saturation) in the G update.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from rip_controller.gains import ControllerParams
+from rip_controller.kernels import adaptive_step
+from rip_controller.neural import fit_nominal_weights, input_weights
+from rip_controller.tracking import filtered_error, tracking_errors, wrap_angle
+from rip_sim.dynamics import lumped_drift_and_gain
+
+
+@dataclass
+class LawOutput:
+    torque: float    # N m, saturated to u_max
+    y: float         # rad/s
+    e1: float        # rad
+    e2: float        # rad
+    F_hat: float     # rad/s^2 (the true F for the exact law)
+    G_hat: float     # rad/(s^2 N m) (the true G for the exact law)
+
+
+def _saturate(u: float, limit: float) -> float:
+    """Clamp to +-limit; a non-finite value passes through for the supervisor to catch."""
+    return max(-limit, min(limit, u)) if math.isfinite(u) else u
+
+
+class ExactModelLaw:
+    """Eq. (20) on the nominal model: the baseline that knows F and G."""
+
+    weight_norms = (0.0, 0.0)
+
+    def reset(self, params: ControllerParams) -> None:
+        pass
+
+    def step(self, params: ControllerParams, state, reference, dt: float) -> LawOutput:
+        e = tracking_errors(state, reference)
+        y = filtered_error(params.k1, params.k2, e)
+        q = (state[0], wrap_angle(state[1]), state[2], state[3])
+        f, g = lumped_drift_and_gain(params.model, q)
+        u = (params.k1 * e.de1 + params.k2 * e.de2 + reference[2] - f + params.k3 * y) / g
+        return LawOutput(_saturate(u, params.u_max), y, e.e1, e.e2, f, g)
+
+
+class AdaptiveNeuralLaw:
+    """Eq. (31) with the two adaptive networks; `reset` re-initialises the weights to W0.
+
+    The per-step arithmetic is `kernels.adaptive_step` (compiled when numba is present).
+    """
+
+    def __init__(self, params: ControllerParams) -> None:
+        self._structure = None
+        self.reset(params)
+
+    def reset(self, params: ControllerParams) -> None:
+        structure = (params.hidden_neurons, params.nn_seed, params.weight_init, params.model)
+        if structure != self._structure:
+            m = params.hidden_neurons
+            v_f, v_g = input_weights(m, params.nn_seed)
+            if params.weight_init == 'nominal':
+                w_f0, w_g0 = fit_nominal_weights(params.model, v_f, v_g)
+            else:
+                w_f0, w_g0 = np.zeros(m), np.zeros(m)
+            self.v_f, self.v_g = v_f, v_g
+            self._v = np.ascontiguousarray(np.hstack([v_f, v_g]))
+            self._w0 = np.concatenate([w_f0, w_g0])
+            self._m = m
+            self._structure = structure
+        self._w = self._w0.copy()
+        self._x = np.ones(5)
+        self._phi = np.zeros(2 * self._m)
+        self.weight_norms = (float(np.linalg.norm(self.w_f)), float(np.linalg.norm(self.w_g)))
+
+    @property
+    def w_f(self) -> np.ndarray:
+        return self._w[:self._m]
+
+    @property
+    def w_g(self) -> np.ndarray:
+        return self._w[self._m:]
+
+    @property
+    def phi_f(self) -> np.ndarray:
+        """F features of the last step."""
+        return self._phi[:self._m]
+
+    @property
+    def phi_g(self) -> np.ndarray:
+        """G features of the last step."""
+        return self._phi[self._m:]
+
+    def step(self, params: ControllerParams, state, reference, dt: float) -> LawOutput:
+        e = tracking_errors(state, reference)
+        x = self._x
+        x[0], x[1], x[2], x[3] = state[0], wrap_angle(state[1]), state[2], state[3]
+        p = params
+        u, y, f_hat, g_hat, norm_f, norm_g = adaptive_step(
+            x, self._v, self._w, self._w0, self._phi, self._m, p.k1, p.k2, p.k3, p.K_f, p.K_g,
+            p.k_wf, p.k_wg, p.G_min, p.eta, p.robust_width, p.u_max,
+            e.e1, e.e2, e.de1, e.de2, float(reference[2]), dt)
+        if math.isfinite(u):
+            self.weight_norms = (norm_f, norm_g)
+        return LawOutput(u, y, e.e1, e.e2, f_hat, g_hat)
+
+
+def make_law(params: ControllerParams):
+    return AdaptiveNeuralLaw(params) if params.law == 'adaptive' else ExactModelLaw()

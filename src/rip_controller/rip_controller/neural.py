@@ -1,0 +1,68 @@
+"""The two single-hidden-layer networks of eqs. (24)-(27) and their weight initialisation.
+
+    F_hat = W_f^T phi_f(V_f^T x),   phi_f = tanh      (tansig in the paper)
+    G_hat = W_g^T phi_g(V_g^T x),   phi_g = logistic  (logsig in the paper)
+    x = [q1, q2, q1', q2', 1]
+
+V_f, V_g are fixed, drawn uniformly in [-1, 1] from a seeded generator (reproducible); only
+the output weights W adapt. Each network has its own features (DESIGN.md slip 4: eq. (42)
+prints phi(V_f^T x) for the G network).
+
+Initialisation 'nominal' fits W0 by ridge-regularised least squares to the nominal model's F
+and G over the balance region, so that G_hat starts near the true G (about -11.5 at upright)
+instead of at the projection bound -G_min: with 100 Hz quantized sensors, 1/G_hat multiplies
+the measurement noise and an 11x gain error at the start destabilises the loop. 'zero' starts
+from W = 0 as the paper does.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from rip_sim.dynamics import lumped_drift_and_gain
+from rip_sim.params import PlantParams
+
+INPUTS = 5  # q1, q2, dq1, dq2, bias
+
+# Balance region sampled for the nominal fit: arm angle, pendulum angle, velocities.
+FIT_RANGES = ((-1.5, 1.5), (-0.35, 0.35), (-4.0, 4.0), (-4.0, 4.0))
+FIT_SAMPLES = 4000
+FIT_RIDGE = 1e-3
+
+
+def input_weights(hidden: int, seed: int) -> tuple[np.ndarray, np.ndarray]:
+    """(V_f, V_g), each INPUTS x hidden, uniform in [-1, 1]."""
+    rng = np.random.default_rng(seed)
+    return rng.uniform(-1.0, 1.0, (INPUTS, hidden)), rng.uniform(-1.0, 1.0, (INPUTS, hidden))
+
+
+def f_features(v_f: np.ndarray, x: np.ndarray) -> np.ndarray:
+    return np.tanh(x @ v_f)
+
+
+def g_features(v_g: np.ndarray, x: np.ndarray) -> np.ndarray:
+    return 1.0 / (1.0 + np.exp(-(x @ v_g)))
+
+
+def network_inputs(states: np.ndarray) -> np.ndarray:
+    """Rows [q1, q2, dq1, dq2, 1] for an (N, 4) array of states."""
+    states = np.atleast_2d(states)
+    return np.hstack([states, np.ones((states.shape[0], 1))])
+
+
+def fit_nominal_weights(model: PlantParams, v_f: np.ndarray, v_g: np.ndarray,
+                        seed: int = 0) -> tuple[np.ndarray, np.ndarray]:
+    """(W_f0, W_g0) fitting the nominal F and G over FIT_RANGES (ridge least squares)."""
+    rng = np.random.default_rng(seed)
+    lo = np.array([r[0] for r in FIT_RANGES])
+    hi = np.array([r[1] for r in FIT_RANGES])
+    states = rng.uniform(lo, hi, (FIT_SAMPLES, 4))
+    states[0] = 0.0  # the upright rest point itself
+    targets = np.array([lumped_drift_and_gain(model, tuple(s)) for s in states])
+    x = network_inputs(states)
+
+    def ridge(phi: np.ndarray, target: np.ndarray) -> np.ndarray:
+        a = phi.T @ phi + FIT_RIDGE * len(phi) * np.eye(phi.shape[1])
+        return np.linalg.solve(a, phi.T @ target)
+
+    return ridge(f_features(v_f, x), targets[:, 0]), ridge(g_features(v_g, x), targets[:, 1])

@@ -1,0 +1,139 @@
+"""Arm reference trajectories q_d(t) with their first two derivatives (Assumption 1, eq. 16).
+
+Every generator returns (q_d [rad], q_d' [rad/s], q_d'' [rad/s^2]) and is C2, so q_d, q_d'
+and q_d'' are bounded as eq. (16) asks.
+
+    constant  q_d = offset
+    sine      q_d = offset + amplitude sin(frequency t)
+    step      q_d = offset, rising to offset + amplitude around t = pi / frequency
+              (the first edge of the square wave)
+    square    q_d alternates offset +- amplitude every pi / frequency seconds
+
+`frequency` is an angular frequency [rad/s] for every type. Step and square edges are quintic
+ramps of `transition_time` seconds (zero velocity and acceleration at both ends).
+
+`ReferenceGenerator` changes parameters at run time without a jump: it blends from the old
+trajectory to the new one over `blend_time` with a quintic weight s(t), so q_d, q_d', q_d''
+stay continuous:  q = (1 - s) a + s b,  q' = (1 - s) a' + s b' + s' (b - a),
+q'' = (1 - s) a'' + s b'' + 2 s' (b' - a') + s'' (b - a).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, replace
+
+from rip_controller.errors import TrajectoryError
+
+REFERENCE_TYPES = ('constant', 'sine', 'step', 'square')
+
+Sample = tuple[float, float, float]
+
+
+def smoothstep5(x: float) -> tuple[float, float, float]:
+    """Quintic 0 -> 1 ramp on [0, 1] and its derivatives with respect to x."""
+    if x <= 0.0:
+        return 0.0, 0.0, 0.0
+    if x >= 1.0:
+        return 1.0, 0.0, 0.0
+    x2 = x * x
+    return (x2 * x * (10.0 - 15.0 * x + 6.0 * x2),
+            30.0 * x2 * (1.0 - x) ** 2,
+            60.0 * x * (1.0 - x) * (1.0 - 2.0 * x))
+
+
+@dataclass(frozen=True)
+class ReferenceParams:
+    """Parameters of the arm reference (the ROS parameter names of the reference node)."""
+
+    type: str = 'sine'
+    amplitude: float = 0.5          # rad
+    frequency: float = 1.0          # rad/s (angular)
+    offset: float = 0.0             # rad
+    transition_time: float = 0.5    # s, edge duration of step / square
+    blend_time: float = 2.0         # s, cross-fade after a parameter change
+
+    def __post_init__(self) -> None:
+        if self.type not in REFERENCE_TYPES:
+            raise TrajectoryError(f"type must be one of {', '.join(REFERENCE_TYPES)}, got {self.type!r}")
+        for name in ('amplitude', 'frequency', 'offset', 'transition_time', 'blend_time'):
+            if not math.isfinite(getattr(self, name)):
+                raise TrajectoryError(f'{name} must be finite, got {getattr(self, name)!r}')
+        if self.frequency <= 0.0:
+            raise TrajectoryError(f'frequency must be > 0 rad/s, got {self.frequency!r}')
+        if self.transition_time <= 0.0:
+            raise TrajectoryError(f'transition_time must be > 0 s, got {self.transition_time!r}')
+        if self.type in ('step', 'square') and self.transition_time > math.pi / self.frequency:
+            raise TrajectoryError('transition_time must not exceed the half period pi/frequency '
+                                 f'({math.pi / self.frequency:.3g} s)')
+        if self.blend_time < 0.0:
+            raise TrajectoryError(f'blend_time must be >= 0 s, got {self.blend_time!r}')
+
+
+def evaluate(p: ReferenceParams, t: float) -> Sample:
+    """(q_d, q_d', q_d'') of trajectory `p` at time t [s]."""
+    if p.type == 'constant':
+        return p.offset, 0.0, 0.0
+    w = p.frequency
+    if p.type == 'sine':
+        s, c = math.sin(w * t), math.cos(w * t)
+        return p.offset + p.amplitude * s, p.amplitude * w * c, -p.amplitude * w * w * s
+    half = math.pi / w
+    tr = p.transition_time
+    if p.type == 'step':
+        r, dr, ddr = smoothstep5((t - half) / tr)
+        return p.offset + p.amplitude * r, p.amplitude * dr / tr, p.amplitude * ddr / (tr * tr)
+    # square: level +A on [0, half), -A on [half, 2 half); edges ramp over tr ending at the switch
+    k = math.floor(t / half)
+    local = t - k * half
+    level = 1.0 if k % 2 == 0 else -1.0
+    into_next = local - (half - tr)
+    if into_next <= 0.0:
+        return p.offset + p.amplitude * level, 0.0, 0.0
+    r, dr, ddr = smoothstep5(into_next / tr)
+    a = p.amplitude * level
+    return p.offset + a * (1.0 - 2.0 * r), -2.0 * a * dr / tr, -2.0 * a * ddr / (tr * tr)
+
+
+class ReferenceGenerator:
+    """A trajectory whose parameters can change while it runs, without a jump in q_d.
+
+    After a change the output blends from what the generator produced before the change
+    (itself possibly still blending) to the new trajectory.
+    """
+
+    def __init__(self, params: ReferenceParams | None = None) -> None:
+        self.params = params or ReferenceParams()
+        self._previous: ReferenceGenerator | None = None
+        self._change_time = 0.0
+
+    def update(self, t: float, **changes) -> ReferenceParams:
+        """Switch to new parameters at time t [s]; raises TrajectoryError and keeps the old ones
+        when the new set is invalid."""
+        new = replace(self.params, **changes)
+        if new != self.params:
+            before = ReferenceGenerator(self.params)
+            before._previous, before._change_time = self._previous, self._change_time
+            self._previous, self._change_time, self.params = before, t, new
+        return new
+
+    def _blend_weight(self, t: float) -> tuple[float, float, float]:
+        bt = self.params.blend_time
+        if bt == 0.0:
+            return 1.0, 0.0, 0.0
+        s, ds, dds = smoothstep5((t - self._change_time) / bt)
+        return s, ds / bt, dds / (bt * bt)
+
+    def sample(self, t: float) -> Sample:
+        """(q_d, q_d', q_d'') at time t [s]."""
+        b = evaluate(self.params, t)
+        if self._previous is None:
+            return b
+        s, ds, dds = self._blend_weight(t)
+        if s >= 1.0:
+            self._previous = None
+            return b
+        a = self._previous.sample(t)
+        return ((1.0 - s) * a[0] + s * b[0],
+                (1.0 - s) * a[1] + s * b[1] + ds * (b[0] - a[0]),
+                (1.0 - s) * a[2] + s * b[2] + 2.0 * ds * (b[1] - a[1]) + dds * (b[0] - a[0]))
