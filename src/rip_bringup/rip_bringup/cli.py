@@ -16,6 +16,7 @@ from rip_bringup.errors import RipToolError
 # so a module must not import rclpy at import time.
 COMMAND_MODULES = (
     'rip_bringup.simulate',
+    'rip_bringup.scenarios',
 )
 
 

@@ -16,14 +16,16 @@ import numpy as np
 
 from rip_controller.gains import ControllerParams
 from rip_controller.reference import ReferenceGenerator, ReferenceParams
-from rip_controller.supervisor import Controller, Mode, Transition
+from rip_controller.supervisor import Controller, Transition
 from rip_sim.integrate import rk4_step, substeps_per_period
 from rip_sim.params import PlantParams
 from rip_sim.sensors import SensorModel, SensorParams
 
 HANGING = (0.0, math.pi, 0.0, 0.0)
 
-# Recorded per control tick; the same names the bag analysis uses (rip_analysis.series).
+# Recorded per control tick under the names rip_analysis.metrics and the bag analysis use:
+# q1..dq2 are the true plant state at the tick, 'mode' the index into rip_msgs.names.MODES,
+# the balance diagnostics are NaN outside BALANCE.
 SERIES_FIELDS = ('time', 'q1', 'q2', 'dq1', 'dq2', 'q_d', 'torque', 'mode', 'y', 'e1', 'e2',
                  'F_hat', 'G_hat', 'Wf_norm', 'Wg_norm')
 
@@ -69,7 +71,6 @@ def run_closed_loop(setup: ClosedLoopSetup) -> ClosedLoopRun:
     controller = Controller(setup.controller)
     plant = setup.plant
     rows = np.full((ticks, len(SERIES_FIELDS)), np.nan)
-    modes = list(Mode)
     x = tuple(float(v) for v in setup.initial_state)
     start = time.perf_counter()
     for k in range(ticks):
@@ -79,7 +80,7 @@ def run_closed_loop(setup: ClosedLoopSetup) -> ClosedLoopRun:
         out = controller.step(t, measured, ref, period)
         row = rows[k]
         row[0], row[1], row[2], row[3], row[4] = t, x[0], x[1], x[2], x[3]
-        row[5], row[6], row[7] = ref[0], out.torque, modes.index(out.mode)
+        row[5], row[6], row[7] = ref[0], out.torque, out.mode.index
         if out.law is not None:
             law = out.law
             row[8], row[9], row[10], row[11], row[12] = law.y, law.e1, law.e2, law.F_hat, law.G_hat

@@ -21,13 +21,19 @@ from rip_controller.gains import ControllerParams
 from rip_controller.laws import LawOutput, make_law
 from rip_controller.swingup import swing_up_torque
 from rip_controller.tracking import wrap_angle
+from rip_msgs.names import MODES
 
 
 class Mode(str, Enum):
+    """The modes of rip_msgs.names.MODES, in that order."""
     IDLE = 'IDLE'
     SWING_UP = 'SWING_UP'
     BALANCE = 'BALANCE'
     SAFE = 'SAFE'
+
+    @property
+    def index(self) -> int:
+        return MODES.index(self.value)
 
 
 @dataclass(frozen=True)

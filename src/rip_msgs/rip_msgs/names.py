@@ -23,6 +23,10 @@ DRIVER_NODE = 'driver'           # rip_driver/daq_driver
 REFERENCE_NODE = 'reference'     # rip_controller/reference
 CONTROLLER_NODE = 'controller'   # rip_controller/controller
 RECORDER_NODE = 'recorder'       # rip_bag/recorder
+PLAYER_NODE = 'player'           # rip bag play
+
+# Controller modes as published on controller/mode; recorded series store the index.
+MODES = ('IDLE', 'SWING_UP', 'BALANCE', 'SAFE')
 
 ARM_JOINT = 'arm_joint'
 PENDULUM_JOINT = 'pendulum_joint'
@@ -35,6 +39,9 @@ DISTURBANCE = 'disturbance'
 MODE = 'controller/mode'
 DRIVER_FAULT = 'driver/fault'
 CLOCK = '/clock'
+# Standard ROS topics every node publishes (recorded with the /rip topics).
+ROSOUT = '/rosout'                      # rcl_interfaces/msg/Log
+PARAMETER_EVENTS = '/parameter_events'  # rcl_interfaces/msg/ParameterEvent
 
 # Controller diagnostics, each a std_msgs/Float64 on controller/<name>:
 #   y        filtered tracking error of eq. (17)           [rad/s]

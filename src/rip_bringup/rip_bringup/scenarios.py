@@ -1,0 +1,272 @@
+"""`rip scenario list|run`: headless closed-loop scenarios that reproduce the paper.
+
+The plant runs with RK4 at 1 kHz; the controller runs at its own rate through the sensor
+model (rip_controller.closed_loop). `--set KEY=VALUE` takes the ROS parameter names of the
+nodes: plant P1..P7 and sensor parameters (plant node), reference parameters (reference
+node), controller parameters including the nominal model as model.P1..model.P7
+(controller node). Metrics are defined in rip_analysis.metrics.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+from dataclasses import dataclass, fields, replace
+
+import numpy as np
+
+from rip_analysis.metrics import finite_or_none, run_metrics
+from rip_bringup.assignments import parse_assignments
+from rip_bringup.errors import UsageError
+from rip_controller.closed_loop import ClosedLoopSetup, PendulumPush, run_closed_loop
+from rip_controller.errors import RipControllerError
+from rip_controller.gains import ControllerParams
+from rip_controller.reference import ReferenceParams
+from rip_sim.errors import RipSimError
+from rip_sim.params import PlantParams
+from rip_sim.sensors import SensorParams
+
+IDEAL_1KHZ = SensorParams(sample_rate=1000.0)
+RIG_100HZ = SensorParams(counts_per_rev=4000, sample_rate=100.0, velocity_from_angles=True)
+# At 1 kHz one encoder count per sample is 1.57 rad/s, so the rig profile at 1 kHz filters
+# the differenced velocity (30 Hz first-order low-pass).
+RIG_1KHZ = SensorParams(counts_per_rev=4000, sample_rate=1000.0, velocity_from_angles=True,
+                        velocity_cutoff_hz=30.0)
+NEAR_UPRIGHT = (0.0, 0.1, 0.0, 0.0)
+NEAR_HANGING = (0.0, math.pi - 0.01, 0.0, 0.0)
+UNCERTAINTY_DRAWS = 20
+UNCERTAINTY_RANGE = (0.7, 1.3)
+
+
+@dataclass(frozen=True)
+class Floor:
+    """A requirement on a metric: `metric op value` (op is '<=' or '==')."""
+    metric: str
+    op: str
+    value: object
+
+    def check(self, metrics: dict) -> bool:
+        got = metrics.get(self.metric)
+        if got is None:
+            return False
+        return got <= self.value if self.op == '<=' else got == self.value
+
+    def __str__(self) -> str:
+        return f'{self.metric} {self.op} {self.value}'
+
+
+@dataclass(frozen=True)
+class Scenario:
+    name: str
+    description: str
+    setup: ClosedLoopSetup
+    score_from: float
+    floors: tuple[Floor, ...]
+    uncertainty_draws: int = 0     # > 0: plant P_i scaled by seeded factors, that many runs
+
+
+PAPER_CASE1 = ClosedLoopSetup(sensors=IDEAL_1KHZ, initial_state=NEAR_UPRIGHT, duration=20.0,
+                              reference=ReferenceParams(type='sine', amplitude=0.5, frequency=1.0))
+BALANCED = Floor('balanced', '==', True)
+
+SCENARIOS = {s.name: s for s in (
+    Scenario('paper-case1', 'start q2 = 0.1 rad, q_d = 0.5 sin(t), ideal sensors, control 1 kHz',
+             PAPER_CASE1, 5.0,
+             (BALANCED, Floor('rms_e1_rad', '<=', 0.06), Floor('max_abs_q2_rad', '<=', 0.03))),
+    Scenario('paper-case2', 'paper-case1 + 0.05 N m on the pendulum for 0.5 s at t = 8 s, '
+             'angle noise sigma 0.002 rad',
+             replace(PAPER_CASE1, sensors=replace(IDEAL_1KHZ, angle_noise_std=0.002),
+                     pushes=(PendulumPush(start=8.0, duration=0.5, torque=0.05),)),
+             5.0, (BALANCED, Floor('max_abs_q2_rad', '<=', 0.2))),
+    Scenario('rig-100hz', '4000 counts/rev encoders, velocities from counts, control 100 Hz, '
+             'u_max 1 N m, q_d = 0.5 sin(0.5 t)',
+             replace(PAPER_CASE1, sensors=RIG_100HZ, duration=60.0,
+                     reference=ReferenceParams(type='sine', amplitude=0.5, frequency=0.5)),
+             10.0, (BALANCED, Floor('rms_e1_rad', '<=', 0.05))),
+    Scenario('swing-up', 'start hanging at rest (0.01 rad offset), u_max 1 N m, rig encoders '
+             'at 1 kHz, then q_d = 0.5 sin(t)',
+             replace(PAPER_CASE1, sensors=RIG_1KHZ, initial_state=NEAR_HANGING, duration=40.0),
+             20.0, (BALANCED, Floor('swing_up_time_s', '<=', 10.0))),
+    Scenario('uncertainty', f'paper-case1 with each plant P_i scaled by an independent factor '
+             f'in {list(UNCERTAINTY_RANGE)}, {UNCERTAINTY_DRAWS} seeded draws; the controller '
+             'keeps the nominal model',
+             PAPER_CASE1, 5.0, (BALANCED,), uncertainty_draws=UNCERTAINTY_DRAWS),
+    Scenario('fast-sine', 'paper-case1 with q_d = 0.5 sin(1.5 t) (the paper\'s case 3)',
+             replace(PAPER_CASE1, reference=ReferenceParams(type='sine', amplitude=0.5,
+                                                            frequency=1.5)),
+             5.0, (BALANCED,)),
+)}
+
+
+def apply_overrides(setup: ClosedLoopSetup, overrides: dict[str, object]) -> ClosedLoopSetup:
+    """Route each KEY=VALUE to the plant, sensor, reference or controller parameters."""
+    groups = {'plant': {}, 'sensors': {}, 'reference': {}, 'controller': {}}
+    names = {
+        'plant': {f.name for f in fields(PlantParams)},
+        'sensors': {f.name for f in fields(SensorParams)},
+        'reference': {f.name for f in fields(ReferenceParams)},
+        'controller': {f.name for f in fields(ControllerParams)} - {'model'},
+    }
+    for key, value in overrides.items():
+        target = next((g for g, known in names.items() if key in known), None)
+        if target is None and key.startswith('model.'):
+            target = 'controller'
+        if target is None:
+            raise UsageError(f'unknown parameter {key!r}: not a plant, sensor, reference or '
+                             'controller parameter')
+        groups[target][key] = value
+    try:
+        plant = setup.plant.with_values(**{k: float(v) for k, v in groups['plant'].items()})
+        sensors = replace(setup.sensors, **groups['sensors'])
+        reference = replace(setup.reference, **groups['reference'])
+        controller = setup.controller.with_values(**groups['controller'])
+    except (RipSimError, RipControllerError, TypeError, ValueError) as exc:
+        raise UsageError(f'--set: {exc}') from None
+    return replace(setup, plant=plant, sensors=sensors, reference=reference,
+                   controller=controller)
+
+
+def uncertain_plants(nominal: PlantParams, draws: int, seed: int = 2024):
+    """`draws` plants with each P_i scaled by an independent factor in UNCERTAINTY_RANGE.
+
+    Draws that break the method's structural premises are redrawn and counted: a singular
+    mass matrix (P1 P4 <= P3^2) or P3 <= P4, where the region G < 0 of eq. (19a) is empty
+    and condition (18) cannot hold for any gains.
+    """
+    rng = np.random.default_rng(seed)
+    plants, rejected = [], 0
+    while len(plants) < draws:
+        factors = rng.uniform(*UNCERTAINTY_RANGE, 7)
+        values = {k: float(v * f) for (k, v), f in zip(nominal.as_dict().items(), factors)}
+        try:
+            plant = PlantParams(**values)
+        except RipSimError:
+            rejected += 1
+            continue
+        if plant.P3 <= plant.P4:
+            rejected += 1
+            continue
+        plants.append((plant, factors))
+    return plants, rejected
+
+
+def evaluate(scenario: Scenario, setup: ClosedLoopSetup, plot_dir: str | None = None) -> dict:
+    """Run the scenario with `setup`; the JSON-ready result."""
+    u_max = setup.controller.u_max
+    if not scenario.uncertainty_draws:
+        run = run_closed_loop(setup)
+        result = {'scenario': scenario.name}
+        result.update(run_metrics(run.series, scenario.score_from, u_max))
+        result['wall_time_s'] = run.wall_time_s
+        result['transitions'] = [
+            {'time_s': tr.time, 'from': tr.source.value, 'to': tr.target.value, 'reason': tr.reason}
+            for tr in run.transitions]
+        if plot_dir:
+            from rip_analysis.plots import write_figures
+            result['figures'] = [str(p) for p in write_figures(run.series, plot_dir,
+                                                               f'rip scenario {scenario.name}')]
+    else:
+        plants, rejected = uncertain_plants(setup.plant, scenario.uncertainty_draws)
+        draws = []
+        for i, (plant, factors) in enumerate(plants):
+            run = run_closed_loop(replace(setup, plant=plant))
+            m = run_metrics(run.series, scenario.score_from, u_max)
+            m['wall_time_s'] = run.wall_time_s
+            m['draw'] = i
+            m['factors'] = [round(float(f), 4) for f in factors]
+            draws.append(m)
+            if plot_dir and i == 0:
+                from rip_analysis.plots import write_figures
+                write_figures(run.series, plot_dir, f'rip scenario {scenario.name}, draw 0')
+        rms = [d['rms_e1_rad'] for d in draws]
+        result = {
+            'scenario': scenario.name,
+            'balanced': all(d['balanced'] for d in draws),
+            'balanced_draws': sum(d['balanced'] for d in draws),
+            'swing_up_time_s': None,
+            'score_from_s': scenario.score_from,
+            'rms_e1_rad': max(rms),
+            'worst_rms_e1_rad': max(rms),
+            'median_rms_e1_rad': float(np.median(rms)),
+            'max_abs_q2_rad': max(d['max_abs_q2_rad'] for d in draws),
+            'max_abs_u_Nm': max(d['max_abs_u_Nm'] for d in draws),
+            'rms_u_Nm': max(d['rms_u_Nm'] for d in draws),
+            'sim_time_s': sum(d['sim_time_s'] for d in draws),
+            'wall_time_s': sum(d['wall_time_s'] for d in draws),
+            'rejected_draws': rejected,
+            'draws': draws,
+        }
+    result['floors'] = {str(f): f.check(result) for f in scenario.floors}
+    result['passed'] = all(result['floors'].values())
+    return finite_or_none(result)
+
+
+def add_parser(subparsers) -> None:
+    p = subparsers.add_parser('scenario', help='headless closed-loop scenarios (paper cases, rig, '
+                                               'swing-up, uncertainty)',
+                              description=__doc__,
+                              formatter_class=argparse.RawDescriptionHelpFormatter)
+    sub = p.add_subparsers(dest='action', metavar='ACTION')
+    sub.required = True
+    lst = sub.add_parser('list', help='list the scenarios, their set-up, scoring window and floors')
+    lst.set_defaults(run=run_list)
+    r = sub.add_parser('run', help='run one scenario and print its metrics')
+    r.add_argument('name', help='scenario name (see `rip scenario list`)')
+    r.add_argument('--json', action='store_true', help='print one JSON object')
+    r.add_argument('--plot', metavar='DIR', help='write tracking.png and adaptation.png to DIR')
+    r.add_argument('--duration', type=float, metavar='S', help='simulated time [s]')
+    r.add_argument('--set', action='append', metavar='KEY=VALUE',
+                   help='parameter override under its ROS name, e.g. --set k3=20 '
+                        '--set amplitude=0.3 --set P5=0.6 --set model.P5=0.5')
+    r.set_defaults(run=run_scenario)
+
+
+def run_list(args) -> int:
+    for s in SCENARIOS.values():
+        floors = ', '.join(str(f) for f in s.floors)
+        print(f'{s.name:12s} {s.description}')
+        print(f'{"":12s} {s.setup.duration:g} s, scored for t >= {s.score_from:g} s; floors: {floors}')
+    return 0
+
+
+def run_scenario(args) -> int:
+    scenario = SCENARIOS.get(args.name)
+    if scenario is None:
+        raise UsageError(f'unknown scenario {args.name!r}; known: {", ".join(SCENARIOS)}')
+    setup = apply_overrides(scenario.setup, parse_assignments(args.set))
+    if args.duration is not None:
+        if not (math.isfinite(args.duration) and args.duration > 0):
+            raise UsageError(f'--duration must be > 0 s, got {args.duration}')
+        setup = replace(setup, duration=args.duration)
+    result = evaluate(scenario, setup, args.plot)
+    if args.json:
+        json.dump(result, sys.stdout)
+        sys.stdout.write('\n')
+    else:
+        print_table(result)
+    return 0
+
+
+def print_table(result: dict) -> None:
+    def fmt(v):
+        if v is None:
+            return '-'
+        if isinstance(v, float):
+            return f'{v:.4g}'
+        return str(v)
+    keys = ('balanced', 'swing_up_time_s', 'rms_e1_rad', 'max_abs_q2_rad', 'max_abs_u_Nm',
+            'rms_u_Nm', 'saturation_fraction', 'weight_convergence_time_s', 'sim_time_s',
+            'wall_time_s')
+    print(f'scenario {result["scenario"]}  (scored for t >= {result["score_from_s"]:g} s)')
+    for k in keys:
+        if k in result:
+            print(f'  {k:28s} {fmt(result[k])}')
+    if 'worst_rms_e1_rad' in result:
+        print(f'  {"balanced draws":28s} {result["balanced_draws"]}/{len(result["draws"])}'
+              f'  (redrawn: {result["rejected_draws"]})')
+    for floor, ok in result['floors'].items():
+        print(f'  floor {floor:40s} {"ok" if ok else "NOT MET"}')
+    for path in result.get('figures', []):
+        print(f'  figure {path}')
