@@ -44,8 +44,8 @@ class ControllerParams:
     k_wf: float = 0.1          # e-modification gain of the F network [1]
     k_wg: float = 0.35         # e-modification gain of the G network [1]
     G_min: float = 1.0         # G_hat is kept <= -G_min (Remark 2) [rad/(s^2 N m)]
-    eta: float = 5.0           # bound of the robust term u_s [rad/s^2]
-    robust_width: float = 0.1  # y scale of the robust term's tanh [rad/s]
+    eta: float = 1.0           # bound of the robust term u_s [rad/s^2]
+    robust_width: float = 0.5  # y scale of the robust term's tanh [rad/s]
     hidden_neurons: int = 10   # hidden neurons per network
     nn_seed: int = 1           # seed of the fixed random input weights V in [-1, 1]
     weight_init: str = 'nominal'   # 'nominal': W0 fitted to the nominal model; 'zero'

@@ -1,0 +1,46 @@
+"""Real-time factor of the headless closed loop (paper-case1, 20 s simulated, 1 kHz control).
+
+Prints, measured now on this machine:
+  - the cold run (first run in this process: includes fitting the initial weights and
+    loading the compiled kernels from numba's cache),
+  - the best and median of five warm runs,
+  - the cost per simulated second for 10, 20 and 50 hidden neurons per network.
+"""
+
+import statistics
+import time
+from dataclasses import replace
+
+from rip_bringup.scenarios import SCENARIOS
+from rip_controller.closed_loop import run_closed_loop
+from rip_sim.jit import COMPILED
+
+
+def timed(setup) -> float:
+    start = time.perf_counter()
+    run_closed_loop(setup)
+    return time.perf_counter() - start
+
+
+def main() -> None:
+    setup = SCENARIOS['paper-case1'].setup
+    sim = setup.duration
+    cold = timed(setup)
+    warm = [timed(setup) for _ in range(5)]
+    print(f'paper-case1, {sim:g} s simulated, control 1 kHz, plant RK4 1 kHz '
+          f'(numba compiled: {COMPILED})')
+    print(f'  cold run   {cold:.3f} s wall   {sim / cold:6.0f}x real time')
+    print(f'  warm runs  best {min(warm):.3f} s ({sim / min(warm):.0f}x)   '
+          f'median {statistics.median(warm):.3f} s ({sim / statistics.median(warm):.0f}x)'
+          '   (floor 100x)')
+    print('  cost per simulated second by hidden neurons (median of 3 warm runs):')
+    for neurons in (10, 20, 50):
+        s = replace(setup, controller=replace(setup.controller, hidden_neurons=neurons))
+        timed(s)
+        wall = statistics.median(timed(s) for _ in range(3))
+        print(f'    {neurons:3d} neurons   {1e3 * wall / sim:6.2f} ms per simulated s   '
+              f'{sim / wall:5.0f}x real time')
+
+
+if __name__ == '__main__':
+    main()
