@@ -50,6 +50,18 @@ def _mode_strip(ax, time: np.ndarray, mode: np.ndarray) -> None:
     ax.legend(handles, MODE_COLOURS.keys(), ncol=4, fontsize=7, loc='upper right')
 
 
+def _finish(fig, data_axes, path: Path, title: str, events) -> Path:
+    """Grid, event marks and title on the data axes; save and close."""
+    _mark_events(data_axes, events)
+    for ax in data_axes:
+        ax.grid(alpha=0.3)
+    fig.suptitle(title)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
 def plot_tracking(series: dict, path: Path, title: str, events=()) -> Path:
     t = np.asarray(series['time'])
     fig, axes = plt.subplots(4, 1, sharex=True, figsize=(8, 8),
@@ -64,14 +76,7 @@ def plot_tracking(series: dict, path: Path, title: str, events=()) -> Path:
     axes[2].set_ylabel('torque u [N m]')
     _mode_strip(axes[3], t, np.asarray(series['mode']))
     axes[3].set_xlabel('time [s]')
-    _mark_events(axes[:3], events)
-    for ax in axes[:3]:
-        ax.grid(alpha=0.3)
-    fig.suptitle(title)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+    return _finish(fig, axes[:3], path, title, events)
 
 
 def plot_adaptation(series: dict, path: Path, title: str, events=()) -> Path:
@@ -86,14 +91,7 @@ def plot_adaptation(series: dict, path: Path, title: str, events=()) -> Path:
     axes[2].set_ylabel('weight norm')
     axes[2].legend(fontsize=8)
     axes[2].set_xlabel('time [s]')
-    _mark_events(axes, events)
-    for ax in axes:
-        ax.grid(alpha=0.3)
-    fig.suptitle(title)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+    return _finish(fig, axes, path, title, events)
 
 
 def write_figures(series: dict, out_dir, title: str, events=()) -> list[Path]:
