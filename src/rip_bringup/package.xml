@@ -14,6 +14,7 @@
   <exec_depend>rip_analysis</exec_depend>
   <exec_depend>rip_bag</exec_depend>
   <exec_depend>rclpy</exec_depend>
+  <exec_depend>python3-yaml</exec_depend>
 
   <test_depend>python3-pytest</test_depend>
 

@@ -17,6 +17,8 @@ from rip_bringup.errors import RipToolError
 COMMAND_MODULES = (
     'rip_bringup.simulate',
     'rip_bringup.scenarios',
+    'rip_bringup.launch',
+    'rip_bringup.param',
 )
 
 

@@ -5,7 +5,7 @@ Modes and transitions (every transition carries a reason):
     IDLE --start / autostart--> SWING_UP   (or straight to BALANCE when already upright)
     SWING_UP --|q2| < catch_angle and |q2'| < catch_velocity--> BALANCE  (weights reset to W0)
     BALANCE --|q2| > fall_angle--> SWING_UP                               ("fell")
-    any --non-finite state, |q1| > arm_limit, non-finite torque--> SAFE  (zero torque)
+    any --non-finite state, |q1| > arm_limit, non-finite torque, fault()--> SAFE  (zero torque)
     SAFE --reset--> IDLE
 
 q2 is wrapped to (-pi, pi] for all angle tests. Torque in SAFE and IDLE is exactly 0.
@@ -86,6 +86,12 @@ class Controller:
         out: list[Transition] = []
         if self.mode is Mode.IDLE:
             self._go(t, Mode.SWING_UP, 'started', out)
+        return out
+
+    def fault(self, t: float, reason: str) -> list[Transition]:
+        """Go SAFE (zero torque) for a reason seen outside the state, e.g. a stale input."""
+        out: list[Transition] = []
+        self._go(t, Mode.SAFE, reason, out)
         return out
 
     def reset(self, t: float, reason: str = 'reset requested') -> list[Transition]:

@@ -6,6 +6,7 @@ States are (q1, q2, dq1, dq2) in rad and rad/s; times are integer nanoseconds.
 from __future__ import annotations
 
 from builtin_interfaces.msg import Duration, Time
+from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64, String
 from trajectory_msgs.msg import JointTrajectoryPoint
@@ -70,6 +71,16 @@ def reference_to_tuple(msg: JointTrajectoryPoint) -> tuple[float, float, float]:
     v = msg.velocities[0] if msg.velocities else 0.0
     a = msg.accelerations[0] if msg.accelerations else 0.0
     return msg.positions[0], v, a
+
+
+def reference_time_ns(msg: JointTrajectoryPoint) -> int:
+    """The time a reference point is for (its time_from_start) [ns]."""
+    return msg.time_from_start.sec * 1_000_000_000 + msg.time_from_start.nanosec
+
+
+def make_clock(ns: int) -> Clock:
+    """/clock message for simulated time `ns` [ns]."""
+    return Clock(clock=ns_to_time(ns))
 
 
 def make_float(value: float) -> Float64:

@@ -13,6 +13,9 @@ resolves to /rip/joint_states. SI units and REP-103 throughout.
 | controller/mode  | std_msgs/String (latched)             | IDLE, SWING_UP, BALANCE, SAFE             |
 | controller/<d>   | std_msgs/Float64                      | diagnostics, see DIAGNOSTICS              |
 | driver/fault     | std_msgs/String (latched)             | '' when healthy, else the fault reason    |
+| /clock           | rosgraph_msgs/Clock                   | sample time, lock-step simulation only    |
+
+Services: controller/reset, controller/start and driver/reset (std_srvs/Trigger), see below.
 """
 
 NAMESPACE = '/rip'
@@ -38,7 +41,12 @@ REFERENCE = 'reference'
 DISTURBANCE = 'disturbance'
 MODE = 'controller/mode'
 DRIVER_FAULT = 'driver/fault'
+DRIVER_RESET = 'driver/reset'    # service std_srvs/Trigger: clear the driver's latched fault
 CLOCK = '/clock'
+
+# Services of the controller node, each a std_srvs/Trigger.
+CONTROLLER_RESET = 'controller/reset'   # weights back to W0 and re-arm: any mode (SAFE too) -> IDLE
+CONTROLLER_START = 'controller/start'   # IDLE -> SWING_UP, for autostart:=false
 # Standard ROS topics every node publishes (recorded with the /rip topics).
 ROSOUT = '/rosout'                      # rcl_interfaces/msg/Log
 PARAMETER_EVENTS = '/parameter_events'  # rcl_interfaces/msg/ParameterEvent

@@ -30,3 +30,11 @@ LATCHED_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
 DIAGNOSTIC_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10,
                             reliability=ReliabilityPolicy.RELIABLE,
                             durability=DurabilityPolicy.VOLATILE)
+
+# Lock-step (sim time) subscriptions where every message counts, in order: the controller's
+# reference (each sample is paired with the point of its own stamp, and the reference node
+# publishes a tick ahead, so two points can be in flight at once) and the reference node's
+# /clock (it is off the loop's critical path and may fall a few ticks behind).
+PAIRED_SUB_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=64,
+                            reliability=ReliabilityPolicy.RELIABLE,
+                            durability=DurabilityPolicy.VOLATILE)

@@ -1,0 +1,218 @@
+"""`rip launch SET`: start a node set as separate processes, stream their logs, stop it cleanly.
+
+Sets (NODE_SETS):
+  sim  plant (rip_sim), reference and controller (rip_controller); params/sim.yaml
+  rig  the DAQ driver (rip_driver) in place of the plant; params/rig.yaml (the rig's gains)
+
+Every node runs as `python -m MODULE --ros-args --params-file FILE -p NAME:=VALUE ...` in
+its own process group; its stdout and stderr come out here line by line, prefixed with the
+node's name. DDS stays on this machine unless ROS_AUTOMATIC_DISCOVERY_RANGE is already set
+(e.g. to SUBNET, for multi-host use).
+
+--lockstep (sim only): the plant advances one sample per command and publishes /clock, the
+other nodes run with use_sim_time:=true; the graph is deterministic and runs as fast as it
+can. --duration S is set time: wall seconds in real time, simulated seconds in lock-step
+(the plant stops at S and the set ends).
+
+The set ends on Ctrl-C, SIGTERM, --duration, or when any node exits; then every node gets
+SIGINT, SIGTERM after 5 s, SIGKILL after 3 more (processes.STOP_STAGES). Exit code 0 when
+it was stopped and every node exited cleanly; a node that exited on its own with an error
+or had to be killed is reported as an error (exit code 2).
+
+--record [DIR] adds the MCAP recorder (rip_bag.recorder_node, `-o DIR` when given) to the
+set; in lock-step the plant then waits for both the controller and the recorder before its
+first sample (lockstep_subscribers), so the bag has the run from t = 0.
+
+A node set is a tuple of NodeSpec (name, module); a new set or an optional node is one more
+entry in NODE_SETS or one more NodeSpec.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib.util
+import os
+import signal
+import sys
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+from rip_bringup.assignments import parse_assignments
+from rip_bringup.errors import InputFileError, RipToolError, UsageError
+from rip_bringup.processes import POLL_S, ProcessSet
+
+
+class NodeSetError(RipToolError):
+    """A node of the set failed (exited with an error, or did not stop when asked)."""
+
+
+@dataclass(frozen=True)
+class NodeSpec:
+    """One node of a set: its name (also the log prefix) and the module that runs it."""
+
+    name: str
+    module: str
+    clock_source: bool = False   # the node that owns time (publishes /clock in lock-step)
+
+
+@dataclass(frozen=True)
+class NodeSet:
+    nodes: tuple[NodeSpec, ...]
+    params_file: str             # default params file in rip_bringup/params
+    lockstep: bool               # whether --lockstep is possible
+
+
+RECORDER = NodeSpec('recorder', 'rip_bag.recorder_node')
+_REFERENCE = NodeSpec('reference', 'rip_controller.reference_node')
+_CONTROLLER = NodeSpec('controller', 'rip_controller.controller_node')
+
+NODE_SETS = {
+    'sim': NodeSet((NodeSpec('plant', 'rip_sim.plant_node', clock_source=True),
+                    _REFERENCE, _CONTROLLER), 'sim.yaml', lockstep=True),
+    'rig': NodeSet((NodeSpec('driver', 'rip_driver.driver_node'), _REFERENCE, _CONTROLLER),
+                   'rig.yaml', lockstep=False),
+}
+
+
+def params_dir() -> Path:
+    """rip_bringup/params of the source tree, or share/rip_bringup/params when installed."""
+    here = Path(__file__).resolve().parent.parent / 'params'
+    return here if here.is_dir() else Path(sys.prefix) / 'share' / 'rip_bringup' / 'params'
+
+
+def node_overrides(items: list[str] | None, names: list[str]) -> dict[str, dict[str, object]]:
+    """--set NODE.PARAM=VALUE items -> {node: {param: value}}."""
+    out: dict[str, dict[str, object]] = {n: {} for n in names}
+    for key, value in parse_assignments(items).items():
+        node, sep, param = key.partition('.')
+        if not sep or not param:
+            raise UsageError(f'--set expects NODE.PARAM=VALUE, got {key!r}')
+        if node not in out:
+            raise UsageError(f'--set: no node {node!r} in this set ({", ".join(names)})')
+        out[node][param] = value
+    return out
+
+
+def ros_value(value: object) -> str:
+    """A parsed --set value as the YAML text of `-p NAME:=VALUE`."""
+    if isinstance(value, bool):
+        return 'true' if value else 'false'
+    return repr(value) if isinstance(value, float) else str(value)
+
+
+def node_command(spec: NodeSpec, params_file: Path, parameters: dict[str, object],
+                 node_args: tuple[str, ...] = ()) -> list[str]:
+    argv = [sys.executable, '-m', spec.module, *node_args, '--ros-args', '--params-file',
+            str(params_file)]
+    for name, value in parameters.items():
+        argv += ['-p', f'{name}:={ros_value(value)}']
+    return argv
+
+
+def plan(args) -> tuple[tuple[NodeSpec, ...], Path, dict[str, dict[str, object]],
+                        dict[str, tuple[str, ...]]]:
+    """The nodes, the params file, each node's -p parameters and its own command-line
+    arguments, for the parsed arguments."""
+    node_set = NODE_SETS[args.set]
+    nodes = node_set.nodes + ((RECORDER,) if args.record is not None else ())
+    node_args = {RECORDER.name: ('-o', args.record)} if args.record else {}
+    if args.lockstep and not node_set.lockstep:
+        raise UsageError(f'--lockstep needs the simulated plant; the {args.set} set has none')
+    if args.duration is not None and not args.duration > 0.0:
+        raise UsageError(f'--duration must be > 0 s, got {args.duration:g}')
+    params_file = Path(args.params) if args.params else params_dir() / node_set.params_file
+    if not params_file.is_file():
+        raise InputFileError(f'params file {params_file} not found')
+    for spec in nodes:
+        if importlib.util.find_spec(spec.module) is None:
+            raise UsageError(f'{spec.name} needs {spec.module}, which is not installed')
+    names = [s.name for s in nodes]
+    parameters: dict[str, dict[str, object]] = {n: {} for n in names}
+    if args.lockstep:
+        for spec in nodes:
+            if spec.clock_source:
+                parameters[spec.name].update(
+                    lockstep=True, lockstep_subscribers=1 + (args.record is not None),
+                    **({'stop_time': args.duration} if args.duration else {}))
+            else:
+                parameters[spec.name]['use_sim_time'] = True
+    for node, values in node_overrides(args.assignments, names).items():
+        parameters[node].update(values)
+    return nodes, params_file, parameters, node_args
+
+
+def add_parser(subparsers) -> None:
+    p = subparsers.add_parser('launch', help='start a node set (plant or driver, reference, '
+                              'controller) as separate processes',
+                              description=__doc__,
+                              formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument('set', choices=sorted(NODE_SETS), help='node set')
+    p.add_argument('--params', metavar='FILE', help='ros__parameters YAML for all nodes '
+                   '(default: the set\'s file in rip_bringup/params)')
+    p.add_argument('--duration', type=float, metavar='S', help='stop after S seconds (wall '
+                   'time; simulated time with --lockstep)')
+    p.add_argument('--lockstep', action='store_true', help='deterministic simulated time, '
+                   'faster than real time (sim only)')
+    p.add_argument('--record', nargs='?', const='', metavar='DIR',
+                   help='also record the graph into an MCAP bag (in DIR, else the recorder\'s '
+                        'default place)')
+    p.add_argument('--set', dest='assignments', action='append', metavar='NODE.PARAM=VALUE',
+                   help='parameter override, e.g. --set controller.k3=20 (repeatable)')
+    p.set_defaults(run=run)
+
+
+def say(text: str) -> None:
+    print(f'[launch] {text}', flush=True)
+
+
+def run(args) -> int:
+    nodes, params_file, parameters, node_args = plan(args)
+    env = dict(os.environ)
+    env.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
+    env['PYTHONUNBUFFERED'] = '1'
+    interrupts: list[int] = []
+
+    def on_signal(signum, frame):
+        interrupts.append(signum)
+
+    previous = {s: signal.signal(s, on_signal) for s in (signal.SIGINT, signal.SIGTERM)}
+    children = ProcessSet(env)
+    try:
+        for spec in nodes:
+            child = children.start(spec.name, node_command(spec, params_file,
+                                                           parameters[spec.name],
+                                                           node_args.get(spec.name, ())))
+            say(f'started {spec.name} (pid {child.proc.pid}): python -m {spec.module}')
+        say(f'{args.set} set, {"lock-step" if args.lockstep else "real time"}, params '
+            f'{params_file}, ROS_DOMAIN_ID={env.get("ROS_DOMAIN_ID", "0")}, discovery '
+            f'{env["ROS_AUTOMATIC_DISCOVERY_RANGE"]}')
+        wall_limit = (time.monotonic() + args.duration
+                      if args.duration and not args.lockstep else None)
+        exited = None
+        while not interrupts and exited is None:
+            if wall_limit is not None and time.monotonic() >= wall_limit:
+                say(f'duration of {args.duration:g} s reached')
+                break
+            exited = children.first_exited()
+            time.sleep(POLL_S)
+        if interrupts:
+            say(f'{signal.Signals(interrupts[0]).name} received: stopping the set')
+        elif exited is not None:
+            say(f'{exited.name} exited with code {exited.proc.returncode}: stopping the set')
+    finally:
+        killed = children.stop(interrupts)
+        for s, handler in previous.items():
+            signal.signal(s, handler)
+    # A node still starting up when asked to stop dies of the signal itself: stopped, too.
+    by_signal = {-signal.SIGINT, -signal.SIGTERM}
+    failed = [c for c in children.children if c not in killed and c.proc.returncode != 0
+              and not (c.proc.returncode in by_signal and c.last_signal is not None)]
+    if killed:
+        raise NodeSetError('did not stop on SIGINT/SIGTERM and had to be killed: '
+                           + ', '.join(c.name for c in killed))
+    if failed:
+        raise NodeSetError(', '.join(f'{c.name} exited with code {c.proc.returncode}'
+                                     for c in failed))
+    say('all nodes stopped cleanly')
+    return 0

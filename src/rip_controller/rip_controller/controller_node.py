@@ -1,0 +1,279 @@
+"""The controller node: the supervisor (swing-up, adaptive or exact balance law, safety).
+
+Node `controller` in /rip (executable `controller`, or `python -m rip_controller.controller_node`).
+
+  subscribes joint_states     one control step per new sample (stamp newer than the last)
+             reference        the arm reference; the latest one is used, see "Timing"
+  publishes  torque_cmd       arm torque [N m] for each sample (0 in IDLE and SAFE)
+             controller/mode  IDLE, SWING_UP, BALANCE, SAFE; latched, on change; every
+                              transition is logged with its reason
+             controller/<d>   the diagnostics of rip_msgs.names.DIAGNOSTICS at
+                              diagnostics_rate (decimated by sample time); y, e1, e2, F_hat,
+                              G_hat are NaN outside BALANCE
+  services   controller/reset (std_srvs/Trigger) weights back to W0, mode IDLE from any mode
+                              (SAFE included); with autostart the next sample starts swing-up
+             controller/start (std_srvs/Trigger) IDLE -> SWING_UP when autostart is off
+
+Timing: the supervisor's time is the sample stamp [s]; dt of the adaptation is the stamp
+difference to the previous sample (the plant's model time step; 0 for the very first
+sample, which therefore adapts nothing). Real time: the latest reference is used (a zero
+reference until the first one arrives). Sim time (use_sim_time:=true, lock-step): the
+reference node publishes points for the /clock times (one tick ahead), the last
+REFERENCE_BUFFER are kept here, and a sample waits until the point for its own stamp has
+arrived - so sample k meets q_d(t_k) exactly as in the headless loop, whichever of the two
+messages comes first.
+
+Staleness: no new joint_states for stale_timeout (ROS time: wall time, or simulated time
+under use_sim_time, where the graph simply pauses together), seen by two checks in a row
+STALE_CHECK_S apart (the second after anything that queued up while this process itself
+was descheduled has been delivered), puts the supervisor in SAFE through
+fault() (torque 0; re-arm with controller/reset), with the reason in the transition.
+
+Parameters: every field of ControllerParams under its own name (the nominal model as
+model.P1 ... model.P7), plus stale_timeout, diagnostics_rate and autostart. The on-set
+callback builds the candidate ControllerParams with `with_values` and refuses it with the
+GainError reason (non-finite, out of range, condition (18), wrong type); an accepted set
+takes effect at the next control step. Read-only (fixed at start, since changing them
+re-initialises or refits the networks mid-run, a stall of tens of milliseconds):
+hidden_neurons, nn_seed, weight_init, law and the model.
+"""
+
+from __future__ import annotations
+
+import math
+from collections import deque
+
+from rclpy.clock import Clock, ClockType
+from rclpy.node import Node
+from sensor_msgs.msg import JointState
+from std_msgs.msg import Float64, String
+from std_srvs.srv import Trigger
+from trajectory_msgs.msg import JointTrajectoryPoint
+
+from rip_controller.errors import GainError, RipControllerError
+from rip_controller.gains import BALANCE_LAWS, WEIGHT_INITS, ControllerParams
+from rip_controller.supervisor import Controller, Mode
+from rip_msgs import names
+from rip_msgs.convert import (ConversionError, joint_state_to_tuple, make_float, make_string,
+                              reference_time_ns, reference_to_tuple)
+from rip_msgs.params import ParamSpec, accept, declare, reject, values
+from rip_msgs.qos import (CONTROL_PUB_QOS, CONTROL_SUB_QOS, DIAGNOSTIC_QOS, LATCHED_QOS,
+                          PAIRED_SUB_QOS)
+from rip_msgs.runtime import spin_node
+
+STALE_CHECK_S = 0.005       # how often staleness is checked [s, wall]
+MATCH_TOLERANCE_NS = 1000   # a reference within 1 us of a sample's stamp is its reference
+ZERO_REFERENCE = (0.0, 0.0, 0.0)
+REFERENCE_BUFFER = PAIRED_SUB_QOS.depth  # sim time: points kept for pairing with samples
+
+# name: (description with units, low, high, read_only); defaults come from ControllerParams.
+_CONTROLLER_TABLE = {
+    'k1': ('weight of e1 in y, eq. (17) [1/s]; condition (18): 0 < k1 < P5/P7', 0.0, 1000.0, False),
+    'k2': ('weight of e2 in y, eq. (17) [1/s]; condition (18) bounds it below', 0.0, 1000.0, False),
+    'k3': ('decay rate of y, eqs. (20), (31) [1/s]', 0.0, 1000.0, False),
+    'K_f': ('learning gain of the F network, eq. (41) [1]; < 0', -1000.0, 0.0, False),
+    'K_g': ('learning gain of the G network, eq. (42) [1]; < 0', -1000.0, 0.0, False),
+    'k_wf': ('e-modification (leakage) gain of the F network [1]', 0.0, 100.0, False),
+    'k_wg': ('e-modification (leakage) gain of the G network [1]', 0.0, 100.0, False),
+    'G_min': ('G_hat is kept <= -G_min, Remark 2 [rad/(s^2 N m)]', 0.0, 1000.0, False),
+    'eta': ('bound of the robust term eta tanh(y / robust_width) [rad/s^2]', 0.0, 1000.0, False),
+    'robust_width': ('y scale of the robust term [rad/s]', 0.0, 1000.0, False),
+    'hidden_neurons': ('hidden neurons per network [1]', 1, 1000, True),
+    'nn_seed': ('seed of the fixed input weights V [1]', 0, 2**31 - 1, True),
+    'weight_init': (f'initial output weights: {", ".join(WEIGHT_INITS)}', None, None, True),
+    'law': (f'balance law: {", ".join(BALANCE_LAWS)} (eq. 31 / eq. 20)', None, None, True),
+    'u_max': ('torque saturation of the balance law [N m]', 0.0, 100.0, False),
+    'swing_gain': ('swing-up energy gain [rad/s^2 per J rad/s]', 0.0, 10000.0, False),
+    'swing_energy_margin': ('swing-up target energy above upright [J]', 0.0, 10.0, False),
+    'swing_arm_kp': ('swing-up arm centring stiffness [1/s^2]', 0.0, 1000.0, False),
+    'swing_arm_kd': ('swing-up arm centring damping [1/s]', 0.0, 1000.0, False),
+    'swing_u_max': ('torque limit during swing-up [N m]', 0.0, 100.0, False),
+    'catch_angle': ('|q2| below which balance takes over [rad]', 0.0, math.pi, False),
+    'catch_velocity': ('|dq2| below which balance takes over [rad/s]', 0.0, 1000.0, False),
+    'fall_angle': ('|q2| above which balance has failed [rad]', 0.0, math.pi, False),
+    'arm_limit': ('|q1| above which the supervisor goes SAFE [rad]', 0.0, 1000.0, False),
+    **{f'model.{k}': (f'nominal model {k} [{u}] (exact law, weight fit, condition 18)',
+                      0.0, None, True)
+       for k, u in (('P1', 'kg m^2'), ('P2', 'kg m^2'), ('P3', 'kg m^2'), ('P4', 'kg m^2'),
+                    ('P5', 'N m'), ('P6', 'N m s/rad'), ('P7', 'N m s/rad'))},
+}
+_NODE_SPECS = {
+    'stale_timeout': ParamSpec(0.05, 'SAFE when no joint_states came for this long [s]; live',
+                               0.001, 10.0),
+    'diagnostics_rate': ParamSpec(100.0, 'rate of the controller/<d> diagnostics [Hz]; live',
+                                  0.01, 100000.0),
+    'autostart': ParamSpec(True, 'start swing-up on the first sample and after a reset; live'),
+}
+SPECS = {**{name: ParamSpec(value, *_CONTROLLER_TABLE[name])
+            for name, value in ControllerParams().flat().items()}, **_NODE_SPECS}
+
+
+class ControllerNode(Node):
+    """Wires Controller (rip_controller.supervisor) to the topics; no control law here."""
+
+    def __init__(self) -> None:
+        super().__init__(names.CONTROLLER_NODE, namespace=names.NAMESPACE)
+        p = declare(self, SPECS)
+        params = ControllerParams().with_values(
+            **{k: v for k, v in p.items() if k not in _NODE_SPECS})
+        self.controller = Controller(params, autostart=p['autostart'])
+        self.stale_timeout_ns = round(p['stale_timeout'] * 1e9)
+        self.diagnostics_period_ns = round(1e9 / p['diagnostics_rate'])
+        self.sim_time = bool(self.get_parameter('use_sim_time').value)
+        self._next_params: ControllerParams | None = None
+        self._references: deque[tuple[int, tuple]] = deque(maxlen=REFERENCE_BUFFER)
+        self._pending: tuple[int, tuple] | None = None
+        self._last_stamp: int | None = None
+        self._last_received_ns: int | None = None
+        self._stale_suspect = False
+        self._next_diagnostics = 0
+        self.add_on_set_parameters_callback(self._on_set)
+
+        self._torque_pub = self.create_publisher(Float64, names.TORQUE_CMD, CONTROL_PUB_QOS)
+        self._mode_pub = self.create_publisher(String, names.MODE, LATCHED_QOS)
+        self._diag_pubs = {d: self.create_publisher(Float64, names.diagnostic_topic(d),
+                                                    DIAGNOSTIC_QOS) for d in names.DIAGNOSTICS}
+        self.create_subscription(JointState, names.JOINT_STATES, self._on_state, CONTROL_SUB_QOS)
+        self.create_subscription(JointTrajectoryPoint, names.REFERENCE, self._on_reference,
+                                 PAIRED_SUB_QOS if self.sim_time else CONTROL_SUB_QOS)
+        self.create_service(Trigger, names.CONTROLLER_RESET, self._on_reset)
+        self.create_service(Trigger, names.CONTROLLER_START, self._on_start)
+        self.create_timer(STALE_CHECK_S, self._check_stale,
+                          clock=Clock(clock_type=ClockType.STEADY_TIME))
+        self._mode_pub.publish(make_string(self.controller.mode.value))
+        self.get_logger().info(
+            f'{params.law} balance law, autostart {"on" if p["autostart"] else "off"}, '
+            f'reference {"paired by stamp (sim time)" if self.sim_time else "latest"}')
+
+    # -- inputs -----------------------------------------------------------------------
+    def _on_state(self, msg: JointState) -> None:
+        try:
+            stamp, state, _ = joint_state_to_tuple(msg)
+        except ConversionError as exc:
+            self.get_logger().warning(f'ignored joint_states: {exc}', throttle_duration_sec=1.0)
+            return
+        newest = self._pending[0] if self._pending is not None else self._last_stamp
+        if newest is not None and stamp <= newest:
+            return  # already seen (a lock-step resend) or out of order
+        self._last_received_ns = self.get_clock().now().nanoseconds
+        reference = self._reference_for(stamp)
+        if reference is None:
+            self._pending = (stamp, state)
+            return
+        self._control(stamp, state, reference)
+
+    def _on_reference(self, msg: JointTrajectoryPoint) -> None:
+        try:
+            self._references.append((reference_time_ns(msg), reference_to_tuple(msg)))
+        except ConversionError as exc:
+            self.get_logger().warning(f'ignored reference: {exc}', throttle_duration_sec=1.0)
+            return
+        if self._pending is not None:
+            reference = self._reference_for(self._pending[0])
+            if reference is not None:
+                (stamp, state), self._pending = self._pending, None
+                self._control(stamp, state, reference)
+
+    def _latest_reference(self) -> tuple:
+        return self._references[-1][1] if self._references else ZERO_REFERENCE
+
+    def _reference_for(self, stamp: int) -> tuple | None:
+        """Real time: the latest point. Sim time: the point for `stamp`, None while it has
+        not arrived (the nearest one if the reference has already moved past it)."""
+        if not self.sim_time:
+            return self._latest_reference()
+        for ns, reference in reversed(self._references):
+            if abs(ns - stamp) <= MATCH_TOLERANCE_NS:
+                return reference
+        if self._references and self._references[-1][0] > stamp:
+            return min(self._references, key=lambda r: abs(r[0] - stamp))[1]
+        return None
+
+    # -- control step -----------------------------------------------------------------
+    def _control(self, stamp: int, state, reference) -> None:
+        if self._next_params is not None:
+            self.controller.set_params(self._next_params)
+            self._next_params = None
+        dt = 0.0 if self._last_stamp is None else (stamp - self._last_stamp) / 1e9
+        self._last_stamp = stamp
+        out = self.controller.step(stamp / 1e9, state, reference, dt)
+        self._torque_pub.publish(make_float(out.torque))
+        self._report(out.transitions)
+        if stamp >= self._next_diagnostics:
+            self._next_diagnostics = stamp + self.diagnostics_period_ns
+            law = out.law
+            diag = dict(zip(('y', 'e1', 'e2', 'F_hat', 'G_hat'),
+                            (law.y, law.e1, law.e2, law.F_hat, law.G_hat) if law is not None
+                            else (math.nan,) * 5))
+            diag['Wf_norm'], diag['Wg_norm'] = out.weight_norms
+            for name, value in diag.items():
+                self._diag_pubs[name].publish(make_float(value))
+
+    def _report(self, transitions) -> None:
+        for tr in transitions:
+            self.get_logger().info(f'{tr.source.value} -> {tr.target.value} at t = '
+                                   f'{tr.time:.3f} s: {tr.reason}')
+        if transitions:
+            self._mode_pub.publish(make_string(self.controller.mode.value))
+
+    def _now_s(self) -> float:
+        return (self._last_stamp or 0) / 1e9
+
+    def _check_stale(self) -> None:
+        if self._last_received_ns is None or self.controller.mode is Mode.SAFE:
+            return
+        age = self.get_clock().now().nanoseconds - self._last_received_ns
+        if age <= self.stale_timeout_ns:
+            self._stale_suspect = False
+            return
+        if not self._stale_suspect:  # once more after the samples queued during a stall
+            self._stale_suspect = True  # of this process itself have been delivered
+            return
+        transitions = self.controller.fault(
+            self._now_s(), f'stale state: no joint_states for {age / 1e6:.0f} ms '
+                           f'(stale_timeout {self.stale_timeout_ns / 1e6:g} ms)')
+        self._torque_pub.publish(make_float(0.0))
+        self._report(transitions)
+
+    # -- services ---------------------------------------------------------------------
+    def _on_reset(self, request, response):
+        before = self.controller.mode
+        self._report(self.controller.reset(self._now_s()))
+        response.success = True
+        response.message = f'weights reset to W0; {before.value} -> {self.controller.mode.value}'
+        return response
+
+    def _on_start(self, request, response):
+        transitions = self.controller.start(self._now_s())
+        self._report(transitions)
+        response.success = bool(transitions)
+        response.message = ('started swing-up' if transitions else
+                            f'not started: mode is {self.controller.mode.value}, not IDLE')
+        return response
+
+    # -- parameters -------------------------------------------------------------------
+    def _on_set(self, parameters):
+        changes = values(parameters)
+        gains = {k: v for k, v in changes.items() if k in SPECS and k not in _NODE_SPECS}
+        try:
+            candidate = ((self._next_params or self.controller.params).with_values(**gains)
+                         if gains else None)
+        except GainError as exc:
+            return reject(exc)
+        if candidate is not None:
+            self._next_params = candidate
+        if 'stale_timeout' in changes:
+            self.stale_timeout_ns = round(changes['stale_timeout'] * 1e9)
+        if 'diagnostics_rate' in changes:
+            self.diagnostics_period_ns = round(1e9 / changes['diagnostics_rate'])
+        if 'autostart' in changes:
+            self.controller.autostart = changes['autostart']
+        return accept()
+
+
+def main() -> int:
+    return spin_node(names.CONTROLLER_NODE, ControllerNode, (RipControllerError,))
+
+
+if __name__ == '__main__':
+    raise SystemExit(main())

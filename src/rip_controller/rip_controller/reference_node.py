@@ -1,0 +1,119 @@
+"""The reference node: the arm trajectory q_d, q_d', q_d'' for the controller.
+
+Node `reference` in /rip (executable `reference`, or `python -m rip_controller.reference_node`).
+
+  publishes  reference  trajectory_msgs/JointTrajectoryPoint: positions [q_d] rad,
+                        velocities [q_d'] rad/s, accelerations [q_d''] rad/s^2,
+                        time_from_start = the time t the point is for
+
+Time base t [s]:
+  real time   a steady timer at `rate`; t counts from the node's start.
+  sim time    (use_sim_time:=true, lock-step) points for the /clock times themselves
+              (t = simulated time, 0 at the plant's start), so the controller can pair each
+              joint_states sample with the reference of the same instant - the timing of
+              the headless loop, where the controller uses q_d(t_k) at tick k. On /clock
+              t_k the node publishes q_d(t_{k+1}) (the step learnt from the last two ticks),
+              so the point is at the controller before sample k+1 and the reference is off
+              the lock-step loop's critical path; q_d(t_k) itself goes out first whenever it
+              has not been published yet (the first ticks).
+
+Parameters type, amplitude, frequency, offset, transition_time, blend_time are live: the
+on-set callback hands them to ReferenceGenerator.update at the current t, which blends from
+the old trajectory to the new one over blend_time without a jump in q_d; a set it refuses
+(TrajectoryError) is rejected with that reason and the old trajectory stays.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import fields
+
+from rclpy.clock import Clock, ClockType
+from rclpy.node import Node
+from rosgraph_msgs.msg import Clock as ClockMsg
+from trajectory_msgs.msg import JointTrajectoryPoint
+
+from rip_controller.errors import RipControllerError, TrajectoryError
+from rip_controller.reference import REFERENCE_TYPES, ReferenceGenerator, ReferenceParams
+from rip_msgs import names
+from rip_msgs.convert import make_reference, time_to_ns
+from rip_msgs.params import ParamSpec, accept, declare, reject, values
+from rip_msgs.qos import CONTROL_PUB_QOS, PAIRED_SUB_QOS
+from rip_msgs.runtime import spin_node
+
+_D = ReferenceParams()
+TWO_PI = 2.0 * math.pi
+
+SPECS = {
+    'type': ParamSpec(_D.type, f'trajectory: {", ".join(REFERENCE_TYPES)}; live'),
+    'amplitude': ParamSpec(_D.amplitude, 'amplitude of sine / step / square [rad]; live',
+                           -TWO_PI, TWO_PI),
+    'frequency': ParamSpec(_D.frequency, 'angular frequency [rad/s]; live', 0.0, 1000.0),
+    'offset': ParamSpec(_D.offset, 'centre of the trajectory [rad]; live', -TWO_PI, TWO_PI),
+    'transition_time': ParamSpec(_D.transition_time, 'edge duration of step / square [s]; '
+                                 'live', 0.0, 1000.0),
+    'blend_time': ParamSpec(_D.blend_time, 'cross-fade to new parameters [s]; live',
+                            0.0, 1000.0),
+    'rate': ParamSpec(1000.0, 'publishing rate in real time [Hz]; under sim time one point '
+                      'per /clock message', 1.0, 100000.0, True),
+}
+_TRAJECTORY = tuple(f.name for f in fields(ReferenceParams))
+
+
+class ReferenceNode(Node):
+    def __init__(self) -> None:
+        super().__init__(names.REFERENCE_NODE, namespace=names.NAMESPACE)
+        p = declare(self, SPECS)
+        self.generator = ReferenceGenerator(ReferenceParams(**{k: p[k] for k in _TRAJECTORY}))
+        self.sim_time = bool(self.get_parameter('use_sim_time').value)
+        self._pub = self.create_publisher(JointTrajectoryPoint, names.REFERENCE, CONTROL_PUB_QOS)
+        self._t = 0.0
+        self._clock_ns: int | None = None      # sim time: the last /clock
+        self._step_ns = 0                      # sim time: its step
+        self._published_ns: int | None = None  # sim time: the latest point published
+        if self.sim_time:
+            self.create_subscription(ClockMsg, names.CLOCK, self._on_clock, PAIRED_SUB_QOS)
+        else:
+            self._origin = time.monotonic()
+            self.create_timer(1.0 / p['rate'], self._on_timer,
+                              clock=Clock(clock_type=ClockType.STEADY_TIME))
+        self.add_on_set_parameters_callback(self._on_set)
+        self.get_logger().info(
+            f'{self.generator.params.type} reference, '
+            + ('one point per /clock tick' if self.sim_time else f'{p["rate"]:g} Hz'))
+
+    def _publish(self, t: float) -> None:
+        self._t = t
+        self._pub.publish(make_reference(t, *self.generator.sample(t)))
+
+    def _on_clock(self, msg: ClockMsg) -> None:
+        now = time_to_ns(msg.clock)
+        if self._clock_ns is not None and now > self._clock_ns:
+            self._step_ns = now - self._clock_ns
+        self._clock_ns = now
+        for ns in (now, now + self._step_ns):
+            if self._published_ns is None or ns > self._published_ns:
+                self._published_ns = ns
+                self._publish(ns / 1e9)
+
+    def _on_timer(self) -> None:
+        self._publish(time.monotonic() - self._origin)
+
+    def _on_set(self, parameters):
+        changes = {k: v for k, v in values(parameters).items() if k in _TRAJECTORY}
+        if changes:
+            try:
+                new = self.generator.update(self._t, **changes)
+            except TrajectoryError as exc:
+                return reject(exc)
+            self.get_logger().info(f'reference now {new} (blending from t = {self._t:.3f} s)')
+        return accept()
+
+
+def main() -> int:
+    return spin_node(names.REFERENCE_NODE, ReferenceNode, (RipControllerError,))
+
+
+if __name__ == '__main__':
+    raise SystemExit(main())

@@ -1,0 +1,73 @@
+"""The main() of every node of the stack: init, spin, clean shutdown on Ctrl-C and SIGTERM.
+
+Executor: RIP_EXECUTOR=events (default) runs rclpy.experimental.EventsExecutor, the C++
+event queue of rclpy 7.1; RIP_EXECUTOR=single runs the classic SingleThreadedExecutor. All
+callbacks of a node run on one thread either way. Measured on this 2-core machine with the
+1 kHz simulated set (benchmarks/graph_latency.py prints the current figures): the three
+nodes use about 106 % of a core with EventsExecutor against 144 % with the
+SingleThreadedExecutor, and the loop misses several times fewer samples.
+
+Shutdown: SIGINT and SIGTERM set a flag that ends the spin loop, which then returns within
+SPIN_SLICE_S; the node's destroy_node() runs (a node that owns a file or hardware finishes
+it there), rclpy shuts down and the exit code is 0, without a traceback. rclpy's own signal
+handlers are not installed: EventsExecutor.spin() does not return on them (measured with
+rclpy 7.1.6: the process hangs on SIGINT and SIGTERM), and a KeyboardInterrupt raised
+inside a callback is logged with its stack by the executor. A node with a `done` future
+(the lock-step plant with a stop time) also ends, with code 0, when that future completes.
+A configuration the node refuses at start-up (a bad params file, -p value) is one line on
+stderr and exit code 2.
+"""
+
+from __future__ import annotations
+
+import os
+import signal
+import sys
+
+import rclpy
+from rclpy.exceptions import ParameterException
+from rclpy.executors import SingleThreadedExecutor
+from rclpy.signals import SignalHandlerOptions
+
+EXECUTORS = ('events', 'single')
+SPIN_SLICE_S = 0.1   # longest wait inside the executor before the stop flag is looked at [s]
+
+
+def make_executor():
+    kind = os.environ.get('RIP_EXECUTOR', 'events')
+    if kind == 'events':
+        from rclpy.experimental import EventsExecutor
+        return EventsExecutor()
+    if kind == 'single':
+        return SingleThreadedExecutor()
+    raise SystemExit(f'RIP_EXECUTOR must be one of {", ".join(EXECUTORS)}, got {kind!r}')
+
+
+def spin_node(name: str, make_node, config_errors: tuple[type[Exception], ...] = ()) -> int:
+    """Build node `name` with `make_node()` and spin it until a stop signal; returns the exit
+    code. `config_errors` are the exceptions by which the node refuses its configuration."""
+    stop = []
+
+    def on_signal(signum, frame):
+        stop.append(signum)
+
+    signal.signal(signal.SIGINT, on_signal)
+    signal.signal(signal.SIGTERM, on_signal)
+    rclpy.init(args=sys.argv, signal_handler_options=SignalHandlerOptions.NO)
+    node = None
+    code = 0
+    try:
+        node = make_node()
+        executor = make_executor()
+        executor.add_node(node)
+        done = getattr(node, 'done', None)
+        while not stop and not (done is not None and done.done()):
+            executor.spin_once(timeout_sec=SPIN_SLICE_S)
+    except (ParameterException, *config_errors) as exc:
+        print(f'{name}: configuration refused: {exc}', file=sys.stderr)
+        code = 2
+    finally:
+        if node is not None:
+            node.destroy_node()
+        rclpy.try_shutdown()
+    return code

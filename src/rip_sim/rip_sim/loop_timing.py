@@ -1,0 +1,75 @@
+"""Timing of the closed loop as the plant sees it: command latency, misses, tick lateness.
+
+For each published sample, its latency is the time from its publication to the first
+torque command that arrives after it and before the next sample; a sample without such a
+command is a miss. torque_cmd carries no stamp, so a command that answers sample k late
+(after sample k+1 left) is counted as sample k+1's answer; `extra_commands` counts the
+windows that got more than one command, the bound on how often that can have happened.
+Counting starts `warmup` seconds after the first command: samples before any controller was
+there are not misses of the loop, and the first second of a joining controller is start-up.
+Times are seconds of one monotonic clock.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+
+class LoopTiming:
+    def __init__(self, warmup: float = 0.0) -> None:
+        self.warmup = warmup
+        self._first_command: float | None = None
+        self._sample_time: float | None = None
+        self._answered = True
+        self._started = False
+        self.samples = 0
+        self.latencies: list[float] = []
+        self.extra_commands = 0
+        self.tick_lateness: list[float] = []
+        self.overruns = 0
+
+    def published(self, now: float) -> None:
+        """A sample left the plant at `now`."""
+        self._sample_time = now
+        if self._first_command is not None and now >= self._first_command + self.warmup:
+            self._started = True
+        if self._started:
+            self.samples += 1
+            self._answered = False
+
+    def command(self, now: float) -> None:
+        """A torque command arrived at `now`."""
+        if self._first_command is None:
+            self._first_command = now
+        if not self._started:
+            return
+        if self._answered:
+            self.extra_commands += 1
+            return
+        self._answered = True
+        self.latencies.append(now - self._sample_time)
+
+    def tick(self, lateness: float, skipped: int) -> None:
+        """A sampling tick ran `lateness` s after its schedule, `skipped` periods behind."""
+        if not self._started:
+            return
+        self.tick_lateness.append(lateness)
+        if skipped:
+            self.overruns += 1
+
+    def summary(self) -> dict:
+        """Figures in seconds and fractions; the sample still waiting for its answer is left out."""
+        closed = self.samples - (0 if self._answered else 1)
+        lat = np.asarray(self.latencies)
+        late = np.asarray(self.tick_lateness)
+
+        def stats(a: np.ndarray) -> dict:
+            if not a.size:
+                return {'p50': None, 'p99': None, 'max': None}
+            return {'p50': float(np.percentile(a, 50)), 'p99': float(np.percentile(a, 99)),
+                    'max': float(a.max())}
+
+        return {'samples': closed, 'answered': int(lat.size),
+                'miss_fraction': (closed - lat.size) / closed if closed else None,
+                'latency_s': stats(lat), 'extra_commands': self.extra_commands,
+                'tick_lateness_s': stats(late), 'overruns': self.overruns}

@@ -1,0 +1,127 @@
+"""Lock-step mode: a 20 s scenario over ROS is deterministic, faster than real time, and gives
+the headless run's numbers.
+
+The set-up is the headless scenario paper-case1 (rip_bringup.scenarios), handed to the nodes
+as `rip launch sim --lockstep --set ...` overrides. Expected agreement: exact. The nodes run
+the same core code in the same order as rip_controller.closed_loop (sample k -> command ->
+RK4 to k + 1, reference q_d(t_k) paired by stamp), so every state sample must equal the
+headless one to 1e-12 (round-off in t_k = k T computed two ways is the only difference
+allowed), and the metrics over ROS must equal the headless run's over the same samples to
+1e-9 relative. The test's probe is a Python subscriber beside a loop running at a few kHz:
+it loses samples to DDS when it falls more than the publishers' 10 samples behind (0 to 3 %
+measured with other suites running), so up to MAX_PROBE_LOSS of the samples may be missing
+from its record; and the last sample's torque is not observable (effort shows the torque
+applied before a sample). Against `rip scenario run paper-case1 --json`, which scores all
+20000 samples, the metrics must therefore agree to 1e-2 relative. q_d is the headless
+generator's at t_k: the states agreeing to 1e-12 is the proof that the controller used it.
+"""
+
+import json
+import time
+
+import numpy as np
+import pytest
+from sensor_msgs.msg import JointState
+from std_msgs.msg import String
+
+from graph_helpers import DEEP, RIP, no_traceback, rip, states
+from rip_analysis.metrics import run_metrics
+from rip_bringup.scenarios import SCENARIOS
+from rip_controller.closed_loop import run_closed_loop
+from rip_controller.reference import ReferenceGenerator
+from rip_controller.supervisor import Mode
+from rip_msgs import names
+from rip_msgs.names import MODES
+from rip_msgs.qos import LATCHED_QOS
+from rosgraph import NodeProcess, Probe
+
+SCENARIO = SCENARIOS['paper-case1']
+STATE_TOLERANCE = 1e-12          # rad, rad/s, N m
+METRIC_TOLERANCE = 1e-9          # relative, against the headless run on the same samples
+SCENARIO_TOLERANCE = 1e-2        # relative, against `rip scenario run --json` (all samples)
+MAX_PROBE_LOSS = 0.05
+
+
+def scenario_overrides(setup) -> list[str]:
+    """--set NODE.PARAM=VALUE for every parameter of the headless set-up."""
+    values = {f'plant.{k}': v for k, v in setup.plant.as_dict().items()}
+    values.update({f'plant.{k}': getattr(setup.sensors, k) for k in (
+        'counts_per_rev', 'angle_noise_std', 'sample_rate', 'velocity_from_angles',
+        'velocity_cutoff_hz', 'delay_samples', 'seed')})
+    values['plant.plant_dt'] = setup.plant_dt
+    values['plant.initial_state'] = '[' + ', '.join(repr(float(v)) for v in setup.initial_state) + ']'
+    values.update({f'reference.{k}': v for k, v in vars(setup.reference).items()})
+    values.update({f'controller.{k}': v for k, v in setup.controller.flat().items()})
+    out = []
+    for key, value in values.items():
+        text = ('true' if value else 'false') if isinstance(value, bool) else (
+            repr(value) if isinstance(value, float) else str(value))
+        out += ['--set', f'{key}={text}']
+    return out
+
+
+def test_lockstep_run_is_faster_than_real_time_and_equals_the_headless_run(tmp_path):
+    setup = SCENARIO.setup
+    assert setup.duration == 20.0 and not setup.pushes
+    probe = Probe('lockstep_probe')
+    try:
+        js = probe.subscribe(JointState, names.JOINT_STATES, DEEP)
+        mode = probe.subscribe(String, names.MODE, LATCHED_QOS)
+        started = time.monotonic()
+        launch = NodeProcess([*RIP, 'launch', 'sim', '--lockstep', '--duration', '20',
+                              *scenario_overrides(setup), '--set', 'plant.lockstep_subscribers=2'],
+                             tmp_path, 'launch')
+        try:
+            code = launch.wait(90)
+            wall = time.monotonic() - started
+            out, err = launch.stdout, launch.stderr
+        finally:
+            launch.stop()
+        assert code == 0, err[-3000:]
+        time.sleep(0.5)
+        samples = states(probe.snapshot(js))
+        modes = [m.data for _, m in probe.snapshot(mode)]
+    finally:
+        probe.close()
+    assert no_traceback(out, err)
+
+    period_ns = round(1e9 / setup.sensors.sample_rate)
+    ticks = round(setup.duration * setup.sensors.sample_rate)
+    index = {s[1] // period_ns: s for s in samples}
+    assert set(index) <= set(range(ticks)) and len(samples) == len(index), 'each sample once'
+    assert len(index) >= (1.0 - MAX_PROBE_LOSS) * ticks, f'probe got {len(index)} of {ticks}'
+    span = samples[-1][0] - samples[0][0]
+    print(f'lock-step: {setup.duration:g} s simulated in {span:.2f} s of loop, '
+          f'{wall:.2f} s wall including start-up; probe got {len(index)} of {ticks} samples')
+    assert span < setup.duration, 'lock-step must run faster than real time'
+
+    headless = run_closed_loop(setup).series
+    got = sorted(index)
+    measured = np.array([index[k][2] for k in got])
+    expected = np.column_stack([headless[f][got] for f in ('q1', 'q2', 'dq1', 'dq2')])
+    assert np.max(np.abs(measured - expected)) <= STATE_TOLERANCE
+    applied = [k for k in got if k + 1 in index]   # effort of k + 1 = torque applied after k
+    effort = np.array([index[k + 1][3] for k in applied])
+    assert np.max(np.abs(effort - headless['torque'][applied])) <= STATE_TOLERANCE
+    assert modes[-1] == 'BALANCE' and set(modes) <= {'IDLE', 'BALANCE'}
+
+    generator = ReferenceGenerator(setup.reference)
+    used = applied
+    series = {'time': np.array(used) * (period_ns / 1e9), 'q1': np.array([index[k][2][0] for k in used]),
+              'q2': np.array([index[k][2][1] for k in used]),
+              'q_d': np.array([generator.sample(k * period_ns / 1e9)[0] for k in used]),
+              'torque': np.array([index[k + 1][3] for k in used]),
+              'mode': np.full(len(used), MODES.index(Mode.BALANCE.value))}
+    over_ros = run_metrics(series, SCENARIO.score_from, setup.controller.u_max)
+    same_samples = run_metrics({**{f: headless[f][used] for f in ('time', 'q1', 'q2', 'q_d',
+                                                                  'torque')},
+                                'mode': headless['mode'][used]},
+                               SCENARIO.score_from, setup.controller.u_max)
+    result = rip('scenario', 'run', SCENARIO.name, '--json')
+    assert result.returncode == 0, result.stderr
+    reference = json.loads(result.stdout)
+    for metric in ('rms_e1_rad', 'max_abs_q2_rad', 'rms_u_Nm', 'max_abs_u_Nm'):
+        assert over_ros[metric] == pytest.approx(same_samples[metric], rel=METRIC_TOLERANCE)
+        assert over_ros[metric] == pytest.approx(reference[metric], rel=SCENARIO_TOLERANCE)
+    assert over_ros['balanced'] is reference['balanced'] is True
+    assert over_ros['swing_up_time_s'] == reference['swing_up_time_s']
