@@ -10,7 +10,12 @@
   <exec_depend>rip_msgs</exec_depend>
   <exec_depend>rip_sim</exec_depend>
   <exec_depend>rclpy</exec_depend>
+  <exec_depend>rcl_interfaces</exec_depend>
+  <exec_depend>sensor_msgs</exec_depend>
+  <exec_depend>std_msgs</exec_depend>
+  <exec_depend>std_srvs</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
+  <!-- the nidaqmx backend needs `pip install nidaqmx` (requirements.txt) and NI-DAQmx from ni.com -->
 
   <test_depend>python3-pytest</test_depend>
 

@@ -19,6 +19,7 @@ COMMAND_MODULES = (
     'rip_bringup.scenarios',
     'rip_bringup.launch',
     'rip_bringup.param',
+    'rip_bringup.rig',
 )
 
 

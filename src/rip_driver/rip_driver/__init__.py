@@ -1,1 +1,8 @@
-"""rip_driver package."""
+"""rip_driver: the rig driver - NI-DAQmx or a simulated DAQ behind one interface - and its
+safety layer.
+
+Pure core (no rclpy): encoders (counts -> angles), motor (torque <-> voltage), safety
+(watchdog, limits, latched arm soft limit), sample_clock (software timing, late cycles),
+daq (backend interface) with nidaqmx_daq and sim_daq, driver_loop (one cycle), rig_check
+(bench sign checks) and realtime (thread scheduling). Only driver_node imports rclpy.
+"""

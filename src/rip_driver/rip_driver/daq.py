@@ -1,0 +1,145 @@
+"""The DAQ backend interface: two encoder counters in, one motor voltage out, at a sample rate.
+
+Life cycle (a backend is a context manager: `with backend:` opens and always closes it):
+
+    open()                 configure the counters and the analog output, write 0 V
+    per sample:
+      wait_for_next_sample()   block until the sample instant -> SampleTick
+      read_counts()            (arm_counts, pendulum_counts), X4 counts since open()
+      write_voltage(v)         hold v [V] on the analog output until the next write
+    close()                write 0 V, then release the hardware; runs on every exit path
+
+Timing is a software loop (rip_driver.sample_clock.SampleClock): absolute sample instants on
+the monotonic clock, on-demand reads and writes right after each instant, late cycles
+counted. On the NI card this is the "on-demand" timing of NI-DAQmx; the reasons for not using
+hardware-timed single point are in rip_driver.nidaqmx_daq.
+
+Voltages are DAQ output volts before the amplifier (rip_driver.motor). `write_voltage`
+refuses values outside +-output_range (the channel's configured range): clamping is the
+safety layer's job, a value outside the range here is a bug. After close() nothing is
+written any more.
+"""
+
+from __future__ import annotations
+
+import abc
+import math
+from dataclasses import dataclass
+
+from rip_driver.errors import DaqIOError, DriverParameterError
+from rip_driver.sample_clock import SampleClock, SampleTick
+
+BACKENDS = ('sim', 'nidaqmx')
+
+
+@dataclass(frozen=True)
+class DaqConfig:
+    """Channels and timing, common to every backend (device names are NI-DAQmx's)."""
+
+    arm_counter: str = 'Dev1/ctr0'       # counter input of the arm encoder
+    pendulum_counter: str = 'Dev1/ctr1'  # counter input of the pendulum encoder
+    motor_output: str = 'Dev1/ao0'       # analog output to the motor amplifier
+    pulses_per_rev: int = 1000           # encoder pulses per revolution (X4: 4x counts)
+    output_range: float = 10.0           # analog output range +-                     [V]
+    sample_rate: float = 100.0           # sample (and control) rate                  [Hz]
+
+    def __post_init__(self) -> None:
+        for name in ('arm_counter', 'pendulum_counter', 'motor_output'):
+            if not getattr(self, name).strip():
+                raise DriverParameterError(f'{name} must name a channel, e.g. Dev1/ctr0')
+        if isinstance(self.pulses_per_rev, bool) or not isinstance(self.pulses_per_rev, int) \
+                or self.pulses_per_rev <= 0:
+            raise DriverParameterError(
+                f'pulses_per_rev must be a positive integer, got {self.pulses_per_rev!r}')
+        if not (math.isfinite(self.output_range) and self.output_range > 0.0):
+            raise DriverParameterError(f'output_range must be > 0 V, got {self.output_range!r}')
+        if not (math.isfinite(self.sample_rate) and self.sample_rate > 0.0):
+            raise DriverParameterError(f'sample_rate must be > 0 Hz, got {self.sample_rate!r}')
+
+    @property
+    def sample_period(self) -> float:
+        return 1.0 / self.sample_rate
+
+
+class DaqBackend(abc.ABC):
+    """Common life cycle; subclasses implement the hardware (or model) behind it."""
+
+    def __init__(self, config: DaqConfig) -> None:
+        self.config = config
+        self.clock = SampleClock(config.sample_period)
+        self.last_voltage: float | None = None
+        self._is_open = False
+
+    def __enter__(self) -> 'DaqBackend':
+        self.open()
+        return self
+
+    def __exit__(self, *exc_info) -> None:
+        self.close()
+
+    @property
+    def is_open(self) -> bool:
+        return self._is_open
+
+    def open(self) -> None:
+        self._configure()
+        self._is_open = True
+        self.write_voltage(0.0)
+
+    def wait_for_next_sample(self) -> SampleTick:
+        return self.clock.wait()
+
+    @abc.abstractmethod
+    def read_counts(self) -> tuple[int, int]:
+        """(arm, pendulum) counter readings, X4 counts since open()."""
+
+    def write_voltage(self, volts: float) -> None:
+        if not self._is_open:
+            raise DaqIOError('the DAQ is closed: no voltage is written after close()')
+        if not (math.isfinite(volts) and abs(volts) <= self.config.output_range):
+            raise DaqIOError(f'voltage {volts!r} V is outside the output range '
+                             f'+-{self.config.output_range} V')
+        self._write(float(volts))
+        self.last_voltage = float(volts)
+
+    def close(self) -> None:
+        """Write 0 V and release; safe to call twice and after a failed open()."""
+        if not self._is_open:
+            return
+        self._is_open = False
+        try:
+            self._write(0.0)
+            self.last_voltage = 0.0
+        finally:
+            self._release()
+
+    @abc.abstractmethod
+    def describe_devices(self) -> list[str]:
+        """One line per DAQ device this backend can see (for `rip rig check`)."""
+
+    @abc.abstractmethod
+    def _configure(self) -> None:
+        """Create and start the channels; clean up after itself if it fails half-way."""
+
+    @abc.abstractmethod
+    def _write(self, volts: float) -> None:
+        """Put `volts` on the analog output."""
+
+    @abc.abstractmethod
+    def _release(self) -> None:
+        """Release the channels (after 0 V has been written)."""
+
+
+def make_daq(backend: str, config: DaqConfig, **options) -> DaqBackend:
+    """The backend named `backend` ('sim' or 'nidaqmx'), not yet opened.
+
+    `options` go to the backend's constructor: rip_driver.sim_daq.SimOptions fields for
+    'sim', `task_factory`/`system_factory` (test stand-ins) for 'nidaqmx'.
+    """
+    if backend == 'sim':
+        from rip_driver.sim_daq import SimOptions, SimulatedDaq
+        return SimulatedDaq(config, SimOptions(**options))
+    if backend == 'nidaqmx':
+        from rip_driver.nidaqmx_daq import NidaqmxDaq
+        return NidaqmxDaq(config, **options)
+    raise DriverParameterError(f'unknown backend {backend!r}; known: {", ".join(BACKENDS)}')

@@ -1,0 +1,359 @@
+"""ROS 2 node `driver` (executable `daq_driver`): the rig, drop-in for the simulated plant.
+
+    ros2 run rip_driver daq_driver                              # the NI card (backend nidaqmx)
+    ros2 run rip_driver daq_driver --ros-args -p backend:=sim   # the plant model behind it
+
+Topics and services (namespace /rip, names from rip_msgs.names):
+    sub  torque_cmd     std_msgs/Float64       arm torque [N m], applied on arrival
+    pub  joint_states   sensor_msgs/JointState [q1, q2] rad, [q1', q2'] rad/s, effort [arm
+                                               torque applied over the period that ended at
+                                               the sample N m, 0], stamp = sample time
+    pub  driver/fault   std_msgs/String        latched; '' when driving, else why output is 0 V
+    srv  driver/reset   std_srvs/Trigger       clear a latched fault (arm soft limit)
+
+Each cycle (rip_driver.driver_loop): wait for the sample instant, read both encoders, estimate
+the velocities, let the safety layer (rip_driver.safety) turn the latest torque_cmd into a
+voltage, write it, publish joint_states. A torque_cmd is also written the moment it arrives
+(no extra sample of delay). The effort is the torque actually applied (as the simulated
+plant reports it: over the period that ended at the sample): after the torque and voltage
+limits, and 0 while the output is held at 0 V by the watchdog, a non-finite command or the
+latched arm soft limit. Faults are published on driver/fault (and logged) when they change.
+
+Threads: the cycle runs in its own thread on the software sample clock, at SCHED_FIFO
+`realtime_priority` where the OS permits it (rip_driver.realtime); the main thread spins an
+EventsExecutor for torque_cmd, the reset service and the parameter services, one priority
+below (a GIL holder at normal priority could be preempted while the cycle waits for it),
+with spin_once in a loop: the EventsExecutor's spin() of rclpy 7.1.6 does not return after
+a signal. The GIL switch interval is 0.2 ms instead of 5 ms, so a waiting cycle gets the GIL
+within a fraction of a period.
+
+Zero output on every exit path: the cycle thread closes the DAQ (0 V) when it ends for any
+reason - stop request, exception inside the cycle - and the main thread's `finally` (Ctrl-C,
+SIGTERM as ExternalShutdownException, any error) stops the thread and closes the DAQ again,
+which is a no-op when it is already closed. At exit the node logs a timing summary.
+Exit codes: 0 stopped by Ctrl-C or SIGTERM; 1 the cycle failed (one FATAL line with the
+reason, output at 0 V); 2 refused to start (one line `driver: cannot start: ...`, e.g. no
+NI-DAQmx driver, a bad parameter).
+
+Parameters: see PARAMETERS below (rip_msgs.params tables; units in each description). The
+channel, timing, encoder and motor-model parameters are read-only (changing them under a
+running loop is unsafe); torque_limit, voltage_limit, arm_soft_limit and watchdog_timeout
+can be changed at run time and are validated by an on-set callback that rejects bad values
+with a reason (e.g. a watchdog shorter than one sample period).
+"""
+
+from __future__ import annotations
+
+import math
+import sys
+import threading
+from dataclasses import replace
+
+import rclpy
+from rcl_interfaces.msg import SetParametersResult
+from rclpy.exceptions import ParameterException
+from rclpy.executors import ExternalShutdownException
+from rclpy.experimental import EventsExecutor
+from rclpy.node import Node
+from sensor_msgs.msg import JointState
+from std_msgs.msg import Float64, String
+from std_srvs.srv import Trigger
+
+from rip_driver.daq import BACKENDS, DaqConfig, make_daq
+from rip_driver.driver_loop import DriverLoop
+from rip_driver.encoders import EncoderChannel
+from rip_driver.errors import DaqDriverMissingError, DriverParameterError, RipDriverError
+from rip_driver.motor import MotorParams
+from rip_driver.realtime import make_current_thread_realtime
+from rip_driver.safety import MAX_WATCHDOG_TIMEOUT, SafetyLayer, SafetyLimits
+from rip_msgs import names, qos
+from rip_msgs.convert import make_joint_state, make_string
+from rip_msgs.params import ParamSpec, accept, declare, reject, values
+from rip_sim.sensors import VelocityEstimator
+
+# The cycle thread waits at most this long for the GIL when another thread holds it
+# (Python's default is 5 ms, half a sample period at 100 Hz).
+SWITCH_INTERVAL_S = 0.0002
+SIM_HINT = ('to run without the card, use the simulated DAQ: '
+            'ros2 run rip_driver daq_driver --ros-args -p backend:=sim')
+
+
+RO = dict(read_only=True)  # fixed at start: changing it under a running loop is unsafe
+SAMPLE_RATE = ParamSpec(100.0, 'sample and control rate [Hz]', 20.0, 2000.0, **RO)
+PARAMETERS: dict[str, ParamSpec] = {
+    'backend': ParamSpec('nidaqmx', "DAQ backend, one of: nidaqmx (the NI card), sim (plant "
+                                    'model)', **RO),
+    'arm_counter': ParamSpec('Dev1/ctr0', 'NI-DAQmx counter of the arm encoder', **RO),
+    'pendulum_counter': ParamSpec('Dev1/ctr1', 'NI-DAQmx counter of the pendulum encoder', **RO),
+    'motor_output': ParamSpec('Dev1/ao0', 'NI-DAQmx analog output to the motor amplifier', **RO),
+    'output_range': ParamSpec(10.0, 'analog output channel range +- [V]', 0.1, 10.0, **RO),
+    'encoder_pulses_per_rev': ParamSpec(1000, 'encoder pulses per revolution (X4: 4x counts)',
+                                        1, 1_000_000, **RO),
+    'arm_initial_angle': ParamSpec(0.0, 'arm angle q1 at start-up [rad]', -10.0, 10.0, **RO),
+    'pendulum_initial_angle': ParamSpec(math.pi, 'pendulum angle q2 at start-up, hanging = pi '
+                                                 '[rad]', -10.0, 10.0, **RO),
+    'arm_encoder_direction': ParamSpec(1, 'arm encoder counting direction, +1 or -1 (see rip '
+                                          'rig check)', -1, 1, **RO),
+    'pendulum_encoder_direction': ParamSpec(1, 'pendulum encoder counting direction, +1 or -1',
+                                            -1, 1, **RO),
+    'motor_polarity': ParamSpec(1, 'motor wiring, +1 or -1: -1 if positive voltage turns the '
+                                   'arm negative', -1, 1, **RO),
+    'velocity_cutoff_hz': ParamSpec(0.0, 'velocity estimator low-pass cut-off, 0 = none [Hz]',
+                                    0.0, 1000.0, **RO),
+    'torque_constant': ParamSpec(0.09, 'motor torque constant Kt [N m/A]', 1e-4, 10.0, **RO),
+    'back_emf_constant': ParamSpec(0.09, 'motor back-EMF constant Ke [V s/rad]', 1e-4, 10.0,
+                                   **RO),
+    'armature_resistance': ParamSpec(2.2, 'motor armature resistance R [ohm]', 1e-3, 1000.0,
+                                     **RO),
+    'gear_ratio': ParamSpec(1.0, 'motor turns per arm turn N', 0.01, 1000.0, **RO),
+    'amplifier_gain': ParamSpec(2.4, 'amplifier armature volts per DAQ output volt A [V/V]',
+                                0.01, 100.0, **RO),
+    'torque_limit': ParamSpec(1.0, 'largest |arm torque| applied [N m]; live', 0.0, 10.0),
+    'voltage_limit': ParamSpec(10.0, 'largest |DAQ output voltage|, <= output_range [V]; live',
+                               0.0, 10.0),
+    'arm_soft_limit': ParamSpec(3.0, '|q1| beyond this latches a fault and zeroes the output '
+                                     'until driver/reset [rad]; live', 0.0, 100.0),
+    'watchdog_timeout': ParamSpec(0.02, 'no torque_cmd for longer -> output 0 V; default 2 '
+                                        'sample periods, at least 1 period [s]; live',
+                                  0.0, MAX_WATCHDOG_TIMEOUT),
+    'realtime_priority': ParamSpec(50, 'SCHED_FIFO priority of the cycle thread, 0 = normal '
+                                       'scheduler', 0, 99, **RO),
+    'sim_voltage_log': ParamSpec('', "sim backend: file rewritten with each voltage written, "
+                                     "'' = none (lets tests see the output after exit)", **RO),
+    'sim_raise_in_cycle': ParamSpec(False, 'TEST ONLY, sim backend: set true to make the next '
+                                           'cycle raise, to test the exit path'),
+}
+LIMIT_PARAMETERS = ('torque_limit', 'voltage_limit', 'arm_soft_limit', 'watchdog_timeout')
+
+
+class DriverNode(Node):
+    """Wires the DAQ, the encoders, the estimator and the safety layer to the topics."""
+
+    def __init__(self) -> None:
+        super().__init__(names.DRIVER_NODE, namespace=names.NAMESPACE)
+        rate = declare(self, {'sample_rate': SAMPLE_RATE})['sample_rate']
+        p = declare(self, {**PARAMETERS, 'watchdog_timeout': replace(
+            PARAMETERS['watchdog_timeout'], default=min(2.0 / rate, MAX_WATCHDOG_TIMEOUT))})
+        p['sample_rate'] = rate
+
+        if p['backend'] not in BACKENDS:
+            raise DriverParameterError(
+                f"backend must be one of {', '.join(BACKENDS)}, got {p['backend']!r}")
+        self.backend = p['backend']
+        config = DaqConfig(arm_counter=p['arm_counter'], pendulum_counter=p['pendulum_counter'],
+                           motor_output=p['motor_output'],
+                           pulses_per_rev=p['encoder_pulses_per_rev'],
+                           output_range=p['output_range'], sample_rate=p['sample_rate'])
+        motor = MotorParams(torque_constant=p['torque_constant'],
+                            back_emf_constant=p['back_emf_constant'],
+                            armature_resistance=p['armature_resistance'],
+                            gear_ratio=p['gear_ratio'], amplifier_gain=p['amplifier_gain'])
+        self.config = config
+        self.safety = SafetyLayer(self._limits(p), motor, p['motor_polarity'])
+        sim_options = ({'motor': motor, 'voltage_log': p['sim_voltage_log']}
+                       if self.backend == 'sim' else {})
+        self.daq = make_daq(self.backend, config, **sim_options)
+        self.loop = DriverLoop(
+            self.daq,
+            EncoderChannel(config.pulses_per_rev, p['arm_initial_angle'],
+                           p['arm_encoder_direction']),
+            EncoderChannel(config.pulses_per_rev, p['pendulum_initial_angle'],
+                           p['pendulum_encoder_direction']),
+            VelocityEstimator(config.sample_period, p['velocity_cutoff_hz']),
+            self.safety,
+            stamp_ns=lambda: self.get_clock().now().nanoseconds)
+        self.realtime_priority = p['realtime_priority']
+
+        self.joint_states = self.create_publisher(JointState, names.JOINT_STATES,
+                                                  qos.CONTROL_PUB_QOS)
+        self.fault = self.create_publisher(String, names.DRIVER_FAULT, qos.LATCHED_QOS)
+        self.create_subscription(Float64, names.TORQUE_CMD, self._on_torque_cmd,
+                                 qos.CONTROL_SUB_QOS)
+        self.create_service(Trigger, names.DRIVER_RESET, self._on_reset)
+        self.add_on_set_parameters_callback(self._validate_parameters)
+        self.add_post_set_parameters_callback(self._apply_parameters)
+
+        self._published_fault: str | None = None
+        self._reported_late = 0
+        self._stop = threading.Event()
+        self._thread: threading.Thread | None = None
+        self._loop_error: BaseException | None = None
+
+    # -- parameters ------------------------------------------------------------------------
+
+    def _limits(self, values: dict) -> SafetyLimits:
+        """SafetyLimits from parameter values, checked against the sample period and AO range."""
+        limits = SafetyLimits(**{name: values[name] for name in LIMIT_PARAMETERS})
+        if limits.watchdog_timeout < self.config.sample_period:
+            raise DriverParameterError(
+                f'watchdog_timeout {limits.watchdog_timeout:g} s is shorter than one sample '
+                f'period ({self.config.sample_period:g} s): the output would never be driven')
+        if limits.voltage_limit > self.config.output_range:
+            raise DriverParameterError(
+                f'voltage_limit {limits.voltage_limit:g} V exceeds the output range '
+                f'+-{self.config.output_range:g} V')
+        return limits
+
+    def _validate_parameters(self, parameters) -> SetParametersResult:
+        changed = values(parameters)
+        if changed.get('sim_raise_in_cycle') and self.backend != 'sim':
+            return reject('sim_raise_in_cycle needs backend sim')
+        if _touches_limits(changed):
+            try:
+                self._limits({**values(self.get_parameters(LIMIT_PARAMETERS)), **changed})
+            except DriverParameterError as exc:
+                return reject(exc)
+        return accept()
+
+    def _apply_parameters(self, parameters) -> None:
+        changed = values(parameters)
+        if _touches_limits(changed):
+            limits = self._limits(values(self.get_parameters(LIMIT_PARAMETERS)))
+            self.safety.set_limits(limits)
+            self.get_logger().info(f'limits now {limits}')
+        if changed.get('sim_raise_in_cycle'):
+            self.daq.raise_in_next_cycle()
+
+    # -- callbacks -------------------------------------------------------------------------
+
+    def _on_torque_cmd(self, msg: Float64) -> None:
+        fault = self.loop.command(msg.data)
+        if fault:
+            self.get_logger().error(f'torque_cmd rejected: {fault}', throttle_duration_sec=1.0)
+
+    def _on_reset(self, request: Trigger.Request, response: Trigger.Response) -> Trigger.Response:
+        state = self.loop.last_state
+        response.success, response.message = self.safety.reset(state[0] if state else 0.0)
+        if response.success:
+            self.get_logger().info(f'reset: {response.message}')
+        else:
+            self.get_logger().warn(f'reset refused: {response.message}')
+        return response
+
+    # -- the cycle thread ------------------------------------------------------------------
+
+    def start(self) -> None:
+        """Open the DAQ (raises e.g. DaqDriverMissingError) and start the cycle thread."""
+        try:
+            self.daq.open()
+        except DaqDriverMissingError as exc:
+            raise DaqDriverMissingError(f'{exc}; {SIM_HINT}') from None
+        self._thread = threading.Thread(target=self._run, name='driver_cycle', daemon=True)
+        self._thread.start()
+
+    def make_executor_thread_realtime(self) -> None:
+        """SCHED_FIFO one below the cycle thread for the calling (executor) thread.
+
+        The executor's callbacks hold the GIL the cycle thread needs; a holder at normal
+        priority can be preempted by any other process while it holds it (priority
+        inversion, stalls of tens of ms on a loaded machine).
+        """
+        if self.realtime_priority > 1:
+            make_current_thread_realtime(self.realtime_priority - 1)
+
+    @property
+    def running(self) -> bool:
+        return self._thread is not None and self._thread.is_alive()
+
+    def _run(self) -> None:
+        try:
+            warning = make_current_thread_realtime(self.realtime_priority)
+            if warning:
+                self.get_logger().warn(warning)
+            self.get_logger().info(
+                f'driving the rig through the {self.backend} backend at '
+                f'{self.config.sample_rate:g} Hz')
+            while not self._stop.is_set():
+                self._publish(self.loop.cycle())
+        except BaseException as exc:
+            if self.context.ok():  # else: publishing raced with rclpy's shutdown on a signal
+                self._loop_error = exc
+        finally:
+            self.loop.close()
+
+    def _publish(self, result) -> None:
+        self.joint_states.publish(make_joint_state(result.stamp_ns, result.state,
+                                                   result.applied_torque))
+        fault = result.output.fault
+        if fault != self._published_fault:
+            self._report_fault(fault)
+        late = self.daq.clock.late_cycles
+        if late != self._reported_late:
+            self._reported_late = late
+            self.get_logger().warn(
+                f'{late} late cycles so far ({self.daq.clock.missed_samples} samples missed)',
+                throttle_duration_sec=1.0)
+
+    def _report_fault(self, fault: str) -> None:
+        self._published_fault = fault
+        self.fault.publish(make_string(fault))
+        if not fault:
+            self.get_logger().info('driving: no fault')
+        elif fault == self.safety.latched_fault:
+            self.get_logger().error(fault)
+        else:
+            self.get_logger().warn(fault)
+
+    def check(self) -> None:
+        """Re-raise, in the calling thread, the exception that ended the cycle thread."""
+        if self._loop_error is not None:
+            raise self._loop_error
+
+    def shutdown(self) -> str:
+        """Stop the cycle thread, make sure the output is at 0 V; returns the timing summary."""
+        self._stop.set()
+        if self._thread is not None:
+            self._thread.join(timeout=2.0)
+        self.loop.close()
+        if self._loop_error is not None and self.context.ok():
+            self.fault.publish(make_string(f'driver stopped: {self._loop_error}'))
+        return self.loop.timing_summary() if self._thread is not None else ''
+
+
+def _touches_limits(changed: dict) -> bool:
+    return any(name in changed for name in LIMIT_PARAMETERS)
+
+
+def main(args=None) -> int:
+    """Exit codes: 0 stopped (Ctrl-C, SIGTERM), 1 the cycle failed, 2 refused to start."""
+    sys.setswitchinterval(SWITCH_INTERVAL_S)
+    rclpy.init(args=args)
+    logger = rclpy.logging.get_logger(f'{names.NAMESPACE[1:]}.{names.DRIVER_NODE}')
+    executor = EventsExecutor()
+    node = None
+    exit_code = 0
+    summary = ''
+    try:
+        try:
+            node = DriverNode()
+            executor.add_node(node)
+            executor.spin_once(timeout_sec=0.0)  # the first spin holds the GIL ~0.1 s
+            node.start()
+            node.make_executor_thread_realtime()
+        except (RipDriverError, ParameterException) as exc:
+            print(f'{names.DRIVER_NODE}: cannot start: {exc}', file=sys.stderr)
+            return 2
+        while rclpy.ok() and node.running:
+            executor.spin_once(timeout_sec=0.1)
+        node.check()
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    except RipDriverError as exc:
+        logger.fatal(f'stopped, output at 0 V: {exc}')
+        exit_code = 1
+    finally:
+        if node is not None:
+            summary = node.shutdown()
+        # Shut the executor down before the node: otherwise the node's /rosout publisher
+        # outlives a signal-stopped context and the last log line cannot be published.
+        executor.shutdown()
+        if node is not None:
+            node.destroy_node()
+        rclpy.try_shutdown()
+    if summary:
+        logger.info(summary)
+    return exit_code
+
+
+if __name__ == '__main__':
+    sys.exit(main())

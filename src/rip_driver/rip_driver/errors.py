@@ -1,0 +1,30 @@
+"""Exceptions of rip_driver: one root, specific subclasses.
+
+Every error the driver or `rip rig check` can meet on a rig (missing driver, wrong channel
+names, a DAQ that fails mid-run, a bad parameter) is a RipDriverError, so the node and the
+CLI report it as one line instead of a traceback.
+"""
+
+
+class RipDriverError(Exception):
+    """Root of every error raised by rip_driver."""
+
+
+class DriverParameterError(RipDriverError, ValueError):
+    """A driver, motor, encoder or safety parameter is out of its valid range."""
+
+
+class DaqDriverMissingError(RipDriverError):
+    """The NI-DAQmx driver (or the nidaqmx Python package) is not installed on this machine."""
+
+
+class DaqConfigurationError(RipDriverError):
+    """The DAQ refused the configuration: unknown device or channel, range not supported."""
+
+
+class DaqIOError(RipDriverError):
+    """A read or write on a configured DAQ failed while running."""
+
+
+class SimulatedDaqFault(DaqIOError):
+    """Raised by the sim backend on request (test-only fault injection, `sim_raise_in_cycle`)."""

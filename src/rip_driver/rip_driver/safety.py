@@ -1,0 +1,135 @@
+"""The driver's safety layer: what voltage the motor actually gets for the latest torque command.
+
+Each cycle `SafetyLayer.output` decides, in this order of precedence:
+
+1. a latched fault (arm soft limit) -> 0 V until `reset` is called with the arm back inside;
+2. |q1| > arm_soft_limit -> latch the fault, 0 V;
+3. the last command was not finite -> 0 V until the next finite command;
+4. watchdog: no command within `watchdog_timeout` -> 0 V (rip_sim.command_guard.CommandGuard,
+   the same guard the simulated plant uses);
+5. otherwise the command clamped to +-torque_limit, turned into a voltage through the motor
+   model (rip_driver.motor), clamped to +-voltage_limit, times `motor_polarity`.
+
+"0 V" is the output's safe state: the amplifier then drives nothing and the motor's back-EMF
+brakes the arm. The reported applied torque is the torque the driver drives the arm with:
+the command after the limits (the motor model's torque at the clamped voltage when the
+voltage limit bites), and 0 whenever the output is at 0 V for safety. The back-EMF braking
+at 0 V (-N^2 Kt Ke / R * q1', a few mN m) is a property of the motor, like friction, and is
+not counted as applied torque.
+
+Thread safety: commands, resets and limit changes may come from other threads than the cycle.
+"""
+
+from __future__ import annotations
+
+import math
+import threading
+from dataclasses import dataclass, fields
+
+from rip_driver.errors import DriverParameterError
+from rip_driver.motor import MotorParams, torque_for_voltage, voltage_for_torque
+from rip_sim.command_guard import CommandGuard
+
+MAX_WATCHDOG_TIMEOUT = 0.05  # s; a longer silence from the controller is never tolerated
+
+
+@dataclass(frozen=True)
+class SafetyLimits:
+    """Limits of the driver's output; all are magnitudes, applied symmetrically."""
+
+    torque_limit: float = 1.0       # |arm torque| at most (the motor's ~stall) [N m]
+    voltage_limit: float = 10.0     # |DAQ output voltage| at most               [V]
+    arm_soft_limit: float = 3.0     # |q1| beyond this latches a fault           [rad]
+    watchdog_timeout: float = 0.02  # silence of torque_cmd tolerated, <= 0.05 s  [s]
+
+    def __post_init__(self) -> None:
+        for f in fields(self):
+            value = getattr(self, f.name)
+            if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0.0):
+                raise DriverParameterError(f'{f.name} must be a finite number > 0, got {value!r}')
+        if self.watchdog_timeout > MAX_WATCHDOG_TIMEOUT:
+            raise DriverParameterError(
+                f'watchdog_timeout must be at most {MAX_WATCHDOG_TIMEOUT} s, '
+                f'got {self.watchdog_timeout!r}')
+
+
+@dataclass(frozen=True)
+class Output:
+    """What one cycle applies."""
+
+    volts: float    # DAQ output voltage to write, motor polarity included  [V]
+    torque: float   # applied arm torque, 0 while the output is held at 0 V  [N m]
+    fault: str      # '' when driving normally, else why the output is at 0 V
+
+
+class SafetyLayer:
+    """Watchdog, limits and the latched arm soft limit between torque_cmd and the DAQ output."""
+
+    def __init__(self, limits: SafetyLimits, motor: MotorParams, motor_polarity: int = 1) -> None:
+        if motor_polarity not in (1, -1):
+            raise DriverParameterError(f'motor_polarity must be +1 or -1, got {motor_polarity!r}')
+        self.motor = motor
+        self.motor_polarity = motor_polarity
+        self.limits = limits
+        self._guard = CommandGuard(limits.watchdog_timeout, limits.torque_limit)
+        self._lock = threading.Lock()
+        self._latched_fault = ''
+        self._command_fault = ''
+
+    @property
+    def latched_fault(self) -> str:
+        return self._latched_fault
+
+    def set_limits(self, limits: SafetyLimits) -> None:
+        """New limits from the next cycle on (a latched fault stays latched)."""
+        with self._lock:
+            self._guard.set_limits(limits.watchdog_timeout, limits.torque_limit)
+            self.limits = limits
+
+    def command(self, torque: float, now_s: float) -> str:
+        """Register a torque command [N m] at monotonic time `now_s` [s]; '' or its fault."""
+        with self._lock:
+            if self._guard.command(torque, now_s):
+                self._command_fault = ''
+            else:
+                self._command_fault = f'{self._guard.last_fault}, output 0 V'
+            return self._command_fault
+
+    def output(self, now_s: float, arm_angle: float, arm_velocity: float) -> Output:
+        """The output now, from the latest arm angle q1 [rad] and arm speed q1' [rad/s]."""
+        with self._lock:
+            limits = self.limits
+            if not self._latched_fault and abs(arm_angle) > limits.arm_soft_limit:
+                self._latched_fault = (
+                    f'arm soft limit: q1 = {arm_angle:+.3f} rad is beyond '
+                    f'+-{limits.arm_soft_limit:.3f} rad, output 0 V until reset')
+            fault = self._latched_fault or self._command_fault
+            if not fault and self._guard.is_stale(now_s):
+                fault = ('watchdog: no torque command within '
+                         f'{limits.watchdog_timeout * 1e3:.0f} ms, output 0 V')
+            if fault:
+                return Output(0.0, 0.0, fault)
+            torque = self._guard.output(now_s)
+            volts = voltage_for_torque(self.motor, torque, arm_velocity)
+            if abs(volts) > limits.voltage_limit:
+                volts = math.copysign(limits.voltage_limit, volts)
+                torque = torque_for_voltage(self.motor, volts, arm_velocity)
+            return Output(self.motor_polarity * volts, torque, '')
+
+    def reset(self, arm_angle: float) -> tuple[bool, str]:
+        """Clear a latched fault if the arm (at q1 [rad]) is back inside the soft limit.
+
+        The command is forgotten as well: the output stays at 0 V until the next torque_cmd.
+        Returns (success, message for the user).
+        """
+        with self._lock:
+            if not self._latched_fault:
+                return True, 'no latched fault'
+            if abs(arm_angle) > self.limits.arm_soft_limit:
+                return False, (
+                    f'arm at q1 = {arm_angle:+.3f} rad is still beyond the soft limit '
+                    f'+-{self.limits.arm_soft_limit:.3f} rad: move it back by hand (the motor '
+                    'is at 0 V) or raise arm_soft_limit, then reset again')
+            cleared, self._latched_fault, self._command_fault = self._latched_fault, '', ''
+            self._guard.clear()
+            return True, f'cleared: {cleared}'
