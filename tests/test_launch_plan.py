@@ -18,7 +18,7 @@ from rip_sim.plant_node import SPECS as PLANT_SPECS
 
 def args(**kw):
     base = dict(set='sim', params=None, duration=None, lockstep=False, assignments=None,
-                record=None)
+                record=None, backend=None)
     base.update(kw)
     return argparse.Namespace(**base)
 
@@ -46,12 +46,20 @@ def test_record_adds_the_recorder_and_lockstep_waits_for_it():
     assert argv[3:6] == ['-o', '/tmp/bags', '--ros-args']
 
 
+def test_rig_backend_goes_to_the_driver():
+    nodes, params_file, parameters, _ = plan(args(set='rig', backend='sim'))
+    assert [n.name for n in nodes] == ['driver', 'reference', 'controller']
+    assert params_file == params_dir() / 'rig.yaml'
+    assert parameters['driver'] == {'backend': 'sim'}
+
+
 @pytest.mark.parametrize('kw, message', [
     (dict(assignments=['k3=20']), 'NODE.PARAM=VALUE'),
     (dict(assignments=['driver.x=1']), "no node 'driver'"),
     (dict(duration=-1.0), '--duration must be > 0'),
     (dict(params='/nonexistent.yaml'), 'not found'),
     (dict(set='rig', lockstep=True), '--lockstep needs the simulated plant'),
+    (dict(backend='sim'), 'the sim set has no DAQ'),
 ])
 def test_bad_launch_arguments_are_usage_errors(kw, message):
     with pytest.raises(RipToolError, match=message):

@@ -1,21 +1,39 @@
-# Rig set (rip launch rig): the paper's experimental gains (Section 4.2) at the rig's 100 Hz.
-# The driver's own parameters (/rip/driver) are documented by rip_driver.
+# Rig set (rip launch rig): driver, reference and controller at 250 Hz.
+#
+# The paper's rig sampled at 100 Hz. In the realistic simulation (4000 counts/rev encoders,
+# velocities differenced from counts) balance and tracking hold at 100 Hz (scenario
+# rig-100hz), but the catch after an energy swing-up is hit-or-miss there; from 200 Hz on
+# it catches every time (rip scenario run swing-up --set sample_rate=250). So this set runs
+# at 250 Hz; paper_rig.yaml has the paper's own 100 Hz experiment.
+#
+# Gains: the paper's simulation gains. Its experimental gains (k1=2, k2=25, k3=75) put the
+# command at the 1 N m limit 72 % of the time in the 100 Hz simulation - the paper's u was
+# very likely amplifier volts, not N m, so its G and gains live on another scale.
+/rip/driver:
+  ros__parameters:
+    backend: nidaqmx       # or sim: rip launch rig --backend sim
+    sample_rate: 250.0     # Hz
+    velocity_cutoff_hz: 30.0   # Hz: one count per sample is 0.39 rad/s at 250 Hz
+    torque_limit: 1.0      # N m
+    arm_soft_limit: 3.0    # rad, latched fault beyond it (reset: driver/reset)
+
 /rip/reference:
   ros__parameters:
     type: sine
     amplitude: 0.5      # rad
-    frequency: 1.0      # rad/s
-    rate: 100.0         # Hz, the rig's sample rate
+    frequency: 0.5      # rad/s, the paper's experimental case 2
+    rate: 250.0         # Hz
 
 /rip/controller:
   ros__parameters:
-    k1: 2.0
-    k2: 25.0
-    k3: 75.0
-    K_f: -0.85
-    K_g: -0.65
-    k_wf: 0.45
-    k_wg: 0.5
+    k1: 1.0
+    k2: 5.0
+    k3: 18.0
+    K_f: -10.0
+    K_g: -2.5
+    k_wf: 0.1
+    k_wg: 0.35
     law: adaptive
-    stale_timeout: 0.05     # s: five samples at 100 Hz
+    u_max: 1.0              # N m
+    stale_timeout: 0.05     # s
     diagnostics_rate: 100.0 # Hz

@@ -2,7 +2,8 @@
 
 Sets (NODE_SETS):
   sim  plant (rip_sim), reference and controller (rip_controller); params/sim.yaml
-  rig  the DAQ driver (rip_driver) in place of the plant; params/rig.yaml (the rig's gains)
+  rig  the DAQ driver (rip_driver) in place of the plant; params/rig.yaml (250 Hz);
+       --backend nidaqmx (the card, default of rig.yaml) or sim (the model behind the driver)
 
 Every node runs as `python -m MODULE --ros-args --params-file FILE -p NAME:=VALUE ...` in
 its own process group; its stdout and stderr come out here line by line, prefixed with the
@@ -61,6 +62,7 @@ class NodeSet:
     nodes: tuple[NodeSpec, ...]
     params_file: str             # default params file in rip_bringup/params
     lockstep: bool               # whether --lockstep is possible
+    backend_node: str | None = None   # the node whose `backend` parameter --backend sets
 
 
 RECORDER = NodeSpec('recorder', 'rip_bag.recorder_node')
@@ -71,7 +73,7 @@ NODE_SETS = {
     'sim': NodeSet((NodeSpec('plant', 'rip_sim.plant_node', clock_source=True),
                     _REFERENCE, _CONTROLLER), 'sim.yaml', lockstep=True),
     'rig': NodeSet((NodeSpec('driver', 'rip_driver.driver_node'), _REFERENCE, _CONTROLLER),
-                   'rig.yaml', lockstep=False),
+                   'rig.yaml', lockstep=False, backend_node='driver'),
 }
 
 
@@ -117,6 +119,9 @@ def plan(args) -> tuple[tuple[NodeSpec, ...], Path, dict[str, dict[str, object]]
     node_set = NODE_SETS[args.set]
     nodes = node_set.nodes + ((RECORDER,) if args.record is not None else ())
     node_args = {RECORDER.name: ('-o', args.record)} if args.record else {}
+    if args.backend and node_set.backend_node is None:
+        raise UsageError(f'--backend selects the DAQ backend of the rig set; the {args.set} '
+                         'set has no DAQ')
     if args.lockstep and not node_set.lockstep:
         raise UsageError(f'--lockstep needs the simulated plant; the {args.set} set has none')
     if args.duration is not None and not args.duration > 0.0:
@@ -137,6 +142,8 @@ def plan(args) -> tuple[tuple[NodeSpec, ...], Path, dict[str, dict[str, object]]
                     **({'stop_time': args.duration} if args.duration else {}))
             else:
                 parameters[spec.name]['use_sim_time'] = True
+    if args.backend:
+        parameters[node_set.backend_node]['backend'] = args.backend
     for node, values in node_overrides(args.assignments, names).items():
         parameters[node].update(values)
     return nodes, params_file, parameters, node_args
@@ -157,6 +164,8 @@ def add_parser(subparsers) -> None:
     p.add_argument('--record', nargs='?', const='', metavar='DIR',
                    help='also record the graph into an MCAP bag (in DIR, else the recorder\'s '
                         'default place)')
+    p.add_argument('--backend', choices=('nidaqmx', 'sim'), help='rig set: the DAQ backend '
+                   '(nidaqmx = the NI card, sim = the plant model behind the same driver)')
     p.add_argument('--set', dest='assignments', action='append', metavar='NODE.PARAM=VALUE',
                    help='parameter override, e.g. --set controller.k3=20 (repeatable)')
     p.set_defaults(run=run)

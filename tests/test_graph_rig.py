@@ -1,0 +1,65 @@
+"""The rig set on the simulated DAQ: `rip launch rig --backend sim` as a user runs it.
+
+Driver (sim backend), reference and controller as separate processes at the rig set's
+250 Hz; the controller and reference nodes are the very ones of the sim set. Like
+test_graph_sim.py, the set starts with autostart off and the probe starts the swing-up once
+it sees the hanging pendulum, and the controller's stale timeout is relaxed for a loaded
+machine (the driver's own watchdog keeps its default).
+"""
+
+import bisect
+import math
+import signal
+import time
+
+import numpy as np
+from sensor_msgs.msg import JointState
+from std_msgs.msg import String
+from trajectory_msgs.msg import JointTrajectoryPoint
+
+from graph_helpers import DEEP, RIP, ParameterServices, no_traceback, states, wrap
+from rip_msgs import names
+from rip_msgs.convert import reference_to_tuple
+from rip_msgs.qos import LATCHED_QOS
+from rosgraph import NodeProcess, Probe, wait_until
+
+
+def test_rig_set_on_the_sim_backend_swings_up_balances_and_tracks(tmp_path):
+    probe = Probe('rig_probe')
+    js = probe.subscribe(JointState, names.JOINT_STATES, DEEP)
+    refs = probe.subscribe(JointTrajectoryPoint, names.REFERENCE, DEEP)
+    mode = probe.subscribe(String, names.MODE, LATCHED_QOS)
+    fault = probe.subscribe(String, names.DRIVER_FAULT, LATCHED_QOS)
+    launch = NodeProcess([*RIP, 'launch', 'rig', '--backend', 'sim', '--set',
+                          'controller.autostart=false', '--set', 'controller.stale_timeout=0.5'],
+                         tmp_path, 'launch')
+    services = ParameterServices()
+    try:
+        assert wait_until(lambda: js and probe.snapshot(mode), 15.0), launch.stderr[-2000:]
+        first = states(probe.snapshot(js))[0]
+        assert abs(first[2][1] - math.pi) < 0.01, 'the driver reads the hanging pendulum as pi'
+        answer = services.call_trigger('/rip/' + names.CONTROLLER_START)
+        assert answer.success, answer.message
+        seen = lambda: [m.data for _, m in probe.snapshot(mode)]   # noqa: E731
+        assert wait_until(lambda: 'BALANCE' in seen(), 15.0), (seen(), launch.stderr[-3000:])
+        caught = next(t for t, m in probe.snapshot(mode) if m.data == 'BALANCE')
+        time.sleep(max(0.0, caught + 8.0 - time.monotonic()))
+        assert [m.data for t, m in probe.snapshot(mode) if t >= caught] == ['BALANCE']
+        window = [s for s in states(probe.snapshot(js)) if s[0] >= caught + 3.0]
+        assert len(window) > 0.8 * 250 * 5, 'joint_states at about 250 Hz'
+        assert max(abs(wrap(s[2][1])) for s in window) < 0.15
+        points = probe.snapshot(refs)
+        ref_times = [t for t, _ in points]
+        errors = [reference_to_tuple(points[bisect.bisect_right(ref_times, t) - 1][1])[0] - x[0]
+                  for t, _, x, _ in window]
+        assert float(np.sqrt(np.mean(np.square(errors)))) < 0.15, 'arm does not follow q_d'
+        # watchdog trips of a loaded machine come and go; a latched fault would end the run
+        faults = [m.data for _, m in probe.snapshot(fault)]
+        assert not any('soft limit' in f for f in faults), faults
+        launch.send(signal.SIGINT)
+        assert launch.wait(30) == 0, launch.stderr[-2000:]
+        assert no_traceback(launch.stdout, launch.stderr)
+    finally:
+        services.close()
+        launch.stop()
+        probe.close()
