@@ -17,6 +17,7 @@ from rip_bringup.errors import RipToolError
 COMMAND_MODULES = (
     'rip_bringup.simulate',
     'rip_bringup.scenarios',
+    'rip_bringup.bag',
     'rip_bringup.launch',
     'rip_bringup.param',
     'rip_bringup.rig',

@@ -1,0 +1,152 @@
+"""Player: republish a bag's messages with their recorded timing (`rip bag play`).
+
+Timing: with first = log time of the first message played (at or after --start s from the
+bag's start), message i is published at wall time t0 + (log_time_i - first) / rate, t0
+being when playing starts. A message already due is published at once (no skipping).
+Bytes: the recorded CDR bytes are published as they are (rclpy publishes bytes raw).
+QoS: per topic from the recorded offered_qos_profiles (rip_bag.qos.play_qos): reliability
+and durability as offered, latched topics latched.
+Clock (--clock HZ): rosgraph_msgs/Clock on /clock at HZ with the bag time
+first + (now - t0) * rate; a /clock recorded in the bag is then not replayed.
+--loop plays the selection again and again; SIGINT/SIGTERM stop it between two messages.
+Before the first message the player may wait (up to `wait_s`) until every topic has a
+subscriber, and after the last one it waits (up to ACK_TIMEOUT_S) until reliable
+subscribers acknowledged everything.
+"""
+
+from __future__ import annotations
+
+import time
+
+import rclpy
+from rclpy.duration import Duration
+from rclpy.executors import ExternalShutdownException
+from rosgraph_msgs.msg import Clock
+
+from rip_bag import qos
+from rip_bag.errors import BagError, UnknownTypeError
+from rip_bag.msgdef import message_class
+from rip_bag.reader import BagReader
+from rip_msgs import convert, names
+
+ACK_TIMEOUT_S = 3.0
+MATCH_SETTLE_S = 0.3
+_MAX_SLEEP_S = 0.05   # longest single sleep, so a shutdown is seen quickly
+
+
+class Stopped(Exception):
+    """The ROS context was shut down (SIGINT/SIGTERM) while playing."""
+
+
+class Player:
+    """Plays `topics` (all if None) of an open bag through `node`'s publishers."""
+
+    def __init__(self, node, bag: BagReader, topics: list[str] | None = None,
+                 rate: float = 1.0, start_s: float = 0.0, loop: bool = False,
+                 clock_hz: float | None = None) -> None:
+        if not rate > 0:
+            raise ValueError(f'rate must be > 0, got {rate}')
+        self.node = node
+        self.bag = bag
+        self.rate = rate
+        self.start_ns = bag.start_ns + int(start_s * 1e9)
+        self.loop = loop
+        self.log = node.get_logger()
+        wanted = set(bag.topics) if topics is None else {names.qualified(t) for t in topics}
+        missing = wanted - set(bag.topics)
+        if missing:
+            raise BagError(f'{bag.paths.mcap} has no topic {", ".join(sorted(missing))}')
+        if clock_hz:
+            wanted.discard(names.CLOCK)
+        self.publishers = {}
+        for name in sorted(wanted):
+            topic = bag.topics[name]
+            try:
+                cls = message_class(topic.type)
+            except UnknownTypeError as exc:
+                self.log.warning(f'not playing {name}: {exc}')
+                continue
+            self.publishers[name] = node.create_publisher(cls, name,
+                                                          qos.play_qos(topic.offered_qos))
+        self.clock = node.create_publisher(Clock, names.CLOCK, 10) if clock_hz else None
+        self.clock_period_ns = int(1e9 / clock_hz) if clock_hz else 0
+        self._next_clock = 0
+        self.published = 0
+
+    def wait_for_subscribers(self, timeout_s: float) -> bool:
+        """Wait until every played topic has a subscriber, then MATCH_SETTLE_S more (the
+        subscriber may see the match later than the publisher, and a volatile reader drops
+        what was sent before); False on timeout."""
+        deadline = time.monotonic() + timeout_s
+        while any(p.get_subscription_count() == 0 for p in self.publishers.values()):
+            if time.monotonic() > deadline or not self.node.context.ok():
+                return False
+            time.sleep(0.01)
+        time.sleep(MATCH_SETTLE_S)
+        return True
+
+    def run(self) -> int:
+        """Play (again and again with loop) until done or stopped; messages published."""
+        try:
+            while True:
+                self._play_once()
+                if not self.loop:
+                    break
+        except Stopped:
+            return self.published
+        deadline = time.monotonic() + ACK_TIMEOUT_S
+        for pub in self.publishers.values():
+            pub.wait_for_all_acked(Duration(seconds=max(0.0, deadline - time.monotonic())))
+        return self.published
+
+    def _play_once(self) -> None:
+        t0 = time.monotonic_ns()
+        self._next_clock = t0
+        first = None
+        for msg in self.bag.raw(list(self.publishers), self.start_ns):
+            if first is None:
+                first = msg.log_time
+            self._wait_until(t0, first, msg.log_time)
+            self.publishers[msg.topic].publish(msg.data)
+            self.published += 1
+
+    def _wait_until(self, t0: int, first: int, log_time: int) -> None:
+        """Sleep until log_time is due (see the module doc), publishing /clock meanwhile."""
+        due = t0 + int((log_time - first) / self.rate)
+        while True:
+            if not self.node.context.ok():
+                raise Stopped()
+            now = time.monotonic_ns()
+            if self.clock is not None and now >= self._next_clock:
+                bag_ns = first + int((now - t0) * self.rate)
+                self.clock.publish(Clock(clock=convert.ns_to_time(bag_ns)))
+                self._next_clock += self.clock_period_ns
+            if now >= due:
+                return
+            wake = min(due, self._next_clock) if self.clock is not None else due
+            time.sleep(min((wake - now) / 1e9, _MAX_SLEEP_S))
+
+
+def play(path: str, topics: list[str] | None = None, rate: float = 1.0, start_s: float = 0.0,
+         loop: bool = False, clock_hz: float | None = None, wait_s: float | None = None,
+         ros_args: list[str] | None = None) -> int:
+    """Open the bag, play it through a node names.PLAYER_NODE in /rip; messages published.
+    BagError if the bag cannot be read or lacks a topic, or no subscriber came in wait_s."""
+    with BagReader(path) as bag:
+        rclpy.init(args=ros_args)
+        node = None
+        try:
+            node = rclpy.create_node(names.PLAYER_NODE, namespace=names.NAMESPACE)
+            player = Player(node, bag, topics, rate, start_s, loop, clock_hz)
+            if wait_s is not None and not player.wait_for_subscribers(wait_s):
+                if not node.context.ok():
+                    return 0
+                raise BagError(f'not every topic had a subscriber after {wait_s:g} s')
+            try:
+                return player.run()
+            except (KeyboardInterrupt, ExternalShutdownException):
+                return player.published
+        finally:
+            if node is not None:
+                node.destroy_node()
+            rclpy.try_shutdown()
