@@ -3,8 +3,8 @@
 Control loop (joint_states, torque_cmd, reference, disturbance):
   RELIABLE - over loopback/shared memory a retransmission costs microseconds, and lock-step
   simulation must never lose the command that releases the next plant step.
-  Publishers keep the last 10 samples so a recorder that is a moment late still gets every
-  sample; loop subscribers keep only the newest one, because a controller must act on the
+  Publishers keep the last 100 samples (100 ms at 1 kHz) so a recorder stalled for a
+  moment still gets every sample - with 10, a 10 ms stall lost samples unannounced; loop subscribers keep only the newest one, because a controller must act on the
   current state and a plant on the current command, never work through a queue of stale
   ones. VOLATILE: a late joiner gets no old sample.
 
@@ -14,7 +14,7 @@ node or tool that starts later learns the current mode/fault at once.
 
 from rclpy.qos import (DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy)
 
-CONTROL_PUB_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10,
+CONTROL_PUB_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=100,
                              reliability=ReliabilityPolicy.RELIABLE,
                              durability=DurabilityPolicy.VOLATILE)
 
