@@ -5,20 +5,30 @@
                    [--wait-for-subscribers [S]]
   rip bag info BAG
   rip bag recover BAG
+  rip bag analyze BAG [--json] [--plot DIR] [--csv DIR] [--score-from S]
+  rip bag rerun BAG [--set KEY=VALUE ...] [--json]
 
 BAG is a bag directory or its .mcap file. Bags open in `ros2 bag`, Foxglove, PlotJuggler,
 the `mcap` tools and the `rosbags` library. A bag whose recorder was killed is repaired in
-place by `rip bag recover`.
+place by `rip bag recover`. `analyze` computes the run's metrics (rip_analysis) and loop
+timing from a bag, `rerun` steps the recorded controller over the recorded samples and
+compares its commands with the recorded torque_cmd (rules: rip_bag.analysis, rip_bag.rerun).
 """
 
 from __future__ import annotations
 
 import argparse
-from contextlib import contextmanager
+import json
+import sys
+from contextlib import contextmanager, nullcontext
+
+import yaml
 
 from rip_bag.errors import BagError
 from rip_bag.options import add_play_arguments, add_record_arguments
-from rip_bringup.errors import InputFileError
+from rip_bringup.errors import InputFileError, UsageError
+
+PROGRESS_MIN_MESSAGES = 50_000   # a progress bar on stderr for selections this large (or a TTY)
 
 
 def add_parser(subparsers) -> None:
@@ -39,6 +49,20 @@ def add_parser(subparsers) -> None:
     recover = actions.add_parser('recover', help='make a cut-off recording readable, in place')
     recover.add_argument('bag', metavar='BAG', help='bag directory or its .mcap file')
     recover.set_defaults(run=run_recover)
+    analyze = actions.add_parser('analyze', help='metrics, loop timing, figures and CSV of a run')
+    analyze.add_argument('bag', metavar='BAG', help='bag directory or its .mcap file')
+    analyze.add_argument('--json', action='store_true', help='one JSON object (NaN -> null)')
+    analyze.add_argument('--plot', metavar='DIR', help='write the figures into DIR')
+    analyze.add_argument('--csv', metavar='DIR', help='write one CSV per topic into DIR')
+    analyze.add_argument('--score-from', type=float, default=0.0, metavar='S',
+                         help='scoring window starts at S seconds after the first sample')
+    analyze.set_defaults(run=run_analyze)
+    rerun = actions.add_parser('rerun', help='re-run the recorded controller, compare commands')
+    rerun.add_argument('bag', metavar='BAG', help='bag directory or its .mcap file')
+    rerun.add_argument('--set', action='append', default=[], metavar='KEY=VALUE',
+                       help='override a controller parameter (YAML value), e.g. k3=30')
+    rerun.add_argument('--json', action='store_true', help='one JSON object')
+    rerun.set_defaults(run=run_rerun)
 
 
 def run_record(args) -> int:
@@ -70,6 +94,84 @@ def run_recover(args) -> int:
     with _bag_errors():
         print(recover(args.bag).format())
     return 0
+
+
+def run_analyze(args) -> int:
+    from rip_analysis.metrics import finite_or_none
+    from rip_bag import analysis
+    from rip_bag.csv_export import CsvExport
+    from rip_bag.reader import BagReader
+    with _bag_errors(), BagReader(args.bag) as bag:
+        export = (CsvExport(args.csv, {n: t.type for n, t in bag.topics.items()})
+                  if args.csv else None)
+        with export or nullcontext():
+            rec = analysis.read_recording(bag, _progress_bar(), export)
+        result = analysis.analyze(rec, args.score_from)
+        if args.plot and len(rec.stamp_ns):
+            from rip_analysis.plots import write_figures
+            result['figures'] = [str(p) for p in write_figures(
+                analysis.series(rec), args.plot, bag.paths.directory.name, analysis.events(rec))]
+        if export is not None:
+            result['csv'] = [str(p) for p in export.paths]
+    if args.json:
+        print(json.dumps(finite_or_none(result)))
+    else:
+        print(_table(result))
+    return 0
+
+
+def run_rerun(args) -> int:
+    from rip_analysis.metrics import finite_or_none
+    from rip_bag.analysis import read_recording
+    from rip_bag.reader import BagReader
+    from rip_bag.rerun import rerun
+    from rip_controller.errors import GainError
+    overrides = {}
+    for item in args.set:
+        key, sep, value = item.partition('=')
+        if not sep or not key:
+            raise UsageError(f'--set takes KEY=VALUE, got {item!r}')
+        overrides[key.strip()] = yaml.safe_load(value)
+    with _bag_errors(), BagReader(args.bag) as bag:
+        rec = read_recording(bag, _progress_bar())
+    try:
+        result = rerun(rec, overrides)
+    except GainError as exc:
+        raise UsageError(f'controller parameters rejected: {exc}') from None
+    print(json.dumps(finite_or_none(result.as_dict())) if args.json else result.format())
+    return 0
+
+
+def _progress_bar():
+    """A BagReader progress callback drawing one \\r-updated line on stderr, or None."""
+    tty = sys.stderr.isatty()
+
+    def draw(done: int, total: int) -> None:
+        if not (tty or total > PROGRESS_MIN_MESSAGES) or not total:
+            return
+        width = 30
+        filled = width * done // total
+        sys.stderr.write(f'\r[{"#" * filled}{"." * (width - filled)}] {done}/{total} messages')
+        if done >= total:
+            sys.stderr.write('\n')
+        sys.stderr.flush()
+    return draw
+
+
+def _table(result: dict, indent: str = '') -> str:
+    lines = []
+    for key, value in result.items():
+        if isinstance(value, dict):
+            lines += [f'{indent}{key}', _table(value, indent + '  ')]
+        elif isinstance(value, list):
+            lines.append(f'{indent}{key:<28} {len(value)}')
+            lines += [f'{indent}  ' + (' '.join(map(str, v.values())) if isinstance(v, dict)
+                                       else str(v)) for v in value]
+        elif isinstance(value, float):
+            lines.append(f'{indent}{key:<28} {value:.6g}')
+        else:
+            lines.append(f'{indent}{key:<28} {value}')
+    return '\n'.join(lines)
 
 
 @contextmanager

@@ -1,0 +1,140 @@
+"""`rip bag analyze` on a long 1 kHz bag against reading the same bag with `rosbags` alone.
+
+    python benchmarks/bag_analyze.py [--duration S]      (default 600 s: 10 minutes)
+
+Makes the bag without running ROS for S seconds: a headless closed-loop run of the sim
+set-up (rip_controller.closed_loop, ClosedLoopSetup(duration=S)) written with rip_bag's
+BagWriter as the lock-step graph would record it - joint_states (effort = the torque applied
+before the sample), torque_cmd and reference per sample, controller/mode on change, the seven
+diagnostics at 100 Hz, rip_params of the controller - CDR from rclpy.serialization and
+rip_msgs.convert. Then times, in the same run: `rip bag analyze BAG --json` as a user runs
+it (wall time of the process, messages per second over the bag's messages), and rosbags'
+AnyReader with deserialize of every message. Prints measured figures only.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+from rclpy.serialization import serialize_message
+
+from rip_bag import layout
+from rip_bag.analysis import CONTROLLER
+from rip_bag.bag_metadata import Topic
+from rip_bag.msgdef import message_definition
+from rip_bag.runinfo import PARAMS_RECORD, params_record
+from rip_bag.writer import BagWriter
+from rip_controller.closed_loop import ClosedLoopSetup, run_closed_loop
+from rip_controller.reference import ReferenceGenerator
+from rip_msgs import names
+from rip_msgs.convert import make_float, make_joint_state, make_reference, make_string
+
+START_NS = 1_800_000_000 * 10**9   # stamps and log times start here [ns since the epoch]
+LATENCY_NS = 200_000               # receive time - stamp [ns]
+DIAGNOSTICS_EVERY = 10             # samples between two diagnostics (100 Hz)
+
+
+def write_bag(directory: Path, duration: float) -> tuple[int, float]:
+    """(messages written, seconds of headless simulation) of the bag at `directory`."""
+    setup = ClosedLoopSetup(duration=duration)
+    run = run_closed_loop(setup)
+    s = run.series
+    generator = ReferenceGenerator(setup.reference)
+    period_ns = round(1e9 * setup.sensors.sample_period)
+    types = {names.JOINT_STATES: 'sensor_msgs/msg/JointState',
+             names.TORQUE_CMD: 'std_msgs/msg/Float64',
+             names.REFERENCE: 'trajectory_msgs/msg/JointTrajectoryPoint',
+             names.MODE: 'std_msgs/msg/String',
+             **{names.diagnostic_topic(d): 'std_msgs/msg/Float64' for d in names.DIAGNOSTICS}}
+    count = 0
+    with BagWriter(layout.new_bag(directory)) as bag:
+        channels = {t: bag.add_topic(Topic(names.qualified(t), ty), message_definition(ty))
+                    for t, ty in types.items()}
+        flat = setup.controller.flat()
+        bag.add_metadata(PARAMS_RECORD, params_record(
+            CONTROLLER, {**flat, 'autostart': True, 'use_sim_time': True}))
+
+        def put(topic: str, msg, log_ns: int) -> None:
+            nonlocal count
+            bag.write(channels[topic], serialize_message(msg), log_ns, log_ns)
+            count += 1
+        mode = None
+        applied = 0.0
+        for k in range(len(s['time'])):
+            stamp = START_NS + k * period_ns
+            log_ns = stamp + LATENCY_NS
+            t = k * period_ns / 1e9
+            put(names.REFERENCE, make_reference(t, *generator.sample(t)), log_ns - 1000)
+            put(names.JOINT_STATES, make_joint_state(
+                stamp, (s['q1'][k], s['q2'][k], s['dq1'][k], s['dq2'][k]), applied), log_ns)
+            put(names.TORQUE_CMD, make_float(s['torque'][k]), log_ns + 1000)
+            applied = float(s['torque'][k])
+            if s['mode'][k] != mode:
+                mode = s['mode'][k]
+                put(names.MODE, make_string(names.MODES[int(mode)]), log_ns + 2000)
+            if k % DIAGNOSTICS_EVERY == 0:
+                for d in names.DIAGNOSTICS:
+                    put(names.diagnostic_topic(d), make_float(float(s[d][k])), log_ns + 3000)
+    return count, run.wall_time_s
+
+
+def rosbags_read(directory: Path) -> tuple[int, int]:
+    """(messages read and deserialized by rosbags' AnyReader, of which it refused after
+    decoding for trailing bytes). rclpy's serialize_message pads a JointTrajectoryPoint
+    to 68 bytes where the graph's messages have 64; rosbags decodes it, then raises
+    'CDR message size mismatch' - the work is done, the message is counted as refused."""
+    from rosbags.highlevel import AnyReader, AnyReaderError
+    n = refused = 0
+    with AnyReader([directory]) as reader:
+        for connection, _, raw in reader.messages():
+            try:
+                reader.deserialize(raw, connection.msgtype)
+            except AnyReaderError:
+                refused += 1
+            n += 1
+    return n, refused
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__,
+                                     formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument('--duration', type=float, default=600.0, help='simulated seconds')
+    args = parser.parse_args()
+    with tempfile.TemporaryDirectory() as tmp:
+        bag = Path(tmp) / 'long'
+        started = time.perf_counter()
+        count, sim_wall = write_bag(bag, args.duration)
+        made = time.perf_counter() - started
+        size = (bag / 'long_0.mcap').stat().st_size
+        print(f'bag: {args.duration:g} s at 1 kHz, {count} messages, {size / 2**20:.1f} MiB, '
+              f'made in {made:.1f} s (headless simulation {sim_wall:.1f} s)')
+
+        started = time.perf_counter()
+        result = subprocess.run([sys.executable, '-m', 'rip_bringup.cli', 'bag', 'analyze',
+                                 str(bag), '--json'], capture_output=True, text=True)
+        analyze = time.perf_counter() - started
+        if result.returncode != 0:
+            print(result.stderr, file=sys.stderr)
+            return 1
+        metrics = json.loads(result.stdout)
+        print(f'rip bag analyze: {analyze:.2f} s wall, {count / analyze:,.0f} messages/s '
+              f'(samples {metrics["loop_timing"]["samples"]}, rms_e1 '
+              f'{metrics["rms_e1_rad"]:.4f} rad)')
+
+        started = time.perf_counter()
+        read, refused = rosbags_read(bag)
+        plain = time.perf_counter() - started
+        print(f'rosbags AnyReader + deserialize: {plain:.2f} s wall, {read / plain:,.0f} '
+              f'messages/s ({read} messages, {refused} refused for trailing padding)')
+        print(f'ratio analyze / rosbags read: {analyze / plain:.2f}')
+    return 0
+
+
+if __name__ == '__main__':
+    raise SystemExit(main())

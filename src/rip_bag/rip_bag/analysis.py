@@ -1,0 +1,235 @@
+"""A recorded run as the analysis core sees it: series, events, loop timing, metrics.
+
+One pass over the bag (BagReader.messages, in log-time order) collects the loop topics into
+a Recording; everything else is numpy on it. Alignment rules, all on the joint_states
+samples (one row per sample, in log-time order; a sample whose stamp is not newer than an
+earlier one - a lock-step resend - is dropped, as the controller node ignores it):
+
+  time       stamp - first stamp [s]
+  q1 .. dq2  the sample's state; torque = its effort[0], the torque applied *before* it [N m]
+  q_d        paired (the controller ran on sim time): the reference point whose time is
+             within MATCH_TOLERANCE_NS of the stamp; otherwise, and for a stamp without a
+             point, the latest reference by log time at the sample's log time (0 before the
+             first) - the controller node's own rules
+  mode       the latest controller/mode by log time at the sample's log time (IDLE before)
+  y .. Wg_norm   the latest diagnostic by log time, NaN before the first
+
+Events: parameter changes from /parameter_events (changed and new parameters), labelled
+'<node> <name>=<value>', at log time - first sample's log time [s].
+Loop timing: from the stamps (period p50/p99/max, jitter = std of the period, gaps longer
+than 1.5 median periods) and command coverage = torque_cmd count / joint_states count.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import yaml
+
+from rip_analysis.metrics import run_metrics
+from rip_msgs import names
+
+JOINT_STATES = names.qualified(names.JOINT_STATES)
+TORQUE_CMD = names.qualified(names.TORQUE_CMD)
+REFERENCE = names.qualified(names.REFERENCE)
+MODE = names.qualified(names.MODE)
+DIAGNOSTIC_TOPICS = {names.qualified(names.diagnostic_topic(d)): d for d in names.DIAGNOSTICS}
+CONTROLLER = f'{names.NAMESPACE}/{names.CONTROLLER_NODE}'
+LOOP_TOPICS = (JOINT_STATES, TORQUE_CMD, REFERENCE, MODE, names.PARAMETER_EVENTS,
+               *DIAGNOSTIC_TOPICS)
+MATCH_TOLERANCE_NS = 1000   # as rip_controller.controller_node: a point within 1 us is paired
+GAP_FACTOR = 1.5            # a period longer than this many median periods is a gap
+DEFAULT_U_MAX = 1.0         # N m, when the bag has no controller parameters
+
+
+@dataclass
+class ParameterChange:
+    log_ns: int
+    node: str
+    values: dict[str, object]
+
+
+@dataclass
+class Recording:
+    """The loop topics of one bag; times in ns, arrays in log-time order."""
+    sample_log_ns: np.ndarray      # joint_states receive times
+    stamp_ns: np.ndarray
+    state: np.ndarray              # (n, 4) q1, q2, dq1, dq2 [rad, rad/s]
+    effort: np.ndarray             # applied arm torque [N m]
+    reference_log_ns: np.ndarray
+    reference_ns: np.ndarray       # the time each point is for
+    reference: np.ndarray          # (m, 3) q_d, q_d', q_d''
+    command_log_ns: np.ndarray
+    command: np.ndarray            # torque_cmd [N m]
+    mode_log_ns: np.ndarray
+    mode: list[str]
+    diagnostics: dict[str, tuple[np.ndarray, np.ndarray]]   # name: (log_ns, value)
+    changes: list[ParameterChange]
+    params: dict[str, tuple[int, dict[str, object]]]        # node: (record time ns, flat)
+    resent: int = 0                # joint_states dropped: stamp not newer than an earlier one
+
+    @property
+    def paired(self) -> bool:
+        """Whether the controller paired references by stamp (it ran on sim time)."""
+        return bool(self.params.get(CONTROLLER, (0, {}))[1].get('use_sim_time', False))
+
+
+def flat_parameters(text: str) -> dict[str, dict[str, object]]:
+    """`ros2 param dump` YAML -> {node: {dotted.name: value}}."""
+    out = {}
+    for node, body in (yaml.safe_load(text) or {}).items():
+        flat: dict[str, object] = {}
+
+        def walk(prefix: str, value) -> None:
+            if isinstance(value, dict):
+                for k, v in value.items():
+                    walk(f'{prefix}{k}.', v)
+            else:
+                flat[prefix[:-1]] = tuple(value) if isinstance(value, list) else value
+        walk('', (body or {}).get('ros__parameters', {}))
+        out[node] = flat
+    return out
+
+
+def read_recording(bag, progress=None, on_message=None) -> Recording:
+    """The Recording of an open BagReader; `on_message(topic, log_ns, msg)` sees every message
+    read (e.g. a CSV export), `progress(done, total)` as BagReader.raw."""
+    from rclpy.parameter import parameter_value_to_python
+    from rip_msgs.convert import joint_state_to_tuple, reference_time_ns, reference_to_tuple
+
+    js, refs, cmds, modes, changes = [], [], [], [], []
+    diags = {d: [] for d in names.DIAGNOSTICS}
+    topics = None if on_message is not None else [t for t in LOOP_TOPICS if t in bag.topics]
+    for topic, log_ns, msg in bag.messages(topics, progress=progress):
+        if on_message is not None:
+            on_message(topic, log_ns, msg)
+        if topic == JOINT_STATES:
+            stamp, state, effort = joint_state_to_tuple(msg)
+            js.append((log_ns, stamp, *state, effort))
+        elif topic == REFERENCE:
+            refs.append((log_ns, reference_time_ns(msg), *reference_to_tuple(msg)))
+        elif topic == TORQUE_CMD:
+            cmds.append((log_ns, msg.data))
+        elif topic == MODE:
+            modes.append((log_ns, msg.data))
+        elif topic in DIAGNOSTIC_TOPICS:
+            diags[DIAGNOSTIC_TOPICS[topic]].append((log_ns, msg.data))
+        elif topic == names.PARAMETER_EVENTS:
+            values = {p.name: parameter_value_to_python(p.value)
+                      for p in (*msg.new_parameters, *msg.changed_parameters)}
+            if values:
+                changes.append(ParameterChange(log_ns, msg.node, values))
+    params = {}
+    for name, record in bag.metadata():
+        if name == 'rip_params' and record.get('parameters'):
+            for node, flat in flat_parameters(record['parameters']).items():
+                params[node] = (int(record.get('time_ns', 0)), flat)
+    j = np.array(js, dtype=float).reshape(-1, 7)
+    stamps = _ints(js, 1)
+    newer = np.ones(len(js), dtype=bool)
+    newer[1:] = stamps[1:] > np.maximum.accumulate(stamps)[:-1]
+    js, j = [row for row, keep in zip(js, newer) if keep], j[newer]
+    r = np.array(refs, dtype=float).reshape(-1, 5)
+    c = np.array(cmds, dtype=float).reshape(-1, 2)
+    return Recording(
+        _ints(js, 0), _ints(js, 1), j[:, 2:6], j[:, 6], _ints(refs, 0), _ints(refs, 1),
+        r[:, 2:5], _ints(cmds, 0), c[:, 1], _ints(modes, 0), [m for _, m in modes],
+        {d: (_ints(rows, 0), np.array([v for _, v in rows], dtype=float))
+         for d, rows in diags.items()}, changes, params, int(np.sum(~newer)))
+
+
+def _ints(rows: list[tuple], column: int) -> np.ndarray:
+    """One column of `rows` as int64 (exact nanoseconds)."""
+    return np.array([row[column] for row in rows], dtype=np.int64)
+
+
+def latest_index(log_ns: np.ndarray, at_ns: np.ndarray) -> np.ndarray:
+    """Index of the latest of `log_ns` (sorted) at or before each of `at_ns`; -1 before any."""
+    return np.searchsorted(log_ns, at_ns, side='right') - 1
+
+
+def paired_index(point_ns: np.ndarray, stamp_ns: np.ndarray) -> np.ndarray:
+    """Index of a point whose time is within MATCH_TOLERANCE_NS of each stamp, else -1."""
+    if not len(point_ns):
+        return np.full(len(stamp_ns), -1)
+    order = np.argsort(point_ns, kind='stable')
+    sorted_ns = point_ns[order]
+    pos = np.clip(np.searchsorted(sorted_ns, stamp_ns), 0, len(sorted_ns) - 1)
+    best = pos.copy()
+    left = np.clip(pos - 1, 0, None)
+    closer = np.abs(sorted_ns[left] - stamp_ns) < np.abs(sorted_ns[pos] - stamp_ns)
+    best[closer] = left[closer]
+    ok = np.abs(sorted_ns[best] - stamp_ns) <= MATCH_TOLERANCE_NS
+    return np.where(ok, order[best], -1)
+
+
+def reference_indices(rec: Recording) -> np.ndarray:
+    """The reference row each sample met (rules in the module doc); -1 = zero reference."""
+    index = latest_index(rec.reference_log_ns, rec.sample_log_ns)
+    if rec.paired:
+        exact = paired_index(rec.reference_ns, rec.stamp_ns)
+        index = np.where(exact >= 0, exact, index)
+    return index
+
+
+def _latest(values: np.ndarray, log_ns: np.ndarray, at_ns: np.ndarray, before) -> np.ndarray:
+    index = latest_index(log_ns, at_ns)
+    return np.where(index >= 0, values[np.clip(index, 0, None)] if len(values) else before, before)
+
+
+def mode_indices(rec: Recording, at_ns: np.ndarray) -> np.ndarray:
+    """Index into names.MODES of the latest recorded mode at each of `at_ns` (IDLE before)."""
+    codes = np.array([names.MODES.index(m) for m in rec.mode], dtype=float)
+    return _latest(codes, rec.mode_log_ns, at_ns, 0.0)
+
+
+def series(rec: Recording) -> dict[str, np.ndarray]:
+    """The SERIES_FIELDS series of the run (rip_controller.closed_loop), one row per sample."""
+    ref = reference_indices(rec)
+    q_d = rec.reference[np.clip(ref, 0, None), 0] if len(rec.reference) else 0.0
+    q_d = np.where(ref >= 0, q_d, 0.0)
+    out = {'time': (rec.stamp_ns - (rec.stamp_ns[0] if len(rec.stamp_ns) else 0)) / 1e9}
+    for i, name in enumerate(('q1', 'q2', 'dq1', 'dq2')):
+        out[name] = rec.state[:, i]
+    out.update(q_d=q_d, torque=rec.effort, mode=mode_indices(rec, rec.sample_log_ns))
+    for name, (log_ns, values) in rec.diagnostics.items():
+        out[name] = _latest(values, log_ns, rec.sample_log_ns, np.nan)
+    return out
+
+
+def events(rec: Recording) -> list[tuple[float, str]]:
+    """(time [s] relative to the first sample, label) of the parameter changes in the run."""
+    if not len(rec.sample_log_ns):
+        return []
+    first = rec.sample_log_ns[0]
+    return [((c.log_ns - first) / 1e9, f'{c.node.rsplit("/", 1)[-1]} {k}={v}')
+            for c in rec.changes if c.log_ns >= first for k, v in c.values.items()]
+
+
+def loop_timing(rec: Recording) -> dict:
+    """Sample period statistics [s] from the stamps and the command coverage [1]."""
+    period = np.diff(rec.stamp_ns) / 1e9
+    out = {'samples': int(len(rec.stamp_ns)), 'resent_samples': rec.resent,
+           'commands': int(len(rec.command)),
+           'command_coverage': len(rec.command) / len(rec.stamp_ns) if len(rec.stamp_ns) else None}
+    if len(period):
+        p50 = float(np.median(period))
+        out.update(period_p50_s=p50, period_p99_s=float(np.percentile(period, 99)),
+                   period_max_s=float(period.max()), jitter_s=float(period.std()),
+                   gaps=int(np.sum(period > GAP_FACTOR * p50)))
+    return out
+
+
+def u_max(rec: Recording) -> float:
+    """The recorded controller's u_max [N m], DEFAULT_U_MAX without its parameters."""
+    return float(rec.params.get(CONTROLLER, (0, {}))[1].get('u_max', DEFAULT_U_MAX))
+
+
+def analyze(rec: Recording, score_from: float = 0.0) -> dict:
+    """run_metrics of the series plus the loop timing block (JSON-ready but for NaN)."""
+    if not len(rec.stamp_ns):
+        return {'loop_timing': loop_timing(rec)}
+    return {**run_metrics(series(rec), score_from, u_max(rec)), 'u_max_Nm': u_max(rec),
+            'loop_timing': loop_timing(rec),
+            'parameter_changes': [{'time_s': t, 'change': label} for t, label in events(rec)]}

@@ -1,0 +1,173 @@
+"""`rip bag analyze` and `rip bag rerun` on a recorded lock-step run and on the fixture.
+
+The run: `rip launch sim --lockstep --duration 8 --record DIR`, the sim set (paper gains,
+ideal sensors at 1 kHz, hanging start so swing-up, sine reference) - the headless
+ClosedLoopSetup(duration=8) defaults. Expected agreement with the headless run: the states
+are the headless ones (tests/test_graph_lockstep.py), so rms_e1 and max |q2| agree to
+METRIC_TOLERANCE (relative; measured: equal to the last digit); the bag's torque is the
+applied one (effort, one sample behind the command) and its mode the latest received before
+the sample (one or a few samples behind: the latched mode message takes its own path to
+the recorder), so rms_u agrees to 1e-2 relative, swing_up_time to MODE_LAG_S.
+The rerun must reproduce every recorded command to ROUND_OFF; this needs a bag without losses (the recorder's rip_recording says so), as in tests/test_bag_graph.py.
+"""
+
+import csv
+import dataclasses
+import json
+import shutil
+
+import numpy as np
+import pytest
+
+from bag_checks import FIXTURE, rip
+from graph_helpers import RIP
+from rip_analysis.metrics import run_metrics
+from rip_bag.analysis import (events, latest_index, paired_index, read_recording,
+                              series)
+from rip_bag.reader import BagReader
+from rip_bag.rerun import ROUND_OFF, rerun
+from rip_controller.closed_loop import ClosedLoopSetup, run_closed_loop
+from rosgraph import NodeProcess
+
+DURATION = 8.0
+METRIC_TOLERANCE = 1e-6
+MODE_LAG_S = 0.01        # the mode message reaches the recorder up to a few samples late
+MODE_AGREEMENT = 0.995   # per-sample mode agreement of the rerun, for the same reason
+
+
+@pytest.fixture(scope='module')
+def run(tmp_path_factory):
+    """(bag directory, headless metrics of the same set-up)."""
+    tmp = tmp_path_factory.mktemp('lockstep')
+    launch = NodeProcess([*RIP, 'launch', 'sim', '--lockstep',
+                          '--duration', str(DURATION), '--record', str(tmp / 'run')],
+                         tmp, 'launch')
+    try:
+        code = launch.wait(90)
+    finally:
+        launch.stop()
+    assert code == 0, launch.stderr[-3000:]
+    headless = run_metrics(run_closed_loop(ClosedLoopSetup(duration=DURATION)).series, 0.0, 1.0)
+    return tmp / 'run', headless
+
+
+def _json(*args):
+    result = rip('bag', *args)
+    assert result.returncode == 0, result.stderr
+    return json.loads(result.stdout)
+
+
+def _lost(bag) -> int:
+    with BagReader(bag) as reader:
+        return int(dict(reader.metadata())['rip_recording']['lost_total'])
+
+
+def test_analyze_agrees_with_the_headless_run(run):
+    bag, headless = run
+    got = _json('analyze', str(bag), '--json')
+    assert got['balanced'] is headless['balanced'] is True
+    for metric in ('rms_e1_rad', 'max_abs_q2_rad'):
+        assert got[metric] == pytest.approx(headless[metric], rel=METRIC_TOLERANCE)
+    assert got['rms_u_Nm'] == pytest.approx(headless['rms_u_Nm'], rel=1e-2)
+    assert abs(got['swing_up_time_s'] - headless['swing_up_time_s']) <= MODE_LAG_S
+    assert got['u_max_Nm'] == 1.0 and 0.0 < got['saturation_fraction'] < 1.0
+    timing = got['loop_timing']
+    assert timing['period_p50_s'] == pytest.approx(0.001)
+    if _lost(bag) == 0:
+        assert timing['samples'] == 8000 and timing['gaps'] == 0
+        assert timing['command_coverage'] == 1.0
+
+
+def test_analyze_writes_figures_and_one_csv_per_topic(run, tmp_path):
+    bag, _ = run
+    got = _json('analyze', str(bag), '--json', '--plot', str(tmp_path / 'fig'),
+                '--csv', str(tmp_path / 'csv'))
+    assert sorted(p.name for p in (tmp_path / 'fig').glob('*.png')) == ['adaptation.png',
+                                                                       'tracking.png']
+    with BagReader(bag) as reader:
+        counts = {name: t.message_count for name, t in reader.topics.items()}
+    with open(tmp_path / 'csv' / 'rip__joint_states.csv') as f:
+        rows = list(csv.reader(f))
+    assert rows[0] == ['log_time_ns', 'stamp_ns', 'q1', 'q2', 'dq1', 'dq2', 'effort']
+    timing = got['loop_timing']
+    recorded = timing['samples'] + timing['resent_samples']
+    assert len(rows) - 1 == counts['/rip/joint_states'] == recorded
+    assert len(got['csv']) == sum(1 for n in counts.values() if n)
+
+
+def test_rerun_reproduces_the_recorded_commands(run):
+    bag, _ = run
+    assert _lost(bag) == 0, 'the recorder reported losses (machine overloaded?)'
+    result = rip('bag', 'rerun', str(bag))
+    assert result.returncode == 0 and 'reproduced within round-off' in result.stdout
+    got = _json('rerun', str(bag), '--json')
+    assert got['compared'] == got['samples'] == 8000 and got['pairing'] == 'index'
+    assert got['max_abs_diff_Nm'] < ROUND_OFF and got['differing'] == 0
+    assert got['same_transitions'] and got['mode_agreement'] >= MODE_AGREEMENT
+
+
+def test_rerun_with_other_gains_reports_differences(run):
+    bag, _ = run
+    result = rip('bag', 'rerun', str(bag), '--set', 'k3=30')
+    assert result.returncode == 0 and 'NOT reproduced' in result.stdout
+    got = _json('rerun', str(bag), '--set', 'k3=30', '--json')
+    assert got['differing'] > 100 and got['max_abs_diff_Nm'] > 1e-3
+    assert got['overrides'] == {'k3': 30}
+
+
+def test_rerun_refuses_bad_gains_in_one_line():
+    result = rip('bag', 'rerun', str(FIXTURE), '--set', 'k1=-1')
+    assert result.returncode == 2 and 'Traceback' not in result.stderr
+    assert len(result.stderr.strip().splitlines()) == 1
+
+
+def test_analyze_of_a_truncated_bag_is_one_line_exit_2(tmp_path):
+    cut = tmp_path / 'cut'
+    cut.mkdir()
+    data = (FIXTURE / 'small_run_0.mcap').read_bytes()
+    (cut / 'cut_0.mcap').write_bytes(data[:len(data) // 2])
+    result = rip('bag', 'analyze', str(cut))
+    assert result.returncode == 2 and 'Traceback' not in result.stderr
+    lines = result.stderr.strip().splitlines()
+    assert len(lines) == 1 and 'is truncated' in lines[0], result.stderr
+
+
+def test_fixture_series_events_and_alignment():
+    with BagReader(FIXTURE) as bag:
+        rec = read_recording(bag)
+    s = series(rec)
+    assert len(s['time']) == 300 and s['time'][1] == pytest.approx(0.005)
+    assert np.allclose(s['q1'], 0.005 * np.arange(300))
+    assert list(np.unique(s['mode'])) == [0, 1, 2]          # IDLE, SWING_UP, BALANCE
+    assert np.isnan(s['y']).all()                           # no diagnostics recorded
+    (t, label), = events(rec)
+    assert label == 'fake_graph phase=second_half' and 0.0 < t < 1.5
+    # the fake graph is not on sim time: q_d is the latest reference by log time
+    idx = latest_index(rec.reference_log_ns, rec.sample_log_ns)
+    expected = np.where(idx >= 0, rec.reference[np.clip(idx, 0, None), 0], 0.0)
+    assert np.array_equal(s['q_d'], expected)
+
+
+def test_rerun_pairs_by_log_time_when_a_command_is_missing():
+    with BagReader(FIXTURE) as bag:
+        rec = read_recording(bag)
+    assert rerun(rec).pairing == 'index' and rerun(rec).compared == 300
+    lost = dataclasses.replace(rec, command_log_ns=np.delete(rec.command_log_ns, 10),
+                               command=np.delete(rec.command, 10))
+    result = rerun(lost)
+    assert result.pairing == 'log_time' and result.compared == 299 and result.samples == 300
+
+
+def test_paired_index_matches_within_a_microsecond():
+    points = np.array([3_000_000, 1_000_000, 2_000_400])
+    stamps = np.array([1_000_000, 2_000_000, 3_000_900, 5_000_000])
+    assert list(paired_index(points, stamps)) == [1, 2, 0, -1]
+
+
+def test_csv_of_the_fixture_has_a_header_per_type(tmp_path):
+    shutil.copytree(FIXTURE, tmp_path / 'small_run')
+    _json('analyze', str(tmp_path / 'small_run'), '--json', '--csv', str(tmp_path / 'csv'))
+    headers = {p.name: next(csv.reader(open(p))) for p in (tmp_path / 'csv').glob('*.csv')}
+    assert headers['rip__torque_cmd.csv'] == ['log_time_ns', 'data']
+    assert headers['rip__reference.csv'] == ['log_time_ns', 'time_ns', 'q_d', 'dq_d', 'ddq_d']
+    assert headers['parameter_events.csv'] == ['log_time_ns', 'node', 'name', 'value']
