@@ -143,17 +143,22 @@ def run_rerun(args) -> int:
 
 
 def _progress_bar():
-    """A BagReader progress callback drawing one \\r-updated line on stderr, or None."""
+    """A BagReader progress callback on stderr: a \r-updated bar on a terminal; elsewhere
+    (logs, CI) one line per tenth, and only for selections over PROGRESS_MIN_MESSAGES."""
     tty = sys.stderr.isatty()
+    printed = [-1]
 
     def draw(done: int, total: int) -> None:
-        if not (tty or total > PROGRESS_MIN_MESSAGES) or not total:
+        if not total or not (tty or total > PROGRESS_MIN_MESSAGES):
             return
         width = 30
         filled = width * done // total
-        sys.stderr.write(f'\r[{"#" * filled}{"." * (width - filled)}] {done}/{total} messages')
-        if done >= total:
-            sys.stderr.write('\n')
+        bar = f'[{"#" * filled}{"." * (width - filled)}] {done}/{total} messages'
+        if tty:
+            sys.stderr.write('\r' + bar + ('\n' if done >= total else ''))
+        elif 10 * done // total > printed[0]:
+            printed[0] = 10 * done // total
+            sys.stderr.write(bar + '\n')
         sys.stderr.flush()
     return draw
 
