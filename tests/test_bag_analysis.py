@@ -101,7 +101,10 @@ def test_rerun_reproduces_the_recorded_commands(run):
     result = rip('bag', 'rerun', str(bag))
     assert result.returncode == 0 and 'reproduced within round-off' in result.stdout
     got = _json('rerun', str(bag), '--json')
-    assert got['compared'] == got['samples'] == 8000 and got['pairing'] == 'index'
+    # the answer to the very last sample may miss the recording when the set stops; a
+    # lock-step resend answered twice makes the pairing go by receive time
+    assert got['samples'] == 8000 and got['compared'] >= 7998
+    assert got['pairing'] in ('index', 'log_time')
     assert got['max_abs_diff_Nm'] < ROUND_OFF and got['differing'] == 0
     assert got['same_transitions'] and got['mode_agreement'] >= MODE_AGREEMENT
 

@@ -15,8 +15,10 @@ Steps the core (rip_controller.supervisor.Controller) exactly as the controller 
   start      with autostart off, controller.start(t of the previous sample, 0 before any)
              before the first sample at which the recorded mode (latest by log time) has
              left IDLE
-Pairing of commands with samples: when there are as many torque_cmd as processed samples
-('index': the node publishes one per sample, in order - always so in lock-step), the k-th
+Pairing of commands with samples: when there are as many torque_cmd as processed samples, or
+one fewer with none received after the last sample (its answer missed the recording when
+the set stopped), the
+node published one per sample in order ('index', always so in lock-step) and the k-th
 command answers the k-th sample; otherwise ('log_time') each sample is answered by the
 first command received after it and before the next sample, and unanswered samples are
 not compared.
@@ -114,8 +116,10 @@ def rerun(rec: Recording, overrides: dict[str, object] | None = None) -> RerunRe
 def _compare(rec: Recording, torque: np.ndarray, mode: np.ndarray, same_transitions: bool,
              overrides: dict) -> RerunResult:
     samples = len(torque)
-    if len(rec.command) == samples:
-        pairing, answered, command = 'index', np.arange(samples), rec.command
+    last_unanswered = (len(rec.command) == samples - 1 and samples > 1
+                       and rec.command_log_ns[-1] < rec.sample_log_ns[-1])
+    if len(rec.command) == samples or last_unanswered:
+        pairing, answered, command = 'index', np.arange(len(rec.command)), rec.command
     else:
         pairing = 'log_time'
         first = np.searchsorted(rec.command_log_ns, rec.sample_log_ns, side='right')

@@ -124,6 +124,7 @@ class ControllerNode(Node):
         self._references: deque[tuple[int, tuple]] = deque(maxlen=REFERENCE_BUFFER)
         self._pending: tuple[int, tuple] | None = None
         self._last_stamp: int | None = None
+        self._last_torque: float | None = None   # the answer to _last_stamp [N m]
         self._last_received_ns: int | None = None
         self._stale_suspect = False
         self._next_diagnostics = 0
@@ -154,7 +155,11 @@ class ControllerNode(Node):
             return
         newest = self._pending[0] if self._pending is not None else self._last_stamp
         if newest is not None and stamp <= newest:
-            return  # already seen (a lock-step resend) or out of order
+            if stamp == self._last_stamp and self._last_torque is not None:
+                # a lock-step resend: the plant missed the answer (e.g. its subscription
+                # matched our publisher only after we published); answer again, same value
+                self._torque_pub.publish(make_float(self._last_torque))
+            return  # already seen, or out of order
         self._last_received_ns = self.get_clock().now().nanoseconds
         reference = self._reference_for(stamp)
         if reference is None:
@@ -197,6 +202,7 @@ class ControllerNode(Node):
         dt = 0.0 if self._last_stamp is None else (stamp - self._last_stamp) / 1e9
         self._last_stamp = stamp
         out = self.controller.step(stamp / 1e9, state, reference, dt)
+        self._last_torque = out.torque
         self._torque_pub.publish(make_float(out.torque))
         self._report(out.transitions)
         if stamp >= self._next_diagnostics:

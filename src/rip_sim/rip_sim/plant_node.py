@@ -27,7 +27,9 @@ in the other nodes), deterministically and as fast as the loop allows, in the ex
 ordering of rip_controller.closed_loop. The first sample goes out once joint_states has
 lockstep_subscribers subscribers and torque_cmd a publisher; a sample left unanswered for RESEND_S seconds (wall
 time) is published again unchanged - the cure for a node that joined after the sample had
-left - and the controller ignores a sample it has already seen. With stop_time > 0 the plant
+left, or for an answer lost because our subscription matched the controller's publisher
+only after it published - and the controller answers a sample it has already processed
+again with the same command, without stepping the core twice. With stop_time > 0 the plant
 stops after the command for the last sample before stop_time and the node exits (code 0).
 The command watchdog runs on simulated time here: the loop waits for the controller.
 
