@@ -75,13 +75,12 @@ class RerunResult:
 
 def rerun(rec: Recording, overrides: dict[str, object] | None = None) -> RerunResult:
     """Step the controller over `rec` and compare with its torque_cmd (rules above)."""
-    from rip_controller.controller_node import SPECS, _NODE_SPECS
     from rip_controller.gains import ControllerParams
     from rip_controller.supervisor import Controller, Mode
 
     overrides = dict(overrides or {})
     record_ns, recorded = rec.params.get(CONTROLLER, (0, {}))
-    gain_keys = set(SPECS) - set(_NODE_SPECS)
+    gain_keys = set(ControllerParams().flat())   # the node's own parameters are not gains
     params = ControllerParams().with_values(
         **{k: v for k, v in {**recorded, **overrides}.items() if k in gain_keys})
     controller = Controller(params, autostart=bool(recorded.get('autostart', True)))
