@@ -52,6 +52,7 @@ from trajectory_msgs.msg import JointTrajectoryPoint
 
 from rip_controller.errors import GainError, RipControllerError
 from rip_controller.gains import BALANCE_LAWS, WEIGHT_INITS, ControllerParams
+from rip_controller.laws import warm_up
 from rip_controller.supervisor import Controller, Mode
 from rip_msgs import names
 from rip_msgs.convert import (ConversionError, joint_state_to_tuple, make_float, make_string,
@@ -117,6 +118,7 @@ class ControllerNode(Node):
         params = ControllerParams().with_values(
             **{k: v for k, v in p.items() if k not in _NODE_SPECS})
         self.controller = Controller(params, autostart=p['autostart'])
+        warm_up(params)
         self.stale_timeout_ns = round(p['stale_timeout'] * 1e9)
         self.diagnostics_period_ns = round(1e9 / p['diagnostics_rate'])
         self.sim_time = bool(self.get_parameter('use_sim_time').value)
@@ -124,7 +126,6 @@ class ControllerNode(Node):
         self._references: deque[tuple[int, tuple]] = deque(maxlen=REFERENCE_BUFFER)
         self._pending: tuple[int, tuple] | None = None
         self._last_stamp: int | None = None
-        self._last_torque: float | None = None   # the answer to _last_stamp [N m]
         self._last_received_ns: int | None = None
         self._stale_suspect = False
         self._next_diagnostics = 0
@@ -155,11 +156,7 @@ class ControllerNode(Node):
             return
         newest = self._pending[0] if self._pending is not None else self._last_stamp
         if newest is not None and stamp <= newest:
-            if stamp == self._last_stamp and self._last_torque is not None:
-                # a lock-step resend: the plant missed the answer (e.g. its subscription
-                # matched our publisher only after we published); answer again, same value
-                self._torque_pub.publish(make_float(self._last_torque))
-            return  # already seen, or out of order
+            return  # already seen (a lock-step resend) or out of order
         self._last_received_ns = self.get_clock().now().nanoseconds
         reference = self._reference_for(stamp)
         if reference is None:
@@ -202,7 +199,6 @@ class ControllerNode(Node):
         dt = 0.0 if self._last_stamp is None else (stamp - self._last_stamp) / 1e9
         self._last_stamp = stamp
         out = self.controller.step(stamp / 1e9, state, reference, dt)
-        self._last_torque = out.torque
         self._torque_pub.publish(make_float(out.torque))
         self._report(out.transitions)
         if stamp >= self._next_diagnostics:

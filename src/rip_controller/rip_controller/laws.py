@@ -125,3 +125,9 @@ class AdaptiveNeuralLaw:
 
 def make_law(params: ControllerParams):
     return AdaptiveNeuralLaw(params) if params.law == 'adaptive' else ExactModelLaw()
+
+
+def warm_up(params: ControllerParams) -> None:
+    """Run one throwaway adaptive step so the compiled kernel is loaded (or compiled, on a
+    fresh install) before the first real sample instead of stalling it by seconds."""
+    AdaptiveNeuralLaw(params).step(params, (0.0, 0.0, 0.0, 0.0), (0.0, 0.0, 0.0), 0.0)

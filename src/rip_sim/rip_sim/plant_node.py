@@ -27,9 +27,11 @@ in the other nodes), deterministically and as fast as the loop allows, in the ex
 ordering of rip_controller.closed_loop. The first sample goes out once joint_states has
 lockstep_subscribers subscribers and torque_cmd a publisher; a sample left unanswered for RESEND_S seconds (wall
 time) is published again unchanged - the cure for a node that joined after the sample had
-left, or for an answer lost because our subscription matched the controller's publisher
-only after it published - and the controller answers a sample it has already processed
-again with the same command, without stepping the core twice. With stop_time > 0 the plant
+left - and the controller ignores a sample it has already seen (torque_cmd carries no
+stamp, so one answer per sample is the protocol). Because the graph can show the
+controller's publisher before our subscription has matched it (the first answer is then
+lost and the run stalls), the first sample waits until the condition has held for
+LOCKSTEP_SETTLE_S. With stop_time > 0 the plant
 stops after the command for the last sample before stop_time and the node exits (code 0).
 The command watchdog runs on simulated time here: the loop waits for the controller.
 
@@ -64,6 +66,7 @@ from rip_sim.plant import PlantSimulator
 from rip_sim.sensors import SensorParams
 
 RESEND_S = 0.2          # lock-step: publish an unanswered sample again after this [s, wall]
+LOCKSTEP_SETTLE_S = 0.5  # lock-step: how long the peers must be in the graph before sample 0 [s]
 START_POLL_S = 0.02     # lock-step: how often to look for the controller before starting [s]
 
 _P_UNITS = {'P1': 'kg m^2', 'P2': 'kg m^2', 'P3': 'kg m^2', 'P4': 'kg m^2', 'P5': 'N m',
@@ -141,6 +144,7 @@ class PlantNode(Node):
         self._clock_message: ClockMsg | None = None
         self._sent_at = self._first_sent_at = 0.0
         self._waiting = False
+        self._ready_since: float | None = None   # monotonic time the lock-step peers appeared
         self._warned_at = 0.0
         self.add_on_set_parameters_callback(self._on_set)
 
@@ -236,7 +240,11 @@ class PlantNode(Node):
         if self._message is None:
             if (self.count_subscribers(names.JOINT_STATES) >= self._subscribers_needed
                     and self.count_publishers(names.TORQUE_CMD) > 0):
-                self._publish_sample(0)
+                self._ready_since = self._ready_since or now
+                if now - self._ready_since >= LOCKSTEP_SETTLE_S:
+                    self._publish_sample(0)
+            else:
+                self._ready_since = None
             return
         if not self._waiting or now - self._sent_at < RESEND_S:
             return
