@@ -2,8 +2,8 @@
 
 Timing, identical to the node graph in lock-step mode: at each control tick t_k = k T the
 sensor samples the true state, the controller computes a torque from that sample and the
-reference at t_k, and the plant integrates with that torque held until t_{k+1}
-(`plant_dt` steps, disturbances evaluated at each step's start).
+reference at t_k, and the plant integrates with that torque and the pendulum push in force
+at t_k held until t_{k+1} (rip_sim.plant.PlantSimulator, the plant node's own stepping).
 """
 
 from __future__ import annotations
@@ -17,9 +17,9 @@ import numpy as np
 from rip_controller.gains import ControllerParams
 from rip_controller.reference import ReferenceGenerator, ReferenceParams
 from rip_controller.supervisor import Controller, Transition
-from rip_sim.integrate import rk4_step, substeps_per_period
 from rip_sim.params import PlantParams
-from rip_sim.sensors import SensorModel, SensorParams
+from rip_sim.plant import PlantSimulator
+from rip_sim.sensors import SensorParams
 
 HANGING = (0.0, math.pi, 0.0, 0.0)
 
@@ -62,20 +62,17 @@ class ClosedLoopRun:
 
 
 def run_closed_loop(setup: ClosedLoopSetup) -> ClosedLoopRun:
-    period = setup.sensors.sample_period
-    substeps = substeps_per_period(period, setup.plant_dt)
-    h = period / substeps
+    plant = PlantSimulator(setup.plant, setup.sensors, setup.initial_state, setup.plant_dt)
+    period = plant.period
     ticks = int(round(setup.duration / period))
-    sensor = SensorModel(setup.sensors)
     reference = ReferenceGenerator(setup.reference)
     controller = Controller(setup.controller)
-    plant = setup.plant
     rows = np.full((ticks, len(SERIES_FIELDS)), np.nan)
-    x = tuple(float(v) for v in setup.initial_state)
     start = time.perf_counter()
     for k in range(ticks):
         t = k * period
-        measured = sensor.sample(x)
+        x = plant.state
+        measured = plant.measure()
         ref = reference.sample(t)
         out = controller.step(t, measured, ref, period)
         row = rows[k]
@@ -85,10 +82,7 @@ def run_closed_loop(setup: ClosedLoopSetup) -> ClosedLoopRun:
             law = out.law
             row[8], row[9], row[10], row[11], row[12] = law.y, law.e1, law.e2, law.F_hat, law.G_hat
         row[13], row[14] = out.weight_norms
-        u = out.torque
-        for i in range(substeps):
-            d = sum(p.at(t + i * h) for p in setup.pushes) if setup.pushes else 0.0
-            x = rk4_step(plant, x, u, d, h)
+        plant.advance(out.torque, sum(p.at(t) for p in setup.pushes))
     wall = time.perf_counter() - start
     series = {name: rows[:, i] for i, name in enumerate(SERIES_FIELDS)}
     return ClosedLoopRun(setup, series, list(controller.transitions), wall)
