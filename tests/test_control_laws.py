@@ -9,7 +9,8 @@ from rip_controller.errors import GainError
 from rip_controller.gains import ControllerParams
 from rip_controller.kernels import adaptive_step
 from rip_controller.laws import AdaptiveNeuralLaw, ExactModelLaw
-from rip_controller.neural import f_features, fit_nominal_weights, g_features, input_weights, network_inputs
+from rip_controller.neural import (f_features, fit_nominal_weights, fit_region, g_features,
+                                   input_weights, network_inputs)
 from rip_controller.tracking import (check_gain_condition, filtered_error, tracking_errors,
                                      wrap_angle)
 from rip_sim.dynamics import accelerations, lumped_drift_and_gain
@@ -82,15 +83,15 @@ def lyapunov_run(sign: float, steps: int = 4000, dt: float = 1e-4):
         t = k * dt
         state = np.array([0.3 * math.sin(t), 0.1 * math.cos(2 * t), 0.3 * math.cos(t),
                           -0.2 * math.sin(2 * t)])
-        x = np.append(state, 1.0)
+        x = np.append(state[1:], 1.0)
         w_err = w_true - w
         values.append(0.5 * y * y + 0.5 * (w_err[:m] @ w_err[:m]) / abs(K_f)
                       + 0.5 * (w_err[m:] @ w_err[m:]) / abs(K_g))
         a = math.sin(3 * t)
         # e1 = y / k1 and no other error: the law sees exactly this y, with q_d'' = a
-        u, y_seen, _, _, _, _ = adaptive_step(x, v, w, w.copy(), phi, m, k1, 5.0, k3, K_f, K_g,
-                                              0.0, 0.0, 0.5, 0.0, 0.1, 1e9, y / k1, 0.0, 0.0,
-                                              0.0, a, dt)
+        u, y_seen, _, _, _, _, _ = adaptive_step(x, v, w, w.copy(), phi, m, k1, 5.0, k3, K_f,
+                                                 K_g, 0.0, 0.0, 0.5, 0.0, 0.1, 1e9, y / k1,
+                                                 0.0, 0.0, 0.0, a, dt, True)
         assert y_seen == pytest.approx(y)
         phi_x = np.concatenate([f_features(v_f, x), g_features(v_g, x)])
         f_true, g_true = w_true[:m] @ phi_x[:m], w_true[m:] @ phi_x[m:]
@@ -139,7 +140,7 @@ def test_model_parameters_change_through_dotted_names():
 
 
 def test_projection_keeps_G_hat_below_minus_G_min():
-    params = ControllerParams(K_g=-500.0, G_min=1.0)
+    params = ControllerParams(K_g=-500.0, k_wg=0.0, G_min=1.0)
     law = AdaptiveNeuralLaw(params)
     rng = np.random.default_rng(0)
     for _ in range(3000):
@@ -161,7 +162,7 @@ def test_nominal_initialisation_starts_near_the_true_G():
 
 def test_fit_reproduces_G_over_the_balance_region():
     v_f, v_g = input_weights(10, 1)
-    _, w_g = fit_nominal_weights(PAPER, v_f, v_g)
+    _, w_g = fit_nominal_weights(PAPER, v_f, v_g, fit_region(0.7, 6.0))
     states = np.random.default_rng(2).uniform([-1, -0.3, -2, -2], [1, 0.3, 2, 2], (200, 4))
     g_fit = g_features(v_g, network_inputs(states)) @ w_g
     g_true = np.array([lumped_drift_and_gain(PAPER, tuple(s))[1] for s in states])
@@ -174,8 +175,8 @@ def test_compiled_kernel_equals_the_interpreted_source():
     v = np.ascontiguousarray(np.hstack(input_weights(m, 1)))
     args = dict(m=m, k1=1.0, k2=5.0, k3=18.0, K_f=-10.0, K_g=-2.5, k_wf=0.1, k_wg=0.35,
                 G_min=1.0, eta=5.0, robust_width=0.1, u_max=1.0, e1=0.1, e2=-0.05, de1=0.2,
-                de2=0.3, qdd_ref=-0.4, dt=1e-3)
-    x = np.array([0.1, 0.05, -0.2, 0.3, 1.0])
+                de2=0.3, qdd_ref=-0.4, dt=1e-3, adapt=True)
+    x = np.array([0.05, -0.2, 0.3, 1.0])
     w1 = np.linspace(-3, 3, 2 * m)
     w2 = w1.copy()
     r1 = adaptive_step(x, v, w1, w1.copy(), np.zeros(2 * m), **args)

@@ -7,7 +7,7 @@ import pytest
 from rip_controller.gains import ControllerParams
 from rip_controller.laws import LawOutput
 from rip_controller.supervisor import Controller, Mode
-from rip_controller.swingup import swing_up_torque
+from rip_controller.swingup import SwingUp
 from rip_msgs.names import MODES
 from rip_sim.dynamics import pendulum_energy
 from rip_sim.integrate import rk4_step
@@ -70,7 +70,7 @@ def test_safe_on_bad_state_until_reset(state, reason):
 
 
 def test_safe_on_non_finite_torque():
-    c = Controller()
+    c = Controller(ControllerParams(lqr_catch=False))
     c.step(0.0, UPRIGHT, REF, 1e-3)
     c.law.step = lambda *a: LawOutput(float('nan'), 0, 0, 0, 0, -1)
     out = c.step(0.1, UPRIGHT, REF, 1e-3)
@@ -79,7 +79,7 @@ def test_safe_on_non_finite_torque():
 
 
 def test_reset_restores_initial_weights():
-    c = Controller()
+    c = Controller(ControllerParams(lqr_catch=False))
     w0 = c.law.w_f.copy()
     for k in range(100):
         c.step(0.001 * k, (0.1, 0.05, 0.3, -0.2), (0.5, 0.0, 0.0), 1e-3)
@@ -98,12 +98,13 @@ def test_structural_parameter_change_rebuilds_the_law():
 
 def test_swing_up_kicks_a_resting_pendulum_and_pumps_energy():
     params = ControllerParams()
-    assert swing_up_torque(params, HANGING) == pytest.approx(0.5 * params.swing_u_max)
+    assert SwingUp(params).torque(params, HANGING) == pytest.approx(0.5 * params.swing_u_max)
     plant = PlantParams()
     x = (0.0, math.pi - 0.01, 0.0, 0.0)
     energies = []
+    swing = SwingUp(params)
     for k in range(1500):
-        x = rk4_step(plant, x, swing_up_torque(params, x), 0.0, 1e-3)
+        x = rk4_step(plant, x, swing.torque(params, x), 0.0, 1e-3)
         energies.append(pendulum_energy(plant, x[1], x[3]))
     # the energy gap to upright closes: -2 P5 at rest, close to 0 after 1.5 s
     assert energies[0] < -0.9 * 2 * plant.P5

@@ -104,7 +104,8 @@ def rerun(rec: Recording, overrides: dict[str, object] | None = None) -> RerunRe
             controller.start((last or 0) / 1e9)   # the node's _now_s()
         reference = tuple(rec.reference[ref[k]]) if ref[k] >= 0 else (0.0, 0.0, 0.0)
         dt = 0.0 if last is None else (stamp - last) / 1e9
-        out = controller.step(stamp / 1e9, tuple(rec.state[k]), reference, dt)
+        out = controller.step(stamp / 1e9, tuple(rec.state[k]), reference, dt,
+                              float(rec.effort[k]))
         last = stamp
         torques.append(out.torque)
         modes.append(out.mode.index)

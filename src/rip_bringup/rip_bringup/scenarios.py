@@ -20,7 +20,8 @@ import numpy as np
 from rip_analysis.metrics import finite_or_none, run_metrics
 from rip_bringup.assignments import parse_assignments
 from rip_bringup.errors import UsageError
-from rip_controller.closed_loop import ClosedLoopSetup, PendulumPush, run_closed_loop
+from rip_controller.closed_loop import (ClosedLoopSetup, PendulumPush, run_closed_loop,
+                                       synchronized)
 from rip_controller.errors import RipControllerError
 from rip_controller.gains import ControllerParams
 from rip_controller.reference import ReferenceParams
@@ -71,7 +72,7 @@ PAPER_CASE1 = ClosedLoopSetup(sensors=IDEAL_1KHZ, initial_state=NEAR_UPRIGHT, du
                               reference=ReferenceParams(type='sine', amplitude=0.5, frequency=1.0))
 BALANCED = Floor('balanced', '==', True)
 
-SCENARIOS = {s.name: s for s in (
+SCENARIOS = {s.name: replace(s, setup=synchronized(s.setup)) for s in (
     Scenario('paper-case1', 'start q2 = 0.1 rad, q_d = 0.5 sin(t), ideal sensors, control 1 kHz',
              PAPER_CASE1, 5.0,
              (BALANCED, Floor('rms_e1_rad', '<=', 0.06), Floor('max_abs_q2_rad', '<=', 0.03))),
@@ -112,13 +113,14 @@ def apply_overrides(setup: ClosedLoopSetup, overrides: dict[str, object]) -> Clo
         'controller': {f.name for f in fields(ControllerParams)} - {'model'},
     }
     for key, value in overrides.items():
-        target = next((g for g, known in names.items() if key in known), None)
-        if target is None and key.startswith('model.'):
-            target = 'controller'
-        if target is None:
+        targets = [g for g, known in names.items() if key in known]
+        if not targets and key.startswith('model.'):
+            targets = ['controller']
+        if not targets:
             raise UsageError(f'unknown parameter {key!r}: not a plant, sensor, reference or '
                              'controller parameter')
-        groups[target][key] = value
+        for target in targets:   # delay_samples: the plant's delay and the controller's
+            groups[target][key] = value
     try:
         plant = setup.plant.with_values(**{k: float(v) for k, v in groups['plant'].items()})
         sensors = replace(setup.sensors, **groups['sensors'])
@@ -126,8 +128,8 @@ def apply_overrides(setup: ClosedLoopSetup, overrides: dict[str, object]) -> Clo
         controller = setup.controller.with_values(**groups['controller'])
     except (RipSimError, RipControllerError, TypeError, ValueError) as exc:
         raise UsageError(f'--set: {exc}') from None
-    return replace(setup, plant=plant, sensors=sensors, reference=reference,
-                   controller=controller)
+    return synchronized(replace(setup, plant=plant, sensors=sensors, reference=reference,
+                                controller=controller))
 
 
 def uncertain_plants(nominal: PlantParams, draws: int, seed: int = 2024):

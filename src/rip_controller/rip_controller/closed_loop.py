@@ -10,10 +10,11 @@ from __future__ import annotations
 
 import math
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
+from rip_controller.errors import GainError
 from rip_controller.gains import ControllerParams
 from rip_controller.reference import ReferenceGenerator, ReferenceParams
 from rip_controller.supervisor import Controller, Transition
@@ -61,12 +62,27 @@ class ClosedLoopRun:
     wall_time_s: float = 0.0
 
 
+def synchronized(setup: ClosedLoopSetup) -> ClosedLoopSetup:
+    """`setup` with the controller told the loop it runs in: control_rate = the sensors'
+    sample_rate (the controller's own delay_samples is left as set: it may differ from the
+    plant's on purpose)."""
+    if setup.controller.control_rate == setup.sensors.sample_rate:
+        return setup
+    return replace(setup, controller=setup.controller.with_values(
+        control_rate=float(setup.sensors.sample_rate)))
+
+
 def run_closed_loop(setup: ClosedLoopSetup) -> ClosedLoopRun:
+    """Simulate `setup`; its controller must run at the sensors' rate (see `synchronized`)."""
+    if setup.controller.control_rate != setup.sensors.sample_rate:
+        raise GainError(f'controller control_rate {setup.controller.control_rate:g} Hz differs '
+                        f'from the loop\'s sample_rate {setup.sensors.sample_rate:g} Hz')
     plant = PlantSimulator(setup.plant, setup.sensors, setup.initial_state, setup.plant_dt)
     period = plant.period
     ticks = int(round(setup.duration / period))
     reference = ReferenceGenerator(setup.reference)
     controller = Controller(setup.controller)
+    applied = None
     rows = np.full((ticks, len(SERIES_FIELDS)), np.nan)
     start = time.perf_counter()
     for k in range(ticks):
@@ -74,7 +90,7 @@ def run_closed_loop(setup: ClosedLoopSetup) -> ClosedLoopRun:
         x = plant.state
         measured = plant.measure()
         ref = reference.sample(t)
-        out = controller.step(t, measured, ref, period)
+        out = controller.step(t, measured, ref, period, applied)
         row = rows[k]
         row[0], row[1], row[2], row[3], row[4] = t, x[0], x[1], x[2], x[3]
         row[5], row[6], row[7] = ref[0], out.torque, out.mode.index
@@ -82,7 +98,8 @@ def run_closed_loop(setup: ClosedLoopSetup) -> ClosedLoopRun:
             law = out.law
             row[8], row[9], row[10], row[11], row[12] = law.y, law.e1, law.e2, law.F_hat, law.G_hat
         row[13], row[14] = out.weight_norms
-        plant.advance(out.torque, sum(p.at(t) for p in setup.pushes))
+        applied = out.torque
+        plant.advance(applied, sum(p.at(t) for p in setup.pushes))
     wall = time.perf_counter() - start
     series = {name: rows[:, i] for i, name in enumerate(SERIES_FIELDS)}
     return ClosedLoopRun(setup, series, list(controller.transitions), wall)

@@ -2,8 +2,13 @@
 
 Node `controller` in /rip (executable `controller`, or `python -m rip_controller.controller_node`).
 
-  subscribes joint_states     one control step per new sample (stamp newer than the last)
+  subscribes joint_states     one control step per new sample (stamp newer than the last);
+                              effort[0] is the torque applied over the last period, which
+                              gates the adaptation (rip_controller.supervisor)
              reference        the arm reference; the latest one is used, see "Timing"
+             driver/fault     a non-empty fault of the rig driver puts the controller in SAFE
+                              at once (zero torque); torque flows again only after
+                              controller/reset, whatever the driver does meanwhile
   publishes  torque_cmd       arm torque [N m] for each sample (0 in IDLE and SAFE)
              controller/mode  IDLE, SWING_UP, BALANCE, SAFE; latched, on change; every
                               transition is logged with its reason
@@ -82,17 +87,40 @@ _CONTROLLER_TABLE = {
     'hidden_neurons': ('hidden neurons per network [1]', 1, 1000, True),
     'nn_seed': ('seed of the fixed input weights V [1]', 0, 2**31 - 1, True),
     'weight_init': (f'initial output weights: {", ".join(WEIGHT_INITS)}', None, None, True),
-    'law': (f'balance law: {", ".join(BALANCE_LAWS)} (eq. 31 / eq. 20)', None, None, True),
+    'law': (f'balance law: {", ".join(BALANCE_LAWS)} (eq. 31 / eq. 20 / discrete LQR)', None,
+            None, True),
     'u_max': ('torque saturation of the balance law [N m]', 0.0, 100.0, False),
+    'control_rate': ('sample rate of the loop [Hz]: LQR design, dt bound, gain checks; set it '
+                     'to the plant or driver sample_rate', 1.0, 100000.0, False),
+    'delay_samples': ('periods from sampling to the command acting, compensated by the state '
+                      'predictor [1]', 0, 10, False),
+    'lqr_catch': ('catch with the LQR, then hand over to the balance law', None, None, False),
+    'lqr_q_arm': ('LQR Q weight of q1 - q_d [1/rad^2]', 0.0, 1e6, False),
+    'lqr_q_pendulum': ('LQR Q weight of q2 [1/rad^2]', 0.0, 1e6, False),
+    'lqr_q_arm_velocity': ("LQR Q weight of q1' - q_d' [s^2/rad^2]", 0.0, 1e6, False),
+    'lqr_q_pendulum_velocity': ("LQR Q weight of q2' [s^2/rad^2]", 0.0, 1e6, False),
+    'lqr_r': ('LQR R weight of u [1/(N m)^2]', 0.0, 1e6, False),
+    'lqr_arm_error_max': ('|q1 - q_d| seen by the LQR is clipped to this [rad]', 0.0, 100.0,
+                          False),
+    'catch_horizon': ('rollout length of the catch test [s]', 0.0, 5.0, False),
+    'catch_level': ('LQR cost the catch rollout must end below [s]', 0.0, 1e6, False),
+    'handover_level': ('LQR cost below which the LQR hands over to the law [s]', 0.0, 1e6,
+                       False),
+    'handover_time': ('LQR -> balance law blend duration [s]', 0.0, 60.0, False),
     'swing_gain': ('swing-up energy gain [rad/s^2 per J rad/s]', 0.0, 10000.0, False),
     'swing_energy_margin': ('swing-up target energy above upright [J]', 0.0, 10.0, False),
     'swing_arm_kp': ('swing-up arm centring stiffness [1/s^2]', 0.0, 1000.0, False),
     'swing_arm_kd': ('swing-up arm centring damping [1/s]', 0.0, 1000.0, False),
-    'swing_u_max': ('torque limit during swing-up [N m]', 0.0, 100.0, False),
+    'swing_u_max': ('torque limit during swing-up and the SAFE brake [N m]', 0.0, 100.0, False),
+    'swing_apex_gain': ('energy-scale correction per observed apex [1], 0 = off', 0.0, 1.0,
+                        False),
     'catch_angle': ('|q2| below which balance takes over [rad]', 0.0, math.pi, False),
     'catch_velocity': ('|dq2| below which balance takes over [rad/s]', 0.0, 1000.0, False),
     'fall_angle': ('|q2| above which balance has failed [rad]', 0.0, math.pi, False),
-    'arm_limit': ('|q1| above which the supervisor goes SAFE [rad]', 0.0, 1000.0, False),
+    'max_falls': ('falls before SAFE, 0 = retry for ever [1]', 0, 1000, False),
+    'arm_limit': ('|q1| above which the supervisor brakes the arm and goes SAFE [rad]; keep '
+                  "it inside the driver's arm_soft_limit", 0.0, 1000.0, False),
+    'brake_gain': ("arm brake in SAFE, u = -brake_gain q1' [N m s/rad]", 0.0, 1000.0, False),
     **{f'model.{k}': (f'nominal model {k} [{u}] (exact law, weight fit, condition 18)',
                       0.0, None, True)
        for k, u in (('P1', 'kg m^2'), ('P2', 'kg m^2'), ('P3', 'kg m^2'), ('P4', 'kg m^2'),
@@ -124,7 +152,7 @@ class ControllerNode(Node):
         self.sim_time = bool(self.get_parameter('use_sim_time').value)
         self._next_params: ControllerParams | None = None
         self._references: deque[tuple[int, tuple]] = deque(maxlen=REFERENCE_BUFFER)
-        self._pending: tuple[int, tuple] | None = None
+        self._pending: tuple[int, tuple, float] | None = None
         self._last_stamp: int | None = None
         self._last_received_ns: int | None = None
         self._stale_suspect = False
@@ -136,6 +164,7 @@ class ControllerNode(Node):
         self._diag_pubs = {d: self.create_publisher(Float64, names.diagnostic_topic(d),
                                                     DIAGNOSTIC_QOS) for d in names.DIAGNOSTICS}
         self.create_subscription(JointState, names.JOINT_STATES, self._on_state, CONTROL_SUB_QOS)
+        self.create_subscription(String, names.DRIVER_FAULT, self._on_driver_fault, LATCHED_QOS)
         self.create_subscription(JointTrajectoryPoint, names.REFERENCE, self._on_reference,
                                  PAIRED_SUB_QOS if self.sim_time else CONTROL_SUB_QOS)
         self.create_service(Trigger, names.CONTROLLER_RESET, self._on_reset)
@@ -150,7 +179,7 @@ class ControllerNode(Node):
     # -- inputs -----------------------------------------------------------------------
     def _on_state(self, msg: JointState) -> None:
         try:
-            stamp, state, _ = joint_state_to_tuple(msg)
+            stamp, state, applied = joint_state_to_tuple(msg)
         except ConversionError as exc:
             self.get_logger().warning(f'ignored joint_states: {exc}', throttle_duration_sec=1.0)
             return
@@ -160,9 +189,9 @@ class ControllerNode(Node):
         self._last_received_ns = self.get_clock().now().nanoseconds
         reference = self._reference_for(stamp)
         if reference is None:
-            self._pending = (stamp, state)
+            self._pending = (stamp, state, applied)
             return
-        self._control(stamp, state, reference)
+        self._control(stamp, state, applied, reference)
 
     def _on_reference(self, msg: JointTrajectoryPoint) -> None:
         try:
@@ -173,8 +202,8 @@ class ControllerNode(Node):
         if self._pending is not None:
             reference = self._reference_for(self._pending[0])
             if reference is not None:
-                (stamp, state), self._pending = self._pending, None
-                self._control(stamp, state, reference)
+                (stamp, state, applied), self._pending = self._pending, None
+                self._control(stamp, state, applied, reference)
 
     def _latest_reference(self) -> tuple:
         return self._references[-1][1] if self._references else ZERO_REFERENCE
@@ -192,13 +221,19 @@ class ControllerNode(Node):
         return None
 
     # -- control step -----------------------------------------------------------------
-    def _control(self, stamp: int, state, reference) -> None:
+    def _on_driver_fault(self, msg: String) -> None:
+        if msg.data:
+            transitions = self.controller.fault(self._now_s(), f'driver fault: {msg.data}')
+            self._torque_pub.publish(make_float(0.0))
+            self._report(transitions)
+
+    def _control(self, stamp: int, state, applied: float, reference) -> None:
         if self._next_params is not None:
             self.controller.set_params(self._next_params)
             self._next_params = None
         dt = 0.0 if self._last_stamp is None else (stamp - self._last_stamp) / 1e9
         self._last_stamp = stamp
-        out = self.controller.step(stamp / 1e9, state, reference, dt)
+        out = self.controller.step(stamp / 1e9, state, reference, dt, applied)
         self._torque_pub.publish(make_float(out.torque))
         self._report(out.transitions)
         if stamp >= self._next_diagnostics:

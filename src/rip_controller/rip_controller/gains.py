@@ -28,8 +28,30 @@ from rip_controller.errors import GainError
 from rip_controller.tracking import check_gain_condition
 from rip_sim.params import PlantParams
 
-BALANCE_LAWS = ('adaptive', 'exact')
+BALANCE_LAWS = ('adaptive', 'exact', 'lqr')
 WEIGHT_INITS = ('nominal', 'zero')
+
+
+# Sampled-loop bounds (check_sampled_gains): forward Euler of y' = -k3 y and of the
+# e-modification are only faithful for steps well inside their stability limits.
+MAX_K3_PERIOD = 1.0         # k3 T: the sampled y-decay y[k+1] = (1 - k3 T) y[k] stays monotone
+LEAKAGE_Y = 10.0            # rad/s, the |y| at which the leakage factor is checked
+MIN_LEAKAGE_FACTOR = 0.5    # 1 - T |K| k_w |y| at that |y| must stay above this
+
+
+def check_sampled_gains(p: 'ControllerParams') -> None:
+    """Refuse gains that the sampled loop cannot realise at T = 1 / control_rate."""
+    t = 1.0 / p.control_rate
+    if p.k3 * t > MAX_K3_PERIOD:
+        raise GainError(f'k3 T = {p.k3 * t:.3g} exceeds {MAX_K3_PERIOD} at control_rate '
+                        f'{p.control_rate:g} Hz: the sampled decay of y overshoots; use k3 <= '
+                        f'{MAX_K3_PERIOD * p.control_rate:g} 1/s or a faster loop')
+    for gain, leak, name in ((p.K_f, p.k_wf, 'f'), (p.K_g, p.k_wg, 'g')):
+        factor = 1.0 - t * abs(gain) * leak * LEAKAGE_Y
+        if factor < MIN_LEAKAGE_FACTOR:
+            raise GainError(f'leakage factor 1 - T |K_{name}| k_w{name} |y| = {factor:.3g} at '
+                            f'|y| = {LEAKAGE_Y:g} rad/s is below {MIN_LEAKAGE_FACTOR} at '
+                            f'{p.control_rate:g} Hz: lower K_{name} or k_w{name}')
 
 
 @dataclass(frozen=True)
@@ -49,18 +71,36 @@ class ControllerParams:
     hidden_neurons: int = 10   # hidden neurons per network
     nn_seed: int = 1           # seed of the fixed random input weights V in [-1, 1]
     weight_init: str = 'nominal'   # 'nominal': W0 fitted to the nominal model; 'zero'
-    law: str = 'adaptive'      # 'adaptive' (eq. 31) or 'exact' (eq. 20, needs the model)
+    law: str = 'adaptive'      # 'adaptive' (eq. 31), 'exact' (eq. 20) or 'lqr' (baseline)
     u_max: float = 1.0         # torque saturation [N m]
+    # the sampled loop the controller runs in
+    control_rate: float = 1000.0       # sample rate of the loop [Hz]
+    delay_samples: int = 0             # periods from sampling to the command acting [1]
+    # discrete LQR (rip_controller.lqr): the catch stage and law 'lqr'
+    lqr_catch: bool = True             # catch with the LQR, then hand over to `law`
+    lqr_q_arm: float = 2.0             # Q weight of q1 - q_d [1/rad^2]
+    lqr_q_pendulum: float = 40.0       # Q weight of q2 [1/rad^2]
+    lqr_q_arm_velocity: float = 0.2    # Q weight of q1' - q_d' [s^2/rad^2]
+    lqr_q_pendulum_velocity: float = 1.0   # Q weight of q2' [s^2/rad^2]
+    lqr_r: float = 20.0                # R weight of u [1/(N m)^2]
+    lqr_arm_error_max: float = 0.5     # |q1 - q_d| seen by the LQR is clipped to this [rad]
+    catch_horizon: float = 1.0         # rollout of the catch test [s]
+    catch_level: float = 0.3           # LQR cost (lqr.value) the rollout must end below [s]
+    handover_level: float = 0.1        # LQR cost below which the hand-over starts [s]
+    handover_time: float = 1.0         # LQR -> law blend duration [s]
     # swing-up (energy pumping with arm centring) and mode supervision
     swing_gain: float = 20.0           # rad/s^2 of arm acceleration per J rad/s of E q2'
     swing_energy_margin: float = 0.2   # target energy above upright [J]
-    swing_arm_kp: float = 2.0          # 1/s^2  arm centring during swing-up
-    swing_arm_kd: float = 2.0          # 1/s
+    swing_arm_kp: float = 10.0         # 1/s^2  arm centring during swing-up
+    swing_arm_kd: float = 6.0          # 1/s
     swing_u_max: float = 1.0           # torque limit during swing-up [N m]
-    catch_angle: float = 0.35          # |q2| below which balance takes over [rad]
-    catch_velocity: float = 6.0        # |q2'| below which balance takes over [rad/s]
+    swing_apex_gain: float = 0.5       # energy-scale correction per observed apex [1], 0 = off
+    catch_angle: float = 0.35          # |q2| below which balance may take over [rad]
+    catch_velocity: float = 6.0        # |q2'| below which balance may take over [rad/s]
     fall_angle: float = 0.7            # |q2| above which balance has failed [rad]
-    arm_limit: float = 6.0             # |q1| above which the supervisor goes SAFE [rad]
+    max_falls: int = 5                 # falls before SAFE; 0 = retry for ever [1]
+    arm_limit: float = 2.5             # |q1| above which the supervisor goes SAFE [rad]
+    brake_gain: float = 1.0            # arm brake in SAFE, u = -brake_gain q1' [N m s/rad]
     # nominal model used by the exact law, the weight initialisation and condition (18)
     model: PlantParams = PlantParams()
 
@@ -70,7 +110,9 @@ class ControllerParams:
             if isinstance(value, float) and not math.isfinite(value):
                 raise GainError(f'{f.name} must be finite, got {value!r}')
         positive = ('k1', 'k2', 'k3', 'G_min', 'robust_width', 'u_max', 'swing_u_max',
-                    'catch_angle', 'catch_velocity', 'fall_angle', 'arm_limit')
+                    'catch_angle', 'catch_velocity', 'fall_angle', 'arm_limit', 'control_rate',
+                    'lqr_r', 'lqr_arm_error_max', 'catch_horizon', 'catch_level',
+                    'handover_level')
         for name in positive:
             if not getattr(self, name) > 0.0:
                 raise GainError(f'{name} must be > 0, got {getattr(self, name)!r}')
@@ -80,9 +122,19 @@ class ControllerParams:
                     f'{name} must be < 0: the update W\' = {name} y phi decreases the Lyapunov '
                     f'function (32) only for a negative gain (got {getattr(self, name)!r})')
         for name in ('k_wf', 'k_wg', 'eta', 'swing_gain', 'swing_energy_margin',
-                     'swing_arm_kp', 'swing_arm_kd'):
+                     'swing_arm_kp', 'swing_arm_kd', 'lqr_q_arm', 'lqr_q_pendulum',
+                     'lqr_q_arm_velocity', 'lqr_q_pendulum_velocity', 'handover_time',
+                     'brake_gain'):
             if getattr(self, name) < 0.0:
                 raise GainError(f'{name} must be >= 0, got {getattr(self, name)!r}')
+        if not 0.0 <= self.swing_apex_gain <= 1.0:
+            raise GainError(f'swing_apex_gain must be in [0, 1], got {self.swing_apex_gain!r}')
+        for name, high in (('delay_samples', 10), ('max_falls', 1000)):
+            if not 0 <= getattr(self, name) <= high:
+                raise GainError(f'{name} must be in [0, {high}], got {getattr(self, name)}')
+        if self.catch_horizon > 5.0:
+            raise GainError(f'catch_horizon must be <= 5 s, got {self.catch_horizon!r}')
+        check_sampled_gains(self)
         if not 1 <= self.hidden_neurons <= 1000:
             raise GainError(f'hidden_neurons must be in [1, 1000], got {self.hidden_neurons}')
         if self.weight_init not in WEIGHT_INITS:
@@ -98,6 +150,11 @@ class ControllerParams:
         check = check_gain_condition(self.model, self.k1, self.k2)
         if not check.satisfied:
             raise GainError('gains violate condition (18): ' + '; '.join(check.failures))
+
+    @property
+    def period(self) -> float:
+        """Control period T = 1 / control_rate [s]."""
+        return 1.0 / self.control_rate
 
     def with_values(self, **changes) -> 'ControllerParams':
         """A validated copy; `model.P1`-style keys change the nominal model."""

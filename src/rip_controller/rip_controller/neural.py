@@ -2,14 +2,19 @@
 
     F_hat = W_f^T phi_f(V_f^T x),   phi_f = tanh      (tansig in the paper)
     G_hat = W_g^T phi_g(V_g^T x),   phi_g = logistic  (logsig in the paper)
-    x = [q1, q2, q1', q2', 1]
+    x = [q2, q1', q2', 1]
+
+The arm angle q1 is not an input: F and G do not depend on it (eq. 1 is invariant under a
+rotation of the arm), and an input that does not matter only adds error where the arm
+wanders from where the weights were fitted.
 
 V_f, V_g are fixed, drawn uniformly in [-1, 1] from a seeded generator (reproducible); only
 the output weights W adapt. Each network has its own features (DESIGN.md slip 4: eq. (42)
 prints phi(V_f^T x) for the G network).
 
 Initialisation 'nominal' fits W0 by ridge-regularised least squares to the nominal model's F
-and G over the balance region, so that G_hat starts near the true G (about -11.5 at upright)
+and G over the whole region the supervisor lets the balance law act in (|q2| up to
+fall_angle, |q2'| up to catch_velocity, |q1'| up to FIT_ARM_SPEED), so that G_hat starts near the true G (about -11.5 at upright)
 instead of at the projection bound -G_min: with 100 Hz quantized sensors, 1/G_hat multiplies
 the measurement noise and an 11x gain error at the start destabilises the loop. 'zero' starts
 from W = 0 as the paper does.
@@ -22,11 +27,11 @@ import numpy as np
 from rip_sim.dynamics import lumped_drift_and_gain
 from rip_sim.params import PlantParams
 
-INPUTS = 5  # q1, q2, dq1, dq2, bias
+INPUTS = 4  # q2, dq1, dq2, bias
 
-# Balance region sampled for the nominal fit: arm angle, pendulum angle, velocities.
-FIT_RANGES = ((-1.5, 1.5), (-0.35, 0.35), (-4.0, 4.0), (-4.0, 4.0))
+FIT_ARM_SPEED = 6.0   # rad/s, largest |q1'| of the fit region
 FIT_SAMPLES = 4000
+INNER_FRACTION = 0.25
 FIT_RIDGE = 1e-3
 
 
@@ -45,18 +50,29 @@ def g_features(v_g: np.ndarray, x: np.ndarray) -> np.ndarray:
 
 
 def network_inputs(states: np.ndarray) -> np.ndarray:
-    """Rows [q1, q2, dq1, dq2, 1] for an (N, 4) array of states."""
+    """Rows [q2, dq1, dq2, 1] for an (N, 4) array of states (q1, q2, dq1, dq2)."""
     states = np.atleast_2d(states)
-    return np.hstack([states, np.ones((states.shape[0], 1))])
+    return np.hstack([states[:, 1:], np.ones((states.shape[0], 1))])
+
+
+def fit_region(pendulum_angle: float, pendulum_speed: float) -> tuple[tuple[float, float], ...]:
+    """Sampling box of the nominal fit for states (q1, q2, dq1, dq2) [rad, rad/s]."""
+    return ((0.0, 0.0), (-pendulum_angle, pendulum_angle), (-FIT_ARM_SPEED, FIT_ARM_SPEED),
+            (-pendulum_speed, pendulum_speed))
 
 
 def fit_nominal_weights(model: PlantParams, v_f: np.ndarray, v_g: np.ndarray,
-                        seed: int = 0) -> tuple[np.ndarray, np.ndarray]:
-    """(W_f0, W_g0) fitting the nominal F and G over FIT_RANGES (ridge least squares)."""
+                        region: tuple[tuple[float, float], ...], seed: int = 0
+                        ) -> tuple[np.ndarray, np.ndarray]:
+    """(W_f0, W_g0) fitting the nominal F and G over `region` (ridge least squares)."""
     rng = np.random.default_rng(seed)
-    lo = np.array([r[0] for r in FIT_RANGES])
-    hi = np.array([r[1] for r in FIT_RANGES])
-    states = rng.uniform(lo, hi, (FIT_SAMPLES, 4))
+    lo = np.array([r[0] for r in region])
+    hi = np.array([r[1] for r in region])
+    # half the samples cover the whole region, half its central part (INNER_FRACTION of
+    # each range), where balance spends nearly all its time and accuracy matters most
+    outer = rng.uniform(lo, hi, (FIT_SAMPLES // 2, 4))
+    inner = rng.uniform(INNER_FRACTION * lo, INNER_FRACTION * hi, (FIT_SAMPLES // 2, 4))
+    states = np.vstack([outer, inner])
     states[0] = 0.0  # the upright rest point itself
     targets = np.array([lumped_drift_and_gain(model, tuple(s)) for s in states])
     x = network_inputs(states)

@@ -10,7 +10,11 @@ and q_d'' are bounded as eq. (16) asks.
     square    q_d alternates offset +- amplitude every pi / frequency seconds
 
 `frequency` is an angular frequency [rad/s] for every type. Step and square edges are quintic
-ramps of `transition_time` seconds (zero velocity and acceleration at both ends).
+ramps (zero velocity and acceleration at both ends) of `transition_time` seconds, stretched
+where needed so that |q_d''| stays below `max_acceleration`: a quintic edge of height h
+over T peaks at 10 h / (sqrt(3) T^2), so T >= sqrt(10 h / (sqrt(3) a_max)). An arm asked
+for more acceleration than the torque limit gives tips the pendulum over; a shaped edge
+cannot make it fall.
 
 `ReferenceGenerator` changes parameters at run time without a jump: it blends from the old
 trajectory to the new one over `blend_time` with a quintic weight s(t), so q_d, q_d', q_d''
@@ -50,24 +54,42 @@ class ReferenceParams:
     amplitude: float = 0.5          # rad
     frequency: float = 1.0          # rad/s (angular)
     offset: float = 0.0             # rad
-    transition_time: float = 0.5    # s, edge duration of step / square
+    transition_time: float = 0.5    # s, shortest edge duration of step / square
     blend_time: float = 2.0         # s, cross-fade after a parameter change
+    max_acceleration: float = 4.0   # rad/s^2, bound of |q_d''| on step / square edges
 
     def __post_init__(self) -> None:
         if self.type not in REFERENCE_TYPES:
             raise TrajectoryError(f"type must be one of {', '.join(REFERENCE_TYPES)}, got {self.type!r}")
-        for name in ('amplitude', 'frequency', 'offset', 'transition_time', 'blend_time'):
+        for name in ('amplitude', 'frequency', 'offset', 'transition_time', 'blend_time',
+                     'max_acceleration'):
             if not math.isfinite(getattr(self, name)):
                 raise TrajectoryError(f'{name} must be finite, got {getattr(self, name)!r}')
         if self.frequency <= 0.0:
             raise TrajectoryError(f'frequency must be > 0 rad/s, got {self.frequency!r}')
         if self.transition_time <= 0.0:
             raise TrajectoryError(f'transition_time must be > 0 s, got {self.transition_time!r}')
-        if self.type in ('step', 'square') and self.transition_time > math.pi / self.frequency:
-            raise TrajectoryError('transition_time must not exceed the half period pi/frequency '
-                                 f'({math.pi / self.frequency:.3g} s)')
+        if self.max_acceleration <= 0.0:
+            raise TrajectoryError(f'max_acceleration must be > 0 rad/s^2, got {self.max_acceleration!r}')
+        if self.type in ('step', 'square') and self.edge_time > math.pi / self.frequency:
+            raise TrajectoryError(
+                f'the {self.type} edge takes {self.edge_time:.3g} s (transition_time, or what '
+                f'max_acceleration {self.max_acceleration:g} rad/s^2 needs for amplitude '
+                f'{self.amplitude:g} rad), more than the half period pi/frequency '
+                f'({math.pi / self.frequency:.3g} s)')
         if self.blend_time < 0.0:
             raise TrajectoryError(f'blend_time must be >= 0 s, got {self.blend_time!r}')
+
+
+    @property
+    def edge_time(self) -> float:
+        """Duration of a step / square edge [s]: transition_time or longer (max_acceleration)."""
+        height = abs(self.amplitude) * (2.0 if self.type == 'square' else 1.0)
+        return max(self.transition_time,
+                   math.sqrt(QUINTIC_PEAK_ACCELERATION * height / self.max_acceleration))
+
+
+QUINTIC_PEAK_ACCELERATION = 10.0 / math.sqrt(3.0)   # peak of s'' for the unit quintic ramp
 
 
 def evaluate(p: ReferenceParams, t: float) -> Sample:
@@ -79,7 +101,7 @@ def evaluate(p: ReferenceParams, t: float) -> Sample:
         s, c = math.sin(w * t), math.cos(w * t)
         return p.offset + p.amplitude * s, p.amplitude * w * c, -p.amplitude * w * w * s
     half = math.pi / w
-    tr = p.transition_time
+    tr = p.edge_time
     if p.type == 'step':
         r, dr, ddr = smoothstep5((t - half) / tr)
         return p.offset + p.amplitude * r, p.amplitude * dr / tr, p.amplitude * ddr / (tr * tr)

@@ -17,7 +17,8 @@ Time base t [s]:
               the lock-step loop's critical path; q_d(t_k) itself goes out first whenever it
               has not been published yet (the first ticks).
 
-Parameters type, amplitude, frequency, offset, transition_time, blend_time are live: the
+Parameters type, amplitude, frequency, offset, transition_time, blend_time, max_acceleration
+are live: the
 on-set callback hands them to ReferenceGenerator.update at the current t, which blends from
 the old trajectory to the new one over blend_time without a jump in q_d; a set it refuses
 (TrajectoryError) is rejected with that reason and the old trajectory stays.
@@ -51,10 +52,12 @@ SPECS = {
                            -TWO_PI, TWO_PI),
     'frequency': ParamSpec(_D.frequency, 'angular frequency [rad/s]; live', 0.0, 1000.0),
     'offset': ParamSpec(_D.offset, 'centre of the trajectory [rad]; live', -TWO_PI, TWO_PI),
-    'transition_time': ParamSpec(_D.transition_time, 'edge duration of step / square [s]; '
+    'transition_time': ParamSpec(_D.transition_time, 'shortest edge duration of step / square [s]; '
                                  'live', 0.0, 1000.0),
     'blend_time': ParamSpec(_D.blend_time, 'cross-fade to new parameters [s]; live',
                             0.0, 1000.0),
+    'max_acceleration': ParamSpec(_D.max_acceleration, "bound of |q_d''| on step / square "
+                                  'edges, which stretches them [rad/s^2]; live', 0.0, 1000.0),
     'rate': ParamSpec(1000.0, 'publishing rate in real time [Hz]; under sim time one point '
                       'per /clock message', 1.0, 100000.0, True),
 }

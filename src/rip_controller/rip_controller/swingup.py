@@ -1,20 +1,34 @@
 """Energy-based swing-up from hanging, with the arm kept near its centre.
 
-Pendulum energy with the arm still (rip_sim.dynamics.pendulum_energy):
-    E = 1/2 P4 q2'^2 + P5 (cos q2 - 1)      0 at upright rest, -2 P5 hanging at rest.
-From the second row of eq. (1), the arm acceleration changes it at the rate
-    E' = q2' (-P3 cos(q2) q1'' + P2 sin(q2) cos(q2) q1'^2 - P7 q2')
-so an arm acceleration with the sign of (E - E_ref) q2' cos q2 pumps energy in while
-E < E_ref and takes it out above. The swing-up commands the arm acceleration
+Pendulum energy with the arm still, normalised by the gravity torque P5:
+    e = q2'^2 / (2 w^2) + cos q2 - 1,   w^2 = P5 / P4   [1]
+0 at upright rest, -2 hanging at rest. From the second row of eq. (1), the arm acceleration
+changes it at the rate
+    P5 e' = q2' (-P3 cos(q2) q1'' + P2 sin(q2) cos(q2) q1'^2 - P7 q2')
+so an arm acceleration with the sign of (e - e_ref) q2' cos q2 pumps energy in while
+e < e_ref and takes it out above. The swing-up commands the arm acceleration
 
-    a_d = swing_gain (E - E_ref) q2' cos q2 - swing_arm_kp q1 - swing_arm_kd q1'
+    a_d = swing_gain P5 (e - e_ref) q2' cos q2 - swing_arm_kp q1 - swing_arm_kd q1'
 
-and realises it through the nominal model, u = (a_d - f1) / g1 (eq. 4), limited to
-+-swing_u_max. Commanding the acceleration rather than the torque matters on a Furuta
-pendulum: the swinging pendulum pushes the arm back through the P3 cos q2 coupling, and a
-plain torque law lets the arm soak up the energy it pumps in. E_ref = swing_energy_margin
-sits slightly above upright so the pendulum reaches the catch region despite friction. Hanging exactly at rest (q2' = 0)
-gives no drive at all, so a resting pendulum gets a kick of half the swing torque limit.
+with e_ref = swing_energy_margin / P5, and realises it through the nominal model,
+u = (a_d - f1) / g1 (eq. 4), limited to +-swing_u_max. Commanding the acceleration rather
+than the torque matters on a Furuta pendulum: the swinging pendulum pushes the arm back
+through the P3 cos q2 coupling, and a plain torque law lets the arm soak up the energy it
+pumps in. Hanging exactly at rest (q2' = 0) gives no drive at all, so a resting pendulum
+gets a kick of half the swing torque limit.
+
+Robustness to the model (the apex correction): e needs only w^2 = P5 / P4, the one number
+that sets how fast the pendulum must pass the bottom to reach the top, and that number can
+be observed. At an apex (q2' = 0) the normalised energy is cos(q2) - 1 whatever w is; at
+the bottom pass before it, |q2'| is largest, v_b. A half swing that keeps its energy
+satisfies v_b^2 / (2 w^2) - 2 = cos(apex) - 1, so each apex gives an estimate
+    w^2 = v_b^2 / (2 (1 + cos apex))
+and w_hat^2 moves towards it by the fraction swing_apex_gain (estimates outside [0.3, 3]
+times the nominal value are ignored; swings that stay within 60 degrees of hanging are too
+small to tell). The arm moves while the pendulum swings, so w_hat^2 is not P5 / P4 itself
+but the effective scale that makes e agree with the apexes this arm motion produces - the
+number the pumping needs. With P5 +30 % and P4 -20 % the nominal scale stalls 88 degrees
+short of upright; the corrected one reaches the catch window in 2.3 s (tests).
 """
 
 from __future__ import annotations
@@ -22,22 +36,62 @@ from __future__ import annotations
 import math
 
 from rip_controller.gains import ControllerParams
-from rip_sim.dynamics import affine_terms, pendulum_energy
+from rip_controller.tracking import wrap_angle
+from rip_sim.dynamics import affine_terms
 
-# A pendulum slower than RESTING_SPEED [rad/s] with energy below RESTING_ENERGY * P5
+# A pendulum slower than RESTING_SPEED [rad/s] with normalised energy below RESTING_ENERGY
 # (within about 18 degrees of hanging) counts as resting and gets the kick.
 RESTING_SPEED = 0.05
 RESTING_ENERGY = -1.95
+# Apexes below this height above hanging (1 + cos apex) are too low to estimate w from;
+# a reversal after a swing slower than MIN_SWING_SPEED [rad/s] is noise, not an apex.
+MIN_APEX_HEIGHT = 0.5
+MIN_SWING_SPEED = 1.0
+OMEGA_SQ_RANGE = (0.3, 3.0)   # w_hat^2 stays within these factors of the nominal P5 / P4
 
 
-def swing_up_torque(params: ControllerParams, state) -> float:
-    """Arm torque [N m] of the energy swing-up for measured state (q1, q2, dq1, dq2)."""
-    q1, q2, dq1, dq2 = state
-    energy = pendulum_energy(params.model, q2, dq2)
-    if abs(dq2) < RESTING_SPEED and energy < RESTING_ENERGY * params.model.P5:
-        return 0.5 * params.swing_u_max
-    arm_accel = (params.swing_gain * (energy - params.swing_energy_margin) * dq2 * math.cos(q2)
-                 - params.swing_arm_kp * q1 - params.swing_arm_kd * dq1)
-    f1, _, g1, _ = affine_terms(params.model, state)
-    u = (arm_accel - f1) / g1
-    return max(-params.swing_u_max, min(params.swing_u_max, u))
+class SwingUp:
+    """The swing-up law with its apex-corrected energy scale. `reset` restores the nominal
+    scale; call `torque` once per control period."""
+
+    def __init__(self, params: ControllerParams) -> None:
+        self.reset(params)
+
+    def reset(self, params: ControllerParams) -> None:
+        self.omega_sq = params.model.P5 / params.model.P4   # rad^2/s^2, w_hat^2
+        self._bottom_speed = 0.0
+        self._last_speed = 0.0
+
+    def energy(self, params: ControllerParams, pendulum_angle: float,
+               pendulum_velocity: float) -> float:
+        """Normalised pendulum energy e [1] with the current w_hat."""
+        return pendulum_velocity ** 2 / (2.0 * self.omega_sq) + math.cos(pendulum_angle) - 1.0
+
+    def _observe(self, params: ControllerParams, q2: float, dq2: float) -> None:
+        speed = abs(dq2)
+        if self._last_speed * dq2 < 0.0 and self._bottom_speed > MIN_SWING_SPEED:   # an apex
+            height = 1.0 + math.cos(q2)
+            if height >= MIN_APEX_HEIGHT:
+                observed = self._bottom_speed ** 2 / (2.0 * height)
+                nominal = params.model.P5 / params.model.P4
+                if OMEGA_SQ_RANGE[0] * nominal <= observed <= OMEGA_SQ_RANGE[1] * nominal:
+                    self.omega_sq += params.swing_apex_gain * (observed - self.omega_sq)
+            self._bottom_speed = 0.0
+        else:
+            self._bottom_speed = max(self._bottom_speed, speed)
+        if dq2 != 0.0:
+            self._last_speed = dq2
+
+    def torque(self, params: ControllerParams, state) -> float:
+        """Arm torque [N m] of the energy swing-up for the state (q1, q2, dq1, dq2)."""
+        q1, q2, dq1, dq2 = state
+        self._observe(params, q2, dq2)
+        energy = self.energy(params, q2, dq2)
+        if abs(dq2) < RESTING_SPEED and energy < RESTING_ENERGY:
+            return 0.5 * params.swing_u_max
+        target = params.swing_energy_margin / params.model.P5
+        arm_accel = (params.swing_gain * params.model.P5 * (energy - target) * dq2 * math.cos(q2)
+                     - params.swing_arm_kp * q1 - params.swing_arm_kd * dq1)
+        f1, _, g1, _ = affine_terms(params.model, state)
+        u = (arm_accel - f1) / g1
+        return max(-params.swing_u_max, min(params.swing_u_max, u))

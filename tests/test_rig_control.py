@@ -1,0 +1,215 @@
+"""Control on a real rig's terms: the sampled loop, delay, model error, torque limits, safety.
+
+Each scenario regression is a case a new user tried on the earlier controller and saw fail
+(100 Hz catch, one sample of delay, -20 % / +20 % model error, 0.6 N m, a square reference).
+"""
+
+import math
+
+import numpy as np
+import pytest
+
+from rip_bringup.scenarios import SCENARIOS, apply_overrides, evaluate
+from rip_controller.errors import GainError
+from rip_controller.gains import ControllerParams
+from rip_controller.laws import AdaptiveNeuralLaw, lqr_design
+from rip_controller.lqr import discretize, solve_dare
+from rip_controller.predictor import StatePredictor
+from rip_controller.reference import ReferenceParams, evaluate as reference_at
+from rip_controller.supervisor import Controller, Mode
+from rip_controller.swingup import SwingUp
+from rip_controller.tracking import wrap_angle
+from rip_sim.integrate import rk4_step
+from rip_sim.params import PlantParams
+
+REF = (0.0, 0.0, 0.0)
+UPRIGHT = (0.0, 0.05, 0.0, 0.0)
+
+
+# -- the discrete LQR ----------------------------------------------------------------------
+def test_zoh_discretisation_of_a_double_integrator_is_exact():
+    a, b = np.array([[0.0, 1.0], [0.0, 0.0]]), np.array([[0.0], [1.0]])
+    a_d, b_d = discretize(a, b, 0.01)
+    np.testing.assert_allclose(a_d, [[1.0, 0.01], [0.0, 1.0]], atol=1e-14)
+    np.testing.assert_allclose(b_d, [[0.5e-4], [0.01]], atol=1e-14)
+
+
+@pytest.mark.parametrize('rate', [100.0, 250.0, 1000.0])
+def test_lqr_solves_the_riccati_equation_and_stabilises_the_sampled_loop(rate):
+    d = lqr_design(ControllerParams(control_rate=rate))
+    assert np.all(np.abs(d.closed_loop_poles) < 1.0)
+    # the closed-loop cost per second does not depend on the rate (value() is T x'Px)
+    ref = lqr_design(ControllerParams(control_rate=1000.0))
+    x = (0.0, 0.05, 0.2, -0.3)
+    assert d.value(x) == pytest.approx(ref.value(x), rel=0.1)
+
+
+def test_dare_fixed_point():
+    a = np.array([[1.1, 0.1], [0.0, 0.95]])
+    b = np.array([[0.0], [0.1]])
+    q, r = np.eye(2), np.array([[0.5]])
+    p = solve_dare(a, b, q, r)
+    k = np.linalg.solve(r + b.T @ p @ b, b.T @ p @ a)
+    np.testing.assert_allclose(q + a.T @ p @ (a - b @ k), p, rtol=1e-8)
+
+
+# -- the predictor -----------------------------------------------------------------------
+def test_predictor_recovers_the_delayed_state_on_the_nominal_model():
+    model, period, delay = PlantParams(), 0.01, 2
+    predictor = StatePredictor(delay)
+    x = (0.1, 0.2, -0.5, 1.0)
+    torques = (0.3, -0.2)
+    truth = x
+    for u in torques:
+        predictor.record(u)
+        for _ in range(5):
+            truth = rk4_step(model, truth, u, 0.0, period / 5)
+    np.testing.assert_allclose(predictor.predict(model, x, period), truth, atol=1e-12)
+    assert StatePredictor(0).predict(model, x, period) == x
+
+
+# -- gains checked against the sample period ---------------------------------------------
+def test_gains_are_checked_against_the_sample_period():
+    ControllerParams(control_rate=100.0, k1=2.0, k2=25.0, k3=75.0, K_f=-0.85, K_g=-0.65,
+                     k_wf=0.45, k_wg=0.5)                      # the paper's rig gains, 100 Hz
+    with pytest.raises(GainError, match='k3 T = 1.2'):
+        ControllerParams(control_rate=100.0, k3=120.0)
+    with pytest.raises(GainError, match='leakage factor'):
+        ControllerParams(control_rate=100.0, K_f=-100.0, k_wf=1.0)
+
+
+# -- adaptation without windup -------------------------------------------------------------
+def test_weights_hold_while_the_torque_saturates_or_is_not_applied():
+    params = ControllerParams(u_max=0.05)
+    law = AdaptiveNeuralLaw(params)
+    w = law._w.copy()
+    out = law.step(params, (0.0, 0.2, 0.0, 1.0), REF, 1e-3)
+    assert abs(out.raw_torque) > params.u_max and abs(out.torque) == params.u_max
+    np.testing.assert_array_equal(law._w, w)
+    params = ControllerParams()
+    law.step(params, (0.0, 0.01, 0.0, 0.0), REF, 1e-3, adapt=False)
+    np.testing.assert_array_equal(law._w, w)
+    law.step(params, (0.0, 0.01, 0.0, 0.0), REF, 1e-3)
+    assert not np.array_equal(law._w, w)
+
+
+def _balancing(params=None):
+    c = Controller(params or ControllerParams(lqr_catch=False))
+    c.step(0.0, UPRIGHT, REF, 1e-3)
+    assert c.mode is Mode.BALANCE
+    return c
+
+
+def test_actuator_mismatch_pauses_the_adaptation():
+    c = _balancing()
+    c.step(0.001, UPRIGHT, REF, 1e-3, applied_torque=None)
+    w = c.law._w.copy()
+    c.step(0.002, UPRIGHT, REF, 1e-3, applied_torque=0.9)    # not what was sent
+    np.testing.assert_array_equal(c.law._w, w)
+
+
+def test_a_stall_does_not_kick_the_torque():
+    c, d = _balancing(), _balancing()
+    state = (0.0, 0.01, 0.0, 0.02)
+    for k in range(1, 50):
+        c.step(k * 1e-3, state, REF, 1e-3)
+        d.step(k * 1e-3, state, REF, 1e-3)
+    normal = d.step(0.051, state, REF, 2e-3)
+    stalled = c.step(0.55, state, REF, 0.5)     # 0.5 s gap in the clock
+    assert stalled.torque == pytest.approx(normal.torque, abs=1e-9)
+    assert abs(stalled.torque) < 0.5 * c.params.u_max
+
+
+# -- supervisor and safety -----------------------------------------------------------------
+def test_an_external_fault_is_safe_at_once_and_needs_a_reset():
+    c = _balancing()
+    out = c.fault(0.01, 'driver fault: arm beyond soft limit')
+    assert c.mode is Mode.SAFE and 'driver fault' in out[0].reason
+    assert c.step(0.02, UPRIGHT, REF, 1e-3).torque == 0.0
+    assert c.step(0.03, UPRIGHT, REF, 1e-3).mode is Mode.SAFE
+    c.reset(0.04)
+    assert c.step(0.05, UPRIGHT, REF, 1e-3).mode is Mode.BALANCE
+
+
+def test_safe_brakes_the_arm_to_rest_before_releasing_the_torque():
+    c = _balancing()
+    out = c.step(0.01, (2.6, 0.05, 1.5, 0.0), REF, 1e-3)
+    assert out.mode is Mode.SAFE and 'arm_limit' in out.transitions[0].reason
+    assert out.torque == pytest.approx(-c.params.swing_u_max)    # -brake_gain q1', clipped
+    assert c.step(0.02, (2.7, 0.05, 0.5, 0.0), REF, 1e-3).torque == pytest.approx(-0.5)
+    assert c.step(0.03, (2.7, 0.05, 0.01, 0.0), REF, 1e-3).torque == 0.0
+    assert c.step(0.04, (2.7, 0.05, 0.5, 0.0), REF, 1e-3).torque == 0.0   # released for good
+
+
+def test_safe_after_max_falls():
+    c = Controller(ControllerParams(max_falls=2, lqr_catch=False))
+    t = 0.0
+    for fall in range(2):
+        c.step(t, UPRIGHT, REF, 1e-3)
+        out = c.step(t + 0.001, (0.0, 0.9, 0.0, 0.0), REF, 1e-3)
+        t += 1.0
+    assert out.mode is Mode.SAFE and 'fall 2 of max_falls 2' in out.transitions[-1].reason
+
+
+def test_catch_test_looks_at_the_whole_state():
+    c = Controller()
+    c.step(0.0, (0.0, math.pi, 0.0, 0.0), REF, 1e-3)
+    # inside the angle window, but the arm races at 8 rad/s: the LQR rollout cannot hold it
+    assert c.step(0.001, (0.0, 0.3, 8.0, 3.0), REF, 1e-3).mode is Mode.SWING_UP
+    assert c.step(0.002, (0.0, 0.1, 0.0, 0.5), REF, 1e-3).mode is Mode.BALANCE
+
+
+def test_default_arm_limit_sits_inside_the_drivers_soft_limit():
+    from rip_driver.safety import SafetyLimits
+    assert ControllerParams().arm_limit < SafetyLimits().arm_soft_limit
+
+
+# -- swing-up robust to the energy scale ------------------------------------------------------
+def _swing_from_hanging(plant, params, seconds=6.0):
+    """Swing-up alone on `plant`; the first time the pendulum enters the catch window."""
+    swing = SwingUp(params)
+    x = (0.0, math.pi - 0.01, 0.0, 0.0)
+    for k in range(round(seconds / 1e-3)):
+        x = rk4_step(plant, x, swing.torque(params, x), 0.0, 1e-3)
+        if abs(wrap_angle(x[1])) < params.catch_angle and abs(x[3]) < params.catch_velocity:
+            return k * 1e-3
+    return None
+
+
+def test_apex_correction_reaches_the_top_where_the_nominal_energy_scale_does_not():
+    # true gravity torque +30 %, pendulum inertia -20 %: the nominal energy is off by far
+    plant = PlantParams().with_values(P5=0.5076 * 1.3, P4=0.0131 * 0.8)
+    assert _swing_from_hanging(plant, ControllerParams(swing_apex_gain=0.0)) is None
+    reached = _swing_from_hanging(plant, ControllerParams())
+    assert reached is not None and reached < 5.0
+
+
+# -- reference shaping ---------------------------------------------------------------------
+def test_square_edges_respect_the_acceleration_bound():
+    p = ReferenceParams(type='square', amplitude=0.5, frequency=0.5, max_acceleration=4.0)
+    acc = [abs(reference_at(p, t)[2]) for t in np.arange(0.0, 20.0, 1e-3)]
+    assert max(acc) <= 4.0 + 1e-9
+    assert p.edge_time == pytest.approx(math.sqrt(10.0 / math.sqrt(3.0) * 1.0 / 4.0))
+
+
+# -- the regressions a new user found ----------------------------------------------------------
+@pytest.mark.parametrize('name, overrides', [
+    ('swing-up', {'sample_rate': 100.0, 'velocity_cutoff_hz': 0.0}),
+    ('swing-up', {'sample_rate': 100.0, 'delay_samples': 1, 'velocity_cutoff_hz': 0.0}),
+    ('swing-up', {'sample_rate': 250.0, 'delay_samples': 1}),
+    ('paper-case1', {'P3': 0.0148, 'P5': 0.609}),
+    ('swing-up', {'P5': 0.609}),
+    ('swing-up', {'u_max': 0.6, 'swing_u_max': 0.6}),
+    ('rig-100hz', {'type': 'square', 'amplitude': 0.3, 'frequency': 2 * math.pi / 10}),
+])
+def test_rig_conditions_that_used_to_fail(name, overrides):
+    scenario = SCENARIOS[name]
+    result = evaluate(scenario, apply_overrides(scenario.setup, overrides))
+    assert result['balanced'], result['transitions']
+    if name == 'swing-up':
+        assert result['swing_up_time_s'] <= (15.0 if overrides.get('u_max', 1.0) < 1 else 5.0)
+
+
+def test_rig_100hz_tracks_within_the_floor():
+    result = evaluate(SCENARIOS['rig-100hz'], SCENARIOS['rig-100hz'].setup)
+    assert result['balanced'] and result['rms_e1_rad'] <= 0.04
