@@ -63,3 +63,51 @@ def test_rig_set_on_the_sim_backend_swings_up_balances_and_tracks(tmp_path):
         services.close()
         launch.stop()
         probe.close()
+
+
+def test_a_driver_fault_stops_the_controller_until_both_are_reset(tmp_path):
+    """A latched driver fault (the arm soft limit, lowered live below the tracking swing) puts
+    the controller in SAFE within a sample period; clearing the driver alone lets no torque
+    flow; controller/reset re-arms the swing-up."""
+    probe = Probe('fault_probe')
+    js = probe.subscribe(JointState, names.JOINT_STATES, DEEP)
+    mode = probe.subscribe(String, names.MODE, LATCHED_QOS)
+    fault = probe.subscribe(String, names.DRIVER_FAULT, LATCHED_QOS)
+    launch = NodeProcess([*RIP, 'launch', 'rig', '--backend', 'sim', '--set',
+                          'controller.stale_timeout=0.5'], tmp_path, 'launch')
+    services = ParameterServices()
+    seen = lambda: [m.data for _, m in probe.snapshot(mode)]   # noqa: E731
+    try:
+        assert wait_until(lambda: 'BALANCE' in seen(), 20.0), (seen(), launch.stderr[-3000:])
+        time.sleep(3.0)
+        assert services.set('/rip/driver', 'arm_soft_limit', 0.05).successful
+        latched = lambda: [(t, m.data) for t, m in probe.snapshot(fault)   # noqa: E731
+                           if 'soft limit' in m.data]
+        assert wait_until(latched, 10.0), [m.data for _, m in probe.snapshot(fault)]
+        fault_time = latched()[0][0]
+        assert wait_until(lambda: seen()[-1] == 'SAFE', 2.0), seen()
+        safe_time = next(t for t, m in probe.snapshot(mode) if m.data == 'SAFE')
+        period = 1.0 / 250.0
+        # one period plus the DDS hop of the probe's own two receptions
+        assert safe_time - fault_time < period + 0.02, (fault_time, safe_time)
+        # the driver alone is reset: the controller keeps commanding zero torque
+        assert services.set('/rip/driver', 'arm_soft_limit', 3.0).successful
+        answer = services.call_trigger('/rip/' + names.DRIVER_RESET)
+        assert answer.success, answer.message
+        cleared = time.monotonic()
+        time.sleep(1.5)
+        after = [s for s in states(probe.snapshot(js)) if s[0] > cleared + 0.1]
+        assert len(after) > 200 and all(s[3] == 0.0 for s in after), 'torque flowed'
+        assert seen()[-1] == 'SAFE'
+        # both reset: swing-up again
+        assert services.call_trigger('/rip/' + names.CONTROLLER_RESET).success
+        rearmed = time.monotonic()
+        assert wait_until(lambda: any(s[3] != 0.0 for s in states(probe.snapshot(js))
+                                      if s[0] > rearmed), 5.0)
+        launch.send(signal.SIGINT)
+        assert launch.wait(30) == 0, launch.stderr[-2000:]
+        assert no_traceback(launch.stdout, launch.stderr)
+    finally:
+        services.close()
+        launch.stop()
+        probe.close()

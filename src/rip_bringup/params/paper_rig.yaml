@@ -1,7 +1,8 @@
 # The paper's experiment (Section 4.2): 100 Hz and the experimental gains.
 #   rip launch rig --params src/rip_bringup/params/paper_rig.yaml
-# Measured in simulation (rip scenario run rig-100hz with these gains): balanced, rms e1
-# 0.046 rad, but 72 % of the samples at the 1 N m torque limit - see rig.yaml.
+# Measured in simulation with these gains: rig-100hz balanced, rms e1 0.045 rad, but 57 %
+# of the samples at the 1 N m torque limit (the paper's u was most likely amplifier volts);
+# swing-up at 100 Hz from hanging caught at 1.7 s and balanced, 60 % saturated.
 /rip/driver:
   ros__parameters:
     sample_rate: 100.0     # Hz
@@ -25,6 +26,8 @@
     k_wf: 0.45
     k_wg: 0.5
     law: adaptive
+    control_rate: 100.0    # Hz, the loop's sample rate (LQR catch design, gain checks)
+    delay_samples: 0        # periods from sampling to the command acting (predictor)
     u_max: 1.0              # N m
     stale_timeout: 0.05     # s: five samples at 100 Hz
     diagnostics_rate: 100.0 # Hz

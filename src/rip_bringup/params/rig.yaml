@@ -1,10 +1,11 @@
 # Rig set (rip launch rig): driver, reference and controller at 250 Hz.
 #
-# The paper's rig sampled at 100 Hz. In the realistic simulation (4000 counts/rev encoders,
-# velocities differenced from counts) balance and tracking hold at 100 Hz (scenario
-# rig-100hz), but the catch after an energy swing-up is hit-or-miss there; from 200 Hz on
-# it catches every time (rip scenario run swing-up --set sample_rate=250). So this set runs
-# at 250 Hz; paper_rig.yaml has the paper's own 100 Hz experiment.
+# The paper's rig sampled at 100 Hz; paper_rig.yaml has that experiment, and the catch (a
+# discrete LQR designed for the loop's period) works there too. This set runs at 250 Hz:
+# more samples for the velocities differenced from 4000-count encoders, so less noise in the
+# torque. Both rates are validated by `rip scenario sweep` (README, "Robustness sweep").
+# Keep control_rate equal to the driver's sample_rate; delay_samples 0 fits the driver's
+# software-timed loop, which writes each command within the period it answers.
 #
 # Gains: the paper's simulation gains. Its experimental gains (k1=2, k2=25, k3=75) put the
 # command at the 1 N m limit 72 % of the time in the 100 Hz simulation - the paper's u was
@@ -34,6 +35,8 @@
     k_wf: 0.1
     k_wg: 0.35
     law: adaptive
+    control_rate: 250.0    # Hz, the loop's sample rate (LQR catch design, gain checks)
+    delay_samples: 0        # periods from sampling to the command acting (predictor)
     u_max: 1.0              # N m
     stale_timeout: 0.05     # s
     diagnostics_rate: 100.0 # Hz

@@ -39,6 +39,8 @@
     k_wf: 0.1
     k_wg: 0.35
     law: adaptive
+    control_rate: 1000.0    # Hz, the loop's sample rate (LQR catch design, gain checks)
+    delay_samples: 0        # periods from sampling to the command acting (predictor)
     u_max: 1.0              # N m
     stale_timeout: 0.05     # s
     diagnostics_rate: 100.0 # Hz

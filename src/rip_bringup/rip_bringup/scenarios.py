@@ -92,10 +92,9 @@ SCENARIOS = {s.name: replace(s, setup=synchronized(s.setup)) for s in (
              20.0, (BALANCED, Floor('swing_up_time_s', '<=', 10.0))),
     Scenario('uncertainty', f'paper-case1 with each plant P_i scaled by an independent factor '
              f'in {list(UNCERTAINTY_RANGE)}, {UNCERTAINTY_DRAWS} seeded draws; the controller '
-             'keeps the nominal model; robust term eta = 5 rad/s^2, width 0.1 rad/s (the true G '
-             'at upright is off by up to 10x; with the default eta = 1 draw 0 falls)',
-             replace(PAPER_CASE1, controller=ControllerParams(eta=5.0, robust_width=0.1)),
-             5.0, (BALANCED,), uncertainty_draws=UNCERTAINTY_DRAWS),
+             'keeps the nominal model and its default gains (the true G at upright is off by '
+             'up to 10x)',
+             PAPER_CASE1, 5.0, (BALANCED,), uncertainty_draws=UNCERTAINTY_DRAWS),
     Scenario('fast-sine', 'paper-case1 with q_d = 0.5 sin(1.5 t) (the paper\'s case 3)',
              replace(PAPER_CASE1, reference=ReferenceParams(type='sine', amplitude=0.5,
                                                             frequency=1.5)),

@@ -6,9 +6,11 @@ Node `controller` in /rip (executable `controller`, or `python -m rip_controller
                               effort[0] is the torque applied over the last period, which
                               gates the adaptation (rip_controller.supervisor)
              reference        the arm reference; the latest one is used, see "Timing"
-             driver/fault     a non-empty fault of the rig driver puts the controller in SAFE
-                              at once (zero torque); torque flows again only after
-                              controller/reset, whatever the driver does meanwhile
+             driver/fault     a fault of the rig driver puts the controller in SAFE at once
+                              (zero torque); torque flows again only after controller/reset,
+                              whatever the driver does meanwhile. The watchdog's own fault
+                              (names.WATCHDOG_FAULT_PREFIX: no torque_cmd for a while)
+                              clears itself when commands flow and is not acted on
   publishes  torque_cmd       arm torque [N m] for each sample (0 in IDLE and SAFE)
              controller/mode  IDLE, SWING_UP, BALANCE, SAFE; latched, on change; every
                               transition is logged with its reason
@@ -71,6 +73,8 @@ STALE_CHECK_S = 0.005       # how often staleness is checked [s, wall]
 MATCH_TOLERANCE_NS = 1000   # a reference within 1 us of a sample's stamp is its reference
 ZERO_REFERENCE = (0.0, 0.0, 0.0)
 REFERENCE_BUFFER = PAIRED_SUB_QOS.depth  # sim time: points kept for pairing with samples
+RATE_CHECK_SAMPLES = 200    # sample intervals per check of the observed rate
+RATE_TOLERANCE = 0.2        # relative difference to control_rate that earns a warning
 
 # name: (description with units, low, high, read_only); defaults come from ControllerParams.
 _CONTROLLER_TABLE = {
@@ -104,6 +108,8 @@ _CONTROLLER_TABLE = {
                           False),
     'catch_horizon': ('rollout length of the catch test [s]', 0.0, 5.0, False),
     'catch_level': ('LQR cost the catch rollout must end below [s]', 0.0, 1e6, False),
+    'catch_torque_fraction': ('share of u_max the catch rollout may use, a margin for model '
+                              'error [1]', 0.0, 1.0, False),
     'handover_level': ('LQR cost below which the LQR hands over to the law [s]', 0.0, 1e6,
                        False),
     'handover_time': ('LQR -> balance law blend duration [s]', 0.0, 60.0, False),
@@ -157,6 +163,8 @@ class ControllerNode(Node):
         self._last_received_ns: int | None = None
         self._stale_suspect = False
         self._next_diagnostics = 0
+        self._dts: deque[float] = deque(maxlen=RATE_CHECK_SAMPLES)
+        self._rate_warned = False
         self.add_on_set_parameters_callback(self._on_set)
 
         self._torque_pub = self.create_publisher(Float64, names.TORQUE_CMD, CONTROL_PUB_QOS)
@@ -222,7 +230,7 @@ class ControllerNode(Node):
 
     # -- control step -----------------------------------------------------------------
     def _on_driver_fault(self, msg: String) -> None:
-        if msg.data:
+        if msg.data and not msg.data.startswith(names.WATCHDOG_FAULT_PREFIX):
             transitions = self.controller.fault(self._now_s(), f'driver fault: {msg.data}')
             self._torque_pub.publish(make_float(0.0))
             self._report(transitions)
@@ -233,6 +241,7 @@ class ControllerNode(Node):
             self._next_params = None
         dt = 0.0 if self._last_stamp is None else (stamp - self._last_stamp) / 1e9
         self._last_stamp = stamp
+        self._check_rate(dt)
         out = self.controller.step(stamp / 1e9, state, reference, dt, applied)
         self._torque_pub.publish(make_float(out.torque))
         self._report(out.transitions)
@@ -245,6 +254,24 @@ class ControllerNode(Node):
             diag['Wf_norm'], diag['Wg_norm'] = out.weight_norms
             for name, value in diag.items():
                 self._diag_pubs[name].publish(make_float(value))
+
+    def _check_rate(self, dt: float) -> None:
+        """Warn (once per mismatch) when samples arrive at another rate than control_rate."""
+        if dt <= 0.0:
+            return
+        self._dts.append(dt)
+        if len(self._dts) < self._dts.maxlen:
+            return
+        observed = 1.0 / sorted(self._dts)[len(self._dts) // 2]
+        rate = self.controller.params.control_rate
+        mismatch = abs(observed / rate - 1.0) > RATE_TOLERANCE
+        if mismatch and not self._rate_warned:
+            self.get_logger().warning(
+                f'samples arrive at {observed:.4g} Hz but control_rate is {rate:g} Hz: the LQR '
+                f'catch, the dt bound and the gain checks assume control_rate; set '
+                f'controller.control_rate to the plant or driver sample_rate')
+        self._rate_warned = mismatch
+        self._dts.clear()
 
     def _report(self, transitions) -> None:
         for tr in transitions:

@@ -86,6 +86,7 @@ class ControllerParams:
     lqr_arm_error_max: float = 0.5     # |q1 - q_d| seen by the LQR is clipped to this [rad]
     catch_horizon: float = 1.0         # rollout of the catch test [s]
     catch_level: float = 0.3           # LQR cost (lqr.value) the rollout must end below [s]
+    catch_torque_fraction: float = 0.7  # the rollout may use this share of u_max [1]
     handover_level: float = 0.1        # LQR cost below which the hand-over starts [s]
     handover_time: float = 1.0         # LQR -> law blend duration [s]
     # swing-up (energy pumping with arm centring) and mode supervision
@@ -127,6 +128,9 @@ class ControllerParams:
                      'brake_gain'):
             if getattr(self, name) < 0.0:
                 raise GainError(f'{name} must be >= 0, got {getattr(self, name)!r}')
+        if not 0.0 < self.catch_torque_fraction <= 1.0:
+            raise GainError('catch_torque_fraction must be in (0, 1], got '
+                            f'{self.catch_torque_fraction!r}')
         if not 0.0 <= self.swing_apex_gain <= 1.0:
             raise GainError(f'swing_apex_gain must be in [0, 1], got {self.swing_apex_gain!r}')
         for name, high in (('delay_samples', 10), ('max_falls', 1000)):

@@ -184,6 +184,10 @@ def make_law(params: ControllerParams):
 
 
 def warm_up(params: ControllerParams) -> None:
-    """Run one throwaway adaptive step so the compiled kernel is loaded (or compiled, on a
-    fresh install) before the first real sample instead of stalling it by seconds."""
+    """Run one throwaway step of each compiled kernel (the adaptive step, the catch rollout)
+    so that they are loaded (or compiled, on a fresh install) before the first real sample
+    instead of stalling it by seconds."""
     AdaptiveNeuralLaw(params).step(params, (0.0, 0.0, 0.0, 0.0), (0.0, 0.0, 0.0), 0.0)
+    LqrLaw(params).design.rollout(params.model, (0.0, 0.0, 0.0, 0.0), arm_error_max=1.0,
+                                  u_max=params.u_max, horizon=params.period,
+                                  fall_angle=params.fall_angle)

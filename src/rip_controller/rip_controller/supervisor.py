@@ -177,7 +177,8 @@ class Controller:
         if self.mode is Mode.SWING_UP and abs(q2) < p.catch_angle and abs(state[3]) < p.catch_velocity:
             cost = self.catch_law.design.rollout(
                 p.model, lqr_error(p, state, reference), arm_error_max=p.lqr_arm_error_max,
-                u_max=p.u_max, horizon=p.catch_horizon, fall_angle=p.fall_angle)
+                u_max=p.catch_torque_fraction * p.u_max, horizon=p.catch_horizon,
+                fall_angle=p.fall_angle)
             if cost < p.catch_level:
                 self.law.reset(p)
                 self._handover_start = None if (p.lqr_catch and p.law != 'lqr') else -math.inf

@@ -47,7 +47,8 @@ RESTING_ENERGY = -1.95
 # a reversal after a swing slower than MIN_SWING_SPEED [rad/s] is noise, not an apex.
 MIN_APEX_HEIGHT = 0.5
 MIN_SWING_SPEED = 1.0
-OMEGA_SQ_RANGE = (0.3, 3.0)   # w_hat^2 stays within these factors of the nominal P5 / P4
+OMEGA_SQ_RANGE = (0.3, 3.0)
+OFFSET_RANGE = (-0.5, 1.0)    # bounds of the learnt energy-target correction [1]   # w_hat^2 stays within these factors of the nominal P5 / P4
 
 
 class SwingUp:
@@ -61,6 +62,8 @@ class SwingUp:
         self.omega_sq = params.model.P5 / params.model.P4   # rad^2/s^2, w_hat^2
         self._bottom_speed = 0.0
         self._last_speed = 0.0
+        self.target_offset = 0.0   # [1], learnt correction of the energy target
+        self._last_angle = math.pi
 
     def energy(self, params: ControllerParams, pendulum_angle: float,
                pendulum_velocity: float) -> float:
@@ -69,13 +72,23 @@ class SwingUp:
 
     def _observe(self, params: ControllerParams, q2: float, dq2: float) -> None:
         speed = abs(dq2)
+        wrapped = wrap_angle(q2)
+        gain = params.swing_apex_gain
+        if (self._last_angle * wrapped < 0.0 and abs(wrapped) < 0.5 * math.pi
+                and abs(self._last_angle) < 0.5 * math.pi):   # went over the top uncaught
+            self.target_offset -= gain * self.energy(params, 0.0, dq2)
+            self.target_offset = max(OFFSET_RANGE[0], self.target_offset)
+        self._last_angle = wrapped
         if self._last_speed * dq2 < 0.0 and self._bottom_speed > MIN_SWING_SPEED:   # an apex
+            if abs(wrapped) < 0.5 * math.pi:   # short of the top by 1 - cos(apex)
+                self.target_offset = min(OFFSET_RANGE[1], self.target_offset
+                                         + gain * (1.0 - math.cos(q2)))
             height = 1.0 + math.cos(q2)
             if height >= MIN_APEX_HEIGHT:
                 observed = self._bottom_speed ** 2 / (2.0 * height)
                 nominal = params.model.P5 / params.model.P4
                 if OMEGA_SQ_RANGE[0] * nominal <= observed <= OMEGA_SQ_RANGE[1] * nominal:
-                    self.omega_sq += params.swing_apex_gain * (observed - self.omega_sq)
+                    self.omega_sq += gain * (observed - self.omega_sq)
             self._bottom_speed = 0.0
         else:
             self._bottom_speed = max(self._bottom_speed, speed)
@@ -89,7 +102,7 @@ class SwingUp:
         energy = self.energy(params, q2, dq2)
         if abs(dq2) < RESTING_SPEED and energy < RESTING_ENERGY:
             return 0.5 * params.swing_u_max
-        target = params.swing_energy_margin / params.model.P5
+        target = params.swing_energy_margin / params.model.P5 + self.target_offset
         arm_accel = (params.swing_gain * params.model.P5 * (energy - target) * dq2 * math.cos(q2)
                      - params.swing_arm_kp * q1 - params.swing_arm_kd * dq1)
         f1, _, g1, _ = affine_terms(params.model, state)

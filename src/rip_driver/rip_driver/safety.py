@@ -28,6 +28,7 @@ from dataclasses import dataclass, fields
 
 from rip_driver.errors import DriverParameterError
 from rip_driver.motor import MotorParams, torque_for_voltage, voltage_for_torque
+from rip_msgs.names import WATCHDOG_FAULT_PREFIX
 from rip_sim.command_guard import CommandGuard
 
 MAX_WATCHDOG_TIMEOUT = 0.05  # s; a longer silence from the controller is never tolerated
@@ -105,7 +106,7 @@ class SafetyLayer:
                     f'+-{limits.arm_soft_limit:.3f} rad, output 0 V until reset')
             fault = self._latched_fault or self._command_fault
             if not fault and self._guard.is_stale(now_s):
-                fault = ('watchdog: no torque command within '
+                fault = (f'{WATCHDOG_FAULT_PREFIX} no torque command within '
                          f'{limits.watchdog_timeout * 1e3:.0f} ms, output 0 V')
             if fault:
                 return Output(0.0, 0.0, fault)

@@ -42,6 +42,9 @@ DISTURBANCE = 'disturbance'
 MODE = 'controller/mode'
 DRIVER_FAULT = 'driver/fault'
 DRIVER_RESET = 'driver/reset'    # service std_srvs/Trigger: clear the driver's latched fault
+# A driver/fault that starts with this clears itself when torque_cmd flows again (the
+# command watchdog); every other fault stops the controller (SAFE until controller/reset).
+WATCHDOG_FAULT_PREFIX = 'watchdog:'
 CLOCK = '/clock'
 
 # Services of the controller node, each a std_srvs/Trigger.
