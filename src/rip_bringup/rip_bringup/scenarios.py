@@ -18,6 +18,7 @@ from dataclasses import dataclass, fields, replace
 import numpy as np
 
 from rip_analysis.metrics import finite_or_none, run_metrics
+from rip_analysis.sweep import uncertain_plants
 from rip_bringup.assignments import parse_assignments
 from rip_bringup.errors import UsageError
 from rip_controller.closed_loop import ClosedLoopSetup, PendulumPush, run_closed_loop
@@ -130,30 +131,6 @@ def apply_overrides(setup: ClosedLoopSetup, overrides: dict[str, object]) -> Clo
                    controller=controller)
 
 
-def uncertain_plants(nominal: PlantParams, draws: int, seed: int = 2024):
-    """`draws` plants with each P_i scaled by an independent factor in UNCERTAINTY_RANGE.
-
-    Draws that break the method's structural premises are redrawn and counted: a singular
-    mass matrix (P1 P4 <= P3^2) or P3 <= P4, where the region G < 0 of eq. (19a) is empty
-    and condition (18) cannot hold for any gains.
-    """
-    rng = np.random.default_rng(seed)
-    plants, rejected = [], 0
-    while len(plants) < draws:
-        factors = rng.uniform(*UNCERTAINTY_RANGE, 7)
-        values = {k: float(v * f) for (k, v), f in zip(nominal.as_dict().items(), factors)}
-        try:
-            plant = PlantParams(**values)
-        except RipSimError:
-            rejected += 1
-            continue
-        if plant.P3 <= plant.P4:
-            rejected += 1
-            continue
-        plants.append((plant, factors))
-    return plants, rejected
-
-
 def evaluate(scenario: Scenario, setup: ClosedLoopSetup, plot_dir: str | None = None) -> dict:
     """Run the scenario with `setup`; the JSON-ready result."""
     u_max = setup.controller.u_max
@@ -223,6 +200,8 @@ def add_parser(subparsers) -> None:
                    help='parameter override under its ROS name, e.g. --set k3=20 '
                         '--set amplitude=0.3 --set P5=0.6 --set model.P5=0.5')
     r.set_defaults(run=run_scenario)
+    from rip_bringup.sweep import add_parser as add_sweep_parser   # rip scenario sweep
+    add_sweep_parser(sub)
 
 
 def run_list(args) -> int:

@@ -1,0 +1,9 @@
+"""Exceptions of rip_analysis: one root, specific subclasses."""
+
+
+class RipAnalysisError(Exception):
+    """Root of every error raised by rip_analysis."""
+
+
+class SweepError(RipAnalysisError, ValueError):
+    """A sweep cannot be set up, e.g. no plant of a draw satisfies the method's premises."""

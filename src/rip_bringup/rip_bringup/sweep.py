@@ -1,0 +1,524 @@
+"""`rip scenario sweep`: a robustness study over seeded plant draws and a grid of conditions.
+
+A condition is one point of the cartesian product of the axes given (control rate, delay,
+P spread, angle noise, encoder counts, torque limit, reference type, balance law); an axis
+not given keeps the scenario's value. Every condition runs the same `--draws` plants: draw i
+scales each P_k of the (possibly --set) nominal plant by a factor in [1 - spread,
+1 + spread], seeded from (--seed, i) alone, so draw i is the same plant under every condition
+of that spread (rip_analysis.sweep). Draws that break the method's premises (singular M,
+P3 <= P4) are redrawn and counted per condition. The controller keeps the nominal model.
+
+Sensors per condition, mirroring the scenarios' choices:
+  sample_rate      the rate axis (also the control rate)
+  delay_samples    the delay axis, on the plant's sensor model and - where ControllerParams
+                   has a delay_samples field - on the controller too
+  counts_per_rev   the counts axis; with encoders (counts > 0) velocities are differenced
+                   from the counts (velocity_from_angles), as on the rig
+  velocity_cutoff_hz  where velocities are differenced: 30 Hz first-order low-pass at
+                   rates >= 250 Hz (one count per sample is >= 0.39 rad/s there; rig.yaml and
+                   the swing-up scenario), unfiltered below (rig-100hz). A --set of
+                   velocity_from_angles or velocity_cutoff_hz wins over this rule.
+  seed             the noise generator of draw i, from (--seed, i)
+The torque-limit axis sets u_max and caps swing_u_max at it.
+
+Runs go to a process pool on all cores (--workers N), or with --cluster ADDRESS to a Dask
+distributed scheduler whose workers have the rip packages installed; each run is a pure
+function of its set-up, so identical seeds give identical results on either engine.
+Exit code 1 when --require-balanced F is given and a condition balances less than F.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import os
+import sys
+import time
+from concurrent.futures import ProcessPoolExecutor, as_completed
+from dataclasses import dataclass, fields, replace
+from multiprocessing import get_context
+
+import numpy as np
+
+from rip_analysis.errors import SweepError
+from rip_analysis.metrics import BALANCE, finite_or_none, run_metrics
+from rip_analysis.sweep import AXES, Condition, condition_grid, draw_plant, sensor_seed, summarize
+from rip_bringup.assignments import parse_assignments
+from rip_bringup.errors import UsageError
+from rip_bringup.scenarios import SCENARIOS, apply_overrides
+from rip_controller.closed_loop import ClosedLoopSetup, run_closed_loop
+from rip_controller.errors import RipControllerError
+from rip_controller.gains import ControllerParams
+from rip_controller.reference import REFERENCE_TYPES
+from rip_sim.errors import RipSimError
+from rip_sim.integrate import substeps_per_period
+
+DEFAULT_SCENARIO = 'swing-up'
+DEFAULT_DRAWS = 20
+DEFAULT_SPREAD = 0.2
+DEFAULT_SEED = 2024
+FILTER_FROM_HZ = 250.0       # differenced velocities are low-passed from this rate on
+FILTER_CUTOFF_HZ = 30.0
+MAX_CHUNK = 8                # runs per task sent to a worker
+CHUNKS_PER_SLOT = 4          # load balance: at least this many chunks per worker
+CONNECT_TIMEOUT_S = 10.0
+WORKER_WAIT_S = 60.0
+# Parameters the axes own; a --set of one of them is refused (use the axis option).
+AXIS_KEYS = {'sample_rate': '--rates', 'delay_samples': '--delays',
+             'angle_noise_std': '--noise', 'counts_per_rev': '--counts', 'u_max': '--u-max',
+             'type': '--reference', 'law': '--law', 'seed': '--seed'}
+
+
+@dataclass(frozen=True)
+class AxisOption:
+    flag: str
+    kind: type
+    ok: object            # predicate on the converted value
+    expects: str
+
+
+AXIS_OPTIONS = {
+    'spread': AxisOption('--spread', float, lambda v: 0.0 <= v < 1.0, 'in [0, 1)'),
+    'rate_hz': AxisOption('--rates', float, lambda v: v > 0.0, '> 0 Hz'),
+    'delay_samples': AxisOption('--delays', int, lambda v: 0 <= v <= 1000,
+                                'a whole number of samples in [0, 1000]'),
+    'noise_std_rad': AxisOption('--noise', float, lambda v: v >= 0.0, '>= 0 rad'),
+    'counts_per_rev': AxisOption('--counts', int, lambda v: v >= 0,
+                                 'a whole number >= 0 (0: continuous angles)'),
+    'u_max_Nm': AxisOption('--u-max', float, lambda v: v > 0.0, '> 0 N m'),
+    'reference': AxisOption('--reference', str, lambda v: v in REFERENCE_TYPES,
+                            f'one of {", ".join(REFERENCE_TYPES)}'),
+    'law': AxisOption('--law', str, lambda v: True, 'a balance law'),
+}
+
+
+@dataclass(frozen=True)
+class SweepTask:
+    task_id: int
+    condition: int        # index into the condition list
+    draw: int             # draw index
+    setup: ClosedLoopSetup
+    score_from: float
+
+
+@dataclass
+class SweepPlan:
+    scenario: str
+    conditions: list[Condition]
+    tasks: list[SweepTask]
+    rejected: dict[float, int]                       # spread -> rejected attempts
+    factors: dict[float, list[tuple[float, ...]]]    # spread -> factors of draw i
+    draws: int
+    seed: int
+    duration: float
+    score_from: float
+
+
+# --- the work of one worker (module-level: pickled by reference) ---------------------------
+
+def run_task(task: SweepTask) -> dict:
+    """One closed-loop run and its metrics."""
+    run = run_closed_loop(task.setup)
+    metrics = run_metrics(run.series, task.score_from, task.setup.controller.u_max)
+    q1 = np.asarray(run.series['q1'])
+    return {
+        'task_id': task.task_id,
+        'condition': task.condition,
+        'draw': task.draw,
+        'balanced': metrics['balanced'],
+        'caught': bool(np.any(np.asarray(run.series['mode']) == BALANCE)),
+        'swing_up_time_s': metrics['swing_up_time_s'],
+        'rms_e1_rad': metrics['rms_e1_rad'],
+        'saturation_fraction': metrics['saturation_fraction'],
+        'max_abs_q1_rad': float(np.max(np.abs(q1))) if len(q1) else None,
+        'sim_time_s': metrics['sim_time_s'],
+        'wall_time_s': run.wall_time_s,
+    }
+
+
+def run_chunk(tasks: list[SweepTask]) -> list[dict]:
+    return [run_task(t) for t in tasks]
+
+
+# --- building the plan ----------------------------------------------------------------------
+
+def _parse_axis(name: str, texts: list[str] | None, default) -> list:
+    if texts is None:
+        return [default]
+    option = AXIS_OPTIONS[name]
+    values = []
+    for text in texts:
+        try:
+            value = option.kind(text)
+        except ValueError:
+            kind = 'a whole number' if option.kind is int else 'a number'
+            raise UsageError(f'{option.flag}: {text!r} is not {kind}') from None
+        if isinstance(value, float) and not math.isfinite(value):
+            raise UsageError(f'{option.flag}: {text!r} is not a finite number')
+        if not option.ok(value):
+            raise UsageError(f'{option.flag}: {text!r} must be {option.expects}')
+        if value in values:
+            raise UsageError(f'{option.flag} lists {text} twice')
+        values.append(value)
+    return values
+
+
+def _positive(text: str | None, flag: str, kind=float, minimum=None):
+    if text is None:
+        return None
+    try:
+        value = kind(text)
+    except ValueError:
+        raise UsageError(f'{flag}: {text!r} is not a {"whole " if kind is int else ""}number') from None
+    if not math.isfinite(value) or (minimum is None and value <= 0) or (
+            minimum is not None and value < minimum):
+        bound = '> 0' if minimum is None else f'>= {minimum}'
+        raise UsageError(f'{flag} must be {bound}, got {text}')
+    return value
+
+
+def controller_has_delay() -> bool:
+    """Whether ControllerParams knows its loop's delay (a `delay_samples` field)."""
+    return 'delay_samples' in {f.name for f in fields(ControllerParams)}
+
+
+def condition_setup(base: ClosedLoopSetup, cond: Condition, user_keys: set[str]) -> ClosedLoopSetup:
+    """The set-up of `cond` (nominal plant; the draws replace it)."""
+    sensors = replace(base.sensors, sample_rate=cond.rate_hz, delay_samples=cond.delay_samples,
+                      angle_noise_std=cond.noise_std_rad, counts_per_rev=cond.counts_per_rev)
+    if 'velocity_from_angles' not in user_keys and cond.counts_per_rev > 0:
+        sensors = replace(sensors, velocity_from_angles=True)
+    if 'velocity_cutoff_hz' not in user_keys and sensors.velocity_from_angles:
+        sensors = replace(sensors, velocity_cutoff_hz=(
+            FILTER_CUTOFF_HZ if cond.rate_hz >= FILTER_FROM_HZ else 0.0))
+    changes = {'u_max': cond.u_max_Nm, 'swing_u_max': min(base.controller.swing_u_max,
+                                                          cond.u_max_Nm), 'law': cond.law}
+    if controller_has_delay():
+        changes['delay_samples'] = cond.delay_samples
+    controller = base.controller.with_values(**changes)
+    substeps_per_period(sensors.sample_period, base.plant_dt)
+    return replace(base, sensors=sensors, controller=controller,
+                   reference=replace(base.reference, type=cond.reference))
+
+
+def describe(cond: Condition) -> str:
+    return (f'{cond.rate_hz:g} Hz, delay {cond.delay_samples}, spread {cond.spread:g}, '
+            f'noise {cond.noise_std_rad:g}, counts {cond.counts_per_rev}, '
+            f'u_max {cond.u_max_Nm:g}, {cond.reference}, {cond.law}')
+
+
+def plan_sweep(args) -> SweepPlan:
+    name = args.scenario
+    scenario = SCENARIOS.get(name)
+    if scenario is None:
+        raise UsageError(f'unknown scenario {name!r}; known: {", ".join(SCENARIOS)}')
+    draws = _positive(args.draws, '--draws', int, minimum=1)
+    seed = _positive(args.seed, '--seed', int, minimum=0)
+    overrides = parse_assignments(args.set)
+    for key in overrides:
+        if key in AXIS_KEYS:
+            raise UsageError(f'--set {key}: the sweep sets it per condition; use {AXIS_KEYS[key]}')
+    base = apply_overrides(scenario.setup, overrides)
+    duration = _positive(args.duration, '--duration')
+    if duration is not None:
+        base = replace(base, duration=duration)
+    score_from = scenario.score_from
+    if args.score_from is not None:
+        score_from = _positive(args.score_from, '--score-from', minimum=0.0)
+    if not score_from < base.duration:
+        raise UsageError(f'the runs end at {base.duration:g} s, before the scoring window '
+                         f'(t >= {score_from:g} s); give a longer --duration or a --score-from')
+    s, c = base.sensors, base.controller
+    defaults = {'spread': DEFAULT_SPREAD, 'rate_hz': s.sample_rate,
+                'delay_samples': s.delay_samples, 'noise_std_rad': s.angle_noise_std,
+                'counts_per_rev': s.counts_per_rev, 'u_max_Nm': c.u_max,
+                'reference': base.reference.type, 'law': c.law}
+    axes = {name: _parse_axis(name, getattr(args, name), defaults[name]) for name in AXES}
+    for law in axes['law']:
+        try:
+            c.with_values(law=law)
+        except RipControllerError as exc:
+            raise UsageError(f'--law {law}: {exc}') from None
+    conditions = condition_grid(axes)
+    setups = []
+    for cond in conditions:
+        try:
+            setups.append(condition_setup(base, cond, set(overrides)))
+        except (RipSimError, RipControllerError) as exc:
+            raise UsageError(f'condition ({describe(cond)}): {exc}') from None
+    plants, rejected, factors = {}, {}, {}
+    for spread in axes['spread']:
+        try:
+            drawn = [draw_plant(base.plant, spread, seed, i) for i in range(draws)]
+        except SweepError as exc:
+            raise UsageError(str(exc)) from None
+        plants[spread] = [d.plant for d in drawn]
+        rejected[spread] = sum(d.rejected for d in drawn)
+        factors[spread] = [d.factors for d in drawn]
+    tasks = []
+    for ci, (cond, setup) in enumerate(zip(conditions, setups)):
+        for i, plant in enumerate(plants[cond.spread]):
+            task_setup = replace(setup, plant=plant,
+                                 sensors=replace(setup.sensors, seed=sensor_seed(seed, i)))
+            tasks.append(SweepTask(len(tasks), ci, i, task_setup, score_from))
+    return SweepPlan(name, conditions, tasks, rejected, factors, draws, seed, base.duration,
+                     score_from)
+
+
+# --- engines -------------------------------------------------------------------------------
+
+def chunked(tasks: list[SweepTask], slots: int) -> list[list[SweepTask]]:
+    size = max(1, min(MAX_CHUNK, math.ceil(len(tasks) / (max(1, slots) * CHUNKS_PER_SLOT))))
+    return [tasks[i:i + size] for i in range(0, len(tasks), size)]
+
+
+def default_workers() -> int:
+    try:
+        return len(os.sched_getaffinity(0))
+    except AttributeError:   # pragma: no cover - not on Linux
+        return os.cpu_count() or 1
+
+
+def run_local(tasks, workers: int, progress) -> list[dict]:
+    """In this process (workers == 1) or on a pool of `workers` processes."""
+    if workers == 1:
+        results = []
+        for chunk in chunked(tasks, 1):
+            results.extend(run_chunk(chunk))
+            progress.advance(len(chunk))
+        return results
+    chunks = chunked(tasks, workers)
+    pool = ProcessPoolExecutor(max_workers=min(workers, len(chunks)),
+                               mp_context=get_context('spawn'))
+    results = []
+    try:
+        futures = {pool.submit(run_chunk, chunk): len(chunk) for chunk in chunks}
+        for future in as_completed(futures):
+            results.extend(future.result())
+            progress.advance(futures[future])
+    except BaseException:
+        pool.shutdown(wait=False, cancel_futures=True)
+        raise
+    pool.shutdown()
+    return results
+
+
+def run_dask(tasks, address: str, progress) -> list[dict]:
+    """On the Dask distributed scheduler at `address`; its workers need the rip packages."""
+    try:
+        from distributed import Client
+        from distributed import as_completed as dask_completed
+    except ImportError:
+        raise UsageError('--cluster needs the dask distributed package (requirements.txt)') from None
+    try:
+        client = Client(address, timeout=CONNECT_TIMEOUT_S, set_as_default=False)
+    except (OSError, TimeoutError, ValueError) as exc:
+        raise UsageError(f'--cluster {address}: cannot reach a Dask scheduler ({exc})') from None
+    with client:
+        try:
+            client.wait_for_workers(1, timeout=WORKER_WAIT_S)
+        except TimeoutError:
+            raise UsageError(f'--cluster {address}: no worker joined within '
+                             f'{WORKER_WAIT_S:g} s') from None
+        slots = sum(client.nthreads().values())
+        chunks = chunked(tasks, slots)
+        futures = [client.submit(run_chunk, chunk, pure=False) for chunk in chunks]
+        sizes = {f.key: len(c) for f, c in zip(futures, chunks)}
+        results = []
+        for future in dask_completed(futures):
+            results.extend(future.result())
+            progress.advance(sizes[future.key])
+    return results
+
+
+class Progress:
+    """Runs done of a total, on stderr: a bar redrawn in place on a terminal, else a plain
+    line at most every `interval` seconds (and at the end)."""
+
+    def __init__(self, total: int, stream=None, interval: float = 5.0, enabled: bool = True):
+        self.total, self.done = total, 0
+        self.stream = stream if stream is not None else sys.stderr
+        self.tty = self.stream.isatty()
+        self.interval = interval if not self.tty else 0.1
+        self.enabled = enabled
+        self.start = time.perf_counter()
+        self._shown = -math.inf
+
+    def advance(self, n: int) -> None:
+        self.done += n
+        now = time.perf_counter()
+        if self.enabled and (now - self._shown >= self.interval or self.done >= self.total):
+            self._shown = now
+            self._draw(now - self.start)
+
+    def _draw(self, elapsed: float) -> None:
+        frac = self.done / self.total if self.total else 1.0
+        eta = elapsed * (1.0 - frac) / frac if frac > 0 else math.nan
+        text = f'{self.done}/{self.total} runs, {elapsed:.0f} s, eta {eta:.0f} s'
+        if self.tty:
+            width = 30
+            bar = '#' * int(frac * width) + '-' * (width - int(frac * width))
+            end = '\n' if self.done >= self.total else ''
+            self.stream.write(f'\r[{bar}] {100 * frac:5.1f}% {text}\033[K{end}')
+        else:
+            self.stream.write(f'sweep: {text}\n')
+        self.stream.flush()
+
+
+# --- the command ----------------------------------------------------------------------------
+
+def execute(plan: SweepPlan, workers: int, cluster: str | None, progress: Progress) -> dict:
+    """Run the plan; the JSON-ready result (with per-draw results under '_runs')."""
+    start = time.perf_counter()
+    if cluster:
+        results = run_dask(plan.tasks, cluster, progress)
+    else:
+        results = run_local(plan.tasks, workers, progress)
+    wall = time.perf_counter() - start
+    results.sort(key=lambda r: r['task_id'])
+    per_condition = [[] for _ in plan.conditions]
+    for r in results:
+        per_condition[r['condition']].append(r)
+    conditions = []
+    for cond, runs in zip(plan.conditions, per_condition):
+        entry = cond.as_dict()
+        entry.update(summarize(runs, plan.rejected[cond.spread]))
+        entry['failed_draws'] = [{'draw': i, 'factors': [round(f, 4) for f in
+                                                         plan.factors[cond.spread][i]]}
+                                 for i in entry['failed_draws']]
+        conditions.append(entry)
+    sim = sum(r['sim_time_s'] for r in results)
+    return finite_or_none({
+        'scenario': plan.scenario,
+        'seed': plan.seed,
+        'draws_per_condition': plan.draws,
+        'duration_s': plan.duration,
+        'score_from_s': plan.score_from,
+        'controller_delay_samples': controller_has_delay(),
+        'engine': f'dask {cluster}' if cluster else f'processes x{workers}',
+        'conditions': conditions,
+        'runs': len(results),
+        'sim_time_s': sim,
+        'sim_s_per_wall_s': sim / wall if wall > 0 else None,
+        'wall_time_s': wall,
+    }), per_condition
+
+
+def _fmt(v, scale=1.0, digits=3, none='-') -> str:
+    if v is None:
+        return none
+    return f'{v * scale:.{digits}g}'
+
+
+def print_table(result: dict) -> None:
+    conds = result['conditions']
+    varying = [a for a in AXES if len({c[a] for c in conds}) > 1
+               or a in ('rate_hz', 'delay_samples', 'spread')]
+    fixed = [a for a in AXES if a not in varying]
+    heads = {'law': 'law', 'reference': 'ref', 'u_max_Nm': 'u_max', 'counts_per_rev': 'counts',
+             'noise_std_rad': 'noise', 'spread': 'spread', 'rate_hz': 'rate Hz',
+             'delay_samples': 'delay'}
+    print(f'sweep {result["scenario"]}: {result["draws_per_condition"]} draws per condition, '
+          f'seed {result["seed"]}, {result["duration_s"]:g} s per run, scored for '
+          f't >= {result["score_from_s"]:g} s; ' + ', '.join(f'{heads[a]} {conds[0][a]}'
+                                                              for a in fixed))
+    cols = [heads[a] for a in varying] + ['draws', 'balanced', 'swing-up p50/p95 s',
+                                          'rms e1 p50/p95 rad', 'sat % p50', 'max|q1|',
+                                          'rejected']
+    rows = []
+    for c in conds:
+        never = 'never' if c['never_caught_draws'] else '-'
+        rows.append([str(c[a]) if not isinstance(c[a], float) else f'{c[a]:g}' for a in varying] + [
+            str(c['draws']),
+            f'{100 * c["balanced_fraction"]:.0f}%',
+            f'{_fmt(c["swing_up_time_p50_s"], none=never)}/'
+            f'{_fmt(c["swing_up_time_p95_s"], none=never)}',
+            f'{_fmt(c["rms_e1_p50_rad"])}/{_fmt(c["rms_e1_p95_rad"])}',
+            _fmt(c['saturation_fraction_p50'], 100.0, 2),
+            _fmt(c['max_abs_q1_rad']),
+            str(c['rejected_draws'])])
+    widths = [max(len(col), *(len(r[i]) for r in rows)) for i, col in enumerate(cols)]
+    print('  '.join(col.rjust(w) for col, w in zip(cols, widths)))
+    for r in rows:
+        print('  '.join(v.rjust(w) for v, w in zip(r, widths)))
+    print(f'{result["runs"]} runs, {result["sim_time_s"]:.0f} simulated s in '
+          f'{result["wall_time_s"]:.1f} s wall ({result["sim_s_per_wall_s"]:.0f} sim s per wall s, '
+          f'{result["engine"]})')
+
+
+def add_parser(subparsers) -> None:
+    """Register `sweep` under the `rip scenario` actions."""
+    p = subparsers.add_parser('sweep', help='robustness sweep: seeded plant draws x rates, '
+                                            'delays, noise, counts, torque limits, references, laws',
+                              description=__doc__,
+                              formatter_class=argparse.RawDescriptionHelpFormatter)
+    # A malformed option value: one line on stderr and exit code 2, not the usage dump.
+    p.error = lambda message: p.exit(2, f'rip scenario sweep: error: {message}\n')
+    p.add_argument('scenario', nargs='?', default=DEFAULT_SCENARIO,
+                   help=f'base scenario (default {DEFAULT_SCENARIO})')
+    p.add_argument('--draws', default=str(DEFAULT_DRAWS), metavar='N',
+                   help=f'seeded plant draws per condition (default {DEFAULT_DRAWS})')
+    axis_help = {
+        'spread': f'each P_i scaled in [1-S, 1+S] (default {DEFAULT_SPREAD})',
+        'rate_hz': 'control and sensor rates [Hz]', 'delay_samples': 'sensor delays [samples]',
+        'noise_std_rad': 'angle noise std [rad]', 'counts_per_rev': 'encoder counts per rev',
+        'u_max_Nm': 'torque limits [N m]', 'reference': 'reference types',
+        'law': 'balance laws'}
+    for name, option in AXIS_OPTIONS.items():
+        p.add_argument(option.flag, dest=name, nargs='+', action='extend', metavar='V',
+                       help=axis_help[name] + ('' if name == 'spread'
+                                               else " (default: the scenario's)"))
+    p.add_argument('--duration', metavar='S', help="simulated time per run [s] (default: the "
+                                                   "scenario's)")
+    p.add_argument('--score-from', metavar='S', help="start of the scoring window [s] (default: "
+                                                     "the scenario's)")
+    p.add_argument('--seed', default=str(DEFAULT_SEED), metavar='S',
+                   help=f'seed of the draws (default {DEFAULT_SEED}, the uncertainty scenario\'s)')
+    p.add_argument('--workers', metavar='N', help='worker processes (default: all cores)')
+    p.add_argument('--cluster', metavar='ADDRESS',
+                   help='run on the Dask distributed scheduler at ADDRESS (tcp://host:port)')
+    p.add_argument('--require-balanced', metavar='F',
+                   help='exit code 1 if a condition balances in less than this fraction')
+    p.add_argument('--json', action='store_true', help='print one JSON object')
+    p.add_argument('--plot', metavar='DIR', help='write the sweep figures to DIR')
+    p.add_argument('--set', action='append', metavar='KEY=VALUE',
+                   help='parameter override as in `rip scenario run` (P1..P7 set the nominal '
+                        'plant the draws scale)')
+    p.set_defaults(run=run_sweep)
+
+
+def run_sweep(args) -> int:
+    workers = _positive(args.workers, '--workers', int, minimum=1) or default_workers()
+    required = None
+    if args.require_balanced is not None:
+        required = _positive(args.require_balanced, '--require-balanced', minimum=0.0)
+        if required > 1.0:
+            raise UsageError(f'--require-balanced must be in [0, 1], got {args.require_balanced}')
+    plan = plan_sweep(args)
+    progress = Progress(len(plan.tasks))
+    result, per_condition = execute(plan, workers, args.cluster, progress)
+    if args.plot:
+        from rip_analysis.sweep_plots import write_sweep_figures
+        labels = [describe(c) for c in plan.conditions]
+        result['figures'] = [str(p) for p in write_sweep_figures(
+            result['conditions'], per_condition, labels, args.plot,
+            f'rip scenario sweep {plan.scenario}')]
+    if args.json:
+        json.dump(result, sys.stdout)
+        sys.stdout.write('\n')
+    else:
+        print_table(result)
+        for path in result.get('figures', []):
+            print(f'figure {path}')
+    if required is not None:
+        low = [c for c, cond in zip(result['conditions'], plan.conditions)
+               if c['balanced_fraction'] < required]
+        if low:
+            print(f'rip scenario sweep: {len(low)} condition(s) balanced in less than '
+                  f'{required:g}: ' + '; '.join(
+                      f'{describe(cond)}: {c["balanced_fraction"]:.3g}'
+                      for c, cond in zip(result['conditions'], plan.conditions)
+                      if c['balanced_fraction'] < required), file=sys.stderr)
+            return 1
+    return 0
