@@ -312,7 +312,7 @@ def run_dask(tasks, address: str, progress) -> list[dict]:
     except ImportError:
         raise UsageError('--cluster needs the dask distributed package (requirements.txt)') from None
     try:
-        client = Client(address, timeout=CONNECT_TIMEOUT_S, set_as_default=False)
+        client = Client(address, timeout=CONNECT_TIMEOUT_S)
     except (OSError, TimeoutError, ValueError) as exc:
         raise UsageError(f'--cluster {address}: cannot reach a Dask scheduler ({exc})') from None
     with client:
