@@ -9,7 +9,8 @@ import sys
 import numpy as np
 import pytest
 
-from rip_analysis.sweep import (AXES, Condition, condition_grid, draw_plant, percentile,
+from rip_analysis.sweep import (AXES, Condition, condition_grid, condition_labels, draw_plant,
+                                percentile,
                                 premise_violation, sensor_seed, summarize, uncertain_plants)
 from rip_bringup.cli import build_parser, main
 from rip_bringup.scenarios import SCENARIOS, UNCERTAINTY_RANGE
@@ -164,6 +165,9 @@ def test_condition_grid_is_the_cartesian_product_in_axis_order():
     grid = condition_grid(axes)
     assert [(c.rate_hz, c.delay_samples) for c in grid] == [(100.0, 0), (100.0, 1),
                                                            (250.0, 0), (250.0, 1)]
+    axes.update(law=['adaptive', 'exact'], rate_hz=[100.0], delay_samples=[1])
+    assert condition_labels(condition_grid(axes)) == ['adaptive, +-0.2, 100 Hz, delay 1',
+                                                      'exact, +-0.2, 100 Hz, delay 1']
 
 
 def test_condition_sensors_mirror_the_scenarios():

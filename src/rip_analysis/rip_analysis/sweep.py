@@ -118,6 +118,24 @@ def condition_grid(axes: dict[str, list]) -> list[Condition]:
             for point in itertools.product(*(axes[a] for a in AXES))]
 
 
+ALWAYS_SHOWN = ('spread', 'rate_hz', 'delay_samples')
+LABEL_FORMATS = {'law': '{}', 'reference': '{}', 'u_max_Nm': '{:g} N m',
+                 'counts_per_rev': '{} cpr', 'noise_std_rad': 'noise {:g}',
+                 'spread': '+-{:g}', 'rate_hz': '{:g} Hz', 'delay_samples': 'delay {}'}
+
+
+def varying_axes(conditions: list[Condition]) -> list[str]:
+    """The axes whose value differs between `conditions`, plus ALWAYS_SHOWN, in AXES order."""
+    return [a for a in AXES if a in ALWAYS_SHOWN
+            or len({getattr(c, a) for c in conditions}) > 1]
+
+
+def condition_labels(conditions: list[Condition]) -> list[str]:
+    """Short labels naming only the axes that vary (and ALWAYS_SHOWN)."""
+    axes = varying_axes(conditions)
+    return [', '.join(LABEL_FORMATS[a].format(getattr(c, a)) for a in axes) for c in conditions]
+
+
 def percentile(values, q: float) -> float | None:
     """The q-th percentile (0..100), linear between order statistics; None for no values."""
     v = sorted(float(x) for x in values)

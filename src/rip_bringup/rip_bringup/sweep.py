@@ -43,7 +43,8 @@ import numpy as np
 
 from rip_analysis.errors import SweepError
 from rip_analysis.metrics import BALANCE, finite_or_none, run_metrics
-from rip_analysis.sweep import AXES, Condition, condition_grid, draw_plant, sensor_seed, summarize
+from rip_analysis.sweep import (AXES, Condition, condition_grid, condition_labels, draw_plant,
+                                sensor_seed, summarize, varying_axes)
 from rip_bringup.assignments import parse_assignments
 from rip_bringup.errors import UsageError
 from rip_bringup.scenarios import SCENARIOS, apply_overrides
@@ -413,8 +414,7 @@ def _fmt(v, scale=1.0, digits=3, none='-') -> str:
 
 def print_table(result: dict) -> None:
     conds = result['conditions']
-    varying = [a for a in AXES if len({c[a] for c in conds}) > 1
-               or a in ('rate_hz', 'delay_samples', 'spread')]
+    varying = varying_axes([Condition(**{a: c[a] for a in AXES}) for c in conds])
     fixed = [a for a in AXES if a not in varying]
     heads = {'law': 'law', 'reference': 'ref', 'u_max_Nm': 'u_max', 'counts_per_rev': 'counts',
              'noise_std_rad': 'noise', 'spread': 'spread', 'rate_hz': 'rate Hz',
@@ -500,7 +500,7 @@ def run_sweep(args) -> int:
     result, per_condition = execute(plan, workers, args.cluster, progress)
     if args.plot:
         from rip_analysis.sweep_plots import write_sweep_figures
-        labels = [describe(c) for c in plan.conditions]
+        labels = condition_labels(plan.conditions)
         result['figures'] = [str(p) for p in write_sweep_figures(
             result['conditions'], per_condition, labels, args.plot,
             f'rip scenario sweep {plan.scenario}')]
