@@ -33,6 +33,7 @@ import argparse
 import json
 import math
 import os
+import signal
 import sys
 import time
 from concurrent.futures import ProcessPoolExecutor, as_completed
@@ -140,6 +141,12 @@ def run_task(task: SweepTask) -> dict:
 
 def run_chunk(tasks: list[SweepTask]) -> list[dict]:
     return [run_task(t) for t in tasks]
+
+
+def _quiet_interrupt() -> None:
+    """Pool worker start: on Ctrl-C (SIGINT to the whole process group) end at once and
+    silently; the parent reports the interruption."""
+    signal.signal(signal.SIGINT, lambda *_: os._exit(130))
 
 
 # --- building the plan ----------------------------------------------------------------------
@@ -291,7 +298,7 @@ def run_local(tasks, workers: int, progress) -> list[dict]:
         return results
     chunks = chunked(tasks, workers)
     pool = ProcessPoolExecutor(max_workers=min(workers, len(chunks)),
-                               mp_context=get_context('spawn'))
+                               mp_context=get_context('spawn'), initializer=_quiet_interrupt)
     results = []
     try:
         futures = {pool.submit(run_chunk, chunk): len(chunk) for chunk in chunks}
