@@ -235,14 +235,15 @@ def test_progress_bar_on_a_terminal():
 def test_same_seeds_same_results_on_every_engine():
     """In-process, a local process pool and a Dask LocalCluster give identical results."""
     distributed = pytest.importorskip('distributed')
-    argv = QUICK + ['--rates', '100', '250', '--noise', '0', '0.002', '--json']
-    serial = run_cli(argv + ['--workers', '1'])
-    pool = run_cli(argv + ['--workers', '2'])
+    argv = QUICK + ['--rates', '100', '250', '--noise', '0', '0.002']
+    p = plan(argv)
+    serial, _ = execute(p, 1, None, Progress(len(p.tasks), enabled=False))   # this process
+    pool = run_cli(argv + ['--json', '--workers', '2'])
     with distributed.LocalCluster(processes=True, n_workers=2, threads_per_worker=1,
                                   host='127.0.0.1', dashboard_address=None) as cluster:
-        dask = run_cli(argv + ['--cluster', cluster.scheduler_address])
-    results = []
-    for r in (serial, pool, dask):
+        dask = run_cli(argv + ['--json', '--cluster', cluster.scheduler_address])
+    results = [json.loads(json.dumps(serial))]
+    for r in (pool, dask):
         assert r.returncode == 0, r.stderr
         results.append(json.loads(r.stdout))
     assert results[2]['engine'].startswith('dask tcp://127.0.0.1:')
