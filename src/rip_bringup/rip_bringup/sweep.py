@@ -172,7 +172,8 @@ def _parse_axis(name: str, texts: list[str] | None, default) -> list:
     return values
 
 
-def _positive(text: str | None, flag: str, kind=float, minimum=None):
+def _scalar(text: str | None, flag: str, kind=float, minimum=None):
+    """A finite number from an option's text: > 0, or >= minimum when one is given."""
     if text is None:
         return None
     try:
@@ -221,19 +222,19 @@ def plan_sweep(args) -> SweepPlan:
     scenario = SCENARIOS.get(name)
     if scenario is None:
         raise UsageError(f'unknown scenario {name!r}; known: {", ".join(SCENARIOS)}')
-    draws = _positive(args.draws, '--draws', int, minimum=1)
-    seed = _positive(args.seed, '--seed', int, minimum=0)
+    draws = _scalar(args.draws, '--draws', int, minimum=1)
+    seed = _scalar(args.seed, '--seed', int, minimum=0)
     overrides = parse_assignments(args.set)
     for key in overrides:
         if key in AXIS_KEYS:
             raise UsageError(f'--set {key}: the sweep sets it per condition; use {AXIS_KEYS[key]}')
     base = apply_overrides(scenario.setup, overrides)
-    duration = _positive(args.duration, '--duration')
+    duration = _scalar(args.duration, '--duration')
     if duration is not None:
         base = replace(base, duration=duration)
     score_from = scenario.score_from
     if args.score_from is not None:
-        score_from = _positive(args.score_from, '--score-from', minimum=0.0)
+        score_from = _scalar(args.score_from, '--score-from', minimum=0.0)
     if not score_from < base.duration:
         raise UsageError(f'the runs end at {base.duration:g} s, before the scoring window '
                          f'(t >= {score_from:g} s); give a longer --duration or a --score-from')
@@ -496,10 +497,10 @@ def add_parser(subparsers) -> None:
 
 
 def run_sweep(args) -> int:
-    workers = _positive(args.workers, '--workers', int, minimum=1) or default_workers()
+    workers = _scalar(args.workers, '--workers', int, minimum=1) or default_workers()
     required = None
     if args.require_balanced is not None:
-        required = _positive(args.require_balanced, '--require-balanced', minimum=0.0)
+        required = _scalar(args.require_balanced, '--require-balanced', minimum=0.0)
         if required > 1.0:
             raise UsageError(f'--require-balanced must be in [0, 1], got {args.require_balanced}')
     plan = plan_sweep(args)
