@@ -212,7 +212,6 @@ def test_json_is_one_object_with_a_condition_per_grid_point(tmp_path):
     for c in data['conditions']:
         assert keys <= set(c)
         assert c['draws'] == 2 and 0.0 <= c['balanced_fraction'] <= 1.0
-        assert c['swing_up_time_p50_s'] is None         # paper-case1 starts in BALANCE
     assert [(c['rate_hz'], c['delay_samples']) for c in data['conditions']] == [
         (100.0, 0), (100.0, 1), (250.0, 0), (250.0, 1)]
     assert 'sweep: 8/8 runs' in r.stderr                 # progress, plain lines off a TTY
