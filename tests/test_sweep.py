@@ -14,7 +14,7 @@ from rip_analysis.sweep import (AXES, Condition, condition_grid, condition_label
                                 premise_violation, sensor_seed, summarize, uncertain_plants)
 from rip_bringup.cli import build_parser, main
 from rip_bringup.scenarios import SCENARIOS, UNCERTAINTY_RANGE
-from rip_bringup.sweep import (Progress, condition_setup, controller_has_delay, execute,
+from rip_bringup.sweep import (Progress, condition_setup, execute,
                                plan_sweep)
 from rip_sim.params import PlantParams
 
@@ -179,8 +179,7 @@ def test_condition_sensors_mirror_the_scenarios():
     assert s100.sensors.counts_per_rev == 4000 and s100.sensors.angle_noise_std == 0.001
     assert s100.controller.u_max == 0.6 and s100.controller.swing_u_max == 0.6
     assert s100.reference.type == 'square'
-    if controller_has_delay():
-        assert s100.controller.delay_samples == 1
+    assert s100.controller.delay_samples == 1 and s100.controller.control_rate == 100.0
     s250 = condition_setup(base, Condition(**{**cond.as_dict(), 'rate_hz': 250.0}), set())
     assert s250.sensors.velocity_cutoff_hz == 30.0
     ideal = condition_setup(base, Condition(**{**cond.as_dict(), 'counts_per_rev': 0}), set())

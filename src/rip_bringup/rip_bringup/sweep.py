@@ -10,8 +10,8 @@ P3 <= P4) are redrawn and counted per condition. The controller keeps the nomina
 
 Sensors per condition, mirroring the scenarios' choices:
   sample_rate      the rate axis (also the control rate)
-  delay_samples    the delay axis, on the plant's sensor model and - where ControllerParams
-                   has a delay_samples field - on the controller too
+  delay_samples    the delay axis, on the plant's sensor model and on the controller (which
+                   knows its own loop's delay and compensates it)
   counts_per_rev   the counts axis; with encoders (counts > 0) velocities are differenced
                    from the counts (velocity_from_angles), as on the rig
   velocity_cutoff_hz  where velocities are differenced: 30 Hz first-order low-pass at
@@ -37,7 +37,7 @@ import signal
 import sys
 import time
 from concurrent.futures import ProcessPoolExecutor, as_completed
-from dataclasses import dataclass, fields, replace
+from dataclasses import dataclass, replace
 from multiprocessing import get_context
 
 import numpy as np
@@ -51,7 +51,6 @@ from rip_bringup.errors import UsageError
 from rip_bringup.scenarios import SCENARIOS, apply_overrides
 from rip_controller.closed_loop import ClosedLoopSetup, run_closed_loop
 from rip_controller.errors import RipControllerError
-from rip_controller.gains import ControllerParams
 from rip_controller.reference import REFERENCE_TYPES
 from rip_sim.errors import RipSimError
 from rip_sim.integrate import substeps_per_period
@@ -187,11 +186,6 @@ def _scalar(text: str | None, flag: str, kind=float, minimum=None):
     return value
 
 
-def controller_has_delay() -> bool:
-    """Whether ControllerParams knows its loop's delay (a `delay_samples` field)."""
-    return 'delay_samples' in {f.name for f in fields(ControllerParams)}
-
-
 def condition_setup(base: ClosedLoopSetup, cond: Condition, user_keys: set[str]) -> ClosedLoopSetup:
     """The set-up of `cond` (nominal plant; the draws replace it)."""
     sensors = replace(base.sensors, sample_rate=cond.rate_hz, delay_samples=cond.delay_samples,
@@ -202,9 +196,8 @@ def condition_setup(base: ClosedLoopSetup, cond: Condition, user_keys: set[str])
         sensors = replace(sensors, velocity_cutoff_hz=(
             FILTER_CUTOFF_HZ if cond.rate_hz >= FILTER_FROM_HZ else 0.0))
     changes = {'u_max': cond.u_max_Nm, 'swing_u_max': min(base.controller.swing_u_max,
-                                                          cond.u_max_Nm), 'law': cond.law}
-    if controller_has_delay():
-        changes['delay_samples'] = cond.delay_samples
+                                                          cond.u_max_Nm), 'law': cond.law,
+               'control_rate': float(cond.rate_hz), 'delay_samples': cond.delay_samples}
     controller = base.controller.with_values(**changes)
     substeps_per_period(sensors.sample_period, base.plant_dt)
     return replace(base, sensors=sensors, controller=controller,
@@ -404,7 +397,6 @@ def execute(plan: SweepPlan, workers: int, cluster: str | None, progress: Progre
         'draws_per_condition': plan.draws,
         'duration_s': plan.duration,
         'score_from_s': plan.score_from,
-        'controller_delay_samples': controller_has_delay(),
         'engine': f'dask {cluster}' if cluster else f'processes x{workers}',
         'conditions': conditions,
         'runs': len(results),
