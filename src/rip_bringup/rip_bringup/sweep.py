@@ -36,9 +36,7 @@ import os
 import signal
 import sys
 import time
-from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass, fields, replace
-from multiprocessing import get_context
 
 import numpy as np
 
@@ -291,6 +289,9 @@ def default_workers() -> int:
 
 def run_local(tasks, workers: int, progress) -> list[dict]:
     """In this process (workers == 1) or on a pool of `workers` processes."""
+    # imported here: every `rip` command builds this module's parser, few need a pool
+    from concurrent.futures import ProcessPoolExecutor, as_completed
+    from multiprocessing import get_context
     if workers == 1:
         results = []
         for chunk in chunked(tasks, 1):
