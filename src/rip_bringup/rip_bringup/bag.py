@@ -2,7 +2,7 @@
 
   rip bag record [-o DIR] [--topics T ...] [--duration S] [--late-ms MS]
   rip bag play BAG [--rate R] [--topics T ...] [--loop] [--start S] [--clock [HZ]]
-                   [--wait-for-subscribers [S]]
+                   [--wait-for-subscribers [S]] [--live [--live-port N] ...]
   rip bag info BAG
   rip bag recover BAG
   rip bag analyze BAG [--json] [--plot DIR] [--csv DIR] [--score-from S]
@@ -27,6 +27,7 @@ import yaml
 from rip_bag.errors import BagError
 from rip_bag.options import add_play_arguments, add_record_arguments
 from rip_bringup.errors import InputFileError, UsageError
+from rip_bringup.live import add_live_arguments, live_view
 
 PROGRESS_MIN_MESSAGES = 50_000   # a progress bar on stderr for selections this large (or a TTY)
 
@@ -42,6 +43,7 @@ def add_parser(subparsers) -> None:
     record.set_defaults(run=run_record)
     play = actions.add_parser('play', help='republish a bag with its recorded timing')
     add_play_arguments(play)
+    add_live_arguments(play)   # the recording in the live view's 3D scene (rip_bringup.live)
     play.set_defaults(run=run_play)
     info = actions.add_parser('info', help='duration, topics, counts, rates and QoS of a bag')
     info.add_argument('bag', metavar='BAG', help='bag directory or its .mcap file')
@@ -75,7 +77,7 @@ def run_record(args) -> int:
 
 def run_play(args) -> int:
     from rip_bag.player import play
-    with _bag_errors():
+    with _bag_errors(), live_view(args):
         count = play(args.bag, args.topics, args.rate, args.start, args.loop, args.clock,
                      args.wait_for_subscribers)
     print(f'played {count} messages')

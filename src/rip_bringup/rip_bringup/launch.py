@@ -24,6 +24,9 @@ or had to be killed is reported as an error (exit code 2).
 set; in lock-step the plant then waits for both the controller and the recorder before its
 first sample (lockstep_subscribers), so the bag has the run from t = 0.
 
+--live [--live-port N] [--live-params] [--live-bind ADDR] adds the Foxglove live view
+(rip_live.live_node, node `live`; options in rip_bringup.live).
+
 A node set is a tuple of NodeSpec (name, module); a new set or an optional node is one more
 entry in NODE_SETS or one more NodeSpec.
 """
@@ -41,6 +44,7 @@ from pathlib import Path
 
 from rip_bringup.assignments import parse_assignments
 from rip_bringup.errors import InputFileError, RipToolError, UsageError
+from rip_bringup.live import LIVE_MODULE, LIVE_NODE, add_live_arguments, live_parameters
 from rip_bringup.processes import POLL_S, ProcessSet
 
 
@@ -66,6 +70,7 @@ class NodeSet:
 
 
 RECORDER = NodeSpec('recorder', 'rip_bag.recorder_node')
+LIVE = NodeSpec(LIVE_NODE, LIVE_MODULE)
 _REFERENCE = NodeSpec('reference', 'rip_controller.reference_node')
 _CONTROLLER = NodeSpec('controller', 'rip_controller.controller_node')
 
@@ -118,6 +123,8 @@ def plan(args) -> tuple[tuple[NodeSpec, ...], Path, dict[str, dict[str, object]]
     arguments, for the parsed arguments."""
     node_set = NODE_SETS[args.set]
     nodes = node_set.nodes + ((RECORDER,) if args.record is not None else ())
+    live = getattr(args, 'live', False)
+    nodes += (LIVE,) if live else ()
     node_args = {RECORDER.name: ('-o', args.record)} if args.record else {}
     if args.backend and node_set.backend_node is None:
         raise UsageError(f'--backend selects the DAQ backend of the rig set; the {args.set} '
@@ -146,6 +153,10 @@ def plan(args) -> tuple[tuple[NodeSpec, ...], Path, dict[str, dict[str, object]]
         parameters[node_set.backend_node]['backend'] = args.backend
     for node, values in node_overrides(args.assignments, names).items():
         parameters[node].update(values)
+    if hasattr(args, 'live'):
+        live_values = live_parameters(args, parameters.get(LIVE_NODE))
+        if live_values is not None:
+            parameters[LIVE_NODE].update(live_values)
     return nodes, params_file, parameters, node_args
 
 
@@ -168,6 +179,7 @@ def add_parser(subparsers) -> None:
                    '(nidaqmx = the NI card, sim = the plant model behind the same driver)')
     p.add_argument('--set', dest='assignments', action='append', metavar='NODE.PARAM=VALUE',
                    help='parameter override, e.g. --set controller.k3=20 (repeatable)')
+    add_live_arguments(p)
     p.set_defaults(run=run)
 
 

@@ -27,6 +27,7 @@ REFERENCE_NODE = 'reference'     # rip_controller/reference
 CONTROLLER_NODE = 'controller'   # rip_controller/controller
 RECORDER_NODE = 'recorder'       # rip_bag/recorder
 PLAYER_NODE = 'player'           # rip bag play
+LIVE_NODE = 'live'               # rip_live/live (the Foxglove live view)
 
 # Controller modes as published on controller/mode; recorded series store the index.
 MODES = ('IDLE', 'SWING_UP', 'BALANCE', 'SAFE')
@@ -43,6 +44,9 @@ MODE = 'controller/mode'
 DRIVER_FAULT = 'driver/fault'
 DRIVER_RESET = 'driver/reset'    # service std_srvs/Trigger: clear the driver's latched fault
 CLOCK = '/clock'
+# The live view's 3D scene (foxglove.SceneUpdate), served over the Foxglove WebSocket only:
+# never a ROS topic. Its other channels carry the ROS topics' own names and fields.
+LIVE_SCENE = 'live/scene'
 
 # Services of the controller node, each a std_srvs/Trigger.
 CONTROLLER_RESET = 'controller/reset'   # weights back to W0 and re-arm: any mode (SAFE too) -> IDLE

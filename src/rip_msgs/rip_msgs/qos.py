@@ -38,3 +38,10 @@ DIAGNOSTIC_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10,
 PAIRED_SUB_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=64,
                             reliability=ReliabilityPolicy.RELIABLE,
                             durability=DurabilityPolicy.VOLATILE)
+
+# Observers off the loop (the live view): BEST_EFFORT, newest sample only. A best-effort
+# reader matches reliable writers too, and the writers never retransmit to it or wait for
+# it, so a slow viewer costs the loop nothing but the copy.
+VIEW_SUB_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
+                          reliability=ReliabilityPolicy.BEST_EFFORT,
+                          durability=DurabilityPolicy.VOLATILE)

@@ -1,0 +1,24 @@
+<?xml version="1.0"?>
+<?xml-model href="http://download.ros.org/schema/package_format3.xsd" schematypens="http://www.w3.org/2001/XMLSchema"?>
+<package format="3">
+  <name>rip_live</name>
+  <version>0.1.0</version>
+  <description>Foxglove live view of the RIP stack: 3D scene, plots, mode and live tuning.</description>
+  <maintainer email="maintainers@rip-stack.invalid">RIP stack maintainers</maintainer>
+  <license>Apache-2.0</license>
+
+  <exec_depend>rip_msgs</exec_depend>
+  <exec_depend>rip_sim</exec_depend>
+  <exec_depend>rclpy</exec_depend>
+  <exec_depend>sensor_msgs</exec_depend>
+  <exec_depend>std_msgs</exec_depend>
+  <exec_depend>trajectory_msgs</exec_depend>
+  <exec_depend>rcl_interfaces</exec_depend>
+  <!-- foxglove-sdk (PyPI, pinned in requirements.txt) -->
+
+  <test_depend>python3-pytest</test_depend>
+
+  <export>
+    <build_type>ament_python</build_type>
+  </export>
+</package>

@@ -1,0 +1,17 @@
+"""Exceptions of rip_live: one root, specific subclasses; every message is one line."""
+
+
+class LiveViewError(Exception):
+    """Root of every error raised by rip_live."""
+
+
+class BindRefused(LiveViewError):
+    """The view was asked to listen on an address other than loopback without allow_remote."""
+
+
+class UnknownParameterName(LiveViewError):
+    """A parameter name from the view does not name a tunable node's parameter."""
+
+
+class ServeError(LiveViewError):
+    """The WebSocket server could not start (e.g. the port is taken)."""

@@ -1,0 +1,280 @@
+"""The live node: the stack's topics served to the Foxglove app over its WebSocket protocol.
+
+Node `live` in /rip (executable `live`, or `python -m rip_live.live_node`); started by
+`rip launch sim|rig --live` and `rip bag play BAG --live`, in its own process.
+
+  subscribes  joint_states, torque_cmd, reference, controller/mode, controller/<diagnostic>
+              (best effort, newest only: rip_msgs.qos.VIEW_SUB_QOS; the mode latched)
+  serves      ws://ADDRESS:PORT (foxglove-sdk, subprotocol foxglove.sdk.v1) with channels
+              /rip/live/scene                 foxglove.SceneUpdate: the rig in 3D (rip_live.scene)
+              /rip/joint_states, /rip/torque_cmd, /rip/reference, /rip/controller/mode,
+              /rip/controller/{y,e1,e2,F_hat,G_hat,Wf_norm,Wg_norm}
+                                              JSON mirrors of the ROS messages (rip_live.views)
+
+Display rate: every channel is decimated to `display_rate` by the wall clock; the scene and
+joint_states go out together from the same sample, the entity's timestamp being the sample's
+stamp; the mode goes out on every change and once a second. The node publishes nothing on
+ROS and advertises neither client publishing nor services, so no client can send a torque.
+
+Tuning (`params:=true`, `rip launch --live-params`): the view's parameter panel shows the
+controller's and the reference's parameters as NODE.PARAM and sets them through the nodes'
+own set_parameters services (rclpy AsyncParameterClient); the node's range and on-set
+callback decide. A refused value is answered with the value the node kept and a warning
+status carrying the node's reason. Without it the Parameters capability is not advertised.
+
+Binding: `address` must be loopback unless `allow_remote` is true (rip_live.bind); a refused
+address is one line on stderr and exit code 2.
+"""
+
+from __future__ import annotations
+
+import threading
+import time
+
+import foxglove
+from foxglove.channels import SceneUpdateChannel
+from foxglove.messages import (Color, CubePrimitive, CylinderPrimitive, Pose, Quaternion,
+                               SceneEntity, SceneUpdate, Timestamp, Vector3)
+from foxglove.websocket import Capability, ServerListener, StatusLevel
+from rclpy.node import Node
+from rclpy.parameter import Parameter as RosParameter
+from rclpy.parameter import parameter_value_to_python
+from rclpy.parameter_client import AsyncParameterClient
+from sensor_msgs.msg import JointState
+from std_msgs.msg import Float64, String
+from trajectory_msgs.msg import JointTrajectoryPoint
+
+from rip_live import views
+from rip_live.bind import DEFAULT_ADDRESS, DEFAULT_PORT, check_bind
+from rip_live.errors import LiveViewError, ServeError, UnknownParameterName
+from rip_live.scene import Decimator, default_geometry, scene_primitives
+from rip_live.tuning import TUNABLE_NODES, group_by_node, split_name, view_name
+from rip_msgs import names
+from rip_msgs.convert import (ConversionError, joint_state_to_tuple, reference_time_ns,
+                              reference_to_tuple)
+from rip_msgs.params import ParamSpec, declare
+from rip_msgs.qos import LATCHED_QOS, VIEW_SUB_QOS
+from rip_msgs.runtime import spin_node
+
+FRAME = 'world'
+MODE_REPEAT_S = 1.0          # the mode is sent again this often, for clients that join late
+SERVICE_TIMEOUT_S = 2.0      # a parameter service call from the view waits this long
+
+SPECS = {
+    'address': ParamSpec(DEFAULT_ADDRESS, 'address the WebSocket server binds to; anything '
+                         'but loopback needs allow_remote; read-only', read_only=True),
+    'port': ParamSpec(DEFAULT_PORT, 'WebSocket port (0 = any free port); read-only',
+                      0, 65535, True),
+    'allow_remote': ParamSpec(False, 'permit a non-loopback address (rip launch --live-bind); '
+                              'read-only', read_only=True),
+    'params': ParamSpec(False, 'offer the controller and reference parameters to the view '
+                        'for live tuning (rip launch --live-params); read-only', read_only=True),
+    'display_rate': ParamSpec(50.0, 'rate of the scene and the plots sent to the view [Hz]; '
+                              'read-only', 1.0, 60.0, True),
+}
+
+
+def _vec(v) -> Vector3:
+    return Vector3(x=v[0], y=v[1], z=v[2])
+
+
+def scene_update(stamp_ns: int, primitives) -> SceneUpdate:
+    """A foxglove.SceneUpdate with one entity `rig` holding the primitives."""
+    cubes, cylinders = [], []
+    for p in primitives:
+        pose = Pose(position=_vec(p.position), orientation=Quaternion(
+            x=p.orientation[0], y=p.orientation[1], z=p.orientation[2], w=p.orientation[3]))
+        colour = Color(r=p.colour[0], g=p.colour[1], b=p.colour[2], a=p.colour[3])
+        if p.kind == 'cube':
+            cubes.append(CubePrimitive(pose=pose, size=_vec(p.size), color=colour))
+        else:
+            cylinders.append(CylinderPrimitive(pose=pose, size=_vec(p.size), bottom_scale=1.0,
+                                               top_scale=1.0, color=colour))
+    stamp = Timestamp(sec=stamp_ns // 1_000_000_000, nsec=stamp_ns % 1_000_000_000)
+    return SceneUpdate(entities=[SceneEntity(timestamp=stamp, frame_id=FRAME, id='rig',
+                                             cubes=cubes, cylinders=cylinders)])
+
+
+def _json_channel(topic: str, ros_type: str) -> foxglove.Channel:
+    return foxglove.Channel(topic, message_encoding='json', schema=foxglove.Schema(
+        name=ros_type, encoding='jsonschema', data=views.schema_bytes(ros_type)))
+
+
+class LiveView(Node):
+    def __init__(self) -> None:
+        super().__init__(names.LIVE_NODE, namespace=names.NAMESPACE)
+        cfg = declare(self, SPECS)
+        warning = check_bind(cfg['address'], cfg['allow_remote'])
+        if warning:
+            self.get_logger().warning(warning)
+        self.geometry = default_geometry()
+        self.mode: str | None = None
+        self.reference: float | None = None
+        rate = cfg['display_rate']
+        self._scene_gate = Decimator(rate)
+        self._gates = {}
+        self._rate = rate
+        self._mode_gate = Decimator(1.0 / MODE_REPEAT_S)
+        self.scene = SceneUpdateChannel(names.qualified(names.LIVE_SCENE))
+        self.channels = {t: _json_channel(t, ty) for t, ty in views.view_topics().items()}
+        self.bridge = ParameterBridge(self) if cfg['params'] else None
+        try:
+            self.server = foxglove.start_server(
+                name='rip', host=cfg['address'], port=cfg['port'],
+                capabilities=[Capability.Parameters] if self.bridge else [],
+                server_listener=self.bridge)
+        except Exception as exc:   # the SDK raises its own RuntimeError subclasses
+            raise ServeError(f'cannot serve on {cfg["address"]}:{cfg["port"]}: {exc}') from None
+        if self.bridge:
+            self.bridge.server = self.server
+        q = names.qualified
+        self.create_subscription(JointState, names.JOINT_STATES, self._on_joint_state,
+                                 VIEW_SUB_QOS)
+        self.create_subscription(JointTrajectoryPoint, names.REFERENCE, self._on_reference,
+                                 VIEW_SUB_QOS)
+        self.create_subscription(String, names.MODE, self._on_mode, LATCHED_QOS)
+        for topic in (names.TORQUE_CMD, *map(names.diagnostic_topic, names.DIAGNOSTICS)):
+            self.create_subscription(Float64, topic,
+                                     lambda msg, t=q(topic): self._on_scalar(t, msg),
+                                     VIEW_SUB_QOS)
+        self._mode_timer = self.create_timer(MODE_REPEAT_S, self._send_mode)
+        self.get_logger().info(
+            f'serving the live view on ws://{cfg["address"]}:{self.server.port} at '
+            f'{rate:g} Hz; parameters {"tunable (controller, reference)" if self.bridge else "read-only"}')
+
+    def _gate(self, topic: str) -> bool:
+        gate = self._gates.get(topic)
+        if gate is None:
+            gate = self._gates[topic] = Decimator(self._rate)
+        return gate.due(time.monotonic_ns())
+
+    def _on_joint_state(self, msg: JointState) -> None:
+        if not self._scene_gate.due(time.monotonic_ns()):
+            return
+        try:
+            stamp, x, effort = joint_state_to_tuple(msg)
+        except ConversionError as exc:
+            self.get_logger().warning(f'joint_states ignored: {exc}', throttle_duration_sec=5.0)
+            return
+        self.channels[names.qualified(names.JOINT_STATES)].log(views.joint_state(stamp, x, effort))
+        self.scene.log(scene_update(stamp, scene_primitives(x[0], x[1], self.reference,
+                                                            self.mode, self.geometry)))
+
+    def _on_reference(self, msg: JointTrajectoryPoint) -> None:
+        try:
+            position, velocity, acceleration = reference_to_tuple(msg)
+        except ConversionError:
+            return
+        self.reference = position
+        topic = names.qualified(names.REFERENCE)
+        if self._gate(topic):
+            self.channels[topic].log(views.reference(reference_time_ns(msg), position,
+                                                     velocity, acceleration))
+
+    def _on_scalar(self, topic: str, msg: Float64) -> None:
+        if self._gate(topic):
+            self.channels[topic].log(views.scalar(msg.data))
+
+    def _on_mode(self, msg: String) -> None:
+        self.mode = msg.data
+        self._send_mode()
+
+    def _send_mode(self) -> None:
+        if self.mode is not None:
+            self.channels[names.qualified(names.MODE)].log(views.text(self.mode))
+
+    def destroy_node(self) -> None:
+        self.server.stop()
+        super().destroy_node()
+
+
+def _to_view(name: str, value) -> foxglove.Parameter:
+    if isinstance(value, float):
+        return foxglove.Parameter(name, value=value, type=foxglove.ParameterType.Float64)
+    if isinstance(value, (list, tuple)):
+        value = list(value)
+        if value and all(isinstance(v, float) for v in value):
+            return foxglove.Parameter(name, value=value,
+                                      type=foxglove.ParameterType.Float64Array)
+    return foxglove.Parameter(name, value=value)
+
+
+class ParameterBridge(ServerListener):
+    """The view's parameter requests as calls of the nodes' parameter services.
+
+    The SDK calls these methods on its own thread; each service call is started there and
+    its future, completed by the node's executor, is waited for with a timeout."""
+
+    def __init__(self, node: Node) -> None:
+        self.node = node
+        self.server = None
+        self.clients = {n: AsyncParameterClient(node, n) for n in TUNABLE_NODES}
+
+    def _wait(self, future):
+        done = threading.Event()
+        future.add_done_callback(lambda _: done.set())
+        if not done.wait(SERVICE_TIMEOUT_S) or future.exception() is not None:
+            return None
+        return future.result()
+
+    def _values(self, node: str, params: list[str] | None) -> dict[str, object]:
+        """{param: value} of one node (every parameter when `params` is None)."""
+        client = self.clients[node]
+        if not client.services_are_ready():
+            return {}
+        if params is None:
+            listed = self._wait(client.list_parameters())
+            params = sorted(listed.result.names) if listed is not None else []
+        if not params:
+            return {}
+        answer = self._wait(client.get_parameters(params))
+        if answer is None:
+            return {}
+        return {p: parameter_value_to_python(v) for p, v in zip(params, answer.values)
+                if v.type != 0}   # type 0: PARAMETER_NOT_SET
+
+    def on_get_parameters(self, client, param_names, request_id=None):
+        wanted = ({n: None for n in TUNABLE_NODES} if not param_names
+                  else group_by_node(list(param_names)))
+        return [_to_view(view_name(n, p), v) for n, params in wanted.items()
+                for p, v in self._values(n, params).items()]
+
+    def on_set_parameters(self, client, parameters, request_id=None):
+        touched: dict[str, list[str]] = {}
+        for parameter in parameters:
+            try:
+                node, param = split_name(parameter.name)
+            except UnknownParameterName as exc:
+                self._status(str(exc))
+                continue
+            touched.setdefault(node, []).append(param)
+            reason = self._set(node, param, parameter.get_value())
+            if reason is not None:
+                self._status(f'{parameter.name} = {parameter.get_value()!r} refused: {reason}')
+        return [_to_view(view_name(n, p), v) for n, params in touched.items()
+                for p, v in self._values(n, params).items()]
+
+    def _set(self, node: str, param: str, value) -> str | None:
+        """None when the node took the value, else its reason."""
+        try:
+            ros = RosParameter(param, value=value)
+        except (TypeError, ValueError) as exc:
+            return f'not a ROS parameter value ({exc})'
+        answer = self._wait(self.clients[node].set_parameters([ros]))
+        if answer is None:
+            return f'{node} did not answer within {SERVICE_TIMEOUT_S:g} s'
+        result = answer.results[0]
+        return None if result.successful else (result.reason or 'refused by the node')
+
+    def _status(self, text: str) -> None:
+        self.node.get_logger().warning(text)
+        if self.server is not None:
+            self.server.publish_status(text, StatusLevel.Warning)
+
+
+def main(args=None) -> int:
+    return spin_node(names.LIVE_NODE, LiveView, (LiveViewError,))
+
+
+if __name__ == '__main__':
+    raise SystemExit(main())

@@ -1,0 +1,77 @@
+"""What the view's channels carry besides the scene: JSON mirrors of the ROS messages.
+
+Each channel has the ROS topic's absolute name and the ROS message's field names, so a
+Foxglove message path such as `/rip/joint_states.position[1]` or `/rip/controller/y.data`
+means the same in the live view and in a bag opened directly: one layout serves both
+(layouts/rip.json). Schemas are JSON Schema, named after the ROS type they mirror.
+"""
+
+from __future__ import annotations
+
+import json
+
+from rip_msgs import names
+
+JOINT_STATE_TYPE = 'sensor_msgs/msg/JointState'
+FLOAT64_TYPE = 'std_msgs/msg/Float64'
+STRING_TYPE = 'std_msgs/msg/String'
+REFERENCE_TYPE = 'trajectory_msgs/msg/JointTrajectoryPoint'
+
+_TIME = {'type': 'object', 'properties': {'sec': {'type': 'integer'},
+                                          'nanosec': {'type': 'integer'}}}
+_NUMBERS = {'type': 'array', 'items': {'type': 'number'}}
+
+SCHEMAS = {
+    JOINT_STATE_TYPE: {'type': 'object', 'properties': {
+        'header': {'type': 'object', 'properties': {'stamp': _TIME,
+                                                    'frame_id': {'type': 'string'}}},
+        'name': {'type': 'array', 'items': {'type': 'string'}},
+        'position': _NUMBERS, 'velocity': _NUMBERS, 'effort': _NUMBERS}},
+    FLOAT64_TYPE: {'type': 'object', 'properties': {'data': {'type': 'number'}}},
+    STRING_TYPE: {'type': 'object', 'properties': {'data': {'type': 'string'}}},
+    REFERENCE_TYPE: {'type': 'object', 'properties': {
+        'positions': _NUMBERS, 'velocities': _NUMBERS, 'accelerations': _NUMBERS,
+        'time_from_start': _TIME}},
+}
+
+
+def view_topics() -> dict[str, str]:
+    """{absolute topic: mirrored ROS type} of every JSON channel of the view."""
+    out = {names.qualified(names.JOINT_STATES): JOINT_STATE_TYPE,
+           names.qualified(names.TORQUE_CMD): FLOAT64_TYPE,
+           names.qualified(names.REFERENCE): REFERENCE_TYPE,
+           names.qualified(names.MODE): STRING_TYPE}
+    for d in names.DIAGNOSTICS:
+        out[names.qualified(names.diagnostic_topic(d))] = FLOAT64_TYPE
+    return out
+
+
+def schema_bytes(ros_type: str) -> bytes:
+    return json.dumps(SCHEMAS[ros_type]).encode()
+
+
+def _time(ns: int) -> dict:
+    return {'sec': ns // 1_000_000_000, 'nanosec': ns % 1_000_000_000}
+
+
+def joint_state(stamp_ns: int, state, effort: float) -> dict:
+    return {'header': {'stamp': _time(stamp_ns), 'frame_id': ''},
+            'name': list(names.JOINT_NAMES),
+            'position': [float(state[0]), float(state[1])],
+            'velocity': [float(state[2]), float(state[3])],
+            'effort': [float(effort), 0.0]}
+
+
+def reference(time_ns: int, position: float, velocity: float, acceleration: float) -> dict:
+    return {'positions': [float(position)], 'velocities': [float(velocity)],
+            'accelerations': [float(acceleration)], 'time_from_start': _time(time_ns)}
+
+
+def scalar(value: float) -> dict:
+    # JSON has no NaN: a non-finite diagnostic goes out as null
+    value = float(value)
+    return {'data': value if value == value and abs(value) != float('inf') else None}
+
+
+def text(value: str) -> dict:
+    return {'data': str(value)}
