@@ -1,0 +1,162 @@
+"""The live view's core without a graph: forward kinematics against the model and the
+README's conventions, the decimator, the loopback rule, the parameter names, and the
+shipped Foxglove layout against the names in rip_msgs."""
+
+import json
+import math
+import re
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from rip_live import views
+from rip_live.bind import check_bind
+from rip_live.errors import BindRefused, UnknownParameterName
+from rip_live.layout import layout_text
+from rip_live.scene import (MODE_COLOURS, Decimator, Geometry, default_geometry,
+                            pendulum_orientation, pendulum_tip, pivot_position, rotate,
+                            scene_primitives)
+from rip_live.tuning import split_name
+from rip_msgs import names
+from rip_sim.dynamics import mass_matrix
+from rip_sim.params import PlantParams
+
+LAYOUT = Path(__file__).resolve().parent.parent / 'src' / 'rip_live' / 'layouts' / 'rip.json'
+ANGLES = [(0.0, 0.0), (0.3, 0.2), (-1.2, 2.5), (2.0, -0.7), (0.5, math.pi), (-3.0, 4.0)]
+
+
+def by_id(prims):
+    return {p.id: p for p in prims}
+
+
+def test_upright_and_hanging_follow_the_readme_convention():
+    g = default_geometry()
+    for q1 in (0.0, 1.0, -2.0):
+        px, py, pz = pivot_position(q1, g)
+        up, down = pendulum_tip(q1, 0.0, g), pendulum_tip(q1, math.pi, g)
+        assert up == pytest.approx((px, py, g.base_height + g.pendulum_length), abs=1e-12)
+        assert down == pytest.approx((px, py, g.base_height - g.pendulum_length), abs=1e-12)
+    # q1 > 0 turns the arm counter-clockwise seen from above (REP-103: z up, x forward, y left)
+    assert pivot_position(math.pi / 2, g) == pytest.approx((0.0, g.arm_length, g.base_height))
+
+
+def test_lengths_and_the_sign_of_q2_reproduce_the_models_mass_matrix():
+    """The point mass m at the centre of the pendulum (l_p = L/2) on the drawn geometry has
+    the coupling M12 = m (dc/dq1 . dc/dq2) = P3 cos q2 and the q2-dependent part of M11
+    m |dc/dq1|^2 - m l_a^2 = P2 sin^2 q2 of rip_sim.dynamics: so the lengths are the model's
+    and a positive q2 leans the way the model says."""
+    p = PlantParams()
+    g = default_geometry()
+    m = p.P5 / (9.80665 * g.pendulum_length / 2)
+    half = Geometry(arm_length=g.arm_length, pendulum_length=g.pendulum_length / 2,
+                    base_height=g.base_height)
+    h = 1e-6
+    for q1, q2 in ANGLES:
+        d1 = (np.array(pendulum_tip(q1 + h, q2, half)) - pendulum_tip(q1 - h, q2, half)) / (2 * h)
+        d2 = (np.array(pendulum_tip(q1, q2 + h, half)) - pendulum_tip(q1, q2 - h, half)) / (2 * h)
+        M = mass_matrix(p, q2)
+        assert m * d1 @ d2 == pytest.approx(M[0, 1], abs=1e-8)
+        assert m * d1 @ d1 - m * g.arm_length ** 2 == pytest.approx(p.P2 * math.sin(q2) ** 2,
+                                                                   abs=1e-8)
+
+
+def test_primitives_are_posed_by_the_kinematics():
+    g = default_geometry()
+    for q1, q2 in ANGLES:
+        prims = by_id(scene_primitives(q1, q2, 0.4, 'BALANCE', g))
+        pend = prims['pendulum']
+        axis = rotate(pend.orientation, (0.0, 0.0, 1.0))   # a cylinder's axis is its local z
+        pivot, tip = pivot_position(q1, g), pendulum_tip(q1, q2, g)
+        ends = [tuple(pend.position[i] + s * 0.5 * pend.size[2] * axis[i] for i in range(3))
+                for s in (-1, 1)]
+        assert ends[0] == pytest.approx(pivot, abs=1e-12)
+        assert ends[1] == pytest.approx(tip, abs=1e-12)
+        assert pend.orientation == pytest.approx(pendulum_orientation(q1, q2))
+        assert pend.colour == MODE_COLOURS['BALANCE']
+        arm = prims['arm']
+        along = rotate(arm.orientation, (1.0, 0.0, 0.0))
+        assert along == pytest.approx((math.cos(q1), math.sin(q1), 0.0), abs=1e-12)
+        assert arm.position == pytest.approx((0.5 * g.arm_length * math.cos(q1),
+                                              0.5 * g.arm_length * math.sin(q1), g.base_height))
+        ghost = rotate(prims['reference_arm'].orientation, (1.0, 0.0, 0.0))
+        assert ghost == pytest.approx((math.cos(0.4), math.sin(0.4), 0.0), abs=1e-12)
+    assert 'reference_arm' not in by_id(scene_primitives(0.0, 0.0, None, None, g))
+
+
+def test_decimator_passes_the_display_rate_and_restarts_on_a_clock_going_back():
+    gate = Decimator(50.0)
+    passed = [k for k in range(2000) if gate.due(k * 1_000_000)]   # 1 kHz for 2 s
+    assert len(passed) == 100 and np.all(np.diff(passed) == 20)
+    assert gate.due(0)   # a bag played again from the start
+    with pytest.raises(ValueError):
+        Decimator(0.0)
+
+
+def test_loopback_only_unless_allowed():
+    for address in ('127.0.0.1', '127.0.0.5', '::1', 'localhost'):
+        assert check_bind(address, False) is None
+    for address in ('0.0.0.0', '192.0.2.7', '::', 'example.invalid'):
+        with pytest.raises(BindRefused) as info:
+            check_bind(address, False)
+        assert '\n' not in str(info.value) and '--live-bind' in str(info.value)
+        assert 'other machines' in check_bind(address, True)
+
+
+def test_parameter_names_are_node_dot_param_of_tunable_nodes_only():
+    assert split_name('controller.k3') == ('controller', 'k3')
+    assert split_name('controller.model.P5') == ('controller', 'model.P5')
+    assert split_name('reference.amplitude') == ('reference', 'amplitude')
+    for bad in ('plant.torque_limit', 'driver.torque_limit', 'k3', 'controller.', 'live.port'):
+        with pytest.raises(UnknownParameterName):
+            split_name(bad)
+
+
+def test_view_channels_mirror_the_ros_fields():
+    js = views.joint_state(1_500_000_000, (0.1, 3.0, 0.2, -0.3), 0.05)
+    assert js['header']['stamp'] == {'sec': 1, 'nanosec': 500_000_000}
+    assert js['name'] == list(names.JOINT_NAMES) and js['position'] == [0.1, 3.0]
+    assert views.scalar(float('nan')) == {'data': None}
+    assert set(views.SCHEMAS) == set(views.view_topics().values())
+
+
+def _message_paths(node) -> list[str]:
+    """Every string (value or key) in the layout that is a Foxglove message path on /rip."""
+    out = []
+    if isinstance(node, dict):
+        for k, v in node.items():
+            out += _message_paths(k) + _message_paths(v)
+    elif isinstance(node, list):
+        for v in node:
+            out += _message_paths(v)
+    elif isinstance(node, str) and node.startswith('/rip/'):
+        out.append(node)
+    return out
+
+
+def test_the_shipped_layout_names_only_topics_of_rip_msgs():
+    layout = json.loads(LAYOUT.read_text())
+    paths = _message_paths(layout)
+    assert paths
+    ros_topics = {names.qualified(t) for t in (names.JOINT_STATES, names.TORQUE_CMD,
+                                               names.REFERENCE, names.MODE,
+                                               *map(names.diagnostic_topic, names.DIAGNOSTICS))}
+    scene = names.qualified(names.LIVE_SCENE)
+    assert set(views.view_topics()) == ros_topics   # the view serves the ROS names
+    fields = {'/rip/joint_states': r'\.(position|velocity|effort)\[[01]\]',
+              '/rip/reference': r'\.(positions|velocities|accelerations)\[0\]'}
+    used = set()
+    for path in paths:
+        topic = re.match(r'(/rip/[A-Za-z0-9_/]+)', path).group(1)
+        assert topic in ros_topics | {scene}, f'layout path {path!r}: no such topic in rip_msgs'
+        used.add(topic)
+        rest = path[len(topic):]
+        if topic == scene:
+            assert rest == ''
+        else:
+            assert re.fullmatch(fields.get(topic, r'\.data'), rest), path
+    # every diagnostic, both angles, the torque, the mode and the scene are shown
+    assert used == ros_topics | {scene}
+    assert LAYOUT.read_text() == layout_text(), 'regenerate: python -m rip_live.layout'
+    setup = (LAYOUT.parent.parent / 'setup.py').read_text()
+    assert "glob('layouts/*.json')" in setup and "'share/' + PACKAGE + '/layouts'" in setup
