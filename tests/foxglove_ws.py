@@ -99,13 +99,14 @@ class FoxgloveClient:
         return subs
 
     def collect(self, seconds: float, until=None) -> list:
-        """Every message received for `seconds` (or until `until(message)` is true)."""
+        """Every message received for `seconds` (or until `until(message)` is true, or the
+        server closes the connection)."""
         out, deadline = [], time.monotonic() + seconds
         while time.monotonic() < deadline:
             self.sock.settimeout(max(0.01, deadline - time.monotonic()))
             try:
                 m = self.receive()
-            except (socket.timeout, TimeoutError):
+            except (socket.timeout, TimeoutError, ConnectionError):
                 break
             out.append(m)
             if until is not None and until(m):

@@ -220,7 +220,9 @@ class ParameterBridge(ServerListener):
     def _values(self, node: str, params: list[str] | None) -> dict[str, object]:
         """{param: value} of one node (every parameter when `params` is None)."""
         client = self.clients[node]
-        if not client.services_are_ready():
+        if not client.wait_for_services(SERVICE_TIMEOUT_S):
+            self._status(f'{node}: its parameter services did not answer within '
+                         f'{SERVICE_TIMEOUT_S:g} s')
             return {}
         if params is None:
             listed = self._wait(client.list_parameters())

@@ -1,0 +1,308 @@
+"""The live view in a running graph, seen by a plain WebSocket client (tests/foxglove_ws.py,
+subprotocol foxglove.sdk.v1): channels, scene poses against the simulated angles, tuning
+through the view (accepted and refused), the read-only default, the bind refusal, and a
+bag played into the same scene.
+
+Scene against angles: every scene update carries the stamp of the joint_states sample it
+was posed from. A ROS probe records joint_states beside the view; for a scene update whose
+sample the probe holds, the poses must be the forward kinematics of that sample's angles
+(written out here from the README's conventions: q1 counter-clockwise about z, q2 = 0
+upright, positive q2 leaning along the arm tip's direction of motion) to 1e-9 m; every
+update must lie within one display period of a recorded sample. Lengths are the ones the
+paper's P imply (checked against the model in test_live_core).
+"""
+
+from __future__ import annotations
+
+import base64
+import json
+import math
+import re
+import subprocess
+import sys
+import time
+
+import numpy as np
+import pytest
+from sensor_msgs.msg import JointState
+
+from foxglove_ws import FoxgloveClient, decode, descriptors, message_data
+from graph_helpers import DEEP, RIP, ParameterServices, no_traceback, rip, states
+from rip_live.scene import MODE_COLOURS, default_geometry
+from rip_msgs import names
+from rosgraph import NodeProcess, Probe, ros_env, wait_until
+
+SCENE = names.qualified(names.LIVE_SCENE)
+JS = names.qualified(names.JOINT_STATES)
+MODE = names.qualified(names.MODE)
+DISPLAY_RATE = 50.0   # the live node's default display_rate [Hz]
+PERIOD_NS = int(1e9 / DISPLAY_RATE)
+SERVING = re.compile(r'serving the live view on ws://127\.0\.0\.1:(\d+)')
+
+
+def wait_for_port(proc: NodeProcess, timeout: float = 40.0) -> int:
+    found = []
+
+    def serving():
+        m = SERVING.search(proc.stdout + proc.stderr)
+        if m:
+            found.append(int(m.group(1)))
+        return bool(found) or proc.proc.poll() is not None
+    assert wait_until(serving, timeout, 0.1) and found, (proc.stdout + proc.stderr)[-3000:]
+    return found[0]
+
+
+def logs(proc: NodeProcess) -> str:
+    """stdout + stderr of a process, also after stop()."""
+    return proc.stdout_path.read_text() + proc.stderr_path.read_text()
+
+
+def open_view(port: int):
+    """(client, serverInfo, {topic: channel}) once the server has advertised its channels."""
+    client = FoxgloveClient(port)
+    info, channels = None, {}
+    deadline = time.monotonic() + 10.0
+    while time.monotonic() < deadline and (info is None or SCENE not in channels):
+        for m in client.collect(0.5):
+            if isinstance(m, dict) and m.get('op') == 'serverInfo':
+                info = m
+            elif isinstance(m, dict) and m.get('op') == 'advertise':
+                channels.update({c['topic']: c for c in m['channels']})
+    assert info is not None and SCENE in channels, channels
+    return client, info, channels
+
+
+def first(d: dict, key: str, default=0.0):
+    """A decoded protobuf field (proto3 leaves zeros off the wire)."""
+    return d.get(key, [default])[0]
+
+
+def vec(d: dict) -> np.ndarray:
+    return np.array([first(d, k) for k in 'xyz'])
+
+
+def rotation(qd: dict) -> np.ndarray:
+    x, y, z, w = (first(qd, k) for k in 'xyzw')
+    return np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+                     [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+                     [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]])
+
+
+def scene_frames(frames, subs, channels, schema) -> list[dict]:
+    """Decoded SceneEntity of every scene message, with 'stamp_ns'."""
+    scene_id = channels[SCENE]['id']
+    out = []
+    for f in frames:
+        md = message_data(f) if isinstance(f, bytes) else None
+        if md is None or subs.get(md[0]) != scene_id:
+            continue
+        entity = decode(md[2], '.foxglove.SceneUpdate', schema)['entities'][0]
+        ts = entity['timestamp'][0]
+        entity['stamp_ns'] = first(ts, 'seconds', 0) * 1_000_000_000 + first(ts, 'nanos', 0)
+        out.append(entity)
+    return out
+
+
+def expected_pendulum(q1: float, q2: float, g) -> tuple[np.ndarray, np.ndarray]:
+    """(centre, axis) of the pendulum rod from the README's conventions."""
+    pivot = np.array([g.arm_length * math.cos(q1), g.arm_length * math.sin(q1), g.base_height])
+    axis = np.array([-math.sin(q2) * math.sin(q1), math.sin(q2) * math.cos(q1), math.cos(q2)])
+    return pivot + 0.5 * g.pendulum_length * axis, axis
+
+
+def check_pose(entity: dict, q1: float, q2: float, g, tol: float) -> None:
+    arm, pend = entity['cubes'][0], entity['cylinders'][1]
+    assert first(arm['size'][0], 'x') == pytest.approx(g.arm_length)
+    assert first(pend['size'][0], 'z') == pytest.approx(g.pendulum_length)
+    pose = arm['pose'][0]
+    assert vec(pose['position'][0]) == pytest.approx(
+        [0.5 * g.arm_length * math.cos(q1), 0.5 * g.arm_length * math.sin(q1), g.base_height],
+        abs=tol)
+    assert rotation(pose['orientation'][0]) @ [1, 0, 0] == pytest.approx(
+        [math.cos(q1), math.sin(q1), 0.0], abs=tol)
+    centre, axis = expected_pendulum(q1, q2, g)
+    pose = pend['pose'][0]
+    assert vec(pose['position'][0]) == pytest.approx(centre, abs=tol)
+    assert rotation(pose['orientation'][0]) @ [0, 0, 1] == pytest.approx(axis, abs=tol)
+
+
+def colour(primitive: dict) -> tuple:
+    c = primitive['color'][0]
+    return tuple(round(first(c, k), 5) for k in 'rgba')
+
+
+def test_scene_follows_the_simulated_angles_and_the_view_is_read_only(tmp_path):
+    g = default_geometry()
+    probe = Probe('live_probe')
+    params = ParameterServices()
+    launch = NodeProcess([*RIP, 'launch', 'sim', '--live', '--live-port', '0',
+                          '--duration', '25'], tmp_path, 'launch')
+    try:
+        js = probe.subscribe(JointState, names.JOINT_STATES, DEEP)
+        port = wait_for_port(launch)
+        assert wait_until(lambda: len(probe.snapshot(js)) > 100, 30.0), logs(launch)[-2000:]
+        client, info, channels = open_view(port)
+        # read-only by default: no parameters, no client publishing, no services
+        assert not {'parameters', 'parametersSubscribe', 'clientPublish', 'services'} & set(
+            info['capabilities']), info
+        assert {SCENE, JS, MODE} <= set(channels)
+        assert channels[SCENE]['schemaName'] == 'foxglove.SceneUpdate'
+        schema = descriptors(base64.b64decode(channels[SCENE]['schema']))
+        subs = client.subscribe([channels[t]['id'] for t in (SCENE, JS, MODE)])
+        frames = client.collect(6.0)
+        client.send({'op': 'setParameters', 'id': 'ro',
+                     'parameters': [{'name': 'controller.k3', 'value': 30.0}]})
+        client.collect(1.0)
+        assert params.get('/rip/controller', 'k3') == 18.0   # not applied
+        client.close()
+    finally:
+        launch.stop()
+        params.close()
+        recorded = {stamp: x for _, stamp, x, _ in states(probe.snapshot(js))}
+        probe.close()
+    assert no_traceback(logs(launch))
+    entities = scene_frames(frames, subs, channels, schema)
+    assert len(entities) > 150, len(entities)
+    stamps = np.array([e['stamp_ns'] for e in entities])
+    spacing = np.diff(stamps)
+    # decimated to the display rate by the wall clock: no more updates than the rate allows
+    # over the 6 s watched, most of them one period apart in sample time (after a stall of
+    # the machine, samples that arrive late together are closer)
+    assert len(entities) <= 6.0 * DISPLAY_RATE + 2
+    assert np.median(spacing) == pytest.approx(PERIOD_NS, rel=0.15)
+    assert np.mean(np.abs(spacing - PERIOD_NS) <= 0.1 * PERIOD_NS) > 0.8
+    recorded_stamps = np.array(sorted(recorded))
+    exact = 0
+    for e in entities:
+        stamp = e['stamp_ns']
+        if stamp in recorded:
+            q1, q2 = recorded[stamp][:2]
+            check_pose(e, q1, q2, g, 1e-9)
+            exact += 1
+        else:   # the probe lost that sample: a recorded one within one display period
+            i = np.searchsorted(recorded_stamps, stamp)
+            near = min(abs(int(recorded_stamps[j]) - stamp) for j in (i - 1, i)
+                       if 0 <= j < len(recorded_stamps))
+            assert near <= PERIOD_NS
+    assert exact >= 0.9 * len(entities), (exact, len(entities))
+    q1s = [recorded[e['stamp_ns']][0] for e in entities if e['stamp_ns'] in recorded]
+    assert max(q1s) - min(q1s) > 0.3   # the arm moved (tracking 0.5 sin t) while we watched
+    # mode: advertised, sent, and the pendulum wears its colour
+    modes = [m for m in _json_messages(frames, subs, channels[MODE]['id'])]
+    assert modes and all(m['data'] in names.MODES for m in modes)
+    assert colour(entities[-1]['cylinders'][1]) == tuple(round(c, 5) for c in
+                                                         MODE_COLOURS[modes[-1]['data']])
+
+
+def _json_messages(frames, subs, channel_id):
+    for f in frames:
+        md = message_data(f) if isinstance(f, bytes) else None
+        if md is not None and subs.get(md[0]) == channel_id:
+            yield json.loads(md[2])
+
+
+def test_tuning_through_the_view_uses_the_nodes_own_validation(tmp_path):
+    params = ParameterServices()
+    launch = NodeProcess([*RIP, 'launch', 'sim', '--live', '--live-port', '0', '--live-params',
+                          '--duration', '40'], tmp_path, 'launch')
+    try:
+        port = wait_for_port(launch)
+        assert params.get('/rip/controller', 'k3') == 18.0   # the controller is up
+        client, info, _ = open_view(port)
+        assert 'parameters' in info['capabilities']
+        assert 'clientPublish' not in info['capabilities']
+
+        def ask(op: dict, rid: str) -> tuple[dict, list[dict]]:
+            client.send({**op, 'id': rid})
+            got = client.collect(8.0, until=lambda m: isinstance(m, dict) and m.get('id') == rid)
+            answer = next(m for m in got if isinstance(m, dict) and m.get('id') == rid)
+            return ({p['name']: p.get('value') for p in answer['parameters']},
+                    [m for m in got if isinstance(m, dict) and m.get('op') == 'status'])
+
+        listed, _ = ask({'op': 'getParameters', 'parameterNames': []}, 'all')
+        assert listed.get('controller.k3') == 18.0 and listed['controller.k2'] == 5.0, listed
+        assert 'reference.amplitude' in listed
+        assert not any(n.startswith(('plant.', 'live.')) for n in listed)
+
+        accepted, _ = ask({'op': 'setParameters',
+                           'parameters': [{'name': 'controller.k3', 'value': 25.0}]}, 'k3')
+        assert accepted == {'controller.k3': 25.0}
+        assert params.get('/rip/controller', 'k3') == 25.0
+
+        # k2 = 0.5 violates condition (18): the controller refuses, the old value stays
+        refused, status = ask({'op': 'setParameters',
+                               'parameters': [{'name': 'controller.k2', 'value': 0.5}]}, 'k2')
+        assert refused == {'controller.k2': 5.0}
+        assert params.get('/rip/controller', 'k2') == 5.0
+        direct = params.set('/rip/controller', 'k2', 0.5)   # the node's own reason, for comparison
+        assert not direct.successful and direct.reason
+        if not status:
+            status = [m for m in client.collect(2.0)
+                      if isinstance(m, dict) and m.get('op') == 'status']
+        assert any('controller.k2' in s['message'] and 'refused' in s['message']
+                   and direct.reason in s['message'] for s in status), status
+
+        # the plant (and with it the torque limit) is not reachable from the view
+        _, status = ask({'op': 'setParameters',
+                         'parameters': [{'name': 'plant.torque_limit', 'value': 50.0}]}, 'tl')
+        assert params.get('/rip/plant', 'torque_limit') == 1.0
+        client.close()
+    finally:
+        launch.stop()
+        params.close()
+    assert no_traceback(logs(launch))
+
+
+def test_binding_beyond_loopback_without_the_option_is_refused_with_one_line(tmp_path):
+    r = rip('launch', 'sim', '--live', '--set', 'live.address=0.0.0.0', '--duration', '5')
+    assert r.returncode == 2
+    assert r.stderr.strip().count('\n') == 0 and 'loopback' in r.stderr, r.stderr
+    assert '[launch] started' not in r.stdout
+    r = rip('launch', 'sim', '--live-port', '9000')
+    assert r.returncode == 2 and r.stderr.strip() == 'rip launch: error: --live-port needs --live'
+    node = subprocess.run([sys.executable, '-m', 'rip_live.live_node', '--ros-args', '-p',
+                           'address:=192.0.2.1'], capture_output=True, text=True, timeout=30,
+                          env=ros_env())
+    assert node.returncode == 2, node.stderr
+    assert node.stderr.strip().count('\n') == 0 and 'not loopback' in node.stderr
+    # with the explicit option it serves, and says so with a warning (only lo exists here)
+    allowed = NodeProcess([sys.executable, '-m', 'rip_live.live_node', '--ros-args', '-p',
+                           'address:=0.0.0.0', '-p', 'allow_remote:=true', '-p', 'port:=0'],
+                          tmp_path, 'allowed')
+    try:
+        assert wait_until(lambda: 'serving the live view on ws://0.0.0.0' in allowed.stderr, 30)
+        assert 'WARN' in allowed.stderr and 'other machines' in allowed.stderr
+    finally:
+        allowed.stop()
+
+
+def test_a_bag_played_with_live_shows_its_samples_in_the_same_scene(tmp_path):
+    from rip_bag.analysis import read_recording
+    from rip_bag.reader import BagReader
+    bag = tmp_path / 'run'
+    r = rip('launch', 'sim', '--lockstep', '--duration', '4', '--record', str(bag), timeout=120)
+    assert r.returncode == 0, r.stderr[-2000:]
+    with BagReader(str(bag)) as reader:
+        rec = read_recording(reader)
+    recorded = {int(s): x for s, x in zip(rec.stamp_ns, rec.state)}
+    play = NodeProcess([*RIP, 'bag', 'play', str(bag), '--live', '--live-port', '0'],
+                       tmp_path, 'play')
+    try:
+        client, _, channels = open_view(wait_for_port(play))
+        schema = descriptors(base64.b64decode(channels[SCENE]['schema']))
+        subs = client.subscribe([channels[SCENE]['id']])
+        frames = client.collect(12.0)
+        client.close()
+        assert play.wait(30) == 0, play.stderr[-2000:]
+    finally:
+        play.stop()
+    assert 'played' in logs(play) and no_traceback(logs(play))
+    entities = scene_frames(frames, subs, channels, schema)
+    # 4 s of bag at the display rate
+    assert 0.6 * 4 * DISPLAY_RATE <= len(entities) <= 1.1 * 4 * DISPLAY_RATE, len(entities)
+    g = default_geometry()
+    for e in entities:
+        q = recorded[e['stamp_ns']]   # every update is a recorded sample, posed from it
+        check_pose(e, q[0], q[1], g, 1e-9)
+    q2 = [recorded[e['stamp_ns']][1] for e in entities]
+    assert max(q2) - min(q2) > 1.0   # the swing-up is in the bag and in the scene
