@@ -14,7 +14,7 @@ from rip_live import views
 from rip_live.bind import check_bind
 from rip_live.errors import BindRefused, UnknownParameterName
 from rip_live.layout import layout_text
-from rip_live.scene import (MODE_COLOURS, Decimator, Geometry, default_geometry,
+from rip_live.scene import (MODE_COLOURS, Geometry, default_geometry,
                             pendulum_orientation, pendulum_tip, pivot_position, rotate,
                             scene_primitives)
 from rip_live.tuning import split_name
@@ -84,15 +84,6 @@ def test_primitives_are_posed_by_the_kinematics():
     assert 'reference_arm' not in by_id(scene_primitives(0.0, 0.0, None, None, g))
 
 
-def test_decimator_passes_the_display_rate_and_restarts_on_a_clock_going_back():
-    gate = Decimator(50.0)
-    passed = [k for k in range(2000) if gate.due(k * 1_000_000)]   # 1 kHz for 2 s
-    assert len(passed) == 100 and np.all(np.diff(passed) == 20)
-    assert gate.due(0)   # a bag played again from the start
-    with pytest.raises(ValueError):
-        Decimator(0.0)
-
-
 def test_loopback_only_unless_allowed():
     for address in ('127.0.0.1', '127.0.0.5', '::1', 'localhost'):
         assert check_bind(address, False) is None
@@ -160,3 +151,38 @@ def test_the_shipped_layout_names_only_topics_of_rip_msgs():
     assert LAYOUT.read_text() == layout_text(), 'regenerate: python -m rip_live.layout'
     setup = (LAYOUT.parent.parent / 'setup.py').read_text()
     assert "glob('layouts/*.json')" in setup and "'share/' + PACKAGE + '/layouts'" in setup
+
+
+def _launch_args(**kw):
+    import argparse
+    base = dict(set='sim', params=None, duration=None, lockstep=False, assignments=None,
+                record=None, backend=None, live=False, live_port=None, live_params=False,
+                live_bind=None)
+    base.update(kw)
+    return argparse.Namespace(**base)
+
+
+def test_launch_plan_with_live_adds_the_node_read_only_on_loopback():
+    from rip_bringup.launch import plan
+    nodes, _, parameters, _ = plan(_launch_args(live=True, lockstep=True, duration=5.0))
+    assert [n.name for n in nodes] == ['plant', 'reference', 'controller', 'live']
+    assert [n.module for n in nodes][-1] == 'rip_live.live_node'
+    assert parameters['live'] == {}          # node defaults: 127.0.0.1:8765, params off
+    assert parameters['controller']['use_sim_time'] is True
+    nodes, _, parameters, _ = plan(_launch_args(live=True, live_port=9001, live_params=True,
+                                                live_bind='0.0.0.0', set='rig'))
+    assert parameters['live'] == {'port': 9001, 'params': True, 'address': '0.0.0.0',
+                                  'allow_remote': True}
+    nodes, _, _, _ = plan(_launch_args())
+    assert 'live' not in [n.name for n in nodes]
+
+
+def test_launch_plan_refuses_a_remote_address_without_the_option():
+    from rip_bringup.errors import UsageError
+    from rip_bringup.launch import plan
+    with pytest.raises(UsageError, match='not loopback'):
+        plan(_launch_args(live=True, assignments=['live.address=10.0.0.1']))
+    with pytest.raises(UsageError, match='--live-params needs --live'):
+        plan(_launch_args(live_params=True))
+    with pytest.raises(UsageError, match='0..65535'):
+        plan(_launch_args(live=True, live_port=70000))

@@ -35,7 +35,7 @@ from rosgraph import NodeProcess, Probe, ros_env, wait_until
 SCENE = names.qualified(names.LIVE_SCENE)
 JS = names.qualified(names.JOINT_STATES)
 MODE = names.qualified(names.MODE)
-DISPLAY_RATE = 50.0   # the live node's default display_rate [Hz]
+DISPLAY_RATE = 30.0   # the live node's default display_rate [Hz]
 PERIOD_NS = int(1e9 / DISPLAY_RATE)
 SERVING = re.compile(r'serving the live view on ws://127\.0\.0\.1:(\d+)')
 
@@ -162,7 +162,7 @@ def test_scene_follows_the_simulated_angles_and_the_view_is_read_only(tmp_path):
         probe.close()
     assert no_traceback(logs(launch))
     entities = scene_frames(frames, subs, channels, schema)
-    assert len(entities) > 150, len(entities)
+    assert len(entities) > 100, len(entities)
     stamps = np.array([e['stamp_ns'] for e in entities])
     spacing = np.diff(stamps)
     # decimated to the display rate by the wall clock: no more updates than the rate allows

@@ -147,7 +147,7 @@ def plan(args) -> tuple[tuple[NodeSpec, ...], Path, dict[str, dict[str, object]]
                 parameters[spec.name].update(
                     lockstep=True, lockstep_subscribers=1 + (args.record is not None),
                     **({'stop_time': args.duration} if args.duration else {}))
-            else:
+            elif spec is not LIVE:   # the live view keeps the stamps; no /clock for it
                 parameters[spec.name]['use_sim_time'] = True
     if args.backend:
         parameters[node_set.backend_node]['backend'] = args.backend

@@ -4,16 +4,20 @@ Node `live` in /rip (executable `live`, or `python -m rip_live.live_node`); star
 `rip launch sim|rig --live` and `rip bag play BAG --live`, in its own process.
 
   subscribes  joint_states, torque_cmd, reference, controller/mode, controller/<diagnostic>
-              (best effort, newest only: rip_msgs.qos.VIEW_SUB_QOS; the mode latched)
+              (best effort, newest only: rip_msgs.qos.VIEW_SUB_QOS; the mode latched), through
+              its helper node live_sampler
   serves      ws://ADDRESS:PORT (foxglove-sdk, subprotocol foxglove.sdk.v1) with channels
               /rip/live/scene                 foxglove.SceneUpdate: the rig in 3D (rip_live.scene)
               /rip/joint_states, /rip/torque_cmd, /rip/reference, /rip/controller/mode,
               /rip/controller/{y,e1,e2,F_hat,G_hat,Wf_norm,Wg_norm}
                                               JSON mirrors of the ROS messages (rip_live.views)
 
-Display rate: every channel is decimated to `display_rate` by the wall clock; the scene and
-joint_states go out together from the same sample, the entity's timestamp being the sample's
-stamp; the mode goes out on every change and once a second. The node publishes nothing on
+Display rate: the subscriptions (best effort, KEEP_LAST 1) belong to a second node,
+`live_sampler`, that no executor spins; a steady-clock timer at `display_rate` takes the
+newest message of each topic that arrived since the last tick and sends it. The messages in
+between are overwritten inside DDS and cost no Python. The scene and joint_states go out
+together from the same sample, the entity's timestamp being the sample's stamp; the mode
+goes out on a change and once a second. The node needs no sim time (it keeps the stamps). The node publishes nothing on
 ROS and advertises neither client publishing nor services, so no client can send a torque.
 
 Tuning (`params:=true`, `rip launch --live-params`): the view's parameter panel shows the
@@ -29,13 +33,13 @@ address is one line on stderr and exit code 2.
 from __future__ import annotations
 
 import threading
-import time
 
 import foxglove
 from foxglove.channels import SceneUpdateChannel
 from foxglove.messages import (Color, CubePrimitive, CylinderPrimitive, Pose, Quaternion,
                                SceneEntity, SceneUpdate, Timestamp, Vector3)
 from foxglove.websocket import Capability, ServerListener, StatusLevel
+from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from rclpy.parameter import Parameter as RosParameter
 from rclpy.parameter import parameter_value_to_python
@@ -47,7 +51,7 @@ from trajectory_msgs.msg import JointTrajectoryPoint
 from rip_live import views
 from rip_live.bind import DEFAULT_ADDRESS, DEFAULT_PORT, check_bind
 from rip_live.errors import LiveViewError, ServeError, UnknownParameterName
-from rip_live.scene import Decimator, default_geometry, scene_primitives
+from rip_live.scene import default_geometry, scene_primitives
 from rip_live.tuning import TUNABLE_NODES, group_by_node, split_name, view_name
 from rip_msgs import names
 from rip_msgs.convert import (ConversionError, joint_state_to_tuple, reference_time_ns,
@@ -69,7 +73,7 @@ SPECS = {
                               'read-only', read_only=True),
     'params': ParamSpec(False, 'offer the controller and reference parameters to the view '
                         'for live tuning (rip launch --live-params); read-only', read_only=True),
-    'display_rate': ParamSpec(50.0, 'rate of the scene and the plots sent to the view [Hz]; '
+    'display_rate': ParamSpec(30.0, 'rate of the scene and the plots sent to the view [Hz]; '
                               'read-only', 1.0, 60.0, True),
 }
 
@@ -111,10 +115,6 @@ class LiveView(Node):
         self.mode: str | None = None
         self.reference: float | None = None
         rate = cfg['display_rate']
-        self._scene_gate = Decimator(rate)
-        self._gates = {}
-        self._rate = rate
-        self._mode_gate = Decimator(1.0 / MODE_REPEAT_S)
         self.scene = SceneUpdateChannel(names.qualified(names.LIVE_SCENE))
         self.channels = {t: _json_channel(t, ty) for t, ty in views.view_topics().items()}
         self.bridge = ParameterBridge(self) if cfg['params'] else None
@@ -127,64 +127,75 @@ class LiveView(Node):
             raise ServeError(f'cannot serve on {cfg["address"]}:{cfg["port"]}: {exc}') from None
         if self.bridge:
             self.bridge.server = self.server
-        q = names.qualified
-        self.create_subscription(JointState, names.JOINT_STATES, self._on_joint_state,
-                                 VIEW_SUB_QOS)
-        self.create_subscription(JointTrajectoryPoint, names.REFERENCE, self._on_reference,
-                                 VIEW_SUB_QOS)
-        self.create_subscription(String, names.MODE, self._on_mode, LATCHED_QOS)
-        for topic in (names.TORQUE_CMD, *map(names.diagnostic_topic, names.DIAGNOSTICS)):
-            self.create_subscription(Float64, topic,
-                                     lambda msg, t=q(topic): self._on_scalar(t, msg),
-                                     VIEW_SUB_QOS)
-        self._mode_timer = self.create_timer(MODE_REPEAT_S, self._send_mode)
+        # The subscriptions belong to a second node that no executor spins: DDS keeps the
+        # newest message of each topic (KEEP_LAST 1) and the display tick takes it, so a
+        # message that is never shown costs no Python at all.
+        self.sampler = Node(names.LIVE_SAMPLER_NODE, namespace=names.NAMESPACE,
+                            context=self.context)
+        types = {names.JOINT_STATES: JointState, names.REFERENCE: JointTrajectoryPoint,
+                 names.MODE: String, names.TORQUE_CMD: Float64}
+        types.update({names.diagnostic_topic(d): Float64 for d in names.DIAGNOSTICS})
+        self.samplers = {topic: self.sampler.create_subscription(
+            msg_type, topic, lambda msg: None,
+            LATCHED_QOS if topic == names.MODE else VIEW_SUB_QOS) for topic, msg_type in types.items()}
+        self._ticks_per_mode = max(1, round(rate * MODE_REPEAT_S))
+        self._tick = 0
+        self.create_timer(1.0 / rate, self._on_tick, clock=Clock(clock_type=ClockType.STEADY_TIME))
         self.get_logger().info(
             f'serving the live view on ws://{cfg["address"]}:{self.server.port} at '
             f'{rate:g} Hz; parameters {"tunable (controller, reference)" if self.bridge else "read-only"}')
 
-    def _gate(self, topic: str) -> bool:
-        gate = self._gates.get(topic)
-        if gate is None:
-            gate = self._gates[topic] = Decimator(self._rate)
-        return gate.due(time.monotonic_ns())
+    def _take(self) -> dict:
+        """{topic: newest message} of the topics that received one since the last tick."""
+        fresh = {}
+        for topic, sub in self.samplers.items():
+            with sub.handle:
+                taken = sub.handle.take_message(sub.msg_type, False)
+            if taken is not None:
+                fresh[topic] = taken[0]
+        return fresh
 
-    def _on_joint_state(self, msg: JointState) -> None:
-        if not self._scene_gate.due(time.monotonic_ns()):
-            return
-        try:
-            stamp, x, effort = joint_state_to_tuple(msg)
-        except ConversionError as exc:
-            self.get_logger().warning(f'joint_states ignored: {exc}', throttle_duration_sec=5.0)
-            return
-        self.channels[names.qualified(names.JOINT_STATES)].log(views.joint_state(stamp, x, effort))
-        self.scene.log(scene_update(stamp, scene_primitives(x[0], x[1], self.reference,
-                                                            self.mode, self.geometry)))
+    def _log(self, topic: str, message: dict) -> None:
+        channel = self.channels[topic]
+        if channel.has_sinks():   # no client subscribed: no JSON built
+            channel.log(message)
 
-    def _on_reference(self, msg: JointTrajectoryPoint) -> None:
-        try:
-            position, velocity, acceleration = reference_to_tuple(msg)
-        except ConversionError:
-            return
-        self.reference = position
-        topic = names.qualified(names.REFERENCE)
-        if self._gate(topic):
-            self.channels[topic].log(views.reference(reference_time_ns(msg), position,
-                                                     velocity, acceleration))
-
-    def _on_scalar(self, topic: str, msg: Float64) -> None:
-        if self._gate(topic):
-            self.channels[topic].log(views.scalar(msg.data))
-
-    def _on_mode(self, msg: String) -> None:
-        self.mode = msg.data
-        self._send_mode()
-
-    def _send_mode(self) -> None:
-        if self.mode is not None:
-            self.channels[names.qualified(names.MODE)].log(views.text(self.mode))
+    def _on_tick(self) -> None:
+        fresh = self._take()
+        self._tick += 1
+        q = names.qualified
+        if names.MODE in fresh:
+            self.mode = fresh[names.MODE].data
+        if self.mode is not None and (names.MODE in fresh or self._tick % self._ticks_per_mode == 0):
+            self._log(q(names.MODE), views.text(self.mode))   # again now and then, for late joiners
+        if names.REFERENCE in fresh:
+            msg = fresh.pop(names.REFERENCE)
+            try:
+                position, velocity, acceleration = reference_to_tuple(msg)
+            except ConversionError:
+                pass
+            else:
+                self.reference = position
+                self._log(q(names.REFERENCE), views.reference(
+                    reference_time_ns(msg), position, velocity, acceleration))
+        if names.JOINT_STATES in fresh:
+            try:
+                stamp, x, effort = joint_state_to_tuple(fresh.pop(names.JOINT_STATES))
+            except ConversionError as exc:
+                self.get_logger().warning(f'joint_states ignored: {exc}',
+                                          throttle_duration_sec=5.0)
+            else:
+                self._log(q(names.JOINT_STATES), views.joint_state(stamp, x, effort))
+                if self.scene.has_sinks():
+                    self.scene.log(scene_update(stamp, scene_primitives(
+                        x[0], x[1], self.reference, self.mode, self.geometry)))
+        for topic, msg in fresh.items():
+            if topic != names.MODE:
+                self._log(q(topic), views.scalar(msg.data))
 
     def destroy_node(self) -> None:
         self.server.stop()
+        self.sampler.destroy_node()
         super().destroy_node()
 
 

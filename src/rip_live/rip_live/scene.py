@@ -168,20 +168,3 @@ def scene_primitives(q1: float, q2: float, reference: float | None, mode: str | 
     if reference is not None and math.isfinite(reference):
         out.append(_arm_box('reference_arm', reference, g, GHOST_COLOUR))
     return out
-
-
-class Decimator:
-    """Passes at most one event per `period_ns` of the caller's clock; a clock that goes back
-    (a bag played again from its start) starts over."""
-
-    def __init__(self, rate_hz: float) -> None:
-        if not rate_hz > 0.0:
-            raise ValueError(f'display rate must be > 0 Hz, got {rate_hz!r}')
-        self.period_ns = int(round(1e9 / rate_hz))
-        self._last: int | None = None
-
-    def due(self, now_ns: int) -> bool:
-        if self._last is not None and self._last <= now_ns < self._last + self.period_ns:
-            return False
-        self._last = now_ns
-        return True
