@@ -280,7 +280,7 @@ def test_a_bag_played_with_live_shows_its_samples_in_the_same_scene(tmp_path):
     from rip_bag.analysis import read_recording
     from rip_bag.reader import BagReader
     bag = tmp_path / 'run'
-    r = rip('launch', 'sim', '--lockstep', '--duration', '4', '--record', str(bag), timeout=120)
+    r = rip('launch', 'sim', '--duration', '6', '--record', str(bag), timeout=120)
     assert r.returncode == 0, r.stderr[-2000:]
     with BagReader(str(bag)) as reader:
         rec = read_recording(reader)

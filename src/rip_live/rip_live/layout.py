@@ -17,7 +17,7 @@ import json
 
 import foxglove.layouts as fl
 
-from rip_live.scene import MODE_COLOURS
+from rip_live.scene import MODE_COLOURS, default_geometry
 from rip_msgs import names
 
 q = names.qualified
@@ -42,8 +42,8 @@ def build_layout() -> fl.Layout:
                                  topics={q(names.LIVE_SCENE): fl.BaseRendererSceneUpdateTopicSettings(
                                      visible=True)},
                                  camera_state=fl.ThreeDeeCameraState(
-                                     distance=1.6, perspective=True, phi=60.0,
-                                     target=(0.0, 0.0, 0.25))))
+                                     distance=2.2, perspective=True, phi=70.0,
+                                     target=(0.0, 0.0, default_geometry().base_height))))
     mode = fl.IndicatorPanel(title='controller mode', config=fl.IndicatorConfig(
         path=q(names.MODE) + '.data', style='background', fallback_label='no mode yet',
         rules=[fl.IndicatorRule(raw_value=m, operator='=', color=_hex(c), label=m)

@@ -59,9 +59,9 @@ class Geometry:
 
     arm_length: float = 0.0
     pendulum_length: float = 0.0
-    base_height: float = 0.25
-    arm_width: float = 0.03
-    pendulum_diameter: float = 0.015
+    base_height: float = 0.65      # the arm's plane, above a hanging pendulum's tip
+    arm_width: float = 0.035
+    pendulum_diameter: float = 0.02
     base_diameter: float = 0.08
 
     @classmethod
