@@ -228,6 +228,11 @@ def test_tuning_through_the_view_uses_the_nodes_own_validation(tmp_path):
                            'parameters': [{'name': 'controller.k3', 'value': 25.0}]}, 'k3')
         assert accepted == {'controller.k3': 25.0}
         assert params.get('/rip/controller', 'k3') == 25.0
+        # a whole number typed in the panel arrives as a JSON integer: widened by the node
+        accepted, _ = ask({'op': 'setParameters',
+                           'parameters': [{'name': 'controller.k3', 'value': 24}]}, 'k3i')
+        assert accepted == {'controller.k3': 24.0}
+        assert params.get('/rip/controller', 'k3') == 24.0
 
         # k2 = 0.5 violates condition (18): the controller refuses, the old value stays
         refused, status = ask({'op': 'setParameters',
