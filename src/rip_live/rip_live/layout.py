@@ -36,11 +36,10 @@ def _plot(title: str, series: list[tuple[str, str]]) -> fl.PlotPanel:
 def build_layout() -> fl.Layout:
     js = q(names.JOINT_STATES)
     diag = {d: q(names.diagnostic_topic(d)) + '.data' for d in names.DIAGNOSTICS}
+    scene_topic = {q(names.LIVE_SCENE): fl.BaseRendererSceneUpdateTopicSettings(visible=True)}
     scene = fl.ThreeDeePanel(title='rig (arm, pendulum coloured by mode, ghost arm = q_d)',
                              config=fl.ThreeDeeConfig(
-                                 follow_tf='world',
-                                 topics={q(names.LIVE_SCENE): fl.BaseRendererSceneUpdateTopicSettings(
-                                     visible=True)},
+                                 follow_tf='world', topics=scene_topic,
                                  camera_state=fl.ThreeDeeCameraState(
                                      distance=2.2, perspective=True, phi=70.0,
                                      target=(0.0, 0.0, default_geometry().base_height))))
@@ -49,7 +48,8 @@ def build_layout() -> fl.Layout:
         rules=[fl.IndicatorRule(raw_value=m, operator='=', color=_hex(c), label=m)
                for m, c in MODE_COLOURS.items()]))
     plots = [
-        _plot('angles [rad]', [(js + '.position[0]', 'q1 arm'), (js + '.position[1]', 'q2 pendulum'),
+        _plot('angles [rad]', [(js + '.position[0]', 'q1 arm'),
+                               (js + '.position[1]', 'q2 pendulum'),
                                (q(names.REFERENCE) + '.positions[0]', 'q_d')]),
         _plot('torque [N m]', [(q(names.TORQUE_CMD) + '.data', 'commanded u'),
                                (js + '.effort[0]', 'applied')]),

@@ -17,8 +17,9 @@ Display rate: the subscriptions (best effort, KEEP_LAST 1) belong to a second no
 newest message of each topic that arrived since the last tick and sends it. The messages in
 between are overwritten inside DDS and cost no Python. The scene and joint_states go out
 together from the same sample, the entity's timestamp being the sample's stamp; the mode
-goes out on a change and once a second. The node needs no sim time (it keeps the stamps). The node publishes nothing on
-ROS and advertises neither client publishing nor services, so no client can send a torque.
+goes out on a change and once a second. The node needs no sim time (it keeps the stamps).
+It publishes nothing on ROS and its server advertises neither client publishing nor
+services, so no client can send a torque.
 
 Tuning (`params:=true`, `rip launch --live-params`): the view's parameter panel shows the
 controller's and the reference's parameters as NODE.PARAM and sets them through the nodes'
@@ -135,15 +136,17 @@ class LiveView(Node):
         types = {names.JOINT_STATES: JointState, names.REFERENCE: JointTrajectoryPoint,
                  names.MODE: String, names.TORQUE_CMD: Float64}
         types.update({names.diagnostic_topic(d): Float64 for d in names.DIAGNOSTICS})
-        self.samplers = {topic: self.sampler.create_subscription(
-            msg_type, topic, lambda msg: None,
-            LATCHED_QOS if topic == names.MODE else VIEW_SUB_QOS) for topic, msg_type in types.items()}
+        self.samplers = {
+            topic: self.sampler.create_subscription(
+                msg_type, topic, lambda msg: None,
+                LATCHED_QOS if topic == names.MODE else VIEW_SUB_QOS)
+            for topic, msg_type in types.items()}
         self._ticks_per_mode = max(1, round(rate * MODE_REPEAT_S))
         self._tick = 0
         self.create_timer(1.0 / rate, self._on_tick, clock=Clock(clock_type=ClockType.STEADY_TIME))
-        self.get_logger().info(
-            f'serving the live view on ws://{cfg["address"]}:{self.server.port} at '
-            f'{rate:g} Hz; parameters {"tunable (controller, reference)" if self.bridge else "read-only"}')
+        tuning = 'tunable (controller, reference)' if self.bridge else 'read-only'
+        self.get_logger().info(f'serving the live view on ws://{cfg["address"]}:'
+                               f'{self.server.port} at {rate:g} Hz; parameters {tuning}')
 
     def _take(self) -> dict:
         """{topic: newest message} of the topics that received one since the last tick."""
@@ -166,8 +169,10 @@ class LiveView(Node):
         q = names.qualified
         if names.MODE in fresh:
             self.mode = fresh[names.MODE].data
-        if self.mode is not None and (names.MODE in fresh or self._tick % self._ticks_per_mode == 0):
-            self._log(q(names.MODE), views.text(self.mode))   # again now and then, for late joiners
+        # the mode on a change, and again now and then for clients that join late
+        if self.mode is not None and (names.MODE in fresh
+                                      or self._tick % self._ticks_per_mode == 0):
+            self._log(q(names.MODE), views.text(self.mode))
         if names.REFERENCE in fresh:
             msg = fresh.pop(names.REFERENCE)
             try:
