@@ -18,6 +18,7 @@ import base64
 import json
 import math
 import re
+import signal
 import subprocess
 import sys
 import time
@@ -25,11 +26,13 @@ import time
 import numpy as np
 import pytest
 from sensor_msgs.msg import JointState
+from std_msgs.msg import String
 
 from foxglove_ws import FoxgloveClient, decode, descriptors, message_data
-from graph_helpers import DEEP, RIP, ParameterServices, no_traceback, rip, states
+from graph_helpers import DEEP, RIP, ParameterServices, no_traceback, rip, states, wrap
 from rip_live.scene import MODE_COLOURS, default_geometry
 from rip_msgs import names
+from rip_msgs.qos import LATCHED_QOS
 from rosgraph import NodeProcess, Probe, ros_env, wait_until
 
 SCENE = names.qualified(names.LIVE_SCENE)
@@ -50,6 +53,11 @@ def wait_for_port(proc: NodeProcess, timeout: float = 40.0) -> int:
         return bool(found) or proc.proc.poll() is not None
     assert wait_until(serving, timeout, 0.1) and found, (proc.stdout + proc.stderr)[-3000:]
     return found[0]
+
+
+def swinging(probe: Probe, js: list) -> bool:
+    """The controller is driving the plant: the pendulum has left hanging by 0.1 rad."""
+    return any(abs(wrap(x[1] - math.pi)) > 0.1 for _, _, x, _ in states(probe.snapshot(js)[-50:]))
 
 
 def logs(proc: NodeProcess) -> str:
@@ -134,13 +142,16 @@ def colour(primitive: dict) -> tuple:
 def test_scene_follows_the_simulated_angles_and_the_view_is_read_only(tmp_path):
     g = default_geometry()
     probe = Probe('live_probe')
-    params = ParameterServices(timeout=20.0)
+    params = ParameterServices(timeout=40.0)
     launch = NodeProcess([*RIP, 'launch', 'sim', '--live', '--live-port', '0',
                           '--duration', '25'], tmp_path, 'launch')
     try:
         js = probe.subscribe(JointState, names.JOINT_STATES, DEEP)
+        mode = probe.subscribe(String, names.MODE, LATCHED_QOS)
         port = wait_for_port(launch)
-        assert wait_until(lambda: len(probe.snapshot(js)) > 100, 30.0), logs(launch)[-2000:]
+        # the controller is driving the plant (start-up is slow on a loaded machine)
+        assert wait_until(lambda: probe.snapshot(mode) and swinging(probe, js), 90.0, 0.2), \
+            logs(launch)[-2000:]
         client, info, channels = open_view(port)
         # read-only by default: no parameters, no client publishing, no services
         assert not {'parameters', 'parametersSubscribe', 'clientPublish', 'services'} & set(
@@ -204,7 +215,7 @@ def _json_messages(frames, subs, channel_id):
 
 
 def test_tuning_through_the_view_uses_the_nodes_own_validation(tmp_path):
-    params = ParameterServices(timeout=20.0)
+    params = ParameterServices(timeout=40.0)
     launch = NodeProcess([*RIP, 'launch', 'sim', '--live', '--live-port', '0', '--live-params',
                           '--duration', '40'], tmp_path, 'launch')
     try:
@@ -287,8 +298,17 @@ def test_a_bag_played_with_live_shows_its_samples_in_the_same_scene(tmp_path):
     from rip_bag.analysis import read_recording
     from rip_bag.reader import BagReader
     bag = tmp_path / 'run'
-    r = rip('launch', 'sim', '--duration', '10', '--record', str(bag), timeout=120)
-    assert r.returncode == 0, r.stderr[-2000:]
+    probe = Probe('live_bag_probe')
+    record = NodeProcess([*RIP, 'launch', 'sim', '--record', str(bag)], tmp_path, 'record')
+    try:
+        js = probe.subscribe(JointState, names.JOINT_STATES, DEEP)
+        assert wait_until(lambda: swinging(probe, js), 90.0, 0.2), logs(record)[-2000:]
+        time.sleep(6.0)   # swing-up and some tracking in the bag
+        record.send(signal.SIGINT)
+        assert record.wait(30) == 0, logs(record)[-2000:]
+    finally:
+        record.stop()
+        probe.close()
     with BagReader(str(bag)) as reader:
         rec = read_recording(reader)
     recorded = {int(s): x for s, x in zip(rec.stamp_ns, rec.state)}
