@@ -67,7 +67,15 @@ def logs(proc: NodeProcess) -> str:
 
 def open_view(port: int):
     """(client, serverInfo, {topic: channel}) once the server has advertised its channels."""
-    client = FoxgloveClient(port)
+    deadline = time.monotonic() + 10.0
+    while True:   # the server logs its port once it listens; allow a starved machine a moment
+        try:
+            client = FoxgloveClient(port)
+            break
+        except ConnectionRefusedError:
+            if time.monotonic() > deadline:
+                raise
+            time.sleep(0.2)
     info, channels = None, {}
     deadline = time.monotonic() + 10.0
     while time.monotonic() < deadline and (info is None or SCENE not in channels):
@@ -298,17 +306,9 @@ def test_a_bag_played_with_live_shows_its_samples_in_the_same_scene(tmp_path):
     from rip_bag.analysis import read_recording
     from rip_bag.reader import BagReader
     bag = tmp_path / 'run'
-    probe = Probe('live_bag_probe')
-    record = NodeProcess([*RIP, 'launch', 'sim', '--record', str(bag)], tmp_path, 'record')
-    try:
-        js = probe.subscribe(JointState, names.JOINT_STATES, DEEP)
-        assert wait_until(lambda: swinging(probe, js), 90.0, 0.2), logs(record)[-2000:]
-        time.sleep(6.0)   # swing-up and some tracking in the bag
-        record.send(signal.SIGINT)
-        assert record.wait(30) == 0, logs(record)[-2000:]
-    finally:
-        record.stop()
-        probe.close()
+    # lock-step: the recording holds the swing-up from t = 0 however loaded the machine is
+    r = rip('launch', 'sim', '--lockstep', '--duration', '4', '--record', str(bag), timeout=240)
+    assert r.returncode == 0, r.stderr[-2000:]
     with BagReader(str(bag)) as reader:
         rec = read_recording(reader)
     recorded = {int(s): x for s, x in zip(rec.stamp_ns, rec.state)}
