@@ -7,8 +7,9 @@ Scene against angles: every scene update carries the stamp of the joint_states s
 was posed from. A ROS probe records joint_states beside the view; for a scene update whose
 sample the probe holds, the poses must be the forward kinematics of that sample's angles
 (written out here from the README's conventions: q1 counter-clockwise about z, q2 = 0
-upright, positive q2 leaning along the arm tip's direction of motion) to 1e-9 m; every
-update must lie within one display period of a recorded sample. Lengths are the ones the
+upright, positive q2 leaning along the arm tip's direction of motion) to 1e-9 m, and nearly
+every update must lie within one display period of a recorded sample. The graph runs in
+lock-step, so the run is the same however loaded the machine is. Lengths are the ones the
 paper's P imply (checked against the model in test_live_core).
 """
 
@@ -151,8 +152,10 @@ def test_scene_follows_the_simulated_angles_and_the_view_is_read_only(tmp_path):
     g = default_geometry()
     probe = Probe('live_probe')
     params = ParameterServices(timeout=40.0)
-    launch = NodeProcess([*RIP, 'launch', 'sim', '--live', '--live-port', '0',
-                          '--duration', '25'], tmp_path, 'launch')
+    # lock-step: the same swing-up however loaded the machine is (real time would go SAFE
+    # on stale samples when starved); the view samples it at its wall-clock tick
+    launch = NodeProcess([*RIP, 'launch', 'sim', '--lockstep', '--live', '--live-port', '0',
+                          '--duration', '120'], tmp_path, 'launch')
     try:
         js = probe.subscribe(JointState, names.JOINT_STATES, DEEP)
         mode = probe.subscribe(String, names.MODE, LATCHED_QOS)
@@ -207,7 +210,7 @@ def test_scene_follows_the_simulated_angles_and_the_view_is_read_only(tmp_path):
     assert exact >= 0.8 * len(entities), (exact, len(entities))
     assert near >= 0.9 * len(entities), (near, len(entities))
     q1s = [recorded[e['stamp_ns']][0] for e in entities if e['stamp_ns'] in recorded]
-    assert max(q1s) - min(q1s) > 0.3   # the arm moved (tracking 0.5 sin t) while we watched
+    assert max(q1s) - min(q1s) > 0.3   # the arm moved while we watched
     # mode: advertised, sent, and the pendulum wears its colour
     modes = [m for m in _json_messages(frames, subs, channels[MODE]['id'])]
     assert modes and all(m['data'] in names.MODES for m in modes)
@@ -325,8 +328,8 @@ def test_a_bag_played_with_live_shows_its_samples_in_the_same_scene(tmp_path):
         play.stop()
     assert 'played' in logs(play) and no_traceback(logs(play))
     entities = scene_frames(frames, subs, channels, schema)
-    # the bag's span at the display rate at most (one update per tick)
-    span = (rec.stamp_ns[-1] - rec.stamp_ns[0]) * 1e-9
+    # at most one update per tick over the play, which takes the recording's log-time span
+    span = (rec.sample_log_ns[-1] - rec.sample_log_ns[0]) * 1e-9
     assert 10 <= len(entities) <= 1.1 * (span + 1.0) * DISPLAY_RATE, (len(entities), span)
     g = default_geometry()
     for e in entities:
