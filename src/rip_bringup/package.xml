@@ -13,6 +13,7 @@
   <exec_depend>rip_driver</exec_depend>
   <exec_depend>rip_analysis</exec_depend>
   <exec_depend>rip_bag</exec_depend>
+  <exec_depend>rip_ident</exec_depend>
   <exec_depend>rclpy</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
 

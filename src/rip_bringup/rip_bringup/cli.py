@@ -21,6 +21,7 @@ COMMAND_MODULES = (
     'rip_bringup.launch',
     'rip_bringup.param',
     'rip_bringup.rig',
+    'rip_bringup.ident',
 )
 
 

@@ -24,6 +24,10 @@ or had to be killed is reported as an error (exit code 2).
 set; in lock-step the plant then waits for both the controller and the recorder before its
 first sample (lockstep_subscribers), so the bag has the run from t = 0.
 
+--experiment ident: the plant or the driver with rip_ident's experiment node in place of
+reference and controller (it drives torque_cmd, ends with zero torque and the arm at rest,
+then exits, which ends the set); with --record the bag is what `rip ident fit` reads.
+
 A node set is a tuple of NodeSpec (name, module); a new set or an optional node is one more
 entry in NODE_SETS or one more NodeSpec.
 """
@@ -68,6 +72,9 @@ class NodeSet:
 RECORDER = NodeSpec('recorder', 'rip_bag.recorder_node')
 _REFERENCE = NodeSpec('reference', 'rip_controller.reference_node')
 _CONTROLLER = NodeSpec('controller', 'rip_controller.controller_node')
+
+# --experiment NAME: these nodes replace everything but the set's first node (plant/driver).
+EXPERIMENTS = {'ident': (NodeSpec('experiment', 'rip_ident.experiment_node'),)}
 
 NODE_SETS = {
     'sim': NodeSet((NodeSpec('plant', 'rip_sim.plant_node', clock_source=True),
@@ -117,7 +124,10 @@ def plan(args) -> tuple[tuple[NodeSpec, ...], Path, dict[str, dict[str, object]]
     """The nodes, the params file, each node's -p parameters and its own command-line
     arguments, for the parsed arguments."""
     node_set = NODE_SETS[args.set]
-    nodes = node_set.nodes + ((RECORDER,) if args.record is not None else ())
+    base = node_set.nodes
+    if getattr(args, 'experiment', None):
+        base = base[:1] + EXPERIMENTS[args.experiment]
+    nodes = base + ((RECORDER,) if args.record is not None else ())
     node_args = {RECORDER.name: ('-o', args.record)} if args.record else {}
     if args.backend and node_set.backend_node is None:
         raise UsageError(f'--backend selects the DAQ backend of the rig set; the {args.set} '
@@ -166,6 +176,8 @@ def add_parser(subparsers) -> None:
                         'default place)')
     p.add_argument('--backend', choices=('nidaqmx', 'sim'), help='rig set: the DAQ backend '
                    '(nidaqmx = the NI card, sim = the plant model behind the same driver)')
+    p.add_argument('--experiment', choices=sorted(EXPERIMENTS), help='run an experiment '
+                   'node in place of reference and controller (ident: rig identification)')
     p.add_argument('--set', dest='assignments', action='append', metavar='NODE.PARAM=VALUE',
                    help='parameter override, e.g. --set controller.k3=20 (repeatable)')
     p.set_defaults(run=run)

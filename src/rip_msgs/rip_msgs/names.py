@@ -43,6 +43,10 @@ MODE = 'controller/mode'
 DRIVER_FAULT = 'driver/fault'
 DRIVER_RESET = 'driver/reset'    # service std_srvs/Trigger: clear the driver's latched fault
 CLOCK = '/clock'
+# rip_ident's experiment node: std_msgs/String, latched (depth PHASE_HISTORY), one message per
+# phase change: '<phase> <stamp ns of the sample where it begins>'
+IDENT_EXPERIMENT_NODE = 'experiment'   # rip_ident/ident_experiment
+IDENT_PHASE = 'ident/phase'
 
 # Services of the controller node, each a std_srvs/Trigger.
 CONTROLLER_RESET = 'controller/reset'   # weights back to W0 and re-arm: any mode (SAFE too) -> IDLE

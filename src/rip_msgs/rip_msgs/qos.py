@@ -38,3 +38,9 @@ DIAGNOSTIC_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10,
 PAIRED_SUB_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=64,
                             reliability=ReliabilityPolicy.RELIABLE,
                             durability=DurabilityPolicy.VOLATILE)
+
+# Latched with history: a late joiner (the recorder) gets every message of a topic that
+# publishes a handful of events per run (rip_ident's experiment phases).
+EVENTS_LATCHED_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=32,
+                                reliability=ReliabilityPolicy.RELIABLE,
+                                durability=DurabilityPolicy.TRANSIENT_LOCAL)

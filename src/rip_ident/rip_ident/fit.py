@@ -1,0 +1,328 @@
+"""Least-squares identification of P1..P7 and its validation on a held-out part.
+
+For every recording (uniformly sampled):
+  1. the angles are low-passed without phase and differentiated (rip_ident.smoothing); the
+     torque about each sample instant is low-passed by the same filter;
+  2. each sample gives two equations of the regressor (rip_ident.regressor): the arm row
+     Y_a P = u and the pendulum row Y_p P = 0; samples of the held-out phase (validation),
+     and those where the filter runs off the record, are left out; at high sampling rates
+     the rows are thinned to at most FIT_RATE_HZ (the filtered signals carry nothing above
+     the cut-off, neighbouring rows repeat each other);
+  3. weighted least squares, iterated: each row class (arm, pendulum) of each recording is
+     weighted by the inverse of its robust residual scale (1.4826 MAD) after the first,
+     unweighted solution (then held: re-weighting a homogeneous row by its own residual
+     would drive P to zero), and rows whose
+     weighted residual exceeds OUTLIER_SIGMAS are dropped (a glitch of the encoder or a
+     torque spike must not pull the fit); the weights are recomputed until the set of
+     outliers stops changing (at most ITERATIONS times; at most MAX_OUTLIERS of a class);
+  4. the covariance of P is the heteroscedasticity- and autocorrelation-consistent
+     (Newey-West, Bartlett kernel) sandwich: the residuals are filtered, hence correlated
+     over the filter's length, and the textbook sigma^2 (Y^T Y)^-1 would understate the
+     uncertainty many times over. ci is the CI_Z (95 %) half-width.
+
+Validation: the identified model is integrated (RK4, steps <= 1 ms) over the held-out part
+from the smoothed state at its start, with the recorded torque held as it was applied, and
+compared with the recorded angles (rms errors over VALIDATION_S seconds).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from rip_ident import smoothing
+from rip_ident.errors import ExcitationError, FitError, RecordingError
+from rip_ident.experiment import FIT_PHASES, HELD_OUT_PHASE, wrap_hanging
+from rip_ident.recording import Recording
+from rip_ident.regressor import NAMES, regressor, regressor_jacobian
+from rip_sim.errors import ParameterError
+from rip_sim.integrate import rk4_step
+from rip_sim.params import PlantParams
+
+FIT_RATE_HZ = 200.0       # rows per second kept per recording
+OUTLIER_SIGMAS = 5.0
+MAX_OUTLIERS = 0.02        # never more than this fraction of a row class is dropped
+ITERATIONS = 6
+CI_Z = 1.96               # 95 % two-sided
+VALIDATION_S = 10.0       # held-out seconds simulated and scored
+MIN_MOTION_RAD = 0.02     # excitation checks
+MIN_SAMPLES = 200
+
+
+@dataclass
+class Validation:
+    """The twin against the recording over the held-out part."""
+    t: np.ndarray
+    recorded: np.ndarray      # (n, 2) q1, q2 [rad]
+    simulated: np.ndarray     # (n, 2)
+    torque: np.ndarray        # (n,) applied torque [N m]
+    rms: dict[str, float]     # arm, pendulum [rad]
+    source: str
+
+
+@dataclass
+class FitResult:
+    P: dict[str, float]
+    ci: dict[str, float]                 # half-width of the 95 % interval, same units as P
+    residual_rms: dict[str, float]       # arm [N m], pendulum [N m], of the kept rows
+    rows: int
+    outliers: int
+    sources: list[str]
+    validation: list[Validation] = field(default_factory=list)
+
+    @property
+    def validation_rms(self) -> dict[str, float]:
+        """Worst rms over the validated recordings [rad]."""
+        if not self.validation:
+            return {'arm': math.nan, 'pendulum': math.nan}
+        return {k: max(v.rms[k] for v in self.validation) for k in ('arm', 'pendulum')}
+
+    def plant(self) -> PlantParams:
+        return PlantParams(**self.P)
+
+    def as_json(self) -> dict:
+        return {**{n: self.P[n] for n in NAMES}, 'ci': dict(self.ci),
+                'residual_rms': dict(self.residual_rms),
+                'validation_rms_rad': self.validation_rms, 'rows': self.rows,
+                'outliers': self.outliers, 'bags': list(self.sources)}
+
+
+@dataclass
+class _Rows:
+    arm_x: np.ndarray
+    arm_y: np.ndarray
+    pend_x: np.ndarray
+    arm_j: np.ndarray         # (n, 4, 7) d Y_arm / d (q1', q2', q1'', q2'')
+    pend_j: np.ndarray
+    noise_var: np.ndarray     # (4,) variances of the noise in q1', q2', q1'', q2''
+    step: int                 # thinning factor
+    lag: int                  # HAC lag in kept rows
+
+
+def _period(rec: Recording) -> float:
+    if len(rec) < MIN_SAMPLES:
+        raise RecordingError(f'{rec.source}: only {len(rec)} joint_states samples, need at '
+                             f'least {MIN_SAMPLES}')
+    if not smoothing.is_uniform(rec.t, 0.05):
+        raise RecordingError(f'{rec.source}: joint_states samples are not evenly spaced '
+                             '(lost samples or a real-time plant that fell behind?)')
+    return float(np.median(np.diff(rec.t)))
+
+
+def fit_mask(rec: Recording) -> np.ndarray:
+    """Samples used for the fit: the fit phases, or all but the held-out tail."""
+    if rec.phases:
+        return rec.phase_mask(FIT_PHASES)
+    return rec.t < rec.t[-1] - VALIDATION_S - 1.0
+
+
+def held_out_mask(rec: Recording) -> np.ndarray:
+    if rec.phases:
+        return rec.phase_mask((HELD_OUT_PHASE,))
+    return rec.t >= rec.t[-1] - VALIDATION_S - 1.0
+
+
+def check_excitation(rec: Recording, mask: np.ndarray) -> None:
+    """ExcitationError naming what is missing when the fit part excites too little."""
+    if mask.sum() < MIN_SAMPLES:
+        raise ExcitationError(f'{rec.source}: only {int(mask.sum())} samples outside the '
+                              'held-out part: nothing to fit')
+    pend = np.array([wrap_hanging(v) for v in rec.q2[mask]])
+    if np.ptp(pend) / 2.0 <= MIN_MOTION_RAD and np.max(np.abs(pend)) <= MIN_MOTION_RAD:
+        raise ExcitationError(f'{rec.source}: pendulum never moved more than '
+                              f'{MIN_MOTION_RAD:g} rad: no free-swing data')
+    if np.ptp(rec.q1[mask]) / 2.0 <= MIN_MOTION_RAD:
+        raise ExcitationError(f'{rec.source}: arm never moved more than {MIN_MOTION_RAD:g} '
+                              'rad: no arm excitation data')
+    if np.max(np.abs(rec.effort[mask])) < 1e-3:
+        raise ExcitationError(f'{rec.source}: the applied torque (joint_states effort) is zero '
+                              'throughout: no excitation')
+
+
+def _smoothed(rec: Recording, period: float, cutoff_hz: float):
+    taps = smoothing.lowpass_taps(period, cutoff_hz)
+    q1, dq1, ddq1 = smoothing.derivatives(rec.q1, period, taps)
+    q2, dq2, ddq2 = smoothing.derivatives(np.unwrap(rec.q2), period, taps)
+    u = smoothing.lowpass(smoothing.torque_at_samples(rec.effort), taps)
+    valid = np.zeros(len(rec), dtype=bool)
+    m = smoothing.margin(taps)
+    valid[m:len(rec) - m] = True
+    return taps, (q1, q2, dq1, dq2, ddq1, ddq2, u), valid
+
+
+def _rows(rec: Recording, cutoff_hz: float) -> _Rows:
+    period = _period(rec)
+    mask = fit_mask(rec)
+    check_excitation(rec, mask)
+    taps, (_, q2, dq1, dq2, ddq1, ddq2, u), valid = _smoothed(rec, period, cutoff_hz)
+    step = max(1, int(round(1.0 / (period * FIT_RATE_HZ))))
+    keep = np.flatnonzero(mask & valid)
+    keep = keep[::step]
+    y = regressor(q2[keep], dq1[keep], dq2[keep], ddq1[keep], ddq2[keep])
+    j = regressor_jacobian(q2[keep], dq1[keep], dq2[keep])
+    noise = derivative_noise(rec, period, taps, valid)
+    return _Rows(y[:, 0, :], u[keep], y[:, 1, :], j[:, 0], j[:, 1], noise, step,
+                 max(1, int(math.ceil(len(taps) / step))))
+
+
+def derivative_noise(rec: Recording, period: float, taps: np.ndarray,
+                     valid: np.ndarray) -> np.ndarray:
+    """Variances of the noise in (q1', q2', q1'', q2'') after smoothing.
+
+    The angle noise (encoder quantization, electrical noise) is taken as white with the
+    variance seen above the cut-off: for white noise n, var(n - h*n) = s^2 (1 - 2 h_0 +
+    sum h^2). Through the derivative filters h1 = h * [1, 0, -1] / 2T and h2 = h * [1, -2, 1]
+    / T^2 it becomes s^2 sum h1^2 and s^2 sum h2^2; h1 is odd and h2 even, so the noise of a
+    velocity and of the acceleration of the same joint are uncorrelated."""
+    h1 = np.convolve(taps, np.array([1.0, 0.0, -1.0]) / (2.0 * period))
+    h2 = np.convolve(taps, np.array([1.0, -2.0, 1.0]) / period ** 2)
+    gain = 1.0 - 2.0 * taps[len(taps) // 2] + float(np.sum(taps ** 2))
+    out = []
+    for q in (rec.q1, np.unwrap(rec.q2)):
+        resid = (np.asarray(q, dtype=float) - smoothing.lowpass(q, taps))[valid]
+        out.append(float(np.var(resid)) / gain)
+    s1, s2 = out
+    return np.array([s1 * np.sum(h1 ** 2), s2 * np.sum(h1 ** 2),
+                     s1 * np.sum(h2 ** 2), s2 * np.sum(h2 ** 2)])
+
+
+def _robust_scale(r: np.ndarray) -> float:
+    s = 1.4826 * float(np.median(np.abs(r - np.median(r))))
+    return s if s > 0.0 else float(np.std(r)) or 1.0
+
+
+def _hac_meat(x: np.ndarray, r: np.ndarray, lag: int) -> np.ndarray:
+    """Sum over lags |l| <= lag of Bartlett-weighted g_t g_{t+l}^T, g_t = x_t r_t."""
+    g = x * r[:, None]
+    s = g.T @ g
+    for l in range(1, min(lag, len(g) - 1) + 1):
+        c = g[l:].T @ g[:-l]
+        s += (1.0 - l / (lag + 1.0)) * (c + c.T)
+    return s
+
+
+def _solve(classes, weights, inliers, scale) -> np.ndarray:
+    """Bias-compensated weighted normal equations: (X^T W X - sum w^2 E[N^T N]) P = X^T W y,
+    in columns scaled to unit norm."""
+    a = np.zeros((7, 7))
+    b = np.zeros(7)
+    for c, w, k in zip(classes, weights, inliers):
+        x, y, wk = c[0][k], c[1][k], w[k]
+        a += (x * (wk ** 2)[:, None]).T @ x - c[4] * float(np.sum(wk ** 2))
+        b += (x * (wk ** 2)[:, None]).T @ y
+    d = np.outer(scale, scale)
+    return np.linalg.solve(a / d, b / scale) / scale
+
+
+def least_squares(blocks: list[_Rows]) -> tuple[np.ndarray, np.ndarray, dict, int, int]:
+    """(P, covariance, residual rms, rows kept, outliers) of the weighted, outlier-pruned
+    stacked problem; the pendulum rows' right-hand side is zero."""
+    classes = []   # (X, y, lag, kind, noise covariance of each row (n, 7, 7))
+    for b in blocks:
+        for x, y, jac, kind in ((b.arm_x, b.arm_y, b.arm_j, 'arm'),
+                                (b.pend_x, np.zeros(len(b.pend_x)), b.pend_j, 'pendulum')):
+            classes.append((x, y, b.lag, kind,
+                            np.einsum('nai,a,naj->ij', jac, b.noise_var, jac) / len(x)))
+    x_all = np.vstack([c[0] for c in classes])
+    scale = np.linalg.norm(x_all, axis=0)
+    if np.any(scale == 0.0):
+        missing = [NAMES[i] for i in np.flatnonzero(scale == 0.0)]
+        raise ExcitationError(f'the recordings do not excite {", ".join(missing)} at all')
+    weights = [np.ones(len(c[1])) for c in classes]
+    inliers = [np.ones(len(c[1]), dtype=bool) for c in classes]
+    p = None
+    for iteration in range(ITERATIONS):
+        first = iteration == 0
+        p = _solve(classes, weights, inliers, scale)
+        changed = False
+        for i, c in enumerate(classes):
+            r = c[1] - c[0] @ p
+            sigma = _robust_scale(r[inliers[i]])
+            if first:
+                weights[i] = np.full(len(r), 1.0 / sigma)
+            sigma = sigma if first else 1.0 / weights[i][0]
+            limit = max(OUTLIER_SIGMAS * sigma, float(np.quantile(np.abs(r), 1.0 - MAX_OUTLIERS)))
+            new = np.abs(r) <= limit
+            changed |= bool(np.any(new != inliers[i]))
+            inliers[i] = new
+        if not changed and not first:
+            break
+    xs = [c[0][k] * w[k, None] for c, w, k in zip(classes, weights, inliers)]
+    rs = [(c[1][k] - c[0][k] @ p) * w[k] for c, w, k in zip(classes, weights, inliers)]
+    bread = sum(x.T @ x for x in xs)
+    try:
+        bread_inv = np.linalg.inv(bread / np.outer(scale, scale)) / np.outer(scale, scale)
+    except np.linalg.LinAlgError as exc:
+        raise ExcitationError('the regressor is rank deficient: the recordings cannot tell '
+                              'the parameters apart') from exc
+    meat = sum(_hac_meat(x, r, c[2]) for x, r, c in zip(xs, rs, classes))
+    cov = bread_inv @ meat @ bread_inv
+    resid = {}
+    for kind in ('arm', 'pendulum'):
+        rr = [c[1][k] - c[0][k] @ p for c, k in zip(classes, inliers) if c[3] == kind]
+        resid[kind] = float(np.sqrt(np.mean(np.concatenate(rr) ** 2)))
+    kept = int(sum(k.sum() for k in inliers))
+    return p, cov, resid, kept, int(sum((~k).sum() for k in inliers))
+
+
+def simulate(plant: PlantParams, state0, torques, period: float, max_dt: float = 0.001):
+    """States (n, 4) at t_0 + k T, the torque torques[k] held over (t_k, t_k+1]."""
+    n_sub = max(1, int(math.ceil(period / max_dt - 1e-9)))
+    h = period / n_sub
+    x = tuple(float(v) for v in state0)
+    out = np.empty((len(torques), 4))
+    for k, u in enumerate(torques):
+        out[k] = x
+        for _ in range(n_sub):
+            x = rk4_step(plant, x, float(u), 0.0, h)
+    return out
+
+
+def validate(plant: PlantParams, rec: Recording, cutoff_hz: float = smoothing.DEFAULT_CUTOFF_HZ,
+             seconds: float = VALIDATION_S) -> Validation:
+    """Simulate `plant` over the held-out part of `rec` with the recorded torque."""
+    period = _period(rec)
+    idx = np.flatnonzero(held_out_mask(rec))
+    taps, (q1, q2, dq1, dq2, *_), valid = _smoothed(rec, period, cutoff_hz)
+    idx = idx[valid[idx]]
+    n = int(round(seconds / period))
+    if len(idx) < n // 2:
+        raise RecordingError(f'{rec.source}: the held-out part has {len(idx) * period:.1f} s, '
+                             f'need about {seconds:g} s to validate')
+    idx = idx[:n]
+    k0 = idx[0]
+    state0 = (q1[k0], q2[k0], dq1[k0], dq2[k0])
+    applied = np.append(rec.effort[idx[1:]], rec.effort[min(idx[-1] + 1, len(rec) - 1)])
+    sim = simulate(plant, state0, applied, period)
+    recorded = np.column_stack([rec.q1[idx], np.unwrap(rec.q2)[idx]])
+    err = sim[:, :2] - recorded
+    rms = {'arm': float(np.sqrt(np.mean(err[:, 0] ** 2))),
+           'pendulum': float(np.sqrt(np.mean(err[:, 1] ** 2)))}
+    return Validation(rec.t[idx], recorded, sim[:, :2], rec.effort[idx], rms, rec.source)
+
+
+def identify(recordings: list[Recording], cutoff_hz: float = smoothing.DEFAULT_CUTOFF_HZ,
+             validate_model: bool = True) -> FitResult:
+    """Fit P1..P7 to all recordings together; FitError / ExcitationError / RecordingError on
+    failure (nothing is half-returned)."""
+    if not recordings:
+        raise RecordingError('no recordings given')
+    blocks = [_rows(rec, cutoff_hz) for rec in recordings]
+    p, cov, resid, kept, outliers = least_squares(blocks)
+    half = CI_Z * np.sqrt(np.maximum(np.diag(cov), 0.0))
+    values = {n: float(v) for n, v in zip(NAMES, p)}
+    try:
+        plant = PlantParams(**{n: max(v, 0.0) if n in ('P6', 'P7') else v
+                               for n, v in values.items()})
+    except ParameterError as exc:
+        raise FitError(f'the identified P is not a valid plant ({exc}); '
+                       'the recordings are too poor or the model does not fit the rig') from exc
+    values = plant.as_dict()
+    result = FitResult(values, {n: float(h) for n, h in zip(NAMES, half)}, resid, kept,
+                       outliers, [r.source for r in recordings])
+    if validate_model:
+        result.validation = [validate(plant, rec, cutoff_hz) for rec in recordings
+                             if held_out_mask(rec).any()]
+    return result

@@ -1,0 +1,80 @@
+"""The identified P as a ros__parameters file for `rip launch ... --params`.
+
+It sets the simulated plant's P1..P7 (the twin of your rig) and the controller's nominal
+model model.P1..model.P7, optionally on top of a base params file (e.g. rig.yaml), with the
+date, the bags and the intervals in a comment. Written to a temporary file and renamed, so
+a failure leaves nothing behind.
+"""
+
+from __future__ import annotations
+
+import datetime
+import os
+import tempfile
+from pathlib import Path
+
+import yaml
+
+from rip_ident.errors import IdentError
+from rip_ident.regressor import NAMES
+from rip_msgs import names
+
+PLANT_KEY = f'{names.NAMESPACE}/{names.PLANT_NODE}'
+CONTROLLER_KEY = f'{names.NAMESPACE}/{names.CONTROLLER_NODE}'
+
+
+def params_document(result, base: dict | None = None) -> dict:
+    """The YAML document: base (deep-copied through YAML) plus the identified values."""
+    doc = yaml.safe_load(yaml.safe_dump(base)) if base else {}
+    values = {n: float(result.P[n]) for n in NAMES}
+    for key in (PLANT_KEY, CONTROLLER_KEY):
+        doc.setdefault(key, {}).setdefault('ros__parameters', {})
+    doc[PLANT_KEY]['ros__parameters'].update(values)
+    controller = doc[CONTROLLER_KEY]['ros__parameters']
+    for n in NAMES:
+        controller.pop(f'model.{n}', None)
+    controller.setdefault('model', {}).update(values)
+    return doc
+
+
+def header(result, when: datetime.datetime | None = None) -> str:
+    when = when or datetime.datetime.now(datetime.timezone.utc)
+    lines = [f'# Identified by `rip ident fit` on {when.strftime("%Y-%m-%d %H:%M UTC")}',
+             f'# from: {", ".join(result.sources)}',
+             '# P (95 % half-width): ' + ', '.join(
+                 f'{n} {result.P[n]:.5g} +- {result.ci[n]:.2g}' for n in NAMES),
+             f'# twin on the held-out part: rms arm {result.validation_rms["arm"]:.4f} rad, '
+             f'pendulum {result.validation_rms["pendulum"]:.4f} rad',
+             f'# /rip/plant: the simulation twin; /rip/controller model.*: the nominal model']
+    return '\n'.join(lines) + '\n'
+
+
+def write_params(path: str | Path, result, base: dict | None = None) -> Path:
+    path = Path(path)
+    text = header(result) + yaml.safe_dump(params_document(result, base), sort_keys=False)
+    directory = path.parent if str(path.parent) else Path('.')
+    if not directory.is_dir():
+        raise IdentError(f'cannot write {path}: directory {directory} does not exist')
+    fd, tmp = tempfile.mkstemp(prefix='.' + path.name, dir=directory)
+    try:
+        with os.fdopen(fd, 'w') as handle:
+            handle.write(text)
+        os.replace(tmp, path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise
+    return path
+
+
+def load_base(path: str | Path) -> dict:
+    path = Path(path)
+    if not path.is_file():
+        raise IdentError(f'base params file {path} not found')
+    try:
+        doc = yaml.safe_load(path.read_text()) or {}
+    except yaml.YAMLError as exc:
+        raise IdentError(f'base params file {path} is not YAML: {exc}') from exc
+    if not isinstance(doc, dict):
+        raise IdentError(f'base params file {path} is not a ros__parameters mapping')
+    return doc
