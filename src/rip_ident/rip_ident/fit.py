@@ -22,7 +22,9 @@ For every recording (uniformly sampled):
 
 Validation: the identified model is integrated (RK4, steps <= 1 ms) over the held-out part
 from the smoothed state at its start, with the recorded torque held as it was applied, and
-compared with the recorded angles (rms errors over VALIDATION_S seconds).
+compared with the recorded angles (rms errors over VALIDATION_S seconds). Where samples
+were lost (a recorder that fell behind) the torque in between is unknown: each stretch
+without loss is then simulated from the smoothed state at its own start.
 """
 
 from __future__ import annotations
@@ -49,6 +51,8 @@ CI_Z = 1.96               # 95 % two-sided
 VALIDATION_S = 10.0       # held-out seconds simulated and scored
 MIN_MOTION_RAD = 0.02     # excitation checks
 MIN_SAMPLES = 200
+MIN_STRETCH_S = 1.0       # validation: shorter stretches between lost samples are skipped
+GAP_FACTOR = 1.5          # a step longer than this many periods is a gap (lost samples)
 
 
 @dataclass
@@ -105,10 +109,20 @@ def _period(rec: Recording) -> float:
     if len(rec) < MIN_SAMPLES:
         raise RecordingError(f'{rec.source}: only {len(rec)} joint_states samples, need at '
                              f'least {MIN_SAMPLES}')
-    if not smoothing.is_uniform(rec.t, 0.05):
+    dt = np.diff(rec.t)
+    period = float(np.median(dt))
+    inside = dt[dt < GAP_FACTOR * period]
+    if not period > 0.0 or np.any(np.abs(inside - period) > 0.05 * period):
         raise RecordingError(f'{rec.source}: joint_states samples are not evenly spaced '
-                             '(lost samples or a real-time plant that fell behind?)')
-    return float(np.median(np.diff(rec.t)))
+                             '(a real-time plant that fell behind?)')
+    return period
+
+
+def segments(rec: Recording, period: float) -> list[tuple[int, int]]:
+    """[start, stop) index ranges without lost samples (a gap: > GAP_FACTOR periods)."""
+    cuts = np.flatnonzero(np.diff(rec.t) > GAP_FACTOR * period) + 1
+    edges = [0, *cuts.tolist(), len(rec)]
+    return list(zip(edges[:-1], edges[1:]))
 
 
 def fit_mask(rec: Recording) -> np.ndarray:
@@ -142,14 +156,26 @@ def check_excitation(rec: Recording, mask: np.ndarray) -> None:
 
 
 def _smoothed(rec: Recording, period: float, cutoff_hz: float):
+    """Smoothed (q1, q2, q1', q2', q1'', q2'', u) and the mask of trustworthy samples, each
+    stretch between lost samples filtered on its own (its ends dropped)."""
     taps = smoothing.lowpass_taps(period, cutoff_hz)
-    q1, dq1, ddq1 = smoothing.derivatives(rec.q1, period, taps)
-    q2, dq2, ddq2 = smoothing.derivatives(np.unwrap(rec.q2), period, taps)
-    u = smoothing.lowpass(smoothing.torque_at_samples(rec.effort), taps)
-    valid = np.zeros(len(rec), dtype=bool)
     m = smoothing.margin(taps)
-    valid[m:len(rec) - m] = True
-    return taps, (q1, q2, dq1, dq2, ddq1, ddq2, u), valid
+    out = [np.zeros(len(rec)) for _ in range(7)]
+    valid = np.zeros(len(rec), dtype=bool)
+    q2_all = np.unwrap(rec.q2)
+    torque = smoothing.torque_at_samples(rec.effort)
+    for a, b in segments(rec, period):
+        if b - a <= 2 * m + 1:
+            continue
+        q1, dq1, ddq1 = smoothing.derivatives(rec.q1[a:b], period, taps)
+        q2, dq2, ddq2 = smoothing.derivatives(q2_all[a:b], period, taps)
+        tq = torque[a:b].copy()
+        tq[-1] = rec.effort[b - 1]
+        u = smoothing.lowpass(tq, taps)
+        for arr, seg in zip(out, (q1, q2, dq1, dq2, ddq1, ddq2, u)):
+            arr[a:b] = seg
+        valid[a + m:b - m] = True
+    return taps, tuple(out), valid
 
 
 def _rows(rec: Recording, cutoff_hz: float) -> _Rows:
@@ -181,8 +207,10 @@ def derivative_noise(rec: Recording, period: float, taps: np.ndarray,
     gain = 1.0 - 2.0 * taps[len(taps) // 2] + float(np.sum(taps ** 2))
     out = []
     for q in (rec.q1, np.unwrap(rec.q2)):
-        resid = (np.asarray(q, dtype=float) - smoothing.lowpass(q, taps))[valid]
-        out.append(float(np.var(resid)) / gain)
+        q = np.asarray(q, dtype=float)
+        resid = np.concatenate([(q[a:b] - smoothing.lowpass(q[a:b], taps))[valid[a:b]]
+                                for a, b in segments(rec, period)])
+        out.append(float(np.var(resid)) / gain if len(resid) else 0.0)
     s1, s2 = out
     return np.array([s1 * np.sum(h1 ** 2), s2 * np.sum(h1 ** 2),
                      s1 * np.sum(h2 ** 2), s2 * np.sum(h2 ** 2)])
@@ -287,15 +315,27 @@ def validate(plant: PlantParams, rec: Recording, cutoff_hz: float = smoothing.DE
     idx = np.flatnonzero(held_out_mask(rec))
     taps, (q1, q2, dq1, dq2, *_), valid = _smoothed(rec, period, cutoff_hz)
     idx = idx[valid[idx]]
-    n = int(round(seconds / period))
-    if len(idx) < n // 2:
-        raise RecordingError(f'{rec.source}: the held-out part has {len(idx) * period:.1f} s, '
-                             f'need about {seconds:g} s to validate')
-    idx = idx[:n]
-    k0 = idx[0]
-    state0 = (q1[k0], q2[k0], dq1[k0], dq2[k0])
-    applied = np.append(rec.effort[idx[1:]], rec.effort[min(idx[-1] + 1, len(rec) - 1)])
-    sim = simulate(plant, state0, applied, period)
+    if len(idx) < 2:
+        raise RecordingError(f'{rec.source}: no held-out part to validate on')
+    # Each stretch without lost samples (at least MIN_STRETCH_S long) is simulated from the
+    # smoothed state at its start, until `seconds` of held-out time are covered.
+    breaks = np.flatnonzero((np.diff(idx) != 1) | (np.diff(rec.t[idx]) > GAP_FACTOR * period))
+    n_left = int(round(seconds / period))
+    parts = []
+    for run in np.split(idx, breaks + 1):
+        if len(run) * period < MIN_STRETCH_S or n_left <= 0:
+            continue
+        run = run[:n_left]
+        n_left -= len(run)
+        k0 = run[0]
+        applied = rec.effort[np.minimum(run + 1, len(rec) - 1)]
+        parts.append((run, simulate(plant, (q1[k0], q2[k0], dq1[k0], dq2[k0]), applied, period)))
+    covered = sum(len(r) for r, _ in parts) * period
+    if covered < 0.5 * seconds:
+        raise RecordingError(f'{rec.source}: the held-out part has {covered:.1f} s without lost '
+                             f'samples, need about {seconds:g} s to validate')
+    idx = np.concatenate([r for r, _ in parts])
+    sim = np.vstack([x for _, x in parts])
     recorded = np.column_stack([rec.q1[idx], np.unwrap(rec.q2)[idx]])
     err = sim[:, :2] - recorded
     rms = {'arm': float(np.sqrt(np.mean(err[:, 0] ** 2))),
