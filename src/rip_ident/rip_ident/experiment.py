@@ -8,16 +8,19 @@ plants test the logic the rig runs.
 Phases (PHASES, in order; `phase` names the current one, `events` lists (name, start time)):
 
   settle          the arm held at its start angle q1_0 by a PD position loop
-  pump            the arm's PD set-point follows -pump_gain * q2' (clipped to
-                  +-pump_arm_amplitude): the arm's acceleration then drives the pendulum in
+  pump            arm torque -pump_gain cos(q2) q2' (clipped to +-pump_torque) plus a weak
+                  centring (pump_centre_kp/kd, well below the pendulum's frequency, so that
+                  the arm's acceleration stays in phase with the torque): the arm's
+                  acceleration acts on the pendulum through -P3 cos q2 and so drives it in
                   phase with its velocity - resonant pumping at whatever the rig's natural
                   frequency is - until the pendulum swings swing_amplitude from hanging
   free_swing      the arm held at q1_0 (PD) while the pendulum swings freely:    P3, P4, P5, P7
   arm_excitation  chirp torque (chirp_f0 -> chirp_f1 Hz, exponential sweep, amplitude
                   excitation_torque) plus a soft centring PD, the pendulum hanging down
-                  and still swinging from the free swing (the terms of P2 need sin q2 != 0
-                  while the arm moves): P1, P2, P6
-  damp            set-point -pump_gain * q2': the pumping loop taking energy out, until the
+                  and kept swinging about swing_amplitude by the pumping law (pumping
+                  below it, damping above; the terms of P2 need sin q2 far from 0 while the
+                  arm moves): P1, P2, P6
+  damp            torque +pump_gain cos(q2) q2': the pumping law taking energy out, until the
                   pendulum hangs nearly still (or damp_time runs out)
   validation      a multisine torque with the same centring, held out of the fit
   stop            the PD loop brings the arm back to q1_0 and to rest
@@ -51,12 +54,14 @@ class ExperimentConfig:
     hold_kp: float = 4.0               # N m/rad, PD position loop of the arm
     hold_kd: float = 0.3               # N m s/rad
     settle_time: float = 1.0           # s
-    pump_gain: float = 0.12            # s, set-point per pendulum velocity
-    pump_arm_amplitude: float = 0.4    # rad, set-point clip while pumping/damping
-    swing_amplitude: float = 1.3       # rad from hanging, end of pumping
+    pump_gain: float = 0.1             # N m s/rad, arm torque per pendulum velocity
+    pump_torque: float = 0.5           # N m, clip of that torque
+    pump_centre_kp: float = 0.3        # N m/rad, weak centring while pumping/damping
+    pump_centre_kd: float = 0.05       # N m s/rad
+    swing_amplitude: float = 1.2       # rad from hanging, end of pumping
     pump_time: float = 10.0            # s, at most
     free_swing_time: float = 15.0      # s
-    damp_time: float = 6.0             # s, at most
+    damp_time: float = 10.0            # s, at most
     damp_amplitude: float = 0.05       # rad, damping ends below it
     excitation_torque: float = 0.4     # N m, chirp amplitude
     chirp_f0: float = 0.2              # Hz
@@ -156,7 +161,7 @@ class IdentExperiment:
                             f'{c.arm_limit:g} rad, in phase {self.phase}')
             self._enter('stop', t)
         self._advance(t, amplitude)
-        return max(-c.torque_limit, min(c.torque_limit, self._torque(t, q1, dq1, dq2)))
+        return max(-c.torque_limit, min(c.torque_limit, self._torque(t, q1, q2, dq1, dq2)))
 
     def _advance(self, t: float, amplitude: float) -> None:
         c = self.config
@@ -180,7 +185,7 @@ class IdentExperiment:
         if nxt is not None:
             self._enter(nxt, t)
 
-    def _torque(self, t: float, q1: float, dq1: float, dq2: float) -> float:
+    def _torque(self, t: float, q1: float, q2: float, dq1: float, dq2: float) -> float:
         c = self.config
         home = self._home
         elapsed = t - self._phase_start
@@ -188,12 +193,17 @@ class IdentExperiment:
             return self._pd(home, q1, dq1)
         if self.phase in ('pump', 'damp'):
             sign = 1.0 if self.phase == 'pump' else -1.0
-            setpoint = home + max(-c.pump_arm_amplitude,
-                                  min(c.pump_arm_amplitude, sign * c.pump_gain * dq2))
-            return self._pd(setpoint, q1, dq1)
+            drive = max(-c.pump_torque, min(c.pump_torque,
+                                            -sign * c.pump_gain * math.cos(q2) * dq2))
+            return drive - c.pump_centre_kp * (q1 - home) - c.pump_centre_kd * dq1
         centring = -c.centre_kp * (q1 - home) - c.centre_kd * dq1
         if self.phase == 'arm_excitation':
-            return c.excitation_torque * math.sin(self._chirp_phase(elapsed)) + centring
+            # keep the pendulum swinging about swing_amplitude: the P2 terms need sin q2 far
+            # from 0 while the arm moves
+            regulate = 1.0 if self._last_peak < c.swing_amplitude else -1.0
+            keep = max(-c.pump_torque, min(c.pump_torque,
+                                           -regulate * c.pump_gain * math.cos(q2) * dq2))
+            return c.excitation_torque * math.sin(self._chirp_phase(elapsed)) + centring + keep
         if self.phase == 'validation':
             ramp = min(1.0, elapsed / 0.5)
             return ramp * c.validation_torque * sum(

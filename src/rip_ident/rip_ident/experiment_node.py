@@ -38,8 +38,9 @@ from rip_msgs.runtime import spin_node
 _UNITS = {
     'torque_limit': 'N m, |u| never exceeds it', 'arm_limit': 'rad from the start angle: the '
     'experiment stops beyond it', 'hold_kp': 'N m/rad, PD hold of the arm',
-    'hold_kd': 'N m s/rad, PD hold', 'pump_gain': 's, arm set-point per pendulum velocity',
-    'pump_arm_amplitude': 'rad, set-point clip while pumping/damping',
+    'hold_kd': 'N m s/rad, PD hold', 'pump_gain': 'N m s/rad, arm torque per pendulum velocity',
+    'pump_torque': 'N m, clip of the pumping torque',
+    'pump_centre_kp': 'N m/rad, centring while pumping', 'pump_centre_kd': 'N m s/rad',
     'swing_amplitude': 'rad from hanging, pumping ends there',
     'damp_amplitude': 'rad, damping ends below it', 'excitation_torque': 'N m, chirp amplitude',
     'chirp_f0': 'Hz, chirp start', 'chirp_f1': 'Hz, chirp end',

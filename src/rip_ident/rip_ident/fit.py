@@ -1,10 +1,13 @@
 """Least-squares identification of P1..P7 and its validation on a held-out part.
 
 For every recording (uniformly sampled):
-  1. the angles are low-passed without phase and differentiated (rip_ident.smoothing); the
-     torque about each sample instant is low-passed by the same filter;
+  1. the angles are lightly smoothed without phase (a band that passes all of the motion)
+     and differentiated (rip_ident.smoothing);
   2. each sample gives two equations of the regressor (rip_ident.regressor): the arm row
-     Y_a P = u and the pendulum row Y_p P = 0; samples of the held-out phase (validation),
+     Y_a P = u and the pendulum row Y_p P = 0; every column of Y and the torque about each
+     sample instant are then low-passed by one zero-phase filter (cut-off 12 Hz by
+     default): the identity is linear in P, so it holds exactly after the filter, while the
+     noise of the differentiated angles is averaged down; samples of the held-out phase (validation),
      and those where the filter runs off the record, are left out; at high sampling rates
      the rows are thinned to at most FIT_RATE_HZ (the filtered signals carry nothing above
      the cut-off, neighbouring rows repeat each other);
@@ -21,7 +24,7 @@ For every recording (uniformly sampled):
      uncertainty many times over. ci is the CI_Z (95 %) half-width.
 
 Validation: the identified model is integrated (RK4, steps <= 1 ms) over the held-out part
-from the smoothed state at its start, with the recorded torque held as it was applied, and
+(after its first VALIDATION_SKIP_S) from the smoothed state there, with the recorded torque held as it was applied, and
 compared with the recorded angles (rms errors over VALIDATION_S seconds). Where samples
 were lost (a recorder that fell behind) the torque in between is unknown: each stretch
 without loss is then simulated from the smoothed state at its own start.
@@ -47,7 +50,13 @@ FIT_RATE_HZ = 200.0       # rows per second kept per recording
 OUTLIER_SIGMAS = 5.0
 MAX_OUTLIERS = 0.02        # never more than this fraction of a row class is dropped
 ITERATIONS = 6
+LIGHT_FRACTION = 0.3      # light smoothing: cut-off at this fraction of the sampling rate
+LIGHT_MAX_HZ = 50.0
+LIGHT_SPAN_S = 0.1
+NOISE_BAND = 0.6          # noise variance estimated above this fraction of Nyquist
+MAX_CORRECTION = 0.3      # largest share of the curvature the noise correction may take
 CI_Z = 1.96               # 95 % two-sided
+VALIDATION_SKIP_S = 1.0   # held-out seconds skipped at its start (the torque jumps there)
 VALIDATION_S = 10.0       # held-out seconds simulated and scored
 MIN_MOTION_RAD = 0.02     # excitation checks
 MIN_SAMPLES = 200
@@ -155,60 +164,85 @@ def check_excitation(rec: Recording, mask: np.ndarray) -> None:
                               'throughout: no excitation')
 
 
+def light_taps(period: float) -> np.ndarray:
+    """The light smoothing before differentiation: it passes all of the motion (up to
+    LIGHT_FRACTION of the sampling rate, at most LIGHT_MAX_HZ) and only tames the noise."""
+    return smoothing.lowpass_taps(period, min(LIGHT_FRACTION / period, LIGHT_MAX_HZ), LIGHT_SPAN_S)
+
+
 def _smoothed(rec: Recording, period: float, cutoff_hz: float):
-    """Smoothed (q1, q2, q1', q2', q1'', q2'', u) and the mask of trustworthy samples, each
-    stretch between lost samples filtered on its own (its ends dropped)."""
+    """Per stretch between lost samples (its ends dropped): the lightly smoothed
+    (q1, q2, q1', q2', q1'', q2'') the regressor is built from, the same after the fit's
+    low-pass (for initial states), the torque about each sample, and the mask of trustworthy
+    samples."""
     taps = smoothing.lowpass_taps(period, cutoff_hz)
-    m = smoothing.margin(taps)
-    out = [np.zeros(len(rec)) for _ in range(7)]
+    light = light_taps(period)
+    m = smoothing.margin(taps) + smoothing.margin(light)
+    raw = [np.zeros(len(rec)) for _ in range(6)]
+    strong = [np.zeros(len(rec)) for _ in range(6)]
     valid = np.zeros(len(rec), dtype=bool)
     q2_all = np.unwrap(rec.q2)
     torque = smoothing.torque_at_samples(rec.effort)
     for a, b in segments(rec, period):
         if b - a <= 2 * m + 1:
             continue
-        q1, dq1, ddq1 = smoothing.derivatives(rec.q1[a:b], period, taps)
-        q2, dq2, ddq2 = smoothing.derivatives(q2_all[a:b], period, taps)
-        tq = torque[a:b].copy()
-        tq[-1] = rec.effort[b - 1]
-        u = smoothing.lowpass(tq, taps)
-        for arr, seg in zip(out, (q1, q2, dq1, dq2, ddq1, ddq2, u)):
+        q1, dq1, ddq1 = smoothing.derivatives(rec.q1[a:b], period, light)
+        q2, dq2, ddq2 = smoothing.derivatives(q2_all[a:b], period, light)
+        for arr, st, seg in zip(raw, strong, (q1, q2, dq1, dq2, ddq1, ddq2)):
             arr[a:b] = seg
+            st[a:b] = smoothing.lowpass(seg, taps)
+        torque[b - 1] = rec.effort[b - 1]
         valid[a + m:b - m] = True
-    return taps, tuple(out), valid
+    return taps, light, tuple(raw), tuple(strong), torque, valid
 
 
 def _rows(rec: Recording, cutoff_hz: float) -> _Rows:
+    """The regressor rows of one recording, built from the lightly smoothed signals and then,
+    columns and torque alike, low-passed by the same filter (the identity Y P = u is linear
+    in P, so filtering both sides keeps it exact, also for the terms nonlinear in q)."""
     period = _period(rec)
     mask = fit_mask(rec)
     check_excitation(rec, mask)
-    taps, (_, q2, dq1, dq2, ddq1, ddq2, u), valid = _smoothed(rec, period, cutoff_hz)
+    taps, light, (_, q2, dq1, dq2, ddq1, ddq2), strong, torque, valid = _smoothed(
+        rec, period, cutoff_hz)
+    y = regressor(q2, dq1, dq2, ddq1, ddq2).reshape(len(rec), 14)
+    yf = np.zeros_like(y)
+    uf = np.zeros(len(rec))
+    for a, b in segments(rec, period):
+        if valid[a:b].any():
+            for col in range(14):
+                yf[a:b, col] = smoothing.lowpass(y[a:b, col], taps)
+            uf[a:b] = smoothing.lowpass(torque[a:b], taps)
+    yf = yf.reshape(len(rec), 2, 7)
     step = max(1, int(round(1.0 / (period * FIT_RATE_HZ))))
-    keep = np.flatnonzero(mask & valid)
-    keep = keep[::step]
-    y = regressor(q2[keep], dq1[keep], dq2[keep], ddq1[keep], ddq2[keep])
-    j = regressor_jacobian(q2[keep], dq1[keep], dq2[keep])
-    noise = derivative_noise(rec, period, taps, valid)
-    return _Rows(y[:, 0, :], u[keep], y[:, 1, :], j[:, 0], j[:, 1], noise, step,
+    keep = np.flatnonzero(mask & valid)[::step]
+    _, sq2, sdq1, sdq2, _, _ = strong
+    j = regressor_jacobian(sq2[keep], sdq1[keep], sdq2[keep])
+    noise = derivative_noise(rec, period, np.convolve(taps, light), valid)
+    return _Rows(yf[keep, 0, :], uf[keep], yf[keep, 1, :], j[:, 0], j[:, 1], noise, step,
                  max(1, int(math.ceil(len(taps) / step))))
 
 
 def derivative_noise(rec: Recording, period: float, taps: np.ndarray,
                      valid: np.ndarray) -> np.ndarray:
-    """Variances of the noise in (q1', q2', q1'', q2'') after smoothing.
+    """Variances of the noise in (q1', q2', q1'', q2'') after smoothing with `taps` (the
+    light smoothing and the fit's low-pass together).
 
     The angle noise (encoder quantization, electrical noise) is taken as white with the
-    variance seen above the cut-off: for white noise n, var(n - h*n) = s^2 (1 - 2 h_0 +
-    sum h^2). Through the derivative filters h1 = h * [1, 0, -1] / 2T and h2 = h * [1, -2, 1]
+    variance seen in the top of the band, above NOISE_BAND x Nyquist where the motion has no
+    content: for white noise n and that high-pass 1 - g, var(n - g*n) = s^2 (1 - 2 g_0 +
+    sum g^2). Through the derivative filters h1 = h * [1, 0, -1] / 2T and h2 = h * [1, -2, 1]
     / T^2 it becomes s^2 sum h1^2 and s^2 sum h2^2; h1 is odd and h2 even, so the noise of a
-    velocity and of the acceleration of the same joint are uncorrelated."""
+    velocity and of the acceleration of the same joint are uncorrelated. (The regressor's
+    noise is then J L(n), with J varying slowly against the filter.)"""
     h1 = np.convolve(taps, np.array([1.0, 0.0, -1.0]) / (2.0 * period))
     h2 = np.convolve(taps, np.array([1.0, -2.0, 1.0]) / period ** 2)
-    gain = 1.0 - 2.0 * taps[len(taps) // 2] + float(np.sum(taps ** 2))
+    high = smoothing.lowpass_taps(period, NOISE_BAND * 0.5 / period)
+    gain = 1.0 - 2.0 * high[len(high) // 2] + float(np.sum(high ** 2))
     out = []
     for q in (rec.q1, np.unwrap(rec.q2)):
         q = np.asarray(q, dtype=float)
-        resid = np.concatenate([(q[a:b] - smoothing.lowpass(q[a:b], taps))[valid[a:b]]
+        resid = np.concatenate([(q[a:b] - smoothing.lowpass(q[a:b], high))[valid[a:b]]
                                 for a, b in segments(rec, period)])
         out.append(float(np.var(resid)) / gain if len(resid) else 0.0)
     s1, s2 = out
@@ -235,13 +269,23 @@ def _solve(classes, weights, inliers, scale) -> np.ndarray:
     """Bias-compensated weighted normal equations: (X^T W X - sum w^2 E[N^T N]) P = X^T W y,
     in columns scaled to unit norm."""
     a = np.zeros((7, 7))
+    noise = np.zeros((7, 7))
     b = np.zeros(7)
     for c, w, k in zip(classes, weights, inliers):
         x, y, wk = c[0][k], c[1][k], w[k]
-        a += (x * (wk ** 2)[:, None]).T @ x - c[4] * float(np.sum(wk ** 2))
+        a += (x * (wk ** 2)[:, None]).T @ x
+        noise += c[4] * float(np.sum(wk ** 2))
         b += (x * (wk ** 2)[:, None]).T @ y
     d = np.outer(scale, scale)
-    return np.linalg.solve(a / d, b / scale) / scale
+    a, noise = a / d, noise / d
+    # The correction must stay well inside the information: where it would take more than
+    # MAX_CORRECTION of a direction's curvature (weak excitation, or "noise" that is really
+    # signal above the cut-off) it is scaled down.
+    ew, ev = np.linalg.eigh(a)
+    root = ev @ np.diag(1.0 / np.sqrt(np.maximum(ew, 1e-300))) @ ev.T
+    worst = float(np.max(np.linalg.eigvalsh(root @ noise @ root)))
+    alpha = 1.0 if worst <= MAX_CORRECTION else MAX_CORRECTION / worst
+    return np.linalg.solve(a - alpha * noise, b / scale) / scale
 
 
 def least_squares(blocks: list[_Rows]) -> tuple[np.ndarray, np.ndarray, dict, int, int]:
@@ -313,8 +357,10 @@ def validate(plant: PlantParams, rec: Recording, cutoff_hz: float = smoothing.DE
     """Simulate `plant` over the held-out part of `rec` with the recorded torque."""
     period = _period(rec)
     idx = np.flatnonzero(held_out_mask(rec))
-    taps, (q1, q2, dq1, dq2, *_), valid = _smoothed(rec, period, cutoff_hz)
+    _, _, _, (q1, q2, dq1, dq2, *_), _, valid = _smoothed(rec, period, cutoff_hz)
     idx = idx[valid[idx]]
+    if len(idx):   # let the switch-over from the previous phase settle
+        idx = idx[rec.t[idx] >= rec.t[idx[0]] + VALIDATION_SKIP_S]
     if len(idx) < 2:
         raise RecordingError(f'{rec.source}: no held-out part to validate on')
     # Each stretch without lost samples (at least MIN_STRETCH_S long) is simulated from the

@@ -22,7 +22,7 @@ import numpy as np
 
 from rip_ident.errors import IdentParameterError
 
-DEFAULT_CUTOFF_HZ = 12.0   # above the excitation (chirp <= 3 Hz, pendulum ~1 Hz and harmonics)
+DEFAULT_CUTOFF_HZ = 12.0   # above the excitation (chirp <= 3 Hz, pendulum swings and their harmonics)
 DEFAULT_SPAN_S = 0.5       # filter length in time: transition band ~ 5.5 / span = 11 Hz
 
 
@@ -83,3 +83,34 @@ def is_uniform(stamps_s, tolerance: float = 1e-3) -> bool:
     period = float(np.median(dt))
     return period > 0.0 and math.isfinite(period) and bool(
         np.all(np.abs(dt - period) <= tolerance * period))
+
+
+SIGNAL_OVER_NOISE = 1e3    # PSD ratio that counts as motion rather than noise (30 dB)
+CUTOFF_RANGE_HZ = (6.0, 40.0)
+
+
+def choose_cutoff(signals, sample_period: float, segment_s: float = 4.0) -> float:
+    """A cut-off [Hz] from the recording itself: 1.3 x the highest frequency where the
+    angles' averaged periodogram stands SIGNAL_OVER_NOISE above the noise floor (its median
+    above 0.6 x Nyquist, where no motion is), within CUTOFF_RANGE_HZ and 0.4 x the sampling
+    rate. A plant with fast modes (a nearly singular mass matrix) gets a wider band, a slow
+    one keeps the noise out."""
+    fs = 1.0 / sample_period
+    n = max(64, int(segment_s * fs))
+    best = CUTOFF_RANGE_HZ[0] / 1.3
+    for x in signals:
+        x = np.asarray(x, dtype=float)
+        if len(x) < 2 * n:
+            continue
+        window = np.hanning(n)
+        starts = range(0, len(x) - n + 1, n // 2)
+        psd = np.mean([np.abs(np.fft.rfft((x[s:s + n] - x[s:s + n].mean()) * window)) ** 2
+                       for s in starts], axis=0)
+        f = np.fft.rfftfreq(n, sample_period)
+        kernel = np.ones(9) / 9.0
+        psd = np.convolve(psd, kernel, mode='same')
+        floor = float(np.median(psd[f > 0.3 * fs]))
+        above = np.flatnonzero((psd > SIGNAL_OVER_NOISE * floor) & (f > 0.5))
+        if len(above) and floor > 0.0:
+            best = max(best, float(f[above[-1]]))
+    return float(min(max(1.3 * best, CUTOFF_RANGE_HZ[0]), CUTOFF_RANGE_HZ[1], 0.4 * fs))
