@@ -35,7 +35,7 @@ def add_parser(subparsers) -> None:
     f.add_argument('--json', action='store_true', help='print one JSON object')
     f.add_argument('--plot', metavar='DIR', help='write validation_<i>.png to DIR')
     f.add_argument('--cutoff', type=float, default=None, metavar='HZ',
-                   help='smoothing cut-off [Hz] (default 12)')
+                   help='cut-off of the fit\'s low-pass [Hz] (default 6)')
     f.set_defaults(run=run_fit)
 
 

@@ -7,7 +7,8 @@ plants test the logic the rig runs.
 
 Phases (PHASES, in order; `phase` names the current one, `events` lists (name, start time)):
 
-  settle          the arm held at its start angle q1_0 by a PD position loop
+  settle          zero torque with both joints at rest: the fit reads the sensors' noise
+                  here (start with the pendulum hanging still)
   pump            arm torque -pump_gain cos(q2) q2' (clipped to +-pump_torque) plus a weak
                   centring (pump_centre_kp/kd, well below the pendulum's frequency, so that
                   the arm's acceleration stays in phase with the torque): the arm's
@@ -189,7 +190,9 @@ class IdentExperiment:
         c = self.config
         home = self._home
         elapsed = t - self._phase_start
-        if self.phase in ('settle', 'free_swing', 'stop'):
+        if self.phase == 'settle':
+            return 0.0
+        if self.phase in ('free_swing', 'stop'):
             return self._pd(home, q1, dq1)
         if self.phase in ('pump', 'damp'):
             sign = 1.0 if self.phase == 'pump' else -1.0

@@ -5,7 +5,7 @@ For every recording (uniformly sampled):
      and differentiated (rip_ident.smoothing);
   2. each sample gives two equations of the regressor (rip_ident.regressor): the arm row
      Y_a P = u and the pendulum row Y_p P = 0; every column of Y and the torque about each
-     sample instant are then low-passed by one zero-phase filter (cut-off 12 Hz by
+     sample instant are then low-passed by one zero-phase filter (cut-off 6 Hz by
      default): the identity is linear in P, so it holds exactly after the filter, while the
      noise of the differentiated angles is averaged down; samples of the held-out phase (validation),
      and those where the filter runs off the record, are left out; at high sampling rates
@@ -21,10 +21,13 @@ For every recording (uniformly sampled):
   4. the covariance of P is the heteroscedasticity- and autocorrelation-consistent
      (Newey-West, Bartlett kernel) sandwich: the residuals are filtered, hence correlated
      over the filter's length, and the textbook sigma^2 (Y^T Y)^-1 would understate the
-     uncertainty many times over. ci is the CI_Z (95 %) half-width.
+     uncertainty many times over. ci is the CI_Z (95 %) half-width of that, combined in
+     quadrature with CORRECTION_DOUBT x the shift the noise correction made (the noise is
+     modelled as white, which quantization only roughly is: a systematic doubt).
 
 Validation: the identified model is integrated (RK4, steps <= 1 ms) over the held-out part
-(after its first VALIDATION_SKIP_S) from the smoothed state there, with the recorded torque held as it was applied, and
+(after its first VALIDATION_SKIP_S) from the state there - the smoothed state refined to
+match the first STATE_FIT_S of the recorded angles (see initial_state) - with the recorded torque held as it was applied, and
 compared with the recorded angles (rms errors over VALIDATION_S seconds). Where samples
 were lost (a recorder that fell behind) the torque in between is unknown: each stretch
 without loss is then simulated from the smoothed state at its own start.
@@ -55,8 +58,10 @@ LIGHT_MAX_HZ = 50.0
 LIGHT_SPAN_S = 0.1
 NOISE_BAND = 0.6          # noise variance estimated above this fraction of Nyquist
 MAX_CORRECTION = 0.3      # largest share of the curvature the noise correction may take
+CORRECTION_DOUBT = 0.5    # the noise correction's size is known to about this fraction
 CI_Z = 1.96               # 95 % two-sided
 VALIDATION_SKIP_S = 1.0   # held-out seconds skipped at its start (the torque jumps there)
+STATE_FIT_S = 1.0         # validation: the initial state is fitted over this first stretch
 VALIDATION_S = 10.0       # held-out seconds simulated and scored
 MIN_MOTION_RAD = 0.02     # excitation checks
 MIN_SAMPLES = 200
@@ -223,29 +228,48 @@ def _rows(rec: Recording, cutoff_hz: float) -> _Rows:
                  max(1, int(math.ceil(len(taps) / step))))
 
 
+def angle_noise(rec: Recording, period: float, valid: np.ndarray) -> tuple[float, float]:
+    """Variance of the angle noise of (arm, pendulum) [rad^2].
+
+    With the experiment's settle phase (both joints at rest): the variance there about a
+    quadratic trend, but at least the quantization's q^2 / 12 (q = the encoder step, the
+    smallest spacing of the recorded values; ~0 for continuous angles), which is what a
+    moving encoder adds and a resting one hides. Without it: the variance in the top of the
+    band, above NOISE_BAND x Nyquist (for white noise n and that high-pass 1 - g,
+    var(n - g*n) = s^2 (1 - 2 g_0 + sum g^2)) - which counts as noise whatever motion a fast
+    plant has up there."""
+    settle = rec.phase_mask(('settle',)) if rec.phases else np.zeros(len(rec), dtype=bool)
+    out = []
+    for q in (np.asarray(rec.q1, dtype=float), np.unwrap(rec.q2)):
+        if settle.sum() >= 50:
+            t = rec.t[settle]
+            resid = q[settle] - np.polyval(np.polyfit(t - t[0], q[settle], 2), t - t[0])
+            values = np.unique(np.round(q, 12))
+            spacing = np.diff(values)
+            step = float(np.min(spacing[spacing > 1e-9])) if np.any(spacing > 1e-9) else 0.0
+            out.append(max(float(np.var(resid)), step ** 2 / 12.0 if step > 1e-6 else 0.0))
+            continue
+        high = smoothing.lowpass_taps(period, NOISE_BAND * 0.5 / period)
+        gain = 1.0 - 2.0 * high[len(high) // 2] + float(np.sum(high ** 2))
+        resid = np.concatenate([(q[a:b] - smoothing.lowpass(q[a:b], high))[valid[a:b]]
+                                for a, b in segments(rec, period)])
+        out.append(float(np.var(resid)) / gain if len(resid) else 0.0)
+    return out[0], out[1]
+
+
 def derivative_noise(rec: Recording, period: float, taps: np.ndarray,
                      valid: np.ndarray) -> np.ndarray:
     """Variances of the noise in (q1', q2', q1'', q2'') after smoothing with `taps` (the
     light smoothing and the fit's low-pass together).
 
     The angle noise (encoder quantization, electrical noise) is taken as white with the
-    variance seen in the top of the band, above NOISE_BAND x Nyquist where the motion has no
-    content: for white noise n and that high-pass 1 - g, var(n - g*n) = s^2 (1 - 2 g_0 +
-    sum g^2). Through the derivative filters h1 = h * [1, 0, -1] / 2T and h2 = h * [1, -2, 1]
-    / T^2 it becomes s^2 sum h1^2 and s^2 sum h2^2; h1 is odd and h2 even, so the noise of a
+    variance of angle_noise. Through the derivative filters h1 = h * D1 / T and h2 = h * D2 / T^2
+    (smoothing's stencils) it becomes s^2 sum h1^2 and s^2 sum h2^2; h1 is odd and h2 even, so the noise of a
     velocity and of the acceleration of the same joint are uncorrelated. (The regressor's
     noise is then J L(n), with J varying slowly against the filter.)"""
-    h1 = np.convolve(taps, np.array([1.0, 0.0, -1.0]) / (2.0 * period))
-    h2 = np.convolve(taps, np.array([1.0, -2.0, 1.0]) / period ** 2)
-    high = smoothing.lowpass_taps(period, NOISE_BAND * 0.5 / period)
-    gain = 1.0 - 2.0 * high[len(high) // 2] + float(np.sum(high ** 2))
-    out = []
-    for q in (rec.q1, np.unwrap(rec.q2)):
-        q = np.asarray(q, dtype=float)
-        resid = np.concatenate([(q[a:b] - smoothing.lowpass(q[a:b], high))[valid[a:b]]
-                                for a, b in segments(rec, period)])
-        out.append(float(np.var(resid)) / gain if len(resid) else 0.0)
-    s1, s2 = out
+    h1 = np.convolve(taps, smoothing.D1 / period)
+    h2 = np.convolve(taps, smoothing.D2 / period ** 2)
+    s1, s2 = angle_noise(rec, period, valid)
     return np.array([s1 * np.sum(h1 ** 2), s2 * np.sum(h1 ** 2),
                      s1 * np.sum(h2 ** 2), s2 * np.sum(h2 ** 2)])
 
@@ -265,7 +289,7 @@ def _hac_meat(x: np.ndarray, r: np.ndarray, lag: int) -> np.ndarray:
     return s
 
 
-def _solve(classes, weights, inliers, scale) -> np.ndarray:
+def _solve(classes, weights, inliers, scale, correct: bool = True) -> np.ndarray:
     """Bias-compensated weighted normal equations: (X^T W X - sum w^2 E[N^T N]) P = X^T W y,
     in columns scaled to unit norm."""
     a = np.zeros((7, 7))
@@ -284,13 +308,13 @@ def _solve(classes, weights, inliers, scale) -> np.ndarray:
     ew, ev = np.linalg.eigh(a)
     root = ev @ np.diag(1.0 / np.sqrt(np.maximum(ew, 1e-300))) @ ev.T
     worst = float(np.max(np.linalg.eigvalsh(root @ noise @ root)))
-    alpha = 1.0 if worst <= MAX_CORRECTION else MAX_CORRECTION / worst
+    alpha = 0.0 if not correct else 1.0 if worst <= MAX_CORRECTION else MAX_CORRECTION / worst
     return np.linalg.solve(a - alpha * noise, b / scale) / scale
 
 
-def least_squares(blocks: list[_Rows]) -> tuple[np.ndarray, np.ndarray, dict, int, int]:
-    """(P, covariance, residual rms, rows kept, outliers) of the weighted, outlier-pruned
-    stacked problem; the pendulum rows' right-hand side is zero."""
+def least_squares(blocks: list[_Rows]):
+    """(P, covariance, residual rms, rows kept, outliers, shift by the noise correction) of
+    the weighted, outlier-pruned stacked problem; the pendulum rows' right-hand side is zero."""
     classes = []   # (X, y, lag, kind, noise covariance of each row (n, 7, 7))
     for b in blocks:
         for x, y, jac, kind in ((b.arm_x, b.arm_y, b.arm_j, 'arm'),
@@ -321,6 +345,7 @@ def least_squares(blocks: list[_Rows]) -> tuple[np.ndarray, np.ndarray, dict, in
             inliers[i] = new
         if not changed and not first:
             break
+    shift = p - _solve(classes, weights, inliers, scale, correct=False)
     xs = [c[0][k] * w[k, None] for c, w, k in zip(classes, weights, inliers)]
     rs = [(c[1][k] - c[0][k] @ p) * w[k] for c, w, k in zip(classes, weights, inliers)]
     bread = sum(x.T @ x for x in xs)
@@ -336,7 +361,7 @@ def least_squares(blocks: list[_Rows]) -> tuple[np.ndarray, np.ndarray, dict, in
         rr = [c[1][k] - c[0][k] @ p for c, k in zip(classes, inliers) if c[3] == kind]
         resid[kind] = float(np.sqrt(np.mean(np.concatenate(rr) ** 2)))
     kept = int(sum(k.sum() for k in inliers))
-    return p, cov, resid, kept, int(sum((~k).sum() for k in inliers))
+    return p, cov, resid, kept, int(sum((~k).sum() for k in inliers)), shift
 
 
 def simulate(plant: PlantParams, state0, torques, period: float, max_dt: float = 0.001):
@@ -350,6 +375,30 @@ def simulate(plant: PlantParams, state0, torques, period: float, max_dt: float =
         for _ in range(n_sub):
             x = rk4_step(plant, x, float(u), 0.0, h)
     return out
+
+
+def initial_state(plant: PlantParams, guess, torques, recorded: np.ndarray, period: float,
+                  seconds: float = STATE_FIT_S, iterations: int = 3) -> tuple:
+    """The twin's initial state: the smoothed state refined by Gauss-Newton so that the
+    simulation matches the recorded angles over the first `seconds`. The arm is nearly an
+    integrator, so a velocity error of a few hundredths of a rad/s (the noise of a smoothed
+    100 Hz encoder velocity) would otherwise grow into a drift of tenths of a radian."""
+    n = min(len(torques), max(3, int(round(seconds / period))))
+    x = np.array(guess, dtype=float)
+    if n >= len(torques):
+        return tuple(x)
+    target = recorded[:n].ravel()
+    steps = np.array([1e-4, 1e-4, 1e-3, 1e-3])
+    for _ in range(iterations):
+        base = simulate(plant, x, torques[:n], period)[:, :2].ravel()
+        jac = np.empty((len(base), 4))
+        for i in range(4):
+            dx = np.zeros(4)
+            dx[i] = steps[i]
+            jac[:, i] = (simulate(plant, x + dx, torques[:n], period)[:, :2].ravel() - base) / steps[i]
+        delta, *_ = np.linalg.lstsq(jac, target - base, rcond=None)
+        x = x + delta
+    return tuple(x)
 
 
 def validate(plant: PlantParams, rec: Recording, cutoff_hz: float = smoothing.DEFAULT_CUTOFF_HZ,
@@ -375,7 +424,9 @@ def validate(plant: PlantParams, rec: Recording, cutoff_hz: float = smoothing.DE
         n_left -= len(run)
         k0 = run[0]
         applied = rec.effort[np.minimum(run + 1, len(rec) - 1)]
-        parts.append((run, simulate(plant, (q1[k0], q2[k0], dq1[k0], dq2[k0]), applied, period)))
+        recorded = np.column_stack([rec.q1[run], np.unwrap(rec.q2)[run]])
+        x0 = initial_state(plant, (q1[k0], q2[k0], dq1[k0], dq2[k0]), applied, recorded, period)
+        parts.append((run, simulate(plant, x0, applied, period)))
     covered = sum(len(r) for r, _ in parts) * period
     if covered < 0.5 * seconds:
         raise RecordingError(f'{rec.source}: the held-out part has {covered:.1f} s without lost '
@@ -396,8 +447,8 @@ def identify(recordings: list[Recording], cutoff_hz: float = smoothing.DEFAULT_C
     if not recordings:
         raise RecordingError('no recordings given')
     blocks = [_rows(rec, cutoff_hz) for rec in recordings]
-    p, cov, resid, kept, outliers = least_squares(blocks)
-    half = CI_Z * np.sqrt(np.maximum(np.diag(cov), 0.0))
+    p, cov, resid, kept, outliers, shift = least_squares(blocks)
+    half = np.hypot(CI_Z * np.sqrt(np.maximum(np.diag(cov), 0.0)), CORRECTION_DOUBT * shift)
     values = {n: float(v) for n, v in zip(NAMES, p)}
     try:
         plant = PlantParams(**{n: max(v, 0.0) if n in ('P6', 'P7') else v

@@ -2,11 +2,11 @@
 
 The whole recording is available, so the angles are low-passed with a symmetric FIR filter
 (a Blackman-windowed sinc: linear phase centred on the sample, i.e. zero phase, no lag) and
-then differentiated by central differences:
+then differentiated by fourth-order central differences:
 
     x_f  = h * x                                   (h symmetric, sum h = 1)
-    x'   = (x_f[k+1] - x_f[k-1]) / (2 T)
-    x''  = (x_f[k+1] - 2 x_f[k] + x_f[k-1]) / T^2
+    x'   = (x_f[k-2] - 8 x_f[k-1] + 8 x_f[k+1] - x_f[k+2]) / (12 T)
+    x''  = (-x_f[k-2] + 16 x_f[k-1] - 30 x_f[k] + 16 x_f[k+1] - x_f[k+2]) / (12 T^2)
 
 The same h is applied to the torque, so that every term of the regressor identity
 Y(q, q', q'') P = u sees (to first order) the same filter: the filter's gain in the
@@ -22,7 +22,7 @@ import numpy as np
 
 from rip_ident.errors import IdentParameterError
 
-DEFAULT_CUTOFF_HZ = 12.0   # above the excitation (chirp <= 3 Hz, pendulum swings and their harmonics)
+DEFAULT_CUTOFF_HZ = 6.0    # the fit's low-pass: above the excitation (chirp <= 3 Hz, pendulum ~1 Hz)
 DEFAULT_SPAN_S = 0.5       # filter length in time: transition band ~ 5.5 / span = 11 Hz
 
 
@@ -45,20 +45,26 @@ def lowpass(x, taps: np.ndarray) -> np.ndarray:
     return np.convolve(np.asarray(x, dtype=float), taps, mode='same')
 
 
+D1 = np.array([-1.0, 8.0, 0.0, -8.0, 1.0]) / 12.0          # x' T, convolution order
+D2 = np.array([-1.0, 16.0, -30.0, 16.0, -1.0]) / 12.0       # x'' T^2
+
+
 def derivatives(x, sample_period: float, taps: np.ndarray) -> tuple[np.ndarray, ...]:
-    """(x_f, x', x'') of a uniformly sampled signal; entries within margin(taps) of the ends
-    are unreliable (see `margin`)."""
+    """(x_f, x', x'') of a uniformly sampled signal: x_f = h * x, then fourth-order central
+    differences (error (w T)^4 / 30 and / 90 instead of (w T)^2 / 6 and / 12 of the 3-point
+    stencils: at 100 Hz a 10 Hz component is differentiated to 0.5 % rather than 7 %).
+    Entries within margin(taps) of the ends are unreliable."""
     xf = lowpass(x, taps)
     d1 = np.zeros_like(xf)
     d2 = np.zeros_like(xf)
-    d1[1:-1] = (xf[2:] - xf[:-2]) / (2.0 * sample_period)
-    d2[1:-1] = (xf[2:] - 2.0 * xf[1:-1] + xf[:-2]) / sample_period ** 2
+    d1[2:-2] = np.convolve(xf, D1, mode='valid') / sample_period
+    d2[2:-2] = np.convolve(xf, D2, mode='valid') / sample_period ** 2
     return xf, d1, d2
 
 
 def margin(taps: np.ndarray) -> int:
-    """Samples to drop at each end: half the filter plus one for the differences."""
-    return len(taps) // 2 + 1
+    """Samples to drop at each end: half the filter plus two for the differences."""
+    return len(taps) // 2 + 2
 
 
 def torque_at_samples(effort) -> np.ndarray:
