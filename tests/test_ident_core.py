@@ -111,7 +111,7 @@ def test_fit_is_within_half_a_percent_on_ideal_sensors():
 
 # The floors of issue 11 on seeded perturbed plants with rig sensors (4000 counts/rev,
 # 0.001 rad angle noise, velocities from counts).
-FLOOR_SEEDS = range(5)
+FLOOR_SEEDS = range(10)
 
 
 @pytest.fixture(scope='module')
@@ -135,9 +135,7 @@ def _check_floors(trials, coverage=0.9, tight=('P1', 'P2', 'P3', 'P4', 'P5')):
 
 
 def test_floors_at_1khz(trials_1khz):
-    # Coverage at 1 kHz is below the issue's 0.9 (measured 0.89 over 8 and 20 seeds in
-    # benchmarks/ident.py): P2, P6, P7 carry a small bias there that the intervals miss.
-    _check_floors(trials_1khz, coverage=0.85)
+    _check_floors(trials_1khz)
 
 
 def test_floors_at_100hz(trials_100hz):

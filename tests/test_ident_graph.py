@@ -61,3 +61,15 @@ def test_bag_without_the_topics_is_one_line_exit_2_and_nothing_written(tmp_path)
     run = rip('ident', 'fit', fixture, '--out', str(target))
     assert run.returncode == 2 and run.stderr.count('\n') == 1, run.stderr
     assert 'Traceback' not in run.stderr and not target.exists()
+
+
+@pytest.mark.parametrize('node_set, first', [('sim', 'plant'), ('rig', 'driver')])
+def test_experiment_replaces_reference_and_controller(node_set, first):
+    from rip_bringup.cli import build_parser
+    from rip_bringup.launch import plan
+    args = build_parser().parse_args(['launch', node_set, '--experiment', 'ident', '--record',
+                                      'bags/x', '--set', 'experiment.torque_limit=0.5'])
+    nodes, _, parameters, node_args = plan(args)
+    assert [n.name for n in nodes] == [first, 'experiment', 'recorder']
+    assert parameters['experiment'] == {'torque_limit': 0.5}
+    assert node_args['recorder'] == ('-o', 'bags/x')

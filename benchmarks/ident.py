@@ -1,0 +1,99 @@
+"""Identification: experiment plus fit over ROS, and the floors on seeded perturbed plants.
+
+1. graph: `rip launch sim --experiment ident --lockstep --record` (plant, experiment node,
+   recorder as processes) on a plant with P scaled by seeded U[0.7, 1.3] factors and rig
+   sensors (4000 counts/rev, 0.001 rad noise, velocities from counts) at --rate Hz, then
+   `rip ident fit --json`: wall times and errors (floor: experiment plus fit < 120 s);
+2. headless: rip_ident.trials on --seeds seeded plants at 100 Hz and 1 kHz: worst relative
+   errors (floors P1..P5 3 %, P6, P7 20 %), share of true P inside the intervals (>= 90 %),
+   worst rms twin errors on the held-out 10 s (<= 0.05 rad).
+
+Run inside `source scripts/bootstrap` (LOCALHOST discovery). Last line: JSON.
+    python benchmarks/ident.py [--seeds 20] [--rate 250] [--no-graph]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+from rip_ident.regressor import NAMES
+from rip_ident.trials import perturbed_plant, run_trial
+
+
+def graph_run(rate: float, seed: int) -> dict:
+    true = perturbed_plant(seed)
+    with tempfile.TemporaryDirectory() as tmp:
+        bag = Path(tmp) / 'bag'
+        sets = [f'plant.sample_rate={rate}', 'plant.counts_per_rev=4000',
+                'plant.angle_noise_std=0.001', 'plant.velocity_from_angles=true',
+                'plant.velocity_cutoff_hz=30.0', f'plant.seed={seed}',
+                *(f'plant.{k}={v!r}' for k, v in true.as_dict().items())]
+        cmd = [sys.executable, '-m', 'rip_bringup.cli', 'launch', 'sim', '--experiment', 'ident',
+               '--lockstep', '--record', str(bag)]
+        for s in sets:
+            cmd += ['--set', s]
+        start = time.perf_counter()
+        launch = subprocess.run(cmd, capture_output=True, text=True, timeout=900)
+        t_exp = time.perf_counter() - start
+        if launch.returncode != 0:
+            raise SystemExit(f'launch failed ({launch.returncode}): {launch.stderr[-2000:]}')
+        start = time.perf_counter()
+        fit = subprocess.run([sys.executable, '-m', 'rip_bringup.cli', 'ident', 'fit', str(bag),
+                              '--json', '--out', str(Path(tmp) / 'my_rig.yaml')],
+                             capture_output=True, text=True, timeout=300)
+        t_fit = time.perf_counter() - start
+        if fit.returncode != 0:
+            raise SystemExit(f'fit failed: {fit.stderr}')
+        result = json.loads(fit.stdout.strip().splitlines()[-1])
+    truth = true.as_dict()
+    return {'rate_hz': rate, 'experiment_wall_s': round(t_exp, 1), 'fit_wall_s': round(t_fit, 1),
+            'total_wall_s': round(t_exp + t_fit, 1),
+            'rel_error_pct': {n: round(100 * (result[n] - truth[n]) / truth[n], 3) for n in NAMES},
+            'validation_rms_rad': result['validation_rms_rad']}
+
+
+def sweep(rate: float, seeds: int) -> dict:
+    start = time.perf_counter()
+    rows = [run_trial(s, rate) for s in range(seeds)]
+    wall = time.perf_counter() - start
+    worst = {n: round(100 * max(abs(r['rel_error'][n]) for r in rows), 3) for n in NAMES}
+    inside = sum(sum(r['inside'].values()) for r in rows) / (7 * len(rows))
+    val = {k: round(max(r['validation_rms_rad'][k] for r in rows), 4) for k in ('arm', 'pendulum')}
+    ok = (all(worst[n] <= 3.0 for n in NAMES[:5]) and all(worst[n] <= 20.0 for n in NAMES[5:])
+          and inside >= 0.9 and max(val.values()) <= 0.05)
+    return {'rate_hz': rate, 'seeds': seeds, 'worst_rel_error_pct': worst,
+            'coverage': round(inside, 3), 'worst_validation_rms_rad': val,
+            'wall_per_trial_s': round(wall / seeds, 2), 'floors_met': ok}
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument('--seeds', type=int, default=20)
+    ap.add_argument('--rate', type=float, default=250.0, help='graph run sampling rate [Hz]')
+    ap.add_argument('--no-graph', action='store_true')
+    args = ap.parse_args()
+    out = {}
+    if not args.no_graph:
+        g = graph_run(args.rate, seed=101)
+        print(f'graph, lock-step at {g["rate_hz"]:g} Hz: experiment {g["experiment_wall_s"]} s '
+              f'+ fit {g["fit_wall_s"]} s = {g["total_wall_s"]} s wall (floor 120 s)')
+        print(f'  errors %: {g["rel_error_pct"]}; twin rms {g["validation_rms_rad"]}')
+        out['graph'] = g
+    for rate in (100.0, 1000.0):
+        s = sweep(rate, args.seeds)
+        print(f'headless {rate:g} Hz, {s["seeds"]} seeded plants: worst |error| % '
+              f'{s["worst_rel_error_pct"]}, coverage {s["coverage"]:.3f}, worst twin rms '
+              f'{s["worst_validation_rms_rad"]}, {s["wall_per_trial_s"]} s per trial, '
+              f'floors {"met" if s["floors_met"] else "NOT met"}')
+        out[f'headless_{int(rate)}hz'] = s
+    print(json.dumps(out))
+
+
+if __name__ == '__main__':
+    main()
