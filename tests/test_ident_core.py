@@ -175,3 +175,22 @@ def test_an_outlier_burst_does_not_move_the_fit():
     for n in ('P1', 'P3', 'P4', 'P5'):   # pruned: close to the clean fit, closer than unpruned
         assert res.P[n] == pytest.approx(clean.P[n], rel=0.01), n
         assert abs(res.P[n] - clean.P[n]) < abs(plain.P[n] - clean.P[n]), n
+
+
+def test_params_file_sets_plant_and_model_on_top_of_a_base(tmp_path):
+    import yaml
+    from rip_ident.fit import FitResult
+    from rip_ident.paramfile import load_base, write_params
+    values = {n: v * 1.1 for n, v in PlantParams().as_dict().items()}
+    result = FitResult(values, {n: 0.01 * v for n, v in values.items()},
+                       {'arm': 0.01, 'pendulum': 0.001}, 100, 0, ['bags/a', 'bags/b'])
+    base = load_base('src/rip_bringup/params/rig.yaml')
+    path = write_params(tmp_path / 'my_rig.yaml', result, base)
+    text = path.read_text()
+    doc = yaml.safe_load(text)
+    assert doc['/rip/driver'] == base['/rip/driver']                       # the base kept
+    assert doc['/rip/controller']['ros__parameters']['k3'] == base['/rip/controller']['ros__parameters']['k3']
+    assert doc['/rip/controller']['ros__parameters']['model'] == values
+    assert doc['/rip/plant']['ros__parameters'] == values
+    assert 'bags/a, bags/b' in text.splitlines()[1] and text.startswith('# Identified')
+    assert [p.name for p in tmp_path.iterdir()] == ['my_rig.yaml']          # no temporary left

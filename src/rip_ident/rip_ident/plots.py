@@ -4,8 +4,6 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import numpy as np
-
 
 def plot_validation(result, out_dir: str | Path) -> list[Path]:
     """validation_<i>.png per validated recording: q1, q2 recorded vs simulated, torque."""
@@ -38,7 +36,3 @@ def plot_validation(result, out_dir: str | Path) -> list[Path]:
         plt.close(fig)
         written.append(path)
     return written
-
-
-def rms(x) -> float:
-    return float(np.sqrt(np.mean(np.square(x))))

@@ -8,15 +8,14 @@ then differentiated by fourth-order central differences:
     x'   = (x_f[k-2] - 8 x_f[k-1] + 8 x_f[k+1] - x_f[k+2]) / (12 T)
     x''  = (-x_f[k-2] + 16 x_f[k-1] - 30 x_f[k] + 16 x_f[k+1] - x_f[k+2]) / (12 T^2)
 
-The same h is applied to the torque, so that every term of the regressor identity
-Y(q, q', q'') P = u sees (to first order) the same filter: the filter's gain in the
-passband cancels out of the least squares. The first and last `margin` samples, where the
-filter runs off the record, are dropped.
+rip_ident.fit uses two such filters: a light one (wide band) before differentiating, and
+the fit's low-pass (DEFAULT_CUTOFF_HZ) applied afterwards to every column of the regressor
+and to the torque alike - the identity Y(q, q', q'') P = u is linear in P, so it survives
+that second filter exactly. The first and last `margin` samples, where a filter runs off
+the record, are dropped.
 """
 
 from __future__ import annotations
-
-import math
 
 import numpy as np
 
@@ -78,45 +77,3 @@ def torque_at_samples(effort) -> np.ndarray:
     out = e.copy()
     out[:-1] = 0.5 * (e[:-1] + e[1:])
     return out
-
-
-def is_uniform(stamps_s, tolerance: float = 1e-3) -> bool:
-    """Whether the sample times are evenly spaced to `tolerance` of a period."""
-    t = np.asarray(stamps_s, dtype=float)
-    if len(t) < 3:
-        return False
-    dt = np.diff(t)
-    period = float(np.median(dt))
-    return period > 0.0 and math.isfinite(period) and bool(
-        np.all(np.abs(dt - period) <= tolerance * period))
-
-
-SIGNAL_OVER_NOISE = 1e3    # PSD ratio that counts as motion rather than noise (30 dB)
-CUTOFF_RANGE_HZ = (6.0, 40.0)
-
-
-def choose_cutoff(signals, sample_period: float, segment_s: float = 4.0) -> float:
-    """A cut-off [Hz] from the recording itself: 1.3 x the highest frequency where the
-    angles' averaged periodogram stands SIGNAL_OVER_NOISE above the noise floor (its median
-    above 0.6 x Nyquist, where no motion is), within CUTOFF_RANGE_HZ and 0.4 x the sampling
-    rate. A plant with fast modes (a nearly singular mass matrix) gets a wider band, a slow
-    one keeps the noise out."""
-    fs = 1.0 / sample_period
-    n = max(64, int(segment_s * fs))
-    best = CUTOFF_RANGE_HZ[0] / 1.3
-    for x in signals:
-        x = np.asarray(x, dtype=float)
-        if len(x) < 2 * n:
-            continue
-        window = np.hanning(n)
-        starts = range(0, len(x) - n + 1, n // 2)
-        psd = np.mean([np.abs(np.fft.rfft((x[s:s + n] - x[s:s + n].mean()) * window)) ** 2
-                       for s in starts], axis=0)
-        f = np.fft.rfftfreq(n, sample_period)
-        kernel = np.ones(9) / 9.0
-        psd = np.convolve(psd, kernel, mode='same')
-        floor = float(np.median(psd[f > 0.3 * fs]))
-        above = np.flatnonzero((psd > SIGNAL_OVER_NOISE * floor) & (f > 0.5))
-        if len(above) and floor > 0.0:
-            best = max(best, float(f[above[-1]]))
-    return float(min(max(1.3 * best, CUTOFF_RANGE_HZ[0]), CUTOFF_RANGE_HZ[1], 0.4 * fs))

@@ -43,7 +43,7 @@ MODE = 'controller/mode'
 DRIVER_FAULT = 'driver/fault'
 DRIVER_RESET = 'driver/reset'    # service std_srvs/Trigger: clear the driver's latched fault
 CLOCK = '/clock'
-# rip_ident's experiment node: std_msgs/String, latched (depth PHASE_HISTORY), one message per
+# rip_ident's experiment node; ident/phase: std_msgs/String (qos.EVENTS_LATCHED_QOS), one per
 # phase change: '<phase> <stamp ns of the sample where it begins>'
 IDENT_EXPERIMENT_NODE = 'experiment'   # rip_ident/ident_experiment
 IDENT_PHASE = 'ident/phase'
