@@ -52,6 +52,11 @@ CLOCK = '/clock'
 # never a ROS topic. Its other channels carry the ROS topics' own names and fields.
 LIVE_SCENE = 'live/scene'
 
+# rip_ident's experiment node; ident/phase: std_msgs/String (qos.EVENTS_LATCHED_QOS), one per
+# phase change: '<phase> <stamp ns of the sample where it begins>'
+IDENT_EXPERIMENT_NODE = 'experiment'   # rip_ident/ident_experiment
+IDENT_PHASE = 'ident/phase'
+
 # Services of the controller node, each a std_srvs/Trigger.
 CONTROLLER_RESET = 'controller/reset'   # weights back to W0 and re-arm: any mode (SAFE too) -> IDLE
 CONTROLLER_START = 'controller/start'   # IDLE -> SWING_UP, for autostart:=false
