@@ -8,13 +8,16 @@ METRIC_TOLERANCE (relative; measured: equal to the last digit); the bag's torque
 applied one (effort, one sample behind the command) and its mode the latest received before
 the sample (one or a few samples behind: the latched mode message takes its own path to
 the recorder), so rms_u agrees to 1e-2 relative, swing_up_time to MODE_LAG_S.
-The rerun must reproduce every recorded command to ROUND_OFF; this needs a bag without losses (the recorder's rip_recording says so), as in tests/test_bag_graph.py.
+The plant starts only when the recorder has matched every loop topic, so the bag is complete
+from t = 0 (no flaky coverage); the rerun pairs commands through the applied torque in the
+next sample (effort) and must reproduce every one to ROUND_OFF.
 """
 
 import csv
 import dataclasses
 import json
 import shutil
+from collections import defaultdict
 
 import numpy as np
 import pytest
@@ -24,7 +27,11 @@ from graph_helpers import RIP
 from rip_analysis.metrics import run_metrics
 from rip_bag.analysis import (events, latest_index, paired_index, read_recording,
                               series)
+from rip_bag import layout, msgdef
+from rip_bag.bag_metadata import Topic
 from rip_bag.reader import BagReader
+from rip_bag.writer import BagWriter
+from rip_msgs import names
 from rip_bag.rerun import ROUND_OFF, rerun
 from rip_controller.closed_loop import ClosedLoopSetup, run_closed_loop
 from rosgraph import NodeProcess
@@ -73,9 +80,10 @@ def test_analyze_agrees_with_the_headless_run(run):
     assert got['u_max_Nm'] == 1.0 and 0.0 < got['saturation_fraction'] < 1.0
     timing = got['loop_timing']
     assert timing['period_p50_s'] == pytest.approx(0.001)
-    if _lost(bag) == 0:
-        assert timing['samples'] == 8000 and timing['gaps'] == 0
-        assert timing['command_coverage'] == 1.0
+    # the plant started only when the recorder had matched every loop topic: nothing missed
+    assert timing['samples'] == 8000 and timing['gaps'] == 0
+    assert timing['command_coverage'] == 1.0
+    assert got['recording'] == {'complete': True, 'problems': []}
 
 
 def test_analyze_writes_figures_and_one_csv_per_topic(run, tmp_path):
@@ -101,10 +109,9 @@ def test_rerun_reproduces_the_recorded_commands(run):
     result = rip('bag', 'rerun', str(bag))
     assert result.returncode == 0 and 'reproduced within round-off' in result.stdout
     got = _json('rerun', str(bag), '--json')
-    # the answer to the very last sample may miss the recording when the set stops; a
-    # lock-step resend answered twice makes the pairing go by receive time
-    assert got['samples'] == 8000 and got['compared'] >= 7998
-    assert got['pairing'] in ('index', 'log_time')
+    # paired through the applied torque in the next sample: every sample but the last
+    assert got['samples'] == 8000 and got['compared'] == got['expected'] == 7999
+    assert got['pairing'] == 'effort' and got['reproduced'] is True
     assert got['max_abs_diff_Nm'] < ROUND_OFF and got['differing'] == 0
     assert got['same_transitions'] and got['mode_agreement'] >= MODE_AGREEMENT
 
@@ -112,10 +119,77 @@ def test_rerun_reproduces_the_recorded_commands(run):
 def test_rerun_with_other_gains_reports_differences(run):
     bag, _ = run
     result = rip('bag', 'rerun', str(bag), '--set', 'k3=30')
-    assert result.returncode == 0 and 'NOT reproduced' in result.stdout
-    got = _json('rerun', str(bag), '--set', 'k3=30', '--json')
+    assert result.returncode == 1 and 'NOT reproduced' in result.stdout
+    got = json.loads(rip('bag', 'rerun', str(bag), '--set', 'k3=30', '--json').stdout)
     assert got['differing'] > 100 and got['max_abs_diff_Nm'] > 1e-3
     assert got['overrides'] == {'k3': 30}
+
+
+def test_rerun_does_not_depend_on_the_recorded_commands_or_their_order(run):
+    bag, _ = run
+    with BagReader(bag) as reader:
+        rec = read_recording(reader)
+    assert rerun(rec).reproduced
+    # no torque_cmd at all, or in a scrambled receive order: the same verdict
+    none = dataclasses.replace(rec, command_log_ns=rec.command_log_ns[:0],
+                               command=rec.command[:0])
+    scrambled = dataclasses.replace(rec, command_log_ns=rec.command_log_ns[::-1].copy())
+    for variant in (none, scrambled):
+        result = rerun(variant)
+        assert result.reproduced and result.pairing == 'effort' and result.compared == 7999
+
+
+def test_rerun_of_a_recording_with_samples_missing_is_not_reproduced(run):
+    bag, _ = run
+    with BagReader(bag) as reader:
+        rec = read_recording(reader)
+    keep = np.ones(len(rec.stamp_ns), dtype=bool)
+    keep[[100, 4000]] = False
+    cut = dataclasses.replace(rec, sample_log_ns=rec.sample_log_ns[keep],
+                              stamp_ns=rec.stamp_ns[keep], state=rec.state[keep],
+                              effort=rec.effort[keep])
+    result = rerun(cut)
+    assert not result.reproduced and result.compared < result.expected == 7997
+    assert 'misses data' in result.format()
+
+
+def _copy_bag(src, dst, drop):
+    """A copy of bag `src` at `dst` without the messages for which drop(topic, k) is true
+    (k counts from 0 per topic); metadata records copied."""
+    counts = defaultdict(int)
+    with BagReader(src) as reader, BagWriter(layout.new_bag(dst)) as out:
+        channels = {name: out.add_topic(Topic(name, t.type, t.offered_qos, t.type_hash),
+                                        msgdef.message_definition(t.type))
+                    for name, t in reader.topics.items()}
+        for m in reader.raw():
+            k = counts[m.topic]
+            counts[m.topic] += 1
+            if not drop(m.topic, k):
+                out.write(channels[m.topic], m.data, m.log_time, m.publish_time, m.sequence)
+        for name, data in reader.metadata():
+            out.add_metadata(name, data)
+
+
+def test_a_recording_that_misses_data_says_so(run, tmp_path):
+    bag, _ = run
+    js, cmd = names.qualified(names.JOINT_STATES), names.qualified(names.TORQUE_CMD)
+    _copy_bag(bag, tmp_path / 'holes',
+              lambda topic, k: (topic == cmd and k < 50) or (topic == js and k in (10, 11)))
+    info = rip('bag', 'info', str(tmp_path / 'holes'))
+    assert info.returncode == 0, info.stderr
+    assert 'INCOMPLETE' in info.stdout
+    assert f'{cmd}: the first 50 messages were published before' in info.stdout
+    assert f'{js}: 2 messages missing' in info.stdout
+    analyzed = rip('bag', 'analyze', str(tmp_path / 'holes'), '--json')
+    problems = json.loads(analyzed.stdout)['recording']['problems']
+    assert 'misses data' in analyzed.stderr
+    assert any('2 samples missing (gaps in the stamps)' in p for p in problems)
+    assert any('torque_cmd: 7950 commands recorded for 7998 samples' in p for p in problems)
+    rerun_result = rip('bag', 'rerun', str(tmp_path / 'holes'))
+    assert rerun_result.returncode == 1 and 'NOT reproduced' in rerun_result.stdout
+    # the untouched copy is complete
+    _copy_bag(bag, tmp_path / 'whole', lambda topic, k: False)
+    assert 'complete:   yes' in rip('bag', 'info', str(tmp_path / 'whole')).stdout
 
 
 def test_rerun_refuses_bad_gains_in_one_line():

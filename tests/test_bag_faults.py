@@ -54,12 +54,12 @@ def test_killed_recording_is_recovered_up_to_a_second_before_the_kill(tmp_path):
 def test_a_frozen_recorder_counts_every_message_it_lost(tmp_path):
     bag = tmp_path / 'frozen'
     recorder = start_recorder(bag, tmp_path)
-    graph = start_fake_graph(tmp_path, '--count', '3000', '--ack-timeout', '5')
+    graph = start_fake_graph(tmp_path, '--count', '3000', '--ack-timeout', '5', '--depth', '100')
     try:
         start_ns = wait_event(graph, 'start', 60)['start_ns']
         time.sleep(max(0.0, (start_ns - time.time_ns()) / 1e9 + 0.8))
         stop_ns = time.time_ns()
-        recorder.send(signal.SIGSTOP)       # the publishers' 10-sample queues (rip_msgs) overflow
+        recorder.send(signal.SIGSTOP)       # the publishers' 100-sample queues overflow
         time.sleep(1.0)
         recorder.send(signal.SIGCONT)
         published = wait_event(graph, 'done', 30)

@@ -7,6 +7,7 @@ the recorder and `rip bag play` run as separate processes, as a user starts them
 
 import json
 import signal
+import time
 from collections import defaultdict
 
 import pytest
@@ -20,7 +21,7 @@ from bag_checks import (mcap_ros2_decoded, rip, rosbags_decoded, start_fake_grap
                         start_recorder, three_reader_counts, wait_event)
 from rip_bag.reader import BagReader
 from rip_msgs import names
-from rosgraph import Probe, wait_until
+from rosgraph import NodeProcess, Probe, wait_until
 
 COUNT = 1500           # samples per loop topic, at 1 kHz
 DECIMATE = 10          # diagnostics and disturbance at 100 Hz
@@ -168,3 +169,27 @@ def test_play_selected_topics_from_an_offset_faster_with_clock(live):
     bag_times = [t.clock.sec * 10**9 + t.clock.nanosec for _, t in ticks]
     assert len(bag_times) >= 5 and bag_times == sorted(bag_times)
     assert expected[0] <= bag_times[0] and bag_times[-1] <= expected[-1] + 100_000_000
+
+
+def test_subscribe_last_waits_until_the_required_topics_have_matched(tmp_path):
+    """The lock-step start gate: the recorder takes joint_states only after torque_cmd."""
+    from std_msgs.msg import Float64
+    probe = Probe('gate')
+    recorder = NodeProcess.python_module(
+        'rip_bag.recorder_node', '-o', str(tmp_path / 'gated'), '--subscribe-last',
+        names.JOINT_STATES, '--require', names.TORQUE_CMD, log_dir=tmp_path, name='recorder')
+    try:
+        states = probe.publisher(JointState, names.qualified(names.JOINT_STATES), PROBE_QOS)
+        other = probe.publisher(Float64, names.qualified(names.DISTURBANCE), PROBE_QOS)
+        assert wait_until(lambda: other.get_subscription_count() == 1, 20), recorder.stderr
+        time.sleep(1.0)                             # ten graph scans of the recorder
+        assert states.get_subscription_count() == 0
+        command = probe.publisher(Float64, names.qualified(names.TORQUE_CMD), PROBE_QOS)
+        assert wait_until(lambda: states.get_subscription_count() == 1, 10), recorder.stderr
+        assert command.get_subscription_count() == 1
+        recorder.send(signal.SIGINT)
+        assert recorder.wait(20) == 0, recorder.stderr
+        assert '1 required topics matched; subscribing /rip/joint_states' in recorder.stderr
+    finally:
+        recorder.stop()
+        probe.close()

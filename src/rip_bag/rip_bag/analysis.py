@@ -11,7 +11,8 @@ earlier one - a lock-step resend - is dropped, as the controller node ignores it
              within MATCH_TOLERANCE_NS of the stamp; otherwise, and for a stamp without a
              point, the latest reference by log time at the sample's log time (0 before the
              first) - the controller node's own rules
-  mode       the latest controller/mode by log time at the sample's log time (IDLE before)
+  mode       the mode after the controller's step on the sample (mode_after_samples:
+             exact in lock-step, else the latest mode received before the next sample)
   y .. Wg_norm   the latest diagnostic by log time, NaN before the first
 
 Events: parameter changes from /parameter_events (changed and new parameters), labelled
@@ -36,6 +37,7 @@ REFERENCE = names.qualified(names.REFERENCE)
 MODE = names.qualified(names.MODE)
 DIAGNOSTIC_TOPICS = {names.qualified(names.diagnostic_topic(d)): d for d in names.DIAGNOSTICS}
 CONTROLLER = f'{names.NAMESPACE}/{names.CONTROLLER_NODE}'
+PLANT = f'{names.NAMESPACE}/{names.PLANT_NODE}'
 LOOP_TOPICS = (JOINT_STATES, TORQUE_CMD, REFERENCE, MODE, names.PARAMETER_EVENTS,
                *DIAGNOSTIC_TOPICS)
 MATCH_TOLERANCE_NS = 1000   # as rip_controller.controller_node: a point within 1 us is paired
@@ -68,6 +70,13 @@ class Recording:
     changes: list[ParameterChange]
     params: dict[str, tuple[int, dict[str, object]]]        # node: (record time ns, flat)
     resent: int = 0                # joint_states dropped: stamp not newer than an earlier one
+    command_publish_ns: np.ndarray | None = None   # source timestamps of torque_cmd, mode
+    mode_publish_ns: np.ndarray | None = None
+
+    @property
+    def lockstep(self) -> bool:
+        """Whether the plant ran in lock-step (one sample per command, stamps k T from 0)."""
+        return bool(self.params.get(PLANT, (0, {}))[1].get('lockstep', False))
 
     @property
     def paired(self) -> bool:
@@ -101,7 +110,8 @@ def read_recording(bag, progress=None, on_message=None) -> Recording:
     js, refs, cmds, modes, changes = [], [], [], [], []
     diags = {d: [] for d in names.DIAGNOSTICS}
     topics = None if on_message is not None else [t for t in LOOP_TOPICS if t in bag.topics]
-    for topic, log_ns, msg in bag.messages(topics, progress=progress):
+    for raw, msg in bag.decoded(topics, progress=progress):
+        topic, log_ns = raw.topic, raw.log_time
         if on_message is not None:
             on_message(topic, log_ns, msg)
         if topic == JOINT_STATES:
@@ -110,9 +120,9 @@ def read_recording(bag, progress=None, on_message=None) -> Recording:
         elif topic == REFERENCE:
             refs.append((log_ns, reference_time_ns(msg), *reference_to_tuple(msg)))
         elif topic == TORQUE_CMD:
-            cmds.append((log_ns, msg.data))
+            cmds.append((log_ns, msg.data, raw.publish_time))
         elif topic == MODE:
-            modes.append((log_ns, msg.data))
+            modes.append((log_ns, msg.data, raw.publish_time))
         elif topic in DIAGNOSTIC_TOPICS:
             diags[DIAGNOSTIC_TOPICS[topic]].append((log_ns, msg.data))
         elif topic == names.PARAMETER_EVENTS:
@@ -131,12 +141,13 @@ def read_recording(bag, progress=None, on_message=None) -> Recording:
     newer[1:] = stamps[1:] > np.maximum.accumulate(stamps)[:-1]
     js, j = [row for row, keep in zip(js, newer) if keep], j[newer]
     r = np.array(refs, dtype=float).reshape(-1, 5)
-    c = np.array(cmds, dtype=float).reshape(-1, 2)
+    c = np.array([row[:2] for row in cmds], dtype=float).reshape(-1, 2)
     return Recording(
         _ints(js, 0), _ints(js, 1), j[:, 2:6], j[:, 6], _ints(refs, 0), _ints(refs, 1),
-        r[:, 2:5], _ints(cmds, 0), c[:, 1], _ints(modes, 0), [m for _, m in modes],
+        r[:, 2:5], _ints(cmds, 0), c[:, 1], _ints(modes, 0), [m for _, m, _ in modes],
         {d: (_ints(rows, 0), np.array([v for _, v in rows], dtype=float))
-         for d, rows in diags.items()}, changes, params, int(np.sum(~newer)))
+         for d, rows in diags.items()}, changes, params, int(np.sum(~newer)),
+        _ints(cmds, 2), _ints(modes, 2))
 
 
 def _ints(rows: list[tuple], column: int) -> np.ndarray:
@@ -184,6 +195,30 @@ def mode_indices(rec: Recording, at_ns: np.ndarray) -> np.ndarray:
     return _latest(codes, rec.mode_log_ns, at_ns, 0.0)
 
 
+def mode_after_samples(rec: Recording) -> np.ndarray:
+    """Index into names.MODES of the controller's mode after its step on each sample.
+
+    Lock-step with one recorded command per sample (the k-th answers sample k): the
+    controller steps one sample at a time and publishes a changed mode right after that
+    sample's command, so the mode after sample k is the latest mode message published
+    (source timestamp, one clock: the controller's) before the command for sample k + 1;
+    the latest of all after the last sample. Exact, whatever order the recorder received
+    the topics in. Otherwise: the latest mode received before the next sample (log time;
+    one or a few samples late)."""
+    n = len(rec.stamp_ns)
+    codes = np.array([names.MODES.index(m) for m in rec.mode], dtype=float)
+    one_per_sample = (rec.command_publish_ns is not None and len(rec.command) in (n, n - 1)
+                      and rec.mode_publish_ns is not None)
+    if rec.lockstep and n and one_per_sample:
+        bound = np.append(rec.command_publish_ns[1:n], np.iinfo(np.int64).max)
+        if len(bound) < n:
+            bound = np.append(bound, np.iinfo(np.int64).max)
+        index = np.searchsorted(rec.mode_publish_ns, bound, side='left') - 1
+        return np.where(index >= 0, codes[np.clip(index, 0, None)] if len(codes) else 0.0, 0.0)
+    after = np.append(rec.sample_log_ns[1:], np.iinfo(np.int64).max)
+    return mode_indices(rec, after)
+
+
 def series(rec: Recording) -> dict[str, np.ndarray]:
     """The SERIES_FIELDS series of the run (rip_controller.closed_loop), one row per sample."""
     ref = reference_indices(rec)
@@ -192,7 +227,7 @@ def series(rec: Recording) -> dict[str, np.ndarray]:
     out = {'time': (rec.stamp_ns - (rec.stamp_ns[0] if len(rec.stamp_ns) else 0)) / 1e9}
     for i, name in enumerate(('q1', 'q2', 'dq1', 'dq2')):
         out[name] = rec.state[:, i]
-    out.update(q_d=q_d, torque=rec.effort, mode=mode_indices(rec, rec.sample_log_ns))
+    out.update(q_d=q_d, torque=rec.effort, mode=mode_after_samples(rec))
     for name, (log_ns, values) in rec.diagnostics.items():
         out[name] = _latest(values, log_ns, rec.sample_log_ns, np.nan)
     return out
@@ -219,6 +254,25 @@ def loop_timing(rec: Recording) -> dict:
                    period_max_s=float(period.max()), jitter_s=float(period.std()),
                    gaps=int(np.sum(period > GAP_FACTOR * p50)))
     return out
+
+
+def recording_problems(rec: Recording) -> list[str]:
+    """What the loop topics show missing (rip_bag.completeness covers the sequence numbers):
+    in lock-step, samples missing from the stamps (sample 0 at t = 0, one every period);
+    any set-up, samples without a recorded command (the last one may miss its answer)."""
+    problems = []
+    n = len(rec.stamp_ns)
+    if rec.lockstep and n:
+        period = int(np.median(np.diff(rec.stamp_ns))) if n > 1 else 0
+        if rec.stamp_ns[0] != 0:
+            problems.append(f'joint_states: the first sample is at t = {rec.stamp_ns[0] / 1e9:g} '
+                            's, not at the lock-step start t = 0')
+        if period and (rec.stamp_ns[-1] - rec.stamp_ns[0]) // period + 1 > n:
+            problems.append(f'joint_states: {(rec.stamp_ns[-1] - rec.stamp_ns[0]) // period + 1 - n}'
+                            ' samples missing (gaps in the stamps)')
+    if n and len(rec.command) < n - 1:
+        problems.append(f'torque_cmd: {len(rec.command)} commands recorded for {n} samples')
+    return problems
 
 
 def u_max(rec: Recording) -> float:

@@ -46,14 +46,16 @@ class Capture:
         self._wait_set = None
         self._last_wake = 0
 
-    def add(self, topic: str, msg_class: type, qos_profile, sink: Sink) -> None:
-        """Subscribe to absolute `topic` with `qos_profile`; sink(cdr_bytes, info) per message."""
+    def add(self, topic: str, msg_class: type, qos_profile, sink: Sink):
+        """Subscribe to absolute `topic` with `qos_profile`; sink(cdr_bytes, info) per message.
+        Returns the subscription handle (its get_publisher_count() is the matched count)."""
         check_is_valid_msg_type(msg_class)   # loads the type support, as create_subscription does
         with self._node.handle:
             handle = _rclpy.Subscription(self._node.handle, msg_class, topic,
                                          qos_profile.get_c_qos_profile())
         self._entries.append((handle, msg_class, sink))
         self._wait_set = None
+        return handle
 
     def poll(self, timeout_ns: int) -> None:
         """Wait up to timeout_ns for messages, then hand every queued one to its sink."""

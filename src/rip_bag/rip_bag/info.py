@@ -4,8 +4,9 @@ Reports duration, start and end (local time and ns since the Unix epoch), file s
 topic its type, message count, mean rate in Hz - (count - 1) over the topic's first-to-last
 span, or count over the bag's duration when its messages came in a burst shorter than half
 the bag (latched or replayed samples) - and the QoS its publishers offered; plus the run
-facts of the 'rip_run' record when present. A truncated file (recorder killed) raises
-TruncatedBagError stating what `rip bag recover` would keep.
+facts of the 'rip_run' record when present, and whether the recording misses data
+(rip_bag.completeness: late start, sequence gaps, the recorder's loss report). A truncated
+file (recorder killed) raises TruncatedBagError stating what `rip bag recover` would keep.
 """
 
 from __future__ import annotations
@@ -18,6 +19,7 @@ from mcap.records import Message
 
 from rip_bag import layout, qos
 from rip_bag.bag_metadata import Topic
+from rip_bag.completeness import Completeness, check
 from rip_bag.errors import TruncatedBagError
 from rip_bag.reader import BagReader
 from rip_bag.runinfo import RUN_RECORD
@@ -35,6 +37,7 @@ class BagInfo:
     rates_hz: dict[str, float]
     run: dict[str, str] = field(default_factory=dict)
     has_metadata_yaml: bool = True
+    completeness: Completeness | None = None
 
     @property
     def duration_s(self) -> float:
@@ -53,7 +56,7 @@ def bag_info(path: str | Path) -> BagInfo:
         topics = sorted(reader.topics.values(), key=lambda t: t.name)
         return BagInfo(paths.mcap, reader.file_size, reader.start_ns, reader.end_ns,
                        reader.message_count, topics, {t.name: _rate(reader, t) for t in topics},
-                       runs[0] if runs else {}, paths.metadata.is_file())
+                       runs[0] if runs else {}, paths.metadata.is_file(), check(reader))
 
 
 def _rate(reader: BagReader, topic: Topic) -> float:
@@ -113,4 +116,6 @@ def format_info(info: BagInfo) -> str:
         lines.append(f'  {t.name:<{width_name}}  {t.type:<{width_type}}  '
                      f'{t.message_count:>8} msgs  {info.rates_hz[t.name]:>8.1f} Hz  '
                      f'{qos.summary(t.offered_qos)}')
+    if info.completeness is not None:
+        lines.append(info.completeness.format())
     return '\n'.join(lines)

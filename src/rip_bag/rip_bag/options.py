@@ -45,6 +45,12 @@ def add_record_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument('--late-ms', type=positive_float, default=DEFAULT_LATE_MS, metavar='MS',
                         help='count a message as late when received more than MS after it '
                              f'was published (default {DEFAULT_LATE_MS:g})')
+    parser.add_argument('--subscribe-last', metavar='TOPIC',
+                        help='subscribe to TOPIC only once every --require topic is recorded '
+                             'and matched to a publisher (lock-step: the plant starts when its '
+                             'samples have this many matched readers, so nothing is missed)')
+    parser.add_argument('--require', nargs='+', default=[], metavar='TOPIC',
+                        help='topics that --subscribe-last waits for (relative names in /rip)')
 
 
 def add_play_arguments(parser: argparse.ArgumentParser) -> None:

@@ -29,10 +29,15 @@ class _Request:
 class ParameterFetcher:
     """Fetches parameters of named nodes; results as (node, {name: value} | None, error)."""
 
-    def __init__(self, node, timeout_s: float = 3.0) -> None:
+    def __init__(self, node, timeout_s: float = 10.0) -> None:
         self._node = node
         self._timeout_s = timeout_s
         self._pending: list[_Request] = []
+
+    @property
+    def busy(self) -> bool:
+        """Whether a request is still unfinished."""
+        return bool(self._pending)
 
     def request(self, target: str) -> None:
         """Start fetching the parameters of the node with full name `target`."""

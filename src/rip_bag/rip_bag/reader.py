@@ -52,6 +52,7 @@ class RawMessage(NamedTuple):
     log_time: int       # ns, receive time at the recorder
     publish_time: int   # ns, source timestamp of the publisher
     data: bytes         # CDR
+    sequence: int = 0   # the publisher's sequence number mod 2**32 (0 = not recorded)
 
 
 def open_indexed(mcap: Path, handle) -> SeekingReader:
@@ -162,7 +163,8 @@ class BagReader:
             for schema, channel, message in self._reader.iter_messages(
                     topics=sorted(selected), start_time=start_ns, log_time_order=True):
                 yield RawMessage(channel.topic, schema.name if schema else '',
-                                 message.log_time, message.publish_time, message.data)
+                                 message.log_time, message.publish_time, message.data,
+                                 message.sequence)
                 done += 1
                 if progress is not None and done % PROGRESS_EVERY == 0:
                     progress(done, total)
@@ -175,6 +177,12 @@ class BagReader:
     def messages(self, topics: Iterable[str] | None = None, start_ns: int | None = None,
                  progress: Progress | None = None) -> Iterator[tuple[str, int, object]]:
         """(topic, log_time_ns, ROS message) in log-time order."""
+        for raw, msg in self.decoded(topics, start_ns, progress):
+            yield raw.topic, raw.log_time, msg
+
+    def decoded(self, topics: Iterable[str] | None = None, start_ns: int | None = None,
+                progress: Progress | None = None) -> Iterator[tuple[RawMessage, object]]:
+        """(RawMessage, its ROS message) in log-time order."""
         from rclpy.serialization import deserialize_message
         for raw in self.raw(topics, start_ns, progress):
             cls = message_class(raw.type)
@@ -183,7 +191,7 @@ class BagReader:
             except Exception as exc:   # rclpy raises whatever its C layer reports
                 raise CorruptBagError(f'{self.paths.mcap}: a {raw.type} message on {raw.topic} '
                                       f'at {raw.log_time} ns does not decode ({exc})') from None
-            yield raw.topic, raw.log_time, msg
+            yield raw, msg
 
     def tuples(self, topics: Iterable[str] | None = None, start_ns: int | None = None,
                progress: Progress | None = None) -> Iterator[tuple[str, int, object]]:

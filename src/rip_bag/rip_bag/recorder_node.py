@@ -14,6 +14,21 @@ Per message (rip_bag.capture, raw bytes, no decoding): log_time = DDS receive ti
 publish_time = publisher's source timestamp, both ns since the Unix epoch; MCAP sequence =
 publication sequence number mod 2**32.
 
+Lock-step start (--subscribe-last T --require R ...): T is left unsubscribed until every
+topic of R is subscribed and its subscription has matched at least one publisher (the
+matched count, not the graph, which shows an endpoint before it has matched), and the
+parameters of every node seen so far are fetched (a node busy starting, e.g. compiling its
+kernels, answers late; the rerun needs the controller's values). The plant
+publishes sample 0 only when joint_states has as many matched readers as the launch
+started, so with T = joint_states the recorder holds every loop topic from t = 0.
+
+Lock-step pacing (with --subscribe-last): after each poll the recorder publishes on
+recorder/progress (std_msgs/Int64) the publication sequence number of the latest message of
+that topic it has taken. The lock-step plant runs as fast as the loop allows and holds its
+next sample while it is more than rip_sim.plant_node.PACE_WINDOW samples ahead of that, so a
+recorder slowed down by a busy machine slows the run instead of losing messages (DDS
+repairs a lost sample only from the writer's queue, and a stalled reader can fall behind it).
+
 Durability: every FLUSH_PERIOD_S the chunk in progress is closed and flushed to the OS, so a
 SIGKILL loses at most about FLUSH_PERIOD_S of data (`rip bag recover` repairs the file).
 
@@ -52,6 +67,7 @@ from rclpy.utilities import remove_ros_args
 from rip_bag import layout, msgdef, qos
 from rip_bag.bag_metadata import Topic
 from rip_bag.capture import Capture
+from rip_bag.completeness import RECORDING_RECORD
 from rip_bag.errors import BagError, SchemaNotFoundError, UnknownTypeError
 from rip_bag.layout import BagPaths
 from rip_bag.options import DEFAULT_LATE_MS, add_record_arguments
@@ -62,7 +78,6 @@ from rip_msgs import names
 
 FLUSH_PERIOD_S = 0.5       # chunk closed and flushed, parameters stored, losses reported
 SCAN_PERIOD_S = 0.1        # graph re-read for new topics and nodes
-RECORDING_RECORD = 'rip_recording'
 _NO_HASH = 'INVALID'       # str(TypeHash()) when the middleware reports none
 
 
@@ -113,7 +128,8 @@ class Recorder:
     """Subscribes to the wanted topics of the graph and writes them to `bag`; see module doc."""
 
     def __init__(self, node, bag: BagWriter, topics: list[str] | None,
-                 late_ms: float = DEFAULT_LATE_MS) -> None:
+                 late_ms: float = DEFAULT_LATE_MS, subscribe_last: str | None = None,
+                 require: list[str] | None = None) -> None:
         self.node = node
         self.bag = bag
         self.explicit = {names.qualified(t) for t in topics} if topics else None
@@ -125,12 +141,24 @@ class Recorder:
         self.skipped: set[str] = set()
         self.nodes_seen: set[str] = set()
         self.max_flush_ns = 0
+        self.last = names.qualified(subscribe_last) if subscribe_last else None
+        self.pace_topic = self.last
+        self.required = {names.qualified(t) for t in require or ()}
+        self.handles: dict[str, object] = {}
+        self.progress = None          # lock-step pacing: publisher of RECORDER_PROGRESS
+        self._progress_sent = 0
+        if self.last is not None:
+            from std_msgs.msg import Int64
+            from rip_msgs.qos import CONTROL_PUB_QOS
+            self.progress = node.create_publisher(Int64, names.RECORDER_PROGRESS,
+                                                  CONTROL_PUB_QOS)
+            self._progress_msg = Int64()
         bag.add_metadata(RUN_RECORD, run_record(time.time_ns()))
 
     def wanted(self, topic: str) -> bool:
         if self.explicit is not None:
             return topic in self.explicit
-        if topic_or_service_is_hidden(topic):
+        if topic_or_service_is_hidden(topic) or topic == names.qualified(names.RECORDER_PROGRESS):
             return False
         return (topic.startswith(names.NAMESPACE + '/')
                 or topic in (names.ROSOUT, names.PARAMETER_EVENTS))
@@ -152,6 +180,16 @@ class Recorder:
                 return
             wake = min(next_flush, next_scan, stop_at or next_scan)
             self.capture.poll(wake - time.monotonic_ns())
+            if self.progress is not None:
+                self.report_progress()
+
+    def report_progress(self) -> None:
+        """Lock-step pacing: tell the plant how far joint_states has been taken (its
+        publication sequence number), once per poll when it moved on."""
+        record = self.records.get(self.pace_topic)
+        if record is not None and record.last_seq != self._progress_sent:
+            self._progress_sent = self._progress_msg.data = record.last_seq
+            self.progress.publish(self._progress_msg)
 
     def flush(self) -> None:
         """Flush the bag, store fetched parameters, report new losses."""
@@ -161,9 +199,22 @@ class Recorder:
         self._store_params(self.params.poll())
         self.report()
 
+    def held(self, topic: str) -> bool:
+        """Whether `topic` is the --subscribe-last topic and a required one has not matched."""
+        if topic != self.last:
+            return False
+        if not self.params.busy and all(
+                t in self.handles and self.handles[t].get_publisher_count() > 0
+                for t in self.required):
+            self.log.info(f'{len(self.required)} required topics matched; subscribing {topic}')
+            self.last = None
+            return False
+        return True
+
     def rescan(self) -> None:
         for topic, types in self.node.get_topic_names_and_types():
-            if topic in self.records or topic in self.skipped or not self.wanted(topic):
+            if (topic in self.records or topic in self.skipped or not self.wanted(topic)
+                    or self.held(topic)):
                 continue
             if len(types) != 1:
                 self.log.warning(f'not recording {topic}: it has several types {types}')
@@ -199,7 +250,8 @@ class Recorder:
         record = TopicRecord(topic, channel, self.bag.write, qos.is_latched(offered),
                              self.late_ns, self.node.count_publishers)
         self.records[topic] = record
-        self.capture.add(topic, msg_class, qos.record_qos(offered), record.on_message)
+        self.handles[topic] = self.capture.add(topic, msg_class, qos.record_qos(offered),
+                                               record.on_message)
         self.log.info(f'recording {topic} [{type_name}] {qos.summary(offered)}')
 
     def _store_params(self, results) -> None:
@@ -292,7 +344,8 @@ class RecordingResult:
 
 def record(output: str | None = None, topics: list[str] | None = None,
            duration_s: float | None = None, late_ms: float = DEFAULT_LATE_MS,
-           ros_args: list[str] | None = None) -> RecordingResult:
+           ros_args: list[str] | None = None, subscribe_last: str | None = None,
+           require: list[str] | None = None) -> RecordingResult:
     """Record until SIGINT/SIGTERM or duration_s (module doc). BagError if the output cannot
     be created."""
     paths = layout.new_bag(output)
@@ -303,7 +356,7 @@ def record(output: str | None = None, topics: list[str] | None = None,
         services = _ServiceThread(node)
         with BagWriter(paths) as bag:
             node.get_logger().info(f'recording to {paths.directory}')
-            recorder = Recorder(node, bag, topics, late_ms)
+            recorder = Recorder(node, bag, topics, late_ms, subscribe_last, require)
             try:
                 recorder.run(duration_s)
             except (KeyboardInterrupt, ExternalShutdownException):
@@ -327,7 +380,8 @@ def main(argv: list[str] | None = None) -> int:
     add_record_arguments(parser)
     args = parser.parse_args(remove_ros_args(argv)[1:])
     try:
-        result = record(args.output, args.topics, args.duration, args.late_ms, ros_args=argv)
+        result = record(args.output, args.topics, args.duration, args.late_ms, ros_args=argv,
+                        subscribe_last=args.subscribe_last, require=args.require)
     except BagError as exc:
         print(f'recorder: error: {exc}', file=sys.stderr)
         return 2

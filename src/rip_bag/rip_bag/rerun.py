@@ -9,19 +9,26 @@ Steps the core (rip_controller.supervisor.Controller) exactly as the controller 
              t = stamp [s], dt = stamp difference [s] (0 for the first)
   reference  as rip_bag.analysis.reference_indices (paired by stamp under sim time,
              else the latest by log time; zero before the first)
-  modes      per sample: the rerun's mode after it against the latest recorded mode
-             received before the next sample (the mode message may arrive a sample or two
-             late: agreement just under 100 % is normal); and the whole transition sequence
+  modes      per sample: the rerun's mode after it against the recorded one
+             (rip_bag.analysis.mode_after_samples: exact in lock-step; otherwise the mode
+             message may arrive a sample or two late and agreement just under 100 % is
+             normal); and the whole transition sequence
   start      with autostart off, controller.start(t of the previous sample, 0 before any)
              before the first sample at which the recorded mode (latest by log time) has
              left IDLE
-Pairing of commands with samples: when there are as many torque_cmd as processed samples, or
-one fewer with none received after the last sample (its answer missed the recording when
-the set stopped), the
-node published one per sample in order ('index', always so in lock-step) and the k-th
-command answers the k-th sample; otherwise ('log_time') each sample is answered by the
-first command received after it and before the next sample, and unanswered samples are
-not compared.
+Pairing of commands with samples, never by the recorder's receive order across topics:
+  'effort'    lock-step bags (the plant's lockstep parameter): the plant reports the torque
+              it applied after sample k in effort[0] of sample k + 1, which is the answer to
+              sample k clamped to the plant's torque_limit; the rerun's command, clamped the
+              same way, is compared with it for every pair of consecutive samples (the last
+              sample's answer is in no sample). torque_cmd itself is not needed.
+  'index'     otherwise, when there are as many torque_cmd as processed samples, or one
+              fewer with none received after the last sample: the k-th command answers the
+              k-th sample (one per sample in order)
+  'log_time'  otherwise each sample is answered by the first command received after it and
+              before the next sample; unanswered samples are not compared
+Reproduced: every expected pair compared (effort: samples - 1, none missing from the stamps),
+none differs by more than ROUND_OFF, and the recorded mode transitions are the rerun's.
 """
 
 from __future__ import annotations
@@ -30,7 +37,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from rip_bag.analysis import CONTROLLER, Recording, mode_indices, reference_indices
+from rip_bag.analysis import (CONTROLLER, PLANT, Recording, mode_after_samples, mode_indices,
+                              reference_indices)
 from rip_msgs.names import MODES
 
 ROUND_OFF = 1e-9   # N m: commands closer than this count as equal
@@ -40,7 +48,8 @@ ROUND_OFF = 1e-9   # N m: commands closer than this count as equal
 class RerunResult:
     samples: int            # processed samples
     compared: int
-    pairing: str            # 'index' or 'log_time'
+    pairing: str            # 'effort', 'index' or 'log_time'
+    expected: int           # comparisons a complete recording gives
     max_abs_diff: float     # N m
     rms_diff: float         # N m
     differing: int          # |difference| > ROUND_OFF
@@ -50,21 +59,30 @@ class RerunResult:
 
     @property
     def reproduced(self) -> bool:
-        return self.compared > 0 and self.differing == 0
+        return (self.compared > 0 and self.compared == self.expected and self.differing == 0
+                and self.same_transitions)
 
     def as_dict(self) -> dict:
         return {'samples': self.samples, 'compared': self.compared, 'pairing': self.pairing,
+                'expected': self.expected,
                 'max_abs_diff_Nm': self.max_abs_diff, 'rms_diff_Nm': self.rms_diff,
                 'differing': self.differing, 'mode_agreement': self.mode_agreement,
                 'same_transitions': self.same_transitions,
                 'overrides': self.overrides, 'reproduced': self.reproduced}
 
     def format(self) -> str:
+        reasons = ([f'{self.differing} of {self.compared} commands differ by more than '
+                    f'{ROUND_OFF:g} N m'] if self.differing else [])
+        if self.compared < self.expected:
+            reasons.append(f'only {self.compared} of {self.expected} samples could be compared '
+                           '(the recording misses data)')
+        if not self.same_transitions:
+            reasons.append('the mode transitions differ')
         verdict = ('reproduced within round-off' if self.reproduced else
-                   f'NOT reproduced: {self.differing} of {self.compared} commands differ '
-                   f'by more than {ROUND_OFF:g} N m')
+                   'NOT reproduced: ' + '; '.join(reasons or ['nothing to compare']))
         return (f'samples processed  {self.samples}\n'
-                f'commands compared  {self.compared} (paired by {self.pairing})\n'
+                f'commands compared  {self.compared} of {self.expected} (paired by '
+                f'{self.pairing})\n'
                 f'max |difference|   {self.max_abs_diff:.3e} N m\n'
                 f'rms difference     {self.rms_diff:.3e} N m\n'
                 f'differing > {ROUND_OFF:g}  {self.differing}\n'
@@ -117,8 +135,17 @@ def _compare(rec: Recording, torque: np.ndarray, mode: np.ndarray, same_transiti
     samples = len(torque)
     last_unanswered = (len(rec.command) == samples - 1 and samples > 1
                        and rec.command_log_ns[-1] < rec.sample_log_ns[-1])
-    if len(rec.command) == samples or last_unanswered:
+    expected = samples
+    if rec.lockstep and samples > 1:
+        pairing, expected = 'effort', samples - 1
+        steps = np.diff(rec.stamp_ns)
+        answered = np.nonzero(steps == np.median(steps))[0]   # consecutive samples only
+        command = rec.effort[answered + 1]
+        limit = float(rec.params[PLANT][1].get('torque_limit', np.inf))
+        torque = np.clip(torque, -limit, limit)
+    elif len(rec.command) == samples or last_unanswered:
         pairing, answered, command = 'index', np.arange(len(rec.command)), rec.command
+        expected = len(rec.command)
     else:
         pairing = 'log_time'
         first = np.searchsorted(rec.command_log_ns, rec.sample_log_ns, side='right')
@@ -127,12 +154,10 @@ def _compare(rec: Recording, torque: np.ndarray, mode: np.ndarray, same_transiti
         ok[ok] = rec.command_log_ns[first[ok]] < following[ok]
         answered, command = np.nonzero(ok)[0], rec.command[first[ok]]
     diff = torque[answered] - command
-    # the recorded mode after sample k: the latest mode message before the next sample
-    after = np.append(rec.sample_log_ns[1:], np.iinfo(np.int64).max)
-    recorded_mode = mode_indices(rec, after[answered])
+    recorded_mode = mode_after_samples(rec)[answered]
     n = len(answered)
     return RerunResult(
-        samples=samples, compared=n, pairing=pairing,
+        samples=samples, compared=n, pairing=pairing, expected=expected,
         max_abs_diff=float(np.max(np.abs(diff))) if n else float('nan'),
         rms_diff=float(np.sqrt(np.mean(diff ** 2))) if n else float('nan'),
         differing=int(np.sum(np.abs(diff) > ROUND_OFF)),

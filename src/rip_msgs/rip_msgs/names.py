@@ -14,6 +14,7 @@ resolves to /rip/joint_states. SI units and REP-103 throughout.
 | controller/<d>   | std_msgs/Float64                      | diagnostics, see DIAGNOSTICS              |
 | driver/fault     | std_msgs/String (latched)             | '' when healthy, else the fault reason    |
 | /clock           | rosgraph_msgs/Clock                   | sample time, lock-step simulation only    |
+| recorder/progress| std_msgs/Int64                        | lock-step: joint_states taken (sequence)  |
 
 Services: controller/reset, controller/start and driver/reset (std_srvs/Trigger), see below.
 """
@@ -43,6 +44,9 @@ MODE = 'controller/mode'
 DRIVER_FAULT = 'driver/fault'
 DRIVER_RESET = 'driver/reset'    # service std_srvs/Trigger: clear the driver's latched fault
 CLOCK = '/clock'
+# std_msgs/Int64 from the recorder in lock-step: the publication sequence number of the
+# latest joint_states it has taken; the plant holds the next sample while it is too far ahead.
+RECORDER_PROGRESS = 'recorder/progress'
 
 # Services of the controller node, each a std_srvs/Trigger.
 CONTROLLER_RESET = 'controller/reset'   # weights back to W0 and re-arm: any mode (SAFE too) -> IDLE

@@ -3,8 +3,10 @@
 Control loop (joint_states, torque_cmd, reference, disturbance):
   RELIABLE - over loopback/shared memory a retransmission costs microseconds, and lock-step
   simulation must never lose the command that releases the next plant step.
-  Publishers keep the last 100 samples (100 ms at 1 kHz) so a recorder stalled for a
-  moment still gets every sample - with 10, a 10 ms stall lost samples unannounced; loop subscribers keep only the newest one, because a controller must act on the
+  Publishers keep the last 1000 samples (1 s at 1 kHz) so a recorder stalled for a
+  moment still gets every sample - with 10, a 10 ms stall lost samples unannounced, and
+  with 100 a lock-step run (faster than real time) on a busy machine lost a few hundred
+  ms; loop subscribers keep only the newest one, because a controller must act on the
   current state and a plant on the current command, never work through a queue of stale
   ones. VOLATILE: a late joiner gets no old sample.
 
@@ -14,7 +16,7 @@ node or tool that starts later learns the current mode/fault at once.
 
 from rclpy.qos import (DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy)
 
-CONTROL_PUB_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=100,
+CONTROL_PUB_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1000,
                              reliability=ReliabilityPolicy.RELIABLE,
                              durability=DurabilityPolicy.VOLATILE)
 
@@ -26,8 +28,9 @@ LATCHED_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
                          reliability=ReliabilityPolicy.RELIABLE,
                          durability=DurabilityPolicy.TRANSIENT_LOCAL)
 
-# Diagnostics are for plots: the newest value matters, a lost one does not.
-DIAGNOSTIC_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10,
+# Diagnostics are for plots: the newest value matters to a live view; 1 s at 100 Hz is kept
+# for a recorder that stalls for a moment.
+DIAGNOSTIC_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=100,
                             reliability=ReliabilityPolicy.RELIABLE,
                             durability=DurabilityPolicy.VOLATILE)
 

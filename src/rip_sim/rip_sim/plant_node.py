@@ -21,19 +21,25 @@ loop's zero-order hold); the few hundred microseconds of transport inside a peri
 modelled. Stamps are the start time plus k T.
 
 Lock-step (lockstep:=true, read-only): sample k goes out with /clock = k T (simulated time
-from 0), and the plant integrates to k + 1 only when a torque_cmd arrives after it, which is
-then taken as the answer to sample k. The whole graph runs on this clock (use_sim_time:=true
-in the other nodes), deterministically and as fast as the loop allows, in the exact
-ordering of rip_controller.closed_loop. The first sample goes out once joint_states has
-lockstep_subscribers subscribers and torque_cmd a publisher; a sample left unanswered for RESEND_S seconds (wall
-time) is published again unchanged - the cure for a node that joined after the sample had
-left - and the controller ignores a sample it has already seen (torque_cmd carries no
-stamp, so one answer per sample is the protocol). Because the graph can show the
-controller's publisher before our subscription has matched it (the first answer is then
-lost and the run stalls), the first sample waits until the condition has held for
-LOCKSTEP_SETTLE_S. With stop_time > 0 the plant
-stops after the command for the last sample before stop_time and the node exits (code 0).
-The command watchdog runs on simulated time here: the loop waits for the controller.
+from 0), and the plant integrates to k + 1 only when a torque_cmd arrives after it, which
+is then taken as the answer to sample k. The whole graph runs on this clock
+(use_sim_time:=true in the other nodes), deterministically and as fast as the loop allows,
+in the exact ordering of rip_controller.closed_loop. The first sample goes out once
+joint_states has lockstep_subscribers matched readers (the controller, and a recorder that
+subscribes to joint_states last, once it has matched every other loop topic:
+rip_bag.recorder_node) and our torque_cmd subscription a matched publisher; a sample left
+unanswered for RESEND_S seconds (wall time) is published again unchanged - the cure for a
+node that joined after the sample had left - and the controller ignores a sample it has
+already seen (torque_cmd carries no stamp, so one answer per sample is the protocol).
+Because the graph can show the controller's publisher before our subscription has matched
+it (the first answer is then lost and the run stalls), the first sample waits until the
+condition has held for LOCKSTEP_SETTLE_S. With stop_time > 0 the plant stops after the
+command for the last sample before stop_time and the node exits (code 0).
+Pacing: when recorder/progress has a publisher at sample 0 (a recorder started for the run,
+rip_bag.recorder_node), the plant holds a sample while more than PACE_WINDOW of its
+joint_states are not yet taken by the recorder, and publishes it when the recorder's
+progress catches up; a recorder silent for PACE_TIMEOUT_S ends the pacing (warning). The
+command watchdog runs on simulated time here: the loop waits for the controller.
 
 Timing (both modes): per sample, the latency from publication to the first torque_cmd
 after it and before the next sample, the misses, and the tick lateness
@@ -51,7 +57,7 @@ from rclpy.node import Node
 from rclpy.task import Future
 from rosgraph_msgs.msg import Clock as ClockMsg
 from sensor_msgs.msg import JointState
-from std_msgs.msg import Float64
+from std_msgs.msg import Float64, Int64
 
 from rip_msgs import names
 from rip_msgs.convert import make_clock, make_joint_state
@@ -66,6 +72,8 @@ from rip_sim.plant import PlantSimulator
 from rip_sim.sensors import SensorParams
 
 RESEND_S = 0.2          # lock-step: publish an unanswered sample again after this [s, wall]
+PACE_WINDOW = 100       # lock-step: samples the plant may run ahead of a pacing recorder
+PACE_TIMEOUT_S = 2.0    # ... held this long without progress: stop pacing [s, wall]
 LOCKSTEP_SETTLE_S = 0.5  # lock-step: how long the peers must be in the graph before sample 0 [s]
 START_POLL_S = 0.02     # lock-step: how often to look for the controller before starting [s]
 
@@ -149,12 +157,20 @@ class PlantNode(Node):
         self.add_on_set_parameters_callback(self._on_set)
 
         self._state_pub = self.create_publisher(JointState, names.JOINT_STATES, CONTROL_PUB_QOS)
-        self.create_subscription(Float64, names.TORQUE_CMD, self._on_command, CONTROL_SUB_QOS)
+        self._command_sub = self.create_subscription(Float64, names.TORQUE_CMD,
+                                                     self._on_command, CONTROL_SUB_QOS)
         self.create_subscription(Float64, names.DISTURBANCE, self._on_disturbance,
                                  CONTROL_SUB_QOS)
         wall = Clock(clock_type=ClockType.STEADY_TIME)
+        self._published = 0             # joint_states publications (= its sequence number)
+        self._recorded = 0              # ... of which the pacing recorder has taken this many
+        self._pacing = False
+        self._held_stamp: int | None = None
+        self._held_since = 0.0
         if self.lockstep:
             self._clock_pub = self.create_publisher(ClockMsg, names.CLOCK, CONTROL_PUB_QOS)
+            self._progress_sub = self.create_subscription(
+                Int64, names.RECORDER_PROGRESS, self._on_progress, CONTROL_SUB_QOS)
             self.create_timer(START_POLL_S, self._lockstep_watch, clock=wall)
         else:
             self._origin: float | None = None
@@ -205,7 +221,19 @@ class PlantNode(Node):
             return
         self._applied = self.guard.output(t)
         self.sim.advance(self._applied, self._disturbance)
+        if self._pacing and self._published - self._recorded >= PACE_WINDOW:
+            self._held_stamp, self._held_since = self.sim.ticks * self._period_ns, now
+            return
         self._publish_sample(self.sim.ticks * self._period_ns)
+
+    def _on_progress(self, msg: Int64) -> None:
+        self._recorded = msg.data
+        if self._held_stamp is not None and self._published - self._recorded < PACE_WINDOW:
+            self._release()
+
+    def _release(self) -> None:
+        stamp, self._held_stamp = self._held_stamp, None
+        self._publish_sample(stamp)
 
     # -- sampling ---------------------------------------------------------------------
     def _on_tick(self) -> None:
@@ -233,18 +261,29 @@ class PlantNode(Node):
             self._waiting = True
         self._sent_at = self._first_sent_at = time.monotonic()
         self.timing.published(self._sent_at)
+        self._published += 1
         self._state_pub.publish(self._message)
 
     def _lockstep_watch(self) -> None:
         now = time.monotonic()
         if self._message is None:
-            if (self.count_subscribers(names.JOINT_STATES) >= self._subscribers_needed
-                    and self.count_publishers(names.TORQUE_CMD) > 0):
+            # matched counts, not the graph: an endpoint shows in the graph before it matched
+            if (self._state_pub.get_subscription_count() >= self._subscribers_needed
+                    and self._command_sub.get_publisher_count() > 0):
                 self._ready_since = self._ready_since or now
                 if now - self._ready_since >= LOCKSTEP_SETTLE_S:
+                    self._pacing = self._progress_sub.get_publisher_count() > 0
                     self._publish_sample(0)
             else:
                 self._ready_since = None
+            return
+        if self._held_stamp is not None:
+            if now - self._held_since > PACE_TIMEOUT_S:
+                self._pacing = False
+                self.get_logger().warning(
+                    f'lock-step: no progress from the recorder for {PACE_TIMEOUT_S:g} s; '
+                    'going on without pacing (the recording may miss samples)')
+                self._release()
             return
         if not self._waiting or now - self._sent_at < RESEND_S:
             return
@@ -257,6 +296,7 @@ class PlantNode(Node):
                 'running?)')
         self._clock_pub.publish(self._clock_message)
         self._sent_at = now
+        self._published += 1
         self._state_pub.publish(self._message)
 
     # -- shutdown ---------------------------------------------------------------------
