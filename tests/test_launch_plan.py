@@ -7,7 +7,7 @@ import pytest
 from rclpy.parameter import Parameter
 
 from rip_bringup.errors import RipToolError
-from rip_bringup.launch import NODE_SETS, node_command, params_dir, plan
+from rip_bringup.launch import NODE_SETS, node_command, params_dir, plan, ros_value
 from rip_bringup.param import nest, parse_value, to_yaml
 from rip_controller.controller_node import SPECS as CONTROLLER_SPECS
 from rip_controller.gains import ControllerParams
@@ -26,11 +26,11 @@ def args(**kw):
 def test_lockstep_plan_makes_the_plant_the_clock_and_the_others_use_sim_time():
     nodes, params_file, parameters, node_args = plan(args(
         lockstep=True, duration=20.0, assignments=['controller.k3=20',
-                                                   'plant.initial_state=[0.0, 0.1]']))
+                                                   'plant.initial_state=[0.0, 0.1, 0, 0]']))
     assert [n.name for n in nodes] == ['plant', 'reference', 'controller']
     assert params_file == params_dir() / 'sim.yaml' and node_args == {}
     assert parameters['plant'] == {'lockstep': True, 'lockstep_subscribers': 1,
-                                   'stop_time': 20.0, 'initial_state': '[0.0, 0.1]'}
+                                   'stop_time': 20.0, 'initial_state': [0.0, 0.1, 0, 0]}
     assert parameters['reference'] == {'use_sim_time': True}
     assert parameters['controller'] == {'use_sim_time': True, 'k3': 20}
     argv = node_command(nodes[2], params_file, parameters['controller'])
@@ -43,7 +43,13 @@ def test_record_adds_the_recorder_and_lockstep_waits_for_it():
     assert nodes[-1].module == 'rip_bag.recorder_node'
     assert parameters['plant']['lockstep_subscribers'] == 2
     argv = node_command(nodes[-1], params_file, parameters['recorder'], node_args['recorder'])
-    assert argv[3:6] == ['-o', '/tmp/bags', '--ros-args']
+    assert argv[3:7] == ['-o', '/tmp/bags', '--subscribe-last', 'joint_states']
+    assert argv[argv.index('--require') + 1] == 'torque_cmd' and '--ros-args' in argv
+
+
+def test_list_values_go_to_the_nodes_as_one_element_type():
+    _, _, parameters, _ = plan(args(assignments=['plant.initial_state=[0, 3.1, 0, 0]']))
+    assert ros_value(parameters['plant']['initial_state']) == '[0.0, 3.1, 0.0, 0.0]'
 
 
 def test_rig_backend_goes_to_the_driver():

@@ -69,8 +69,8 @@ def test_bad_input_gives_one_line_and_exit_2(tmp_path, content, message):
 
 
 @pytest.mark.parametrize('args, message', [
-    (['--set', 'P1=-1'], 'P1 must be positive'),
-    (['--set', 'P8=1'], 'unknown plant parameter'),
+    (['--set', 'P1=-1'], '--set P1: -1 is out of range [0, inf]'),
+    (['--set', 'P8=1'], '--set P8: not a plant model parameter (P1..P7)'),
     (['--x0', '1,2'], '--x0 expects four'),
     (['--dt', '0.003'], 'not a whole multiple'),
 ])

@@ -12,7 +12,9 @@ BAG is a bag directory or its .mcap file. Bags open in `ros2 bag`, Foxglove, Plo
 the `mcap` tools and the `rosbags` library. A bag whose recorder was killed is repaired in
 place by `rip bag recover`. `analyze` computes the run's metrics (rip_analysis) and loop
 timing from a bag, `rerun` steps the recorded controller over the recorded samples and
-compares its commands with the recorded torque_cmd (rules: rip_bag.analysis, rip_bag.rerun).
+compares its commands with the recorded ones (rules: rip_bag.analysis, rip_bag.rerun); it
+exits with code 1 when they are not reproduced. `info` and `analyze` say when a recording
+misses data (rip_bag.completeness).
 """
 
 from __future__ import annotations
@@ -22,11 +24,13 @@ import json
 import sys
 from contextlib import contextmanager, nullcontext
 
-import yaml
-
 from rip_bag.errors import BagError
 from rip_bag.options import add_play_arguments, add_record_arguments
+from rip_bringup.assignments import parse_assignments
 from rip_bringup.errors import InputFileError, UsageError
+from rip_bringup.inputs import non_negative_time, writable_dir
+from rip_bringup.paramcheck import check_parameter
+from rip_msgs import names
 
 PROGRESS_MIN_MESSAGES = 50_000   # a progress bar on stderr for selections this large (or a TTY)
 
@@ -54,7 +58,7 @@ def add_parser(subparsers) -> None:
     analyze.add_argument('--json', action='store_true', help='one JSON object (NaN -> null)')
     analyze.add_argument('--plot', metavar='DIR', help='write the figures into DIR')
     analyze.add_argument('--csv', metavar='DIR', help='write one CSV per topic into DIR')
-    analyze.add_argument('--score-from', type=float, default=0.0, metavar='S',
+    analyze.add_argument('--score-from', type=non_negative_time, default=0.0, metavar='S',
                          help='scoring window starts at S seconds after the first sample')
     analyze.set_defaults(run=run_analyze)
     rerun = actions.add_parser('rerun', help='re-run the recorded controller, compare commands')
@@ -68,7 +72,8 @@ def add_parser(subparsers) -> None:
 def run_record(args) -> int:
     from rip_bag.recorder_node import record
     with _bag_errors():
-        result = record(args.output, args.topics, args.duration, args.late_ms)
+        result = record(args.output, args.topics, args.duration, args.late_ms,
+                        subscribe_last=args.subscribe_last, require=args.require)
     print(result.format())
     return 0
 
@@ -98,15 +103,21 @@ def run_recover(args) -> int:
 
 def run_analyze(args) -> int:
     from rip_analysis.metrics import finite_or_none
-    from rip_bag import analysis
+    from rip_bag import analysis, completeness
     from rip_bag.csv_export import CsvExport
     from rip_bag.reader import BagReader
+    if args.plot:
+        writable_dir(args.plot, '--plot')
+    if args.csv:
+        writable_dir(args.csv, '--csv')
     with _bag_errors(), BagReader(args.bag) as bag:
         export = (CsvExport(args.csv, {n: t.type for n, t in bag.topics.items()})
                   if args.csv else None)
         with export or nullcontext():
             rec = analysis.read_recording(bag, _progress_bar(), export)
         result = analysis.analyze(rec, args.score_from)
+        problems = completeness.check(bag).problems + analysis.recording_problems(rec)
+        result['recording'] = {'complete': not problems, 'problems': problems}
         if args.plot and len(rec.stamp_ns):
             from rip_analysis.plots import write_figures
             result['figures'] = [str(p) for p in write_figures(
@@ -117,6 +128,9 @@ def run_analyze(args) -> int:
         print(json.dumps(finite_or_none(result)))
     else:
         print(_table(result))
+    if problems:
+        print(f'rip bag analyze: warning: the recording misses data ({len(problems)} '
+              'problems, listed under "recording")', file=sys.stderr)
     return 0
 
 
@@ -126,12 +140,8 @@ def run_rerun(args) -> int:
     from rip_bag.reader import BagReader
     from rip_bag.rerun import rerun
     from rip_controller.errors import GainError
-    overrides = {}
-    for item in args.set:
-        key, sep, value = item.partition('=')
-        if not sep or not key:
-            raise UsageError(f'--set takes KEY=VALUE, got {item!r}')
-        overrides[key.strip()] = yaml.safe_load(value)
+    overrides = {key: check_parameter(names.CONTROLLER_NODE, key, value, f'--set {key}')
+                 for key, value in parse_assignments(args.set).items()}
     with _bag_errors(), BagReader(args.bag) as bag:
         rec = read_recording(bag, _progress_bar())
     try:
@@ -139,7 +149,7 @@ def run_rerun(args) -> int:
     except GainError as exc:
         raise UsageError(f'controller parameters rejected: {exc}') from None
     print(json.dumps(finite_or_none(result.as_dict())) if args.json else result.format())
-    return 0
+    return 0 if result.reproduced else 1
 
 
 def _progress_bar():

@@ -24,8 +24,16 @@ COMMAND_MODULES = (
 )
 
 
+class OneLineParser(argparse.ArgumentParser):
+    """Command-line mistakes as one line `rip <command>: error: ...` (exit code 2), like
+    every other user error; `rip <command> --help` still shows the usage."""
+
+    def error(self, message: str):
+        self.exit(2, f'{self.prog}: error: {message}\n')
+
+
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(
+    parser = OneLineParser(
         prog='rip',
         description='Rotary inverted pendulum control stack: simulate, run node sets, tune, '
                     'record and analyse.')

@@ -16,13 +16,20 @@ can. --duration S is set time: wall seconds in real time, simulated seconds in l
 (the plant stops at S and the set ends).
 
 The set ends on Ctrl-C, SIGTERM, --duration, or when any node exits; then every node gets
-SIGINT, SIGTERM after 5 s, SIGKILL after 3 more (processes.STOP_STAGES). Exit code 0 when
+SIGINT, SIGTERM after 5 s, SIGKILL after 3 more (processes.STOP_STAGES).
+
+Before anything starts, the params file and every --set are checked against the nodes' own
+parameter tables (rip_bringup.paramcheck: shape, unknown names with a suggestion, types,
+ranges, the controller's gain conditions) and --duration is bounded; a bad one is one line,
+exit code 2. Exit code 0 when
 it was stopped and every node exited cleanly; a node that exited on its own with an error
 or had to be killed is reported as an error (exit code 2).
 
 --record [DIR] adds the MCAP recorder (rip_bag.recorder_node, `-o DIR` when given) to the
 set; in lock-step the plant then waits for both the controller and the recorder before its
-first sample (lockstep_subscribers), so the bag has the run from t = 0.
+first sample (lockstep_subscribers: matched readers of joint_states), and the recorder
+subscribes to joint_states only after every other loop topic has matched, so the bag has
+every topic of the run from t = 0.
 
 A node set is a tuple of NodeSpec (name, module); a new set or an optional node is one more
 entry in NODE_SETS or one more NodeSpec.
@@ -41,7 +48,12 @@ from pathlib import Path
 
 from rip_bringup.assignments import parse_assignments
 from rip_bringup.errors import InputFileError, RipToolError, UsageError
+from rip_bringup.inputs import (MAX_SIM_DURATION_S, MAX_WALL_DURATION_S, check_duration,
+                                number, writable_dir)
+from rip_bringup.paramcheck import (SPEC_TABLES, check_controller_gains, check_parameter,
+                                    load_params_file)
 from rip_bringup.processes import POLL_S, ProcessSet
+from rip_msgs import names as rip_names
 
 
 class NodeSetError(RipToolError):
@@ -68,6 +80,13 @@ class NodeSet:
 RECORDER = NodeSpec('recorder', 'rip_bag.recorder_node')
 _REFERENCE = NodeSpec('reference', 'rip_controller.reference_node')
 _CONTROLLER = NodeSpec('controller', 'rip_controller.controller_node')
+
+# Lock-step recording: the recorder takes joint_states last, after the topics the set's
+# other nodes publish have matched, so the plant's start gate (its joint_states readers)
+# also waits for those (rip_bag.recorder_node, "Lock-step start").
+LOCKSTEP_RECORDING = ('--subscribe-last', rip_names.JOINT_STATES, '--require',
+                      rip_names.TORQUE_CMD, rip_names.REFERENCE, rip_names.MODE,
+                      *(rip_names.diagnostic_topic(d) for d in rip_names.DIAGNOSTICS))
 
 NODE_SETS = {
     'sim': NodeSet((NodeSpec('plant', 'rip_sim.plant_node', clock_source=True),
@@ -100,6 +119,11 @@ def ros_value(value: object) -> str:
     """A parsed --set value as the YAML text of `-p NAME:=VALUE`."""
     if isinstance(value, bool):
         return 'true' if value else 'false'
+    if isinstance(value, (list, tuple)):
+        if any(isinstance(v, float) for v in value):   # one element type: doubles
+            value = [float(v) if isinstance(v, int) and not isinstance(v, bool) else v
+                     for v in value]
+        return '[' + ', '.join(ros_value(v) for v in value) + ']'
     return repr(value) if isinstance(value, float) else str(value)
 
 
@@ -119,16 +143,19 @@ def plan(args) -> tuple[tuple[NodeSpec, ...], Path, dict[str, dict[str, object]]
     node_set = NODE_SETS[args.set]
     nodes = node_set.nodes + ((RECORDER,) if args.record is not None else ())
     node_args = {RECORDER.name: ('-o', args.record)} if args.record else {}
+    if args.record is not None and args.lockstep:
+        node_args[RECORDER.name] = node_args.get(RECORDER.name, ()) + LOCKSTEP_RECORDING
     if args.backend and node_set.backend_node is None:
         raise UsageError(f'--backend selects the DAQ backend of the rig set; the {args.set} '
                          'set has no DAQ')
     if args.lockstep and not node_set.lockstep:
         raise UsageError(f'--lockstep needs the simulated plant; the {args.set} set has none')
-    if args.duration is not None and not args.duration > 0.0:
-        raise UsageError(f'--duration must be > 0 s, got {args.duration:g}')
+    check_duration(args.duration, MAX_SIM_DURATION_S if args.lockstep else MAX_WALL_DURATION_S)
     params_file = Path(args.params) if args.params else params_dir() / node_set.params_file
     if not params_file.is_file():
         raise InputFileError(f'params file {params_file} not found')
+    if args.record:
+        writable_dir(str(Path(args.record).parent), '--record')
     for spec in nodes:
         if importlib.util.find_spec(spec.module) is None:
             raise UsageError(f'{spec.name} needs {spec.module}, which is not installed')
@@ -144,8 +171,16 @@ def plan(args) -> tuple[tuple[NodeSpec, ...], Path, dict[str, dict[str, object]]
                 parameters[spec.name]['use_sim_time'] = True
     if args.backend:
         parameters[node_set.backend_node]['backend'] = args.backend
+    from_file = load_params_file(params_file, names)   # shape, names, types, ranges
     for node, values in node_overrides(args.assignments, names).items():
+        for k, v in values.items():   # checked; passed on as typed (the nodes widen ints)
+            if node in SPEC_TABLES:
+                check_parameter(node, k, v, f'--set {node}.{k}')
         parameters[node].update(values)
+    if _CONTROLLER.name in names:
+        check_controller_gains({**from_file.get(_CONTROLLER.name, {}),
+                                **parameters[_CONTROLLER.name]},
+                               f'{params_file} with --set')
     return nodes, params_file, parameters, node_args
 
 
@@ -157,7 +192,7 @@ def add_parser(subparsers) -> None:
     p.add_argument('set', choices=sorted(NODE_SETS), help='node set')
     p.add_argument('--params', metavar='FILE', help='ros__parameters YAML for all nodes '
                    '(default: the set\'s file in rip_bringup/params)')
-    p.add_argument('--duration', type=float, metavar='S', help='stop after S seconds (wall '
+    p.add_argument('--duration', type=number(what='a duration in s'), metavar='S', help='stop after S seconds (wall '
                    'time; simulated time with --lockstep)')
     p.add_argument('--lockstep', action='store_true', help='deterministic simulated time, '
                    'faster than real time (sim only)')

@@ -8,8 +8,11 @@ does, so either tool works against the stack's nodes.
   get NODE NAME          the value, as YAML
   set NODE NAME VALUE    VALUE is read as a YAML scalar like `ros2 param set` reads it
                          (20 integer, 20.0 double, true bool, sine string, [0.0, 1.0] array;
-                         the stack's nodes widen an integer given for a double). A value the
-                         node refuses prints the node's reason and exits with code 2.
+                         1e9, nan, inf are doubles: rip_bringup.assignments; the stack's
+                         nodes widen an integer given for a double). For the stack's own
+                         nodes the name, type and range are checked first against the
+                         node's table (rip_bringup.paramcheck). A value the node refuses
+                         prints the node's reason and exits with code 2.
   dump NODE              all values as ros__parameters YAML, usable with --params-file
 
 NODE is a full node name (/rip/controller) or a name in the stack's namespace (controller).
@@ -22,7 +25,11 @@ import os
 
 import yaml
 
+from rip_bringup.assignments import parse_value
 from rip_bringup.errors import RipToolError
+from rip_bringup.inputs import timeout
+from rip_bringup.paramcheck import (check_node_name, check_parameter, check_parameter_name,
+                                    short_name)
 from rip_msgs.names import qualified
 
 
@@ -38,7 +45,7 @@ def add_parser(subparsers) -> None:
     p = subparsers.add_parser('param', help="list, get, set or dump a running node's "
                               'parameters', description=__doc__,
                               formatter_class=argparse.RawDescriptionHelpFormatter)
-    p.add_argument('--timeout', type=float, default=5.0, metavar='S',
+    p.add_argument('--timeout', type=timeout, default=5.0, metavar='S',
                    help='how long to wait for the node and each answer (default 5 s)')
     verbs = p.add_subparsers(dest='verb', metavar='VERB')
     verbs.required = True
@@ -51,15 +58,6 @@ def add_parser(subparsers) -> None:
         for arg in extra:
             v.add_argument(arg)
     p.set_defaults(run=run)
-
-
-def parse_value(text: str):
-    """A command-line value the way `ros2 param set` reads it: YAML, else the plain string."""
-    try:
-        value = yaml.safe_load(text)
-    except yaml.YAMLError:
-        return text
-    return text if value is None or isinstance(value, dict) else value
 
 
 def to_yaml(value) -> str:
@@ -134,7 +132,15 @@ class _Session:
 def run(args) -> int:
     from rclpy.parameter import Parameter
 
-    target = qualified(args.node)
+    target = qualified(check_node_name(args.node))
+    name = check_parameter_name(args.name) if getattr(args, 'name', None) is not None else None
+    ours = short_name(target)
+    value = None
+    if args.verb == 'set':
+        value = parse_value(args.value)
+        if ours is not None:   # one of the stack's nodes: its own table decides, before asking
+            value = check_parameter(ours, name, value, f'{target} {name}')
+            value = list(value) if isinstance(value, tuple) else value
     session = _Session(target, args.timeout)
     try:
         if args.verb == 'list':
@@ -147,7 +153,6 @@ def run(args) -> int:
         elif args.verb == 'get':
             print(to_yaml(session.values([args.name])[args.name]))
         elif args.verb == 'set':
-            value = parse_value(args.value)
             result = session.call(session.client.set_parameters(
                 [Parameter(args.name, value=value)])).results[0]
             if not result.successful:

@@ -18,7 +18,7 @@ from dataclasses import dataclass, fields, replace
 import numpy as np
 
 from rip_analysis.metrics import finite_or_none, run_metrics
-from rip_bringup.assignments import parse_assignments
+from rip_bringup.inputs import scenario_run_inputs
 from rip_bringup.errors import UsageError
 from rip_controller.closed_loop import ClosedLoopSetup, PendulumPush, run_closed_loop
 from rip_controller.errors import RipControllerError
@@ -237,7 +237,7 @@ def run_scenario(args) -> int:
     scenario = SCENARIOS.get(args.name)
     if scenario is None:
         raise UsageError(f'unknown scenario {args.name!r}; known: {", ".join(SCENARIOS)}')
-    setup = apply_overrides(scenario.setup, parse_assignments(args.set))
+    setup = apply_overrides(scenario.setup, scenario_run_inputs(args))
     if args.duration is not None:
         if not (math.isfinite(args.duration) and args.duration > 0):
             raise UsageError(f'--duration must be > 0 s, got {args.duration}')
@@ -248,7 +248,7 @@ def run_scenario(args) -> int:
         sys.stdout.write('\n')
     else:
         print_table(result)
-    return 0
+    return 0 if result['passed'] else 1   # a floor not met fails, for scripts and CI
 
 
 def print_table(result: dict) -> None:

@@ -12,12 +12,22 @@ import argparse
 import csv
 import math
 import sys
+from dataclasses import fields
 
 from rip_bringup.assignments import parse_assignments
-from rip_bringup.errors import InputFileError, UsageError
+from rip_bringup.errors import InputFileError, RipToolError, UsageError
+from rip_bringup.inputs import number, writable_file
+from rip_bringup.paramcheck import check_parameter, suggestion
 from rip_sim.errors import RipSimError
-from rip_sim.integrate import simulate_open_loop
+from rip_sim.integrate import simulate_open_loop, substeps_per_period
 from rip_sim.params import PlantParams
+
+MAX_RK4_STEPS = 20_000_000   # about a minute of integration here
+
+
+class SimulationDivergedError(RipToolError):
+    """The integrated state became NaN or infinite."""
+
 
 OUTPUT_COLUMNS = ('time', 'arm_angle', 'pendulum_angle', 'arm_velocity', 'pendulum_velocity')
 HANGING_AT_REST = (0.0, math.pi, 0.0, 0.0)
@@ -26,10 +36,14 @@ HANGING_AT_REST = (0.0, math.pi, 0.0, 0.0)
 def read_torque_csv(path: str) -> tuple[list[float], list[float]]:
     """(times, torques) from a `time,torque` CSV; InputFileError names the first bad cell."""
     try:
-        with open(path, newline='') as handle:
+        with open(path, newline='', encoding='utf-8') as handle:
             rows = list(csv.reader(handle))
     except OSError as exc:
         raise InputFileError(f'cannot read {path}: {exc.strerror}') from None
+    except (UnicodeDecodeError, csv.Error) as exc:
+        reason = 'not UTF-8 text' if isinstance(exc, UnicodeDecodeError) else str(exc)
+        raise InputFileError(f'{path}: not a torque CSV ({reason}); expected a header '
+                             '`time,torque` and rows of numbers') from None
     if not rows:
         raise InputFileError(f'{path} is empty: expected a header `time,torque`')
     header = [h.strip() for h in rows[0]]
@@ -78,6 +92,12 @@ def parse_state(text: str) -> tuple[float, float, float, float]:
 
 
 def plant_params(overrides: dict[str, object]) -> PlantParams:
+    known = {f.name for f in fields(PlantParams)}
+    for key, value in overrides.items():
+        if key not in known:
+            raise UsageError(f'--set {key}: not a plant model parameter (P1..P7)'
+                             + suggestion(key, known))
+        check_parameter('plant', key, value, f'--set {key}')
     try:
         return PlantParams().with_values(**{k: float(v) for k, v in overrides.items()})
     except (TypeError, ValueError) as exc:
@@ -85,11 +105,27 @@ def plant_params(overrides: dict[str, object]) -> PlantParams:
 
 
 def run_simulation(params: PlantParams, x0, times, torques, dt: float):
+    """The states; UsageError when the run would be too long or its result is not finite."""
     period = times[1] - times[0]
     try:
-        return simulate_open_loop(params, x0, torques, period, dt)
+        steps = len(torques) * substeps_per_period(period, dt)
     except RipSimError as exc:
         raise UsageError(str(exc)) from None
+    if steps > MAX_RK4_STEPS:
+        raise UsageError(f'{len(torques)} rows of {period:g} s in RK4 steps of {dt:g} s are '
+                         f'{steps:.3g} steps, more than {MAX_RK4_STEPS:.0e}: use a coarser '
+                         '--dt or a shorter CSV')
+    try:
+        states = simulate_open_loop(params, x0, torques, period, dt)
+    except RipSimError as exc:
+        raise UsageError(str(exc)) from None
+    for k, x in enumerate(states):
+        if not all(math.isfinite(v) for v in x):
+            raise SimulationDivergedError(
+                f'the simulation diverged: non-finite state at t = {times[k]:g} s (row '
+                f'{k + 2}); largest |torque| before it {max(map(abs, torques[:k]), default=0):g} '
+                'N m - check the torques, the time step and the parameters')
+    return states
 
 
 def add_parser(subparsers) -> None:
@@ -99,7 +135,8 @@ def add_parser(subparsers) -> None:
     p.add_argument('torque_csv', help='input CSV with header time,torque (s, N m)')
     p.add_argument('--x0', default=None, metavar='q1,q2,dq1,dq2',
                    help='initial state in rad and rad/s (default: hanging at rest, 0,pi,0,0)')
-    p.add_argument('--dt', type=float, default=0.001,
+    p.add_argument('--dt', type=number(0.0, 1.0, low_open=True, what='a time step in s'),
+                   default=0.001,
                    help='RK4 step in s; the CSV time step must be a multiple of it (default 0.001)')
     p.add_argument('--set', action='append', metavar='NAME=VALUE',
                    help='plant parameter override, e.g. --set P6=0.01 (P1..P7)')
@@ -108,6 +145,8 @@ def add_parser(subparsers) -> None:
 
 
 def run(args) -> int:
+    if args.out != '-':
+        writable_file(args.out, '--out')
     times, torques = read_torque_csv(args.torque_csv)
     x0 = parse_state(args.x0) if args.x0 else HANGING_AT_REST
     params = plant_params(parse_assignments(args.set))
