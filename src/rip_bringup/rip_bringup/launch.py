@@ -15,6 +15,11 @@ other nodes run with use_sim_time:=true; the graph is deterministic and runs as 
 can. --duration S is set time: wall seconds in real time, simulated seconds in lock-step
 (the plant stops at S and the set ends).
 
+Before starting, the launch claims its domain (a lock per network namespace and domain) and
+looks for nodes with its names in the graph (graphcheck); it refuses, naming the running
+set, when either is taken: two sets on one domain would cross-talk. Every
+node dies with the launch, SIGKILL of the launch included (processes: PR_SET_PDEATHSIG).
+
 The set ends on Ctrl-C, SIGTERM, --duration, or when any node exits; then every node gets
 SIGINT, SIGTERM after 5 s, SIGKILL after 3 more (processes.STOP_STAGES).
 
@@ -48,6 +53,7 @@ from pathlib import Path
 
 from rip_bringup.assignments import parse_assignments
 from rip_bringup.errors import InputFileError, RipToolError, UsageError
+from rip_bringup.graphcheck import DomainInUseError, DomainLock, GraphProbe
 from rip_bringup.inputs import (MAX_SIM_DURATION_S, MAX_WALL_DURATION_S, check_duration,
                                 number, writable_dir)
 from rip_bringup.paramcheck import (SPEC_TABLES, check_controller_gains, check_parameter,
@@ -211,9 +217,35 @@ def say(text: str) -> None:
 
 
 def run(args) -> int:
-    nodes, params_file, parameters, node_args = plan(args)
+    os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
     env = dict(os.environ)
-    env.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
+    domain = env.get('ROS_DOMAIN_ID', '0')
+    node_set = NODE_SETS[args.set]
+    full_names = [f'{rip_names.NAMESPACE}/{spec.name}' for spec in node_set.nodes
+                  + ((RECORDER,) if args.record is not None else ())]
+    advice = ('a second set would cross-talk with it; stop it, or start this one with another '
+              'ROS_DOMAIN_ID')
+    try:   # first, so that a second launch is refused at once, before the slower checks
+        lock = DomainLock(domain, f'`rip launch {args.set}` (pid {os.getpid()}, nodes '
+                                  f'{", ".join(full_names)})')
+    except DomainInUseError as exc:
+        raise NodeSetError(f'ROS_DOMAIN_ID={domain} is in use by {exc}: {advice}') from None
+    try:
+        nodes, params_file, parameters, node_args = plan(args)   # bad input: nothing joins DDS
+        probe = GraphProbe()
+        try:
+            taken = probe.taken(full_names)
+        finally:
+            probe.close()
+        if taken:
+            raise NodeSetError(f'{", ".join(taken)} already running on ROS_DOMAIN_ID={domain} '
+                               f'(discovery {env["ROS_AUTOMATIC_DISCOVERY_RANGE"]}): {advice}')
+        return _run_set(args, nodes, params_file, parameters, node_args, env)
+    finally:
+        lock.release()
+
+
+def _run_set(args, nodes, params_file, parameters, node_args, env) -> int:
     env['PYTHONUNBUFFERED'] = '1'
     interrupts: list[int] = []
 

@@ -4,11 +4,15 @@ Each child runs in its own session (process group), so a Ctrl-C in the terminal 
 only the parent, which then stops the children in a defined way: SIGINT to every group,
 SIGTERM to those still running after STOP_STAGES' timeout, SIGKILL after the next one. A
 further Ctrl-C / SIGTERM to the parent while stopping moves on to the next stage at once.
+Each child also asks the kernel (prctl PR_SET_PDEATHSIG) for SIGTERM when the parent dies,
+so even a SIGKILL of the parent leaves no orphaned node (their own SIGTERM handling zeroes
+the torque and finishes a bag).
 No rclpy here.
 """
 
 from __future__ import annotations
 
+import ctypes
 import os
 import signal
 import subprocess
@@ -16,6 +20,24 @@ import sys
 import threading
 import time
 from dataclasses import dataclass
+
+PR_SET_PDEATHSIG = 1   # prctl(2): the signal a child gets when its parent dies
+DEATH_SIGNAL = signal.SIGTERM   # the nodes' clean stop (zero torque, bag finished)
+
+
+def _die_with_parent(parent: int):
+    """A preexec_fn: the child gets DEATH_SIGNAL when the launcher dies, SIGKILL included
+    (Linux; elsewhere a no-op), and exits at once if the launcher is already gone."""
+    def arm() -> None:
+        try:
+            libc = ctypes.CDLL(None, use_errno=True)
+            libc.prctl(PR_SET_PDEATHSIG, int(DEATH_SIGNAL), 0, 0, 0)
+        except (OSError, AttributeError):
+            return
+        if os.getppid() != parent:
+            os._exit(1)
+    return arm
+
 
 # (signal, seconds to wait for the processes to exit after it)
 STOP_STAGES = ((signal.SIGINT, 5.0), (signal.SIGTERM, 3.0), (signal.SIGKILL, 2.0))
@@ -60,7 +82,7 @@ class ProcessSet:
     def start(self, name: str, argv: list[str]) -> Child:
         proc = subprocess.Popen(argv, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
                                 stdin=subprocess.DEVNULL, env=self.env, text=True, bufsize=1,
-                                start_new_session=True)
+                                start_new_session=True, preexec_fn=_die_with_parent(os.getpid()))
         prefix = f'[{name}] '
         threads = tuple(threading.Thread(target=_pump, args=(stream, out, prefix), daemon=True)
                         for stream, out in ((proc.stdout, sys.stdout), (proc.stderr, sys.stderr)))
