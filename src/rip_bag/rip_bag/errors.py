@@ -24,6 +24,11 @@ class NotMcapError(BagError):
     """The file does not start with the MCAP magic bytes."""
 
 
+class BagWriteError(BagError):
+    """Writing a bag failed (disk full, file size limit, I/O error). A recording keeps what
+    it had flushed (rip bag recover); a replacement leaves the original as it was."""
+
+
 class CorruptBagError(BagError):
     """The file is MCAP but a record in it cannot be read (bad length, CRC, compression)."""
 

@@ -46,7 +46,9 @@ node was seen, rig if the driver, else unknown) and topics (JSON {topic: {receiv
 late, max_latency_ns}}).
 
 Stop: SIGINT, SIGTERM or --duration; the file is finished (summary, metadata.yaml) in
-`finally`. The node's own services (parameters, ...) are served by an executor in a
+`finally`. A write error (disk full, file size limit, I/O error) stops the recording at
+once with one line naming the file and the reason (exit code 2, so a launch stops its
+set); the chunks flushed before it stay on disk for `rip bag recover`. The node's own services (parameters, ...) are served by an executor in a
 background thread.
 """
 
@@ -68,7 +70,7 @@ from rip_bag import layout, msgdef, qos
 from rip_bag.bag_metadata import Topic
 from rip_bag.capture import Capture
 from rip_bag.completeness import RECORDING_RECORD
-from rip_bag.errors import BagError, SchemaNotFoundError, UnknownTypeError
+from rip_bag.errors import BagError, BagWriteError, SchemaNotFoundError, UnknownTypeError
 from rip_bag.layout import BagPaths
 from rip_bag.options import DEFAULT_LATE_MS, add_record_arguments
 from rip_bag.param_fetch import ParameterFetcher
@@ -354,6 +356,7 @@ def record(output: str | None = None, topics: list[str] | None = None,
     try:
         node = rclpy.create_node(names.RECORDER_NODE, namespace=names.NAMESPACE)
         services = _ServiceThread(node)
+        failed = None
         with BagWriter(paths) as bag:
             node.get_logger().info(f'recording to {paths.directory}')
             recorder = Recorder(node, bag, topics, late_ms, subscribe_last, require)
@@ -361,8 +364,18 @@ def record(output: str | None = None, topics: list[str] | None = None,
                 recorder.run(duration_s)
             except (KeyboardInterrupt, ExternalShutdownException):
                 pass
+            except BagWriteError as exc:
+                failed = exc
             finally:
-                recorder.close()
+                if failed is None:
+                    recorder.close()
+                else:                 # nothing more to write: keep what was flushed
+                    recorder.capture.close()
+                    bag.abandon()
+        if failed is not None:
+            raise BagWriteError(f'recording stopped: {failed}; the bag up to the last flush '
+                                f'(every {FLUSH_PERIOD_S:g} s) is kept: `rip bag recover '
+                                f'{paths.directory}` makes it complete') from None
         stats = {n: r.stats() for n, r in recorder.records.items()}
     finally:
         if services is not None:

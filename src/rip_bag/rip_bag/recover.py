@@ -8,7 +8,8 @@ writes metadata.yaml. A `rip_recovery` metadata record notes what happened. Only
 tail is lost: the open chunk the recorder had not flushed (at most its flush period of data).
 
 A complete bag with its metadata.yaml is left alone. Do not recover a bag still being
-recorded.
+recorded. Where there is no room for the copy (disk full), the partial copy is removed,
+the original stays as it was, and `--output DIR` writes the recovered bag elsewhere.
 """
 
 from __future__ import annotations
@@ -21,7 +22,7 @@ from mcap.records import Channel, Message, Metadata, Schema
 
 from rip_bag import bag_metadata, layout
 from rip_bag.bag_metadata import Topic
-from rip_bag.errors import CorruptBagError
+from rip_bag.errors import BagWriteError, CorruptBagError
 from rip_bag.info import local_time
 from rip_bag.reader import open_indexed
 from rip_bag.scan import Scanner
@@ -67,17 +68,32 @@ class RecoveryReport:
         return '\n'.join(lines)
 
 
-def recover(path: str | Path) -> RecoveryReport:
-    """Recover the bag at `path` (bag directory or .mcap file) in place; see the module doc."""
+def recover(path: str | Path, output: str | Path | None = None) -> RecoveryReport:
+    """Recover the bag at `path` (bag directory or .mcap file) in place, or into the new bag
+    directory `output` (the original untouched); see the module doc. BagWriteError when the
+    recovered copy cannot be written (the original is left as it was)."""
     paths = layout.resolve(path)
     scanner = Scanner(paths.mcap)
     report = RecoveryReport(paths.mcap)
-    if paths.metadata.is_file() and _readable(paths.mcap):
+    if output is None and paths.metadata.is_file() and _readable(paths.mcap):
         report.already_complete = True
         return report
+    target = layout.new_bag(output) if output is not None else paths
+    try:
+        return _copy(scanner, target, output is None, report)
+    except BagWriteError as exc:
+        where = 'next to the bag' if output is None else f'into {output}'
+        raise BagWriteError(f'cannot write the recovered copy {where} ({exc}); {paths.mcap} is '
+                            'unchanged: free some space, or `rip bag recover BAG --output DIR` '
+                            'on a disk with room') from None
+
+
+def _copy(scanner, target, in_place: bool, report: RecoveryReport) -> RecoveryReport:
     schemas: dict[int, Schema] = {}
     channels: dict[int, int] = {}
-    with BagWriter(paths, replace=True) as bag:
+    if not in_place:
+        report.mcap = target.mcap
+    with BagWriter(target, replace=in_place) as bag:
         for record in scanner.records():
             if isinstance(record, Message):
                 channel = channels.get(record.channel_id)

@@ -26,7 +26,7 @@ from mcap.writer import CompressionType, Writer
 
 from rip_bag import bag_metadata
 from rip_bag.bag_metadata import Topic
-from rip_bag.errors import BagError
+from rip_bag.errors import BagError, BagWriteError
 from rip_bag.layout import BagPaths
 
 CHUNK_SIZE = 1024 * 1024   # bytes of uncompressed records per chunk at most (plus one message)
@@ -50,7 +50,13 @@ class BagWriter:
         except OSError as exc:
             raise BagError(f'cannot create {self._target}: {exc.strerror}') from None
         self._mcap = Writer(self._file, chunk_size=chunk_size, compression=CompressionType.ZSTD)
-        self._mcap.start(profile=bag_metadata.MCAP_PROFILE, library=LIBRARY)
+        try:
+            self._mcap.start(profile=bag_metadata.MCAP_PROFILE, library=LIBRARY)
+        except OSError as exc:
+            self.abandon()
+            if replace:
+                self._target.unlink(missing_ok=True)
+            raise self._failed(exc) from None
         self._schemas: dict[str, int] = {}
         self._topics: dict[int, Topic] = {}
         self._counts: dict[int, int] = {}
@@ -64,8 +70,17 @@ class BagWriter:
     def __exit__(self, exc_type, exc, tb) -> None:
         if exc_type is not None and self._target != self.paths.mcap:
             self.abort()
+        elif exc_type is not None:
+            try:
+                self.close()
+            except BagWriteError:
+                pass       # the error on its way out is the one to report
         else:
             self.close()
+
+    def _failed(self, exc: OSError) -> BagWriteError:
+        return BagWriteError(f'cannot write {self._target}: {exc.strerror or exc} '
+                             f'(errno {exc.errno})')
 
     @property
     def topics(self) -> list[Topic]:
@@ -96,7 +111,10 @@ class BagWriter:
     def write(self, channel: int, data: bytes, log_time: int, publish_time: int,
               sequence: int = 0) -> None:
         """One serialized (CDR) message; times in ns, sequence taken modulo 2**32."""
-        self._mcap.add_message(channel, log_time, data, publish_time, sequence & 0xFFFFFFFF)
+        try:
+            self._mcap.add_message(channel, log_time, data, publish_time, sequence & 0xFFFFFFFF)
+        except OSError as exc:
+            raise self._failed(exc) from None
         self._counts[channel] += 1
         if self.start_ns is None or log_time < self.start_ns:
             self.start_ns = log_time
@@ -105,11 +123,17 @@ class BagWriter:
 
     def add_metadata(self, name: str, data: dict[str, str]) -> None:
         """An MCAP Metadata record (string to string map), e.g. name 'rip_run'."""
-        self._mcap.add_metadata(name, {str(k): str(v) for k, v in data.items()})
+        try:
+            self._mcap.add_metadata(name, {str(k): str(v) for k, v in data.items()})
+        except OSError as exc:
+            raise self._failed(exc) from None
 
     def flush(self) -> None:
         """Close the chunk in progress and hand all bytes written so far to the OS."""
-        self._mcap.flush()
+        try:
+            self._mcap.flush()
+        except OSError as exc:
+            raise self._failed(exc) from None
 
     def close(self) -> None:
         """Summary, footer and metadata.yaml; safe to call twice."""
@@ -124,15 +148,31 @@ class BagWriter:
             self._mcap.finish()
             self._file.flush()
             os.fsync(self._file.fileno())
+        except OSError as exc:
+            self.abandon()
+            if self._target != self.paths.mcap:
+                self._target.unlink(missing_ok=True)
+            raise self._failed(exc) from None
         finally:
+            self.abandon()
+        try:
+            if self._target != self.paths.mcap:
+                os.replace(self._target, self.paths.mcap)
+            bag_metadata.write(self.paths.metadata, info)
+        except OSError as exc:
+            raise self._failed(exc) from None
+
+    def abandon(self) -> None:
+        """Close the file as it is (after a write error): the chunks flushed before stay
+        readable by `rip bag recover`; nothing more is written."""
+        self.closed = True
+        try:
             self._file.close()
-        if self._target != self.paths.mcap:
-            os.replace(self._target, self.paths.mcap)
-        bag_metadata.write(self.paths.metadata, info)
+        except OSError:
+            pass          # the buffered tail could not be written either
 
     def abort(self) -> None:
         """Drop a replacement file unfinished (the file it would replace stays as it was)."""
-        self.closed = True
-        self._file.close()
+        self.abandon()
         if self._target != self.paths.mcap:
             self._target.unlink(missing_ok=True)

@@ -52,6 +52,8 @@ def add_parser(subparsers) -> None:
     info.set_defaults(run=run_info)
     recover = actions.add_parser('recover', help='make a cut-off recording readable, in place')
     recover.add_argument('bag', metavar='BAG', help='bag directory or its .mcap file')
+    recover.add_argument('--output', metavar='DIR', help='write the recovered bag as a new bag '
+                         'directory DIR (e.g. on a disk with room) instead of in place')
     recover.set_defaults(run=run_recover)
     analyze = actions.add_parser('analyze', help='metrics, loop timing, figures and CSV of a run')
     analyze.add_argument('bag', metavar='BAG', help='bag directory or its .mcap file')
@@ -97,7 +99,7 @@ def run_info(args) -> int:
 def run_recover(args) -> int:
     from rip_bag.recover import recover
     with _bag_errors():
-        print(recover(args.bag).format())
+        print(recover(args.bag, args.output).format())
     return 0
 
 
