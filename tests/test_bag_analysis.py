@@ -50,7 +50,7 @@ def run(tmp_path_factory):
                           '--duration', str(DURATION), '--record', str(tmp / 'run')],
                          tmp, 'launch')
     try:
-        code = launch.wait(90)
+        code = launch.wait(300)     # lock-step runs at the pace of a starved recorder on a busy machine
     finally:
         launch.stop()
     assert code == 0, launch.stderr[-3000:]

@@ -4,8 +4,9 @@ For a node N: wait until N/list_parameters and N/get_parameters are available, l
 names (recursive), get their values. Non-blocking: request() starts it, poll() - called
 from the recorder's loop - advances the requests whose replies arrived and returns the
 finished ones; the replies themselves are taken by an executor spinning the node in
-another thread. A node that does not answer within `timeout_s` (e.g. one without
-parameter services) finishes with an error instead of values.
+another thread. A node that does not answer within `timeout_s` is asked again, up to
+`attempts` times (a node busy starting - compiling its kernels on a loaded machine - answers
+late); then it finishes with an error instead of values.
 """
 
 from __future__ import annotations
@@ -17,9 +18,10 @@ from rclpy.parameter import parameter_value_to_python
 
 
 class _Request:
-    def __init__(self, node, target: str, deadline: float) -> None:
+    def __init__(self, node, target: str, deadline: float, attempts: int = 1) -> None:
         self.target = target
         self.deadline = deadline
+        self.attempts = attempts
         self.list_client = node.create_client(ListParameters, f'{target}/list_parameters')
         self.get_client = node.create_client(GetParameters, f'{target}/get_parameters')
         self.future = None
@@ -29,9 +31,10 @@ class _Request:
 class ParameterFetcher:
     """Fetches parameters of named nodes; results as (node, {name: value} | None, error)."""
 
-    def __init__(self, node, timeout_s: float = 10.0) -> None:
+    def __init__(self, node, timeout_s: float = 10.0, attempts: int = 6) -> None:
         self._node = node
         self._timeout_s = timeout_s
+        self._attempts = attempts
         self._pending: list[_Request] = []
 
     @property
@@ -49,7 +52,15 @@ class ParameterFetcher:
         for req in self._pending:
             result = self._advance(req)
             if result is None and time.monotonic() > req.deadline:
-                result = (req.target, None, f'no answer within {self._timeout_s:g} s')
+                if req.attempts < self._attempts:   # a node busy starting answers late
+                    self._node.destroy_client(req.list_client)
+                    self._node.destroy_client(req.get_client)
+                    req = _Request(self._node, req.target, time.monotonic() + self._timeout_s,
+                                   req.attempts + 1)
+                    still.append(req)
+                    continue
+                result = (req.target, None, f'no answer within {self._timeout_s:g} s, '
+                          f'{req.attempts} times')
             if result is None:
                 still.append(req)
             else:
@@ -63,6 +74,7 @@ class ParameterFetcher:
         """Give up on the unfinished requests; return them as errors."""
         for req in self._pending:
             req.deadline = 0.0
+            req.attempts = self._attempts
         return self.poll()
 
     def _advance(self, req: _Request):
