@@ -22,7 +22,14 @@ from collections import defaultdict
 import numpy as np
 import pytest
 
-from bag_checks import FIXTURE, rip
+from functools import partial
+
+import bag_checks
+from bag_checks import FIXTURE
+
+# analyze and rerun read a 8 s, 1 kHz bag twice over (completeness, then the series): seconds
+# on a quiet machine, more than a minute with the load at 13 on 2 cores
+rip = partial(bag_checks.rip, timeout=300)
 from graph_helpers import RIP
 from rip_analysis.metrics import run_metrics
 from rip_bag.analysis import (events, latest_index, paired_index, read_recording,
