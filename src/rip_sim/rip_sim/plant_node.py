@@ -73,7 +73,7 @@ from rip_sim.sensors import SensorParams
 
 RESEND_S = 0.2          # lock-step: publish an unanswered sample again after this [s, wall]
 PACE_WINDOW = 100       # lock-step: samples the plant may run ahead of a pacing recorder
-PACE_TIMEOUT_S = 2.0    # ... held this long without progress: stop pacing [s, wall]
+PACE_TIMEOUT_S = 10.0   # ... held this long without progress: stop pacing [s, wall]
 LOCKSTEP_SETTLE_S = 0.5  # lock-step: how long the peers must be in the graph before sample 0 [s]
 START_POLL_S = 0.02     # lock-step: how often to look for the controller before starting [s]
 
