@@ -213,3 +213,28 @@ def test_rig_conditions_that_used_to_fail(name, overrides):
 def test_rig_100hz_tracks_within_the_floor():
     result = evaluate(SCENARIOS['rig-100hz'], SCENARIOS['rig-100hz'].setup)
     assert result['balanced'] and result['rms_e1_rad'] <= 0.04
+
+
+def test_initial_weights_cover_the_region_the_supervisor_allows():
+    from rip_controller.neural import (fit_nominal_weights, fit_region, g_features,
+                                       input_weights, network_inputs)
+    from rip_sim.dynamics import lumped_drift_and_gain
+    model = PlantParams()
+    v_f, v_g = input_weights(10, 1)
+    rng = np.random.default_rng(4)   # anywhere balance may act: |q2| < 0.7, |q2'| < 6
+    states = rng.uniform([-2, -0.7, -6, -6], [2, 0.7, 6, 6], (400, 4))
+    truth = np.array([lumped_drift_and_gain(model, tuple(x))[1] for x in states])
+
+    def rms_error(region):
+        _, w_g = fit_nominal_weights(model, v_f, v_g, region)
+        return float(np.sqrt(np.mean((g_features(v_g, network_inputs(states)) @ w_g - truth) ** 2)))
+
+    # the earlier fit box (|q2| < 0.35, velocities < 4) against the supervisor's region
+    narrow = ((0.0, 0.0), (-0.35, 0.35), (-4.0, 4.0), (-4.0, 4.0))
+    assert rms_error(fit_region(0.7, 6.0)) < 0.9 * rms_error(narrow)
+    # the arm angle is no input: the same state elsewhere on the circle gives the same F, G
+    params = ControllerParams()
+    law = AdaptiveNeuralLaw(params)
+    a = law.step(params, (0.0, 0.2, 1.0, -1.0), REF, 0.0)
+    b = law.step(params, (2.0, 0.2, 1.0, -1.0), (2.0, 0.0, 0.0), 0.0)
+    assert (a.F_hat, a.G_hat) == (b.F_hat, b.G_hat)
