@@ -44,7 +44,14 @@ def test_record_adds_the_recorder_and_lockstep_waits_for_it():
     assert parameters['plant']['lockstep_subscribers'] == 2
     argv = node_command(nodes[-1], params_file, parameters['recorder'], node_args['recorder'])
     assert argv[3:7] == ['-o', '/tmp/bags', '--subscribe-last', 'joint_states']
-    assert argv[argv.index('--require') + 1] == 'torque_cmd' and '--ros-args' in argv
+    required = argv[argv.index('--require') + 1:argv.index('--ros-args')]
+    assert {'torque_cmd', 'reference', 'controller/mode'} <= set(required)
+    # an experiment set requires only what its nodes publish (no reference, no controller)
+    nodes, params_file, parameters, node_args = plan(args(lockstep=True, record='/tmp/bags',
+                                                          experiment='ident'))
+    argv = node_command(nodes[-1], params_file, parameters['recorder'], node_args['recorder'])
+    assert argv[argv.index('--require') + 1:argv.index('--ros-args')] == ['torque_cmd',
+                                                                           'ident/phase']
 
 
 def test_list_values_go_to_the_nodes_as_one_element_type():

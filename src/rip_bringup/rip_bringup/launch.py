@@ -80,6 +80,7 @@ class NodeSpec:
     name: str
     module: str
     clock_source: bool = False   # the node that owns time (publishes /clock in lock-step)
+    publishes: tuple[str, ...] = ()   # its topics a lock-step recording must not miss
 
 
 @dataclass(frozen=True)
@@ -92,17 +93,23 @@ class NodeSet:
 
 RECORDER = NodeSpec('recorder', 'rip_bag.recorder_node')
 LIVE = NodeSpec(LIVE_NODE, LIVE_MODULE)
-_REFERENCE = NodeSpec('reference', 'rip_controller.reference_node')
-_CONTROLLER = NodeSpec('controller', 'rip_controller.controller_node')
+_REFERENCE = NodeSpec('reference', 'rip_controller.reference_node',
+                      publishes=(rip_names.REFERENCE,))
+_CONTROLLER = NodeSpec('controller', 'rip_controller.controller_node',
+                       publishes=(rip_names.TORQUE_CMD, rip_names.MODE,
+                                  *(rip_names.diagnostic_topic(d) for d in rip_names.DIAGNOSTICS)))
 
 # --experiment NAME: these nodes replace everything but the set's first node (plant/driver).
-EXPERIMENTS = {'ident': (NodeSpec('experiment', 'rip_ident.experiment_node'),)}
-# Lock-step recording: the recorder takes joint_states last, after the topics the set's
-# other nodes publish have matched, so the plant's start gate (its joint_states readers)
-# also waits for those (rip_bag.recorder_node, "Lock-step start").
-LOCKSTEP_RECORDING = ('--subscribe-last', rip_names.JOINT_STATES, '--require',
-                      rip_names.TORQUE_CMD, rip_names.REFERENCE, rip_names.MODE,
-                      *(rip_names.diagnostic_topic(d) for d in rip_names.DIAGNOSTICS))
+EXPERIMENTS = {'ident': (NodeSpec('experiment', 'rip_ident.experiment_node',
+                                  publishes=(rip_names.TORQUE_CMD, rip_names.IDENT_PHASE)),)}
+
+
+def lockstep_recording(nodes: tuple[NodeSpec, ...]) -> tuple[str, ...]:
+    """Recorder arguments in lock-step: it takes joint_states last, after the topics the
+    set's other nodes publish have matched, so the plant's start gate (its joint_states
+    readers) also waits for those (rip_bag.recorder_node, "Lock-step start")."""
+    required = [topic for spec in nodes for topic in spec.publishes]
+    return ('--subscribe-last', rip_names.JOINT_STATES, '--require', *required)
 
 NODE_SETS = {
     'sim': NodeSet((NodeSpec('plant', 'rip_sim.plant_node', clock_source=True),
@@ -165,7 +172,7 @@ def plan(args) -> tuple[tuple[NodeSpec, ...], Path, dict[str, dict[str, object]]
     nodes += (LIVE,) if live else ()
     node_args = {RECORDER.name: ('-o', args.record)} if args.record else {}
     if args.record is not None and args.lockstep:
-        node_args[RECORDER.name] = node_args.get(RECORDER.name, ()) + LOCKSTEP_RECORDING
+        node_args[RECORDER.name] = node_args.get(RECORDER.name, ()) + lockstep_recording(nodes)
     if args.backend and node_set.backend_node is None:
         raise UsageError(f'--backend selects the DAQ backend of the rig set; the {args.set} '
                          'set has no DAQ')
