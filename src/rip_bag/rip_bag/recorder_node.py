@@ -22,6 +22,9 @@ kernels, answers late; the rerun needs the controller's values). The plant
 publishes sample 0 only when joint_states has as many matched readers as the launch
 started, so with T = joint_states the recorder holds every loop topic from t = 0.
 
+A required topic that has no publisher after MAX_HOLD_S is reported and the recording
+starts without it rather than holding the run for ever.
+
 Lock-step pacing (with --subscribe-last): after each poll the recorder publishes on
 recorder/progress (std_msgs/Int64) the publication sequence number of the latest message of
 that topic it has taken. The lock-step plant runs as fast as the loop allows and holds its
@@ -80,6 +83,7 @@ from rip_msgs import names
 
 FLUSH_PERIOD_S = 0.5       # chunk closed and flushed, parameters stored, losses reported
 SCAN_PERIOD_S = 0.1        # graph re-read for new topics and nodes
+MAX_HOLD_S = 90.0          # lock-step start: longest wait for the required topics [s]
 _NO_HASH = 'INVALID'       # str(TypeHash()) when the middleware reports none
 
 
@@ -146,6 +150,7 @@ class Recorder:
         self.last = names.qualified(subscribe_last) if subscribe_last else None
         self.pace_topic = self.last
         self.required = {names.qualified(t) for t in require or ()}
+        self._hold_since = time.monotonic()
         self.handles: dict[str, object] = {}
         self.progress = None          # lock-step pacing: publisher of RECORDER_PROGRESS
         self._progress_sent = 0
@@ -205,10 +210,16 @@ class Recorder:
         """Whether `topic` is the --subscribe-last topic and a required one has not matched."""
         if topic != self.last:
             return False
-        if not self.params.busy and all(
-                t in self.handles and self.handles[t].get_publisher_count() > 0
-                for t in self.required):
+        missing = sorted(t for t in self.required
+                         if t not in self.handles or self.handles[t].get_publisher_count() == 0)
+        if not self.params.busy and not missing:
             self.log.info(f'{len(self.required)} required topics matched; subscribing {topic}')
+            self.last = None
+            return False
+        if time.monotonic() - self._hold_since > MAX_HOLD_S:
+            self.log.error(f'no publisher of {", ".join(missing) or "the node parameters"} '
+                           f'after {MAX_HOLD_S:g} s; subscribing {topic} anyway (the bag '
+                           'will say what it missed)')
             self.last = None
             return False
         return True
