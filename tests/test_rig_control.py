@@ -238,3 +238,12 @@ def test_initial_weights_cover_the_region_the_supervisor_allows():
     a = law.step(params, (0.0, 0.2, 1.0, -1.0), REF, 0.0)
     b = law.step(params, (2.0, 0.2, 1.0, -1.0), (2.0, 0.0, 0.0), 0.0)
     assert (a.F_hat, a.G_hat) == (b.F_hat, b.G_hat)
+
+
+def test_a_live_change_of_the_supervisor_thresholds_keeps_the_learnt_weights():
+    c = _balancing()
+    for k in range(1, 20):
+        c.step(k * 1e-3, (0.0, 0.02, 0.1, 0.1), REF, 1e-3)
+    w = c.law._w.copy()
+    c.set_params(c.params.with_values(fall_angle=0.6, catch_velocity=5.0))
+    np.testing.assert_array_equal(c.law._w, w)

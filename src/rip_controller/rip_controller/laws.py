@@ -122,8 +122,9 @@ class AdaptiveNeuralLaw:
         self.reset(params)
 
     def reset(self, params: ControllerParams) -> None:
-        structure = (params.hidden_neurons, params.nn_seed, params.weight_init, params.model,
-                     params.fall_angle, params.catch_velocity)
+        # the fit region follows fall_angle and catch_velocity as they were when the law was
+        # built: a live change of those must not refit (a stall) nor reset the weights
+        structure = (params.hidden_neurons, params.nn_seed, params.weight_init, params.model)
         if structure != self._structure:
             m = params.hidden_neurons
             v_f, v_g = input_weights(m, params.nn_seed)

@@ -85,8 +85,7 @@ class ControlOutput:
 
 
 def _structure(p: ControllerParams):
-    return (p.law, p.hidden_neurons, p.nn_seed, p.weight_init, p.model, p.fall_angle,
-            p.catch_velocity)
+    return (p.law, p.hidden_neurons, p.nn_seed, p.weight_init, p.model)
 
 
 class Controller:
