@@ -1,5 +1,6 @@
-"""Lock-step mode: a 20 s scenario over ROS is deterministic, faster than real time, and gives
-the headless run's numbers.
+"""Lock-step mode: a 20 s scenario over ROS is deterministic and gives the headless run's
+numbers. How fast it runs is printed, not asserted: speed depends on the machine's load and
+is a benchmark's business (benchmarks/graph_latency.py).
 
 The set-up is the headless scenario paper-case1 (rip_bringup.scenarios), handed to the nodes
 as `rip launch sim --lockstep --set ...` overrides. Expected agreement: exact. The nodes run
@@ -60,7 +61,7 @@ def scenario_overrides(setup) -> list[str]:
     return out
 
 
-def test_lockstep_run_is_faster_than_real_time_and_equals_the_headless_run(tmp_path):
+def test_lockstep_run_equals_the_headless_run(tmp_path):
     setup = SCENARIO.setup
     assert setup.duration == 20.0 and not setup.pushes
     probe = Probe('lockstep_probe')
@@ -93,7 +94,6 @@ def test_lockstep_run_is_faster_than_real_time_and_equals_the_headless_run(tmp_p
     span = samples[-1][0] - samples[0][0]
     print(f'lock-step: {setup.duration:g} s simulated in {span:.2f} s of loop, '
           f'{wall:.2f} s wall including start-up; probe got {len(index)} of {ticks} samples')
-    assert span < setup.duration, 'lock-step must run faster than real time'
 
     headless = run_closed_loop(setup).series
     got = sorted(index)
