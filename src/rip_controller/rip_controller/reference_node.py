@@ -92,12 +92,15 @@ class ReferenceNode(Node):
 
     def _on_clock(self, msg: ClockMsg) -> None:
         now = time_to_ns(msg.clock)
+        # the lock-step plant resends /clock with an unanswered sample: the point for it may
+        # have gone out before the controller's subscription matched, so it goes out again
+        resent = now == self._clock_ns
         if self._clock_ns is not None and now > self._clock_ns:
             self._step_ns = now - self._clock_ns
         self._clock_ns = now
         for ns in (now, now + self._step_ns):
-            if self._published_ns is None or ns > self._published_ns:
-                self._published_ns = ns
+            if resent or self._published_ns is None or ns > self._published_ns:
+                self._published_ns = max(ns, self._published_ns or ns)
                 self._publish(ns / 1e9)
 
     def _on_timer(self) -> None:
