@@ -28,10 +28,12 @@ class StatePredictor:
 
     def __init__(self, delay_samples: int) -> None:
         self.delay_samples = delay_samples
-        self._commands: deque[float] = deque([0.0] * delay_samples, maxlen=max(1, delay_samples))
+        self.reset()
 
     def reset(self) -> None:
-        self._commands = deque([0.0] * self.delay_samples, maxlen=max(1, self.delay_samples))
+        """Forget the commands sent (zeros: what the plant's watchdog applies after a stall)."""
+        self._commands: deque[float] = deque([0.0] * self.delay_samples,
+                                             maxlen=max(1, self.delay_samples))
 
     def record(self, torque: float) -> None:
         """The command sent this period [N m] (0 when none was)."""

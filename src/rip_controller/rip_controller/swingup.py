@@ -65,8 +65,7 @@ class SwingUp:
         self.target_offset = 0.0   # [1], learnt correction of the energy target
         self._last_angle = math.pi
 
-    def energy(self, params: ControllerParams, pendulum_angle: float,
-               pendulum_velocity: float) -> float:
+    def energy(self, pendulum_angle: float, pendulum_velocity: float) -> float:
         """Normalised pendulum energy e [1] with the current w_hat."""
         return pendulum_velocity ** 2 / (2.0 * self.omega_sq) + math.cos(pendulum_angle) - 1.0
 
@@ -76,7 +75,7 @@ class SwingUp:
         gain = params.swing_apex_gain
         if (self._last_angle * wrapped < 0.0 and abs(wrapped) < 0.5 * math.pi
                 and abs(self._last_angle) < 0.5 * math.pi):   # went over the top uncaught
-            self.target_offset -= gain * self.energy(params, 0.0, dq2)
+            self.target_offset -= gain * self.energy(0.0, dq2)
             self.target_offset = max(OFFSET_RANGE[0], self.target_offset)
         self._last_angle = wrapped
         if self._last_speed * dq2 < 0.0 and self._bottom_speed > MIN_SWING_SPEED:   # an apex
@@ -99,7 +98,7 @@ class SwingUp:
         """Arm torque [N m] of the energy swing-up for the state (q1, q2, dq1, dq2)."""
         q1, q2, dq1, dq2 = state
         self._observe(params, q2, dq2)
-        energy = self.energy(params, q2, dq2)
+        energy = self.energy(q2, dq2)
         if abs(dq2) < RESTING_SPEED and energy < RESTING_ENERGY:
             return 0.5 * params.swing_u_max
         target = params.swing_energy_margin / params.model.P5 + self.target_offset
