@@ -22,7 +22,7 @@ import tempfile
 import time
 from pathlib import Path
 
-from rip_ident.regressor import NAMES
+from rip_sim.regressor import NAMES
 from rip_ident.trials import perturbed_plant, run_trial
 
 

@@ -14,7 +14,7 @@ from rip_ident.experiment import ExperimentConfig, IdentExperiment
 from rip_ident.fit import identify
 from rip_ident.headless import run_experiment
 from rip_ident.recording import Recording
-from rip_ident.regressor import NAMES, generalized_forces, regressor, regressor_jacobian
+from rip_sim.regressor import NAMES, generalized_forces, regressor, regressor_jacobian
 from rip_ident.trials import perturbed_plant, rig_sensors, run_trial
 from rip_sim.dynamics import accelerations, coriolis_matrix, friction_vector, gravity_vector, mass_matrix
 from rip_sim.params import PlantParams

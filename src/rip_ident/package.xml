@@ -3,7 +3,7 @@
 <package format="3">
   <name>rip_ident</name>
   <version>0.1.0</version>
-  <description>Identification of the Furuta pendulum's P1..P7 from recorded experiments: regressor, smoothing, weighted least squares, validation twin; the experiment node.</description>
+  <description>Identification of the Furuta pendulum's P1..P7 from recorded experiments: smoothing, weighted least squares, validation twin; the experiment node.</description>
   <maintainer email="maintainers@rip-stack.invalid">RIP stack maintainers</maintainer>
   <license>Apache-2.0</license>
 

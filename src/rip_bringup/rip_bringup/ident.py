@@ -45,7 +45,7 @@ def run_fit(args) -> int:
     from rip_ident.errors import IdentError
     from rip_ident.fit import identify
     from rip_ident.paramfile import load_base, write_params
-    from rip_ident.regressor import NAMES
+    from rip_sim.regressor import NAMES
 
     try:
         base = load_base(args.base) if args.base else None

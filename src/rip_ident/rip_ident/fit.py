@@ -44,7 +44,7 @@ from rip_ident import smoothing
 from rip_ident.errors import ExcitationError, FitError, RecordingError
 from rip_ident.experiment import FIT_PHASES, HELD_OUT_PHASE, wrap_hanging
 from rip_ident.recording import Recording
-from rip_ident.regressor import NAMES, regressor, regressor_jacobian
+from rip_sim.regressor import NAMES, regressor, regressor_jacobian
 from rip_sim.errors import ParameterError
 from rip_sim.integrate import rk4_step
 from rip_sim.params import PlantParams

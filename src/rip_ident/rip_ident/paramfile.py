@@ -16,7 +16,7 @@ from pathlib import Path
 import yaml
 
 from rip_ident.errors import IdentError
-from rip_ident.regressor import NAMES
+from rip_sim.regressor import NAMES
 from rip_msgs import names
 
 PLANT_KEY = f'{names.NAMESPACE}/{names.PLANT_NODE}'

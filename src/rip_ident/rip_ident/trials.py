@@ -12,7 +12,7 @@ import numpy as np
 
 from rip_ident.fit import identify
 from rip_ident.headless import run_experiment
-from rip_ident.regressor import NAMES
+from rip_sim.regressor import NAMES
 from rip_sim.errors import ParameterError
 from rip_sim.params import PlantParams
 from rip_sim.sensors import SensorParams
