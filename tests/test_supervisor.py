@@ -103,9 +103,9 @@ def test_swing_up_kicks_a_resting_pendulum_and_pumps_energy():
     x = (0.0, math.pi - 0.01, 0.0, 0.0)
     energies = []
     swing = SwingUp(params)
-    for k in range(1500):
+    for k in range(2500):
         x = rk4_step(plant, x, swing.torque(params, x), 0.0, 1e-3)
         energies.append(pendulum_energy(plant, x[1], x[3]))
-    # the energy gap to upright closes: -2 P5 at rest, close to 0 after 1.5 s
+    # the energy gap to upright closes: -2 P5 at rest, close to 0 after 2.5 s
     assert energies[0] < -0.9 * 2 * plant.P5
     assert max(energies) > -0.1

@@ -90,7 +90,7 @@ class ControllerParams:
     handover_level: float = 0.1        # LQR cost below which the hand-over starts [s]
     handover_time: float = 1.0         # LQR -> law blend duration [s]
     # swing-up (energy pumping with arm centring) and mode supervision
-    swing_gain: float = 20.0           # rad/s^2 of arm acceleration per J rad/s of E q2'
+    swing_gain: float = 10.0           # rad/s^2 of arm acceleration per J rad/s of E q2'
     swing_energy_margin: float = 0.2   # target energy above upright [J]
     swing_arm_kp: float = 10.0         # 1/s^2  arm centring during swing-up
     swing_arm_kd: float = 6.0          # 1/s
@@ -102,6 +102,9 @@ class ControllerParams:
     max_falls: int = 5                 # falls before SAFE; 0 = retry for ever [1]
     arm_limit: float = 2.5             # |q1| above which the supervisor goes SAFE [rad]
     brake_gain: float = 1.0            # arm brake in SAFE, u = -brake_gain q1' [N m s/rad]
+    # online plant model of the swing-up and the catch test (rip_controller.online_model)
+    online_model: bool = True          # learn P from the run; False: the nominal model
+    online_model_prior: float = 0.3    # relative std of the nominal P as the estimate's prior [1]
     # nominal model used by the exact law, the weight initialisation and condition (18)
     model: PlantParams = PlantParams()
 
@@ -113,7 +116,7 @@ class ControllerParams:
         positive = ('k1', 'k2', 'k3', 'G_min', 'robust_width', 'u_max', 'swing_u_max',
                     'catch_angle', 'catch_velocity', 'fall_angle', 'arm_limit', 'control_rate',
                     'lqr_r', 'lqr_arm_error_max', 'catch_horizon', 'catch_level',
-                    'handover_level')
+                    'handover_level', 'online_model_prior')
         for name in positive:
             if not getattr(self, name) > 0.0:
                 raise GainError(f'{name} must be > 0, got {getattr(self, name)!r}')

@@ -15,8 +15,14 @@ stall of this process (a gap in its own clock) cannot make an Euler step of the 
 that kicks the torque to its limit; after a stall the predictor forgets the commands the
 plant's watchdog has meanwhile replaced by zero.
 
+The plant model of the swing-up and the catch test: with online_model, the estimate of
+rip_controller.online_model, learnt from every step's angles and torque (reset with the
+controller); the nominal model otherwise. The balance laws keep the nominal model (the
+adaptive law is the paper's answer to its error).
+
 Catch test on the whole state: |q2| < catch_angle, |q2'| < catch_velocity, and a rollout
-of the saturated, sampled LQR on the nominal model (rip_controller.lqr) over catch_horizon
+of the saturated, sampled LQR (designed on the nominal model, rip_controller.lqr) on the
+plant model over catch_horizon
 from the predicted state ends below catch_level without falling on the way (LQR costs
 are rip_controller.lqr's `value`, the arm position left out). With
 lqr_catch the LQR
@@ -44,6 +50,7 @@ from enum import Enum
 
 from rip_controller.gains import ControllerParams
 from rip_controller.laws import LawOutput, LqrLaw, lqr_error, make_law
+from rip_controller.online_model import OnlineModel
 from rip_controller.predictor import StatePredictor
 from rip_controller.swingup import SwingUp
 from rip_controller.tracking import wrap_angle
@@ -53,6 +60,7 @@ DT_MAX_PERIODS = 2.0          # dt of one step is at most this many control peri
 STALL_PERIODS = 5.0           # a gap of more than this many periods is a stall
 APPLIED_TOLERANCE = 0.05      # fraction of u_max: reported vs commanded torque
 BRAKE_RELEASE_SPEED = 0.05    # rad/s: SAFE releases the brake below this arm speed
+UNIFORM_TOLERANCE = 0.25      # fraction of a period: a dt further off breaks the estimator's stencil
 
 
 class Mode(str, Enum):
@@ -88,6 +96,14 @@ def _structure(p: ControllerParams):
     return (p.law, p.hidden_neurons, p.nn_seed, p.weight_init, p.model)
 
 
+def _online_model(p: ControllerParams) -> OnlineModel:
+    return OnlineModel(p.model, p.period, p.delay_samples, p.online_model_prior)
+
+
+def _estimator_key(p: ControllerParams):
+    return (p.model, p.control_rate, p.delay_samples, p.online_model_prior)
+
+
 class Controller:
     """Supervisor + swing-up + catch + balance law. Call `step` once per control period."""
 
@@ -100,6 +116,7 @@ class Controller:
         self.catch_law = LqrLaw(self.params)
         self.swing_up = SwingUp(self.params)
         self.predictor = StatePredictor(self.params.delay_samples)
+        self.online_model = _online_model(self.params)
         self.falls = 0
         self._sent: deque[float] = deque(maxlen=self.params.delay_samples + 1)
         self._braking = False
@@ -110,6 +127,8 @@ class Controller:
         """New parameters take effect at the next step; a new network structure or law
         re-initialises the weights."""
         rebuild = _structure(params) != _structure(self.params)
+        if _estimator_key(params) != _estimator_key(self.params):
+            self.online_model = _online_model(params)
         if params.delay_samples != self.params.delay_samples:
             self.predictor = StatePredictor(params.delay_samples)
             self._sent = deque(maxlen=params.delay_samples + 1)
@@ -145,10 +164,16 @@ class Controller:
         self.law.reset(self.params)
         self.swing_up.reset(self.params)
         self.predictor.reset()
+        self.online_model.reset()
         self.falls = 0
         self._braking = False
         self._go(t, Mode.IDLE, reason, out)
         return out
+
+    @property
+    def plant_model(self):
+        """The model of the swing-up and the catch test (see the module docstring)."""
+        return self.online_model.estimate if self.params.online_model else self.params.model
 
     def _safety(self, t: float, measured, out: list[Transition]) -> None:
         p = self.params
@@ -175,15 +200,19 @@ class Controller:
         q2 = wrap_angle(state[1])
         if self.mode is Mode.SWING_UP and abs(q2) < p.catch_angle and abs(state[3]) < p.catch_velocity:
             cost = self.catch_law.design.rollout(
-                p.model, lqr_error(p, state, reference), arm_error_max=p.lqr_arm_error_max,
+                self.plant_model, lqr_error(p, state, reference), arm_error_max=p.lqr_arm_error_max,
                 u_max=p.catch_torque_fraction * p.u_max, horizon=p.catch_horizon,
                 fall_angle=p.fall_angle)
             if cost < p.catch_level:
                 self.law.reset(p)
                 self._handover_start = None if (p.lqr_catch and p.law != 'lqr') else -math.inf
+                model = ''
+                if p.online_model:
+                    model = ', plant model P/P0 ' + ' '.join(
+                        f'{f:.2f}' for f in self.online_model.factors())
                 self._go(t, Mode.BALANCE, f'caught: |q2|={abs(q2):.3f} rad, |dq2|='
                                           f'{abs(state[3]):.2f} rad/s, LQR rollout ends at cost '
-                                          f'{cost:.3g} < catch_level {p.catch_level:g}',
+                                          f'{cost:.3g} < catch_level {p.catch_level:g}{model}',
                          out)
         elif self.mode is Mode.BALANCE and abs(q2) > p.fall_angle:
             self.falls += 1
@@ -224,8 +253,11 @@ class Controller:
         if dt > STALL_PERIODS * period:
             self.predictor.reset()
             self._sent.clear()
+        if abs(dt - period) > UNIFORM_TOLERANCE * period:
+            self.online_model.gap()
         dt = min(max(dt, 0.0), DT_MAX_PERIODS * period)
         self._check_actuator(applied_torque)
+        self.online_model.observe(measured[0], measured[1])
         self._safety(t, measured, out)
         state = (self.predictor.predict(p.model, measured, period)
                  if self.mode is not Mode.SAFE else tuple(measured))
@@ -237,7 +269,7 @@ class Controller:
         law_out = None
         torque = 0.0
         if self.mode is Mode.SWING_UP:
-            torque = self.swing_up.torque(p, state)
+            torque = self.swing_up.torque(p, state, self.plant_model)
         elif self.mode is Mode.BALANCE:
             law_out = self._balance(t, state, reference, dt)
             torque = law_out.torque
@@ -252,4 +284,5 @@ class Controller:
             torque = 0.0
         self.predictor.record(torque)
         self._sent.append(torque)
+        self.online_model.record(torque, self._actuator_ok)
         return ControlOutput(torque, self.mode, law_out, self.law.weight_norms, out)

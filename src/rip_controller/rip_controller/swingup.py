@@ -10,12 +10,13 @@ e < e_ref and takes it out above. The swing-up commands the arm acceleration
 
     a_d = swing_gain P5 (e - e_ref) q2' cos q2 - swing_arm_kp q1 - swing_arm_kd q1'
 
-with e_ref = swing_energy_margin / P5, and realises it through the nominal model,
+with e_ref = swing_energy_margin / P5, and realises it through the model (below),
 u = (a_d - f1) / g1 (eq. 4), limited to +-swing_u_max. Commanding the acceleration rather
 than the torque matters on a Furuta pendulum: the swinging pendulum pushes the arm back
 through the P3 cos q2 coupling, and a plain torque law lets the arm soak up the energy it
 pumps in. Hanging exactly at rest (q2' = 0) gives no drive at all, so a resting pendulum
-gets a kick of half the swing torque limit.
+on a resting arm gets a kick of half the swing torque limit (only then: a pendulum held
+still by an accelerating arm is not at rest, and kicking it again would spin the arm up).
 
 Robustness to the model (the apex correction): e needs only w^2 = P5 / P4, the one number
 that sets how fast the pendulum must pass the bottom to reach the top, and that number can
@@ -29,6 +30,11 @@ small to tell). The arm moves while the pendulum swings, so w_hat^2 is not P5 / 
 but the effective scale that makes e agree with the apexes this arm motion produces - the
 number the pumping needs. With P5 +30 % and P4 -20 % the nominal scale stalls 88 degrees
 short of upright; the corrected one reaches the catch window in 2.3 s (tests).
+
+The model: `torque` takes the plant model to work with (the supervisor passes its online
+estimate, rip_controller.online_model; the nominal model when none is given). It sets f1,
+g1, P5 and the base of the energy scale, w^2 = factor P5 / P4, where `omega_factor` is what
+the apexes have taught on top of that model's own ratio.
 """
 
 from __future__ import annotations
@@ -38,17 +44,19 @@ import math
 from rip_controller.gains import ControllerParams
 from rip_controller.tracking import wrap_angle
 from rip_sim.dynamics import affine_terms
+from rip_sim.params import PlantParams
 
 # A pendulum slower than RESTING_SPEED [rad/s] with normalised energy below RESTING_ENERGY
-# (within about 18 degrees of hanging) counts as resting and gets the kick.
+# (within about 18 degrees of hanging), on an arm slower than RESTING_SPEED, counts as
+# resting and gets the kick.
 RESTING_SPEED = 0.05
 RESTING_ENERGY = -1.95
 # Apexes below this height above hanging (1 + cos apex) are too low to estimate w from;
 # a reversal after a swing slower than MIN_SWING_SPEED [rad/s] is noise, not an apex.
 MIN_APEX_HEIGHT = 0.5
 MIN_SWING_SPEED = 1.0
-OMEGA_SQ_RANGE = (0.3, 3.0)
-OFFSET_RANGE = (-0.5, 1.0)    # bounds of the learnt energy-target correction [1]   # w_hat^2 stays within these factors of the nominal P5 / P4
+OMEGA_SQ_RANGE = (0.3, 3.0)   # an apex's w^2 counts within these factors of the model's P5 / P4
+OFFSET_RANGE = (-0.5, 1.0)    # bounds of the learnt energy-target correction [1]
 
 
 class SwingUp:
@@ -59,23 +67,30 @@ class SwingUp:
         self.reset(params)
 
     def reset(self, params: ControllerParams) -> None:
-        self.omega_sq = params.model.P5 / params.model.P4   # rad^2/s^2, w_hat^2
+        self.omega_factor = 1.0    # [1], w_hat^2 / (P5 / P4) of the model in use
         self._bottom_speed = 0.0
         self._last_speed = 0.0
         self.target_offset = 0.0   # [1], learnt correction of the energy target
         self._last_angle = math.pi
 
-    def energy(self, pendulum_angle: float, pendulum_velocity: float) -> float:
-        """Normalised pendulum energy e [1] with the current w_hat."""
-        return pendulum_velocity ** 2 / (2.0 * self.omega_sq) + math.cos(pendulum_angle) - 1.0
+    def omega_sq(self, model: PlantParams) -> float:
+        """w_hat^2 [rad^2/s^2] for `model`."""
+        return self.omega_factor * model.P5 / model.P4
 
-    def _observe(self, params: ControllerParams, q2: float, dq2: float) -> None:
+    def energy(self, model: PlantParams, pendulum_angle: float,
+               pendulum_velocity: float) -> float:
+        """Normalised pendulum energy e [1] with the current w_hat."""
+        return (pendulum_velocity ** 2 / (2.0 * self.omega_sq(model))
+                + math.cos(pendulum_angle) - 1.0)
+
+    def _observe(self, params: ControllerParams, model: PlantParams, q2: float,
+                 dq2: float) -> None:
         speed = abs(dq2)
         wrapped = wrap_angle(q2)
         gain = params.swing_apex_gain
         if (self._last_angle * wrapped < 0.0 and abs(wrapped) < 0.5 * math.pi
                 and abs(self._last_angle) < 0.5 * math.pi):   # went over the top uncaught
-            self.target_offset -= gain * self.energy(0.0, dq2)
+            self.target_offset -= gain * self.energy(model, 0.0, dq2)
             self.target_offset = max(OFFSET_RANGE[0], self.target_offset)
         self._last_angle = wrapped
         if self._last_speed * dq2 < 0.0 and self._bottom_speed > MIN_SWING_SPEED:   # an apex
@@ -84,26 +99,27 @@ class SwingUp:
                                          + gain * (1.0 - math.cos(q2)))
             height = 1.0 + math.cos(q2)
             if height >= MIN_APEX_HEIGHT:
-                observed = self._bottom_speed ** 2 / (2.0 * height)
-                nominal = params.model.P5 / params.model.P4
-                if OMEGA_SQ_RANGE[0] * nominal <= observed <= OMEGA_SQ_RANGE[1] * nominal:
-                    self.omega_sq += gain * (observed - self.omega_sq)
+                observed = self._bottom_speed ** 2 / (2.0 * height) / (model.P5 / model.P4)
+                if OMEGA_SQ_RANGE[0] <= observed <= OMEGA_SQ_RANGE[1]:
+                    self.omega_factor += gain * (observed - self.omega_factor)
             self._bottom_speed = 0.0
         else:
             self._bottom_speed = max(self._bottom_speed, speed)
         if dq2 != 0.0:
             self._last_speed = dq2
 
-    def torque(self, params: ControllerParams, state) -> float:
-        """Arm torque [N m] of the energy swing-up for the state (q1, q2, dq1, dq2)."""
+    def torque(self, params: ControllerParams, state, model: PlantParams | None = None) -> float:
+        """Arm torque [N m] of the energy swing-up for the state (q1, q2, dq1, dq2), with
+        `model` (default params.model) for the plant."""
+        model = model or params.model
         q1, q2, dq1, dq2 = state
-        self._observe(params, q2, dq2)
-        energy = self.energy(q2, dq2)
-        if abs(dq2) < RESTING_SPEED and energy < RESTING_ENERGY:
+        self._observe(params, model, q2, dq2)
+        energy = self.energy(model, q2, dq2)
+        if abs(dq2) < RESTING_SPEED and abs(dq1) < RESTING_SPEED and energy < RESTING_ENERGY:
             return 0.5 * params.swing_u_max
-        target = params.swing_energy_margin / params.model.P5 + self.target_offset
-        arm_accel = (params.swing_gain * params.model.P5 * (energy - target) * dq2 * math.cos(q2)
+        target = params.swing_energy_margin / model.P5 + self.target_offset
+        arm_accel = (params.swing_gain * model.P5 * (energy - target) * dq2 * math.cos(q2)
                      - params.swing_arm_kp * q1 - params.swing_arm_kd * dq1)
-        f1, _, g1, _ = affine_terms(params.model, state)
+        f1, _, g1, _ = affine_terms(model, state)
         u = (arm_accel - f1) / g1
         return max(-params.swing_u_max, min(params.swing_u_max, u))
