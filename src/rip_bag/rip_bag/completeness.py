@@ -4,7 +4,7 @@
 From the bag alone (the recorder stores each message's publication sequence number as the
 MCAP sequence), per topic that had exactly one publisher when it was subscribed (its
 offered_qos_profiles list has one entry; /rosout and /parameter_events have many and are
-not checked):
+not checked; read as columns, BagReader.columns):
   late start  the first recorded sequence number is > 1: that many messages went out before
               the recorder's subscription had matched (for a latched topic: the earlier
               values; only the latest reached the recorder)
@@ -18,6 +18,8 @@ keeps what was flushed, up to flush_period_s before the end is missing).
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+
+import numpy as np
 
 from rip_bag.runinfo import PARAMS_RECORD
 from rip_msgs import names
@@ -48,25 +50,18 @@ def check(reader) -> Completeness:
     """The Completeness of an open BagReader (module doc)."""
     single = [n for n, t in sorted(reader.topics.items())
               if len(t.offered_qos) == 1 and n not in UNCHECKED]
-    first: dict[str, int] = {}
-    last: dict[str, int] = {}
-    missing: dict[str, int] = {}
-    for msg in reader.raw(single):
-        seq, topic = msg.sequence, msg.topic
-        if not seq:
-            continue
-        if topic not in first:
-            first[topic] = seq
-        elif seq > last[topic] + 1:
-            missing[topic] = missing.get(topic, 0) + seq - last[topic] - 1
-        last[topic] = max(seq, last.get(topic, 0))
     result = Completeness()
-    for topic in single:
-        if first.get(topic, 1) > 1:
-            result.problems.append(f'{topic}: the first {first[topic] - 1} messages were '
+    for topic, columns in reader.columns(single).items():
+        seq = columns.sequence[columns.sequence != 0]   # in log-time order; 0 = not recorded
+        if not len(seq):
+            continue
+        jumps = seq[1:] - np.maximum.accumulate(seq)[:-1] - 1   # past the highest so far
+        missing = int(jumps[jumps > 0].sum())
+        if seq[0] > 1:
+            result.problems.append(f'{topic}: the first {seq[0] - 1} messages were '
                                    'published before the recorder had subscribed')
-        if missing.get(topic):
-            result.problems.append(f'{topic}: {missing[topic]} messages missing (gaps in the '
+        if missing:
+            result.problems.append(f'{topic}: {missing} messages missing (gaps in the '
                                    'publication sequence)')
     records = reader.metadata()
     for name, data in records:

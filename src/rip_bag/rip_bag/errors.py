@@ -33,6 +33,11 @@ class CorruptBagError(BagError):
     """The file is MCAP but a record in it cannot be read (bad length, CRC, compression)."""
 
 
+class MessageContentError(BagError):
+    """A message decodes but does not carry what the graph's contract says (rip_msgs.convert):
+    e.g. a JointState without the two joint names."""
+
+
 class TruncatedBagError(CorruptBagError):
     """The file ends before its summary and footer: a recording that was cut off.
 

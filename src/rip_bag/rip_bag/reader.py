@@ -35,6 +35,8 @@ from mcap.records import ChunkIndex, MessageIndex
 
 from rip_bag import layout
 from rip_bag.bag_metadata import ROSBAG2_RECORD, Topic
+from rip_bag.cdr import FixedLayout
+from rip_bag.columns import Columns, IndexMismatch, TopicRows, read_indexed, read_sequential
 from rip_bag.errors import CorruptBagError, TruncatedBagError
 from rip_bag.msgdef import message_class
 from rip_bag.scan import MAGIC, check_magic
@@ -94,6 +96,7 @@ class BagReader:
         self.message_count = stats.message_count
         self.file_size = self.paths.mcap.stat().st_size
         self.topics: dict[str, Topic] = {}
+        self._envelopes: dict[str, Columns] = {}   # of the topics read as columns so far
         for channel in summary.channels.values():
             schema = summary.schemas.get(channel.schema_id)
             topic = Topic.from_channel(channel.topic, schema.name if schema else '',
@@ -183,15 +186,52 @@ class BagReader:
     def decoded(self, topics: Iterable[str] | None = None, start_ns: int | None = None,
                 progress: Progress | None = None) -> Iterator[tuple[RawMessage, object]]:
         """(RawMessage, its ROS message) in log-time order."""
-        from rclpy.serialization import deserialize_message
         for raw in self.raw(topics, start_ns, progress):
-            cls = message_class(raw.type)
-            try:
-                msg = deserialize_message(raw.data, cls)
-            except Exception as exc:   # rclpy raises whatever its C layer reports
-                raise CorruptBagError(f'{self.paths.mcap}: a {raw.type} message on {raw.topic} '
-                                      f'at {raw.log_time} ns does not decode ({exc})') from None
-            yield raw, msg
+            yield raw, self.deserialize(raw.type, raw.data, raw.topic, raw.log_time)
+
+    def deserialize(self, type_name: str, data: bytes, topic: str, log_time: int) -> object:
+        """The ROS message of one message's CDR bytes (rclpy); CorruptBagError if they do
+        not decode."""
+        from rclpy.serialization import deserialize_message
+        cls = message_class(type_name)
+        try:
+            return deserialize_message(data, cls)
+        except Exception as exc:   # rclpy raises whatever its C layer reports
+            raise CorruptBagError(f'{self.paths.mcap}: a {type_name} message on {topic} '
+                                  f'at {log_time} ns does not decode ({exc})') from None
+
+    def columns(self, topics: Iterable[str] | None = None,
+                layouts: dict[str, FixedLayout | None] | None = None,
+                progress: Progress | None = None) -> dict[str, Columns]:
+        """{topic: Columns} of `topics` (all if None; a topic not in the bag has empty ones):
+        the envelopes of every message, and for a topic in `layouts` its values by that
+        layout and the CDR of the messages it does not decode (rip_bag.columns). Envelopes
+        alone come from memory when an earlier call read the topics."""
+        layouts = layouts or {}
+        selected = list(self.topics) if topics is None else list(topics)
+        if not layouts and all(t in self._envelopes for t in selected):
+            return {t: self._envelopes[t] for t in selected}
+        rows = {t: TopicRows(t in layouts, layouts.get(t)) for t in selected}
+        total = sum(self.topics[t].message_count for t in selected if t in self.topics)
+        done = 0
+
+        def advance(messages: int) -> None:
+            nonlocal done
+            done += messages
+            if progress is not None:
+                progress(done, total)
+        try:
+            read_indexed(self._file, self._reader.get_summary(), rows, advance)
+        except IndexMismatch:
+            rows = {t: TopicRows(t in layouts, layouts.get(t)) for t in selected}
+            read_sequential(self.raw([t for t in selected if t in self.topics],
+                                     progress=progress), rows)
+        except _READ_ERRORS as exc:
+            raise CorruptBagError(f'{self.paths.mcap}: unreadable chunk ({exc})') from None
+        result = {t: r.columns() for t, r in rows.items()}
+        self._envelopes.update({t: Columns(c.log_time, c.publish_time, c.sequence)
+                                for t, c in result.items()})
+        return result
 
     def tuples(self, topics: Iterable[str] | None = None, start_ns: int | None = None,
                progress: Progress | None = None) -> Iterator[tuple[str, int, object]]:
