@@ -9,13 +9,15 @@ before the sample), torque_cmd and reference per sample, controller/mode on chan
 diagnostics at 100 Hz, rip_params of the controller - CDR from rclpy.serialization and
 rip_msgs.convert. Then times, in the same run: `rip bag analyze BAG --json` as a user runs
 it (wall time of the process, messages per second over the bag's messages), and rosbags'
-AnyReader with deserialize of every message. Prints measured figures only.
+AnyReader with deserialize of every message. Prints measured figures only, and the same
+as a final JSON line.
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import os
 import subprocess
 import sys
 import tempfile
@@ -132,7 +134,17 @@ def main() -> int:
         plain = time.perf_counter() - started
         print(f'rosbags AnyReader + deserialize: {plain:.2f} s wall, {read / plain:,.0f} '
               f'messages/s ({read} messages, {refused} refused for trailing padding)')
-        print(f'ratio analyze / rosbags read: {analyze / plain:.2f}')
+        print(f'ratio analyze / rosbags read: {analyze / plain:.2f} (rip bag analyze '
+              f'{plain / analyze:.1f}x faster; floor 3x); load average '
+              f'{os.getloadavg()[0]:.2f}')
+        print(json.dumps({'benchmark': 'bag_analyze', 'duration_s': args.duration,
+                          'messages': count, 'bag_mib': size / 2**20, 'made_s': made,
+                          'analyze_s': analyze, 'analyze_messages_per_s': count / analyze,
+                          'rosbags_s': plain, 'rosbags_messages_per_s': read / plain,
+                          'rosbags_refused': refused, 'speedup': plain / analyze,
+                          'samples': metrics['loop_timing']['samples'],
+                          'rms_e1_rad': metrics['rms_e1_rad'],
+                          'load_average': os.getloadavg()[0]}))
     return 0
 
 

@@ -7,7 +7,8 @@ separate processes - joint_states, torque_cmd, reference, disturbance and the se
 controller diagnostics at HZ, plus the latched mode and fault - for S seconds, stops the
 recorder with SIGINT and reads the bag back. Prints per-topic published / recorded counts,
 the recorder's CPU share while the graph published (utime + stime from /proc/<pid>/stat over
-wall time, in % of one core), its longest flush pause and the largest receive latency.
+wall time, in % of one core), its longest flush pause and the largest receive latency; the same figures as a final JSON
+line.
 The issue's figure is --duration 60. Uses LOCALHOST discovery and a domain id of its own.
 """
 
@@ -96,6 +97,15 @@ def main() -> int:
           f'max receive latency {latency / 1e6:.1f} ms; lost by sequence gaps '
           f'{stats["lost_total"]}')
     print(f'  bag size                 {size / 2**20:.1f} MiB ({size / wall / 2**20:.2f} MiB/s)')
+    print(json.dumps({'benchmark': 'bag_record', 'rate_hz': args.rate,
+                      'duration_s': args.duration, 'messages': total,
+                      'messages_per_s': total / wall, 'lost': sum(lost.values()),
+                      'lost_by_topic': lost, 'recorder_cpu_percent': 100 * (cpu1 - cpu0) / wall,
+                      'publisher_cpu_percent': 100 * (graph_cpu1 - graph_cpu0) / wall,
+                      'recorder_us_per_message': 1e6 * (cpu1 - cpu0) / total,
+                      'max_flush_ms': float(stats['max_flush_ms']),
+                      'max_latency_ms': latency / 1e6, 'lost_by_sequence': int(stats['lost_total']),
+                      'bag_mib': size / 2**20}))
     return 0 if sum(lost.values()) == 0 else 1
 
 

@@ -1,8 +1,10 @@
 """Real-time factor of open-loop plant stepping (RK4 at 1 kHz, 60 s simulated).
 
-Prints the best of five runs and the median, measured now on this machine.
+Prints the best of five runs and the median, measured now on this machine, then the same
+figures as one JSON line.
 """
 
+import json
 import math
 import statistics
 import time
@@ -23,6 +25,10 @@ def main() -> None:
     print(f'  wall time   best {min(walls):.3f} s   median {statistics.median(walls):.3f} s')
     print(f'  real-time factor   best {60 / min(walls):.0f}x   median {60 / statistics.median(walls):.0f}x'
           '   (floor 200x)')
+    print(json.dumps({'benchmark': 'plant_realtime', 'simulated_s': 60, 'runs': 5,
+                      'wall_best_s': min(walls), 'wall_median_s': statistics.median(walls),
+                      'realtime_best': 60 / min(walls),
+                      'realtime_median': 60 / statistics.median(walls)}))
 
 
 if __name__ == '__main__':

@@ -4,9 +4,11 @@ Prints, measured now on this machine:
   - the cold run (first run in this process: includes fitting the initial weights and
     loading the compiled kernels from numba's cache),
   - the best and median of five warm runs,
-  - the cost per simulated second for 10, 20 and 50 hidden neurons per network.
+  - the cost per simulated second for 10, 20 and 50 hidden neurons per network,
+then the same figures as one JSON line.
 """
 
+import json
 import statistics
 import time
 from dataclasses import replace
@@ -34,12 +36,21 @@ def main() -> None:
           f'median {statistics.median(warm):.3f} s ({sim / statistics.median(warm):.0f}x)'
           '   (floor 100x)')
     print('  cost per simulated second by hidden neurons (median of 3 warm runs):')
+    per_neurons = {}
     for neurons in (10, 20, 50):
         s = replace(setup, controller=replace(setup.controller, hidden_neurons=neurons))
         timed(s)
         wall = statistics.median(timed(s) for _ in range(3))
+        per_neurons[neurons] = 1e3 * wall / sim
         print(f'    {neurons:3d} neurons   {1e3 * wall / sim:6.2f} ms per simulated s   '
               f'{sim / wall:5.0f}x real time')
+    print(json.dumps({'benchmark': 'scenario_realtime', 'scenario': 'paper-case1',
+                      'simulated_s': sim, 'compiled': COMPILED, 'cold_s': cold,
+                      'cold_realtime': sim / cold, 'warm_best_s': min(warm),
+                      'warm_best_realtime': sim / min(warm),
+                      'warm_median_s': statistics.median(warm),
+                      'warm_median_realtime': sim / statistics.median(warm),
+                      'ms_per_simulated_s_by_neurons': per_neurons}))
 
 
 if __name__ == '__main__':
