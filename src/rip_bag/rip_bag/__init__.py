@@ -4,7 +4,8 @@ Modules (each one topic):
   recorder_node  the `recorder` node / `rip bag record`: the graph into a bag
   capture        raw subscriptions drained through one wait set (the recorder's hot path)
   writer         BagWriter: MCAP file (profile ros2) + metadata.yaml
-  reader         BagReader: messages of a finished bag as bytes, ROS messages or tuples
+  reader         BagReader: messages of a finished bag as bytes, ROS messages, tuples or columns
+  columns, cdr   topics as numpy columns; the graph's fixed-layout CDR decoded with numpy
   player         `rip bag play`: republish with the recorded timing and QoS
   info           `rip bag info`: what a bag holds
   scan, recover  reading damaged files record by record; `rip bag recover`

@@ -144,7 +144,7 @@ def read_recording(bag, progress=None, on_message=None) -> Recording:
         cols[MODE].publish_time)
 
 
-# Per loop topic: the FixedLayout its messages have when the graph wrote them (None: decoded
+# Per loop topic: the rip_bag.cdr layout of its messages as the graph writes them (None: decoded
 # by rclpy), and a _Conversion of its columns.
 TOPIC_LAYOUTS = {JOINT_STATES: cdr.JOINT_STATE, REFERENCE: cdr.REFERENCE,
                  TORQUE_CMD: cdr.FLOAT64, MODE: cdr.STRING, names.PARAMETER_EVENTS: None,

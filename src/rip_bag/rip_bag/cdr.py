@@ -68,7 +68,6 @@ class FixedLayout:
             checked += (b'\xff' if constant is not None else b'\0') * len(raw)
         self.size = len(data)
         self.padded_size = self.size + (-(self.size - len(CDR_LE_HEADER)) % 8)
-        self.expected, self.checked = bytes(data), bytes(checked)
         # the checked bytes as 8-byte words (mask, value) at offsets inside the message
         self._words = []
         for at in sorted({*range(0, self.size - 7, 8), self.size - 8}):
@@ -158,6 +157,8 @@ def joint_state_layout(joint_names: tuple[str, ...]) -> FixedLayout:
         items += [count(n), *[field(f'{array}{i}', '<f8') for i in range(n)]]
     return FixedLayout('sensor_msgs/msg/JointState', items)
 
+
+Layout = FixedLayout | StringLayout
 
 # The graph's messages as rip_msgs.convert makes them.
 JOINT_STATE = joint_state_layout(JOINT_NAMES)

@@ -2,7 +2,7 @@
 
 Per topic: the envelopes of its messages - log time, publish time, sequence - in log-time
 order (ties in file order, as BagReader.raw gives them), and for a topic asked to be decoded
-the values of its cdr.FixedLayout (one array per field, 0 in rows the layout did not decode)
+the values of its rip_bag.cdr layout (one array per field, 0 in rows the layout did not decode)
 plus the CDR bytes of every message the layout did not decode, for the general decoder.
 
 How: the summary's chunk indexes locate every chunk and its message indexes (per channel,
@@ -32,7 +32,7 @@ from mcap.data_stream import ReadDataStream
 from mcap.opcode import Opcode
 from mcap.records import Chunk, ChunkIndex
 
-from rip_bag.cdr import ByteBuffer, FixedLayout
+from rip_bag.cdr import ByteBuffer, Layout
 
 _RECORD_HEAD = struct.Struct('<BQ')          # opcode, record length
 _INDEX_HEAD = struct.Struct('<BQHI')         # MessageIndex: + channel id, entries' bytes
@@ -61,7 +61,7 @@ class TopicRows:
     """A topic's rows gathered piece by piece (chunks, or the sequential reader), decoded
     when `decode`: by `layout` for messages of its type, kept as bytes otherwise."""
 
-    def __init__(self, decode: bool, layout: FixedLayout | None) -> None:
+    def __init__(self, decode: bool, layout: Layout | None) -> None:
         self.decode, self.layout = decode, layout
         self._pieces: list[tuple[np.ndarray, ...]] = []
         self._values: list[dict[str, np.ndarray]] = []

@@ -14,6 +14,10 @@ struct or decompression error. Decoding imports the recorded type's Python modul
 (pkg.msg.Type) and deserializes the CDR bytes with rclpy; those imports happen on first
 decode, so reading summaries and raw bytes needs no ROS.
 
+Columns (BagReader.columns, rip_bag.columns) are what analysis works with: per topic numpy
+arrays of log time, publish time and sequence, and the fields of the graph's fixed-layout
+messages decoded with numpy (rip_bag.cdr) - a chunk read once, no Python object per message.
+
 Tuples (BagReader.tuples) are what the core works with, via rip_msgs.convert:
   sensor_msgs/msg/JointState             (stamp_ns, (q1, q2, dq1, dq2), applied arm torque)
   trajectory_msgs/msg/JointTrajectoryPoint  (q_d, q_d', q_d'')
@@ -35,7 +39,7 @@ from mcap.records import ChunkIndex, MessageIndex
 
 from rip_bag import layout
 from rip_bag.bag_metadata import ROSBAG2_RECORD, Topic
-from rip_bag.cdr import FixedLayout
+from rip_bag.cdr import Layout
 from rip_bag.columns import Columns, IndexMismatch, TopicRows, read_indexed, read_sequential
 from rip_bag.errors import CorruptBagError, TruncatedBagError
 from rip_bag.msgdef import message_class
@@ -201,7 +205,7 @@ class BagReader:
                                   f'at {log_time} ns does not decode ({exc})') from None
 
     def columns(self, topics: Iterable[str] | None = None,
-                layouts: dict[str, FixedLayout | None] | None = None,
+                layouts: dict[str, Layout | None] | None = None,
                 progress: Progress | None = None) -> dict[str, Columns]:
         """{topic: Columns} of `topics` (all if None; a topic not in the bag has empty ones):
         the envelopes of every message, and for a topic in `layouts` its values by that
@@ -211,7 +215,10 @@ class BagReader:
         selected = list(self.topics) if topics is None else list(topics)
         if not layouts and all(t in self._envelopes for t in selected):
             return {t: self._envelopes[t] for t in selected}
-        rows = {t: TopicRows(t in layouts, layouts.get(t)) for t in selected}
+
+        def empty_rows() -> dict[str, TopicRows]:
+            return {t: TopicRows(t in layouts, layouts.get(t)) for t in selected}
+        rows = empty_rows()
         total = sum(self.topics[t].message_count for t in selected if t in self.topics)
         done = 0
 
@@ -223,7 +230,7 @@ class BagReader:
         try:
             read_indexed(self._file, self._reader.get_summary(), rows, advance)
         except IndexMismatch:
-            rows = {t: TopicRows(t in layouts, layouts.get(t)) for t in selected}
+            rows = empty_rows()
             read_sequential(self.raw([t for t in selected if t in self.topics],
                                      progress=progress), rows)
         except _READ_ERRORS as exc:
