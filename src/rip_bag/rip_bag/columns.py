@@ -36,10 +36,9 @@ from rip_bag.cdr import ByteBuffer, Layout
 
 _RECORD_HEAD = struct.Struct('<BQ')          # opcode, record length
 _INDEX_HEAD = struct.Struct('<BQHI')         # MessageIndex: + channel id, entries' bytes
-_MESSAGE_HEAD = {   # Message record up to its data: field: (offset, type)
-    'opcode': (0, 'u1'), 'length': (1, '<u8'), 'channel': (9, '<u2'), 'sequence': (11, '<u4'),
-    'log_time': (15, '<u8'), 'publish_time': (23, '<u8')}
-_DATA_AT = 31                                # data offset in a Message record
+# a Message record: opcode u8, length u64, channel u16, sequence u32, log and publish time
+# u64, data: offsets of the fields
+_LENGTH_AT, _CHANNEL_AT, _SEQUENCE_AT, _LOG_TIME_AT, _PUBLISH_AT, _DATA_AT = 1, 9, 11, 15, 23, 31
 _DATA_AFTER = _DATA_AT - _RECORD_HEAD.size   # record length - data length
 
 
@@ -68,13 +67,11 @@ class TopicRows:
         self._rest: list[tuple[int, str, bytes]] = []
         self._count = 0
 
-    def add(self, type_name: str, head: dict[str, np.ndarray], major: np.ndarray,
-            minor: np.ndarray, buffer: ByteBuffer, offsets: np.ndarray,
-            lengths: np.ndarray) -> None:
-        """Messages of one type: `head` (the _MESSAGE_HEAD fields), file-order keys (major,
-        minor), data at buffer.data[offsets:offsets + lengths]."""
-        self._pieces.append((head['log_time'], head['publish_time'], head['sequence'],
-                             major, minor))
+    def add(self, type_name: str, envelope: tuple[np.ndarray, ...], buffer: ByteBuffer,
+            offsets: np.ndarray, lengths: np.ndarray) -> None:
+        """Messages of one type: `envelope` = (log time, publish time, sequence, position in
+        the file), data at buffer.data[offsets:offsets + lengths]."""
+        self._pieces.append(envelope)
         if self.decode:
             ok = np.zeros(len(offsets), dtype=bool)
             values = {}
@@ -90,19 +87,24 @@ class TopicRows:
         self._count += len(offsets)
 
     def columns(self) -> Columns:
+        """The rows in log-time order, ties in file order."""
         if not self._pieces:
             empty = np.zeros(0, dtype=np.int64)
             values = self.layout.zeros(0) if self.decode and self.layout else {}
             return Columns(empty, empty, empty, values)
-        log, publish, sequence, major, minor = (np.concatenate(c).astype(np.int64)
-                                                for c in zip(*self._pieces))
-        order = np.lexsort((minor, major, log))
-        row = np.empty_like(order)
-        row[order] = np.arange(len(order))
-        values = {name: np.concatenate([v[name] for v in self._values])[order]
+        log, publish, sequence, position = (np.concatenate(c).astype(np.int64)
+                                            for c in zip(*self._pieces))
+        values = {name: np.concatenate([v[name] for v in self._values])
                   for name in (self._values[0] if self._values else ())}
-        return Columns(log[order], publish[order], sequence[order], values,
-                       {int(row[i]): (t, data) for i, t, data in self._rest})
+        rest = {i: (t, data) for i, t, data in self._rest}
+        if (np.diff(log) < 0).any() or (np.diff(position) <= 0).any():
+            order = np.lexsort((position, log))
+            row = np.empty_like(order)
+            row[order] = np.arange(len(order))
+            log, publish, sequence = log[order], publish[order], sequence[order]
+            values = {name: column[order] for name, column in values.items()}
+            rest = {int(row[i]): value for i, value in rest.items()}
+        return Columns(log, publish, sequence, values, rest)
 
 
 def read_indexed(handle, summary, rows: dict[str, TopicRows],
@@ -118,23 +120,24 @@ def read_indexed(handle, summary, rows: dict[str, TopicRows],
             c.message_index_offsets for c in summary.chunk_indexes):
         raise IndexMismatch('a chunk without message indexes')
     found = dict.fromkeys(wanted, 0)
+    base = 0   # position of the chunk's first byte among all chunks' records, in file order
     for chunk_index in sorted(summary.chunk_indexes, key=lambda c: c.chunk_start_offset):
         mine = wanted.keys() & chunk_index.message_index_offsets.keys()
         if not mine:
             continue
         buffer, entries = _read_chunk(handle, chunk_index)
-        offsets, channel = _indexed_messages(buffer, entries)
+        head = _indexed_messages(buffer, entries)
         done = 0
-        for cid in mine:
-            at = offsets[channel == cid]
+        for cid in sorted(mine):
+            rows_of = head['channel'] == cid
+            at, length = head['offset'][rows_of], head['length'][rows_of]
             found[cid] += len(at)
             done += len(at)
-            head = {name: buffer.read(dtype, at + offset)
-                    for name, (offset, dtype) in _MESSAGE_HEAD.items()}
-            rows[wanted[cid]].add(types[cid], head,
-                                  np.full(len(at), chunk_index.chunk_start_offset), at,
-                                  buffer, at + _DATA_AT,
-                                  head['length'].astype(np.int64) - _DATA_AFTER)
+            envelope = (head['log_time'][rows_of], buffer.read('<u8', at + _PUBLISH_AT),
+                        buffer.read('<u4', at + _SEQUENCE_AT), base + at)
+            rows[wanted[cid]].add(types[cid], envelope, buffer, at + _DATA_AT,
+                                  length - _DATA_AFTER)
+        base += len(buffer.data)
         progress(done)
     if any(found[cid] != expected.get(cid, 0) for cid in wanted):
         raise IndexMismatch('message indexes and statistics disagree')
@@ -147,11 +150,11 @@ def read_sequential(messages: Iterable, rows: dict[str, TopicRows]) -> None:
         gathered.setdefault((m.topic, m.type), []).append((k, m))
     for (topic, type_name), numbered in gathered.items():
         order, msgs = zip(*numbered)
-        head = {name: np.array([getattr(m, name) for m in msgs], dtype=np.int64)
-                for name in ('log_time', 'publish_time', 'sequence')}
+        envelope = tuple(np.array([getattr(m, name) for m in msgs], dtype=np.int64)
+                         for name in ('log_time', 'publish_time', 'sequence'))
         lengths = np.array([len(m.data) for m in msgs], dtype=np.int64)
-        rows[topic].add(type_name, head, np.zeros(len(msgs), dtype=np.int64),
-                        np.array(order), ByteBuffer(b''.join(m.data for m in msgs)),
+        rows[topic].add(type_name, (*envelope, np.array(order)),
+                        ByteBuffer(b''.join(m.data for m in msgs)),
                         np.cumsum(lengths) - lengths, lengths)
 
 
@@ -190,10 +193,9 @@ def _read_chunk(handle, chunk_index: ChunkIndex) -> tuple[ByteBuffer, list[tuple
     return ByteBuffer(data), entries
 
 
-def _indexed_messages(buffer: ByteBuffer,
-                      entries: list[tuple]) -> tuple[np.ndarray, np.ndarray]:
-    """(offset, channel id) of every indexed message, in chunk order, after checking the
-    entries against the records (module doc)."""
+def _indexed_messages(buffer: ByteBuffer, entries: list[tuple]) -> dict[str, np.ndarray]:
+    """{offset, channel, log_time, length} (int64) of every indexed message, in chunk order,
+    after checking the entries against the records (module doc)."""
     channel = np.concatenate([np.full(len(e), cid) for cid, e in entries])
     table = np.concatenate([e for _, e in entries])
     order = np.argsort(table[:, 1], kind='stable')
@@ -202,20 +204,22 @@ def _indexed_messages(buffer: ByteBuffer,
     if len(offsets) and int(offsets[-1]) + _DATA_AT > size:
         raise IndexMismatch('an indexed offset past the end of its chunk')
     offsets = offsets.astype(np.int64)
-    length = buffer.read('<u8', offsets + 1)
+    length = buffer.read('<u8', offsets + _LENGTH_AT)
     if ((buffer.read('u1', offsets) != Opcode.MESSAGE).any()
-            or (buffer.read('<u2', offsets + 9) != channel).any()
-            or (buffer.read('<u8', offsets + 15) != log_time).any()
+            or (buffer.read('<u2', offsets + _CHANNEL_AT) != channel).any()
+            or (buffer.read('<u8', offsets + _LOG_TIME_AT) != log_time).any()
             or (length < _DATA_AFTER).any() or (length > size).any()):
         raise IndexMismatch('an index entry that is not its message record')
-    ends = offsets + _RECORD_HEAD.size + length.astype(np.int64)
+    length = length.astype(np.int64)
+    ends = offsets + _RECORD_HEAD.size + length
     starts = np.append(offsets, size)
     stops = np.insert(ends, 0, 0)
     if (stops > starts).any():
         raise IndexMismatch('overlapping records')
     for gap in np.flatnonzero(stops < starts):
         _only_other_records(buffer.data, int(stops[gap]), int(starts[gap]))
-    return offsets, channel
+    return {'offset': offsets, 'channel': channel, 'log_time': log_time.astype(np.int64),
+            'length': length}
 
 
 def _only_other_records(data: bytes, start: int, stop: int) -> None:
