@@ -123,12 +123,13 @@ def graph_forms(topic: str, k: int, data: bytes) -> bytes:
     return data
 
 
-def write_with_bag_writer(directory, chunk_size=4096) -> None:
+def write_with_bag_writer(directory, messages=None) -> None:
+    """`messages` (default: the script) in this order, a chunk every 4 KiB."""
     counts = dict.fromkeys(TYPES, 0)
-    with BagWriter(layout.new_bag(directory), chunk_size=chunk_size) as bag:
+    with BagWriter(layout.new_bag(directory), chunk_size=4096) as bag:
         channels = {t: bag.add_topic(Topic(t, ty), msgdef.message_definition(ty))
                     for t, ty in TYPES.items()}
-        for topic, fields, log_ns in script():
+        for topic, fields, log_ns in messages or script():
             data = graph_forms(topic, counts[topic], serialize_message(rclpy_message(topic, fields)))
             counts[topic] += 1
             bag.write(channels[topic], data, log_ns, log_ns - 100_000, counts[topic])
@@ -301,6 +302,19 @@ def test_an_mcap_ros2_bag_equals_the_general_decoder(tmp_path, indexed_only):
     assert_equals_general(tmp_path / 'mr')
     rest = left_to_rclpy(tmp_path / 'mr')
     assert rest[JS] == set(OTHER_JOINT_STATES) and rest[REF] == set(OTHER_REFERENCES)
+
+
+def test_messages_out_of_log_time_order_in_the_file_come_in_log_time_order(tmp_path,
+                                                                            indexed_only):
+    messages = script()
+    at = {t: [i for i, m in enumerate(messages) if m[0] == t] for t in TYPES}
+    for topic in (JS, REF):          # samples 2 and 30 swapped: chunks apart in the file
+        a, b = at[topic][2], at[topic][30]
+        messages[a], messages[b] = messages[b], messages[a]
+    a, b = at[CMD][19:21]            # two commands at one log time: file order decides
+    messages[b] = (CMD, messages[b][1], messages[a][2])
+    write_with_bag_writer(tmp_path / 'oo', messages)
+    assert_equals_general(tmp_path / 'oo')
 
 
 def test_a_bag_without_message_indexes_is_read_sequentially_to_the_same_values(tmp_path):
