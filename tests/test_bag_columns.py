@@ -249,6 +249,13 @@ def left_to_rclpy(path) -> dict[str, set[int]]:
     return {t: set(c.rest) for t, c in cols.items()}
 
 
+def read_through_the_indexes(path) -> None:
+    """The joint states of bag `path` by rip_bag.columns.read_indexed alone."""
+    with BagReader(path) as bag:
+        read_indexed(bag._file, bag._reader.get_summary(),
+                     {JS: TopicRows(True, cdr.JOINT_STATE)}, lambda done: None)
+
+
 @pytest.fixture
 def indexed_only(monkeypatch):
     """Fails a test whose bag would be read by the sequential reader."""
@@ -320,9 +327,8 @@ def test_messages_out_of_log_time_order_in_the_file_come_in_log_time_order(tmp_p
 def test_a_bag_without_message_indexes_is_read_sequentially_to_the_same_values(tmp_path):
     write_without_message_indexes(tmp_path / 'ni')
     assert_equals_general(tmp_path / 'ni')
-    with BagReader(tmp_path / 'ni') as bag, pytest.raises(IndexMismatch):
-        read_indexed(bag._file, bag._reader.get_summary(),
-                     {JS: TopicRows(True, cdr.JOINT_STATE)}, lambda done: None)
+    with pytest.raises(IndexMismatch):
+        read_through_the_indexes(tmp_path / 'ni')
 
 
 def _tamper_index(mcap, topic, change) -> None:
@@ -355,9 +361,8 @@ def test_message_indexes_that_disagree_with_the_chunk_are_not_trusted(tmp_path, 
             entries[1, 0] += 1
         return entries
     _tamper_index(mcap, JS, change)
-    with BagReader(bag) as reader, pytest.raises(IndexMismatch):
-        read_indexed(reader._file, reader._reader.get_summary(),
-                     {JS: TopicRows(True, cdr.JOINT_STATE)}, lambda done: None)
+    with pytest.raises(IndexMismatch):
+        read_through_the_indexes(bag)
     assert_equals_general(bag)
 
 
