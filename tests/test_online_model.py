@@ -107,7 +107,8 @@ def test_the_online_model_swings_up_and_catches_where_the_nominal_model_does_not
     online = evaluate(scenario, apply_overrides(scenario.setup, overrides))
     # nominal model: falls after its catches (weak), or pumps for 8.5 s (strong)
     assert not nominal['balanced'] or nominal['swing_up_time_s'] > 5.0
-    # online model: one catch within 5 s, held
+    # online model: one catch within 5 s, held (by the law or, handed back, by the LQR)
     assert online['balanced'] and online['swing_up_time_s'] < 5.0, online['transitions']
-    assert [t['to'] for t in online['transitions']] == ['SWING_UP', 'BALANCE']
+    modes = [t['to'] for t in online['transitions']]
+    assert modes[:2] == ['SWING_UP', 'BALANCE'] and set(modes[2:]) <= {'BALANCE'}
     assert 'plant model P/P0' in online['transitions'][1]['reason']

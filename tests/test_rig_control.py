@@ -16,7 +16,8 @@ from rip_controller.laws import AdaptiveNeuralLaw, lqr_design
 from rip_controller.lqr import discretize, solve_dare
 from rip_controller.predictor import StatePredictor
 from rip_controller.reference import ReferenceParams, evaluate as reference_at
-from rip_controller.supervisor import Controller, Mode
+from rip_controller.closed_loop import run_closed_loop
+from rip_controller.supervisor import BRAKE_RELEASE_HOLD, Controller, Mode
 from rip_controller.swingup import SwingUp
 from rip_controller.tracking import wrap_angle
 from rip_sim.integrate import rk4_step
@@ -137,8 +138,34 @@ def test_safe_brakes_the_arm_to_rest_before_releasing_the_torque():
     assert out.mode is Mode.SAFE and 'arm_limit' in out.transitions[0].reason
     assert out.torque == pytest.approx(-c.params.swing_u_max)    # -brake_gain q1', clipped
     assert c.step(0.02, (2.7, 0.05, 0.5, 0.0), REF, 1e-3).torque == pytest.approx(-0.5)
-    assert c.step(0.03, (2.7, 0.05, 0.01, 0.0), REF, 1e-3).torque == 0.0
-    assert c.step(0.04, (2.7, 0.05, 0.5, 0.0), REF, 1e-3).torque == 0.0   # released for good
+    # slow for a moment (a swinging pendulum swings the arm's speed through zero): braking on
+    assert c.step(0.03, (2.7, 0.05, 0.01, 0.0), REF, 1e-3).torque == pytest.approx(-0.01)
+    assert c.step(0.04, (2.7, 0.05, 0.3, 0.0), REF, 1e-3).torque == pytest.approx(-0.3)
+    # slow for BRAKE_RELEASE_HOLD: released, for good
+    t = 0.05
+    while t < 0.05 + BRAKE_RELEASE_HOLD:
+        assert c.step(t, (2.7, 0.05, 0.01, 0.0), REF, 1e-3).torque == pytest.approx(-0.01)
+        t += 0.01
+    assert c.step(t + 0.01, (2.7, 0.05, 0.01, 0.0), REF, 1e-3).torque == 0.0
+    assert c.step(t + 0.02, (2.7, 0.05, 0.5, 0.0), REF, 1e-3).torque == 0.0
+
+
+# draw 0 of `rip scenario sweep --spread 0.3 --seed 2024`: weak coupling, strong gravity
+WEAK_PLANT = {'P1': 0.0684, 'P2': 0.0123, 'P3': 0.0164, 'P4': 0.0155, 'P5': 0.659, 'P6': 0.0065,
+              'P7': 0.00052}
+
+
+def test_an_arm_limit_with_the_pendulum_swinging_ends_with_the_arm_at_rest():
+    # a weak-coupling plant whose balance law lost it at 100 Hz with a sample of delay: the
+    # arm limit caught the fall; the brake must not let go while the pendulum still swings
+    scenario = SCENARIOS['swing-up']
+    setup = apply_overrides(scenario.setup, dict(WEAK_PLANT, sample_rate=100.0, delay_samples=1,
+                                                 velocity_cutoff_hz=0.0, handback_level=0.0,
+                                                 frequency=0.5))
+    run = run_closed_loop(setup)
+    assert any(tr.target is Mode.SAFE for tr in run.transitions)
+    assert np.max(np.abs(run.series['q1'])) < 4.0
+    assert abs(run.series['dq1'][-1]) < 0.1
 
 
 def test_safe_after_max_falls():
@@ -247,3 +274,16 @@ def test_a_live_change_of_the_supervisor_thresholds_keeps_the_learnt_weights():
     w = c.law._w.copy()
     c.set_params(c.params.with_values(fall_angle=0.6, catch_velocity=5.0))
     np.testing.assert_array_equal(c.law._w, w)
+
+
+def test_the_lqr_takes_back_over_when_the_balance_law_loses_the_pendulum():
+    # the same plant: with the hand-back (default) it stays balanced, with no fall; the
+    # hand-back is a transition with its reason
+    scenario = SCENARIOS['swing-up']
+    overrides = dict(WEAK_PLANT, sample_rate=100.0, delay_samples=1, velocity_cutoff_hz=0.0,
+                     frequency=0.5)
+    result = evaluate(scenario, apply_overrides(scenario.setup, overrides))
+    assert result['balanced'], result['transitions']
+    assert [t['to'] for t in result['transitions']] == ['SWING_UP', 'BALANCE', 'BALANCE']
+    assert result['transitions'][2]['reason'].startswith('handed back to the LQR')
+    assert result['rms_e1_rad'] < 0.1

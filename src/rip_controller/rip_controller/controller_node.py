@@ -120,6 +120,8 @@ _CONTROLLER_TABLE = {
     'swing_u_max': ('torque limit during swing-up and the SAFE brake [N m]', 0.0, 100.0, False),
     'swing_apex_gain': ('energy-scale correction per observed apex [1], 0 = off', 0.0, 1.0,
                         False),
+    'handback_level': ('LQR cost above which the LQR takes back over from the law [s], 0 = never',
+                       0.0, 1e6, False),
     'online_model': ('learn the plant model of the swing-up and the catch test from the run',
                      None, None, False),
     'online_model_prior': ('relative std of the nominal P as the online estimate\'s prior [1]',

@@ -35,8 +35,16 @@ APPLIED_TOLERANCE u_max).
 
 SAFE: torque 0, except after a fault of the controller's own making (arm limit, falls)
 where the arm is still measured: then u = -brake_gain q1' (within swing_u_max) brakes the
-arm until |q1'| < BRAKE_RELEASE_SPEED, and only then is the torque released. A stale
-state, a non-finite state and an external fault (the driver's) give 0 at once.
+arm until |q1'| has stayed below BRAKE_RELEASE_SPEED for BRAKE_RELEASE_HOLD, and only then
+is the torque released (a swinging pendulum makes the arm's speed pass through zero while
+the arm still carries momentum; braking on damps the swing too). A stale state, a
+non-finite state and an external fault (the driver's) give 0 at once.
+
+Hand-back: once the blend is complete, a state whose LQR cost rises above handback_level
+(it has left the region the catch test vouched for) is handed back to the LQR, which keeps
+the pendulum until the next catch (a BALANCE -> BALANCE transition with the reason;
+`handbacks` counts them). A law that lost the pendulum once on this plant would lose it
+again: handing over again and again only shakes the arm towards its limit.
 
 q2 is wrapped to (-pi, pi] for all angle tests. Torque in IDLE is exactly 0.
 """
@@ -59,7 +67,8 @@ from rip_msgs.names import MODES
 DT_MAX_PERIODS = 2.0          # dt of one step is at most this many control periods
 STALL_PERIODS = 5.0           # a gap of more than this many periods is a stall
 APPLIED_TOLERANCE = 0.05      # fraction of u_max: reported vs commanded torque
-BRAKE_RELEASE_SPEED = 0.05    # rad/s: SAFE releases the brake below this arm speed
+BRAKE_RELEASE_SPEED = 0.05    # rad/s: SAFE releases the brake below this arm speed ...
+BRAKE_RELEASE_HOLD = 0.5      # s: ... held this long
 UNIFORM_TOLERANCE = 0.25      # fraction of a period: a dt further off breaks the estimator's stencil
 
 
@@ -120,7 +129,9 @@ class Controller:
         self.falls = 0
         self._sent: deque[float] = deque(maxlen=self.params.delay_samples + 1)
         self._braking = False
+        self._slow_since: float | None = None
         self._handover_start: float | None = None
+        self.handbacks = 0
         self._actuator_ok = True
 
     def set_params(self, params: ControllerParams) -> None:
@@ -167,6 +178,7 @@ class Controller:
         self.online_model.reset()
         self.falls = 0
         self._braking = False
+        self._slow_since = None
         self._go(t, Mode.IDLE, reason, out)
         return out
 
@@ -225,8 +237,11 @@ class Controller:
                 self.swing_up.reset(p)
                 self._go(t, Mode.SWING_UP, f'{reason} (fall {self.falls})', out)
 
-    def _balance(self, t: float, state, reference, dt: float) -> LawOutput:
+    def _balance(self, t: float, state, reference, dt: float,
+                 out: list[Transition]) -> LawOutput:
         p = self.params
+        if self._handover_start == math.inf:     # handed back: the LQR until the next catch
+            return self.catch_law.step(p, state, reference, dt)
         if self._handover_start is None:
             catch = self.catch_law.step(p, state, reference, dt)
             err = lqr_error(p, state, reference)
@@ -236,6 +251,16 @@ class Controller:
                 return catch
         blend = 1.0 if p.handover_time <= 0.0 else (t - self._handover_start) / p.handover_time
         if blend >= 1.0:
+            cost = self.catch_law.design.value(lqr_error(p, state, reference))
+            if p.lqr_catch and p.law != 'lqr' and 0.0 < p.handback_level < cost:
+                self._handover_start = math.inf
+                self.handbacks += 1
+                tr = Transition(t, Mode.BALANCE, Mode.BALANCE,
+                                f'handed back to the LQR: cost {cost:.3g} > handback_level '
+                                f'{p.handback_level:g} under law {p.law}')
+                self.transitions.append(tr)
+                out.append(tr)
+                return self.catch_law.step(p, state, reference, dt)
             return self.law.step(p, state, reference, dt, self._actuator_ok)
         catch = self.catch_law.step(p, state, reference, dt)
         law = self.law.step(p, state, reference, dt, False)
@@ -271,13 +296,18 @@ class Controller:
         if self.mode is Mode.SWING_UP:
             torque = self.swing_up.torque(p, state, self.plant_model)
         elif self.mode is Mode.BALANCE:
-            law_out = self._balance(t, state, reference, dt)
+            law_out = self._balance(t, state, reference, dt, out)
             torque = law_out.torque
         elif self.mode is Mode.SAFE and self._braking:
             if abs(measured[2]) > BRAKE_RELEASE_SPEED:
-                torque = max(-p.swing_u_max, min(p.swing_u_max, -p.brake_gain * measured[2]))
-            else:
+                self._slow_since = None
+            elif self._slow_since is None:
+                self._slow_since = t
+            if self._slow_since is not None and t - self._slow_since >= BRAKE_RELEASE_HOLD:
                 self._braking = False
+                self._slow_since = None
+            else:
+                torque = max(-p.swing_u_max, min(p.swing_u_max, -p.brake_gain * measured[2]))
         if not math.isfinite(torque):
             self._braking = False
             self._go(t, Mode.SAFE, f'non-finite torque {torque!r} in {self.mode.value}', out)
