@@ -19,7 +19,8 @@ STENCIL_S, rounded to whole periods h = H / T), centred on sample m - h:
 The second difference is the acceleration averaged with the triangle (H - |s|) / H^2 over
 +-H, so the torque on the right-hand side is the torques of the 2h periods in between
 averaged with the same triangle (`triangle_weights`; exact for a piecewise-constant
-acceleration), and Y is evaluated at the centre. A 2 x 7 block per sample; with
+acceleration), and Y is evaluated at the centre. A 2 x 7 block every ROW_SPACING_S
+(every sample at 100 Hz, every tenth at 1 kHz: rows closer than that repeat each other); with
 4000-count encoders the quantisation noise of q'' is about 0.7 rad/s^2 at H = 40 ms,
 whatever the control rate. H trades that noise against the stencil's own error (the terms
 of Y besides q'' are taken at the centre, not averaged, an error of order (w H)^2 / 12 for
@@ -32,17 +33,17 @@ command sent at step j acts over [j T, (j + 1) T] (zero-order hold). The 2h torq
 the outer angles of a row are therefore the commands sent at steps k - d - 2h .. k - d - 1.
 A step whose dt is not one period (a late sample, a stall) breaks the stencil: the history
 is dropped and rows start again (`gap`). A step where the torque applied is not the one sent
-(the supervisor's actuator check) adds no row.
+(the supervisor's actuator check), or one whose stencil spans such a step, adds no row.
 
 Estimate: ridge regression towards the nominal model,
     P_hat = argmin  sum_rows |Y P - tau|^2 / sigma_r^2 + sum_i ((P_i - P0_i) / (prior P0_i))^2
 with sigma_r = RESIDUAL_STD [N m] the assumed residual per row and `prior` the relative
 standard deviation of the nominal values (online_model_prior): with no data, P_hat = P0;
 with a few hundred rows of swing-up the data decide. Solved every SOLVE_EVERY rows (a 7 x 7
-system). The estimate is clipped into [P0 / BOUND, BOUND P0] entry by entry, and P3 is
-lowered where needed to keep M positive definite at every angle, P1 P4 >= P3^2 (1 +
-SINGULAR_MARGIN) (a plant near that edge has an arm that a torque moves almost without
-inertia at hanging; the estimate must be able to get close to it).
+system, every 50 ms). The estimate is clipped into [P0 / BOUND, BOUND P0] entry by entry,
+and P3 is lowered where needed to keep M positive definite at every angle, P1 P4 >= P3^2
+(1 + SINGULAR_MARGIN) (a plant near that edge has an arm that a torque moves almost
+without inertia at hanging; the estimate must be able to get close to it).
 """
 
 from __future__ import annotations
@@ -58,6 +59,7 @@ from rip_sim.regressor import NAMES, regressor
 
 STENCIL_S = 0.04         # H, half-width of the difference stencil [s]
 RESIDUAL_STD = 0.2       # sigma_r, assumed residual of one row [N m]
+ROW_SPACING_S = 0.01     # a row every this many seconds (rows closer are nearly the same)
 SOLVE_EVERY = 5          # rows between two solves
 BOUND = 3.0              # estimates stay within [P0 / BOUND, BOUND P0]
 SINGULAR_MARGIN = 0.01   # P1 P4 must exceed P3^2 by this fraction
@@ -84,6 +86,8 @@ class OnlineModel:
         self._span = self._h * period          # H [s]
         self._delay = delay_samples
         self._weights = triangle_weights(self._h)
+        self._stride = max(1, round(ROW_SPACING_S / period))
+        self._steps = 0
         self._prior = np.diag((RESIDUAL_STD / (prior * self._p0)) ** 2)
         self.reset()
 
@@ -100,7 +104,7 @@ class OnlineModel:
         """The sample stream was interrupted: start the stencil afresh."""
         self._angles: deque[tuple[float, float]] = deque(maxlen=2 * self._h + 1)
         self._sent: deque[float] = deque(maxlen=2 * self._h + self._delay + 1)
-        self._valid: deque[bool] = deque(maxlen=2 * self._h + self._delay + 1)
+        self._applied_run = 0    # torques recorded since the last one not applied
 
     def observe(self, arm_angle: float, pendulum_angle: float) -> None:
         """The angles [rad] received this step (a non-finite one is a gap)."""
@@ -113,11 +117,10 @@ class OnlineModel:
         """The torque [N m] sent this step; `applied` False when the plant is known not to
         apply what was sent."""
         self._sent.append(torque)
-        self._valid.append(applied)
-        if len(self._angles) < self._angles.maxlen or len(self._sent) < self._sent.maxlen:
-            return
-        window = list(self._valid)[:2 * self._h]
-        if not all(window):
+        self._applied_run = self._applied_run + 1 if applied else 0
+        self._steps += 1
+        if (self._steps % self._stride or len(self._angles) < self._angles.maxlen
+                or self._applied_run < self._sent.maxlen):
             return
         (a1, a2), (c1, c2), (b1, b2) = self._angles[0], self._angles[self._h], self._angles[-1]
         span = self._span

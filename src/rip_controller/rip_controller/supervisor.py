@@ -69,7 +69,7 @@ STALL_PERIODS = 5.0           # a gap of more than this many periods is a stall
 APPLIED_TOLERANCE = 0.05      # fraction of u_max: reported vs commanded torque
 BRAKE_RELEASE_SPEED = 0.05    # rad/s: SAFE releases the brake below this arm speed ...
 BRAKE_RELEASE_HOLD = 0.5      # s: ... held this long
-UNIFORM_TOLERANCE = 0.25      # fraction of a period: a dt further off breaks the estimator's stencil
+UNIFORM_TOLERANCE = 0.25      # of a period: a dt further off breaks the estimator's stencil
 
 
 class Mode(str, Enum):
@@ -212,7 +212,8 @@ class Controller:
         q2 = wrap_angle(state[1])
         if self.mode is Mode.SWING_UP and abs(q2) < p.catch_angle and abs(state[3]) < p.catch_velocity:
             cost = self.catch_law.design.rollout(
-                self.plant_model, lqr_error(p, state, reference), arm_error_max=p.lqr_arm_error_max,
+                self.plant_model, lqr_error(p, state, reference),
+                arm_error_max=p.lqr_arm_error_max,
                 u_max=p.catch_torque_fraction * p.u_max, horizon=p.catch_horizon,
                 fall_angle=p.fall_angle)
             if cost < p.catch_level:
