@@ -89,7 +89,7 @@ class ControllerParams:
     catch_torque_fraction: float = 0.7  # the rollout may use this share of u_max [1]
     handover_level: float = 0.1        # LQR cost below which the hand-over starts [s]
     handover_time: float = 1.0         # LQR -> law blend duration [s]
-    handback_level: float = 0.5        # LQR cost at which the LQR takes back over [s]; 0 off
+    handback_level: float = 1.0        # LQR cost at which the LQR takes back over [s]; 0 off
     # swing-up (energy pumping with arm centring) and mode supervision
     swing_gain: float = 10.0           # rad/s^2 of arm acceleration per J rad/s of E q2'
     swing_energy_margin: float = 0.2   # target energy above upright [J]
