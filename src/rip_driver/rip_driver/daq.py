@@ -9,10 +9,13 @@ Life cycle (a backend is a context manager: `with backend:` opens and always clo
       write_voltage(v)         hold v [V] on the analog output until the next write
     close()                write 0 V, then release the hardware; runs on every exit path
 
-Timing is a software loop (rip_driver.sample_clock.SampleClock): absolute sample instants on
-the monotonic clock, on-demand reads and writes right after each instant, late cycles
-counted. On the NI card this is the "on-demand" timing of NI-DAQmx; the reasons for not using
-hardware-timed single point are in rip_driver.nidaqmx_daq.
+Timing (`DaqConfig.timing`, rip_driver.sample_clock): 'hardware' (the default) lets the
+card's sample clock pace the loop - the encoders are latched on its edges and the loop waits
+for each edge (NI-DAQmx hardware-timed single point, rip_driver.nidaqmx_daq; the sim backend
+emulates it); 'software' paces the loop on absolute instants of the host's monotonic clock
+with on-demand reads. A backend that cannot time in hardware falls back to software timing
+at open() and says why in `timing_note`; `clock.timing` is the timing in force. Either way
+the voltage is written on demand (at once), and late cycles are counted by the clock.
 
 Voltages are DAQ output volts before the amplifier (rip_driver.motor). `write_voltage`
 refuses values outside +-output_range (the channel's configured range): clamping is the
@@ -27,9 +30,10 @@ import math
 from dataclasses import dataclass
 
 from rip_driver.errors import DaqIOError, DriverParameterError
-from rip_driver.sample_clock import SampleClock, SampleTick
+from rip_driver.sample_clock import HardwareSampleClock, SampleClock, SampleTick
 
 BACKENDS = ('sim', 'nidaqmx')
+TIMINGS = ('hardware', 'software')
 
 
 @dataclass(frozen=True)
@@ -42,8 +46,12 @@ class DaqConfig:
     pulses_per_rev: int = 1000           # encoder pulses per revolution (X4: 4x counts)
     output_range: float = 10.0           # analog output range +-                     [V]
     sample_rate: float = 100.0           # sample (and control) rate                  [Hz]
+    timing: str = 'hardware'             # 'hardware' (the card's sample clock) or 'software'
 
     def __post_init__(self) -> None:
+        if self.timing not in TIMINGS:
+            raise DriverParameterError(
+                f"timing must be one of {', '.join(TIMINGS)}, got {self.timing!r}")
         for name in ('arm_counter', 'pendulum_counter', 'motor_output'):
             if not getattr(self, name).strip():
                 raise DriverParameterError(f'{name} must name a channel, e.g. Dev1/ctr0')
@@ -66,7 +74,8 @@ class DaqBackend(abc.ABC):
 
     def __init__(self, config: DaqConfig) -> None:
         self.config = config
-        self.clock = SampleClock(config.sample_period)
+        self.clock: SampleClock | HardwareSampleClock = SampleClock(config.sample_period)
+        self.timing_note = ''  # why the timing in force is not the one asked for
         self.last_voltage: float | None = None
         self._is_open = False
 

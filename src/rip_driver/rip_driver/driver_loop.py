@@ -2,12 +2,15 @@
 
 Each cycle:
 
-    tick    = daq.wait_for_next_sample()             sample instant t_k (software clock)
-    counts  = daq.read_counts()                      both encoders, right after t_k
+    tick    = daq.wait_for_next_sample()             sample instant t_k (the daq's clock)
+    counts  = daq.read_counts()                      both encoders: latched at t_k by the
+                                                     card (timing hardware), or read right
+                                                     after t_k (timing software)
     q       = encoder angles                         [rad]; arm 0 and pendulum pi at start
     q'      = VelocityEstimator(q)                   [rad/s]; the plant sensor model's estimator
     output  = safety.output(now, q1, q1')            voltage, applied torque, fault
-    daq.write_voltage(output.volts)                  held until the next write
+    daq.write_voltage(output.volts)                  held until the next write (not in
+                                                     a late cycle, see below)
 
 and every torque_cmd is applied the moment it arrives (`command`), through the same safety
 layer with the latest q1, q1': the controller answers sample k about a millisecond later,
@@ -18,6 +21,34 @@ up to date with q1' and enforces the watchdog at every sample.
 The sample at t_k reports as applied torque the one written last before t_k, i.e. the one
 held over (most of) the period that ended at t_k - the convention of the simulated plant
 node: the state at t_k is what that torque did.
+
+Cycle k lasts from t_k to t_{k+1}. torque_cmd carries no stamp, so a command answers the
+latest sample published when it arrives; it is written if it arrives within that sample's
+cycle, i.e. before t_{k+1} on the daq's clock (for the card's clock, the host's estimate of
+its edge, rip_driver.sample_clock.HardwareSampleClock). In time, the controller's answer to
+sample k acts from about 1 ms after t_k until its answer to k+1: the `delay_samples: 0` the
+rig parameters assume.
+
+Late cycles: a cycle is late when the loop came back after a sample instant had passed (the
+previous cycle overran: a stall of the process, the GIL, the scheduler); the clock counts
+them, and the instants without a cycle as missed. The sample of a late cycle is fresh, but
+the command held is the controller's answer to a sample at least two periods old, and its
+answer to this one comes about a millisecond later. A late cycle never writes a stale
+command: the cycle's own write (the latest command with the back-EMF of the new speed) is
+skipped, and the output holds the voltage already on it until the fresh answer is written.
+Holding rather than writing 0 V, because:
+  - holding changes nothing the plant sees: it already had that voltage over the overrun;
+    the controller's torque changes little over a few periods, while 0 V for that
+    millisecond is a step of the whole command - a torque pulse on a balanced pendulum, an
+    effort of 0 reported where the controller sent u (its adaptation would stop for it);
+  - the hold is bounded: the safety layer still decides every late cycle, and its 0 V
+    (watchdog, arm soft limit, a non-finite command) is written - zero is never stale - so a
+    stall longer than watchdog_timeout ends at 0 V exactly as in an on-time cycle.
+A command that arrives after the cycle it answers has ended (the loop is late: the next
+sample is not out yet) is stale: registered with the safety layer (it feeds the watchdog and
+becomes the latest command) but not written, and counted in `stale_commands`. The next
+on-time cycle's own write then applies it as the held command, as it does any command.
+The counts are reported by `timing_summary` and the node's driver/timing status.
 """
 
 from __future__ import annotations
@@ -57,7 +88,10 @@ class DriverLoop:
         self.safety = safety
         self.statistics = PeriodStatistics(daq.clock.period_ns)
         self.last_state: tuple[float, float, float, float] | None = None
-        self._held_torque = 0.0  # applied torque of the output written last [N m]
+        self.held_cycles = 0     # late cycles that held the output instead of writing
+        self.stale_commands = 0  # commands that arrived after their cycle: not written
+        self._tick: SampleTick | None = None  # the cycle of the latest sample
+        self._written = Output(0.0, 0.0, '')  # the output written last (open() wrote 0 V)
         self._stamp_ns = stamp_ns
         self._monotonic_s = monotonic_s
         self._lock = threading.Lock()  # one writer at a time: the cycle or a command
@@ -70,8 +104,14 @@ class DriverLoop:
             angles = (self.arm.angle(arm_counts), self.pendulum.angle(pendulum_counts))
             velocities = self.estimator.update(angles)
             self.last_state = (angles[0], angles[1], velocities[0], velocities[1])
-            applied = self._held_torque
-            output = self._write(angles[0], velocities[0])
+            self._tick = tick
+            applied = self._written.torque
+            output = self.safety.output(self._monotonic_s(), angles[0], velocities[0])
+            if tick.late and output.volts != 0.0:
+                self.held_cycles += 1
+                output = self._written
+            else:
+                self._apply(output)
         self.statistics.record(tick)
         return CycleResult(tick, stamp, self.last_state, applied, output)
 
@@ -79,12 +119,18 @@ class DriverLoop:
         """A torque_cmd [N m] arrived: register it and apply it now; '' or the fault it raises.
 
         Before the first sample there is no arm state yet: the first cycle applies it; after
-        the DAQ was closed nothing is written.
+        the DAQ was closed nothing is written; after the end of the cycle it answers it is
+        stale and not written (module docstring).
         """
         fault = self.safety.command(torque, self._monotonic_s())
         with self._lock:
-            if self.last_state is not None and self.daq.is_open:
-                self._write(self.last_state[0], self.last_state[2])
+            if self._tick is None or not self.daq.is_open:
+                return fault
+            if self.daq.clock.cycle_over(self._tick):
+                self.stale_commands += 1
+            else:
+                self._apply(self.safety.output(self._monotonic_s(), self.last_state[0],
+                                               self.last_state[2]))
         return fault
 
     def close(self) -> None:
@@ -92,17 +138,21 @@ class DriverLoop:
         with self._lock:
             self.daq.close()
 
-    def _write(self, arm_angle: float, arm_velocity: float) -> Output:
-        output = self.safety.output(self._monotonic_s(), arm_angle, arm_velocity)
+    def _apply(self, output: Output) -> None:
         self.daq.write_voltage(output.volts)
-        self._held_torque = output.torque
-        return output
+        self._written = output
+
+    def timing_counts(self) -> str:
+        """Timing in force, cycles, late cycles, missed samples and stale commands (one line)."""
+        clock = self.daq.clock
+        return (f'{clock.timing} timing: {self.statistics.cycles} cycles at '
+                f'{1e9 / clock.period_ns:g} Hz, {clock.late_cycles} late ({self.held_cycles} '
+                f'held the output), {clock.missed_samples} missed, {self.stale_commands} stale '
+                'commands not written')
 
     def timing_summary(self) -> str:
-        """One line: cycles, late cycles, missed samples and period error percentiles."""
-        clock, stats = self.daq.clock, self.statistics
+        """One line: timing_counts() and the period error percentiles (wake-up to wake-up)."""
+        stats = self.statistics
         p = stats.percentiles_ms()
-        return (f'timing: {stats.cycles} cycles at {1e9 / clock.period_ns:g} Hz, '
-                f'{clock.late_cycles} late, {clock.missed_samples} missed; period error '
-                f'p50 {p["p50"]:.3f} ms, p99 {p["p99"]:.3f} ms, max {p["max"]:.3f} ms '
-                f'(last {stats.samples} periods)')
+        return (f'timing: {self.timing_counts()}; period error p50 {p["p50"]:.3f} ms, '
+                f'p99 {p["p99"]:.3f} ms, max {p["max"]:.3f} ms (last {stats.samples} periods)')

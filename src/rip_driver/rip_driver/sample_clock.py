@@ -1,11 +1,26 @@
-"""Software sample clock of the driver loop, with late-cycle counting and period statistics.
+"""Sample clocks of the driver loop (software and the card's), late cycles, period statistics.
 
-Sample instants are absolute, t_k = t_0 + k T on the monotonic clock (T = 1 / sample_rate),
+Two clocks with one interface (`wait() -> SampleTick`, `period_ns`, `late_cycles`,
+`missed_samples`, `elapsed_ns()`, `cycle_over(tick)`; `timing` names which):
+
+SampleClock (timing 'software'): sample instants are absolute, t_k = t_0 + k T on the monotonic clock (T = 1 / sample_rate),
 so waiting never accumulates drift. `SampleClock.wait` sleeps until the next instant. When
 the loop comes back too late - the next instant has already passed because the previous
 cycle overran - the cycle is *late*: it runs at once on the latest instant that has passed,
 and the instants in between are *missed* (skipped, never run in a burst). The semantics
-match NI-DAQmx's Wait For Next Sample Clock with its isLate flag.
+are those of NI-DAQmx's Wait For Next Sample Clock with its isLate flag, except that a late
+software cycle runs at once (the card's waits for its next edge).
+
+HardwareSampleClock (timing 'hardware'): the card's sample clock seen from the host. The
+card latches the encoders on its edges; `wait_for_edge()` (NI-DAQmx Wait For Next Sample
+Clock, or a model of it) blocks until the next edge and says whether the loop came back late,
+i.e. an edge passed while the previous cycle was still running. A late wait still waits for
+the next edge, so a late cycle reads a fresh sample; the edges in between are missed. The
+host never sees the edges themselves: their times are estimated from the wake-ups (see
+HardwareSampleClock), and so are the missed edges of a late cycle.
+
+A cycle k lasts from its sample instant t_k to t_{k+1}; `cycle_over(tick)` says whether the
+cycle of `tick` has ended (t_{k+1} has passed on the clock's own time base).
 
 Period error: |(wake-up time of cycle k) - (wake-up time of cycle k-1) - T| for consecutive
 cycles, i.e. the jitter of the sampling period the controller sees.
@@ -27,22 +42,22 @@ class SampleTick:
     """One sample instant the loop runs on."""
 
     index: int        # k of t_k = t_0 + k T since the first wait
-    deadline_ns: int  # t_k on the monotonic clock                                [ns]
+    deadline_ns: int  # t_k on the monotonic clock (the card's: host estimate)    [ns]
     woke_ns: int      # when the wait returned (>= deadline_ns)                   [ns]
-    late: bool        # the loop came back after t_k had passed (previous cycle overran)
+    late: bool        # the previous cycle overran: an instant passed before this wait
     missed: int       # sample instants skipped since the previous tick
 
 
-class SampleClock:
-    """Absolute-deadline pacing at `period_s` on an injectable monotonic clock and sleep."""
+class _Clock:
+    """What both clocks share: the period, the time base, the late-cycle counters."""
 
-    def __init__(self, period_s: float, now_ns: Callable[[], int] = time.monotonic_ns,
-                 sleep_s: Callable[[float], None] = time.sleep) -> None:
+    timing = ''
+
+    def __init__(self, period_s: float, now_ns: Callable[[], int]) -> None:
         if not period_s > 0.0:
             raise DriverParameterError(f'sample period must be > 0 s, got {period_s!r}')
         self.period_ns = round(period_s * 1e9)
         self._now_ns = now_ns
-        self._sleep_s = sleep_s
         self._t0_ns: int | None = None
         self._index = 0
         self.late_cycles = 0
@@ -51,6 +66,21 @@ class SampleClock:
     def elapsed_ns(self) -> int | None:
         """Time since sample instant 0 [ns]; None before the first wait."""
         return None if self._t0_ns is None else self._now_ns() - self._t0_ns
+
+    def cycle_over(self, tick: SampleTick) -> bool:
+        """Has the cycle of `tick` ended, i.e. has the next sample instant passed?"""
+        return self._now_ns() >= tick.deadline_ns + self.period_ns
+
+
+class SampleClock(_Clock):
+    """Absolute-deadline pacing at `period_s` on an injectable monotonic clock and sleep."""
+
+    timing = 'software'
+
+    def __init__(self, period_s: float, now_ns: Callable[[], int] = time.monotonic_ns,
+                 sleep_s: Callable[[float], None] = time.sleep) -> None:
+        super().__init__(period_s, now_ns)
+        self._sleep_s = sleep_s
 
     def wait(self) -> SampleTick:
         """Block until the next sample instant; the first call starts the clock (index 0)."""
@@ -74,6 +104,80 @@ class SampleClock:
         missed = index - self._index - 1
         self._index = index
         return SampleTick(index, deadline, now, late, missed)
+
+
+# How fast the edge estimate may move later than predicted, per period: 1000 ppm, ten times
+# the tolerance of a DAQ card's timebase, so the estimate follows a card slower than the host.
+EDGE_DRIFT = 1e-3
+
+
+class HardwareSampleClock(_Clock):
+    """The card's sample clock: `wait_for_edge()` blocks until its next edge, returns is_late.
+
+    The host's estimate of edge k (SampleTick.deadline_ns) is the earliest time consistent
+    with the wake-ups so far: min(woke_k, estimate_{k-1} + n T (1 + EDGE_DRIFT)) for n
+    periods since the previous cycle - a wake-up is never before its edge, so the estimate
+    converges on the edges from above to within the smallest wake-up latency, and it may
+    drift later by EDGE_DRIFT per period to follow a card crystal slower than the host's.
+    Index: an on-time wait is the next edge; a late wait counts the edges the host time says
+    have passed since the previous one (at least one was missed, or the card would not say
+    late), the same convention as SampleClock.
+    """
+
+    timing = 'hardware'
+
+    def __init__(self, period_s: float, wait_for_edge: Callable[[], bool],
+                 now_ns: Callable[[], int] = time.monotonic_ns) -> None:
+        super().__init__(period_s, now_ns)
+        self._wait_for_edge = wait_for_edge
+        self._edge_ns = 0
+
+    def wait(self) -> SampleTick:
+        late = bool(self._wait_for_edge())
+        now = self._now_ns()
+        if self._t0_ns is None:
+            self._t0_ns = self._edge_ns = now
+            return SampleTick(0, now, now, False, 0)
+        steps = 1
+        if late:
+            steps = max(2, round((now - self._edge_ns) / self.period_ns))
+            self.late_cycles += 1
+            self.missed_samples += steps - 1
+        predicted = self._edge_ns + round(steps * self.period_ns * (1.0 + EDGE_DRIFT))
+        self._edge_ns = min(now, predicted)
+        self._index += steps
+        return SampleTick(self._index, self._edge_ns, now, late, steps - 1)
+
+
+class EmulatedCardClock:
+    """Wait For Next Sample Clock of a card whose edges are t_0 + k T on `now_ns` (sim backend).
+
+    Calling it is the wait: the first call starts the clock (edge 0 is now); each later call
+    sleeps until the first edge after the current time and returns True (late) when an edge
+    passed since the previous call returned.
+    """
+
+    def __init__(self, period_s: float, now_ns: Callable[[], int] = time.monotonic_ns,
+                 sleep_s: Callable[[float], None] = time.sleep) -> None:
+        self.period_ns = round(period_s * 1e9)
+        self._now_ns = now_ns
+        self._sleep_s = sleep_s
+        self._t0_ns: int | None = None
+        self._last_edge = 0
+
+    def __call__(self) -> bool:
+        now = self._now_ns()
+        if self._t0_ns is None:
+            self._t0_ns = now
+            return False
+        passed = (now - self._t0_ns) // self.period_ns   # edges up to now
+        late = passed > self._last_edge
+        self._last_edge = passed + 1
+        deadline = self._t0_ns + self._last_edge * self.period_ns
+        while now < deadline:
+            self._sleep_s((deadline - now) * 1e-9)
+            now = self._now_ns()
+        return late
 
 
 class PeriodStatistics:

@@ -6,7 +6,11 @@ encoders), and the voltage written is turned into arm torque by the motor model
 (rip_driver.motor.torque_for_voltage, back-EMF from the true arm speed) and held until the
 next write.
 
-Plant time runs with the sample clock: sample instant k is plant time k T. A voltage takes
+Plant time runs with the sample clock: sample instant k is plant time k T. With timing
+'hardware' the clock is the card's (rip_driver.sample_clock.HardwareSampleClock) on an
+emulated card (EmulatedCardClock: edges at t_0 + k T of the monotonic clock, NI-DAQmx's
+Wait For Next Sample Clock semantics), so `rip launch rig --backend sim` runs the loop the
+rig runs; with 'software' it is the software SampleClock. A voltage takes
 effect at the moment it is written - the driver writes once per sample and again whenever a
 torque_cmd arrives between samples - so the plant is first integrated up to that moment
 with the voltage held before. Integration is rip_sim.integrate.rk4_step in equal steps of at
@@ -34,6 +38,7 @@ from rip_driver.daq import DaqBackend, DaqConfig
 from rip_driver.encoders import X4_COUNTS_PER_PULSE
 from rip_driver.errors import DaqConfigurationError, DriverParameterError, SimulatedDaqFault
 from rip_driver.motor import MotorParams, torque_for_voltage
+from rip_driver.sample_clock import EmulatedCardClock, HardwareSampleClock
 from rip_sim.dynamics import State
 from rip_sim.integrate import rk4_step
 from rip_sim.params import PlantParams
@@ -74,6 +79,9 @@ class SimulatedDaq(DaqBackend):
         self._lock = threading.Lock()
         self._log_fd: int | None = None
         self._raise_next = False
+        if config.timing == 'hardware':
+            self.clock = HardwareSampleClock(config.sample_period,
+                                             EmulatedCardClock(config.sample_period))
 
     def describe_devices(self) -> list[str]:
         c = self.config
