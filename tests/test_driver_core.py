@@ -13,7 +13,8 @@ from rip_driver.encoders import EncoderChannel
 from rip_driver.errors import DaqIOError, DriverParameterError, SimulatedDaqFault
 from rip_driver.motor import MotorParams, torque_for_voltage, voltage_for_torque
 from rip_driver.safety import SafetyLayer, SafetyLimits
-from rip_driver.sample_clock import PeriodStatistics, SampleClock
+from rip_driver.sample_clock import (EmulatedCardClock, HardwareSampleClock, PeriodStatistics,
+                                     SampleClock)
 from rip_driver.sim_daq import SimOptions, SimulatedDaq
 from rip_sim.dynamics import accelerations
 from rip_sim.params import PlantParams
@@ -210,6 +211,55 @@ def test_sample_clock_sleeps_to_absolute_instants_and_counts_late_cycles():
     tick = clock.wait()
     assert (tick.index, tick.woke_ns, tick.late) == (4, 40_000_000, False)
     assert (clock.late_cycles, clock.missed_samples) == (1, 1)
+
+
+def test_emulated_card_clock_waits_for_the_next_edge_even_when_late():
+    t = FakeTime()
+    wait = EmulatedCardClock(0.010, now_ns=t.now, sleep_s=t.sleep)
+    assert wait() is False and t.ns == 0          # starts the clock: edge 0 is now
+    t.ns += 1_000_000
+    assert wait() is False and t.ns == 10_000_000
+    t.ns += 15_000_000                            # overran past edge 20 ms
+    assert wait() is True and t.ns == 30_000_000  # late, and on the next edge, not at once
+    assert wait() is False and t.ns == 40_000_000
+
+
+def test_hardware_clock_estimates_edges_from_wake_ups_and_counts_late_cycles():
+    t = FakeTime()
+    edges = EmulatedCardClock(0.010, now_ns=t.now, sleep_s=t.sleep)
+    latency = iter([300_000, 50_000, 200_000, 0, 100_000, 0])
+
+    def wait_with_latency():                      # the host wakes up after the edge
+        late = edges()
+        t.ns += next(latency)
+        return late
+    clock = HardwareSampleClock(0.010, wait_with_latency, now_ns=t.now)
+    def fields(tick):
+        return tick.index, tick.deadline_ns, tick.woke_ns
+    ticks = [clock.wait()]
+    assert fields(ticks[0]) == (0, 300_000, 300_000)   # the first wake-up: the estimate
+    ticks.append(clock.wait())                    # woke 50 us after edge 10 ms: estimate
+    assert fields(ticks[1]) == (1, 10_050_000, 10_050_000)
+    ticks.append(clock.wait())                    # woke 200 us late: the estimate keeps on
+    assert fields(ticks[2]) == (2, 20_050_000 + 10_000, 20_200_000)   # 1000 ppm of drift
+    t.ns += 15_000_000                            # this cycle overran: one edge missed
+    ticks.append(clock.wait())
+    assert (ticks[3].index, ticks[3].late, ticks[3].missed) == (4, True, 1)
+    assert ticks[3].deadline_ns == 40_000_000     # woke right on it
+    assert not clock.cycle_over(ticks[3])
+    t.ns = 50_000_000
+    assert clock.cycle_over(ticks[3])
+    assert (clock.late_cycles, clock.missed_samples, clock.timing) == (1, 1, 'hardware')
+
+
+def test_sim_backend_emulates_hardware_timing():
+    daq = make_daq('sim', DaqConfig(sample_rate=1000.0))
+    assert daq.clock.timing == 'hardware'
+    assert make_daq('sim', DaqConfig(timing='software')).clock.timing == 'software'
+    with daq:
+        ticks = [daq.wait_for_next_sample() for _ in range(3)]
+        assert daq.time_s == pytest.approx(0.001 * ticks[-1].index)   # plant time k T
+    assert [tick.index for tick in ticks] == [0, 1, 2] or any(tick.late for tick in ticks)
 
 
 def test_period_statistics_of_consecutive_ticks():

@@ -9,6 +9,7 @@ the first zero-effort sample.
 """
 
 import math
+import re
 import signal
 import sys
 import time
@@ -240,6 +241,33 @@ def test_bad_parameters_are_rejected_with_a_reason(probe, driver):
     assert call(probe, lambda: params.set_parameters(
         [Parameter('torque_limit', value=0.3)])).results[0].successful
     wait_for_effort(probe, joint_states, 0.3, count=5, timeout=2.0)
+
+
+@pytest.mark.parametrize('timing', ['hardware', 'software'])
+def test_timing_is_published_and_summarised(probe, driver, timing):
+    proc = driver(f'timing:={timing}')
+    status = probe.subscribe(String, names.DRIVER_TIMING, qos.LATCHED_QOS)
+    assert wait_until(lambda: probe.snapshot(status), 15.0)
+    # the sim backend emulates the card's clock: the same loop as on the rig
+    assert re.fullmatch(rf'{timing} timing: \d+ cycles at 100 Hz, \d+ late \(\d+ held the '
+                        r'output\), \d+ missed, \d+ stale commands not written',
+                        probe.snapshot(status)[-1][1].data)
+    assert f'{timing} timing' in proc.stderr or wait_until(
+        lambda: f'{timing} timing' in proc.stderr, 5.0)
+    proc.send(signal.SIGINT)
+    assert proc.wait(10.0) == 0
+    assert f'timing: {timing} timing: ' in proc.stderr and 'stale commands not written' in \
+        proc.stderr
+
+
+def test_bad_timing_is_refused_with_one_line(tmp_path):
+    proc = start_driver(tmp_path, 'timing:=wallclock')
+    try:
+        assert proc.wait(10.0) == 2
+    finally:
+        proc.stop()
+    assert proc.stderr_path.read_text().strip() == (
+        "driver: cannot start: timing must be one of hardware, software, got 'wallclock'")
 
 
 def test_missing_ni_driver_exits_with_one_line(tmp_path):

@@ -9,6 +9,9 @@ Topics and services (namespace /rip, names from rip_msgs.names):
                                                torque applied over the period that ended at
                                                the sample N m, 0], stamp = sample time
     pub  driver/fault   std_msgs/String        latched; '' when driving, else why output is 0 V
+    pub  driver/timing  std_msgs/String        latched; timing in force, cycles, late cycles,
+                                               missed samples, stale commands (at start, then
+                                               at most once a second when a count changes)
     srv  driver/reset   std_srvs/Trigger       clear a latched fault (arm soft limit)
 
 Each cycle (rip_driver.driver_loop): wait for the sample instant, read both encoders, estimate
@@ -19,7 +22,13 @@ plant reports it: over the period that ended at the sample): after the torque an
 limits, and 0 while the output is held at 0 V by the watchdog, a non-finite command or the
 latched arm soft limit. Faults are published on driver/fault (and logged) when they change.
 
-Threads: the cycle runs in its own thread on the software sample clock, at SCHED_FIFO
+Timing (`timing`): hardware (default) - the card's sample clock paces the cycle
+(rip_driver.nidaqmx_daq; emulated by the sim backend) - or software (the host's clock); where
+hardware timing is unavailable the driver runs software-timed and logs why. Late cycles and
+stale commands (rip_driver.driver_loop) are logged, published on driver/timing and in the
+summary at exit.
+
+Threads: the cycle runs in its own thread on the sample clock, at SCHED_FIFO
 `realtime_priority` where the OS permits it (rip_driver.realtime); the main thread spins an
 EventsExecutor for torque_cmd, the reset service and the parameter services, one priority
 below (a GIL holder at normal priority could be preempted while the cycle waits for it),
@@ -47,6 +56,7 @@ from __future__ import annotations
 import math
 import sys
 import threading
+import time
 from dataclasses import replace
 
 import rclpy
@@ -86,6 +96,8 @@ PARAMETERS: dict[str, ParamSpec] = {
     'arm_counter': ParamSpec('Dev1/ctr0', 'NI-DAQmx counter of the arm encoder', **RO),
     'pendulum_counter': ParamSpec('Dev1/ctr1', 'NI-DAQmx counter of the pendulum encoder', **RO),
     'motor_output': ParamSpec('Dev1/ao0', 'NI-DAQmx analog output to the motor amplifier', **RO),
+    'timing': ParamSpec('hardware', "loop timing: hardware (the card's sample clock; software "
+                                    'with a warning where unavailable) or software', **RO),
     'output_range': ParamSpec(10.0, 'analog output channel range +- [V]', 0.1, 10.0, **RO),
     'encoder_pulses_per_rev': ParamSpec(1000, 'encoder pulses per revolution (X4: 4x counts)',
                                         1, 1_000_000, **RO),
@@ -143,7 +155,8 @@ class DriverNode(Node):
         config = DaqConfig(arm_counter=p['arm_counter'], pendulum_counter=p['pendulum_counter'],
                            motor_output=p['motor_output'],
                            pulses_per_rev=p['encoder_pulses_per_rev'],
-                           output_range=p['output_range'], sample_rate=p['sample_rate'])
+                           output_range=p['output_range'], sample_rate=p['sample_rate'],
+                           timing=p['timing'])
         motor = MotorParams(torque_constant=p['torque_constant'],
                             back_emf_constant=p['back_emf_constant'],
                             armature_resistance=p['armature_resistance'],
@@ -167,6 +180,7 @@ class DriverNode(Node):
         self.joint_states = self.create_publisher(JointState, names.JOINT_STATES,
                                                   qos.CONTROL_PUB_QOS)
         self.fault = self.create_publisher(String, names.DRIVER_FAULT, qos.LATCHED_QOS)
+        self.timing_status = self.create_publisher(String, names.DRIVER_TIMING, qos.LATCHED_QOS)
         self.create_subscription(Float64, names.TORQUE_CMD, self._on_torque_cmd,
                                  qos.CONTROL_SUB_QOS)
         self.create_service(Trigger, names.DRIVER_RESET, self._on_reset)
@@ -174,7 +188,8 @@ class DriverNode(Node):
         self.add_post_set_parameters_callback(self._apply_parameters)
 
         self._published_fault: str | None = None
-        self._reported_late = 0
+        self._reported_counts = (0, 0)     # (late cycles, stale commands) last published
+        self._reported_at = 0.0            # monotonic time of that publication [s]
         self._stop = threading.Event()
         self._thread: threading.Thread | None = None
         self._loop_error: BaseException | None = None
@@ -238,6 +253,9 @@ class DriverNode(Node):
             self.daq.open()
         except DaqDriverMissingError as exc:
             raise DaqDriverMissingError(f'{exc}; {SIM_HINT}') from None
+        if self.daq.timing_note:
+            self.get_logger().warn(self.daq.timing_note)
+        self.timing_status.publish(make_string(self.loop.timing_counts()))
         self._thread = threading.Thread(target=self._run, name='driver_cycle', daemon=True)
         self._thread.start()
 
@@ -262,7 +280,7 @@ class DriverNode(Node):
                 self.get_logger().warn(warning)
             self.get_logger().info(
                 f'driving the rig through the {self.backend} backend at '
-                f'{self.config.sample_rate:g} Hz')
+                f'{self.config.sample_rate:g} Hz, {self.daq.clock.timing} timing')
             while not self._stop.is_set():
                 self._publish(self.loop.cycle())
         except BaseException as exc:
@@ -277,12 +295,13 @@ class DriverNode(Node):
         fault = result.output.fault
         if fault != self._published_fault:
             self._report_fault(fault)
-        late = self.daq.clock.late_cycles
-        if late != self._reported_late:
-            self._reported_late = late
-            self.get_logger().warn(
-                f'{late} late cycles so far ({self.daq.clock.missed_samples} samples missed)',
-                throttle_duration_sec=1.0)
+        counts = (self.daq.clock.late_cycles, self.loop.stale_commands)
+        now = time.monotonic()
+        if counts != self._reported_counts and now - self._reported_at >= 1.0:
+            self._reported_counts, self._reported_at = counts, now
+            status = self.loop.timing_counts()
+            self.timing_status.publish(make_string(status))
+            self.get_logger().warn(status)
 
     def _report_fault(self, fault: str) -> None:
         self._published_fault = fault

@@ -13,6 +13,7 @@ resolves to /rip/joint_states. SI units and REP-103 throughout.
 | controller/mode  | std_msgs/String (latched)             | IDLE, SWING_UP, BALANCE, SAFE             |
 | controller/<d>   | std_msgs/Float64                      | diagnostics, see DIAGNOSTICS              |
 | driver/fault     | std_msgs/String (latched)             | '' when healthy, else the fault reason    |
+| driver/timing    | std_msgs/String (latched)             | the driver's timing and late-cycle counts |
 | /clock           | rosgraph_msgs/Clock                   | sample time, lock-step simulation only    |
 | recorder/progress| std_msgs/Int64                        | lock-step: joint_states taken (sequence)  |
 
@@ -44,6 +45,7 @@ REFERENCE = 'reference'
 DISTURBANCE = 'disturbance'
 MODE = 'controller/mode'
 DRIVER_FAULT = 'driver/fault'
+DRIVER_TIMING = 'driver/timing'  # rip_driver.driver_loop.DriverLoop.timing_counts()
 DRIVER_RESET = 'driver/reset'    # service std_srvs/Trigger: clear the driver's latched fault
 # A driver/fault that starts with this clears itself when torque_cmd flows again (the
 # command watchdog); every other fault stops the controller (SAFE until controller/reset).
