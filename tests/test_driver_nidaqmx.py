@@ -320,6 +320,16 @@ def test_late_cycles_are_counted_and_never_write_a_stale_command():
             assert in_cycle[-1] == pytest.approx(fresh) and len(in_cycle) == 2
 
 
+def test_a_command_too_close_to_the_next_edge_is_stale():
+    daq, _, card = hardware_backend([])
+    with daq:       # answers 50 us before the next edge: inside the 100 us write guard
+        loop, answers = run_loop(daq, card, 10, latency_ns=PERIOD_NS - 50_000)
+        writes = list(card.writes)
+    assert (loop.stale_commands, daq.clock.late_cycles) == (10, 0)
+    # only the cycles' own writes, each right on its edge
+    assert [t for t, _ in writes[2:]] == [first_edge(card, r.tick) for r, _, _ in answers]
+
+
 def test_no_hardware_timed_single_point_falls_back_to_software_timing():
     usb = Device('Dev1', ['ctr0', 'ctr1'], ['ao0'], 'USB-6009',
                  modes=(c.AcquisitionType.FINITE, c.AcquisitionType.CONTINUOUS))

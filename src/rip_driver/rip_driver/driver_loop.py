@@ -25,7 +25,12 @@ node: the state at t_k is what that torque did.
 Cycle k lasts from t_k to t_{k+1}. torque_cmd carries no stamp, so a command answers the
 latest sample published when it arrives; it is written if it arrives within that sample's
 cycle, i.e. before t_{k+1} on the daq's clock (for the card's clock, the host's estimate of
-its edge, rip_driver.sample_clock.HardwareSampleClock). In time, the controller's answer to
+its edge, rip_driver.sample_clock.HardwareSampleClock), less WRITE_GUARD: the estimate lags
+the edge by the smallest wake-up latency (tens of microseconds) and the write takes tens of
+microseconds more, so a command that arrives in the last WRITE_GUARD of its cycle could be
+written after it. Only a preemption of the driver for longer than the guard between the
+check and the write can still put a write past the edge (benchmarks/driver_timing.py counts
+them). In time, the controller's answer to
 sample k acts from about 1 ms after t_k until its answer to k+1: the `delay_samples: 0` the
 rig parameters assume.
 
@@ -63,6 +68,8 @@ from rip_driver.encoders import EncoderChannel
 from rip_driver.safety import Output, SafetyLayer
 from rip_driver.sample_clock import PeriodStatistics, SampleTick
 from rip_sim.sensors import VelocityEstimator
+
+WRITE_GUARD_NS = 100_000  # a command is stale this close to the end of its cycle [ns]
 
 
 @dataclass(frozen=True)
@@ -126,7 +133,7 @@ class DriverLoop:
         with self._lock:
             if self._tick is None or not self.daq.is_open:
                 return fault
-            if self.daq.clock.cycle_over(self._tick):
+            if self.daq.clock.cycle_over(self._tick, WRITE_GUARD_NS):
                 self.stale_commands += 1
             else:
                 self._apply(self.safety.output(self._monotonic_s(), self.last_state[0],

@@ -19,8 +19,9 @@ the next edge, so a late cycle reads a fresh sample; the edges in between are mi
 host never sees the edges themselves: their times are estimated from the wake-ups (see
 HardwareSampleClock), and so are the missed edges of a late cycle.
 
-A cycle k lasts from its sample instant t_k to t_{k+1}; `cycle_over(tick)` says whether the
-cycle of `tick` has ended (t_{k+1} has passed on the clock's own time base).
+A cycle k lasts from its sample instant t_k to t_{k+1}; `cycle_over(tick, margin)` says
+whether the cycle of `tick` has ended, or will within `margin` (t_{k+1} on the clock's own
+time base).
 
 Period error: |(wake-up time of cycle k) - (wake-up time of cycle k-1) - T| for consecutive
 cycles, i.e. the jitter of the sampling period the controller sees.
@@ -67,9 +68,9 @@ class _Clock:
         """Time since sample instant 0 [ns]; None before the first wait."""
         return None if self._t0_ns is None else self._now_ns() - self._t0_ns
 
-    def cycle_over(self, tick: SampleTick) -> bool:
-        """Has the cycle of `tick` ended, i.e. has the next sample instant passed?"""
-        return self._now_ns() >= tick.deadline_ns + self.period_ns
+    def cycle_over(self, tick: SampleTick, margin_ns: int = 0) -> bool:
+        """Has the cycle of `tick` ended (the next sample instant is less than `margin_ns` away)?"""
+        return self._now_ns() >= tick.deadline_ns + self.period_ns - margin_ns
 
 
 class SampleClock(_Clock):
