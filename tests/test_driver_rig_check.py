@@ -40,6 +40,7 @@ def test_sim_rig_passes_with_yes():
     assert result.returncode == 0, result.stderr
     out = result.stdout
     assert 'sim: simulated rig' in out and 'configured' in out
+    assert 'timing: hardware' in out          # the sim emulates the card's clock
     assert 'q2  +3.1416 rad' in out                    # the hanging pendulum reads pi
     assert 'first motion +1' in out and 'output back at 0 V' in out
     assert 'ok: positive torque turns the arm positive' in out

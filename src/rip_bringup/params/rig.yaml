@@ -4,8 +4,9 @@
 # discrete LQR designed for the loop's period) works there too. This set runs at 250 Hz:
 # more samples for the velocities differenced from 4000-count encoders, so less noise in the
 # torque. Both rates are validated by `rip scenario sweep` (README, "Robustness sweep").
-# Keep control_rate equal to the driver's sample_rate; delay_samples 0 fits the driver's
-# software-timed loop, which writes each command within the period it answers.
+# Keep control_rate equal to the driver's sample_rate; delay_samples 0 fits the driver's loop
+# (hardware- or software-timed), which writes each command on arrival, within the period it
+# answers.
 #
 # Gains: the paper's simulation gains. Its experimental gains (k1=2, k2=25, k3=75) put the
 # command at the 1 N m limit 72 % of the time in the 100 Hz simulation - the paper's u was
@@ -14,6 +15,7 @@
   ros__parameters:
     backend: nidaqmx       # or sim: rip launch rig --backend sim
     sample_rate: 250.0     # Hz
+    timing: hardware       # the card's sample clock paces the loop; software: the host's clock
     velocity_cutoff_hz: 30.0   # Hz: one count per sample is 0.39 rad/s at 250 Hz
     torque_limit: 1.0      # N m
     arm_soft_limit: 3.0    # rad, latched fault beyond it (reset: driver/reset)

@@ -96,6 +96,8 @@ def run(args) -> int:
         with daq:
             print(f'channels: arm encoder {config.arm_counter}, pendulum encoder '
                   f'{config.pendulum_counter}, motor output {config.motor_output}: configured')
+            print(f'timing: {daq.clock.timing}' + (f' ({daq.timing_note})' if daq.timing_note
+                                                   else ''))
             read_live(daq, arm, pendulum, args.read_time)
             return pulse(daq, arm, pendulum, args)
     except DaqDriverMissingError as exc:
