@@ -13,9 +13,12 @@ thread answers every sample `--answer-ms` after the cycle published it, and ever
 `--overrun-every` cycles the loop body overruns by 1.5 periods, so there are late cycles to
 count. Per timing and rate: cycles, late cycles as the driver counted them and as the card
 saw them (waits that returned late), held outputs, missed samples, answers written within the
-cycle they answer, answers not written (stale, counted), and answers written after their
-cycle had ended (the floor: none). For hardware timing the cycle's end is the card's next
-edge; for software timing the next instant of the host clock.
+cycle they answer, answers not written (stale, counted), answers that came after the next
+sample was out (the held command of the next cycle), and answers written after their cycle
+had ended (the floor: none; how far past, and how many of them the driver itself saw as
+`late_writes`). For hardware timing the cycle's end is the card's next edge, and the lag of
+the host's estimate of each edge behind the card's is shown; for software timing the end is
+the next instant of the host clock.
 
 Part 2, the driver node (`python -m rip_driver.driver_node`, backend sim, which emulates the
 card's clock for timing hardware) as its own process, the loop closed from here like a
@@ -70,8 +73,9 @@ from sensor_msgs.msg import JointState  # noqa: E402
 from std_msgs.msg import Float64  # noqa: E402
 
 SUMMARY = re.compile(r'timing: (\w+) timing: (\d+) cycles at [\d.]+ Hz, (\d+) late \((\d+) held '
-                     r'the output\), (\d+) missed, (\d+) stale commands not written; period '
-                     r'error p50 ([\d.]+) ms, p99 ([\d.]+) ms, max ([\d.]+) ms')
+                     r'the output\), (\d+) missed, (\d+) stale commands not written, (\d+) '
+                     r'written late; period error p50 ([\d.]+) ms, p99 ([\d.]+) ms, '
+                     r'max ([\d.]+) ms')
 FLOOR_RATE, FLOOR_P99_MS = 500.0, 0.5
 
 
@@ -117,13 +121,15 @@ def standin_run(timing: str, rate: float, duration: float, priority: int, answer
                       stamp_ns=time.monotonic_ns, monotonic_s=time.monotonic)
     samples: queue.Queue = queue.Queue()
     answers = []    # (cycle number, tick, stale before, stale after)
-    writes = []     # the controller thread's writes: (ns, index of the driver's cycle then)
+    writes = []     # the controller thread's writes: (ns, the driver's tick then)
+    ticks = []      # the tick of each cycle
     granted = {}
 
     def cycles() -> None:
         granted['fifo'] = not make_current_thread_realtime(priority) and priority > 0
         for n in range(round(duration * rate)):
             result = loop.cycle()
+            ticks.append(result.tick)
             samples.put((n, result.tick))
             if overrun_every and n % overrun_every == overrun_every - 1:
                 time.sleep(1.5 * period_ns * 1e-9)
@@ -144,7 +150,7 @@ def standin_run(timing: str, rate: float, duration: float, priority: int, answer
 
         def write(volts: float) -> None:
             if threading.current_thread() is control:   # under the loop's lock: its cycle
-                writes.append((time.monotonic_ns(), loop._tick.index))
+                writes.append((time.monotonic_ns(), loop._tick))
             card_write(volts)
         tasks[0].write = write
         threads = [threading.Thread(target=cycles), control]
@@ -153,24 +159,36 @@ def standin_run(timing: str, rate: float, duration: float, priority: int, answer
         for thread in threads:
             thread.join()
         summary = loop.timing_summary()
+    def cycle_end_ns(n: int) -> int:
+        if timing == 'hardware':
+            return card.t0_ns + (card.edges[n] + 1) * period_ns    # the card's next edge
+        return ticks[n].deadline_ns + period_ns                   # the next host instant
+
+    cycle_of = {id(tick): n for n, tick in enumerate(ticks)}
     counts = dict(in_cycle=0, stale=0, next_cycle=0, after=0)
+    overshoot_us = [0.0]   # how far past the end of its cycle an 'after' write came
     written = iter(writes)
     for n, tick, stale_before, stale_after in answers:
         if stale_after > stale_before:
             counts['stale'] += 1
             continue
-        write_ns, cycle_index = next(written)
-        if timing == 'hardware':
-            end_ns = card.t0_ns + (card.edges[n] + 1) * period_ns    # the card's next edge
-        else:
-            end_ns = tick.deadline_ns + period_ns                   # the next host instant
-        if write_ns < end_ns:
+        write_ns, driver_tick = next(written)
+        attributed = cycle_of[id(driver_tick)]   # the cycle the driver wrote it in
+        if write_ns < cycle_end_ns(n):
             counts['in_cycle'] += 1
-        elif cycle_index != tick.index:
+        elif attributed != n and write_ns < cycle_end_ns(attributed):
             counts['next_cycle'] += 1   # the next sample was out: the held command of its cycle
-        else:
-            counts['after'] += 1        # written as in cycle n after it ended: the floor, never
+        else:                           # written after the cycle it was written in: never
+            counts['after'] += 1
+            overshoot_us.append((write_ns - cycle_end_ns(attributed)) * 1e-3)
     clock = daq.clock
+    if timing == 'hardware':   # the host's estimate of each edge against the card's edge
+        lag = [(tick.deadline_ns - card.t0_ns - card.edges[n] * period_ns) * 1e-3
+               for n, tick, _, _ in answers]
+        edge_lag_us = {f'edge_lag_{k}_us': round(float(v), 1) for k, v in zip(
+            ('p50', 'p99', 'max'), (*np.percentile(lag, [50, 99]), max(lag)))}
+    else:
+        edge_lag_us = {}
     return dict(timing=clock.timing, rate=rate, fifo=granted['fifo'],
                 cycles=loop.statistics.cycles, late=clock.late_cycles,
                 late_seen_by_card=sum(card.late[1:]) if timing == 'hardware' else None,
@@ -180,6 +198,8 @@ def standin_run(timing: str, rate: float, duration: float, priority: int, answer
                 answers=len(answers),
                 written_in_cycle=counts['in_cycle'], stale=counts['stale'],
                 written_in_next_cycle=counts['next_cycle'], written_after_cycle=counts['after'],
+                late_writes=loop.late_writes, after_max_us=round(max(overshoot_us), 1),
+                **edge_lag_us,
                 reported=f'{clock.late_cycles} late' in summary,
                 **{k: round(v, 4) for k, v in loop.statistics.percentiles_ms().items()})
 
@@ -229,14 +249,15 @@ def sim_node_run(timing: str, rate: float, duration: float, priority: int, log_d
     match = SUMMARY.search(stderr)
     if not match:
         raise RuntimeError(f'no timing summary from the driver at {rate:g} Hz:\n{stderr}')
-    cycles, late, held, missed, stale = (int(g) for g in match.groups()[1:6])
-    p50, p99, worst = (float(g) for g in match.groups()[6:])
+    cycles, late, held, missed, stale, late_writes = (int(g) for g in match.groups()[1:7])
+    p50, p99, worst = (float(g) for g in match.groups()[7:])
     stamps = np.array([time_to_ns(m.header.stamp) for _, m in received], dtype=np.int64)
     period_ns = 1e9 / rate
     steps = np.diff(stamps)
     errors_ms = np.abs(steps[steps < 1.5 * period_ns] - period_ns) * 1e-6   # consecutive only
     return dict(timing=match.group(1), rate=rate, cycles=cycles, late=late, held=held,
-                missed=missed, stale=stale, p50=p50, p99=p99, max=worst, received=len(received),
+                missed=missed, stale=stale, late_writes=late_writes, p50=p50, p99=p99, max=worst,
+                received=len(received),
                 stamp_p50=float(np.percentile(errors_ms, 50)),
                 stamp_p99=float(np.percentile(errors_ms, 99)), stamp_max=float(errors_ms.max()),
                 fifo=priority > 0 and 'not granted' not in stderr)
@@ -248,22 +269,26 @@ def print_standin(runs: list[dict], args) -> None:
           f'every {args.overrun_every} cycles')
     print(f'{"timing":>8} {"rate":>5} {"FIFO":>4} {"cycles":>6} {"late":>5} {"card":>5} '
           f'{"held":>5} {"missed":>6} {"card":>5} | {"answers":>7} {"in cycle":>8} {"stale":>5} '
-          f'{"next":>5} {"after":>5} | {"wake-up period error p50/p99/max":>33}')
+          f'{"next":>5} {"after":>5} {"µs":>6} {"seen":>4} | {"edge lag p50/max":>16} | '
+          f'{"wake-up period error p50/p99/max":>33}')
     for r in runs:
         card = '-' if r['late_seen_by_card'] is None else r['late_seen_by_card']
         card_missed = '-' if r['missed_seen_by_card'] is None else r['missed_seen_by_card']
+        lag = (f'{r["edge_lag_p50_us"]:.0f} / {r["edge_lag_max_us"]:.0f} us'
+               if 'edge_lag_p50_us' in r else '-')
         print(f'{r["timing"]:>8} {r["rate"]:5.0f} {"yes" if r["fifo"] else "no":>4} '
               f'{r["cycles"]:6d} {r["late"]:5d} {card:>5} {r["held"]:5d} {r["missed"]:6d} '
               f'{card_missed:>5} | {r["answers"]:7d} {r["written_in_cycle"]:8d} {r["stale"]:5d} '
-              f'{r["written_in_next_cycle"]:5d} {r["written_after_cycle"]:5d} | {r["p50"]:.3f} / {r["p99"]:.3f} / '
-              f'{r["max"]:.3f} ms')
+              f'{r["written_in_next_cycle"]:5d} {r["written_after_cycle"]:5d} '
+              f'{r["after_max_us"]:6.1f} {r["late_writes"]:4d} | {lag:>16} | '
+              f'{r["p50"]:.3f} / {r["p99"]:.3f} / {r["max"]:.3f} ms')
 
 
 def print_sim(runs: list[dict], args) -> None:
     print(f'driver node, sim backend, {args.duration:g} s per run, realtime_priority '
           f'{args.realtime_priority}')
     print(f'{"timing":>8} {"rate":>5} {"FIFO":>4} {"cycles":>7} {"late":>5} {"held":>5} '
-          f'{"missed":>6} {"stale":>5} | {"driver period error p50/p99/max":>31} | '
+          f'{"missed":>6} {"stale":>5} {"late w":>6} | {"driver period error p50/p99/max":>31} | '
           f'{"stamps p50/p99/max":>22} | {"bare loop p50/p99/max, late":>30}')
     for r in runs:
         b = r['base']
@@ -271,7 +296,7 @@ def print_sim(runs: list[dict], args) -> None:
                 if b else '-')
         print(f'{r["timing"]:>8} {r["rate"]:5.0f} {"yes" if r["fifo"] else "no":>4} '
               f'{r["cycles"]:7d} {r["late"]:5d} {r["held"]:5d} {r["missed"]:6d} {r["stale"]:5d} '
-              f'| {r["p50"]:.3f} / {r["p99"]:.3f} / {r["max"]:7.3f} ms | {r["stamp_p50"]:.3f} / '
+              f'{r["late_writes"]:6d} | {r["p50"]:.3f} / {r["p99"]:.3f} / {r["max"]:7.3f} ms | {r["stamp_p50"]:.3f} / '
               f'{r["stamp_p99"]:.3f} / {r["stamp_max"]:.3f} ms | {bare:>30}')
 
 

@@ -241,7 +241,7 @@ def test_hardware_clock_estimates_edges_from_wake_ups_and_counts_late_cycles():
     ticks.append(clock.wait())                    # woke 50 us after edge 10 ms: estimate
     assert fields(ticks[1]) == (1, 10_050_000, 10_050_000)
     ticks.append(clock.wait())                    # woke 200 us late: the estimate keeps on
-    assert fields(ticks[2]) == (2, 20_050_000 + 10_000, 20_200_000)   # 1000 ppm of drift
+    assert fields(ticks[2]) == (2, 20_050_000 + 2_000, 20_200_000)   # 200 ppm of drift
     t.ns += 15_000_000                            # this cycle overran: one edge missed
     ticks.append(clock.wait())
     assert (ticks[3].index, ticks[3].late, ticks[3].missed) == (4, True, 1)

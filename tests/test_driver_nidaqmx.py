@@ -307,7 +307,7 @@ def test_late_cycles_are_counted_and_never_write_a_stale_command():
     assert (daq.clock.late_cycles, daq.clock.missed_samples) == (4, 4)
     assert (loop.held_cycles, loop.stale_commands) == (4, 1)
     assert 'hardware timing: 40 cycles at 250 Hz, 4 late (4 held the output), 4 missed, ' \
-           '1 stale commands not written' in loop.timing_summary()
+           '1 stale commands not written, 0 written late' in loop.timing_summary()
     for result, u, answered in answers:
         edge = first_edge(card, result.tick)
         in_cycle = [v for t, v in writes if edge <= t < edge + PERIOD_NS]

@@ -250,7 +250,7 @@ def test_timing_is_published_and_summarised(probe, driver, timing):
     assert wait_until(lambda: probe.snapshot(status), 15.0)
     # the sim backend emulates the card's clock: the same loop as on the rig
     assert re.fullmatch(rf'{timing} timing: \d+ cycles at 100 Hz, \d+ late \(\d+ held the '
-                        r'output\), \d+ missed, \d+ stale commands not written',
+                        r'output\), \d+ missed, \d+ stale commands not written, \d+ written late',
                         probe.snapshot(status)[-1][1].data)
     assert f'{timing} timing' in proc.stderr or wait_until(
         lambda: f'{timing} timing' in proc.stderr, 5.0)

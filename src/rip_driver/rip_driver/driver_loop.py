@@ -29,8 +29,10 @@ its edge, rip_driver.sample_clock.HardwareSampleClock), less WRITE_GUARD: the es
 the edge by the smallest wake-up latency (tens of microseconds) and the write takes tens of
 microseconds more, so a command that arrives in the last WRITE_GUARD of its cycle could be
 written after it. Only a preemption of the driver for longer than the guard between the
-check and the write can still put a write past the edge (benchmarks/driver_timing.py counts
-them). In time, the controller's answer to
+check and the write can still put a write past the edge: the write is checked again, and
+one that ended after the (estimated) edge is counted in `late_writes` (a hardware-timed
+output would make this impossible, at the price of a period of delay:
+rip_driver.nidaqmx_daq). benchmarks/driver_timing.py counts them against the card's edges. In time, the controller's answer to
 sample k acts from about 1 ms after t_k until its answer to k+1: the `delay_samples: 0` the
 rig parameters assume.
 
@@ -69,7 +71,7 @@ from rip_driver.safety import Output, SafetyLayer
 from rip_driver.sample_clock import PeriodStatistics, SampleTick
 from rip_sim.sensors import VelocityEstimator
 
-WRITE_GUARD_NS = 100_000  # a command is stale this close to the end of its cycle [ns]
+WRITE_GUARD_NS = 150_000  # a command is stale this close to the end of its cycle [ns]
 
 
 @dataclass(frozen=True)
@@ -97,6 +99,7 @@ class DriverLoop:
         self.last_state: tuple[float, float, float, float] | None = None
         self.held_cycles = 0     # late cycles that held the output instead of writing
         self.stale_commands = 0  # commands that arrived after their cycle: not written
+        self.late_writes = 0     # commands whose write ended after their cycle (preempted)
         self._tick: SampleTick | None = None  # the cycle of the latest sample
         self._written = Output(0.0, 0.0, '')  # the output written last (open() wrote 0 V)
         self._stamp_ns = stamp_ns
@@ -133,11 +136,14 @@ class DriverLoop:
         with self._lock:
             if self._tick is None or not self.daq.is_open:
                 return fault
+            output = self.safety.output(self._monotonic_s(), self.last_state[0],
+                                        self.last_state[2])
             if self.daq.clock.cycle_over(self._tick, WRITE_GUARD_NS):
                 self.stale_commands += 1
-            else:
-                self._apply(self.safety.output(self._monotonic_s(), self.last_state[0],
-                                               self.last_state[2]))
+                return fault
+            self._apply(output)
+            if self.daq.clock.cycle_over(self._tick):
+                self.late_writes += 1
         return fault
 
     def close(self) -> None:
@@ -150,12 +156,12 @@ class DriverLoop:
         self._written = output
 
     def timing_counts(self) -> str:
-        """Timing in force, cycles, late cycles, missed samples and stale commands (one line)."""
+        """Timing, cycles, late cycles, missed samples, stale commands, late writes (one line)."""
         clock = self.daq.clock
         return (f'{clock.timing} timing: {self.statistics.cycles} cycles at '
                 f'{1e9 / clock.period_ns:g} Hz, {clock.late_cycles} late ({self.held_cycles} '
                 f'held the output), {clock.missed_samples} missed, {self.stale_commands} stale '
-                'commands not written')
+                f'commands not written, {self.late_writes} written late')
 
     def timing_summary(self) -> str:
         """One line: timing_counts() and the period error percentiles (wake-up to wake-up)."""

@@ -1,10 +1,10 @@
 """Sample clocks of the driver loop (software and the card's), late cycles, period statistics.
 
 Two clocks with one interface (`wait() -> SampleTick`, `period_ns`, `late_cycles`,
-`missed_samples`, `elapsed_ns()`, `cycle_over(tick)`; `timing` names which):
+`missed_samples`, `elapsed_ns()`, `cycle_over(tick, margin_ns)`; `timing` names which):
 
-SampleClock (timing 'software'): sample instants are absolute, t_k = t_0 + k T on the monotonic clock (T = 1 / sample_rate),
-so waiting never accumulates drift. `SampleClock.wait` sleeps until the next instant. When
+SampleClock (timing 'software'): sample instants are absolute, t_k = t_0 + k T on the
+monotonic clock (T = 1 / sample_rate), so waiting never accumulates drift. `SampleClock.wait` sleeps until the next instant. When
 the loop comes back too late - the next instant has already passed because the previous
 cycle overran - the cycle is *late*: it runs at once on the latest instant that has passed,
 and the instants in between are *missed* (skipped, never run in a burst). The semantics
@@ -107,9 +107,11 @@ class SampleClock(_Clock):
         return SampleTick(index, deadline, now, late, missed)
 
 
-# How fast the edge estimate may move later than predicted, per period: 1000 ppm, ten times
-# the tolerance of a DAQ card's timebase, so the estimate follows a card slower than the host.
-EDGE_DRIFT = 1e-3
+# How fast the edge estimate may move later than predicted, per period: 200 ppm, four times
+# the accuracy of an M Series timebase (50 ppm), so the estimate follows a card slower than
+# the host. Measured (benchmarks/driver_timing.py, stand-in card at 1 kHz): the estimate lags
+# the edge by the smallest wake-up latency, 45-52 us p50 on a loaded 2-core machine.
+EDGE_DRIFT = 2e-4
 
 
 class HardwareSampleClock(_Clock):
