@@ -296,8 +296,9 @@ def print_sim(runs: list[dict], args) -> None:
                 if b else '-')
         print(f'{r["timing"]:>8} {r["rate"]:5.0f} {"yes" if r["fifo"] else "no":>4} '
               f'{r["cycles"]:7d} {r["late"]:5d} {r["held"]:5d} {r["missed"]:6d} {r["stale"]:5d} '
-              f'{r["late_writes"]:6d} | {r["p50"]:.3f} / {r["p99"]:.3f} / {r["max"]:7.3f} ms | {r["stamp_p50"]:.3f} / '
-              f'{r["stamp_p99"]:.3f} / {r["stamp_max"]:.3f} ms | {bare:>30}')
+              f'{r["late_writes"]:6d} | {r["p50"]:.3f} / {r["p99"]:.3f} / {r["max"]:7.3f} ms | '
+              f'{r["stamp_p50"]:.3f} / {r["stamp_p99"]:.3f} / {r["stamp_max"]:.3f} ms | '
+              f'{bare:>30}')
 
 
 def floors(standin: list[dict], sim: list[dict]) -> dict:

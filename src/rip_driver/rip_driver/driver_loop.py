@@ -25,16 +25,15 @@ node: the state at t_k is what that torque did.
 Cycle k lasts from t_k to t_{k+1}. torque_cmd carries no stamp, so a command answers the
 latest sample published when it arrives; it is written if it arrives within that sample's
 cycle, i.e. before t_{k+1} on the daq's clock (for the card's clock, the host's estimate of
-its edge, rip_driver.sample_clock.HardwareSampleClock), less WRITE_GUARD: the estimate lags
-the edge by the smallest wake-up latency (tens of microseconds) and the write takes tens of
-microseconds more, so a command that arrives in the last WRITE_GUARD of its cycle could be
-written after it. Only a preemption of the driver for longer than the guard between the
-check and the write can still put a write past the edge: the write is checked again, and
-one that ended after the (estimated) edge is counted in `late_writes` (a hardware-timed
-output would make this impossible, at the price of a period of delay:
-rip_driver.nidaqmx_daq). benchmarks/driver_timing.py counts them against the card's edges. In time, the controller's answer to
-sample k acts from about 1 ms after t_k until its answer to k+1: the `delay_samples: 0` the
-rig parameters assume.
+its edge, rip_driver.sample_clock.HardwareSampleClock) less WRITE_GUARD_NS: the estimate
+lags the edge by the smallest wake-up latency (tens of microseconds) and the write takes
+tens of microseconds more. In time, the controller's answer to sample k acts from about 1 ms
+after t_k until its answer to k+1: the `delay_samples: 0` the rig parameters assume. Only a
+preemption of the driver between the check and the write can still put a write past the
+edge; the time is checked again after the write, and a write that ended after the
+(estimated) edge is counted in `late_writes`. (A hardware-timed output would rule this out,
+at the price of a period of delay: rip_driver.nidaqmx_daq. benchmarks/driver_timing.py
+counts such writes against the card's own edges.)
 
 Late cycles: a cycle is late when the loop came back after a sample instant had passed (the
 previous cycle overran: a stall of the process, the GIL, the scheduler); the clock counts
@@ -51,9 +50,10 @@ Holding rather than writing 0 V, because:
   - the hold is bounded: the safety layer still decides every late cycle, and its 0 V
     (watchdog, arm soft limit, a non-finite command) is written - zero is never stale - so a
     stall longer than watchdog_timeout ends at 0 V exactly as in an on-time cycle.
-A command that arrives after the cycle it answers has ended (the loop is late: the next
-sample is not out yet) is stale: registered with the safety layer (it feeds the watchdog and
-becomes the latest command) but not written, and counted in `stale_commands`. The next
+A command that arrives after the cycle it answers has ended, or within WRITE_GUARD_NS of its
+end (the next sample is not out yet: the loop is, or is about to be, late) is stale:
+registered with the safety layer (it feeds the watchdog and becomes the latest command) but
+not written, and counted in `stale_commands`. The next
 on-time cycle's own write then applies it as the held command, as it does any command.
 The counts are reported by `timing_summary` and the node's driver/timing status.
 """

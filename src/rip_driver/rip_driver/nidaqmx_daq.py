@@ -52,6 +52,10 @@ for counter input or analog input (`ci_samp_modes`, `ai_samp_modes`), has no ana
 the two counters are on different devices, or NI-DAQmx refuses the hardware-timed
 configuration (its message and error code are in the note).
 
+So far this path has run against stand-ins of the nidaqmx API and of the C library's clock
+(tests/test_driver_nidaqmx.py, benchmarks/driver_timing.py), not on a PCI-6221: on the rig,
+`rip rig check` says which timing the card gave and why not.
+
 Timing 'software': no sample clock is configured on any task; on-demand reads and writes,
 paced by rip_driver.sample_clock.SampleClock on absolute instants of the host's clock.
 

@@ -4,10 +4,11 @@ Two clocks with one interface (`wait() -> SampleTick`, `period_ns`, `late_cycles
 `missed_samples`, `elapsed_ns()`, `cycle_over(tick, margin_ns)`; `timing` names which):
 
 SampleClock (timing 'software'): sample instants are absolute, t_k = t_0 + k T on the
-monotonic clock (T = 1 / sample_rate), so waiting never accumulates drift. `SampleClock.wait` sleeps until the next instant. When
-the loop comes back too late - the next instant has already passed because the previous
-cycle overran - the cycle is *late*: it runs at once on the latest instant that has passed,
-and the instants in between are *missed* (skipped, never run in a burst). The semantics
+monotonic clock (T = 1 / sample_rate), so waiting never accumulates drift.
+`SampleClock.wait` sleeps until the next instant. When the loop comes back too late - the
+next instant has already passed because the previous cycle overran - the cycle is *late*:
+it runs at once on the latest instant that has passed, and the instants in between are
+*missed* (skipped, never run in a burst). The semantics
 are those of NI-DAQmx's Wait For Next Sample Clock with its isLate flag, except that a late
 software cycle runs at once (the card's waits for its next edge).
 
