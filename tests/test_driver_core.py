@@ -249,7 +249,11 @@ def test_hardware_clock_estimates_edges_from_wake_ups_and_counts_late_cycles():
     assert not clock.cycle_over(ticks[3])
     t.ns = 50_000_000
     assert clock.cycle_over(ticks[3])
-    assert (clock.late_cycles, clock.missed_samples, clock.timing) == (1, 1, 'hardware')
+    latency = iter([7_000_000])    # overran into edge 50 ms; woke 0.7 T after edge 60 ms
+    ticks.append(clock.wait())
+    assert (ticks[4].index, ticks[4].missed) == (6, 1)    # rounding would say 7 and 2
+    assert ticks[4].deadline_ns == 40_000_000 + round(20_000_000 * 1.0002)   # not the wake-up
+    assert (clock.late_cycles, clock.missed_samples, clock.timing) == (2, 2, 'hardware')
 
 
 def test_sim_backend_emulates_hardware_timing():

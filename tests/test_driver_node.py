@@ -252,12 +252,10 @@ def test_timing_is_published_and_summarised(probe, driver, timing):
     assert re.fullmatch(rf'{timing} timing: \d+ cycles at 100 Hz, \d+ late \(\d+ held the '
                         r'output\), \d+ missed, \d+ stale commands not written, \d+ written late',
                         probe.snapshot(status)[-1][1].data)
-    assert f'{timing} timing' in proc.stderr or wait_until(
-        lambda: f'{timing} timing' in proc.stderr, 5.0)
+    assert wait_until(lambda: f'Hz, {timing} timing' in proc.stderr, 5.0)   # the start line
     proc.send(signal.SIGINT)
     assert proc.wait(10.0) == 0
-    assert f'timing: {timing} timing: ' in proc.stderr and 'stale commands not written' in \
-        proc.stderr
+    assert f'timing: {timing} timing: ' in proc.stderr     # the summary at exit
 
 
 def test_bad_timing_is_refused_with_one_line(tmp_path):

@@ -113,6 +113,7 @@ class SampleClock(_Clock):
 # the host. Measured (benchmarks/driver_timing.py, stand-in card at 1 kHz): the estimate lags
 # the edge by the smallest wake-up latency, 45-52 us p50 on a loaded 2-core machine.
 EDGE_DRIFT = 2e-4
+LATE_WAKE_SHARE = 0.25  # see HardwareSampleClock: the edge count of a late wait
 
 
 class HardwareSampleClock(_Clock):
@@ -125,7 +126,10 @@ class HardwareSampleClock(_Clock):
     drift later by EDGE_DRIFT per period to follow a card crystal slower than the host's.
     Index: an on-time wait is the next edge; a late wait counts the edges the host time says
     have passed since the previous one (at least one was missed, or the card would not say
-    late), the same convention as SampleClock.
+    late), the same convention as SampleClock: floor((woke - estimate) / T + 1/4), right
+    for any wake-up latency up to 3/4 of a period (after a stall the thread wakes late; a
+    count rounded to the nearest period was off by one from half a period on, and the
+    estimate then took the late wake-up for the edge).
     """
 
     timing = 'hardware'
@@ -144,7 +148,7 @@ class HardwareSampleClock(_Clock):
             return SampleTick(0, now, now, False, 0)
         steps = 1
         if late:
-            steps = max(2, round((now - self._edge_ns) / self.period_ns))
+            steps = max(2, int((now - self._edge_ns) / self.period_ns + LATE_WAKE_SHARE))
             self.late_cycles += 1
             self.missed_samples += steps - 1
         predicted = self._edge_ns + round(steps * self.period_ns * (1.0 + EDGE_DRIFT))
