@@ -29,10 +29,11 @@ wake-up). The joint_states stamps' period error is shown beside it. For scale, e
 runs a bare SampleClock loop in a thread here (--baseline-duration seconds): what this
 machine's scheduler gives any loop.
 
-Floors: (1) hardware timing against the stand-ins: every answer written within the cycle it
-answers or counted stale, never written after its cycle; late cycles counted as the card saw
-them and reported in the summary; (2) software timing, sim node at 500 Hz: p99 period error
-<= 0.5 ms. The last line of the output is one JSON object with every figure.
+Floors: (1) hardware timing against the stand-ins, per rate: every answer written within the
+cycle it answers or counted stale, never written after its cycle; late cycles counted as the
+card saw them and reported in the summary (and, shown beside it, missed edges as the card
+counted them); (2) software timing, sim node at 500 Hz: p99 period error <= 0.5 ms. The last
+line of the output is one JSON object with every figure.
 
 SCHED_FIFO is only granted with CAP_SYS_NICE or an rtprio limit; the tables say whether it
 was (inside `unshare -rn`, as scripts/test runs, it is not). Uses LOCALHOST discovery and this
@@ -304,12 +305,14 @@ def print_sim(runs: list[dict], args) -> None:
 def floors(standin: list[dict], sim: list[dict]) -> dict:
     hardware = [r for r in standin if r['timing'] == 'hardware']
     result = {}
-    if hardware:
-        result['hardware_commands_within_their_cycle'] = all(
-            r['written_after_cycle'] == 0 for r in hardware)
-        result['hardware_late_cycles_counted_and_reported'] = all(
-            r['late'] == r['late_seen_by_card'] and r['missed'] == r['missed_seen_by_card']
-            and r['reported'] for r in hardware)
+    if hardware:       # per rate, Hz
+        result['hardware_commands_within_their_cycle'] = {
+            f'{r["rate"]:g}': r['written_after_cycle'] == 0 for r in hardware}
+        result['hardware_late_cycles_counted_and_reported'] = {
+            f'{r["rate"]:g}': r['late'] == r['late_seen_by_card'] and r['reported']
+            for r in hardware}
+        result['hardware_missed_edges_counted'] = {
+            f'{r["rate"]:g}': r['missed'] == r['missed_seen_by_card'] for r in hardware}
     software = [r for r in sim if r['timing'] == 'software' and r['rate'] == FLOOR_RATE]
     if software:
         result['software_p99_at_500hz_ms'] = software[0]['p99']
