@@ -10,8 +10,9 @@ Topics and services (namespace /rip, names from rip_msgs.names):
                                                the sample N m, 0], stamp = sample time
     pub  driver/fault   std_msgs/String        latched; '' when driving, else why output is 0 V
     pub  driver/timing  std_msgs/String        latched; timing in force, cycles, late cycles,
-                                               missed samples, stale commands (at start, then
-                                               at most once a second when a count changes)
+                                               missed samples, stale commands, late writes (at
+                                               start, then at most once a second when a count
+                                               changes)
     srv  driver/reset   std_srvs/Trigger       clear a latched fault (arm soft limit)
 
 Each cycle (rip_driver.driver_loop): wait for the sample instant, read both encoders, estimate
@@ -24,9 +25,9 @@ latched arm soft limit. Faults are published on driver/fault (and logged) when t
 
 Timing (`timing`): hardware (default) - the card's sample clock paces the cycle
 (rip_driver.nidaqmx_daq; emulated by the sim backend) - or software (the host's clock); where
-hardware timing is unavailable the driver runs software-timed and logs why. Late cycles and
-stale commands (rip_driver.driver_loop) are logged, published on driver/timing and in the
-summary at exit.
+hardware timing is unavailable the driver runs software-timed and logs why. Late cycles,
+stale commands and late writes (rip_driver.driver_loop) are logged, published on
+driver/timing and in the summary at exit.
 
 Threads: the cycle runs in its own thread on the sample clock, at SCHED_FIFO
 `realtime_priority` where the OS permits it (rip_driver.realtime); the main thread spins an
@@ -188,7 +189,7 @@ class DriverNode(Node):
         self.add_post_set_parameters_callback(self._apply_parameters)
 
         self._published_fault: str | None = None
-        self._reported_counts = (0, 0)     # (late cycles, stale commands) last published
+        self._reported_counts = (0, 0, 0)  # (late cycles, stale commands, late writes) published
         self._reported_at = 0.0            # monotonic time of that publication [s]
         self._stop = threading.Event()
         self._thread: threading.Thread | None = None
@@ -295,7 +296,7 @@ class DriverNode(Node):
         fault = result.output.fault
         if fault != self._published_fault:
             self._report_fault(fault)
-        counts = (self.daq.clock.late_cycles, self.loop.stale_commands)
+        counts = (self.daq.clock.late_cycles, self.loop.stale_commands, self.loop.late_writes)
         now = time.monotonic()
         if counts != self._reported_counts and now - self._reported_at >= 1.0:
             self._reported_counts, self._reported_at = counts, now
