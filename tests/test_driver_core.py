@@ -301,10 +301,13 @@ def test_driver_loop_applies_commands_at_once_and_reports_the_held_torque():
         assert daq.last_voltage == pytest.approx(0.1 / STALL_GAIN)   # written at once
         second = loop.cycle()                      # t = 10 ms
         assert second.applied_torque == 0.1 and second.output.torque == 0.1
+        # 0 V for the 1 ms until the command, then its voltage for 9 ms
+        assert second.mean_volts == pytest.approx(0.9 * 0.1 / STALL_GAIN)
         assert daq.state[0] > 0.0                  # it moved during the first period
         t.ns += 25_000_000                         # silence: stale at the next sample
         third = loop.cycle()
         assert third.applied_torque == 0.1 and third.output.torque == 0.0
+        assert third.mean_volts == second.output.volts   # the cycle's write, held since
         assert daq.last_voltage == 0.0
         assert loop.cycle().applied_torque == 0.0
 

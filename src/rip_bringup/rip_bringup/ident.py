@@ -1,4 +1,4 @@
-"""`rip ident fit BAG... [--out FILE] [--json] [--plot DIR] [--base FILE]`: identify P1..P7.
+"""`rip ident fit BAG... [--out FILE] [--json] [--plot DIR] [--base FILE] [--motor NAME=VALUE]`.
 
 Reads the joint_states (angles, applied torque) and the experiment phases of each bag
 (recorded with `rip launch sim|rig --experiment ident --record DIR`), fits P1..P7 by weighted
@@ -7,6 +7,13 @@ with the half-width of its 95 % interval, the residuals and the rms angle errors
 identified model simulated over the held-out part with the recorded torque, and writes the
 params file (the plant's P for the twin, the controller's model.P*). Nothing is written when
 the fit fails. A bag without the phases is fitted whole but for its last 11 s, held out.
+
+Bags of the rig set (the driver's driver/voltage in each) are fitted from the volts, not
+from the driver's effort (rip_ident.motor): volts and angles fix P only per torque per volt
+and the arm's viscous friction only together with the back-EMF braking, so the motor's
+datasheet supplies A Kt N / R and N^2 Kt Ke / R - the /rip/driver motor parameters of
+--base (else the driver's defaults), each replaceable with --motor NAME=VALUE - and the
+file gets them in /rip/driver next to the P they are consistent with.
 """
 
 from __future__ import annotations
@@ -14,6 +21,7 @@ from __future__ import annotations
 import argparse
 import json
 
+from rip_bringup.assignments import parse_assignments
 from rip_bringup.errors import RipToolError
 
 
@@ -34,6 +42,10 @@ def add_parser(subparsers) -> None:
                    'set\'s rig.yaml); the identified values are set on top')
     f.add_argument('--json', action='store_true', help='print one JSON object')
     f.add_argument('--plot', metavar='DIR', help='write validation_<i>.png to DIR')
+    f.add_argument('--motor', action='append', metavar='NAME=VALUE',
+                   help='your motor\'s datasheet value, one of torque_constant, '
+                   'back_emf_constant, armature_resistance, gear_ratio, amplifier_gain, '
+                   'motor_polarity (driver parameter names; for bags with driver/voltage)')
     f.add_argument('--cutoff', type=float, default=None, metavar='HZ',
                    help='cut-off of the fit\'s low-pass [Hz] (default 6)')
     f.set_defaults(run=run_fit)
@@ -44,13 +56,19 @@ def run_fit(args) -> int:
     from rip_ident.bagio import read_bag
     from rip_ident.errors import IdentError
     from rip_ident.fit import identify
+    from rip_ident.motor import identify_with_motor
     from rip_ident.paramfile import load_base, write_params
     from rip_ident.regressor import NAMES
 
     try:
         base = load_base(args.base) if args.base else None
+        motor, polarity = datasheet(base, args.motor)
         recordings = [read_bag(b) for b in args.bags]
-        result = identify(recordings, args.cutoff or smoothing.DEFAULT_CUTOFF_HZ)
+        cutoff = args.cutoff or smoothing.DEFAULT_CUTOFF_HZ
+        if all(r.volts is not None for r in recordings):
+            result = identify_with_motor(recordings, motor, polarity, cutoff_hz=cutoff)
+        else:
+            result = identify(recordings, cutoff)
         written = write_params(args.out, result, base) if args.out else None
         plots = []
         if args.plot:
@@ -71,8 +89,40 @@ def run_fit(args) -> int:
           f'({result.rows} rows, {result.outliers} outliers dropped)')
     print(f'twin on the held-out part: rms arm {v["arm"]:.4f} rad, pendulum '
           f'{v["pendulum"]:.4f} rad')
+    m = result.motor
+    if m is None:
+        print('motor: not identified (no driver/voltage in the bags: P from the recorded effort)')
+    else:
+        print(f'motor (datasheet): A Kt N / R = {m.torque_per_volt:.5g} N m/V, N^2 Kt Ke / R = '
+              f'{m.back_emf_damping:.4g} N m s/rad; identified total arm damping P6 + b = '
+              f'{m.total_damping:.4g} +- {m.total_damping_ci:.2g} N m s/rad')
     for p in plots:
         print(f'plot: {p}')
     if written:
         print(f'wrote {written}')
     return 0
+
+
+def datasheet(base: dict | None, items: list[str] | None):
+    """(MotorParams, motor_polarity): the driver's defaults, then the /rip/driver motor
+    parameters of the base file, then --motor NAME=VALUE."""
+    from rip_driver.errors import DriverParameterError
+    from rip_driver.motor import MotorParams
+    from rip_ident.motor import MOTOR_NAMES
+    from rip_ident.paramfile import DRIVER_KEY
+
+    known = (*MOTOR_NAMES, 'motor_polarity')
+    section = ((base or {}).get(DRIVER_KEY) or {}).get('ros__parameters') or {}
+    values = {n: v for n, v in section.items() if n in known}
+    given = parse_assignments(items, '--motor')
+    unknown = sorted(set(given) - set(known))
+    if unknown:
+        raise IdentFitError(f'--motor: unknown name {unknown[0]!r}; known: {", ".join(known)}')
+    values.update(given)
+    polarity = values.pop('motor_polarity', 1)
+    if polarity not in (1, -1):
+        raise IdentFitError(f'motor_polarity must be 1 or -1, got {polarity!r}')
+    try:
+        return MotorParams(**values), polarity
+    except (DriverParameterError, TypeError) as exc:
+        raise IdentFitError(f'motor datasheet: {exc}') from None

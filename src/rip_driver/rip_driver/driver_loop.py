@@ -17,7 +17,11 @@ up to date with q1' and enforces the watchdog at every sample.
 
 The sample at t_k reports as applied torque the one written last before t_k, i.e. the one
 held over (most of) the period that ended at t_k - the convention of the simulated plant
-node: the state at t_k is what that torque did.
+node: the state at t_k is what that torque did. It also reports the mean DAQ output voltage
+over that period (from the previous cycle's write to this one's, each voltage weighted by how
+long it was held): the period begins with the cycle's own write, and the command's write
+follows only when the controller answers, so the last voltage alone would be early by that
+latency - which, for an identification of the motor (rip_ident.motor), reads as a phase lag.
 """
 
 from __future__ import annotations
@@ -40,6 +44,7 @@ class CycleResult:
     stamp_ns: int                                # when the encoders were read (stamp clock)
     state: tuple[float, float, float, float]     # (q1, q2, q1', q2')  [rad, rad/s]
     applied_torque: float                        # held over the period that ended now [N m]
+    mean_volts: float                            # DAQ output averaged over that period [V]
     output: Output                               # written now, held until the next sample
 
 
@@ -58,6 +63,8 @@ class DriverLoop:
         self.statistics = PeriodStatistics(daq.clock.period_ns)
         self.last_state: tuple[float, float, float, float] | None = None
         self._held_torque = 0.0  # applied torque of the output written last [N m]
+        self._volts = (0.0, None, 0.0)  # (volts written last, when [s], integral since cycle [V s])
+        self._period_start: float | None = None   # time of the last cycle's write [s]
         self._stamp_ns = stamp_ns
         self._monotonic_s = monotonic_s
         self._lock = threading.Lock()  # one writer at a time: the cycle or a command
@@ -71,9 +78,13 @@ class DriverLoop:
             velocities = self.estimator.update(angles)
             self.last_state = (angles[0], angles[1], velocities[0], velocities[1])
             applied = self._held_torque
+            start, held = self._period_start, self._volts[0]
             output = self._write(angles[0], velocities[0])
+            _, end, integral = self._volts
+            mean = integral / (end - start) if start is not None and end > start else held
+            self._period_start, self._volts = end, (output.volts, end, 0.0)
         self.statistics.record(tick)
-        return CycleResult(tick, stamp, self.last_state, applied, output)
+        return CycleResult(tick, stamp, self.last_state, applied, mean, output)
 
     def command(self, torque: float) -> str:
         """A torque_cmd [N m] arrived: register it and apply it now; '' or the fault it raises.
@@ -93,9 +104,13 @@ class DriverLoop:
             self.daq.close()
 
     def _write(self, arm_angle: float, arm_velocity: float) -> Output:
-        output = self.safety.output(self._monotonic_s(), arm_angle, arm_velocity)
+        """Write the safety layer's output now; the voltage integral takes the one replaced."""
+        now = self._monotonic_s()
+        output = self.safety.output(now, arm_angle, arm_velocity)
         self.daq.write_voltage(output.volts)
         self._held_torque = output.torque
+        volts, since, integral = self._volts
+        self._volts = (output.volts, now, integral + (volts * (now - since) if since is not None else 0.0))
         return output
 
     def timing_summary(self) -> str:

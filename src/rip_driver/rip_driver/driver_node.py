@@ -8,6 +8,8 @@ Topics and services (namespace /rip, names from rip_msgs.names):
     pub  joint_states   sensor_msgs/JointState [q1, q2] rad, [q1', q2'] rad/s, effort [arm
                                                torque applied over the period that ended at
                                                the sample N m, 0], stamp = sample time
+    pub  driver/voltage std_msgs/Float64       mean DAQ output voltage over the period that
+                                               ended at the sample [V], after each joint_states
     pub  driver/fault   std_msgs/String        latched; '' when driving, else why output is 0 V
     srv  driver/reset   std_srvs/Trigger       clear a latched fault (arm soft limit)
 
@@ -67,7 +69,7 @@ from rip_driver.motor import MotorParams
 from rip_driver.realtime import make_current_thread_realtime
 from rip_driver.safety import MAX_WATCHDOG_TIMEOUT, SafetyLayer, SafetyLimits
 from rip_msgs import names, qos
-from rip_msgs.convert import make_joint_state, make_string
+from rip_msgs.convert import make_float, make_joint_state, make_string
 from rip_msgs.params import ParamSpec, accept, declare, reject, values
 from rip_sim.sensors import VelocityEstimator
 
@@ -166,6 +168,7 @@ class DriverNode(Node):
 
         self.joint_states = self.create_publisher(JointState, names.JOINT_STATES,
                                                   qos.CONTROL_PUB_QOS)
+        self.voltage = self.create_publisher(Float64, names.DRIVER_VOLTAGE, qos.CONTROL_PUB_QOS)
         self.fault = self.create_publisher(String, names.DRIVER_FAULT, qos.LATCHED_QOS)
         self.create_subscription(Float64, names.TORQUE_CMD, self._on_torque_cmd,
                                  qos.CONTROL_SUB_QOS)
@@ -274,6 +277,7 @@ class DriverNode(Node):
     def _publish(self, result) -> None:
         self.joint_states.publish(make_joint_state(result.stamp_ns, result.state,
                                                    result.applied_torque))
+        self.voltage.publish(make_float(result.mean_volts))
         fault = result.output.fault
         if fault != self._published_fault:
             self._report_fault(fault)

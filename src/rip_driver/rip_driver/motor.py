@@ -54,6 +54,12 @@ class MotorParams:
                 raise DriverParameterError(f'{f.name} must be a finite number > 0, got {value!r}')
 
     @property
+    def torque_per_volt(self) -> float:
+        """Arm torque per DAQ output volt at standstill, A Kt N / R [N m/V]."""
+        return self.amplifier_gain * self.torque_constant * self.gear_ratio \
+            / self.armature_resistance
+
+    @property
     def back_emf_damping(self) -> float:
         """Braking torque per arm speed with the output at 0 V, N^2 Kt Ke / R [N m s/rad]."""
         return self.gear_ratio ** 2 * self.torque_constant * self.back_emf_constant \

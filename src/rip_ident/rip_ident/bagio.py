@@ -1,4 +1,16 @@
-"""A recorded experiment bag -> Recording (joint_states and the experiment's phases)."""
+"""A recorded experiment bag -> Recording (joint_states, the driver's volts, the phases).
+
+driver/voltage (std_msgs/Float64, no stamp) is published by the driver right after each
+joint_states: a sample's voltage is the first one whose source timestamp (publish time)
+follows that joint_states' within half a sample period; a sample without one gets NaN.
+
+The driver stamps a sample when it reads the encoders: on time that is a few tens of
+microseconds after the sample instant t_0 + k T, but a late cycle runs up to a period after
+its instant (rip_driver.sample_clock), and the stamp clock (system time) drifts against the
+loop's monotonic clock. The stamps are therefore put back on the sample grid (on_sample_grid);
+the fit needs evenly spaced samples. The sim backend's state is exactly the one at t_k; on a
+software-timed card a late sample's angles are read up to its lateness after t_k.
+"""
 
 from __future__ import annotations
 
@@ -12,6 +24,7 @@ from rip_msgs import names
 
 JOINT_STATES = names.qualified(names.JOINT_STATES)
 PHASE = names.qualified(names.IDENT_PHASE)
+VOLTAGE = names.qualified(names.DRIVER_VOLTAGE)
 
 
 def parse_phase(text: str) -> tuple[str, int]:
@@ -32,37 +45,87 @@ def read_bag(path: str | Path) -> Recording:
     path = Path(path)
     if not path.exists():
         raise RecordingError(f'{path}: no such bag')
-    rows, phases = [], []
+    from rip_msgs.convert import joint_state_to_tuple
+
+    rows, phases, volts = [], [], []
     try:
         with BagReader(path) as bag:
             if JOINT_STATES not in bag.topics:
                 raise RecordingError(f'{path}: no {JOINT_STATES} topic in the bag (topics: '
                                      f'{", ".join(sorted(bag.topics)) or "none"})')
-            wanted = [JOINT_STATES] + ([PHASE] if PHASE in bag.topics else [])
-            for topic, _, value in bag.tuples(wanted):
-                if topic == JOINT_STATES:
-                    stamp, state, effort = value
-                    rows.append((stamp, state[0], state[1], effort))
+            wanted = [t for t in (JOINT_STATES, PHASE, VOLTAGE) if t in bag.topics]
+            for raw, msg in bag.decoded(wanted):
+                if raw.topic == JOINT_STATES:
+                    stamp, state, effort = joint_state_to_tuple(msg)
+                    rows.append((stamp, state[0], state[1], effort, raw.publish_time))
+                elif raw.topic == VOLTAGE:
+                    volts.append((raw.publish_time, msg.data))
                 else:
                     try:
-                        phases.append(parse_phase(value))
+                        phases.append(parse_phase(msg.data))
                     except ValueError:
-                        raise RecordingError(f'{path}: malformed {PHASE} message {value!r}')
+                        raise RecordingError(f'{path}: malformed {PHASE} message {msg.data!r}')
     except BagError as exc:
         raise RecordingError(f'{path}: {exc}') from exc
     if not rows:
         raise RecordingError(f'{path}: {JOINT_STATES} has no messages')
-    a = np.array(rows, dtype=float)
+    a = np.array([r[1:4] for r in rows], dtype=float)
     stamps = np.array([r[0] for r in rows], dtype=np.int64)
+    published = np.array([r[4] for r in rows], dtype=np.int64)
     order = np.argsort(stamps, kind='stable')
-    a, stamps = a[order], stamps[order]
+    a, stamps, published = a[order], stamps[order], published[order]
     keep = np.ones(len(stamps), dtype=bool)
     keep[1:] = np.diff(stamps) > 0
-    a, stamps = a[keep], stamps[keep]
+    a, stamps, published = a[keep], stamps[keep], published[keep]
     t0 = stamps[0]
-    t = (stamps - t0) * 1e-9
+    t, unique = on_sample_grid((stamps - t0) * 1e-9)
+    a, published = a[unique], published[unique]
     seen = {}
     for name, stamp in sorted(phases, key=lambda p: p[1]):
         seen.setdefault(name, (stamp - t0) * 1e-9)
-    return Recording(t, a[:, 1], a[:, 2], a[:, 3], sorted(seen.items(), key=lambda p: p[1]),
-                     str(path))
+    return Recording(t, a[:, 0], a[:, 1], a[:, 2], sorted(seen.items(), key=lambda p: p[1]),
+                     str(path), pair_volts(published, volts) if volts else None)
+
+
+ON_TIME = 0.1   # a stamp within this fraction of a period after its instant is on time
+
+
+def on_sample_grid(t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(sample instants, indices of the samples kept) of stamps t [s] that lie at or up to a
+    period after instants of a grid t_0 + k T: each stamp goes to the latest instant at or
+    before it (counted from the last on-time stamp, so a drift of the stamp clock does not
+    add up); T and t_0 are then fitted to the on-time stamps. When two stamps land on one
+    instant the first is kept. Stamps that fit no grid are returned as they are."""
+    if len(t) < 3:
+        return t, np.arange(len(t))
+    period = float(np.median(np.diff(t)))
+    k = np.zeros(len(t), dtype=np.int64)
+    on_time = np.zeros(len(t), dtype=bool)
+    on_time[0] = True
+    ref_t, ref_k = t[0], 0
+    for i in range(1, len(t)):
+        x = (t[i] - ref_t) / period
+        k[i] = ref_k + max(1, int(np.floor(x + 0.5 * ON_TIME)))
+        if abs(x - round(x)) < ON_TIME:
+            on_time[i] = True
+            ref_t, ref_k = t[i], k[i]
+    if on_time.sum() < 2:
+        return t, np.arange(len(t))
+    fitted_period, offset = np.polyfit(k[on_time], t[on_time], 1)
+    keep = np.flatnonzero(np.diff(k, prepend=-1) > 0)
+    return offset + k[keep] * fitted_period, keep
+
+
+def pair_volts(published: np.ndarray, volts: list[tuple[int, float]]) -> np.ndarray:
+    """Per joint_states sample (its publish times, ns) the driver/voltage published next
+    after it, within half the median sample spacing; NaN where there is none."""
+    v = np.array(sorted(volts))
+    v_time = v[:, 0].astype(np.int64)
+    half = np.median(np.diff(published)) / 2.0 if len(published) > 1 else np.inf
+    out = np.full(len(published), np.nan)
+    i = np.searchsorted(v_time, published)
+    found = i < len(v_time)
+    near = found.copy()
+    near[found] = v_time[i[found]] - published[found] <= half
+    out[near] = v[i[near], 1]
+    return out

@@ -89,6 +89,7 @@ class FitResult:
     outliers: int
     sources: list[str]
     validation: list[Validation] = field(default_factory=list)
+    motor: object = None                 # rip_ident.motor.MotorResult of a fit from volts
 
     @property
     def validation_rms(self) -> dict[str, float]:
@@ -104,7 +105,8 @@ class FitResult:
         return {**{n: self.P[n] for n in NAMES}, 'ci': dict(self.ci),
                 'residual_rms': dict(self.residual_rms),
                 'validation_rms_rad': self.validation_rms, 'rows': self.rows,
-                'outliers': self.outliers, 'bags': list(self.sources)}
+                'outliers': self.outliers, 'bags': list(self.sources),
+                'motor': self.motor.as_json() if self.motor else None}
 
 
 @dataclass

@@ -1,8 +1,9 @@
 """The identified P as a ros__parameters file for `rip launch ... --params`.
 
 It sets the simulated plant's P1..P7 (the twin of your rig) and the controller's nominal
-model model.P1..model.P7, optionally on top of a base params file (e.g. rig.yaml), with the
-date, the bags and the intervals in a comment. Written to a temporary file and renamed, so
+model model.P1..model.P7, and, for a fit from the driver's volts (rip_ident.motor), the
+driver's motor parameters and motor_polarity the P are consistent with, optionally on top of
+a base params file (e.g. rig.yaml), with the date, the bags and the intervals in a comment. Written to a temporary file and renamed, so
 a failure leaves nothing behind.
 """
 
@@ -16,11 +17,13 @@ from pathlib import Path
 import yaml
 
 from rip_ident.errors import IdentError
+from rip_ident.motor import MOTOR_NAMES
 from rip_ident.regressor import NAMES
 from rip_msgs import names
 
 PLANT_KEY = f'{names.NAMESPACE}/{names.PLANT_NODE}'
 CONTROLLER_KEY = f'{names.NAMESPACE}/{names.CONTROLLER_NODE}'
+DRIVER_KEY = f'{names.NAMESPACE}/{names.DRIVER_NODE}'
 
 
 def params_document(result, base: dict | None = None) -> dict:
@@ -34,6 +37,10 @@ def params_document(result, base: dict | None = None) -> dict:
     for n in NAMES:
         controller.pop(f'model.{n}', None)
     controller.setdefault('model', {}).update(values)
+    if result.motor is not None:
+        motor = result.motor.as_json()
+        doc.setdefault(DRIVER_KEY, {}).setdefault('ros__parameters', {}).update(
+            {n: motor[n] for n in (*MOTOR_NAMES, 'motor_polarity')})
     return doc
 
 
@@ -46,6 +53,12 @@ def header(result, when: datetime.datetime | None = None) -> str:
              f'# twin on the held-out part: rms arm {result.validation_rms["arm"]:.4f} rad, '
              f'pendulum {result.validation_rms["pendulum"]:.4f} rad',
              f'# /rip/plant: the simulation twin; /rip/controller model.*: the nominal model']
+    if result.motor is not None:
+        m = result.motor
+        lines.append(f'# from the volts: torque per volt A Kt N / R = {m.torque_per_volt:.5g} N m/V '
+                     f'and back-EMF N^2 Kt Ke / R = {m.back_emf_damping:.4g} N m s/rad from the '
+                     f'datasheet (/rip/driver), total arm damping P6 + b = '
+                     f'{m.total_damping:.4g} +- {m.total_damping_ci:.2g} identified')
     return '\n'.join(lines) + '\n'
 
 

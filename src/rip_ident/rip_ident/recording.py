@@ -16,6 +16,8 @@ class Recording:
     effort  arm torque applied over the period that ended at each sample [N m]
     phases  (name, start time [s]) of the experiment's phases, in order; empty when unknown
     source  where it came from (bag path), for messages and the output file's comment
+    volts   the rig's DAQ output voltage, the mean over the same periods as effort [V] (the
+            driver's driver/voltage), NaN where it was not recorded; None without a driver
     """
 
     t: np.ndarray
@@ -24,6 +26,7 @@ class Recording:
     effort: np.ndarray
     phases: list[tuple[str, float]] = field(default_factory=list)
     source: str = ''
+    volts: np.ndarray | None = None
 
     def __len__(self) -> int:
         return len(self.t)

@@ -10,14 +10,18 @@ from __future__ import annotations
 
 import numpy as np
 
+from rip_driver.motor import MotorParams
 from rip_ident.fit import identify
-from rip_ident.headless import run_experiment
+from rip_ident.headless import DriverMotor, run_experiment
+from rip_ident.motor import identify_with_motor
 from rip_ident.regressor import NAMES
 from rip_sim.errors import ParameterError
 from rip_sim.params import PlantParams
 from rip_sim.sensors import SensorParams
 
 SCALE = (0.7, 1.3)
+MOTOR_SCALE = (0.8, 1.2)
+MOTOR_DRAWN = ('torque_constant', 'back_emf_constant', 'armature_resistance', 'amplifier_gain')
 
 
 def perturbed_plant(seed: int, nominal: PlantParams | None = None) -> PlantParams:
@@ -47,3 +51,29 @@ def run_trial(seed: int, sample_rate: float, angle_noise_std: float = 0.001) -> 
             'inside': {n: abs(result.P[n] - truth[n]) <= result.ci[n] for n in NAMES},
             'validation_rms_rad': result.validation_rms, 'true': truth, 'P': result.P,
             'ci': result.ci}
+
+
+def perturbed_motor(seed: int, nominal: MotorParams | None = None) -> MotorParams:
+    rng = np.random.default_rng([seed, 1])
+    nominal = nominal or MotorParams()
+    return MotorParams(**{**vars(nominal), **{n: getattr(nominal, n) * rng.uniform(*MOTOR_SCALE)
+                                              for n in MOTOR_DRAWN}})
+
+
+def run_motor_trial(seed: int, sample_rate: float, angle_noise_std: float = 0.001) -> dict:
+    true, motor, driver = perturbed_plant(seed), perturbed_motor(seed), MotorParams()
+    rec, experiment, _ = run_experiment(true, rig_sensors(sample_rate, seed, angle_noise_std),
+                                        motor=DriverMotor(motor, driver))
+    truth = true.as_dict()
+    fits = {'effort': identify([rec]), 'volts, true datasheet': identify_with_motor([rec], motor),
+            'volts, default datasheet': identify_with_motor([rec], driver)}
+    rel = {k: {n: (r.P[n] - truth[n]) / truth[n] for n in NAMES} for k, r in fits.items()}
+    # What the volts determine whatever the datasheet: P / a and (P6 + b) / a.
+    a, damping = motor.torque_per_volt, truth['P6'] + motor.back_emf_damping
+    default = fits['volts, default datasheet']
+    ratios = {n: default.P[n] / driver.torque_per_volt / (truth[n] / a) - 1.0
+              for n in NAMES if n != 'P6'}
+    ratios['P6+b'] = default.motor.total_damping / driver.torque_per_volt / (damping / a) - 1.0
+    return {'seed': seed, 'sample_rate': sample_rate, 'aborted': experiment.aborted,
+            'motor': vars(motor), 'rel_error': rel, 'ratio_error': ratios,
+            'validation_rms_rad': {k: r.validation_rms for k, r in fits.items()}}

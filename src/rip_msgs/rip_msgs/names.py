@@ -13,6 +13,10 @@ resolves to /rip/joint_states. SI units and REP-103 throughout.
 | controller/mode  | std_msgs/String (latched)             | IDLE, SWING_UP, BALANCE, SAFE             |
 | controller/<d>   | std_msgs/Float64                      | diagnostics, see DIAGNOSTICS              |
 | driver/fault     | std_msgs/String (latched)             | '' when healthy, else the fault reason    |
+| driver/voltage   | std_msgs/Float64                      | DAQ output voltage V, one per joint_states|
+|                  |                                       | sample, published right after it: the mean|
+|                  |                                       | over the period that ended at the sample  |
+|                  |                                       | (effort[0]'s period), polarity included   |
 | /clock           | rosgraph_msgs/Clock                   | sample time, lock-step simulation only    |
 | recorder/progress| std_msgs/Int64                        | lock-step: joint_states taken (sequence)  |
 
@@ -44,6 +48,11 @@ REFERENCE = 'reference'
 DISTURBANCE = 'disturbance'
 MODE = 'controller/mode'
 DRIVER_FAULT = 'driver/fault'
+# The rig's volts for the motor's identification (rip_ident.motor). A topic of its own rather
+# than joint_states' effort: effort is a torque [N m] per joint by contract, and the
+# controller checks effort[0] against the torque it sent. Float64 carries no stamp: a reader
+# pairs each message with the joint_states published just before it (source timestamps).
+DRIVER_VOLTAGE = 'driver/voltage'
 DRIVER_RESET = 'driver/reset'    # service std_srvs/Trigger: clear the driver's latched fault
 # A driver/fault that starts with this clears itself when torque_cmd flows again (the
 # command watchdog); every other fault stops the controller (SAFE until controller/reset).
