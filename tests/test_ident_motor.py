@@ -12,7 +12,7 @@ import yaml
 
 from rip_bringup.ident import IdentFitError, datasheet
 from rip_driver.motor import MotorParams
-from rip_ident.bagio import pair_volts
+from rip_ident.bagio import bridge_missed, on_sample_grid, pair_volts
 from rip_ident.errors import FitError, RecordingError
 from rip_ident.fit import identify
 from rip_ident.headless import DriverMotor, run_experiment
@@ -115,6 +115,23 @@ def test_volts_pair_with_the_joint_states_published_just_before():
     paired = pair_volts(published, volts)
     assert np.isnan(paired[4])
     assert paired[np.arange(10) != 4] == pytest.approx([0, 1, 2, 3, 5, 6, 7, 8, 9])
+
+
+def test_driver_stamps_go_back_on_the_sample_grid_and_short_misses_are_bridged():
+    period, n = 0.004, 2000
+    k_true = np.delete(np.arange(n), [500, 1200, 1201, 1202, 1203])   # 1 and 4 instants missed
+    late = np.zeros(len(k_true))
+    late[::97] = 0.8 * period                    # late cycles: read up to a period late
+    stamps = 0.25 + k_true * period * (1 + 5e-5) + 2e-5 + late   # stamp clock 50 ppm fast
+    k, fitted, offset, keep = on_sample_grid(stamps)
+    assert np.array_equal(k - k[0], k_true) and len(keep) == len(k_true)
+    assert fitted == pytest.approx(period * (1 + 5e-5), rel=1e-9)
+    columns = np.column_stack([k_true * 0.01, k_true * -0.02, k_true * 1.0])
+    full, bridged, volts = bridge_missed(k, columns, k_true * 2.0)
+    assert np.array_equal(full - full[0], np.delete(np.arange(n), [1200, 1201, 1202, 1203]))
+    i = 500                                       # the filled instant
+    assert bridged[i, :2] == pytest.approx([i * 0.01, i * -0.02])      # angles interpolated
+    assert bridged[i, 2] == 501.0 and volts[i] == 1002.0               # held: the next sample's
 
 
 def test_params_file_has_the_driver_s_motor_next_to_p(recorded, tmp_path):

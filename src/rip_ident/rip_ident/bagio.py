@@ -10,6 +10,12 @@ its instant (rip_driver.sample_clock), and the stamp clock (system time) drifts 
 loop's monotonic clock. The stamps are therefore put back on the sample grid (on_sample_grid);
 the fit needs evenly spaced samples. The sim backend's state is exactly the one at t_k; on a
 software-timed card a late sample's angles are read up to its lateness after t_k.
+
+Instants the driver's clock skipped (a late cycle runs on the latest instant: the ones in
+between are missed) are filled in when at most MAX_BRIDGE follow each other: the angles
+linearly interpolated, the effort and the volts those of the sample after the gap (the
+torque written last was held over the gap, and the voltage is its mean since the previous
+cycle). Longer gaps stay gaps, which the fit works around.
 """
 
 from __future__ import annotations
@@ -78,42 +84,65 @@ def read_bag(path: str | Path) -> Recording:
     keep[1:] = np.diff(stamps) > 0
     a, stamps, published = a[keep], stamps[keep], published[keep]
     t0 = stamps[0]
-    t, unique = on_sample_grid((stamps - t0) * 1e-9)
-    a, published = a[unique], published[unique]
+    k, period, offset, unique = on_sample_grid((stamps - t0) * 1e-9)
+    paired = pair_volts(published[unique], volts) if volts else None
+    k, a, paired = bridge_missed(k, a[unique], paired)
+    t = offset + k * period
     seen = {}
     for name, stamp in sorted(phases, key=lambda p: p[1]):
         seen.setdefault(name, (stamp - t0) * 1e-9)
     return Recording(t, a[:, 0], a[:, 1], a[:, 2], sorted(seen.items(), key=lambda p: p[1]),
-                     str(path), pair_volts(published, volts) if volts else None)
+                     str(path), paired)
 
 
 ON_TIME = 0.1   # a stamp within this fraction of a period after its instant is on time
+MAX_BRIDGE = 3  # at most this many consecutive missed instants are filled in
 
 
-def on_sample_grid(t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """(sample instants, indices of the samples kept) of stamps t [s] that lie at or up to a
-    period after instants of a grid t_0 + k T: each stamp goes to the latest instant at or
-    before it (counted from the last on-time stamp, so a drift of the stamp clock does not
-    add up); T and t_0 are then fitted to the on-time stamps. When two stamps land on one
-    instant the first is kept. Stamps that fit no grid are returned as they are."""
-    if len(t) < 3:
-        return t, np.arange(len(t))
-    period = float(np.median(np.diff(t)))
+def on_sample_grid(t: np.ndarray) -> tuple[np.ndarray, float, float, np.ndarray]:
+    """(instant numbers k, period T [s], t_0 [s], indices of the samples kept) of stamps t [s]
+    that lie at or up to a period after instants of a grid t_0 + k T: each stamp goes to the
+    latest instant at or before it (counted from the last on-time stamp, so a drift of the
+    stamp clock does not add up); T and t_0 are then fitted to the on-time stamps. When two
+    stamps land on one instant the first is kept."""
+    period = float(np.median(np.diff(t))) if len(t) > 1 else 1.0
+    regular = np.abs(np.diff(t) - period) < ON_TIME * period
+    both = np.flatnonzero(regular[:-1] & regular[1:])
+    first = int(both[0]) if len(both) else 0     # on time: a period to each of the next two
     k = np.zeros(len(t), dtype=np.int64)
     on_time = np.zeros(len(t), dtype=bool)
-    on_time[0] = True
-    ref_t, ref_k = t[0], 0
-    for i in range(1, len(t)):
+    on_time[first] = True
+    ref_t, ref_k = t[first], 0
+    for i in range(first - 1, -1, -1):           # the few before it, from it
+        k[i] = int(np.floor((t[i] - ref_t) / period + 0.5 * ON_TIME))
+    for i in range(first + 1, len(t)):
         x = (t[i] - ref_t) / period
         k[i] = ref_k + max(1, int(np.floor(x + 0.5 * ON_TIME)))
         if abs(x - round(x)) < ON_TIME:
             on_time[i] = True
             ref_t, ref_k = t[i], k[i]
-    if on_time.sum() < 2:
-        return t, np.arange(len(t))
-    fitted_period, offset = np.polyfit(k[on_time], t[on_time], 1)
+    k -= k.min()
+    offset = 0.0
+    if on_time.sum() >= 2:
+        period, offset = np.polyfit(k[on_time], t[on_time], 1)
     keep = np.flatnonzero(np.diff(k, prepend=-1) > 0)
-    return offset + k[keep] * fitted_period, keep
+    return k[keep], float(period), float(offset), keep
+
+
+def bridge_missed(k: np.ndarray, columns: np.ndarray, volts: np.ndarray | None):
+    """(k, columns, volts) with runs of at most MAX_BRIDGE missing instants filled in: the
+    columns (q1, q2, effort) interpolated for the angles and taken from the sample after the
+    gap for the effort, likewise the volts."""
+    steps = np.diff(k)
+    if not np.any((steps > 1) & (steps <= MAX_BRIDGE + 1)):
+        return k, columns, volts
+    full = np.concatenate([np.arange(k[i], k[i + 1]) if 1 < steps[i] <= MAX_BRIDGE + 1
+                           else k[i:i + 1] for i in range(len(steps))] + [k[-1:]])
+    after = np.searchsorted(k, full)
+    out = columns[after].copy()
+    for col in (0, 1):
+        out[:, col] = np.interp(full, k, columns[:, col])
+    return full, out, volts[after] if volts is not None else None
 
 
 def pair_volts(published: np.ndarray, volts: list[tuple[int, float]]) -> np.ndarray:
