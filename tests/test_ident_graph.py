@@ -60,8 +60,10 @@ def test_fit_of_the_recorded_experiment_finds_the_plant(ident_bag):
 def rig_bag(tmp_path_factory):
     out = tmp_path_factory.mktemp('ident_rig')
     bag = out / 'bag'
+    # 100 Hz (the paper's rate): a real-time loop on a loaded 2-core machine misses fewer
+    # samples at 10 ms than at rig.yaml's 4 ms
     run = rip('launch', 'rig', '--backend', 'sim', '--experiment', 'ident', '--record',
-              str(bag), timeout=400)
+              str(bag), '--set', 'driver.sample_rate=100.0', timeout=400)
     assert run.returncode == 0, run.stdout[-3000:] + run.stderr[-3000:]
     assert 'experiment exited with code 0' in run.stdout
     return out, bag

@@ -1,8 +1,8 @@
 """A recorded experiment bag -> Recording (joint_states, the driver's volts, the phases).
 
 driver/voltage (std_msgs/Float64, no stamp) is published by the driver right after each
-joint_states: a sample's voltage is the first one whose source timestamp (publish time)
-follows that joint_states' within half a sample period; a sample without one gets NaN.
+joint_states: a sample's voltage is the one whose source timestamp (publish time) lies
+between that joint_states' and the next one's; a sample without one gets NaN.
 
 The driver stamps a sample when it reads the encoders: on time that is a few tens of
 microseconds after the sample instant t_0 + k T, but a late cycle runs up to a period after
@@ -146,15 +146,16 @@ def bridge_missed(k: np.ndarray, columns: np.ndarray, volts: np.ndarray | None):
 
 
 def pair_volts(published: np.ndarray, volts: list[tuple[int, float]]) -> np.ndarray:
-    """Per joint_states sample (its publish times, ns) the driver/voltage published next
-    after it, within half the median sample spacing; NaN where there is none."""
+    """Per joint_states sample (its publish times, ns, in order) the driver/voltage published
+    after it and before the next one (within a median spacing after the last); NaN where
+    there is none (a message the recorder lost)."""
     v = np.array(sorted(volts))
     v_time = v[:, 0].astype(np.int64)
-    half = np.median(np.diff(published)) / 2.0 if len(published) > 1 else np.inf
-    out = np.full(len(published), np.nan)
+    spacing = int(np.median(np.diff(published))) if len(published) > 1 else 0
+    until = np.append(published[1:], published[-1] + spacing)
     i = np.searchsorted(v_time, published)
     found = i < len(v_time)
-    near = found.copy()
-    near[found] = v_time[i[found]] - published[found] <= half
-    out[near] = v[i[near], 1]
+    found[found] = v_time[i[found]] < until[found]
+    out = np.full(len(published), np.nan)
+    out[found] = v[i[found], 1]
     return out
