@@ -12,7 +12,7 @@ rip_msgs.qos in use.
 
     python benchmarks/graph_latency.py [--duration 60] [--rates 1000 500 250]
                                        [--executors events single]
-    python benchmarks/graph_latency.py --live [--repeats 3] [--duration 60]
+    python benchmarks/graph_latency.py --live [--repeats 3] [--duration 60] [--domain N]
 
 --live: at the first rate, alternately without and with the live view (rip_live.live_node
 as a fourth process on a free port, with a plain WebSocket client subscribed to every
@@ -144,6 +144,8 @@ def main() -> None:
                         help='compare without / with the live view at the first rate')
     parser.add_argument('--repeats', type=int, default=1,
                         help='with --live: runs of each configuration (alternating)')
+    parser.add_argument('--domain', type=int, default=None,
+                        help='ROS_DOMAIN_ID of every run (default: one of 40-89 per run)')
     args = parser.parse_args()
     if args.live:
         configs = [(args.rates[0], args.executors[0], live)
@@ -162,7 +164,8 @@ def main() -> None:
     print(header)
     results = []
     for i, (rate, executor, live) in enumerate(configs):
-        s = run_config(rate, executor, args.duration, 40 + (os.getpid() + i) % 50, live)
+        domain = args.domain if args.domain is not None else 40 + (os.getpid() + i) % 50
+        s = run_config(rate, executor, args.duration, domain, live)
         lat, tick = s['latency_s'], s['tick_lateness_s']
         cpu = '/'.join(f'{s["cpu"][n] * 100:.0f}%' for n, _ in NODES)
         extra = (f'  {s["cpu"].get("live", 0.0) * 100:4.1f}% {s["load"][0]:5.2f} '

@@ -5,6 +5,7 @@ shipped Foxglove layout against the names in rip_msgs."""
 import json
 import math
 import re
+import struct
 from pathlib import Path
 
 import numpy as np
@@ -186,3 +187,57 @@ def test_launch_plan_refuses_a_remote_address_without_the_option():
         plan(_launch_args(live_params=True))
     with pytest.raises(UsageError, match='0..65535'):
         plan(_launch_args(live=True, live_port=70000))
+
+
+# The view reads the serialized messages itself (rip_live.cdr): against rclpy's own
+# serialization of the messages the stack publishes, and of messages it must refuse.
+def _serialized(msg) -> bytes:
+    from rclpy.serialization import serialize_message
+    return serialize_message(msg)
+
+
+@pytest.mark.parametrize('order', [(0, 1), (1, 0)])
+def test_cdr_joint_state_reads_what_rclpy_wrote(order):
+    from sensor_msgs.msg import JointState
+    from rip_live import cdr
+    from rip_msgs.convert import joint_fields_to_tuple, joint_state_to_tuple, make_joint_state
+    msg = make_joint_state(1_234_567_890_123, (0.1, -3.0, 0.25, -1e-3), 0.5)
+    msg.header.frame_id = 'base_odd'          # a string that leaves the next field unaligned
+    msg.name = [msg.name[i] for i in order]
+    for field in ('position', 'velocity', 'effort'):
+        setattr(msg, field, [getattr(msg, field)[i] for i in order])
+    fields = cdr.joint_state(_serialized(msg))
+    assert joint_fields_to_tuple(*fields) == joint_state_to_tuple(msg)
+    empty = JointState(name=list(names.JOINT_NAMES), position=[0.0, 1.0], velocity=[2.0, 3.0])
+    assert joint_fields_to_tuple(*cdr.joint_state(_serialized(empty)))[2] == 0.0   # no effort
+
+
+def test_cdr_reference_float_and_string_read_what_rclpy_wrote():
+    from std_msgs.msg import Float64, String
+    from trajectory_msgs.msg import JointTrajectoryPoint
+    from rip_live import cdr
+    from rip_msgs.convert import make_reference, reference_time_ns, reference_to_tuple
+    point = make_reference(12.345, 0.5, -0.25, 1.5)
+    point.effort = [7.0]
+    *fields, time_ns = cdr.reference_point(_serialized(point))
+    assert tuple(f[0] for f in fields) == reference_to_tuple(point)
+    assert time_ns == reference_time_ns(point)
+    assert cdr.reference_point(_serialized(JointTrajectoryPoint()))[:3] == ((), (), ())
+    assert cdr.float64(_serialized(Float64(data=-2.5e-7))) == -2.5e-7
+    assert cdr.float64(b'\x00\x00\x00\x00' + struct.pack('>d', 1.5)) == 1.5   # big-endian
+    assert cdr.string(_serialized(String(data='SWING_UP'))) == 'SWING_UP'
+
+
+def test_cdr_refuses_bytes_that_are_not_the_message():
+    from std_msgs.msg import Float64
+    from rip_live import cdr
+    from rip_live.errors import CdrError
+    raw = _serialized(Float64(data=1.0))
+    with pytest.raises(CdrError, match='ends at byte 8'):
+        cdr.float64(raw[:8])
+    with pytest.raises(CdrError, match='not a CDR message'):
+        cdr.float64(b'')
+    with pytest.raises(CdrError, match='ends at byte 12'):
+        cdr.joint_state(raw)      # a Float64 read as a JointState
+    with pytest.raises(CdrError, match='string of 0 bytes does not fit'):
+        cdr.string(raw)           # the double's low word (0) read as a string length

@@ -15,3 +15,7 @@ class UnknownParameterName(LiveViewError):
 
 class ServeError(LiveViewError):
     """The WebSocket server could not start (e.g. the port is taken)."""
+
+
+class CdrError(LiveViewError):
+    """Serialized bytes that are not the message they should be (rip_live.cdr)."""

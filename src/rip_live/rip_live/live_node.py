@@ -15,7 +15,9 @@ Node `live` in /rip (executable `live`, or `python -m rip_live.live_node`); star
 Display rate: the subscriptions (best effort, KEEP_LAST 1) belong to a second node,
 `live_sampler`, that no executor spins; a steady-clock timer at `display_rate` takes the
 newest message of each topic that arrived since the last tick and sends it. The messages in
-between are overwritten inside DDS and cost no Python. The scene and joint_states go out
+between are overwritten inside DDS and cost no Python. A taken message stays serialized: the
+few numbers the view sends on are read from its bytes (rip_live.cdr), which costs a tenth
+of rclpy building the message object. The scene and joint_states go out
 together from the same sample, the entity's timestamp being the sample's stamp; the mode
 goes out on a change and once a second. The node needs no sim time (it keeps the stamps).
 It publishes nothing on ROS and its server advertises neither client publishing nor
@@ -49,14 +51,13 @@ from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64, String
 from trajectory_msgs.msg import JointTrajectoryPoint
 
-from rip_live import views
+from rip_live import cdr, views
 from rip_live.bind import DEFAULT_ADDRESS, DEFAULT_PORT, check_bind
-from rip_live.errors import LiveViewError, ServeError, UnknownParameterName
+from rip_live.errors import CdrError, LiveViewError, ServeError, UnknownParameterName
 from rip_live.scene import default_geometry, scene_primitives
 from rip_live.tuning import TUNABLE_NODES, group_by_node, split_name, view_name
 from rip_msgs import names
-from rip_msgs.convert import (ConversionError, joint_state_to_tuple, reference_time_ns,
-                              reference_to_tuple)
+from rip_msgs.convert import ConversionError, joint_fields_to_tuple, reference_fields_to_tuple
 from rip_msgs.params import ParamSpec, declare
 from rip_msgs.qos import LATCHED_QOS, VIEW_SUB_QOS
 from rip_msgs.runtime import spin_node
@@ -148,12 +149,13 @@ class LiveView(Node):
         self.get_logger().info(f'serving the live view on ws://{cfg["address"]}:'
                                f'{self.server.port} at {rate:g} Hz; parameters {tuning}')
 
-    def _take(self) -> dict:
-        """{topic: newest message} of the topics that received one since the last tick."""
+    def _take(self) -> dict[str, bytes]:
+        """{topic: newest message, serialized} of the topics that received one since the
+        last tick."""
         fresh = {}
         for topic, sub in self.samplers.items():
             with sub.handle:
-                taken = sub.handle.take_message(sub.msg_type, False)
+                taken = sub.handle.take_message(sub.msg_type, True)
             if taken is not None:
                 fresh[topic] = taken[0]
         return fresh
@@ -167,36 +169,45 @@ class LiveView(Node):
         fresh = self._take()
         self._tick += 1
         q = names.qualified
-        if names.MODE in fresh:
-            self.mode = fresh[names.MODE].data
+        mode = fresh.pop(names.MODE, None)
+        if mode is not None:
+            try:
+                self.mode = cdr.string(mode)
+            except CdrError as exc:
+                self._ignored(names.MODE, exc)
         # the mode on a change, and again now and then for clients that join late
-        if self.mode is not None and (names.MODE in fresh
+        if self.mode is not None and (mode is not None
                                       or self._tick % self._ticks_per_mode == 0):
             self._log(q(names.MODE), views.text(self.mode))
         if names.REFERENCE in fresh:
-            msg = fresh.pop(names.REFERENCE)
             try:
-                position, velocity, acceleration = reference_to_tuple(msg)
-            except ConversionError:
+                *fields, time_ns = cdr.reference_point(fresh.pop(names.REFERENCE))
+                position, velocity, acceleration = reference_fields_to_tuple(*fields)
+            except (CdrError, ConversionError):
                 pass
             else:
                 self.reference = position
                 self._log(q(names.REFERENCE), views.reference(
-                    reference_time_ns(msg), position, velocity, acceleration))
+                    time_ns, position, velocity, acceleration))
         if names.JOINT_STATES in fresh:
             try:
-                stamp, x, effort = joint_state_to_tuple(fresh.pop(names.JOINT_STATES))
-            except ConversionError as exc:
-                self.get_logger().warning(f'joint_states ignored: {exc}',
-                                          throttle_duration_sec=5.0)
+                stamp, x, effort = joint_fields_to_tuple(
+                    *cdr.joint_state(fresh.pop(names.JOINT_STATES)))
+            except (CdrError, ConversionError) as exc:
+                self._ignored(names.JOINT_STATES, exc)
             else:
                 self._log(q(names.JOINT_STATES), views.joint_state(stamp, x, effort))
                 if self.scene.has_sinks():
                     self.scene.log(scene_update(stamp, scene_primitives(
                         x[0], x[1], self.reference, self.mode, self.geometry)))
-        for topic, msg in fresh.items():
-            if topic != names.MODE:
-                self._log(q(topic), views.scalar(msg.data))
+        for topic, raw in fresh.items():
+            try:
+                self._log(q(topic), views.scalar(cdr.float64(raw)))
+            except CdrError as exc:
+                self._ignored(topic, exc)
+
+    def _ignored(self, topic: str, exc: Exception) -> None:
+        self.get_logger().warning(f'{topic} ignored: {exc}', throttle_duration_sec=5.0)
 
     def destroy_node(self) -> None:
         self.server.stop()

@@ -39,17 +39,23 @@ def make_joint_state(stamp_ns: int, state, applied_torque: float) -> JointState:
 
 def joint_state_to_tuple(msg: JointState) -> tuple[int, tuple[float, float, float, float], float]:
     """(stamp_ns, (q1, q2, dq1, dq2), applied arm torque) by joint name, any order."""
+    return joint_fields_to_tuple(time_to_ns(msg.header.stamp), msg.name, msg.position,
+                                 msg.velocity, msg.effort)
+
+
+def joint_fields_to_tuple(stamp_ns: int, name, position, velocity, effort
+                          ) -> tuple[int, tuple[float, float, float, float], float]:
+    """joint_state_to_tuple of a JointState's fields (also read without rclpy: rip_live.cdr)."""
+    name = list(name)
     try:
-        ia, ip = msg.name.index(ARM_JOINT), msg.name.index(PENDULUM_JOINT)
+        ia, ip = name.index(ARM_JOINT), name.index(PENDULUM_JOINT)
     except ValueError:
         raise ConversionError(f'joint_states must name {ARM_JOINT} and {PENDULUM_JOINT}, '
-                              f'got {list(msg.name)}') from None
-    if len(msg.position) != len(msg.name) or len(msg.velocity) != len(msg.name):
+                              f'got {name}') from None
+    if len(position) != len(name) or len(velocity) != len(name):
         raise ConversionError('joint_states needs one position and one velocity per name')
-    effort = msg.effort[ia] if len(msg.effort) == len(msg.name) else 0.0
-    return (time_to_ns(msg.header.stamp),
-            (msg.position[ia], msg.position[ip], msg.velocity[ia], msg.velocity[ip]),
-            effort)
+    applied = effort[ia] if len(effort) == len(name) else 0.0
+    return stamp_ns, (position[ia], position[ip], velocity[ia], velocity[ip]), applied
 
 
 def make_reference(time_s: float, position: float, velocity: float,
@@ -66,11 +72,16 @@ def make_reference(time_s: float, position: float, velocity: float,
 
 def reference_to_tuple(msg: JointTrajectoryPoint) -> tuple[float, float, float]:
     """(q_d, q_d', q_d''); a missing derivative counts as zero."""
-    if not msg.positions:
+    return reference_fields_to_tuple(msg.positions, msg.velocities, msg.accelerations)
+
+
+def reference_fields_to_tuple(positions, velocities, accelerations) -> tuple[float, float, float]:
+    """reference_to_tuple of a JointTrajectoryPoint's fields."""
+    if not len(positions):
         raise ConversionError('reference needs a position')
-    v = msg.velocities[0] if msg.velocities else 0.0
-    a = msg.accelerations[0] if msg.accelerations else 0.0
-    return msg.positions[0], v, a
+    v = velocities[0] if len(velocities) else 0.0
+    a = accelerations[0] if len(accelerations) else 0.0
+    return positions[0], v, a
 
 
 def reference_time_ns(msg: JointTrajectoryPoint) -> int:
