@@ -6,10 +6,15 @@
    `rip ident fit --json`: wall times and errors (floor: experiment plus fit < 120 s);
 2. headless: rip_ident.trials on --seeds seeded plants at 100 Hz and 1 kHz: worst relative
    errors (floors P1..P5 3 %, P6, P7 20 %), share of true P inside the intervals (>= 90 %),
-   worst rms twin errors on the held-out 10 s (<= 0.05 rad).
+   worst rms twin errors on the held-out 10 s (<= 0.05 rad);
+3. motor: rip_ident.trials.run_motor_trial on --seeds seeded plants and motors (Kt, Ke, R, A
+   x U[0.8, 1.2] on the rig, the driver converting with its defaults) at 100 and 250 Hz:
+   worst errors of the fit from the volts with the rig's datasheet (floors as in 2.), of the
+   identifiable combinations P_i / a and (P6 + b) / a with the default datasheet (floors
+   3 % for P1..P5, 5 % for the damping, 20 % for P7), and of the fit from the driver's effort.
 
 Run inside `source scripts/bootstrap` (LOCALHOST discovery). Last line: JSON.
-    python benchmarks/ident.py [--seeds 20] [--rate 250] [--no-graph]
+    python benchmarks/ident.py [--seeds 20] [--rate 250] [--no-graph] [--no-motor]
 """
 
 from __future__ import annotations
@@ -23,7 +28,7 @@ import time
 from pathlib import Path
 
 from rip_ident.regressor import NAMES
-from rip_ident.trials import perturbed_plant, run_trial
+from rip_ident.trials import perturbed_plant, run_motor_trial, run_trial
 
 
 def graph_run(rate: float, seed: int) -> dict:
@@ -72,11 +77,32 @@ def sweep(rate: float, seeds: int) -> dict:
             'wall_per_trial_s': round(wall / seeds, 2), 'floors_met': ok}
 
 
+def motor_sweep(rate: float, seeds: int) -> dict:
+    start = time.perf_counter()
+    rows = [run_motor_trial(s, rate) for s in range(seeds)]
+    wall = time.perf_counter() - start
+
+    def worst(key):
+        return {n: round(100 * max(abs(r['rel_error'][key][n]) for r in rows), 3) for n in NAMES}
+    ratios = {n: round(100 * max(abs(r['ratio_error'][n]) for r in rows), 3)
+              for n in rows[0]['ratio_error']}
+    true_sheet = worst('volts, true datasheet')
+    val = round(max(max(r['validation_rms_rad']['volts, true datasheet'].values()) for r in rows), 4)
+    ok = (all(true_sheet[n] <= 3.0 for n in NAMES[:5]) and all(true_sheet[n] <= 20.0 for n in NAMES[5:])
+          and all(ratios[n] <= 3.0 for n in NAMES[:5]) and ratios['P6+b'] <= 5.0
+          and ratios['P7'] <= 20.0 and val <= 0.05)
+    return {'rate_hz': rate, 'seeds': seeds, 'worst_rel_error_pct_true_datasheet': true_sheet,
+            'worst_ratio_error_pct_default_datasheet': ratios,
+            'worst_rel_error_pct_from_effort': worst('effort'), 'worst_validation_rms_rad': val,
+            'wall_per_trial_s': round(wall / seeds, 2), 'floors_met': ok}
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument('--seeds', type=int, default=20)
     ap.add_argument('--rate', type=float, default=250.0, help='graph run sampling rate [Hz]')
     ap.add_argument('--no-graph', action='store_true')
+    ap.add_argument('--no-motor', action='store_true')
     args = ap.parse_args()
     out = {}
     if not args.no_graph:
@@ -92,6 +118,15 @@ def main() -> None:
               f'{s["worst_validation_rms_rad"]}, {s["wall_per_trial_s"]} s per trial, '
               f'floors {"met" if s["floors_met"] else "NOT met"}')
         out[f'headless_{int(rate)}hz'] = s
+    for rate in (() if args.no_motor else (100.0, 250.0)):
+        m = motor_sweep(rate, args.seeds)
+        print(f'motor {rate:g} Hz, {m["seeds"]} seeded plants and motors: worst |error| % with '
+              f'the rig\'s datasheet {m["worst_rel_error_pct_true_datasheet"]}; identifiable '
+              f'combinations with the default datasheet {m["worst_ratio_error_pct_default_datasheet"]}; '
+              f'from the driver\'s effort {m["worst_rel_error_pct_from_effort"]}; worst twin rms '
+              f'{m["worst_validation_rms_rad"]} rad, {m["wall_per_trial_s"]} s per trial, floors '
+              f'{"met" if m["floors_met"] else "NOT met"}')
+        out[f'motor_{int(rate)}hz'] = m
     print(json.dumps(out))
 
 
