@@ -18,8 +18,8 @@ from rip_ident.fit import identify
 from rip_ident.headless import DriverMotor, run_experiment
 from rip_ident.motor import identify_with_motor
 from rip_ident.paramfile import load_base, write_params
-from rip_ident.regressor import NAMES
 from rip_ident.trials import perturbed_motor, perturbed_plant, rig_sensors, run_motor_trial
+from rip_sim.regressor import NAMES
 
 NOT_P6 = tuple(n for n in NAMES if n != 'P6')
 

@@ -7,7 +7,7 @@ voltage V (driver/voltage), and the motor turns it into
     tau = A Kt N / R * V  -  Kt Ke N^2 / R * q1'  =  a V - b q1'
 
 (amplifier gain A, torque constant Kt, back-EMF constant Ke, resistance R, gear ratio N).
-With the regressor of rip_ident.regressor the equations of motion become
+With the regressor of rip_sim.regressor the equations of motion become
 
     arm       Y_a(q) P + P6 q1' = a V - b q1'
     pendulum  Y_p(q) P          = 0

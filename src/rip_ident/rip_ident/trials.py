@@ -14,7 +14,7 @@ from rip_driver.motor import MotorParams
 from rip_ident.fit import identify
 from rip_ident.headless import DriverMotor, run_experiment
 from rip_ident.motor import identify_with_motor
-from rip_ident.regressor import NAMES
+from rip_sim.regressor import NAMES
 from rip_sim.errors import ParameterError
 from rip_sim.params import PlantParams
 from rip_sim.sensors import SensorParams
