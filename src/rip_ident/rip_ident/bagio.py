@@ -15,7 +15,8 @@ Instants the driver's clock skipped (a late cycle runs on the latest instant: th
 between are missed) are filled in when at most MAX_BRIDGE follow each other: the angles
 linearly interpolated, the effort and the volts those of the sample after the gap (the
 torque written last was held over the gap, and the voltage is its mean since the previous
-cycle). Longer gaps stay gaps, which the fit works around.
+cycle). Longer gaps stay gaps, which the fit works around, as it does for samples a recorder
+lost in a bag without driver/voltage (the plant's), where the torque in between is unknown.
 """
 
 from __future__ import annotations
@@ -47,11 +48,11 @@ def read_bag(path: str | Path) -> Recording:
     """The joint_states samples (stamp order, resent duplicates dropped) and the phases."""
     from rip_bag.errors import BagError
     from rip_bag.reader import BagReader
+    from rip_msgs.convert import joint_state_to_tuple
 
     path = Path(path)
     if not path.exists():
         raise RecordingError(f'{path}: no such bag')
-    from rip_msgs.convert import joint_state_to_tuple
 
     rows, phases, volts = [], [], []
     try:
@@ -85,8 +86,10 @@ def read_bag(path: str | Path) -> Recording:
     a, stamps, published = a[keep], stamps[keep], published[keep]
     t0 = stamps[0]
     k, period, offset, unique = on_sample_grid((stamps - t0) * 1e-9)
-    paired = pair_volts(published[unique], volts) if volts else None
-    k, a, paired = bridge_missed(k, a[unique], paired)
+    a, paired = a[unique], None
+    if volts:   # the driver's recording: its gaps are instants its clock skipped
+        paired = pair_volts(published[unique], volts)
+        k, a, paired = bridge_missed(k, a, paired)
     t = offset + k * period
     seen = {}
     for name, stamp in sorted(phases, key=lambda p: p[1]):
@@ -129,7 +132,7 @@ def on_sample_grid(t: np.ndarray) -> tuple[np.ndarray, float, float, np.ndarray]
     return k[keep], float(period), float(offset), keep
 
 
-def bridge_missed(k: np.ndarray, columns: np.ndarray, volts: np.ndarray | None):
+def bridge_missed(k: np.ndarray, columns: np.ndarray, volts: np.ndarray):
     """(k, columns, volts) with runs of at most MAX_BRIDGE missing instants filled in: the
     columns (q1, q2, effort) interpolated for the angles and taken from the sample after the
     gap for the effort, likewise the volts."""
@@ -142,7 +145,7 @@ def bridge_missed(k: np.ndarray, columns: np.ndarray, volts: np.ndarray | None):
     out = columns[after].copy()
     for col in (0, 1):
         out[:, col] = np.interp(full, k, columns[:, col])
-    return full, out, volts[after] if volts is not None else None
+    return full, out, volts[after]
 
 
 def pair_volts(published: np.ndarray, volts: list[tuple[int, float]]) -> np.ndarray:
