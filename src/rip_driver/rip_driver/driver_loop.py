@@ -20,7 +20,12 @@ up to date with q1' and enforces the watchdog at every sample.
 
 The sample at t_k reports as applied torque the one written last before t_k, i.e. the one
 held over (most of) the period that ended at t_k - the convention of the simulated plant
-node: the state at t_k is what that torque did.
+node: the state at t_k is what that torque did. It also reports the mean DAQ output voltage
+over that period (from the previous cycle's write to this one's, each voltage weighted by how
+long it was held): the period begins with the cycle's own write, and the command's write
+follows only when the controller answers, so the last voltage alone would be early by that
+latency - which, for an identification of the motor (rip_ident.motor), reads as a phase lag.
+A late cycle that holds the output ends its period at the cycle, without a write.
 
 Cycle k lasts from t_k to t_{k+1}. torque_cmd carries no stamp, so a command answers the
 latest sample published when it arrives; it is written if it arrives within that sample's
@@ -80,6 +85,7 @@ class CycleResult:
     stamp_ns: int                                # when the encoders were read (stamp clock)
     state: tuple[float, float, float, float]     # (q1, q2, q1', q2')  [rad, rad/s]
     applied_torque: float                        # held over the period that ended now [N m]
+    mean_volts: float                            # DAQ output averaged over that period [V]
     output: Output                               # written now, held until the next sample
 
 
@@ -102,6 +108,8 @@ class DriverLoop:
         self.late_writes = 0     # commands whose write ended after their cycle (preempted)
         self._tick: SampleTick | None = None  # the cycle of the latest sample
         self._written = Output(0.0, 0.0, '')  # the output written last (open() wrote 0 V)
+        self._volts = (0.0, None, 0.0)  # (volts written last, when [s], integral since cycle [V s])
+        self._period_start: float | None = None   # when the last cycle's period ended [s]
         self._stamp_ns = stamp_ns
         self._monotonic_s = monotonic_s
         self._lock = threading.Lock()  # one writer at a time: the cycle or a command
@@ -116,14 +124,16 @@ class DriverLoop:
             self.last_state = (angles[0], angles[1], velocities[0], velocities[1])
             self._tick = tick
             applied = self._written.torque
-            output = self.safety.output(self._monotonic_s(), angles[0], velocities[0])
+            now = self._monotonic_s()
+            output = self.safety.output(now, angles[0], velocities[0])
             if tick.late and output.volts != 0.0:
                 self.held_cycles += 1
                 output = self._written
             else:
-                self._apply(output)
+                self._apply(output, now)
+            mean = self._end_period(now)
         self.statistics.record(tick)
-        return CycleResult(tick, stamp, self.last_state, applied, output)
+        return CycleResult(tick, stamp, self.last_state, applied, mean, output)
 
     def command(self, torque: float) -> str:
         """A torque_cmd [N m] arrived: register it and apply it now; '' or the fault it raises.
@@ -141,7 +151,7 @@ class DriverLoop:
             if self.daq.clock.cycle_over(self._tick, WRITE_GUARD_NS):
                 self.stale_commands += 1
                 return fault
-            self._apply(output)
+            self._apply(output, self._monotonic_s())
             if self.daq.clock.cycle_over(self._tick):
                 self.late_writes += 1
         return fault
@@ -151,9 +161,24 @@ class DriverLoop:
         with self._lock:
             self.daq.close()
 
-    def _apply(self, output: Output) -> None:
+    def _apply(self, output: Output, now: float) -> None:
+        """Write `output` at `now` [s]; the voltage integral takes the one it replaces."""
         self.daq.write_voltage(output.volts)
         self._written = output
+        volts, since, integral = self._volts
+        if since is not None:
+            integral += volts * (now - since)
+        self._volts = (output.volts, now, integral)
+
+    def _end_period(self, now: float) -> float:
+        """Close the period at `now` [s]: its mean output voltage [V]."""
+        volts, since, integral = self._volts
+        if since is not None:
+            integral += volts * (now - since)
+        start = self._period_start
+        mean = integral / (now - start) if start is not None and now > start else volts
+        self._period_start, self._volts = now, (volts, now, 0.0)
+        return mean
 
     def timing_counts(self) -> str:
         """Timing, cycles, late cycles, missed samples, stale commands, late writes (one line)."""
