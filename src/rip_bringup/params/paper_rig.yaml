@@ -2,7 +2,8 @@
 #   rip launch rig --params src/rip_bringup/params/paper_rig.yaml
 # Measured in simulation with these gains: rig-100hz balanced, rms e1 0.045 rad, but 57 %
 # of the samples at the 1 N m torque limit (the paper's u was most likely amplifier volts);
-# swing-up at 100 Hz from hanging caught at 1.7 s and balanced, 60 % saturated.
+# swing-up at 100 Hz from hanging caught at 2.95 s and balanced (rms e1 0.042 rad), 57 %
+# saturated.
 /rip/driver:
   ros__parameters:
     sample_rate: 100.0     # Hz
