@@ -12,17 +12,20 @@ import sys
 
 from rip_bringup.errors import RipToolError
 
-# Subcommand modules, each with add_parser(subparsers); imported only to build the parser,
-# so a module must not import rclpy at import time.
-COMMAND_MODULES = (
-    'rip_bringup.simulate',
-    'rip_bringup.scenarios',
-    'rip_bringup.bag',
-    'rip_bringup.launch',
-    'rip_bringup.param',
-    'rip_bringup.rig',
-    'rip_bringup.ident',
-)
+# Each command's module, with add_parser(subparsers) adding that command; imported only to
+# build the parser, so a module must not import rclpy at import time. `rip COMMAND ...`
+# imports only its own module: `rip launch` starts (and refuses a taken domain) in a fifth
+# of the time it takes to import them all, numba included; `rip`, `rip --help` or an
+# unknown command build the whole parser.
+COMMAND_MODULES = {
+    'simulate': 'rip_bringup.simulate',
+    'scenario': 'rip_bringup.scenarios',
+    'bag': 'rip_bringup.bag',
+    'launch': 'rip_bringup.launch',
+    'param': 'rip_bringup.param',
+    'rig': 'rip_bringup.rig',
+    'ident': 'rip_bringup.ident',
+}
 
 
 class OneLineParser(argparse.ArgumentParser):
@@ -33,20 +36,24 @@ class OneLineParser(argparse.ArgumentParser):
         self.exit(2, f'{self.prog}: error: {message}\n')
 
 
-def build_parser() -> argparse.ArgumentParser:
+def build_parser(command: str | None = None) -> argparse.ArgumentParser:
+    """The `rip` parser: with only `command`'s subparser when it names one, else all."""
     parser = OneLineParser(
         prog='rip',
         description='Rotary inverted pendulum control stack: simulate, run node sets, tune, '
                     'record and analyse.')
     subparsers = parser.add_subparsers(dest='command', metavar='COMMAND')
     subparsers.required = True
-    for name in COMMAND_MODULES:
+    modules = ([COMMAND_MODULES[command]] if command in COMMAND_MODULES
+               else COMMAND_MODULES.values())
+    for name in modules:
         importlib.import_module(name).add_parser(subparsers)
     return parser
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = build_parser()
+    argv = sys.argv[1:] if argv is None else argv
+    parser = build_parser(argv[0] if argv else None)
     args = parser.parse_args(argv)
     try:
         return int(args.run(args) or 0)
