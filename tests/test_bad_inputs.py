@@ -29,6 +29,8 @@ PARAM_FILES = {
     'node.yaml': b'/rip/controler:\n  ros__parameters:\n    k3: 20.0\n',
     'shape.yaml': b'/rip/controller:\n  k3: 20.0\n',
     'state.yaml': b'/rip/plant:\n  ros__parameters:\n    initial_state: [0.0, 3.1]\n',
+    'twice.yaml': b'/rip/controller:\n  ros__parameters:\n    k3: 20.0\n    k3: 30.0\n',
+    'triangle.yaml': b'/rip/reference:\n  ros__parameters:\n    type: triangle\n',
 }
 TORQUE_FILES = {
     'huge.csv': b'time,torque\n0,1e6\n0.01,1e6\n0.02,1e6\n',
@@ -64,6 +66,10 @@ CASES = [
      '/rip/controller: expected a mapping with ros__parameters'),
     ('params: wrong array length', ['launch', 'sim', '--params', '{tmp}/state.yaml'],
      'initial_state: [0.0, 3.1] has 2 elements, expected 4'),
+    ('params: a key twice', ['launch', 'sim', '--params', '{tmp}/twice.yaml'],
+     "twice.yaml: not valid YAML at line 4, column 5: 'k3' given twice (first at line 3)"),
+    ('params: unknown reference type', ['launch', 'sim', '--params', '{tmp}/triangle.yaml'],
+     'reference parameters rejected: type must be one of constant, sine, step, square'),
     ('params: missing file', ['launch', 'sim', '--params', '{tmp}/nowhere.yaml'],
      'nowhere.yaml not found'),
     ('launch --set unknown', ['launch', 'sim', '--set', 'controller.nosuch=1'],
@@ -72,6 +78,8 @@ CASES = [
      '--set controller.k3: 1000000000.0 is out of range [0, 1000]'),
     ('launch --set condition (18)', ['launch', 'sim', '--set', 'controller.k2=0.5'],
      'violate condition (18)'),
+    ('launch --set reference.frequency=0', ['launch', 'sim', '--set', 'reference.frequency=0'],
+     'reference parameters rejected: frequency must be > 0 rad/s'),
     ('launch --set no node', ['launch', 'sim', '--set', 'controllr.k3=1'],
      "no node 'controllr' in this set"),
     ('launch --duration nan', ['launch', 'sim', '--duration', 'nan'],

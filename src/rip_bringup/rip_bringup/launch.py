@@ -63,7 +63,7 @@ from rip_bringup.live import LIVE_MODULE, LIVE_NODE, add_live_arguments, live_pa
 from rip_bringup.graphcheck import DomainInUseError, DomainLock, GraphProbe
 from rip_bringup.inputs import (MAX_SIM_DURATION_S, MAX_WALL_DURATION_S, check_duration,
                                 number, writable_dir)
-from rip_bringup.paramcheck import (SPEC_TABLES, check_controller_gains, check_parameter,
+from rip_bringup.paramcheck import (CORE_CHECKS, SPEC_TABLES, check_parameter,
                                     load_params_file)
 from rip_bringup.processes import POLL_S, ProcessSet
 from rip_msgs import names as rip_names
@@ -209,10 +209,9 @@ def plan(args) -> tuple[tuple[NodeSpec, ...], Path, dict[str, dict[str, object]]
         live_values = live_parameters(args, parameters.get(LIVE_NODE))
         if live_values is not None:
             parameters[LIVE_NODE].update(live_values)
-    if _CONTROLLER.name in names:
-        check_controller_gains({**from_file.get(_CONTROLLER.name, {}),
-                                **parameters[_CONTROLLER.name]},
-                               f'{params_file} with --set')
+    for node, check in CORE_CHECKS.items():
+        if node in names:
+            check({**from_file.get(node, {}), **parameters[node]}, f'{params_file} with --set')
     return nodes, params_file, parameters, node_args
 
 

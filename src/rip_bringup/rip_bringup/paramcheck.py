@@ -13,7 +13,8 @@ wildcard such as /** that applies to every node) to {ros__parameters: {name: val
 nested mappings giving dotted names (model: {P1: ...} is model.P1). Types: a bool for a bool,
 a whole number for an integer, any finite number for a double (a whole number is widened
 as the nodes do), text for a string, a list of those for an array; a number YAML leaves as
-text (1e9) counts as a double, as rcl reads it.
+text (1e9) counts as a double, as rcl reads it. A key given twice in one mapping is refused
+(YAML loaders silently keep the last one, so one of the two values would be ignored).
 """
 
 from __future__ import annotations
@@ -179,7 +180,7 @@ def load_params_file(path, nodes: list[str]) -> dict[str, dict[str, object]]:
         raise InputFileError(f'{path}: not a text file (not UTF-8): expected ros__parameters '
                              'YAML') from None
     try:
-        data = yaml.safe_load(text)
+        data = yaml.load(text, Loader=_UniqueKeyLoader)
     except yaml.YAMLError as exc:
         mark = getattr(exc, 'problem_mark', None)
         where = f' at line {mark.line + 1}, column {mark.column + 1}' if mark else ''
@@ -231,6 +232,30 @@ def load_params_file(path, nodes: list[str]) -> dict[str, dict[str, object]]:
     return out
 
 
+class _UniqueKeyLoader(yaml.SafeLoader):
+    """yaml.safe_load, but a mapping that repeats a key is an error at the repeat."""
+
+    def construct_mapping(self, node, deep=False):
+        self.flatten_mapping(node)
+        first: dict = {}
+        for key_node, _ in node.value:
+            key = self.construct_object(key_node, deep=deep)
+            try:
+                repeated = key in first
+            except TypeError:          # an unhashable key: the base class says so
+                break
+            if repeated:
+                raise yaml.constructor.ConstructorError(
+                    None, None, f'{key!r} given twice (first at line {first[key]})',
+                    key_node.start_mark)
+            first[key] = key_node.start_mark.line + 1
+        return super().construct_mapping(node, deep)
+
+
+_UniqueKeyLoader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG,
+                                 _UniqueKeyLoader.construct_mapping)
+
+
 def _short(value) -> str:
     text = repr(value)
     return text if len(text) <= 40 else text[:37] + '...'
@@ -245,6 +270,24 @@ def check_controller_gains(values: dict[str, object], where: str) -> None:
         ControllerParams().with_values(**{k: v for k, v in values.items() if k in gains})
     except (RipControllerError, TypeError, ValueError) as exc:
         raise ParameterCheckError(f'{where}: controller parameters rejected: {exc}') from None
+
+
+def check_reference(values: dict[str, object], where: str) -> None:
+    """The reference core's own checks (the trajectory type, frequency > 0, ...), which the
+    node applies at start: a value inside the declared range can still be refused there."""
+    from dataclasses import fields
+    from rip_controller.errors import TrajectoryError
+    from rip_controller.reference import ReferenceParams
+    trajectory = {f.name for f in fields(ReferenceParams)}
+    try:
+        ReferenceParams(**{k: v for k, v in values.items() if k in trajectory})
+    except TrajectoryError as exc:
+        raise ParameterCheckError(f'{where}: reference parameters rejected: {exc}') from None
+
+
+# node -> the core check of its whole set of values, as the node makes it at start
+CORE_CHECKS = {names.CONTROLLER_NODE: check_controller_gains,
+               names.REFERENCE_NODE: check_reference}
 
 
 def check_node_name(text: str) -> str:
