@@ -66,6 +66,7 @@ from dataclasses import dataclass
 
 import rclpy
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
 from rclpy.topic_or_service_is_hidden import topic_or_service_is_hidden
 from rclpy.utilities import remove_ros_args
 
@@ -375,6 +376,9 @@ def record(output: str | None = None, topics: list[str] | None = None,
                 recorder.run(duration_s)
             except (KeyboardInterrupt, ExternalShutdownException):
                 pass
+            except _rclpy.RCLError:   # SIGINT/SIGTERM shut the context during a graph query
+                if node.context.ok():
+                    raise
             except BagWriteError as exc:
                 failed = exc
             finally:
