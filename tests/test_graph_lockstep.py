@@ -12,9 +12,11 @@ allowed), and the metrics over ROS must equal the headless run's over the same s
 it loses samples to DDS when it falls more than the publishers' 10 samples behind (0 to 3 %
 measured with other suites running), so up to MAX_PROBE_LOSS of the samples may be missing
 from its record; and the last sample's torque is not observable (effort shows the torque
-applied before a sample). Against `rip scenario run paper-case1 --json`, which scores all
-20000 samples, the metrics must therefore agree to 1e-2 relative. q_d is the headless
-generator's at t_k: the states agreeing to 1e-12 is the proof that the controller used it.
+applied before a sample). A sample the plant published again because its answer was slow
+to come (sample 0 under load) reaches the probe more than once, identical. Against `rip
+scenario run paper-case1 --json`, which scores all 20000 samples, the metrics must
+therefore agree to 1e-2 relative. q_d is the headless generator's at t_k: the states
+agreeing to 1e-12 is the proof that the controller used it.
 """
 
 import json
@@ -89,7 +91,9 @@ def test_lockstep_run_equals_the_headless_run(tmp_path):
     period_ns = round(1e9 / setup.sensors.sample_rate)
     ticks = round(setup.duration * setup.sensors.sample_rate)
     index = {s[1] // period_ns: s for s in samples}
-    assert set(index) <= set(range(ticks)) and len(samples) == len(index), 'each sample once'
+    assert set(index) <= set(range(ticks)), 'stamps on the sample grid of the run'
+    # a sample left unanswered is published again unchanged (rip_sim.plant_node, RESEND_S)
+    assert all(s[1:] == index[s[1] // period_ns][1:] for s in samples), 'a resend differs'
     assert len(index) >= (1.0 - MAX_PROBE_LOSS) * ticks, f'probe got {len(index)} of {ticks}'
     span = samples[-1][0] - samples[0][0]
     print(f'lock-step: {setup.duration:g} s simulated in {span:.2f} s of loop, '
