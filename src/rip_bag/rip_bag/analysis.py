@@ -28,11 +28,11 @@ from dataclasses import dataclass
 from typing import Callable, NamedTuple
 
 import numpy as np
-import yaml
 
 from rip_analysis.metrics import run_metrics
 from rip_bag import cdr
 from rip_bag.errors import MessageContentError
+from rip_bag.yamlio import load_yaml
 from rip_msgs import names
 
 JOINT_STATES = names.qualified(names.JOINT_STATES)
@@ -91,7 +91,7 @@ class Recording:
 def flat_parameters(text: str) -> dict[str, dict[str, object]]:
     """`ros2 param dump` YAML -> {node: {dotted.name: value}}."""
     out = {}
-    for node, body in (yaml.safe_load(text) or {}).items():
+    for node, body in (load_yaml(text) or {}).items():
         flat: dict[str, object] = {}
 
         def walk(prefix: str, value) -> None:

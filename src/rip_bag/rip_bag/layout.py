@@ -17,6 +17,7 @@ from pathlib import Path
 import yaml
 
 from rip_bag.errors import BagError, BagExistsError, BagNotFoundError
+from rip_bag.yamlio import load_yaml
 
 DEFAULT_ROOT = Path('bags')
 METADATA_FILE = 'metadata.yaml'
@@ -73,7 +74,7 @@ def resolve(path: str | Path) -> BagPaths:
 def _listed_files(metadata: Path) -> list[str]:
     """The files metadata.yaml lists; none if it is missing or unreadable (the .mcap decides)."""
     try:
-        info = yaml.safe_load(metadata.read_text())['rosbag2_bagfile_information']
+        info = load_yaml(metadata.read_text())['rosbag2_bagfile_information']
         return [str(p) for p in info['relative_file_paths']]
     except (OSError, yaml.YAMLError, KeyError, TypeError):
         return []

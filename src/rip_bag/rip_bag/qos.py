@@ -22,6 +22,7 @@ from __future__ import annotations
 import yaml
 
 from rip_bag.errors import CorruptBagError
+from rip_bag.yamlio import load_yaml
 
 RECORD_DEPTH = 1000   # recorder subscription queue: 1 s of a 1 kHz topic
 PLAY_DEPTH = 100      # player publisher queue for volatile topics
@@ -54,7 +55,7 @@ def load(text: str) -> list[dict]:
     if not text.strip():
         return []
     try:
-        profiles = yaml.safe_load(text)
+        profiles = load_yaml(text)
     except yaml.YAMLError as exc:
         raise CorruptBagError(f'offered_qos_profiles is not YAML: {exc}') from None
     if not isinstance(profiles, list) or not all(isinstance(p, dict) for p in profiles):
