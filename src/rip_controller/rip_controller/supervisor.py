@@ -42,9 +42,9 @@ non-finite state and an external fault (the driver's) give 0 at once.
 
 Hand-back: once the blend is complete, a state whose LQR cost rises above handback_level
 (it has left the region the catch test vouched for) is handed back to the LQR, which keeps
-the pendulum until the next catch (a BALANCE -> BALANCE transition with the reason;
-`handbacks` counts them). A law that lost the pendulum once on this plant would lose it
-again: handing over again and again only shakes the arm towards its limit.
+the pendulum until the next catch (a BALANCE -> BALANCE transition with the reason). A
+law that lost the pendulum once on this plant would lose it again: handing over again and
+again only shakes the arm towards its limit.
 
 q2 is wrapped to (-pi, pi] for all angle tests. Torque in IDLE is exactly 0.
 """
@@ -130,8 +130,9 @@ class Controller:
         self._sent: deque[float] = deque(maxlen=self.params.delay_samples + 1)
         self._braking = False
         self._slow_since: float | None = None
+        # the balance stage: None the LQR catch stage, -inf no LQR stage, a time [s] the
+        # hand-over blend started at, +inf handed back to the LQR
         self._handover_start: float | None = None
-        self.handbacks = 0
         self._actuator_ok = True
 
     def set_params(self, params: ControllerParams) -> None:
@@ -149,10 +150,12 @@ class Controller:
 
     def _go(self, t: float, target: Mode, reason: str, out: list[Transition]) -> None:
         if target is not self.mode:
-            tr = Transition(t, self.mode, target, reason)
-            self.transitions.append(tr)
-            out.append(tr)
+            self._record(Transition(t, self.mode, target, reason), out)
             self.mode = target
+
+    def _record(self, tr: Transition, out: list[Transition]) -> None:
+        self.transitions.append(tr)
+        out.append(tr)
 
     def start(self, t: float) -> list[Transition]:
         out: list[Transition] = []
@@ -252,16 +255,15 @@ class Controller:
                 return catch
         blend = 1.0 if p.handover_time <= 0.0 else (t - self._handover_start) / p.handover_time
         if blend >= 1.0:
-            cost = self.catch_law.design.value(lqr_error(p, state, reference))
-            if p.lqr_catch and p.law != 'lqr' and 0.0 < p.handback_level < cost:
-                self._handover_start = math.inf
-                self.handbacks += 1
-                tr = Transition(t, Mode.BALANCE, Mode.BALANCE,
-                                f'handed back to the LQR: cost {cost:.3g} > handback_level '
-                                f'{p.handback_level:g} under law {p.law}')
-                self.transitions.append(tr)
-                out.append(tr)
-                return self.catch_law.step(p, state, reference, dt)
+            if p.lqr_catch and p.law != 'lqr' and p.handback_level > 0.0:
+                cost = self.catch_law.design.value(lqr_error(p, state, reference))
+                if cost > p.handback_level:
+                    self._handover_start = math.inf
+                    self._record(Transition(t, Mode.BALANCE, Mode.BALANCE,
+                                            f'handed back to the LQR: cost {cost:.3g} > '
+                                            f'handback_level {p.handback_level:g} under law '
+                                            f'{p.law}'), out)
+                    return self.catch_law.step(p, state, reference, dt)
             return self.law.step(p, state, reference, dt, self._actuator_ok)
         catch = self.catch_law.step(p, state, reference, dt)
         law = self.law.step(p, state, reference, dt, False)

@@ -111,7 +111,8 @@ class SwingUp:
     def torque(self, params: ControllerParams, state, model: PlantParams | None = None) -> float:
         """Arm torque [N m] of the energy swing-up for the state (q1, q2, dq1, dq2), with
         `model` (default params.model) for the plant."""
-        model = model or params.model
+        if model is None:
+            model = params.model
         q1, q2, dq1, dq2 = state
         self._observe(params, model, q2, dq2)
         energy = self.energy(model, q2, dq2)
