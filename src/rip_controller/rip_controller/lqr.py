@@ -104,10 +104,9 @@ class LqrDesign:
     def value(self, error, arm_position: bool = False) -> float:
         """T x' P x [s] of a state error (q1 - q_d, q2, q1' - q_d', q2'), by default with the
         arm position error left out."""
-        e = np.asarray(error, dtype=float).copy()
-        if not arm_position:
-            e[0] = 0.0
-        return float(e @ self.cost @ e) * self.period
+        arm = float(error[0]) if arm_position else 0.0
+        return float(cost_to_go(self.cost, self.period, arm, float(error[1]), float(error[2]),
+                                float(error[3])))
 
     def rollout(self, model: PlantParams, error, *, arm_error_max: float, u_max: float,
                 horizon: float, fall_angle: float) -> float:
@@ -149,9 +148,15 @@ def rollout_cost(P1, P2, P3, P4, P5, P6, P7, gain, cost, q1_error_max, u_max, pe
             q1, q2, w1, w2 = rk4_kernel(P1, P2, P3, P4, P5, P6, P7, q1, q2, w1, w2, u, 0.0, h)
         if abs(q2) > fall_angle or not math.isfinite(q2):
             return math.inf
-    x = (0.0, q2, w1, w2)
+    return cost_to_go(cost, period, 0.0, q2, w1, w2)
+
+
+@njit
+def cost_to_go(cost, period, q1, q2, w1, w2):
+    """T x' P x [s] of x = (q1, q2, w1, w2); compiled: the supervisor asks it every step."""
+    x = (q1, q2, w1, w2)
     total = 0.0
-    for i in range(1, 4):
-        for j in range(1, 4):
+    for i in range(4):
+        for j in range(4):
             total += x[i] * cost[i, j] * x[j]
     return total * period
