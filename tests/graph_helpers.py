@@ -50,6 +50,11 @@ def wrap(angle: float) -> float:
     return math.remainder(angle, 2.0 * math.pi)
 
 
+def transitions(log: str) -> list[str]:
+    """The controller's mode transition lines (`A -> B at t = ...: reason`) of a launch log."""
+    return re.findall(r'\[rip\.controller\]: (\w+ -> \w+ at t = .*)', log)
+
+
 def no_traceback(*texts: str) -> bool:
     return not any('Traceback' in t for t in texts)
 

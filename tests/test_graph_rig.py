@@ -17,7 +17,7 @@ from sensor_msgs.msg import JointState
 from std_msgs.msg import String
 from trajectory_msgs.msg import JointTrajectoryPoint
 
-from graph_helpers import DEEP, RIP, ParameterServices, no_traceback, states, wrap
+from graph_helpers import DEEP, RIP, ParameterServices, no_traceback, states, transitions, wrap
 from rip_msgs import names
 from rip_msgs.convert import reference_to_tuple
 from rip_msgs.qos import LATCHED_QOS
@@ -41,7 +41,8 @@ def test_rig_set_on_the_sim_backend_swings_up_balances_and_tracks(tmp_path):
         answer = services.call_trigger('/rip/' + names.CONTROLLER_START)
         assert answer.success, answer.message
         seen = lambda: [m.data for _, m in probe.snapshot(mode)]   # noqa: E731
-        assert wait_until(lambda: 'BALANCE' in seen(), 15.0), (seen(), launch.stderr[-3000:])
+        assert wait_until(lambda: 'BALANCE' in seen(), 15.0), (transitions(launch.stderr),
+                                                               launch.stderr[-3000:])
         caught = next(t for t, m in probe.snapshot(mode) if m.data == 'BALANCE')
         time.sleep(max(0.0, caught + 8.0 - time.monotonic()))
         assert [m.data for t, m in probe.snapshot(mode) if t >= caught] == ['BALANCE']
@@ -78,7 +79,17 @@ def test_a_driver_fault_stops_the_controller_until_both_are_reset(tmp_path):
     services = ParameterServices()
     seen = lambda: [m.data for _, m in probe.snapshot(mode)]   # noqa: E731
     try:
-        assert wait_until(lambda: 'BALANCE' in seen(), 20.0), (seen(), launch.stderr[-3000:])
+        # The subject is the fault chain, not the swing-up (the test above): a starved machine
+        # (CI has shown 10 % missed driver cycles) may lose the first swing-up to SAFE; then
+        # both are reset, as a user would, once.
+        for attempt in range(2):
+            start = len(seen())
+            wait_until(lambda: {'BALANCE', 'SAFE'} & set(seen()[start:]), 20.0)
+            if 'BALANCE' in seen() or attempt:
+                break
+            assert services.call_trigger('/rip/' + names.DRIVER_RESET).success
+            assert services.call_trigger('/rip/' + names.CONTROLLER_RESET).success
+        assert 'BALANCE' in seen(), (transitions(launch.stderr), launch.stderr[-3000:])
         time.sleep(3.0)
         assert services.set('/rip/driver', 'arm_soft_limit', 0.05).successful
         latched = lambda: [(t, m.data) for t, m in probe.snapshot(fault)   # noqa: E731
@@ -86,7 +97,7 @@ def test_a_driver_fault_stops_the_controller_until_both_are_reset(tmp_path):
         assert wait_until(latched, 10.0), [m.data for _, m in probe.snapshot(fault)]
         fault_time = latched()[0][0]
         assert wait_until(lambda: seen()[-1] == 'SAFE', 2.0), seen()
-        safe_time = next(t for t, m in probe.snapshot(mode) if m.data == 'SAFE')
+        safe_time = [t for t, m in probe.snapshot(mode) if m.data == 'SAFE'][-1]
         period = 1.0 / 250.0
         # one period plus the DDS hop of the probe's own two receptions
         assert safe_time - fault_time < period + 0.02, (fault_time, safe_time)
