@@ -16,11 +16,14 @@ import numpy as np
 
 from rip_controller.errors import GainError
 from rip_controller.gains import ControllerParams
-from rip_controller.reference import ReferenceGenerator, ReferenceParams
-from rip_controller.supervisor import Controller, Transition
+from rip_controller.reference import ReferenceParams, trajectory_table
+from rip_controller.supervisor import (EVENT_COLUMNS, EVENTS, STEP_EVENT_ROWS, Controller,
+                                       Transition, controller_step)
+from rip_sim.dynamics import rk4_kernel
+from rip_sim.jit import njit
 from rip_sim.params import PlantParams
 from rip_sim.plant import PlantSimulator
-from rip_sim.sensors import SensorParams
+from rip_sim.sensors import SensorParams, sample_kernel
 
 HANGING = (0.0, math.pi, 0.0, 0.0)
 
@@ -73,33 +76,77 @@ def synchronized(setup: ClosedLoopSetup) -> ClosedLoopSetup:
 
 
 def run_closed_loop(setup: ClosedLoopSetup) -> ClosedLoopRun:
-    """Simulate `setup`; its controller must run at the sensors' rate (see `synchronized`)."""
+    """Simulate `setup`; its controller must run at the sensors' rate (see `synchronized`).
+
+    The whole loop runs compiled (`run_ticks`): the sensor kernel, the controller's own
+    step (rip_controller.supervisor.controller_step) and the plant's RK4, with the reference,
+    the pushes and the angle noise tabulated beforehand (none depends on the state)."""
     if setup.controller.control_rate != setup.sensors.sample_rate:
         raise GainError(f'controller control_rate {setup.controller.control_rate:g} Hz differs '
                         f'from the loop\'s sample_rate {setup.sensors.sample_rate:g} Hz')
     plant = PlantSimulator(setup.plant, setup.sensors, setup.initial_state, setup.plant_dt)
     period = plant.period
     ticks = int(round(setup.duration / period))
-    reference = ReferenceGenerator(setup.reference)
     controller = Controller(setup.controller)
-    applied = None
+    times = np.arange(ticks) * period
+    references = trajectory_table(setup.reference, times)
+    pushes = np.zeros(ticks)
+    for push in setup.pushes:
+        pushes += np.where((push.start <= times) & (times < push.start + push.duration),
+                           push.torque, 0.0)
+    noise = plant.sensor.noise(ticks)
+    sensors = setup.sensors
     rows = np.full((ticks, len(SERIES_FIELDS)), np.nan)
+    events = np.zeros((LOOP_EVENT_ROWS, EVENT_COLUMNS))
+    x = np.array(plant.state)
+    applied = math.nan
+    k = 0
     start = time.perf_counter()
-    for k in range(ticks):
-        t = k * period
-        x = plant.state
-        measured = plant.measure()
-        ref = reference.sample(t)
-        out = controller.step(t, measured, ref, period, applied)
-        row = rows[k]
-        row[0], row[1], row[2], row[3], row[4] = t, x[0], x[1], x[2], x[3]
-        row[5], row[6], row[7] = ref[0], out.torque, out.mode.index
-        if out.law is not None:
-            law = out.law
-            row[8], row[9], row[10], row[11], row[12] = law.y, law.e1, law.e2, law.F_hat, law.G_hat
-        row[13], row[14] = out.weight_norms
-        applied = out.torque
-        plant.advance(applied, sum(p.at(t) for p in setup.pushes))
+    while k < ticks:
+        k, applied = run_ticks(k, ticks, period, rows, x, np.array(setup.plant.as_tuple()),
+                               plant.substeps, plant.period / plant.substeps,
+                               plant.sensor.state, plant.sensor.queue, noise,
+                               sensors.counts_per_rev, sensors.velocity_from_angles,
+                               plant.sensor.alpha, 1.0 / sensors.sample_period, references,
+                               pushes, applied, *controller.arrays(events))
+        controller.drain_events(events)
     wall = time.perf_counter() - start
     series = {name: rows[:, i] for i, name in enumerate(SERIES_FIELDS)}
     return ClosedLoopRun(setup, series, list(controller.transitions), wall)
+
+
+LOOP_EVENT_ROWS = 256   # events the compiled loop collects before handing them over
+
+
+@njit
+def run_ticks(k, ticks, period, rows, x, plant, substeps, h, sensor, queue, noise,
+              counts_per_rev, velocity_from_angles, alpha, inverse_period, references,
+              pushes, applied, gains, state, events, sent, commands, swing, online, weights,
+              gain, cost, model):
+    """Ticks k.. of the loop (the module docstring's timing) until `ticks` or until the
+    event array is nearly full; returns (next tick, the torque applied last)."""
+    state[EVENTS] = 0.0
+    P1, P2, P3, P4, P5, P6, P7 = plant[0], plant[1], plant[2], plant[3], plant[4], plant[5], plant[6]
+    while k < ticks and state[EVENTS] <= events.shape[0] - STEP_EVENT_ROWS:
+        t = k * period
+        m1, m2, m3, m4 = sample_kernel(sensor, queue, x[0], x[1], x[2], x[3], noise[k, 0],
+                                       noise[k, 1], counts_per_rev, velocity_from_angles,
+                                       alpha, inverse_period)
+        ref = references[k]
+        out = controller_step(gains, state, events, sent, commands, swing, online, weights,
+                              gain, cost, model, t, m1, m2, m3, m4, ref[0], ref[1], ref[2],
+                              period, applied)
+        row = rows[k]
+        row[0], row[1], row[2], row[3], row[4] = t, x[0], x[1], x[2], x[3]
+        row[5], row[6], row[7] = ref[0], out[0], out[1]
+        if out[2]:
+            row[8], row[9], row[10], row[11], row[12] = out[3], out[4], out[5], out[6], out[7]
+        row[13], row[14] = out[9], out[10]
+        applied = out[0]
+        q1, q2, w1, w2 = x[0], x[1], x[2], x[3]
+        for _ in range(substeps):
+            q1, q2, w1, w2 = rk4_kernel(P1, P2, P3, P4, P5, P6, P7, q1, q2, w1, w2, applied,
+                                        pushes[k], h)
+        x[0], x[1], x[2], x[3] = q1, q2, w1, w2
+        k += 1
+    return k, applied

@@ -59,8 +59,7 @@ from trajectory_msgs.msg import JointTrajectoryPoint
 
 from rip_controller.errors import GainError, RipControllerError
 from rip_controller.gains import BALANCE_LAWS, WEIGHT_INITS, ControllerParams
-from rip_controller.laws import warm_up
-from rip_controller.supervisor import Controller, Mode
+from rip_controller.supervisor import Controller, Mode, warm_up
 from rip_msgs import names
 from rip_msgs.convert import (ConversionError, joint_state_to_tuple, make_float, make_string,
                               reference_time_ns, reference_to_tuple)

@@ -23,6 +23,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
 
@@ -30,8 +31,10 @@ from rip_controller.gains import ControllerParams
 from rip_controller.kernels import adaptive_step
 from rip_controller import lqr
 from rip_controller.neural import fit_nominal_weights, fit_region, input_weights
-from rip_controller.tracking import filtered_error, tracking_errors, wrap_angle
-from rip_sim.dynamics import lumped_drift_and_gain
+from rip_controller.tracking import error_kernel, wrap_angle
+from rip_sim.dynamics import affine_kernel
+from rip_sim.jit import njit
+from rip_sim.params import PlantParams
 
 
 @dataclass
@@ -45,7 +48,8 @@ class LawOutput:
     raw_torque: float = math.nan   # N m, before saturation
 
 
-def _saturate(u: float, limit: float) -> float:
+@njit
+def saturate(u, limit):
     """Clamp to +-limit; a non-finite value passes through for the supervisor to catch."""
     return max(-limit, min(limit, u)) if math.isfinite(u) else u
 
@@ -60,12 +64,26 @@ class ExactModelLaw:
 
     def step(self, params: ControllerParams, state, reference, dt: float,
              adapt: bool = True) -> LawOutput:
-        e = tracking_errors(state, reference)
-        y = filtered_error(params.k1, params.k2, e)
-        q = (state[0], wrap_angle(state[1]), state[2], state[3])
-        f, g = lumped_drift_and_gain(params.model, q)
-        u = (params.k1 * e.de1 + params.k2 * e.de2 + reference[2] - f + params.k3 * y) / g
-        return LawOutput(_saturate(u, params.u_max), y, e.e1, e.e2, f, g, u)
+        p = params
+        return LawOutput(*exact_law(np.array(p.model.as_tuple()), p.k1, p.k2, p.k3, p.u_max,
+                                    *_numbers(state, reference)))
+
+
+def _numbers(state, reference) -> tuple[float, ...]:
+    return (float(state[0]), float(state[1]), float(state[2]), float(state[3]),
+            float(reference[0]), float(reference[1]), float(reference[2]))
+
+
+@njit
+def exact_law(model, k1, k2, k3, u_max, q1, q2, dq1, dq2, q_d, dq_d, ddq_d):
+    """ExactModelLaw.step: (u, y, e1, e2, F, G, u_raw)."""
+    e1, e2, de1, de2 = error_kernel(q1, q2, dq1, dq2, q_d, dq_d)
+    y = k1 * e1 + k2 * e2 + de1 + de2                                   # eq. (17)
+    f1, f2, g1, g2 = affine_kernel(model[0], model[1], model[2], model[3], model[4],
+                                   model[5], model[6], wrap_angle(q2), dq1, dq2)
+    f, g = f1 + f2, g1 + g2
+    u = (k1 * de1 + k2 * de2 + ddq_d - f + k3 * y) / g                   # eq. (20)
+    return saturate(u, u_max), y, e1, e2, f, g, u
 
 
 def lqr_design(params: ControllerParams) -> lqr.LqrDesign:
@@ -78,9 +96,14 @@ def lqr_design(params: ControllerParams) -> lqr.LqrDesign:
 def lqr_error(params: ControllerParams, state, reference) -> tuple[float, float, float, float]:
     """LQR error state (q1 - q_d, q2, q1' - q_d', q2'); the arm part is clipped to
     +-lqr_arm_error_max so that an arm far from its reference cannot saturate the catch."""
-    limit = params.lqr_arm_error_max
-    return (max(-limit, min(limit, state[0] - reference[0])), wrap_angle(state[1]),
-            state[2] - reference[1], state[3])
+    return lqr_error_kernel(params.lqr_arm_error_max, *_numbers(state, reference)[:6])
+
+
+@njit
+def lqr_error_kernel(arm_error_max, q1, q2, dq1, dq2, q_d, dq_d):
+    """`lqr_error` on plain numbers."""
+    return (max(-arm_error_max, min(arm_error_max, q1 - q_d)), wrap_angle(q2), dq1 - dq_d,
+            dq2)
 
 
 class LqrLaw:
@@ -102,13 +125,21 @@ class LqrLaw:
     def step(self, params: ControllerParams, state, reference, dt: float,
              adapt: bool = True) -> LawOutput:
         self.reset(params)   # a live change of the weights redesigns (microseconds)
-        e = tracking_errors(state, reference)
-        err = lqr_error(params, state, reference)
-        k = self.design.gain
-        u = self.design.arm_feedforward * reference[2] - float(
-            k[0] * err[0] + k[1] * err[1] + k[2] * err[2] + k[3] * err[3])
-        y = filtered_error(params.k1, params.k2, e)
-        return LawOutput(_saturate(u, params.u_max), y, e.e1, e.e2, math.nan, math.nan, u)
+        p = params
+        return LawOutput(*lqr_law(self.design.gain, self.design.arm_feedforward, p.k1, p.k2,
+                                  p.u_max, p.lqr_arm_error_max, *_numbers(state, reference)))
+
+
+@njit
+def lqr_law(gain, arm_feedforward, k1, k2, u_max, arm_error_max, q1, q2, dq1, dq2, q_d,
+            dq_d, ddq_d):
+    """LqrLaw.step: (u, y, e1, e2, NaN, NaN, u_raw)."""
+    e1, e2, de1, de2 = error_kernel(q1, q2, dq1, dq2, q_d, dq_d)
+    err = lqr_error_kernel(arm_error_max, q1, q2, dq1, dq2, q_d, dq_d)
+    u = arm_feedforward * ddq_d - (gain[0] * err[0] + gain[1] * err[1] + gain[2] * err[2]
+                                   + gain[3] * err[3])
+    y = k1 * e1 + k2 * e2 + de1 + de2
+    return saturate(u, u_max), y, e1, e2, math.nan, math.nan, u
 
 
 class AdaptiveNeuralLaw:
@@ -129,8 +160,8 @@ class AdaptiveNeuralLaw:
             m = params.hidden_neurons
             v_f, v_g = input_weights(m, params.nn_seed)
             if params.weight_init == 'nominal':
-                region = fit_region(params.fall_angle, params.catch_velocity)
-                w_f0, w_g0 = fit_nominal_weights(params.model, v_f, v_g, region)
+                w_f0, w_g0 = nominal_weights(params.model, m, params.nn_seed,
+                                             params.fall_angle, params.catch_velocity)
             else:
                 w_f0, w_g0 = np.zeros(m), np.zeros(m)
             self.v_f, self.v_g = v_f, v_g
@@ -138,10 +169,20 @@ class AdaptiveNeuralLaw:
             self._w0 = np.concatenate([w_f0, w_g0])
             self._m = m
             self._structure = structure
-        self._w = self._w0.copy()
-        self._x = np.ones(len(self._v))
-        self._phi = np.zeros(2 * self._m)
-        self.weight_norms = (float(np.linalg.norm(self.w_f)), float(np.linalg.norm(self.w_g)))
+            self._w = self._w0.copy()
+            self._x = np.ones(len(self._v))
+            self._phi = np.zeros(2 * self._m)
+        reset_weights(self._w, self._w0, self._x, self._phi)
+
+    @property
+    def arrays(self) -> tuple:
+        """(x, V, W, W0, phi): the law's state as the compiled step takes it."""
+        return self._x, self._v, self._w, self._w0, self._phi
+
+    @property
+    def weight_norms(self) -> tuple[float, float]:
+        """(|W_f|, |W_g|)."""
+        return weight_norm_pair(self._w, self._m)
 
     @property
     def w_f(self) -> np.ndarray:
@@ -165,17 +206,52 @@ class AdaptiveNeuralLaw:
              adapt: bool = True) -> LawOutput:
         """`adapt` false holds the weights this period (the caller knows the torque will
         not be applied as computed)."""
-        e = tracking_errors(state, reference)
-        x = self._x
-        x[0], x[1], x[2] = wrap_angle(state[1]), state[2], state[3]
         p = params
-        u, y, f_hat, g_hat, norm_f, norm_g, u_raw = adaptive_step(
-            x, self._v, self._w, self._w0, self._phi, self._m, p.k1, p.k2, p.k3, p.K_f, p.K_g,
-            p.k_wf, p.k_wg, p.G_min, p.eta, p.robust_width, p.u_max,
-            e.e1, e.e2, e.de1, e.de2, float(reference[2]), dt, adapt)
-        if math.isfinite(u):
-            self.weight_norms = (norm_f, norm_g)
-        return LawOutput(u, y, e.e1, e.e2, f_hat, g_hat, u_raw)
+        out = adaptive_law(*self.arrays, self._m, p.k1, p.k2, p.k3, p.K_f, p.K_g, p.k_wf,
+                           p.k_wg, p.G_min, p.eta, p.robust_width, p.u_max,
+                           *_numbers(state, reference), float(dt), bool(adapt))
+        return LawOutput(*out[:7])
+
+
+@lru_cache(maxsize=16)
+def nominal_weights(model: PlantParams, hidden: int, seed: int, fall_angle: float,
+                    catch_velocity: float) -> tuple[np.ndarray, np.ndarray]:
+    """W0 fitted to `model` (cached: every controller of a sweep shares its nominal model);
+    read-only arrays."""
+    v_f, v_g = input_weights(hidden, seed)
+    fitted = fit_nominal_weights(model, v_f, v_g, fit_region(fall_angle, catch_velocity))
+    for w in fitted:
+        w.flags.writeable = False
+    return fitted
+
+
+@njit
+def reset_weights(w, w0, x, phi):
+    w[:] = w0
+    x[:] = 1.0
+    phi[:] = 0.0
+
+
+@njit
+def weight_norm_pair(w, m):
+    sq_f = 0.0
+    sq_g = 0.0
+    for j in range(m):
+        sq_f += w[j] * w[j]
+        sq_g += w[m + j] * w[m + j]
+    return math.sqrt(sq_f), math.sqrt(sq_g)
+
+
+@njit
+def adaptive_law(x, v, w, w0, phi, m, k1, k2, k3, K_f, K_g, k_wf, k_wg, G_min, eta,
+                 robust_width, u_max, q1, q2, dq1, dq2, q_d, dq_d, ddq_d, dt, adapt):
+    """AdaptiveNeuralLaw.step: (u, y, e1, e2, F_hat, G_hat, u_raw, |W_f|, |W_g|)."""
+    e1, e2, de1, de2 = error_kernel(q1, q2, dq1, dq2, q_d, dq_d)
+    x[0], x[1], x[2] = wrap_angle(q2), dq1, dq2
+    u, y, f_hat, g_hat, norm_f, norm_g, u_raw = adaptive_step(
+        x, v, w, w0, phi, m, k1, k2, k3, K_f, K_g, k_wf, k_wg, G_min, eta, robust_width,
+        u_max, e1, e2, de1, de2, ddq_d, dt, adapt)
+    return u, y, e1, e2, f_hat, g_hat, u_raw, norm_f, norm_g
 
 
 def make_law(params: ControllerParams):
@@ -183,12 +259,3 @@ def make_law(params: ControllerParams):
         return AdaptiveNeuralLaw(params)
     return LqrLaw(params) if params.law == 'lqr' else ExactModelLaw()
 
-
-def warm_up(params: ControllerParams) -> None:
-    """Run one throwaway step of each compiled kernel (the adaptive step, the catch rollout)
-    so that they are loaded (or compiled, on a fresh install) before the first real sample
-    instead of stalling it by seconds."""
-    AdaptiveNeuralLaw(params).step(params, (0.0, 0.0, 0.0, 0.0), (0.0, 0.0, 0.0), 0.0)
-    LqrLaw(params).design.rollout(params.model, (0.0, 0.0, 0.0, 0.0), arm_error_max=1.0,
-                                  u_max=params.u_max, horizon=params.period,
-                                  fall_angle=params.fall_angle)

@@ -49,13 +49,12 @@ without inertia at hanging; the estimate must be able to get close to it).
 from __future__ import annotations
 
 import math
-from collections import deque
 
 import numpy as np
 
-from rip_sim.errors import ParameterError
+from rip_sim.jit import njit
 from rip_sim.params import PlantParams
-from rip_sim.regressor import NAMES, regressor
+from rip_sim.regressor import regressor_into
 
 STENCIL_S = 0.04         # H, half-width of the difference stencil [s]
 RESIDUAL_STD = 0.2       # sigma_r, assumed residual of one row [N m]
@@ -74,78 +73,201 @@ def triangle_weights(h: int) -> np.ndarray:
     return np.array([primitive(b) - primitive(a) for a, b in zip(edges[:-1], edges[1:])])
 
 
+# OnlineModel's counters as one array (the kernels below)
+APPLIED_RUN, STEPS, ANGLES, SENT, PENDING, ROWS = range(6)
+
+
 class OnlineModel:
     """Call `observe` with each step's received angles, then `record` with the torque sent
-    (and whether it is the torque applied); `estimate` is the current P_hat."""
+    (and whether it is the torque applied); `estimate` is the current P_hat.
+
+    The state is a handful of arrays (`arrays`, in the order the kernels take them) so
+    that the compiled controller step works on the very same numbers."""
 
     def __init__(self, nominal: PlantParams, period: float, delay_samples: int,
                  prior: float) -> None:
         self.nominal = nominal
-        self._p0 = np.array([getattr(nominal, n) for n in NAMES])
-        self._h = max(1, round(STENCIL_S / period))
-        self._span = self._h * period          # H [s]
-        self._delay = delay_samples
-        self._weights = triangle_weights(self._h)
-        self._stride = max(1, round(ROW_SPACING_S / period))
-        self._steps = 0
-        self._prior = np.diag((RESIDUAL_STD / (prior * self._p0)) ** 2)
+        p0 = np.array(nominal.as_tuple())
+        h = max(1, round(STENCIL_S / period))
+        self.span = h * period                   # H [s]
+        self.stride = max(1, round(ROW_SPACING_S / period))
+        self.counters = np.zeros(6)
+        self.angles = np.zeros((2 * h + 1, 2))   # the stencil's angles, oldest first
+        self.sent = np.zeros(2 * h + delay_samples + 1)   # the torques sent, oldest first
+        self.pending = np.zeros((SOLVE_EVERY, 6))
+        self.normal = np.zeros((7, 7))
+        self.rhs = np.zeros(7)
+        self.p_hat = p0.copy()
+        self.p0 = p0
+        self.prior = np.diag((RESIDUAL_STD / (prior * p0)) ** 2)
+        self.weights = triangle_weights(h)
+        self._estimate = (None, nominal)
         self.reset()
+
+    @property
+    def arrays(self) -> tuple:
+        return (self.counters, self.angles, self.sent, self.pending, self.normal, self.rhs,
+                self.p_hat, self.p0, self.prior, self.weights)
 
     def reset(self) -> None:
         """Forget every row: P_hat back to the nominal model."""
-        self._normal = np.zeros((7, 7))
-        self._rhs = np.zeros(7)
-        self._pending: list[tuple[float, ...]] = []
-        self.rows = 0
-        self.estimate = self.nominal
-        self.gap()
+        self.normal[:] = 0.0
+        self.rhs[:] = 0.0
+        self.p_hat[:] = self.p0
+        self.counters[:] = 0.0
 
     def gap(self) -> None:
         """The sample stream was interrupted: start the stencil afresh."""
-        self._angles: deque[tuple[float, float]] = deque(maxlen=2 * self._h + 1)
-        self._sent: deque[float] = deque(maxlen=2 * self._h + self._delay + 1)
-        self._applied_run = 0    # torques recorded since the last one not applied
+        model_gap(self.counters)
+
+    @property
+    def rows(self) -> int:
+        """Rows in the estimate so far."""
+        return int(self.counters[ROWS])
+
+    @property
+    def estimate(self) -> PlantParams:
+        """P_hat as plant parameters."""
+        key = tuple(self.p_hat)
+        if key != self._estimate[0]:
+            self._estimate = (key, PlantParams(*key))
+        return self._estimate[1]
 
     def observe(self, arm_angle: float, pendulum_angle: float) -> None:
         """The angles [rad] received this step (a non-finite one is a gap)."""
-        if math.isfinite(arm_angle) and math.isfinite(pendulum_angle):
-            self._angles.append((arm_angle, pendulum_angle))
-        else:
-            self.gap()
+        model_observe(self.counters, self.angles, float(arm_angle), float(pendulum_angle))
 
     def record(self, torque: float, applied: bool = True) -> None:
         """The torque [N m] sent this step; `applied` False when the plant is known not to
         apply what was sent."""
-        self._sent.append(torque)
-        self._applied_run = self._applied_run + 1 if applied else 0
-        self._steps += 1
-        if (self._steps % self._stride or len(self._angles) < self._angles.maxlen
-                or self._applied_run < self._sent.maxlen):
-            return
-        (a1, a2), (c1, c2), (b1, b2) = self._angles[0], self._angles[self._h], self._angles[-1]
-        span = self._span
-        tau = float(np.dot(self._weights, list(self._sent)[:2 * self._h]))
-        self._pending.append((c2, (b1 - a1) / (2 * span), (b2 - a2) / (2 * span),
-                              (b1 - 2 * c1 + a1) / span ** 2, (b2 - 2 * c2 + a2) / span ** 2,
-                              tau))
-        if len(self._pending) >= SOLVE_EVERY:
-            self._update()
-
-    def _update(self) -> None:
-        rows = np.array(self._pending)
-        self._pending.clear()
-        y = regressor(*rows[:, :5].T)                 # (n, 2, 7)
-        self._normal += np.einsum('nri,nrj->ij', y, y)
-        self._rhs += y[:, 0, :].T @ rows[:, 5]        # pendulum row: right-hand side 0
-        self.rows += len(rows)
-        p = np.linalg.solve(self._normal + self._prior, self._rhs + self._prior @ self._p0)
-        p = np.clip(p, self._p0 / BOUND, self._p0 * BOUND)
-        p[2] = min(p[2], math.sqrt(p[0] * p[3] / (1.0 + SINGULAR_MARGIN)))
-        try:
-            self.estimate = PlantParams(*(float(v) for v in p))
-        except ParameterError:
-            return
+        model_record(*self.arrays, self.span, self.stride, float(torque), bool(applied))
 
     def factors(self) -> tuple[float, ...]:
         """P_hat_i / P0_i [1]."""
-        return tuple(getattr(self.estimate, n) / p0 for n, p0 in zip(NAMES, self._p0))
+        return tuple(float(v) for v in self.p_hat / self.p0)
+
+
+@njit
+def model_gap(counters):
+    counters[ANGLES] = 0.0
+    counters[SENT] = 0.0
+    counters[APPLIED_RUN] = 0.0    # torques recorded since the last one not applied
+
+
+@njit
+def _push(buffer, count, value):
+    """Append to a history kept oldest first, dropping the oldest when full; new count."""
+    n = buffer.shape[0]
+    if count < n:
+        buffer[count] = value
+        return count + 1
+    for i in range(n - 1):
+        buffer[i] = buffer[i + 1]
+    buffer[n - 1] = value
+    return count
+
+
+@njit
+def model_observe(counters, angles, arm_angle, pendulum_angle):
+    """OnlineModel.observe on its arrays."""
+    if not (math.isfinite(arm_angle) and math.isfinite(pendulum_angle)):
+        model_gap(counters)
+        return
+    count = int(counters[ANGLES])
+    n = angles.shape[0]
+    if count < n:
+        angles[count, 0], angles[count, 1] = arm_angle, pendulum_angle
+        count += 1
+    else:
+        for i in range(n - 1):
+            angles[i, 0], angles[i, 1] = angles[i + 1, 0], angles[i + 1, 1]
+        angles[n - 1, 0], angles[n - 1, 1] = arm_angle, pendulum_angle
+    counters[ANGLES] = count
+
+
+@njit
+def model_record(counters, angles, sent, pending, normal, rhs, p_hat, p0, prior, weights,
+                 span, stride, torque, applied):
+    """OnlineModel.record on its arrays: a row when the stencil is complete and every
+    torque in it was applied, a solve every SOLVE_EVERY rows."""
+    counters[SENT] = _push(sent, int(counters[SENT]), torque)
+    counters[APPLIED_RUN] = counters[APPLIED_RUN] + 1.0 if applied else 0.0
+    counters[STEPS] += 1.0
+    if (int(counters[STEPS]) % stride or counters[ANGLES] < angles.shape[0]
+            or counters[APPLIED_RUN] < sent.shape[0]):
+        return
+    h = (angles.shape[0] - 1) // 2
+    a1, a2 = angles[0, 0], angles[0, 1]
+    c1, c2 = angles[h, 0], angles[h, 1]
+    b1, b2 = angles[2 * h, 0], angles[2 * h, 1]
+    tau = 0.0
+    for i in range(2 * h):
+        tau += weights[i] * sent[i]
+    row = pending[int(counters[PENDING])]
+    row[0], row[1], row[2] = c2, (b1 - a1) / (2 * span), (b2 - a2) / (2 * span)
+    row[3], row[4], row[5] = (b1 - 2 * c1 + a1) / span ** 2, (b2 - 2 * c2 + a2) / span ** 2, tau
+    counters[PENDING] += 1.0
+    if counters[PENDING] >= SOLVE_EVERY:
+        _update(counters, pending, normal, rhs, p_hat, p0, prior)
+
+
+@njit
+def _update(counters, pending, normal, rhs, p_hat, p0, prior):
+    y = np.zeros((2, 7))
+    for n in range(int(counters[PENDING])):
+        row = pending[n]
+        regressor_into(y, row[0], row[1], row[2], row[3], row[4])
+        for i in range(7):
+            for j in range(7):
+                normal[i, j] += y[0, i] * y[0, j] + y[1, i] * y[1, j]
+            rhs[i] += y[0, i] * row[5]              # pendulum row: right-hand side 0
+    counters[ROWS] += counters[PENDING]
+    counters[PENDING] = 0.0
+    target = rhs.copy()
+    for i in range(7):
+        for j in range(7):
+            target[i] += prior[i, j] * p0[j]
+    p = _solve_spd(normal + prior, target)
+    for i in range(7):
+        p[i] = min(max(p[i], p0[i] / BOUND), p0[i] * BOUND)
+    p[2] = min(p[2], math.sqrt(p[0] * p[3] / (1.0 + SINGULAR_MARGIN)))
+    if _plausible(p):
+        p_hat[:] = p
+
+
+@njit
+def _plausible(p):
+    """What PlantParams accepts: finite, P1..P5 > 0, P6, P7 >= 0, P1 P4 > P3^2."""
+    for i in range(7):
+        if not math.isfinite(p[i]) or p[i] < 0.0 or (i < 5 and p[i] == 0.0):
+            return False
+    return p[0] * p[3] > p[2] ** 2
+
+
+@njit
+def _solve_spd(a, b):
+    """x of a x = b for a symmetric positive definite a (Cholesky); NaN when it is not."""
+    n = b.shape[0]
+    low = np.zeros((n, n))
+    for j in range(n):
+        d = a[j, j]
+        for k in range(j):
+            d -= low[j, k] * low[j, k]
+        if not d > 0.0:
+            return np.full(n, np.nan)
+        low[j, j] = math.sqrt(d)
+        for i in range(j + 1, n):
+            v = a[i, j]
+            for k in range(j):
+                v -= low[i, k] * low[j, k]
+            low[i, j] = v / low[j, j]
+    x = b.copy()
+    for i in range(n):
+        for k in range(i):
+            x[i] -= low[i, k] * x[k]
+        x[i] /= low[i, i]
+    for i in range(n - 1, -1, -1):
+        for k in range(i + 1, n):
+            x[i] -= low[k, i] * x[k]
+        x[i] /= low[i, i]
+    return x

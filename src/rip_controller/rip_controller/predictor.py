@@ -15,40 +15,58 @@ returns the measurement unchanged. The prediction error is the model error over 
 from __future__ import annotations
 
 import math
-from collections import deque
+
+import numpy as np
 
 from rip_sim.dynamics import rk4_kernel
+from rip_sim.jit import njit
 from rip_sim.params import PlantParams
 
 MAX_PREDICTION_STEP = 0.002   # s, RK4 step of the prediction
 
 
 class StatePredictor:
-    """Keeps the last `delay_samples` commands and predicts over them."""
+    """Keeps the last `delay_samples` commands (`commands`, oldest first) and predicts over
+    them."""
 
     def __init__(self, delay_samples: int) -> None:
         self.delay_samples = delay_samples
+        self.commands = np.zeros(delay_samples)
         self.reset()
 
     def reset(self) -> None:
         """Forget the commands sent (zeros: what the plant's watchdog applies after a stall)."""
-        self._commands: deque[float] = deque([0.0] * self.delay_samples,
-                                             maxlen=max(1, self.delay_samples))
+        self.commands[:] = 0.0
 
     def record(self, torque: float) -> None:
         """The command sent this period [N m] (0 when none was)."""
-        if self.delay_samples:
-            self._commands.append(torque if math.isfinite(torque) else 0.0)
+        record_command(self.commands, torque)
 
     def predict(self, model: PlantParams, measured, period: float):
         """The state d periods after `measured` under the recorded commands."""
-        if not self.delay_samples or not period > 0.0:
-            return tuple(measured)
-        substeps = max(1, math.ceil(period / MAX_PREDICTION_STEP - 1e-9))
-        h = period / substeps
-        q1, q2, w1, w2 = (float(v) for v in measured)
-        for u in self._commands:
-            for _ in range(substeps):
-                q1, q2, w1, w2 = rk4_kernel(model.P1, model.P2, model.P3, model.P4, model.P5,
-                                            model.P6, model.P7, q1, q2, w1, w2, u, 0.0, h)
+        return predict_state(np.array(model.as_tuple()), self.commands, period,
+                             *(float(v) for v in measured))
+
+
+@njit
+def record_command(commands, torque):
+    """Shift the command history by one and append `torque` (non-finite: 0)."""
+    n = commands.shape[0]
+    if n:
+        for i in range(n - 1):
+            commands[i] = commands[i + 1]
+        commands[n - 1] = torque if math.isfinite(torque) else 0.0
+
+
+@njit
+def predict_state(model, commands, period, q1, q2, w1, w2):
+    """StatePredictor.predict with `model` = (P1, ..., P7)."""
+    if commands.shape[0] == 0 or not period > 0.0:
         return q1, q2, w1, w2
+    substeps = max(1, math.ceil(period / MAX_PREDICTION_STEP - 1e-9))
+    h = period / substeps
+    P1, P2, P3, P4, P5, P6, P7 = model[0], model[1], model[2], model[3], model[4], model[5], model[6]
+    for u in commands:
+        for _ in range(substeps):
+            q1, q2, w1, w2 = rk4_kernel(P1, P2, P3, P4, P5, P6, P7, q1, q2, w1, w2, u, 0.0, h)
+    return q1, q2, w1, w2

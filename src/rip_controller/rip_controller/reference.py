@@ -27,13 +27,17 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, replace
 
+import numpy as np
+
 from rip_controller.errors import TrajectoryError
+from rip_sim.jit import njit
 
 REFERENCE_TYPES = ('constant', 'sine', 'step', 'square')
 
 Sample = tuple[float, float, float]
 
 
+@njit
 def smoothstep5(x: float) -> tuple[float, float, float]:
     """Quintic 0 -> 1 ramp on [0, 1] and its derivatives with respect to x."""
     if x <= 0.0:
@@ -94,27 +98,49 @@ QUINTIC_PEAK_ACCELERATION = 10.0 / math.sqrt(3.0)   # peak of s'' for the unit q
 
 def evaluate(p: ReferenceParams, t: float) -> Sample:
     """(q_d, q_d', q_d'') of trajectory `p` at time t [s]."""
-    if p.type == 'constant':
-        return p.offset, 0.0, 0.0
-    w = p.frequency
-    if p.type == 'sine':
+    return trajectory_kernel(REFERENCE_TYPES.index(p.type), p.amplitude, p.frequency,
+                             p.offset, p.edge_time, float(t))
+
+
+def trajectory_table(p: ReferenceParams, times: np.ndarray) -> np.ndarray:
+    """`evaluate` at each of `times` [s]: (n, 3)."""
+    out = np.empty((len(times), 3))
+    _table(out, REFERENCE_TYPES.index(p.type), p.amplitude, p.frequency, p.offset,
+           p.edge_time, np.asarray(times, dtype=float))
+    return out
+
+
+@njit
+def _table(out, kind, amplitude, frequency, offset, edge_time, times):
+    for i in range(times.shape[0]):
+        out[i, 0], out[i, 1], out[i, 2] = trajectory_kernel(kind, amplitude, frequency,
+                                                            offset, edge_time, times[i])
+
+
+@njit
+def trajectory_kernel(kind, amplitude, frequency, offset, edge_time, t):
+    """`evaluate` on plain numbers; kind indexes REFERENCE_TYPES."""
+    if kind == 0:                                        # constant
+        return offset, 0.0, 0.0
+    w = frequency
+    if kind == 1:                                        # sine
         s, c = math.sin(w * t), math.cos(w * t)
-        return p.offset + p.amplitude * s, p.amplitude * w * c, -p.amplitude * w * w * s
+        return offset + amplitude * s, amplitude * w * c, -amplitude * w * w * s
     half = math.pi / w
-    tr = p.edge_time
-    if p.type == 'step':
+    tr = edge_time
+    if kind == 2:                                        # step
         r, dr, ddr = smoothstep5((t - half) / tr)
-        return p.offset + p.amplitude * r, p.amplitude * dr / tr, p.amplitude * ddr / (tr * tr)
+        return offset + amplitude * r, amplitude * dr / tr, amplitude * ddr / (tr * tr)
     # square: level +A on [0, half), -A on [half, 2 half); edges ramp over tr ending at the switch
     k = math.floor(t / half)
     local = t - k * half
     level = 1.0 if k % 2 == 0 else -1.0
     into_next = local - (half - tr)
     if into_next <= 0.0:
-        return p.offset + p.amplitude * level, 0.0, 0.0
+        return offset + amplitude * level, 0.0, 0.0
     r, dr, ddr = smoothstep5(into_next / tr)
-    a = p.amplitude * level
-    return p.offset + a * (1.0 - 2.0 * r), -2.0 * a * dr / tr, -2.0 * a * ddr / (tr * tr)
+    a = amplitude * level
+    return offset + a * (1.0 - 2.0 * r), -2.0 * a * dr / tr, -2.0 * a * ddr / (tr * tr)
 
 
 class ReferenceGenerator:

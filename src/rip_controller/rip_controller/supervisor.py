@@ -47,22 +47,35 @@ law that lost the pendulum once on this plant would lose it again: handing over 
 again only shakes the arm towards its limit.
 
 q2 is wrapped to (-pi, pi] for all angle tests. Torque in IDLE is exactly 0.
+
+Implementation: one step is `controller_step`, compiled (rip_sim.jit) and working on the
+state arrays of the parts (the law's weights, the swing-up's energy scale, the online
+model, the predictor's commands) and of the supervisor itself (`state`, indices below).
+`Controller` holds those arrays, turns the step's events into Transitions with their
+reasons, and handles what comes from outside (start, fault, reset, new parameters). The
+headless loop (rip_controller.closed_loop) runs the same step inside its own compiled loop.
 """
 
 from __future__ import annotations
 
 import math
-from collections import deque
+from collections import namedtuple
 from dataclasses import dataclass
 from enum import Enum
 
+import numpy as np
+
 from rip_controller.gains import ControllerParams
-from rip_controller.laws import LawOutput, LqrLaw, lqr_error, make_law
-from rip_controller.online_model import OnlineModel
-from rip_controller.predictor import StatePredictor
-from rip_controller.swingup import SwingUp
+from rip_controller.laws import (AdaptiveNeuralLaw, LawOutput, LqrLaw, adaptive_law,
+                                 exact_law, lqr_error_kernel, lqr_law, make_law,
+                                 reset_weights, weight_norm_pair)
+from rip_controller.lqr import cost_to_go, rollout_cost
+from rip_controller.online_model import OnlineModel, model_gap, model_observe, model_record
+from rip_controller.predictor import StatePredictor, predict_state, record_command
+from rip_controller.swingup import SwingUp, reset_swing_up, swing_up_torque
 from rip_controller.tracking import wrap_angle
 from rip_msgs.names import MODES
+from rip_sim.jit import njit
 
 DT_MAX_PERIODS = 2.0          # dt of one step is at most this many control periods
 STALL_PERIODS = 5.0           # a gap of more than this many periods is a stall
@@ -82,6 +95,50 @@ class Mode(str, Enum):
     @property
     def index(self) -> int:
         return MODES.index(self.value)
+
+
+MODE_LIST = tuple(Mode)
+IDLE, SWING_UP, BALANCE, SAFE = (m.index for m in MODE_LIST)
+LAW_CODES = {'adaptive': 0, 'exact': 1, 'lqr': 2}
+ADAPTIVE, EXACT, LQR = 0, 1, 2
+
+# The supervisor's state array: mode index, falls, braking (0/1), the time the arm became
+# slow while braking (NaN: not slow), the balance stage (NaN the LQR catch stage, -inf no
+# LQR stage, a time [s] the hand-over blend started at, +inf handed back to the LQR),
+# whether the last torque was applied (0/1), how many commands `sent` holds, the weight
+# norms, autostart (0/1), and how many events the step left in the event array.
+(MODE, FALLS, BRAKING, SLOW_SINCE, STAGE, ACTUATOR_OK, SENT_COUNT, NORM_F, NORM_G,
+ AUTOSTART, EVENTS) = range(11)
+
+# Events of a step, one row each: time, source mode, target mode, code, then the numbers
+# its reason needs (see `_reason`).
+(EVENT_NON_FINITE_STATE, EVENT_ARM_LIMIT, EVENT_AUTOSTART, EVENT_CAUGHT, EVENT_FELL,
+ EVENT_FELL_SAFE, EVENT_HANDED_BACK, EVENT_NON_FINITE_TORQUE) = range(1, 9)
+EVENT_COLUMNS = 14
+STEP_EVENT_ROWS = 8          # more than one step can raise (autostart + catch + ...)
+
+# The numbers of ControllerParams the step reads (plus what is derived from them).
+StepGains = namedtuple('StepGains', (
+    'k1', 'k2', 'k3', 'K_f', 'K_g', 'k_wf', 'k_wg', 'G_min', 'eta', 'robust_width',
+    'hidden_neurons', 'law', 'u_max', 'period', 'lqr_catch', 'lqr_arm_error_max',
+    'catch_steps', 'catch_level', 'catch_torque_fraction', 'handover_level',
+    'handover_time', 'handback_level', 'swing_gain', 'swing_energy_margin', 'swing_arm_kp',
+    'swing_arm_kd', 'swing_u_max', 'swing_apex_gain', 'catch_angle', 'catch_velocity',
+    'fall_angle', 'max_falls', 'arm_limit', 'brake_gain', 'online_model', 'lqr_period',
+    'arm_feedforward', 'om_span', 'om_stride'))
+
+
+def step_gains(p: ControllerParams, catch_law: LqrLaw, online: OnlineModel) -> StepGains:
+    design = catch_law.design
+    return StepGains(
+        p.k1, p.k2, p.k3, p.K_f, p.K_g, p.k_wf, p.k_wg, p.G_min, p.eta, p.robust_width,
+        p.hidden_neurons, LAW_CODES[p.law], p.u_max, p.period, p.lqr_catch,
+        p.lqr_arm_error_max, max(1, round(p.catch_horizon / design.period)), p.catch_level,
+        p.catch_torque_fraction, p.handover_level, p.handover_time, p.handback_level,
+        p.swing_gain, p.swing_energy_margin, p.swing_arm_kp, p.swing_arm_kd, p.swing_u_max,
+        p.swing_apex_gain, p.catch_angle, p.catch_velocity, p.fall_angle, p.max_falls,
+        p.arm_limit, p.brake_gain, p.online_model, design.period,
+        float(design.arm_feedforward), online.span, online.stride)
 
 
 @dataclass(frozen=True)
@@ -113,27 +170,68 @@ def _estimator_key(p: ControllerParams):
     return (p.model, p.control_rate, p.delay_samples, p.online_model_prior)
 
 
+_NO_WEIGHTS = (np.ones(4), np.zeros((4, 0)), np.zeros(0), np.zeros(0), np.zeros(0))
+
+
 class Controller:
     """Supervisor + swing-up + catch + balance law. Call `step` once per control period."""
 
     def __init__(self, params: ControllerParams | None = None, autostart: bool = True) -> None:
         self.params = params or ControllerParams()
-        self.autostart = autostart
-        self.mode = Mode.IDLE
         self.transitions: list[Transition] = []
+        self.state = np.zeros(11)
+        self.state[MODE] = IDLE
+        self.state[SLOW_SINCE] = math.nan
+        self.state[STAGE] = math.nan
+        self.state[ACTUATOR_OK] = 1.0
+        self.autostart = autostart
+        self.events = np.zeros((STEP_EVENT_ROWS, EVENT_COLUMNS))
         self.law = make_law(self.params)
         self.catch_law = LqrLaw(self.params)
         self.swing_up = SwingUp(self.params)
         self.predictor = StatePredictor(self.params.delay_samples)
         self.online_model = _online_model(self.params)
-        self.falls = 0
-        self._sent: deque[float] = deque(maxlen=self.params.delay_samples + 1)
-        self._braking = False
-        self._slow_since: float | None = None
-        # the balance stage: None the LQR catch stage, -inf no LQR stage, a time [s] the
-        # hand-over blend started at, +inf handed back to the LQR
-        self._handover_start: float | None = None
-        self._actuator_ok = True
+        self.sent = np.zeros(self.params.delay_samples + 1)
+        self._rebuilt()
+
+    # -- the state kept in `state`, by name ----------------------------------------------
+    @property
+    def mode(self) -> Mode:
+        return MODE_LIST[int(self.state[MODE])]
+
+    @property
+    def falls(self) -> int:
+        return int(self.state[FALLS])
+
+    @property
+    def autostart(self) -> bool:
+        return bool(self.state[AUTOSTART])
+
+    @autostart.setter
+    def autostart(self, value: bool) -> None:
+        self.state[AUTOSTART] = float(bool(value))
+
+    @property
+    def plant_model(self):
+        """The model of the swing-up and the catch test (see the module docstring)."""
+        return self.online_model.estimate if self.params.online_model else self.params.model
+
+    def _rebuilt(self) -> None:
+        """Refresh what the step takes from the parts after one of them was replaced."""
+        self.catch_law.reset(self.params)
+        self.gains = step_gains(self.params, self.catch_law, self.online_model)
+        self.model = np.array(self.params.model.as_tuple())
+        self.weights = (self.law.arrays if isinstance(self.law, AdaptiveNeuralLaw)
+                        else _NO_WEIGHTS)
+        self.state[NORM_F], self.state[NORM_G] = self.law.weight_norms
+
+    def arrays(self, events: np.ndarray | None = None) -> tuple:
+        """Everything `controller_step` works on, in its order (`events`: another event
+        array than the step's own)."""
+        return (self.gains, self.state, self.events if events is None else events,
+                self.sent, self.predictor.commands,
+                self.swing_up.state, self.online_model.arrays, self.weights,
+                self.catch_law.design.gain, self.catch_law.design.cost, self.model)
 
     def set_params(self, params: ControllerParams) -> None:
         """New parameters take effect at the next step; a new network structure or law
@@ -143,19 +241,19 @@ class Controller:
             self.online_model = _online_model(params)
         if params.delay_samples != self.params.delay_samples:
             self.predictor = StatePredictor(params.delay_samples)
-            self._sent = deque(maxlen=params.delay_samples + 1)
+            self.sent = np.zeros(params.delay_samples + 1)
+            self.state[SENT_COUNT] = 0.0
         self.params = params
         if rebuild:
             self.law = make_law(params)
+        self._rebuilt()
 
     def _go(self, t: float, target: Mode, reason: str, out: list[Transition]) -> None:
         if target is not self.mode:
-            self._record(Transition(t, self.mode, target, reason), out)
-            self.mode = target
-
-    def _record(self, tr: Transition, out: list[Transition]) -> None:
-        self.transitions.append(tr)
-        out.append(tr)
+            tr = Transition(t, self.mode, target, reason)
+            self.transitions.append(tr)
+            out.append(tr)
+            self.state[MODE] = target.index
 
     def start(self, t: float) -> list[Transition]:
         out: list[Transition] = []
@@ -168,7 +266,7 @@ class Controller:
         zero torque, or with `brake` the arm brake first."""
         out: list[Transition] = []
         if self.mode is not Mode.SAFE:
-            self._braking = brake
+            self.state[BRAKING] = float(brake)
         self._go(t, Mode.SAFE, reason, out)
         return out
 
@@ -179,143 +277,261 @@ class Controller:
         self.swing_up.reset(self.params)
         self.predictor.reset()
         self.online_model.reset()
-        self.falls = 0
-        self._braking = False
-        self._slow_since = None
+        self.state[FALLS] = 0.0
+        self.state[BRAKING] = 0.0
+        self.state[SLOW_SINCE] = math.nan
+        self.state[NORM_F], self.state[NORM_G] = self.law.weight_norms
         self._go(t, Mode.IDLE, reason, out)
         return out
-
-    @property
-    def plant_model(self):
-        """The model of the swing-up and the catch test (see the module docstring)."""
-        return self.online_model.estimate if self.params.online_model else self.params.model
-
-    def _safety(self, t: float, measured, out: list[Transition]) -> None:
-        p = self.params
-        if self.mode is Mode.SAFE:
-            return
-        if not all(math.isfinite(v) for v in measured):
-            self._braking = False
-            self._go(t, Mode.SAFE, f'non-finite state {tuple(measured)}', out)
-        elif abs(measured[0]) > p.arm_limit:
-            self._braking = True
-            self._go(t, Mode.SAFE, f'arm angle {measured[0]:.3f} rad beyond arm_limit '
-                                   f'{p.arm_limit:.3f} rad', out)
-
-    def _check_actuator(self, applied_torque: float | None) -> None:
-        """Compare the torque reported for the last period with the commands sent lately
-        (which of the last delay_samples + 1 it is depends on where the delay sits)."""
-        if applied_torque is None or not math.isfinite(applied_torque) or not self._sent:
-            return
-        tolerance = APPLIED_TOLERANCE * self.params.u_max
-        self._actuator_ok = any(abs(applied_torque - sent) <= tolerance for sent in self._sent)
-
-    def _supervise(self, t: float, state, reference, out: list[Transition]) -> None:
-        p = self.params
-        q2 = wrap_angle(state[1])
-        if self.mode is Mode.SWING_UP and abs(q2) < p.catch_angle and abs(state[3]) < p.catch_velocity:
-            cost = self.catch_law.design.rollout(
-                self.plant_model, lqr_error(p, state, reference),
-                arm_error_max=p.lqr_arm_error_max,
-                u_max=p.catch_torque_fraction * p.u_max, horizon=p.catch_horizon,
-                fall_angle=p.fall_angle)
-            if cost < p.catch_level:
-                self.law.reset(p)
-                self._handover_start = None if (p.lqr_catch and p.law != 'lqr') else -math.inf
-                model = ''
-                if p.online_model:
-                    model = ', plant model P/P0 ' + ' '.join(
-                        f'{f:.2f}' for f in self.online_model.factors())
-                self._go(t, Mode.BALANCE, f'caught: |q2|={abs(q2):.3f} rad, |dq2|='
-                                          f'{abs(state[3]):.2f} rad/s, LQR rollout ends at cost '
-                                          f'{cost:.3g} < catch_level {p.catch_level:g}{model}',
-                         out)
-        elif self.mode is Mode.BALANCE and abs(q2) > p.fall_angle:
-            self.falls += 1
-            reason = f'fell: |q2|={abs(q2):.3f} > fall_angle {p.fall_angle} rad'
-            if p.max_falls and self.falls >= p.max_falls:
-                self._braking = True
-                self._go(t, Mode.SAFE, f'{reason}, fall {self.falls} of max_falls '
-                                       f'{p.max_falls}', out)
-            else:
-                self.swing_up.reset(p)
-                self._go(t, Mode.SWING_UP, f'{reason} (fall {self.falls})', out)
-
-    def _balance(self, t: float, state, reference, dt: float,
-                 out: list[Transition]) -> LawOutput:
-        p = self.params
-        if self._handover_start == math.inf:     # handed back: the LQR until the next catch
-            return self.catch_law.step(p, state, reference, dt)
-        if self._handover_start is None:
-            catch = self.catch_law.step(p, state, reference, dt)
-            err = lqr_error(p, state, reference)
-            if self.catch_law.design.value(err) < p.handover_level:
-                self._handover_start = t
-            else:
-                return catch
-        blend = 1.0 if p.handover_time <= 0.0 else (t - self._handover_start) / p.handover_time
-        if blend >= 1.0:
-            if p.lqr_catch and p.law != 'lqr' and p.handback_level > 0.0:
-                cost = self.catch_law.design.value(lqr_error(p, state, reference))
-                if cost > p.handback_level:
-                    self._handover_start = math.inf
-                    self._record(Transition(t, Mode.BALANCE, Mode.BALANCE,
-                                            f'handed back to the LQR: cost {cost:.3g} > '
-                                            f'handback_level {p.handback_level:g} under law '
-                                            f'{p.law}'), out)
-                    return self.catch_law.step(p, state, reference, dt)
-            return self.law.step(p, state, reference, dt, self._actuator_ok)
-        catch = self.catch_law.step(p, state, reference, dt)
-        law = self.law.step(p, state, reference, dt, False)
-        u = (1.0 - blend) * catch.torque + blend * law.torque
-        return LawOutput(u, law.y, law.e1, law.e2, law.F_hat, law.G_hat, u)
 
     def step(self, t: float, measured, reference, dt: float,
              applied_torque: float | None = None) -> ControlOutput:
         """Torque [N m] for the measured state (q1, q2, dq1, dq2) and the reference
         (q_d, q_d', q_d''); `applied_torque` is the torque the plant or driver reports as
         applied over the last period (None when unknown)."""
-        p = self.params
-        out: list[Transition] = []
-        period = p.period
-        if dt > STALL_PERIODS * period:
-            self.predictor.reset()
-            self._sent.clear()
-        if abs(dt - period) > UNIFORM_TOLERANCE * period:
-            self.online_model.gap()
-        dt = min(max(dt, 0.0), DT_MAX_PERIODS * period)
-        self._check_actuator(applied_torque)
-        self.online_model.observe(measured[0], measured[1])
-        self._safety(t, measured, out)
-        state = (self.predictor.predict(p.model, measured, period)
-                 if self.mode is not Mode.SAFE else tuple(measured))
-        if self.mode is Mode.IDLE and self.autostart:
-            self._go(t, Mode.SWING_UP, 'autostart', out)
-        if self.mode in (Mode.SWING_UP, Mode.BALANCE):
-            self._supervise(t, state, reference, out)
+        self.state[EVENTS] = 0.0
+        out = controller_step(*self.arrays(), float(t), float(measured[0]),
+                              float(measured[1]), float(measured[2]), float(measured[3]),
+                              float(reference[0]), float(reference[1]), float(reference[2]),
+                              float(dt), math.nan if applied_torque is None
+                              else float(applied_torque))
+        transitions = self.drain_events()
+        torque, mode, has_law = out[0], MODE_LIST[out[1]], out[2]
+        law = LawOutput(torque, *out[3:9]) if has_law else None
+        return ControlOutput(torque, mode, law, (out[9], out[10]), transitions)
 
-        law_out = None
+    def drain_events(self, events: np.ndarray | None = None) -> list[Transition]:
+        """The Transitions of the events a step (or the headless loop) left in `events`
+        (default: this controller's own), appended to `transitions`; empties the array."""
+        events = self.events if events is None else events
+        count = int(self.state[EVENTS])
+        out = [Transition(float(row[0]), MODE_LIST[int(row[1])], MODE_LIST[int(row[2])],
+                          self._reason(row)) for row in events[:count]]
+        self.state[EVENTS] = 0.0
+        self.transitions.extend(out)
+        return out
+
+    def _reason(self, row: np.ndarray) -> str:
+        p = self.params
+        code, v = int(row[3]), row[4:]
+        if code == EVENT_NON_FINITE_STATE:
+            return f'non-finite state {tuple(float(x) for x in v[:4])}'
+        if code == EVENT_ARM_LIMIT:
+            return f'arm angle {v[0]:.3f} rad beyond arm_limit {p.arm_limit:.3f} rad'
+        if code == EVENT_AUTOSTART:
+            return 'autostart'
+        if code == EVENT_CAUGHT:
+            model = (', plant model P/P0 ' + ' '.join(f'{f:.2f}' for f in v[3:10])
+                     if p.online_model else '')
+            return (f'caught: |q2|={v[0]:.3f} rad, |dq2|={v[1]:.2f} rad/s, LQR rollout ends '
+                    f'at cost {v[2]:.3g} < catch_level {p.catch_level:g}{model}')
+        if code in (EVENT_FELL, EVENT_FELL_SAFE):
+            reason = f'fell: |q2|={v[0]:.3f} > fall_angle {p.fall_angle} rad'
+            if code == EVENT_FELL_SAFE:
+                return f'{reason}, fall {int(v[1])} of max_falls {p.max_falls}'
+            return f'{reason} (fall {int(v[1])})'
+        if code == EVENT_HANDED_BACK:
+            return (f'handed back to the LQR: cost {v[0]:.3g} > handback_level '
+                    f'{p.handback_level:g} under law {p.law}')
+        return f'non-finite torque {float(v[0])!r} in {MODE_LIST[int(v[1])].value}'
+
+
+def warm_up(params: ControllerParams) -> None:
+    """One throwaway step, so that the compiled step is loaded (or compiled, on a fresh
+    install) before the first real sample instead of stalling it by seconds."""
+    Controller(params).step(0.0, (0.0, 0.1, 0.0, 0.0), (0.0, 0.0, 0.0), params.period)
+
+
+# -- the compiled step ---------------------------------------------------------------------
+@njit(inline=True)
+def _event(state, events, t, target, code, v0=0.0, v1=0.0, v2=0.0, v3=0.0):
+    """Record a transition to `target` (even to the same mode: the hand-back); returns the
+    row for further numbers."""
+    row = events[int(state[EVENTS])]
+    row[0], row[1], row[2], row[3] = t, state[MODE], target, code
+    row[4], row[5], row[6], row[7] = v0, v1, v2, v3
+    state[EVENTS] += 1.0
+    state[MODE] = target
+    return row
+
+
+@njit(inline=True)
+def _go(state, events, t, target, code, v0=0.0, v1=0.0, v2=0.0, v3=0.0):
+    if target != state[MODE]:
+        _event(state, events, t, target, code, v0, v1, v2, v3)
+
+
+@njit(inline=True)
+def _law(g, state, weights, gain, model, law, q1, q2, dq1, dq2, q_d, dq_d, ddq_d, dt, adapt):
+    """One step of the balance law `law`: (u, y, e1, e2, F, G, u_raw)."""
+    if law == ADAPTIVE:
+        x, v, w, w0, phi = weights
+        u, y, e1, e2, f, gg, raw, norm_f, norm_g = adaptive_law(
+            x, v, w, w0, phi, g.hidden_neurons, g.k1, g.k2, g.k3, g.K_f, g.K_g, g.k_wf,
+            g.k_wg, g.G_min, g.eta, g.robust_width, g.u_max, q1, q2, dq1, dq2, q_d, dq_d,
+            ddq_d, dt, adapt)
+        if math.isfinite(u):
+            state[NORM_F], state[NORM_G] = norm_f, norm_g
+        return u, y, e1, e2, f, gg, raw
+    if law == EXACT:
+        return exact_law(model, g.k1, g.k2, g.k3, g.u_max, q1, q2, dq1, dq2, q_d, dq_d, ddq_d)
+    return _lqr(g, gain, q1, q2, dq1, dq2, q_d, dq_d, ddq_d)
+
+
+@njit(inline=True)
+def _lqr(g, gain, q1, q2, dq1, dq2, q_d, dq_d, ddq_d):
+    return lqr_law(gain, g.arm_feedforward, g.k1, g.k2, g.u_max, g.lqr_arm_error_max, q1, q2,
+                   dq1, dq2, q_d, dq_d, ddq_d)
+
+
+@njit(inline=True)
+def _lqr_value(g, cost, q1, q2, dq1, dq2, q_d, dq_d):
+    """lqr.value of the LQR error of this state [s], the arm position left out."""
+    err = lqr_error_kernel(g.lqr_arm_error_max, q1, q2, dq1, dq2, q_d, dq_d)
+    return cost_to_go(cost, g.lqr_period, 0.0, err[1], err[2], err[3])
+
+
+@njit(inline=True)
+def _balance(g, state, events, weights, gain, cost, model, t, q1, q2, dq1, dq2, q_d, dq_d,
+             ddq_d, dt):
+    """The balance stage: the LQR catch, the blend, the law, the hand-back."""
+    if state[STAGE] == math.inf:     # handed back: the LQR until the next catch
+        return _lqr(g, gain, q1, q2, dq1, dq2, q_d, dq_d, ddq_d)
+    if math.isnan(state[STAGE]):
+        catch = _lqr(g, gain, q1, q2, dq1, dq2, q_d, dq_d, ddq_d)
+        if _lqr_value(g, cost, q1, q2, dq1, dq2, q_d, dq_d) < g.handover_level:
+            state[STAGE] = t
+        else:
+            return catch
+    blend = 1.0 if g.handover_time <= 0.0 else (t - state[STAGE]) / g.handover_time
+    if blend >= 1.0:
+        if g.lqr_catch and g.law != LQR and g.handback_level > 0.0:
+            value = _lqr_value(g, cost, q1, q2, dq1, dq2, q_d, dq_d)
+            if value > g.handback_level:
+                state[STAGE] = math.inf
+                _event(state, events, t, BALANCE, EVENT_HANDED_BACK, value)
+                return _lqr(g, gain, q1, q2, dq1, dq2, q_d, dq_d, ddq_d)
+        return _law(g, state, weights, gain, model, g.law, q1, q2, dq1, dq2, q_d, dq_d,
+                    ddq_d, dt, state[ACTUATOR_OK] != 0.0)
+    catch = _lqr(g, gain, q1, q2, dq1, dq2, q_d, dq_d, ddq_d)
+    law = _law(g, state, weights, gain, model, g.law, q1, q2, dq1, dq2, q_d, dq_d, ddq_d, dt,
+               False)
+    u = (1.0 - blend) * catch[0] + blend * law[0]
+    return u, law[1], law[2], law[3], law[4], law[5], u
+
+
+@njit(inline=True)
+def _supervise(g, state, events, swing, online, weights, gain, cost, model, t, q1, q2, dq1,
+               dq2, q_d, dq_d):
+    """The catch test in SWING_UP, the fall test in BALANCE."""
+    wrapped = wrap_angle(q2)
+    mode = state[MODE]
+    p_hat = online[6]
+    if mode == SWING_UP and abs(wrapped) < g.catch_angle and abs(dq2) < g.catch_velocity:
+        m = p_hat if g.online_model else model
+        e = lqr_error_kernel(g.lqr_arm_error_max, q1, q2, dq1, dq2, q_d, dq_d)
+        value = rollout_cost(m[0], m[1], m[2], m[3], m[4], m[5], m[6], gain, cost,
+                             g.lqr_arm_error_max, g.catch_torque_fraction * g.u_max,
+                             g.lqr_period, g.catch_steps, g.fall_angle, e[0], e[1], e[2], e[3])
+        if value < g.catch_level:
+            if g.law == ADAPTIVE:
+                x, v, w, w0, phi = weights
+                reset_weights(w, w0, x, phi)
+                state[NORM_F], state[NORM_G] = weight_norm_pair(w, g.hidden_neurons)
+            state[STAGE] = math.nan if (g.lqr_catch and g.law != LQR) else -math.inf
+            row = _event(state, events, t, BALANCE, EVENT_CAUGHT, abs(wrapped), abs(dq2),
+                         value)
+            p0 = online[7]
+            for i in range(7):
+                row[7 + i] = p_hat[i] / p0[i]
+    elif mode == BALANCE and abs(wrapped) > g.fall_angle:
+        state[FALLS] += 1.0
+        if g.max_falls and state[FALLS] >= g.max_falls:
+            state[BRAKING] = 1.0
+            _event(state, events, t, SAFE, EVENT_FELL_SAFE, abs(wrapped), state[FALLS])
+        else:
+            reset_swing_up(swing)
+            _event(state, events, t, SWING_UP, EVENT_FELL, abs(wrapped), state[FALLS])
+
+
+@njit
+def controller_step(g, state, events, sent, commands, swing, online, weights, gain, cost,
+                    model, t, m1, m2, m3, m4, q_d, dq_d, ddq_d, dt, applied):
+    """Controller.step on its arrays (see `Controller.arrays`); `applied` NaN when unknown.
+    Returns (torque, mode index, has law output, y, e1, e2, F_hat, G_hat, u_raw, |W_f|,
+    |W_g|)."""
+    counters, angles, om_sent, pending, normal, rhs, p_hat, p0, prior, tri = online
+    period = g.period
+    if dt > STALL_PERIODS * period:
+        commands[:] = 0.0
+        state[SENT_COUNT] = 0.0
+    if abs(dt - period) > UNIFORM_TOLERANCE * period:
+        model_gap(counters)
+    dt = min(max(dt, 0.0), DT_MAX_PERIODS * period)
+    sent_count = int(state[SENT_COUNT])
+    if math.isfinite(applied) and sent_count:     # the actuator check
+        ok = 0.0
+        for i in range(sent_count):
+            if abs(applied - sent[i]) <= APPLIED_TOLERANCE * g.u_max:
+                ok = 1.0
+        state[ACTUATOR_OK] = ok
+    model_observe(counters, angles, m1, m2)
+    if state[MODE] != SAFE:                       # safety
+        if not (math.isfinite(m1) and math.isfinite(m2) and math.isfinite(m3)
+                and math.isfinite(m4)):
+            state[BRAKING] = 0.0
+            _go(state, events, t, SAFE, EVENT_NON_FINITE_STATE, m1, m2, m3, m4)
+        elif abs(m1) > g.arm_limit:
+            state[BRAKING] = 1.0
+            _go(state, events, t, SAFE, EVENT_ARM_LIMIT, m1)
+    if state[MODE] != SAFE:
+        q1, q2, dq1, dq2 = predict_state(model, commands, period, m1, m2, m3, m4)
+    else:
+        q1, q2, dq1, dq2 = m1, m2, m3, m4
+    if state[MODE] == IDLE and state[AUTOSTART] != 0.0:
+        _go(state, events, t, SWING_UP, EVENT_AUTOSTART)
+    if state[MODE] == SWING_UP or state[MODE] == BALANCE:
+        _supervise(g, state, events, swing, online, weights, gain, cost, model, t, q1, q2,
+                   dq1, dq2, q_d, dq_d)
+
+    has_law = False
+    law = (0.0, math.nan, math.nan, math.nan, math.nan, math.nan, math.nan)
+    torque = 0.0
+    mode = state[MODE]
+    if mode == SWING_UP:
+        m = p_hat if g.online_model else model
+        torque = swing_up_torque(swing, m, g.swing_apex_gain, g.swing_energy_margin,
+                                 g.swing_gain, g.swing_arm_kp, g.swing_arm_kd, g.swing_u_max,
+                                 q1, q2, dq1, dq2)
+    elif mode == BALANCE:
+        law = _balance(g, state, events, weights, gain, cost, model, t, q1, q2, dq1, dq2,
+                       q_d, dq_d, ddq_d, dt)
+        has_law = True
+        torque = law[0]
+    elif mode == SAFE and state[BRAKING] != 0.0:
+        if abs(m3) > BRAKE_RELEASE_SPEED:
+            state[SLOW_SINCE] = math.nan
+        elif math.isnan(state[SLOW_SINCE]):
+            state[SLOW_SINCE] = t
+        if not math.isnan(state[SLOW_SINCE]) and t - state[SLOW_SINCE] >= BRAKE_RELEASE_HOLD:
+            state[BRAKING] = 0.0
+            state[SLOW_SINCE] = math.nan
+        else:
+            torque = max(-g.swing_u_max, min(g.swing_u_max, -g.brake_gain * m3))
+    if not math.isfinite(torque):
+        state[BRAKING] = 0.0
+        _go(state, events, t, SAFE, EVENT_NON_FINITE_TORQUE, torque, state[MODE])
         torque = 0.0
-        if self.mode is Mode.SWING_UP:
-            torque = self.swing_up.torque(p, state, self.plant_model)
-        elif self.mode is Mode.BALANCE:
-            law_out = self._balance(t, state, reference, dt, out)
-            torque = law_out.torque
-        elif self.mode is Mode.SAFE and self._braking:
-            if abs(measured[2]) > BRAKE_RELEASE_SPEED:
-                self._slow_since = None
-            elif self._slow_since is None:
-                self._slow_since = t
-            if self._slow_since is not None and t - self._slow_since >= BRAKE_RELEASE_HOLD:
-                self._braking = False
-                self._slow_since = None
-            else:
-                torque = max(-p.swing_u_max, min(p.swing_u_max, -p.brake_gain * measured[2]))
-        if not math.isfinite(torque):
-            self._braking = False
-            self._go(t, Mode.SAFE, f'non-finite torque {torque!r} in {self.mode.value}', out)
-            torque = 0.0
-        self.predictor.record(torque)
-        self._sent.append(torque)
-        self.online_model.record(torque, self._actuator_ok)
-        return ControlOutput(torque, self.mode, law_out, self.law.weight_norms, out)
+    record_command(commands, torque)
+    n = sent.shape[0]
+    if sent_count < n:
+        sent[sent_count] = torque
+        state[SENT_COUNT] = sent_count + 1
+    else:
+        for i in range(n - 1):
+            sent[i] = sent[i + 1]
+        sent[n - 1] = torque
+    model_record(counters, angles, om_sent, pending, normal, rhs, p_hat, p0, prior, tri,
+                 g.om_span, g.om_stride, torque, state[ACTUATOR_OK] != 0.0)
+    return (torque, int(state[MODE]), has_law, law[1], law[2], law[3], law[4], law[5],
+            law[6], state[NORM_F], state[NORM_G])

@@ -41,9 +41,12 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
+
 from rip_controller.gains import ControllerParams
 from rip_controller.tracking import wrap_angle
-from rip_sim.dynamics import affine_terms
+from rip_sim.dynamics import affine_kernel
+from rip_sim.jit import njit
 from rip_sim.params import PlantParams
 
 # A pendulum slower than RESTING_SPEED [rad/s] with normalised energy below RESTING_ENERGY
@@ -59,19 +62,30 @@ OMEGA_SQ_RANGE = (0.3, 3.0)   # an apex's w^2 counts within these factors of the
 OFFSET_RANGE = (-0.5, 1.0)    # bounds of the learnt energy-target correction [1]
 
 
+# SwingUp's state as one array (`swing_up_torque`)
+OMEGA_FACTOR, BOTTOM_SPEED, LAST_SPEED, TARGET_OFFSET, LAST_ANGLE = range(5)
+
+
 class SwingUp:
     """The swing-up law with its apex-corrected energy scale. `reset` restores the nominal
     scale; call `torque` once per control period."""
 
     def __init__(self, params: ControllerParams) -> None:
+        self.state = np.zeros(5)
         self.reset(params)
 
     def reset(self, params: ControllerParams) -> None:
-        self.omega_factor = 1.0    # [1], w_hat^2 / (P5 / P4) of the model in use
-        self._bottom_speed = 0.0
-        self._last_speed = 0.0
-        self.target_offset = 0.0   # [1], learnt correction of the energy target
-        self._last_angle = math.pi
+        reset_swing_up(self.state)
+
+    @property
+    def omega_factor(self) -> float:
+        """w_hat^2 / (P5 / P4) of the model in use [1]."""
+        return float(self.state[OMEGA_FACTOR])
+
+    @property
+    def target_offset(self) -> float:
+        """The learnt correction of the energy target [1]."""
+        return float(self.state[TARGET_OFFSET])
 
     def omega_sq(self, model: PlantParams) -> float:
         """w_hat^2 [rad^2/s^2] for `model`."""
@@ -80,47 +94,71 @@ class SwingUp:
     def energy(self, model: PlantParams, pendulum_angle: float,
                pendulum_velocity: float) -> float:
         """Normalised pendulum energy e [1] with the current w_hat."""
-        return (pendulum_velocity ** 2 / (2.0 * self.omega_sq(model))
-                + math.cos(pendulum_angle) - 1.0)
-
-    def _observe(self, params: ControllerParams, model: PlantParams, q2: float,
-                 dq2: float) -> None:
-        speed = abs(dq2)
-        wrapped = wrap_angle(q2)
-        gain = params.swing_apex_gain
-        if (self._last_angle * wrapped < 0.0 and abs(wrapped) < 0.5 * math.pi
-                and abs(self._last_angle) < 0.5 * math.pi):   # went over the top uncaught
-            self.target_offset -= gain * self.energy(model, 0.0, dq2)
-            self.target_offset = max(OFFSET_RANGE[0], self.target_offset)
-        self._last_angle = wrapped
-        if self._last_speed * dq2 < 0.0 and self._bottom_speed > MIN_SWING_SPEED:   # an apex
-            if abs(wrapped) < 0.5 * math.pi:   # short of the top by 1 - cos(apex)
-                self.target_offset = min(OFFSET_RANGE[1], self.target_offset
-                                         + gain * (1.0 - math.cos(q2)))
-            height = 1.0 + math.cos(q2)
-            if height >= MIN_APEX_HEIGHT:
-                observed = self._bottom_speed ** 2 / (2.0 * height) / (model.P5 / model.P4)
-                if OMEGA_SQ_RANGE[0] <= observed <= OMEGA_SQ_RANGE[1]:
-                    self.omega_factor += gain * (observed - self.omega_factor)
-            self._bottom_speed = 0.0
-        else:
-            self._bottom_speed = max(self._bottom_speed, speed)
-        if dq2 != 0.0:
-            self._last_speed = dq2
+        return _energy(self.state, model.P4, model.P5, pendulum_angle, pendulum_velocity)
 
     def torque(self, params: ControllerParams, state, model: PlantParams | None = None) -> float:
         """Arm torque [N m] of the energy swing-up for the state (q1, q2, dq1, dq2), with
         `model` (default params.model) for the plant."""
-        if model is None:
-            model = params.model
-        q1, q2, dq1, dq2 = state
-        self._observe(params, model, q2, dq2)
-        energy = self.energy(model, q2, dq2)
-        if abs(dq2) < RESTING_SPEED and abs(dq1) < RESTING_SPEED and energy < RESTING_ENERGY:
-            return 0.5 * params.swing_u_max
-        target = params.swing_energy_margin / model.P5 + self.target_offset
-        arm_accel = (params.swing_gain * model.P5 * (energy - target) * dq2 * math.cos(q2)
-                     - params.swing_arm_kp * q1 - params.swing_arm_kd * dq1)
-        f1, _, g1, _ = affine_terms(model, state)
-        u = (arm_accel - f1) / g1
-        return max(-params.swing_u_max, min(params.swing_u_max, u))
+        model = params.model if model is None else model
+        p = params
+        return swing_up_torque(self.state, np.array(model.as_tuple()), p.swing_apex_gain,
+                               p.swing_energy_margin, p.swing_gain, p.swing_arm_kp,
+                               p.swing_arm_kd, p.swing_u_max, *(float(v) for v in state))
+
+
+@njit
+def reset_swing_up(swing):
+    swing[OMEGA_FACTOR] = 1.0
+    swing[BOTTOM_SPEED] = 0.0
+    swing[LAST_SPEED] = 0.0
+    swing[TARGET_OFFSET] = 0.0
+    swing[LAST_ANGLE] = math.pi
+
+
+@njit
+def _energy(swing, P4, P5, q2, dq2):
+    return dq2 ** 2 / (2.0 * (swing[OMEGA_FACTOR] * P5 / P4)) + math.cos(q2) - 1.0
+
+
+@njit
+def _observe(swing, P4, P5, gain, q2, dq2):
+    """The apex and over-the-top corrections of the module docstring."""
+    speed = abs(dq2)
+    wrapped = wrap_angle(q2)
+    last_angle = swing[LAST_ANGLE]
+    if (last_angle * wrapped < 0.0 and abs(wrapped) < 0.5 * math.pi
+            and abs(last_angle) < 0.5 * math.pi):   # went over the top uncaught
+        swing[TARGET_OFFSET] = max(OFFSET_RANGE[0], swing[TARGET_OFFSET]
+                                   - gain * _energy(swing, P4, P5, 0.0, dq2))
+    swing[LAST_ANGLE] = wrapped
+    if swing[LAST_SPEED] * dq2 < 0.0 and swing[BOTTOM_SPEED] > MIN_SWING_SPEED:   # an apex
+        if abs(wrapped) < 0.5 * math.pi:   # short of the top by 1 - cos(apex)
+            swing[TARGET_OFFSET] = min(OFFSET_RANGE[1], swing[TARGET_OFFSET]
+                                       + gain * (1.0 - math.cos(q2)))
+        height = 1.0 + math.cos(q2)
+        if height >= MIN_APEX_HEIGHT:
+            observed = swing[BOTTOM_SPEED] ** 2 / (2.0 * height) / (P5 / P4)
+            if OMEGA_SQ_RANGE[0] <= observed <= OMEGA_SQ_RANGE[1]:
+                swing[OMEGA_FACTOR] += gain * (observed - swing[OMEGA_FACTOR])
+        swing[BOTTOM_SPEED] = 0.0
+    else:
+        swing[BOTTOM_SPEED] = max(swing[BOTTOM_SPEED], speed)
+    if dq2 != 0.0:
+        swing[LAST_SPEED] = dq2
+
+
+@njit
+def swing_up_torque(swing, model, apex_gain, energy_margin, swing_gain, arm_kp, arm_kd,
+                    u_max, q1, q2, dq1, dq2):
+    """SwingUp.torque on its state array `swing` with `model` = (P1, ..., P7)."""
+    P1, P2, P3, P4, P5, P6, P7 = model[0], model[1], model[2], model[3], model[4], model[5], model[6]
+    _observe(swing, P4, P5, apex_gain, q2, dq2)
+    energy = _energy(swing, P4, P5, q2, dq2)
+    if abs(dq2) < RESTING_SPEED and abs(dq1) < RESTING_SPEED and energy < RESTING_ENERGY:
+        return 0.5 * u_max
+    target = energy_margin / P5 + swing[TARGET_OFFSET]
+    arm_accel = (swing_gain * P5 * (energy - target) * dq2 * math.cos(q2)
+                 - arm_kp * q1 - arm_kd * dq1)
+    f1, _, g1, _ = affine_kernel(P1, P2, P3, P4, P5, P6, P7, q2, dq1, dq2)
+    u = (arm_accel - f1) / g1
+    return max(-u_max, min(u_max, u))

@@ -11,14 +11,18 @@ upright is e2 = 0 whichever way the pendulum came up.
 from __future__ import annotations
 
 import math
+
+import numpy as np
 from dataclasses import dataclass
 
+from rip_sim.jit import njit
 from rip_sim.params import PlantParams
 
 
+@njit
 def wrap_angle(angle: float) -> float:
     """Angle wrapped to (-pi, pi] [rad]."""
-    wrapped = math.fmod(angle + math.pi, 2.0 * math.pi)
+    wrapped = np.fmod(angle + math.pi, 2.0 * math.pi)   # C fmod, as math.fmod
     if wrapped <= 0.0:
         wrapped += 2.0 * math.pi
     return wrapped - math.pi
@@ -34,9 +38,15 @@ class TrackingErrors:
 
 def tracking_errors(state, reference) -> TrackingErrors:
     """Errors of eqs. (11)-(13) for state (q1, q2, dq1, dq2) and reference (q_d, q_d', q_d'')."""
-    q1, q2, dq1, dq2 = state
-    return TrackingErrors(e1=reference[0] - q1, e2=-wrap_angle(q2),
-                          de1=reference[1] - dq1, de2=-dq2)
+    return TrackingErrors(*error_kernel(float(state[0]), float(state[1]), float(state[2]),
+                                        float(state[3]), float(reference[0]),
+                                        float(reference[1])))
+
+
+@njit
+def error_kernel(q1, q2, dq1, dq2, q_d, dq_d):
+    """(e1, e2, e1', e2') of `tracking_errors` on plain numbers."""
+    return q_d - q1, -wrap_angle(q2), dq_d - dq1, -dq2
 
 
 def filtered_error(k1: float, k2: float, e: TrackingErrors) -> float:

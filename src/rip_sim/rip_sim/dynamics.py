@@ -108,12 +108,19 @@ def accelerations(p: PlantParams, state: State, torque: float,
 
 def affine_terms(p: PlantParams, state: State) -> tuple[float, float, float, float]:
     """(f1, f2, g1, g2) of eqs. (6), (7), (10): q1'' = f1 + g1 u, q2'' = f2 + g2 u."""
-    f1, f2 = accelerations(p, state, 0.0)
-    c = math.cos(state[1])
-    m11 = p.P1 + p.P2 * (1.0 - c * c)
-    m12 = p.P3 * c
-    det = m11 * p.P4 - m12 * m12
-    return f1, f2, p.P4 / det, -m12 / det
+    return affine_kernel(p.P1, p.P2, p.P3, p.P4, p.P5, p.P6, p.P7, float(state[1]),
+                         float(state[2]), float(state[3]))
+
+
+@njit
+def affine_kernel(P1, P2, P3, P4, P5, P6, P7, q2, dq1, dq2):
+    """`affine_terms` on plain numbers (compiled callers)."""
+    f1, f2 = _accelerations(P1, P2, P3, P4, P5, P6, P7, q2, dq1, dq2, 0.0, 0.0)
+    c = math.cos(q2)
+    m11 = P1 + P2 * (1.0 - c * c)
+    m12 = P3 * c
+    det = m11 * P4 - m12 * m12
+    return f1, f2, P4 / det, -m12 / det
 
 
 def lumped_drift_and_gain(p: PlantParams, state: State) -> tuple[float, float]:

@@ -79,6 +79,10 @@ class PlantParams:
             raise ParameterError(f'unknown plant parameter(s): {", ".join(sorted(unknown))}')
         return replace(self, **{k: float(v) for k, v in changes.items()})
 
+    def as_tuple(self) -> tuple[float, ...]:
+        """(P1, ..., P7)."""
+        return (self.P1, self.P2, self.P3, self.P4, self.P5, self.P6, self.P7)
+
     def as_dict(self) -> dict[str, float]:
         return asdict(self)
 

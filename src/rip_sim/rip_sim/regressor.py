@@ -20,7 +20,11 @@ invariant to the arm's rotation).
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
+
+from rip_sim.jit import njit
 
 NAMES = ('P1', 'P2', 'P3', 'P4', 'P5', 'P6', 'P7')
 
@@ -28,18 +32,32 @@ NAMES = ('P1', 'P2', 'P3', 'P4', 'P5', 'P6', 'P7')
 def regressor(q2, dq1, dq2, ddq1, ddq2) -> np.ndarray:
     """Y for n samples: arrays of shape (n,) -> (n, 2, 7); row 0 arm, row 1 pendulum."""
     q2, dq1, dq2, ddq1, ddq2 = (np.asarray(v, dtype=float) for v in (q2, dq1, dq2, ddq1, ddq2))
-    s, c = np.sin(q2), np.cos(q2)
-    y = np.zeros(q2.shape + (2, 7))
-    y[..., 0, 0] = ddq1
-    y[..., 0, 1] = s * s * ddq1 + 2.0 * s * c * dq1 * dq2
-    y[..., 0, 2] = c * ddq2 - s * dq2 * dq2
-    y[..., 0, 5] = dq1
-    y[..., 1, 1] = -s * c * dq1 * dq1
-    y[..., 1, 2] = c * ddq1
-    y[..., 1, 3] = ddq2
-    y[..., 1, 4] = -s
-    y[..., 1, 6] = dq2
+    shape = np.broadcast(q2, dq1, dq2, ddq1, ddq2).shape
+    y = np.zeros(shape + (2, 7))
+    _regressor_rows(y.reshape(-1, 2, 7), *(np.broadcast_to(v, shape).reshape(-1)
+                                           for v in (q2, dq1, dq2, ddq1, ddq2)))
     return y
+
+
+@njit
+def _regressor_rows(y, q2, dq1, dq2, ddq1, ddq2):
+    for i in range(q2.shape[0]):
+        regressor_into(y[i], q2[i], dq1[i], dq2[i], ddq1[i], ddq2[i])
+
+
+@njit
+def regressor_into(y, q2, dq1, dq2, ddq1, ddq2):
+    """Write the 2 x 7 Y of one sample into `y` (zeros where Y has none)."""
+    s, c = math.sin(q2), math.cos(q2)
+    y[0, 0] = ddq1
+    y[0, 1] = s * s * ddq1 + 2.0 * s * c * dq1 * dq2
+    y[0, 2] = c * ddq2 - s * dq2 * dq2
+    y[0, 5] = dq1
+    y[1, 1] = -s * c * dq1 * dq1
+    y[1, 2] = c * ddq1
+    y[1, 3] = ddq2
+    y[1, 4] = -s
+    y[1, 6] = dq2
 
 
 def generalized_forces(p, q2, dq1, dq2, ddq1, ddq2) -> np.ndarray:

@@ -9,12 +9,12 @@ real counts, so simulation and rig differ only in where the counts come from.
 from __future__ import annotations
 
 import math
-from collections import deque
 from dataclasses import dataclass
 
 import numpy as np
 
 from rip_sim.errors import ParameterError
+from rip_sim.jit import njit
 
 TWO_PI = 2.0 * math.pi
 
@@ -36,6 +36,7 @@ class VelocityEstimator:
     v[k]     = v[k-1] + alpha (v_raw[k] - v[k-1]),  alpha = T / (T + 1 / (2 pi f_c))
 
     cutoff_hz = 0 disables the filter (alpha = 1). Works on any number of joints at once.
+    The arithmetic is `estimate_velocity`, the sensor kernel's own.
     """
 
     def __init__(self, sample_period: float, cutoff_hz: float = 0.0, joints: int = 2) -> None:
@@ -44,27 +45,48 @@ class VelocityEstimator:
         if not cutoff_hz >= 0.0:
             raise ParameterError(f'cutoff_hz must be >= 0 Hz, got {cutoff_hz!r}')
         self.sample_period = sample_period
-        self.alpha = 1.0 if cutoff_hz == 0.0 else sample_period / (
-            sample_period + 1.0 / (TWO_PI * cutoff_hz))
-        self._last: list[float] | None = None
-        self._velocity = [0.0] * joints
+        self.alpha = velocity_filter_alpha(sample_period, cutoff_hz)
+        self._last = np.zeros(joints)
+        self._velocity = np.zeros(joints)
+        self._primed = False
 
     def reset(self, angles=None) -> None:
         """Forget the history; the next update returns zero velocity unless `angles` seeds it."""
-        self._last = None if angles is None else [float(a) for a in angles]
-        self._velocity = [0.0] * len(self._velocity)
+        self._velocity[:] = 0.0
+        self._primed = angles is not None
+        if self._primed:
+            self._last[:] = [float(a) for a in angles]
 
     def update(self, angles) -> list[float]:
         """Feed one sample of angles [rad]; returns the velocity estimates [rad/s]."""
-        if self._last is None:
-            self._last = [float(a) for a in angles]
-            return list(self._velocity)
-        inv_t = 1.0 / self.sample_period
+        if not self._primed:
+            self._last[:] = [float(a) for a in angles]
+            self._primed = True
+            return self._velocity.tolist()
         for i, a in enumerate(angles):
-            raw = (a - self._last[i]) * inv_t
-            self._velocity[i] += self.alpha * (raw - self._velocity[i])
-            self._last[i] = float(a)
-        return list(self._velocity)
+            self._velocity[i] = estimate_velocity(self._last, self._velocity, i, float(a),
+                                                  self.alpha, 1.0 / self.sample_period)
+        return self._velocity.tolist()
+
+
+def velocity_filter_alpha(sample_period: float, cutoff_hz: float) -> float:
+    """alpha of VelocityEstimator [1]: 1 without a filter (cutoff_hz = 0)."""
+    return 1.0 if cutoff_hz == 0.0 else sample_period / (sample_period + 1.0 / (TWO_PI * cutoff_hz))
+
+
+@njit
+def estimate_velocity(last, velocity, joint, angle, alpha, inverse_period):
+    """One VelocityEstimator step of `joint`: updates last[joint], returns v[k] [rad/s]."""
+    raw = (angle - last[joint]) * inverse_period
+    last[joint] = angle
+    return velocity[joint] + alpha * (raw - velocity[joint])
+
+
+@njit
+def quantized(angle, counts_per_rev):
+    """The angle an ideal incremental encoder with `counts_per_rev` counts reports [rad]
+    (counts_to_angle of angle_to_counts, zero offset)."""
+    return TWO_PI * math.floor(angle * counts_per_rev / TWO_PI + 1e-9) / counts_per_rev
 
 
 @dataclass(frozen=True)
@@ -106,42 +128,85 @@ class SensorParams:
         return 1.0 / self.sample_rate
 
 
+# SensorModel's state as one array (`sample_kernel`): the velocity estimator's last angles
+# and velocities, whether it has seen a sample, and how many samples the delay line holds.
+LAST_ARM, LAST_PENDULUM, VELOCITY_ARM, VELOCITY_PENDULUM, PRIMED, QUEUED = range(6)
+
+
 class SensorModel:
     """Turns true plant states into the measurements (angles, velocities) a controller gets."""
 
     def __init__(self, params: SensorParams) -> None:
         self.params = params
         self._rng = np.random.default_rng(params.seed)
-        self._estimator = VelocityEstimator(params.sample_period, params.velocity_cutoff_hz)
-        self._queue: deque[tuple[float, float, float, float]] = deque()
+        self.alpha = velocity_filter_alpha(params.sample_period, params.velocity_cutoff_hz)
+        self.state = np.zeros(6)
+        self.queue = np.zeros((params.delay_samples + 1, 4))
 
     def reset(self) -> None:
-        self._estimator.reset()
-        self._queue.clear()
+        self.state[:] = 0.0
+
+    def noise(self, samples: int) -> np.ndarray:
+        """The next `samples` draws of angle noise, (samples, 2) [rad]: the very numbers
+        `samples` calls of `sample` would add."""
+        if self.params.angle_noise_std > 0.0:
+            return self._rng.normal(0.0, self.params.angle_noise_std, (samples, 2))
+        return np.zeros((samples, 2))
 
     def measure_angles(self, state) -> list[float]:
         """Sampled angles [rad] of (arm, pendulum): noise, then encoder quantization."""
-        p = self.params
-        angles = [float(state[0]), float(state[1])]
-        if p.angle_noise_std > 0.0:
-            noise = self._rng.normal(0.0, p.angle_noise_std, 2)
-            angles = [angles[0] + noise[0], angles[1] + noise[1]]
-        if p.counts_per_rev:
-            angles = [counts_to_angle(angle_to_counts(a, p.counts_per_rev), p.counts_per_rev)
-                      for a in angles]
-        return angles
+        noise = self.noise(1)[0]
+        return list(sampled_angles(float(state[0]), float(state[1]), noise[0], noise[1],
+                                   self.params.counts_per_rev))
 
     def sample(self, state) -> tuple[float, float, float, float]:
         """One sample: (q1, q2, dq1, dq2) as measured, `delay_samples` samples old."""
-        angles = self.measure_angles(state)
-        if self.params.velocity_from_angles:
-            velocities = self._estimator.update(angles)
-        else:
-            velocities = [float(state[2]), float(state[3])]
-        measurement = (angles[0], angles[1], velocities[0], velocities[1])
-        if not self.params.delay_samples:
-            return measurement
-        self._queue.append(measurement)
-        if len(self._queue) <= self.params.delay_samples:
-            return self._queue[0]
-        return self._queue.popleft()
+        noise = self.noise(1)[0]
+        p = self.params
+        return sample_kernel(self.state, self.queue, float(state[0]), float(state[1]),
+                             float(state[2]), float(state[3]), noise[0], noise[1],
+                             p.counts_per_rev, p.velocity_from_angles, self.alpha,
+                             1.0 / p.sample_period)
+
+
+@njit
+def sampled_angles(q1, q2, noise1, noise2, counts_per_rev):
+    """(arm, pendulum) angles as sampled [rad]: noise added, then quantized (0 counts:
+    continuous)."""
+    arm, pendulum = q1 + noise1, q2 + noise2
+    if counts_per_rev:
+        return quantized(arm, counts_per_rev), quantized(pendulum, counts_per_rev)
+    return arm, pendulum
+
+
+@njit
+def sample_kernel(sensor, queue, q1, q2, dq1, dq2, noise1, noise2, counts_per_rev,
+                  velocity_from_angles, alpha, inverse_period):
+    """SensorModel.sample on its state arrays (`sensor`, see the indices above; `queue`, the
+    delay line, delay_samples + 1 rows): noise, then encoder quantization, then velocities
+    from the angles (or the true ones), then the delay."""
+    arm, pendulum = sampled_angles(q1, q2, noise1, noise2, counts_per_rev)
+    if not velocity_from_angles:
+        v1, v2 = dq1, dq2
+    elif sensor[PRIMED] == 0.0:
+        sensor[LAST_ARM], sensor[LAST_PENDULUM], sensor[PRIMED] = arm, pendulum, 1.0
+        v1, v2 = sensor[VELOCITY_ARM], sensor[VELOCITY_PENDULUM]
+    else:
+        v1 = estimate_velocity(sensor, sensor[2:4], 0, arm, alpha, inverse_period)
+        v2 = estimate_velocity(sensor, sensor[2:4], 1, pendulum, alpha, inverse_period)
+        sensor[VELOCITY_ARM], sensor[VELOCITY_PENDULUM] = v1, v2
+    delay = queue.shape[0] - 1
+    if delay == 0:
+        return arm, pendulum, v1, v2
+    queued = int(sensor[QUEUED])
+    row = queue[queued]
+    row[0], row[1], row[2], row[3] = arm, pendulum, v1, v2
+    queued += 1
+    out = queue[0]
+    result = (out[0], out[1], out[2], out[3])
+    if queued > delay:
+        for i in range(queued - 1):
+            queue[i, :] = queue[i + 1, :]
+        queued -= 1
+    sensor[QUEUED] = queued
+    return result
