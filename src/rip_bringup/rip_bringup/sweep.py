@@ -59,6 +59,7 @@ DEFAULT_SPREAD = 0.2
 DEFAULT_SEED = 2024
 FILTER_FROM_HZ = 250.0       # differenced velocities are low-passed from this rate on
 FILTER_CUTOFF_HZ = 30.0
+BLAS_THREAD_VARIABLES = ('OPENBLAS_NUM_THREADS', 'OMP_NUM_THREADS', 'MKL_NUM_THREADS')
 MAX_CHUNK = 8                # runs per task sent to a worker
 CHUNKS_PER_SLOT = 4          # load balance: at least this many chunks per worker
 CONNECT_TIMEOUT_S = 10.0
@@ -292,6 +293,10 @@ def run_local(tasks, workers: int, progress) -> list[dict]:
             progress.advance(len(chunk))
         return results
     chunks = chunked(tasks, workers)
+    # one BLAS thread per worker: the runs are single-threaded, and a worker's idle BLAS
+    # threads spin after each small solve, taking the cores the other workers need
+    for name in BLAS_THREAD_VARIABLES:
+        os.environ.setdefault(name, '1')
     pool = ProcessPoolExecutor(max_workers=min(workers, len(chunks)),
                                mp_context=get_context('spawn'), initializer=_quiet_interrupt)
     results = []

@@ -96,14 +96,14 @@ def run_closed_loop(setup: ClosedLoopSetup) -> ClosedLoopRun:
                            push.torque, 0.0)
     noise = plant.sensor.noise(ticks)
     sensors = setup.sensors
-    rows = np.full((ticks, len(SERIES_FIELDS)), np.nan)
+    columns = np.full((len(SERIES_FIELDS), ticks), np.nan)   # one contiguous row per field
     events = np.zeros((LOOP_EVENT_ROWS, EVENT_COLUMNS))
     x = np.array(plant.state)
     applied = math.nan
     k = 0
     start = time.perf_counter()
     while k < ticks:
-        k, applied = run_ticks(k, ticks, period, rows, x, np.array(setup.plant.as_tuple()),
+        k, applied = run_ticks(k, ticks, period, columns, x, np.array(setup.plant.as_tuple()),
                                plant.substeps, plant.period / plant.substeps,
                                plant.sensor.state, plant.sensor.queue, noise,
                                sensors.counts_per_rev, sensors.velocity_from_angles,
@@ -111,7 +111,7 @@ def run_closed_loop(setup: ClosedLoopSetup) -> ClosedLoopRun:
                                pushes, applied, *controller.arrays(events))
         controller.drain_events(events)
     wall = time.perf_counter() - start
-    series = {name: rows[:, i] for i, name in enumerate(SERIES_FIELDS)}
+    series = dict(zip(SERIES_FIELDS, columns))
     return ClosedLoopRun(setup, series, list(controller.transitions), wall)
 
 
@@ -119,7 +119,7 @@ LOOP_EVENT_ROWS = 256   # events the compiled loop collects before handing them 
 
 
 @njit
-def run_ticks(k, ticks, period, rows, x, plant, substeps, h, sensor, queue, noise,
+def run_ticks(k, ticks, period, columns, x, plant, substeps, h, sensor, queue, noise,
               counts_per_rev, velocity_from_angles, alpha, inverse_period, references,
               pushes, applied, gains, state, events, sent, commands, swing, online, weights,
               gain, cost, model):
@@ -136,12 +136,13 @@ def run_ticks(k, ticks, period, rows, x, plant, substeps, h, sensor, queue, nois
         out = controller_step(gains, state, events, sent, commands, swing, online, weights,
                               gain, cost, model, t, m1, m2, m3, m4, ref[0], ref[1], ref[2],
                               period, applied)
-        row = rows[k]
-        row[0], row[1], row[2], row[3], row[4] = t, x[0], x[1], x[2], x[3]
-        row[5], row[6], row[7] = ref[0], out[0], out[1]
+        columns[0, k], columns[1, k], columns[2, k], columns[3, k], columns[4, k] = (
+            t, x[0], x[1], x[2], x[3])
+        columns[5, k], columns[6, k], columns[7, k] = ref[0], out[0], out[1]
         if out[2]:
-            row[8], row[9], row[10], row[11], row[12] = out[3], out[4], out[5], out[6], out[7]
-        row[13], row[14] = out[9], out[10]
+            columns[8, k], columns[9, k], columns[10, k] = out[3], out[4], out[5]
+            columns[11, k], columns[12, k] = out[6], out[7]
+        columns[13, k], columns[14, k] = out[9], out[10]
         applied = out[0]
         q1, q2, w1, w2 = x[0], x[1], x[2], x[3]
         for _ in range(substeps):

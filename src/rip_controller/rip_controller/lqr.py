@@ -29,6 +29,7 @@ rollout costs tens of microseconds.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import lru_cache
 
 import math
 
@@ -119,9 +120,11 @@ class LqrDesign:
                                   float(error[3])))
 
 
+@lru_cache(maxsize=64)
 def design(model: PlantParams, period: float, weights: tuple[float, float, float, float],
            r: float) -> LqrDesign:
-    """The discrete LQR of this module for `model` at sample period `period` [s]."""
+    """The discrete LQR of this module for `model` at sample period `period` [s] (cached:
+    the controllers of a sweep share it; its arrays are read-only)."""
     a, b = linearize(model, UPRIGHT)
     a_d, b_d = discretize(a, b, period)
     q = np.diag(weights)
@@ -129,7 +132,10 @@ def design(model: PlantParams, period: float, weights: tuple[float, float, float
     k = np.linalg.solve(np.array([[r]]) + b_d.T @ p @ b_d, b_d.T @ p @ a_d)
     poles = np.linalg.eigvals(a_d - b_d @ k)
     # arm acceleration per unit torque at upright rest: q1'' = B[2] u (linear model)
-    return LqrDesign(k.reshape(4), p, 1.0 / float(b[2, 0]), poles, period)
+    out = LqrDesign(k.reshape(4).copy(), p, 1.0 / float(b[2, 0]), poles, period)
+    for array in (out.gain, out.cost, out.closed_loop_poles):
+        array.flags.writeable = False
+    return out
 
 
 @njit
