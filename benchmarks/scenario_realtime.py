@@ -34,7 +34,7 @@ def main() -> None:
     print(f'  cold run   {cold:.3f} s wall   {sim / cold:6.0f}x real time')
     print(f'  warm runs  best {min(warm):.3f} s ({sim / min(warm):.0f}x)   '
           f'median {statistics.median(warm):.3f} s ({sim / statistics.median(warm):.0f}x)'
-          '   (floor 100x)')
+          '   (floor 500x)')
     print('  cost per simulated second by hidden neurons (median of 3 warm runs):')
     per_neurons = {}
     for neurons in (10, 20, 50):
