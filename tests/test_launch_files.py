@@ -1,0 +1,92 @@
+"""The ROS launch files (src/rip_bringup/launch/*.launch.xml) start what `rip launch` starts.
+
+One node set, two frontends: each file must start the nodes of its set in
+rip_bringup.launch.NODE_SETS (package, executable, node name, namespace) with the parameter
+file that `rip launch SET` passes and no parameter of its own. ROS's `launch` is not
+installable here, so the XML is read with xml.etree, resolving the two substitutions the
+files use ($(var NAME) from the <arg> defaults, $(find-pkg-share PKG)) as launch_xml would.
+"""
+
+import argparse
+import re
+import xml.etree.ElementTree as ET
+from importlib.metadata import entry_points
+from pathlib import Path
+
+import pytest
+
+from rip_bringup.launch import NODE_SETS, plan
+from rip_msgs import names
+
+ROOT = Path(__file__).resolve().parent.parent
+LAUNCH_DIR = ROOT / 'src' / 'rip_bringup' / 'launch'
+SUBSTITUTION = re.compile(r'\$\((\S+) ([^)]+)\)')
+
+
+def launch_args(set_name: str) -> argparse.Namespace:
+    """The parsed arguments of a plain `rip launch SET`."""
+    return argparse.Namespace(set=set_name, params=None, duration=None, lockstep=False,
+                              assignments=None, record=None, backend=None)
+
+
+def executables() -> dict[str, tuple[str, str]]:
+    """{node module: (package, executable)} from the console scripts the packages install
+    (setup.py entry_points; colcon puts them at lib/<package>/<executable>)."""
+    out = {}
+    for ep in entry_points(group='console_scripts'):
+        module, _, function = ep.value.partition(':')
+        package = module.split('.')[0]
+        if function == 'main' and (ROOT / 'src' / package / 'package.xml').is_file():
+            out[module] = (package, ep.name)
+    return out
+
+
+def resolve(text: str, variables: dict[str, str]) -> str:
+    """The value of an attribute: $(var NAME) and $(find-pkg-share PKG) replaced. A package's
+    share directory is its source directory, which holds launch/ and params/ as installed."""
+    def one(match):
+        kind, value = match.group(1), match.group(2)
+        if kind == 'var':
+            return variables[value]
+        if kind == 'find-pkg-share':
+            return str(ROOT / 'src' / value)
+        raise AssertionError(f'substitution $({kind} ...) not understood by this test')
+    return SUBSTITUTION.sub(one, text)
+
+
+def launched_nodes(path: Path) -> list[tuple[str, str, str, str, tuple]]:
+    """(package, executable, name, namespace, parameters) for every <node> of a launch file;
+    parameters are the resolved paths of <param from=FILE> and (name, value) of the others."""
+    root = ET.parse(path).getroot()
+    assert root.tag == 'launch'
+    variables: dict[str, str] = {}
+    nodes = []
+    for element in root:
+        if element.tag == 'arg':
+            variables[element.get('name')] = resolve(element.get('default'), variables)
+        elif element.tag == 'node':
+            assert all(p.tag == 'param' for p in element), f'{path.name}: only <param> compared'
+            params = tuple(Path(resolve(p.get('from'), variables)) if p.get('from')
+                           else (p.get('name'), p.get('value')) for p in element)
+            nodes.append((element.get('pkg'), element.get('exec'), element.get('name'),
+                          element.get('namespace'), params))
+        else:
+            raise AssertionError(f'{path.name}: <{element.tag}> is not compared with the plan')
+    return nodes
+
+
+@pytest.mark.parametrize('set_name', sorted(NODE_SETS))
+def test_each_launch_file_starts_the_nodes_of_rip_launch(set_name):
+    nodes, params_file, parameters, node_args = plan(launch_args(set_name))
+    assert not any(parameters.values()) and not node_args   # nothing beyond the file
+    scripts = executables()
+    expected = [(*scripts[spec.module], spec.name, names.NAMESPACE, (params_file,))
+                for spec in nodes]
+    assert launched_nodes(LAUNCH_DIR / f'{set_name}.launch.xml') == expected
+
+
+def test_every_launch_file_is_a_node_set_and_is_installed():
+    assert sorted(p.name for p in LAUNCH_DIR.glob('*.launch.xml')) == \
+        sorted(f'{name}.launch.xml' for name in NODE_SETS)
+    setup = (LAUNCH_DIR.parent / 'setup.py').read_text()
+    assert "('share/' + PACKAGE + '/launch', glob('launch/*.launch.xml'))" in setup
