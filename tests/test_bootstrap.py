@@ -36,6 +36,7 @@ def test_a_failed_installation_returns_instead_of_closing_the_shell(tmp_path):
     (tmp_path / 'src').mkdir()
     (tmp_path / 'scripts' / 'bootstrap').write_text((ROOT / 'scripts/bootstrap').read_text())
     (tmp_path / 'requirements.txt').write_text('this-is-not-a-valid requirement ===\n')
+    (tmp_path / 'requirements-ros-tools.txt').write_text('')
     (tmp_path / '.venv' / 'bin').mkdir(parents=True)
     (tmp_path / '.venv' / 'bin' / 'python').symlink_to('/bin/false')
     result = _interactive(f'source {tmp_path}/scripts/bootstrap; echo "status=$?"; '

@@ -41,32 +41,37 @@ def executables() -> dict[str, tuple[str, str]]:
     return out
 
 
-def resolve(text: str, variables: dict[str, str]) -> str:
-    """The value of an attribute: $(var NAME) and $(find-pkg-share PKG) replaced. A package's
-    share directory is its source directory, which holds launch/ and params/ as installed."""
+def source_share(package: str) -> Path:
+    """A package's source directory, which holds launch/ and params/ as share/<package> does."""
+    return ROOT / 'src' / package
+
+
+def resolve(text: str, variables: dict[str, str], share) -> str:
+    """The value of an attribute: $(var NAME) and $(find-pkg-share PKG) replaced."""
     def one(match):
         kind, value = match.group(1), match.group(2)
         if kind == 'var':
             return variables[value]
         if kind == 'find-pkg-share':
-            return str(ROOT / 'src' / value)
+            return str(share(value))
         raise AssertionError(f'substitution $({kind} ...) not understood by this test')
     return SUBSTITUTION.sub(one, text)
 
 
-def launched_nodes(path: Path) -> list[tuple[str, str, str, str, tuple]]:
+def launched_nodes(path: Path, share=source_share) -> list[tuple[str, str, str, str, tuple]]:
     """(package, executable, name, namespace, parameters) for every <node> of a launch file;
-    parameters are the resolved paths of <param from=FILE> and (name, value) of the others."""
+    parameters are the resolved paths of <param from=FILE> and (name, value) of the others;
+    share(package) is where $(find-pkg-share package) points."""
     root = ET.parse(path).getroot()
     assert root.tag == 'launch'
     variables: dict[str, str] = {}
     nodes = []
     for element in root:
         if element.tag == 'arg':
-            variables[element.get('name')] = resolve(element.get('default'), variables)
+            variables[element.get('name')] = resolve(element.get('default'), variables, share)
         elif element.tag == 'node':
             assert all(p.tag == 'param' for p in element), f'{path.name}: only <param> compared'
-            params = tuple(Path(resolve(p.get('from'), variables)) if p.get('from')
+            params = tuple(Path(resolve(p.get('from'), variables, share)) if p.get('from')
                            else (p.get('name'), p.get('value')) for p in element)
             nodes.append((element.get('pkg'), element.get('exec'), element.get('name'),
                           element.get('namespace'), params))

@@ -57,6 +57,7 @@ import time
 from dataclasses import dataclass
 from pathlib import Path
 
+from rip_bag.msgdef import share_directories
 from rip_bringup.assignments import parse_assignments
 from rip_bringup.errors import InputFileError, RipToolError, UsageError
 from rip_bringup.live import LIVE_MODULE, LIVE_NODE, add_live_arguments, live_parameters
@@ -120,9 +121,13 @@ NODE_SETS = {
 
 
 def params_dir() -> Path:
-    """rip_bringup/params of the source tree, or share/rip_bringup/params when installed."""
+    """rip_bringup/params of the source tree, else share/rip_bringup/params of the first
+    prefix that has it: AMENT_PREFIX_PATH (a sourced colcon install), then sys.prefix."""
     here = Path(__file__).resolve().parent.parent / 'params'
-    return here if here.is_dir() else Path(sys.prefix) / 'share' / 'rip_bringup' / 'params'
+    if here.is_dir():
+        return here
+    installed = [share / 'rip_bringup' / 'params' for share in share_directories()]
+    return next((p for p in installed if p.is_dir()), installed[-1])
 
 
 def node_overrides(items: list[str] | None, names: list[str]) -> dict[str, dict[str, object]]:
