@@ -12,7 +12,9 @@ setup(
     ],
     install_requires=['setuptools'],
     zip_safe=True,
-    description='Metrics and paper-style figures from closed-loop time series, shared by scenarios and bag analysis.',
+    description=(
+        'Metrics and paper-style figures from closed-loop time series, shared by '
+        'scenarios and bag analysis.'),
     license='Apache-2.0',
     entry_points={
         'console_scripts': [

@@ -12,7 +12,9 @@ setup(
     ],
     install_requires=['setuptools'],
     zip_safe=True,
-    description='MCAP (rosbag2-compatible) recorder, player, inspector, recovery and offline analysis.',
+    description=(
+        'MCAP (rosbag2-compatible) recorder, player, inspector, recovery and offline '
+        'analysis.'),
     license='Apache-2.0',
     entry_points={
         'console_scripts': [

@@ -16,7 +16,9 @@ setup(
     ],
     install_requires=['setuptools'],
     zip_safe=True,
-    description='The rip command: node sets, parameter tools, headless scenarios and open-loop simulation.',
+    description=(
+        'The rip command: node sets, parameter tools, headless scenarios and open-loop '
+        'simulation.'),
     license='Apache-2.0',
     entry_points={
         'console_scripts': [

@@ -12,7 +12,9 @@ setup(
     ],
     install_requires=['setuptools'],
     zip_safe=True,
-    description='Reference generators, swing-up, the adaptive neural tracking controller and the mode supervisor, with their ROS nodes.',
+    description=(
+        'Reference generators, swing-up, the adaptive neural tracking controller and '
+        'the mode supervisor, with their ROS nodes.'),
     license='Apache-2.0',
     entry_points={
         'console_scripts': [

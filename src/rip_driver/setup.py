@@ -12,7 +12,9 @@ setup(
     ],
     install_requires=['setuptools'],
     zip_safe=True,
-    description='NI-DAQmx driver for the rig (two quadrature encoders in, motor voltage out), a simulated DAQ backend, and the safety layer.',
+    description=(
+        'NI-DAQmx driver for the rig (two quadrature encoders in, motor voltage out), a '
+        'simulated DAQ backend, and the safety layer.'),
     license='Apache-2.0',
     entry_points={
         'console_scripts': [

@@ -12,7 +12,9 @@ setup(
     ],
     install_requires=['setuptools'],
     zip_safe=True,
-    description='Topic names, joint names, QoS profiles and message conversions: the one interface contract of the RIP stack.',
+    description=(
+        'Topic names, joint names, QoS profiles and message conversions: the one '
+        'interface contract of the RIP stack.'),
     license='Apache-2.0',
     entry_points={
         'console_scripts': [

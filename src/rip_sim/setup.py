@@ -12,7 +12,9 @@ setup(
     ],
     install_requires=['setuptools'],
     zip_safe=True,
-    description='Furuta pendulum plant model (Lagrangian dynamics, RK4, sensor model) and the simulated plant node.',
+    description=(
+        'Furuta pendulum plant model (Lagrangian dynamics, RK4, sensor model) and the '
+        'simulated plant node.'),
     license='Apache-2.0',
     entry_points={
         'console_scripts': [

@@ -49,7 +49,8 @@ def sample_durations(time: np.ndarray) -> np.ndarray:
     return np.append(dt, np.median(dt))
 
 
-def convergence_time(time: np.ndarray, values: np.ndarray, band: float = CONVERGENCE_BAND) -> float | None:
+def convergence_time(time: np.ndarray, values: np.ndarray,
+                     band: float = CONVERGENCE_BAND) -> float | None:
     """First time after which `values` stays within band * |final| of its final value."""
     ok = np.isfinite(values)
     if not ok.any():

@@ -326,8 +326,8 @@ def recording_problems(rec: Recording) -> list[str]:
             problems.append(f'joint_states: the first sample is at t = {rec.stamp_ns[0] / 1e9:g} '
                             's, not at the lock-step start t = 0')
         if period and (rec.stamp_ns[-1] - rec.stamp_ns[0]) // period + 1 > n:
-            problems.append(f'joint_states: {(rec.stamp_ns[-1] - rec.stamp_ns[0]) // period + 1 - n}'
-                            ' samples missing (gaps in the stamps)')
+            missing = (rec.stamp_ns[-1] - rec.stamp_ns[0]) // period + 1 - n
+            problems.append(f'joint_states: {missing} samples missing (gaps in the stamps)')
     if n and len(rec.command) < n - 1:
         problems.append(f'torque_cmd: {len(rec.command)} commands recorded for {n} samples')
     return problems

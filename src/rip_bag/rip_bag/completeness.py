@@ -10,9 +10,10 @@ not checked; read as columns, BagReader.columns):
               values; only the latest reached the recorder)
   gaps        jumps in the sequence numbers: messages lost on the way
 Parameters: a rip_params record with an error (the node did not answer) means the analysis
-and the rerun fall back to defaults for that node. And from the recorder's own report (rip_recording, written when it closes the bag): its lost
-total; a bag without that report was not closed by its recorder (killed; `rip bag recover`
-keeps what was flushed, up to flush_period_s before the end is missing).
+and the rerun fall back to defaults for that node. And from the recorder's own report
+(rip_recording, written when it closes the bag): its lost total; a bag without that report
+was not closed by its recorder (killed; `rip bag recover` keeps what was flushed, up to
+flush_period_s before the end is missing).
 """
 
 from __future__ import annotations

@@ -51,8 +51,8 @@ late, max_latency_ns}}).
 Stop: SIGINT, SIGTERM or --duration; the file is finished (summary, metadata.yaml) in
 `finally`. A write error (disk full, file size limit, I/O error) stops the recording at
 once with one line naming the file and the reason (exit code 2, so a launch stops its
-set); the chunks flushed before it stay on disk for `rip bag recover`. The node's own services (parameters, ...) are served by an executor in a
-background thread.
+set); the chunks flushed before it stay on disk for `rip bag recover`. The node's own
+services (parameters, ...) are served by an executor in a background thread.
 """
 
 from __future__ import annotations

@@ -108,7 +108,8 @@ def _copy(scanner, target, in_place: bool, report: RecoveryReport) -> RecoveryRe
                 schema = schemas.get(record.schema_id)
                 topic = Topic.from_channel(record.topic, schema.name if schema else '',
                                            record.metadata)
-                channels[record.id] = bag.add_topic(topic, schema.data.decode() if schema else None)
+                channels[record.id] = bag.add_topic(topic,
+                                                    schema.data.decode() if schema else None)
             elif isinstance(record, Metadata) and record.name != bag_metadata.ROSBAG2_RECORD:
                 bag.add_metadata(record.name, record.metadata)
                 report.metadata_records += 1

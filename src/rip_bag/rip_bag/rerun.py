@@ -112,7 +112,8 @@ def rerun(rec: Recording, overrides: dict[str, object] | None = None) -> RerunRe
         gains = {}
         while changes and changes[0].log_ns < log_ns:
             values = changes.pop(0).values
-            gains.update({n: v for n, v in values.items() if n in gain_keys and n not in overrides})
+            gains.update({n: v for n, v in values.items()
+                          if n in gain_keys and n not in overrides})
             if 'autostart' in values:
                 controller.autostart = bool(values['autostart'])
         if gains:
@@ -164,4 +165,3 @@ def _compare(rec: Recording, torque: np.ndarray, mode: np.ndarray, same_transiti
         differing=int(np.sum(np.abs(diff) > ROUND_OFF)),
         mode_agreement=float(np.mean(mode[answered] == recorded_mode)) if n else float('nan'),
         same_transitions=same_transitions, overrides=overrides)
-

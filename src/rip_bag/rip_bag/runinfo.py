@@ -73,5 +73,5 @@ def params_record(node: str, parameters: dict | None, error: str = '') -> dict[s
         record['error'] = error
     else:
         record['parameters'] = yaml.safe_dump({node: {'ros__parameters': parameters}},
-                                               sort_keys=True)
+                                              sort_keys=True)
     return record

@@ -43,7 +43,8 @@ class BagWriter:
     def __init__(self, paths: BagPaths, chunk_size: int = CHUNK_SIZE,
                  replace: bool = False) -> None:
         self.paths = paths
-        self._target = paths.mcap.with_name(paths.mcap.name + '.partial') if replace else paths.mcap
+        self._target = (paths.mcap.with_name(paths.mcap.name + '.partial') if replace
+                        else paths.mcap)
         try:
             paths.directory.mkdir(parents=True, exist_ok=True)
             self._file = open(self._target, 'wb' if replace else 'xb')

@@ -73,7 +73,8 @@ def writable_dir(path: str, option: str) -> Path:
     try:
         p.mkdir(parents=True, exist_ok=True)
     except OSError as exc:
-        raise UsageError(f'{option} {path}: cannot create the directory ({exc.strerror})') from None
+        raise UsageError(f'{option} {path}: cannot create the directory '
+                         f'({exc.strerror})') from None
     _probe(p, option, path)
     return p
 

@@ -112,6 +112,7 @@ def lockstep_recording(nodes: tuple[NodeSpec, ...]) -> tuple[str, ...]:
     required = [topic for spec in nodes for topic in spec.publishes]
     return ('--subscribe-last', rip_names.JOINT_STATES, '--require', *required)
 
+
 NODE_SETS = {
     'sim': NodeSet((NodeSpec('plant', 'rip_sim.plant_node', clock_source=True),
                     _REFERENCE, _CONTROLLER), 'sim.yaml', lockstep=True),
@@ -228,8 +229,8 @@ def add_parser(subparsers) -> None:
     p.add_argument('set', choices=sorted(NODE_SETS), help='node set')
     p.add_argument('--params', metavar='FILE', help='ros__parameters YAML for all nodes '
                    '(default: the set\'s file in rip_bringup/params)')
-    p.add_argument('--duration', type=number(what='a duration in s'), metavar='S', help='stop after S seconds (wall '
-                   'time; simulated time with --lockstep)')
+    p.add_argument('--duration', type=number(what='a duration in s'), metavar='S',
+                   help='stop after S seconds (wall time; simulated time with --lockstep)')
     p.add_argument('--lockstep', action='store_true', help='deterministic simulated time, '
                    'faster than real time (sim only)')
     p.add_argument('--record', nargs='?', const='', metavar='DIR',

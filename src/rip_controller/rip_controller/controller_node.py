@@ -78,8 +78,10 @@ RATE_TOLERANCE = 0.2        # relative difference to control_rate that earns a w
 
 # name: (description with units, low, high, read_only); defaults come from ControllerParams.
 _CONTROLLER_TABLE = {
-    'k1': ('weight of e1 in y, eq. (17) [1/s]; condition (18): 0 < k1 < P5/P7', 0.0, 1000.0, False),
-    'k2': ('weight of e2 in y, eq. (17) [1/s]; condition (18) bounds it below', 0.0, 1000.0, False),
+    'k1': ('weight of e1 in y, eq. (17) [1/s]; condition (18): 0 < k1 < P5/P7',
+           0.0, 1000.0, False),
+    'k2': ('weight of e2 in y, eq. (17) [1/s]; condition (18) bounds it below',
+           0.0, 1000.0, False),
     'k3': ('decay rate of y, eqs. (20), (31) [1/s]', 0.0, 1000.0, False),
     'K_f': ('learning gain of the F network, eq. (41) [1]; < 0', -1000.0, 0.0, False),
     'K_g': ('learning gain of the G network, eq. (42) [1]; < 0', -1000.0, 0.0, False),

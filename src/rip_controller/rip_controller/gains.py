@@ -176,7 +176,8 @@ class ControllerParams:
             expected = type(getattr(self, name))
             if expected is float and isinstance(value, int) and not isinstance(value, bool):
                 plain[name] = float(value)
-            elif not isinstance(plain[name], expected) or isinstance(plain[name], bool) != (expected is bool):
+            elif (not isinstance(plain[name], expected)
+                  or isinstance(plain[name], bool) != (expected is bool)):
                 raise GainError(f'{name} must be of type {expected.__name__}, '
                                 f'got {type(value).__name__} {value!r}')
         model = self.model.with_values(**model_changes) if model_changes else self.model

@@ -12,12 +12,12 @@ V_f, V_g are fixed, drawn uniformly in [-1, 1] from a seeded generator (reproduc
 the output weights W adapt. Each network has its own features (DESIGN.md slip 4: eq. (42)
 prints phi(V_f^T x) for the G network).
 
-Initialisation 'nominal' fits W0 by ridge-regularised least squares to the nominal model's F
-and G over the whole region the supervisor lets the balance law act in (|q2| up to
-fall_angle, |q2'| up to catch_velocity, |q1'| up to FIT_ARM_SPEED), so that G_hat starts near the true G (about -11.5 at upright)
-instead of at the projection bound -G_min: with 100 Hz quantized sensors, 1/G_hat multiplies
-the measurement noise and an 11x gain error at the start destabilises the loop. 'zero' starts
-from W = 0 as the paper does.
+Initialisation 'nominal' fits W0 by ridge-regularised least squares to the nominal model's
+F and G over the whole region the supervisor lets the balance law act in (|q2| up to
+fall_angle, |q2'| up to catch_velocity, |q1'| up to FIT_ARM_SPEED), so that G_hat starts
+near the true G (about -11.5 at upright) instead of at the projection bound -G_min: with
+100 Hz quantized sensors, 1/G_hat multiplies the measurement noise and an 11x gain error at
+the start destabilises the loop. 'zero' starts from W = 0 as the paper does.
 """
 
 from __future__ import annotations

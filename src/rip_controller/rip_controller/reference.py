@@ -60,7 +60,8 @@ class ReferenceParams:
 
     def __post_init__(self) -> None:
         if self.type not in REFERENCE_TYPES:
-            raise TrajectoryError(f"type must be one of {', '.join(REFERENCE_TYPES)}, got {self.type!r}")
+            raise TrajectoryError(f"type must be one of {', '.join(REFERENCE_TYPES)}, "
+                                  f'got {self.type!r}')
         for name in ('amplitude', 'frequency', 'offset', 'transition_time', 'blend_time',
                      'max_acceleration'):
             if not math.isfinite(getattr(self, name)):
@@ -70,7 +71,8 @@ class ReferenceParams:
         if self.transition_time <= 0.0:
             raise TrajectoryError(f'transition_time must be > 0 s, got {self.transition_time!r}')
         if self.max_acceleration <= 0.0:
-            raise TrajectoryError(f'max_acceleration must be > 0 rad/s^2, got {self.max_acceleration!r}')
+            raise TrajectoryError('max_acceleration must be > 0 rad/s^2, '
+                                  f'got {self.max_acceleration!r}')
         if self.type in ('step', 'square') and self.edge_time > math.pi / self.frequency:
             raise TrajectoryError(
                 f'the {self.type} edge takes {self.edge_time:.3g} s (transition_time, or what '
@@ -79,7 +81,6 @@ class ReferenceParams:
                 f'({math.pi / self.frequency:.3g} s)')
         if self.blend_time < 0.0:
             raise TrajectoryError(f'blend_time must be >= 0 s, got {self.blend_time!r}')
-
 
     @property
     def edge_time(self) -> float:

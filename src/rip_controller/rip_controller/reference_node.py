@@ -52,8 +52,9 @@ SPECS = {
                            -TWO_PI, TWO_PI),
     'frequency': ParamSpec(_D.frequency, 'angular frequency [rad/s]; live', 0.0, 1000.0),
     'offset': ParamSpec(_D.offset, 'centre of the trajectory [rad]; live', -TWO_PI, TWO_PI),
-    'transition_time': ParamSpec(_D.transition_time, 'shortest edge duration of step / square [s]; '
-                                 'live', 0.0, 1000.0),
+    'transition_time': ParamSpec(_D.transition_time,
+                                 'shortest edge duration of step / square [s]; live',
+                                 0.0, 1000.0),
     'blend_time': ParamSpec(_D.blend_time, 'cross-fade to new parameters [s]; live',
                             0.0, 1000.0),
     'max_acceleration': ParamSpec(_D.max_acceleration, "bound of |q_d''| on step / square "

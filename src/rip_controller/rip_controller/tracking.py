@@ -69,7 +69,8 @@ def check_gain_condition(p: PlantParams, k1: float, k2: float) -> GainCheck:
     if not 0.0 < k1 < k1_max:
         failures.append(f'0 < k1 < P5/P7 = {k1_max:.6g} fails (k1={k1:g})')
     else:
-        k2_min = (k1 * p.P4 + p.P7) / p.P3 + k1 * p.P5 * (p.P3 - p.P4) / (p.P3 * (p.P5 - k1 * p.P7))
+        k2_min = ((k1 * p.P4 + p.P7) / p.P3
+                  + k1 * p.P5 * (p.P3 - p.P4) / (p.P3 * (p.P5 - k1 * p.P7)))
         if not k2 > k2_min:
             failures.append(f'k2 > {k2_min:.6g} fails for k1={k1:g} (k2={k2:g})')
     return GainCheck(satisfied=not failures, failures=tuple(failures), k2_min=k2_min)

@@ -108,7 +108,8 @@ class DriverLoop:
         self.late_writes = 0     # commands whose write ended after their cycle (preempted)
         self._tick: SampleTick | None = None  # the cycle of the latest sample
         self._written = Output(0.0, 0.0, '')  # the output written last (open() wrote 0 V)
-        self._volts = (0.0, None, 0.0)  # (volts written last, when [s], integral since cycle [V s])
+        # (volts written last, when [s], integral since the cycle began [V s])
+        self._volts = (0.0, None, 0.0)
         self._period_start: float | None = None   # when the last cycle's period ended [s]
         self._stamp_ns = stamp_ns
         self._monotonic_s = monotonic_s

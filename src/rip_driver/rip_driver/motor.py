@@ -67,7 +67,7 @@ class MotorParams:
 
 
 def voltage_for_torque(motor: MotorParams, torque: float, arm_velocity: float) -> float:
-    """DAQ output voltage [V] that makes the motor apply `torque` [N m] at arm speed q1' [rad/s]."""
+    """DAQ output voltage [V] for the motor to apply `torque` [N m] at arm speed q1' [rad/s]."""
     m = motor
     current = torque / (m.gear_ratio * m.torque_constant)
     return (m.armature_resistance * current

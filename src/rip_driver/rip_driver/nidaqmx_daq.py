@@ -80,8 +80,9 @@ from rip_driver.errors import DaqConfigurationError, DaqDriverMissingError, DaqI
 from rip_driver.sample_clock import HardwareSampleClock
 
 DRIVER_MISSING = ('NI-DAQmx driver not found: the nidaqmx Python package is installed, but the '
-                  'NI-DAQmx driver it talks to is not (install NI-DAQmx from ni.com on the rig PC)')
-# Wait For Next Sample Clock gives up after this many periods without an edge (a stopped clock).
+                  'NI-DAQmx driver it talks to is not '
+                  '(install NI-DAQmx from ni.com on the rig PC)')
+# Wait For Next Sample Clock gives up after this many periods without an edge (clock stopped).
 WAIT_TIMEOUT_PERIODS = 10
 
 
@@ -203,9 +204,10 @@ class NidaqmxDaq(DaqBackend):
         c = self.config
         with translated_errors(nidaqmx, 'looking for the device'):
             devices = {device.name: device for device in system_factory().devices}
-            for role, channel, kind in (('arm encoder', c.arm_counter, 'a counter input'),
-                                        ('pendulum encoder', c.pendulum_counter, 'a counter input'),
-                                        ('motor output', c.motor_output, 'an analog output')):
+            for role, channel, kind in (
+                    ('arm encoder', c.arm_counter, 'a counter input'),
+                    ('pendulum encoder', c.pendulum_counter, 'a counter input'),
+                    ('motor output', c.motor_output, 'an analog output')):
                 name = device_name(channel)
                 if name not in devices:
                     raise DaqConfigurationError(

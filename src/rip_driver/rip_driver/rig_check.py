@@ -123,4 +123,4 @@ def judge(response: PulseResponse, expected: tuple[int, int]) -> Verdict:
         return Verdict(False, 'flip arm_encoder_direction: the arm reads the opposite way to '
                               'the pendulum')
     return Verdict(False, 'flip pendulum_encoder_direction: the pendulum reads the opposite '
-                           'way to the arm')
+                          'way to the arm')

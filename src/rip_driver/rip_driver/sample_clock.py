@@ -70,7 +70,7 @@ class _Clock:
         return None if self._t0_ns is None else self._now_ns() - self._t0_ns
 
     def cycle_over(self, tick: SampleTick, margin_ns: int = 0) -> bool:
-        """Has the cycle of `tick` ended (the next sample instant is less than `margin_ns` away)?"""
+        """Whether the cycle of `tick` has ended: the next sample instant is < `margin_ns` away."""
         return self._now_ns() >= tick.deadline_ns + self.period_ns - margin_ns
 
 

@@ -83,12 +83,14 @@ class ExperimentConfig:
         for name in ('torque_limit', 'arm_limit', 'hold_kp', 'chirp_f0', 'chirp_f1',
                      'free_swing_time', 'excitation_time', 'validation_time', 'stop_time'):
             if getattr(self, name) <= 0.0:
-                raise IdentParameterError(f'experiment {name} must be > 0, got {getattr(self, name)!r}')
+                raise IdentParameterError(f'experiment {name} must be > 0, '
+                                          f'got {getattr(self, name)!r}')
         if self.chirp_f1 <= self.chirp_f0:
             raise IdentParameterError(f'chirp_f1 ({self.chirp_f1:g} Hz) must exceed chirp_f0 '
                                       f'({self.chirp_f0:g} Hz)')
         if self.excitation_torque + self.centre_kp * self.arm_limit > 10.0 * self.torque_limit:
-            raise IdentParameterError('excitation_torque and centre_kp are far beyond torque_limit')
+            raise IdentParameterError('excitation_torque and centre_kp are far beyond '
+                                      'torque_limit')
 
     @property
     def nominal_duration(self) -> float:

@@ -7,10 +7,10 @@ For every recording (uniformly sampled):
      Y_a P = u and the pendulum row Y_p P = 0; every column of Y and the torque about each
      sample instant are then low-passed by one zero-phase filter (cut-off 6 Hz by
      default): the identity is linear in P, so it holds exactly after the filter, while the
-     noise of the differentiated angles is averaged down; samples of the held-out phase (validation),
-     and those where the filter runs off the record, are left out; at high sampling rates
-     the rows are thinned to at most FIT_RATE_HZ (the filtered signals carry nothing above
-     the cut-off, neighbouring rows repeat each other);
+     noise of the differentiated angles is averaged down; samples of the held-out phase
+     (validation), and those where the filter runs off the record, are left out; at high
+     sampling rates the rows are thinned to at most FIT_RATE_HZ (the filtered signals carry
+     nothing above the cut-off, neighbouring rows repeat each other);
   3. weighted least squares, iterated: each row class (arm, pendulum) of each recording is
      weighted by the inverse of its robust residual scale (1.4826 MAD) after the first,
      unweighted solution (then held: re-weighting a homogeneous row by its own residual
@@ -27,10 +27,11 @@ For every recording (uniformly sampled):
 
 Validation: the identified model is integrated (RK4, steps <= 1 ms) over the held-out part
 (after its first VALIDATION_SKIP_S) from the state there - the smoothed state refined to
-match the first STATE_FIT_S of the recorded angles (see initial_state) - with the recorded torque held as it was applied, and
-compared with the recorded angles (rms errors over VALIDATION_S seconds). Where samples
-were lost (a recorder that fell behind) the torque in between is unknown: each stretch
-without loss is then simulated from the smoothed state at its own start.
+match the first STATE_FIT_S of the recorded angles (see initial_state) - with the recorded
+torque held as it was applied, and compared with the recorded angles (rms errors over
+VALIDATION_S seconds). Where samples were lost (a recorder that fell behind) the torque in
+between is unknown: each stretch without loss is then simulated from the smoothed state at
+its own start.
 """
 
 from __future__ import annotations
@@ -265,10 +266,11 @@ def derivative_noise(rec: Recording, period: float, taps: np.ndarray,
     light smoothing and the fit's low-pass together).
 
     The angle noise (encoder quantization, electrical noise) is taken as white with the
-    variance of angle_noise. Through the derivative filters h1 = h * D1 / T and h2 = h * D2 / T^2
-    (smoothing's stencils) it becomes s^2 sum h1^2 and s^2 sum h2^2; h1 is odd and h2 even, so the noise of a
-    velocity and of the acceleration of the same joint are uncorrelated. (The regressor's
-    noise is then J L(n), with J varying slowly against the filter.)"""
+    variance of angle_noise. Through the derivative filters h1 = h * D1 / T and
+    h2 = h * D2 / T^2 (smoothing's stencils) it becomes s^2 sum h1^2 and s^2 sum h2^2; h1 is
+    odd and h2 even, so the noise of a velocity and of the acceleration of the same joint are
+    uncorrelated. (The regressor's noise is then J L(n), with J varying slowly against the
+    filter.)"""
     h1 = np.convolve(taps, smoothing.D1 / period)
     h2 = np.convolve(taps, smoothing.D2 / period ** 2)
     s1, s2 = angle_noise(rec, period, valid)
@@ -282,12 +284,12 @@ def _robust_scale(r: np.ndarray) -> float:
 
 
 def _hac_meat(x: np.ndarray, r: np.ndarray, lag: int) -> np.ndarray:
-    """Sum over lags |l| <= lag of Bartlett-weighted g_t g_{t+l}^T, g_t = x_t r_t."""
+    """Sum over lags |k| <= lag of Bartlett-weighted g_t g_{t+k}^T, g_t = x_t r_t."""
     g = x * r[:, None]
     s = g.T @ g
-    for l in range(1, min(lag, len(g) - 1) + 1):
-        c = g[l:].T @ g[:-l]
-        s += (1.0 - l / (lag + 1.0)) * (c + c.T)
+    for k in range(1, min(lag, len(g) - 1) + 1):
+        c = g[k:].T @ g[:-k]
+        s += (1.0 - k / (lag + 1.0)) * (c + c.T)
     return s
 
 
@@ -397,7 +399,8 @@ def initial_state(plant: PlantParams, guess, torques, recorded: np.ndarray, peri
         for i in range(4):
             dx = np.zeros(4)
             dx[i] = steps[i]
-            jac[:, i] = (simulate(plant, x + dx, torques[:n], period)[:, :2].ravel() - base) / steps[i]
+            moved = simulate(plant, x + dx, torques[:n], period)[:, :2].ravel()
+            jac[:, i] = (moved - base) / steps[i]
         delta, *_ = np.linalg.lstsq(jac, target - base, rcond=None)
         x = x + delta
     return tuple(x)

@@ -97,8 +97,8 @@ def identify_with_motor(recordings: list[Recording], motor: MotorParams, polarit
     total, b = result.P['P6'], motor.back_emf_damping
     if total < b:
         raise FitError(f'the datasheet\'s back-EMF braking N^2 Kt Ke / R = {b:.4g} N m s/rad '
-                       f'exceeds the total arm damping the recordings show ({total:.4g} N m s/rad):'
-                       ' check Ke, R and N')
+                       f'exceeds the total arm damping the recordings show '
+                       f'({total:.4g} N m s/rad): check Ke, R and N')
     result.P = {**result.P, 'P6': total - b}
     result.motor = MotorResult(motor, polarity, motor.torque_per_volt, b, total, result.ci['P6'])
     return result

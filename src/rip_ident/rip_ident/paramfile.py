@@ -3,8 +3,8 @@
 It sets the simulated plant's P1..P7 (the twin of your rig) and the controller's nominal
 model model.P1..model.P7, and, for a fit from the driver's volts (rip_ident.motor), the
 driver's motor parameters and motor_polarity the P are consistent with, optionally on top of
-a base params file (e.g. rig.yaml), with the date, the bags and the intervals in a comment. Written to a temporary file and renamed, so
-a failure leaves nothing behind.
+a base params file (e.g. rig.yaml), with the date, the bags and the intervals in a comment.
+Written to a temporary file and renamed, so a failure leaves nothing behind.
 """
 
 from __future__ import annotations
@@ -52,10 +52,11 @@ def header(result, when: datetime.datetime | None = None) -> str:
                  f'{n} {result.P[n]:.5g} +- {result.ci[n]:.2g}' for n in NAMES),
              f'# twin on the held-out part: rms arm {result.validation_rms["arm"]:.4f} rad, '
              f'pendulum {result.validation_rms["pendulum"]:.4f} rad',
-             f'# /rip/plant: the simulation twin; /rip/controller model.*: the nominal model']
+             '# /rip/plant: the simulation twin; /rip/controller model.*: the nominal model']
     if result.motor is not None:
         m = result.motor
-        lines.append(f'# from the volts: torque per volt A Kt N / R = {m.torque_per_volt:.5g} N m/V '
+        lines.append('# from the volts: torque per volt A Kt N / R = '
+                     f'{m.torque_per_volt:.5g} N m/V '
                      f'and back-EMF N^2 Kt Ke / R = {m.back_emf_damping:.4g} N m s/rad from the '
                      f'datasheet (/rip/driver), total arm damping P6 + b = '
                      f'{m.total_damping:.4g} +- {m.total_damping_ci:.2g} identified')

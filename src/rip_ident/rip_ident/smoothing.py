@@ -21,7 +21,7 @@ import numpy as np
 
 from rip_ident.errors import IdentParameterError
 
-DEFAULT_CUTOFF_HZ = 6.0    # the fit's low-pass: above the excitation (chirp <= 3 Hz, pendulum ~1 Hz)
+DEFAULT_CUTOFF_HZ = 6.0    # the fit's low-pass: above the excitation (chirp <= 3, pendulum ~1 Hz)
 DEFAULT_SPAN_S = 0.5       # filter length in time: transition band ~ 5.5 / span = 11 Hz
 
 

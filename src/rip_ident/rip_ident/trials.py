@@ -29,7 +29,8 @@ def perturbed_plant(seed: int, nominal: PlantParams | None = None) -> PlantParam
     nominal = nominal or PlantParams()
     while True:
         try:
-            return PlantParams(**{k: v * rng.uniform(*SCALE) for k, v in nominal.as_dict().items()})
+            return PlantParams(**{k: v * rng.uniform(*SCALE)
+                                  for k, v in nominal.as_dict().items()})
         except ParameterError:
             continue
 

@@ -3,23 +3,32 @@
 Topic names are relative; every node of the stack runs in NAMESPACE, so e.g. JOINT_STATES
 resolves to /rip/joint_states. SI units and REP-103 throughout.
 
-| topic            | type                                  | content                                   |
-|------------------|---------------------------------------|-------------------------------------------|
-| joint_states     | sensor_msgs/JointState                | [arm, pendulum] position rad, velocity    |
-|                  |                                       | rad/s, effort [applied arm torque N m, 0] |
-| torque_cmd       | std_msgs/Float64                      | commanded arm torque, N m                 |
-| reference        | trajectory_msgs/JointTrajectoryPoint  | arm q_d, q_d', q_d'' (rad, rad/s, rad/s^2)|
-| disturbance      | std_msgs/Float64                      | torque on the pendulum, N m (sim only)    |
-| controller/mode  | std_msgs/String (latched)             | IDLE, SWING_UP, BALANCE, SAFE             |
-| controller/<d>   | std_msgs/Float64                      | diagnostics, see DIAGNOSTICS              |
-| driver/fault     | std_msgs/String (latched)             | '' when healthy, else the fault reason    |
-| driver/timing    | std_msgs/String (latched)             | the driver's timing and late-cycle counts |
-| driver/voltage   | std_msgs/Float64                      | DAQ output voltage V, one per joint_states|
-|                  |                                       | sample, published right after it: the mean|
-|                  |                                       | over the period that ended at the sample  |
-|                  |                                       | (effort[0]'s period), polarity included   |
-| /clock           | rosgraph_msgs/Clock                   | sample time, lock-step simulation only    |
-| recorder/progress| std_msgs/Int64                        | lock-step: joint_states taken (sequence)  |
+| topic             | type                                 | content                              |
+|-------------------|--------------------------------------|--------------------------------------|
+| joint_states      | sensor_msgs/JointState               | [arm, pendulum] position rad,        |
+|                   |                                      | velocity rad/s, effort [applied arm  |
+|                   |                                      | torque N m, 0]                       |
+| torque_cmd        | std_msgs/Float64                     | commanded arm torque, N m            |
+| reference         | trajectory_msgs/JointTrajectoryPoint | arm q_d, q_d', q_d'' (rad, rad/s,    |
+|                   |                                      | rad/s^2)                             |
+| disturbance       | std_msgs/Float64                     | torque on the pendulum, N m (sim     |
+|                   |                                      | only)                                |
+| controller/mode   | std_msgs/String (latched)            | IDLE, SWING_UP, BALANCE, SAFE        |
+| controller/<d>    | std_msgs/Float64                     | diagnostics, see DIAGNOSTICS         |
+| driver/fault      | std_msgs/String (latched)            | '' when healthy, else the fault      |
+|                   |                                      | reason                               |
+| driver/timing     | std_msgs/String (latched)            | the driver's timing and late-cycle   |
+|                   |                                      | counts                               |
+| driver/voltage    | std_msgs/Float64                     | DAQ output voltage V, one per        |
+|                   |                                      | joint_states sample, published right |
+|                   |                                      | after it: the mean over the period   |
+|                   |                                      | that ended at the sample             |
+|                   |                                      | (effort[0]'s period), polarity       |
+|                   |                                      | included                             |
+| /clock            | rosgraph_msgs/Clock                  | sample time, lock-step simulation    |
+|                   |                                      | only                                 |
+| recorder/progress | std_msgs/Int64                       | lock-step: joint_states taken        |
+|                   |                                      | (sequence)                           |
 
 Services: controller/reset, controller/start and driver/reset (std_srvs/Trigger), see below.
 """
@@ -74,7 +83,7 @@ IDENT_PHASE = 'ident/phase'
 RECORDER_PROGRESS = 'recorder/progress'
 
 # Services of the controller node, each a std_srvs/Trigger.
-CONTROLLER_RESET = 'controller/reset'   # weights back to W0 and re-arm: any mode (SAFE too) -> IDLE
+CONTROLLER_RESET = 'controller/reset'   # weights back to W0, re-arm: any mode (SAFE too) -> IDLE
 CONTROLLER_START = 'controller/start'   # IDLE -> SWING_UP, for autostart:=false
 # Standard ROS topics every node publishes (recorded with the /rip topics).
 ROSOUT = '/rosout'                      # rcl_interfaces/msg/Log

@@ -42,7 +42,8 @@ class ParamSpec:
         if isinstance(self.default, bool):
             raise TypeError('a bool parameter has no range')
         if isinstance(self.default, int):
-            d.integer_range = [IntegerRange(from_value=int(self.low), to_value=int(self.high), step=1)]
+            d.integer_range = [IntegerRange(from_value=int(self.low), to_value=int(self.high),
+                                            step=1)]
         else:
             d.floating_point_range = [FloatingPointRange(
                 from_value=float(-1e300 if self.low is None else self.low),
@@ -83,7 +84,8 @@ _ARRAY_TYPES = (Parameter.Type.DOUBLE_ARRAY, Parameter.Type.INTEGER_ARRAY,
                 Parameter.Type.BOOL_ARRAY, Parameter.Type.STRING_ARRAY, Parameter.Type.BYTE_ARRAY)
 
 
-def _widen_integers(specs: Mapping[str, ParamSpec], parameters: list[Parameter]) -> list[Parameter]:
+def _widen_integers(specs: Mapping[str, ParamSpec],
+                    parameters: list[Parameter]) -> list[Parameter]:
     out = []
     for p in parameters:
         spec = specs.get(p.name)

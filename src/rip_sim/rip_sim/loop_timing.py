@@ -58,7 +58,7 @@ class LoopTiming:
             self.overruns += 1
 
     def summary(self) -> dict:
-        """Figures in seconds and fractions; the sample still waiting for its answer is left out."""
+        """Figures in seconds and fractions; the sample still waiting for its answer left out."""
         closed = self.samples - (0 if self._answered else 1)
         lat = np.asarray(self.latencies)
         late = np.asarray(self.tick_lateness)

@@ -52,7 +52,8 @@ class PlantParams:
                 raise ParameterError(f'{name} must be positive, got {getattr(self, name)!r}')
         for name in ('P6', 'P7'):
             if getattr(self, name) < 0.0:
-                raise ParameterError(f'{name} (viscous friction) must be >= 0, got {getattr(self, name)!r}')
+                raise ParameterError(f'{name} (viscous friction) must be >= 0, '
+                                     f'got {getattr(self, name)!r}')
         if self.P1 * self.P4 <= self.P3 ** 2:
             raise ParameterError(
                 'P1*P4 must exceed P3^2, otherwise the mass matrix is singular at upright '
@@ -111,7 +112,8 @@ class PhysicalParams:
         if arm_inertia < 0.0 or pendulum_inertia < 0.0:
             raise ParameterError(
                 'these P1..P7 imply a negative inertia '
-                f'(J_a = P1 - P3^2/P2 = {arm_inertia:.4g}, J_p = P4 - P2 = {pendulum_inertia:.4g}); '
+                f'(J_a = P1 - P3^2/P2 = {arm_inertia:.4g}, '
+                f'J_p = P4 - P2 = {pendulum_inertia:.4g}); '
                 'they are a valid lumped model but no physical pendulum')
         return cls(arm_inertia=arm_inertia, arm_length=l_a, pendulum_mass=m,
                    pendulum_length=2.0 * l_p, pendulum_inertia=pendulum_inertia,

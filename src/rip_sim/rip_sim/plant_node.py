@@ -189,7 +189,8 @@ class PlantNode(Node):
             plant = self.sim.plant.with_values(**{k: v for k, v in changes.items()
                                                   if k in _LIVE_PLANT})
             limits = {k: changes.get(k, v) for k, v in (
-                ('command_timeout', self.guard.timeout_s), ('torque_limit', self.guard.torque_limit))}
+                ('command_timeout', self.guard.timeout_s),
+                ('torque_limit', self.guard.torque_limit))}
             CommandGuard(limits['command_timeout'], limits['torque_limit'])  # validates them
         except RipSimError as exc:
             return reject(exc)

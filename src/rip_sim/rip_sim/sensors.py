@@ -25,7 +25,7 @@ def counts_to_angle(counts: int, counts_per_rev: int, offset: float = 0.0) -> fl
 
 
 def angle_to_counts(angle: float, counts_per_rev: int, offset: float = 0.0) -> int:
-    """The count an ideal incremental encoder shows at `angle` [rad] (floor: the last edge passed)."""
+    """The count an ideal incremental encoder shows at `angle` [rad] (floor: last edge passed)."""
     return math.floor((angle - offset) * counts_per_rev / TWO_PI + 1e-9)
 
 
@@ -97,7 +97,8 @@ class SensorParams:
         if not (math.isfinite(self.sample_rate) and self.sample_rate > 0.0):
             raise ParameterError(f'sample_rate must be > 0 Hz, got {self.sample_rate!r}')
         if not (math.isfinite(self.velocity_cutoff_hz) and self.velocity_cutoff_hz >= 0.0):
-            raise ParameterError(f'velocity_cutoff_hz must be >= 0 Hz, got {self.velocity_cutoff_hz!r}')
+            raise ParameterError('velocity_cutoff_hz must be >= 0 Hz, '
+                                 f'got {self.velocity_cutoff_hz!r}')
         if self.delay_samples < 0:
             raise ParameterError(f'delay_samples must be >= 0, got {self.delay_samples}')
 
