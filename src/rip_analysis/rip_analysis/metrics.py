@@ -1,4 +1,5 @@
-"""Closed-loop metrics from time series, shared by headless scenarios and bag analysis.
+"""
+Closed-loop metrics from time series, shared by headless scenarios and bag analysis.
 
 A series is a dict of equal-length numpy arrays (rip_controller.closed_loop.SERIES_FIELDS):
 time [s], q1, q2 [rad], dq1, dq2 [rad/s], q_d [rad], torque [N m], mode (index into
@@ -65,7 +66,7 @@ def convergence_time(time: np.ndarray, values: np.ndarray,
 
 
 def run_metrics(series: dict[str, np.ndarray], score_from: float, u_max: float) -> dict:
-    """The metrics above as a JSON-ready dict."""
+    """Return the metrics above as a JSON-ready dict."""
     time = np.asarray(series['time'])
     mode = np.asarray(series['mode'])
     window = time >= score_from

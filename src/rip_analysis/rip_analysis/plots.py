@@ -1,4 +1,5 @@
-"""Paper-style figures (Figs. 4-7) from a closed-loop series, written as PNG files.
+"""
+Paper-style figures (Figs. 4-7) from a closed-loop series, written as PNG files.
 
 tracking.png    arm angle q1 against q_d, pendulum angle q2 (wrapped), torque u, mode timeline
 adaptation.png  F_hat, G_hat and the weight norms |W_f|, |W_g| of the two networks

@@ -1,4 +1,5 @@
-"""Robustness sweep core: seeded plant draws, the grid of conditions, per-condition statistics.
+"""
+Robustness sweep core: seeded plant draws, the grid of conditions, per-condition statistics.
 
 Numbers in, numbers out; no ROS and no controller in here (rip_bringup.sweep turns a
 condition and a draw into a closed-loop run and calls `summarize` on the results).
@@ -54,6 +55,7 @@ class PlantDraw:
 @dataclass(frozen=True)
 class Condition:
     """One point of the grid: the value of every axis."""
+
     law: str
     reference: str
     u_max_Nm: float
@@ -96,7 +98,10 @@ def draw_plant(nominal: PlantParams, spread: float, seed: int, index: int) -> Pl
 
 
 def uncertain_plants(nominal: PlantParams, draws: int, seed: int = 2024, spread: float = 0.3):
-    """Draws 0 .. draws-1: ([(plant, factors), ...], total rejected attempts).
+    """
+    Draw the plants 0 .. draws-1.
+
+    Returns ([(plant, factors), ...], total rejected attempts).
 
     The defaults are those of the `uncertainty` scenario (each P_i in [0.7, 1.3]).
     """
@@ -110,7 +115,7 @@ def sensor_seed(seed: int, index: int) -> int:
 
 
 def condition_grid(axes: dict[str, list]) -> list[Condition]:
-    """The cartesian product of the axis values, in AXES order."""
+    """Return the cartesian product of the axis values, in AXES order."""
     missing = [a for a in AXES if a not in axes]
     if missing:
         raise SweepError(f'missing axis value(s): {", ".join(missing)}')
@@ -125,7 +130,7 @@ LABEL_FORMATS = {'law': '{}', 'reference': '{}', 'u_max_Nm': '{:g} N m',
 
 
 def varying_axes(conditions: list[Condition]) -> list[str]:
-    """The axes whose value differs between `conditions`, plus ALWAYS_SHOWN, in AXES order."""
+    """Return the axes that differ between `conditions`, plus ALWAYS_SHOWN, in AXES order."""
     return [a for a in AXES if a in ALWAYS_SHOWN
             or len({getattr(c, a) for c in conditions}) > 1]
 
@@ -137,7 +142,7 @@ def condition_labels(conditions: list[Condition]) -> list[str]:
 
 
 def percentile(values, q: float) -> float | None:
-    """The q-th percentile (0..100), linear between order statistics; None for no values."""
+    """Return the q-th percentile, q in 0..100, linear between order statistics; None if empty."""
     v = sorted(float(x) for x in values)
     if not v:
         return None
@@ -152,7 +157,8 @@ def percentile(values, q: float) -> float | None:
 
 
 def summarize(results: list[dict], rejected: int = 0) -> dict:
-    """Statistics of one condition from its per-draw results.
+    """
+    Statistics of one condition from its per-draw results.
 
     Each result holds: draw (index), balanced, caught (bool), swing_up_time_s (s, None when
     the run started in BALANCE or never caught), rms_e1_rad, saturation_fraction,

@@ -1,4 +1,5 @@
-"""Figures of a robustness sweep (rip_analysis.sweep), written as PNG files.
+"""
+Figures of a robustness sweep (rip_analysis.sweep), written as PNG files.
 
 balanced_fraction.png   balanced fraction per condition (bars, with the draws' count)
 swing_up_time.png       histogram of the swing-up time per condition (draws that never caught
@@ -47,7 +48,11 @@ def _histograms(ax, per_condition, labels, key, log: bool) -> None:
 
 def write_sweep_figures(conditions: list[dict], per_condition: list[list[dict]],
                         labels: list[str], directory, title: str = '') -> list[Path]:
-    """The three figures above; `per_condition[i]` are the draw results of `conditions[i]`."""
+    """
+    Return the three figures above.
+
+    `per_condition[i]` are the draw results of `conditions[i]`.
+    """
     out = Path(directory)
     out.mkdir(parents=True, exist_ok=True)
     paths = []

@@ -1,4 +1,5 @@
-"""rip_bag: MCAP bags in the rosbag2 layout - record, replay, inspect, recover, read.
+"""
+rip_bag: MCAP bags in the rosbag2 layout - record, replay, inspect, recover, read.
 
 Modules (each one topic):
   recorder_node  the `recorder` node / `rip bag record`: the graph into a bag

@@ -1,4 +1,5 @@
-"""A recorded run as the analysis core sees it: series, events, loop timing, metrics.
+"""
+A recorded run as the analysis core sees it: series, events, loop timing, metrics.
 
 One read of the loop topics as columns (BagReader.columns: per topic, in log-time order; the
 graph's fixed-layout messages decoded with numpy, rip_bag.cdr, any other by rclpy) makes a
@@ -59,6 +60,7 @@ class ParameterChange:
 @dataclass
 class Recording:
     """The loop topics of one bag; times in ns, arrays in log-time order."""
+
     sample_log_ns: np.ndarray      # joint_states receive times
     stamp_ns: np.ndarray
     state: np.ndarray              # (n, 4) q1, q2, dq1, dq2 [rad, rad/s]
@@ -106,11 +108,15 @@ def flat_parameters(text: str) -> dict[str, dict[str, object]]:
 
 
 def read_recording(bag, progress=None, on_message=None) -> Recording:
-    """The Recording of an open BagReader; `on_message(topic, log_ns, msg)` sees every message
-    of the bag first (e.g. a CSV export), `progress(done, total)` as BagReader.raw.
+    """
+    Return the Recording of an open BagReader.
+
+    `on_message(topic, log_ns, msg)` sees every message of the bag first (e.g. a CSV export),
+    `progress(done, total)` as BagReader.raw.
 
     The loop topics are read as columns (BagReader.columns): the graph's fixed-layout
-    messages decoded with numpy (rip_bag.cdr), any other message by rclpy and rip_msgs.convert."""
+    messages decoded with numpy (rip_bag.cdr), any other message by rclpy and rip_msgs.convert.
+    """
     if on_message is not None:
         for raw, msg in bag.decoded(progress=progress):
             on_message(raw.topic, raw.log_time, msg)
@@ -196,8 +202,11 @@ _PARAMETERS = _Conversion(lambda v, n: {'node': _objects(n), 'values': _objects(
 
 
 def _converted(bag, topic: str, columns, convert: _Conversion) -> dict[str, np.ndarray]:
-    """The columns of `topic` by `convert`, its rest decoded one by one by rclpy; a message
-    without what the contract says (rip_msgs.convert) is one line naming it."""
+    """
+    Return the columns of `topic` by `convert`, its rest decoded one by one by rclpy.
+
+    A message without what the contract says (rip_msgs.convert) is one line naming it.
+    """
     from rip_msgs.convert import ConversionError
     out = convert.columns(columns.values, len(columns.log_time))
     for row, (type_name, data) in columns.rest.items():
@@ -234,7 +243,7 @@ def paired_index(point_ns: np.ndarray, stamp_ns: np.ndarray) -> np.ndarray:
 
 
 def reference_indices(rec: Recording) -> np.ndarray:
-    """The reference row each sample met (rules in the module doc); -1 = zero reference."""
+    """Return the reference row each sample met (rules in the module doc); -1 = zero reference."""
     index = latest_index(rec.reference_log_ns, rec.sample_log_ns)
     if rec.paired:
         exact = paired_index(rec.reference_ns, rec.stamp_ns)
@@ -254,7 +263,8 @@ def mode_indices(rec: Recording, at_ns: np.ndarray) -> np.ndarray:
 
 
 def mode_after_samples(rec: Recording) -> np.ndarray:
-    """Index into names.MODES of the controller's mode after its step on each sample.
+    """
+    Index into names.MODES of the controller's mode after its step on each sample.
 
     Lock-step with one recorded command per sample (the k-th answers sample k): the
     controller steps one sample at a time and publishes a changed mode right after that
@@ -262,7 +272,8 @@ def mode_after_samples(rec: Recording) -> np.ndarray:
     (source timestamp, one clock: the controller's) before the command for sample k + 1;
     the latest of all after the last sample. Exact, whatever order the recorder received
     the topics in. Otherwise: the latest mode received before the next sample (log time;
-    one or a few samples late)."""
+    one or a few samples late).
+    """
     n = len(rec.stamp_ns)
     codes = np.array([names.MODES.index(m) for m in rec.mode], dtype=float)
     one_per_sample = (rec.command_publish_ns is not None and len(rec.command) in (n, n - 1)
@@ -278,7 +289,7 @@ def mode_after_samples(rec: Recording) -> np.ndarray:
 
 
 def series(rec: Recording) -> dict[str, np.ndarray]:
-    """The SERIES_FIELDS series of the run (rip_controller.closed_loop), one row per sample."""
+    """Return the run's SERIES_FIELDS (rip_controller.closed_loop), one row per sample."""
     ref = reference_indices(rec)
     q_d = rec.reference[np.clip(ref, 0, None), 0] if len(rec.reference) else 0.0
     q_d = np.where(ref >= 0, q_d, 0.0)
@@ -315,9 +326,12 @@ def loop_timing(rec: Recording) -> dict:
 
 
 def recording_problems(rec: Recording) -> list[str]:
-    """What the loop topics show missing (rip_bag.completeness covers the sequence numbers):
-    in lock-step, samples missing from the stamps (sample 0 at t = 0, one every period);
-    any set-up, samples without a recorded command (the last one may miss its answer)."""
+    """
+    Return what the loop topics show missing (rip_bag.completeness covers the sequence numbers).
+
+    In lock-step, samples missing from the stamps (sample 0 at t = 0, one every period); any
+    set-up, samples without a recorded command (the last one may miss its answer).
+    """
     problems = []
     n = len(rec.stamp_ns)
     if rec.lockstep and n:
@@ -334,7 +348,7 @@ def recording_problems(rec: Recording) -> list[str]:
 
 
 def u_max(rec: Recording) -> float:
-    """The recorded controller's u_max [N m], DEFAULT_U_MAX without its parameters."""
+    """Return the recorded controller's u_max [N m], DEFAULT_U_MAX without its parameters."""
     return float(rec.params.get(CONTROLLER, (0, {}))[1].get('u_max', DEFAULT_U_MAX))
 
 

@@ -1,4 +1,5 @@
-"""rosbag2 bag metadata (metadata.yaml, version 9) and the per-topic facts it is made of.
+"""
+rosbag2 bag metadata (metadata.yaml, version 9) and the per-topic facts it is made of.
 
 metadata.yaml holds one mapping `rosbag2_bagfile_information`:
 
@@ -56,7 +57,7 @@ class Topic:
     message_count: int = 0
 
     def channel_metadata(self) -> dict[str, str]:
-        """The MCAP channel metadata rosbag2 writes for this topic."""
+        """Return the MCAP channel metadata rosbag2 writes for this topic."""
         meta = {QOS_KEY: qos.dump(self.offered_qos)}
         if self.type_hash:
             meta[TYPE_HASH_KEY] = self.type_hash
@@ -70,7 +71,7 @@ class Topic:
 
 
 def build(relative_file: str, topics: list[Topic], start_ns: int, end_ns: int) -> dict:
-    """The metadata.yaml mapping for a single-file bag whose messages span [start, end] ns."""
+    """Return the metadata.yaml mapping of a one-file bag whose messages span [start, end] ns."""
     count = sum(t.message_count for t in topics)
     start, duration = (start_ns, end_ns - start_ns) if count else (0, 0)
     return {'rosbag2_bagfile_information': {
@@ -99,7 +100,7 @@ def build(relative_file: str, topics: list[Topic], start_ns: int, end_ns: int) -
 
 
 def serialized(info: dict) -> str:
-    """The YAML text of `rosbag2_bagfile_information`, for the MCAP `rosbag2` record."""
+    """Return the YAML text of `rosbag2_bagfile_information`, for the MCAP `rosbag2` record."""
     return yaml.safe_dump(info['rosbag2_bagfile_information'], sort_keys=False)
 
 

@@ -1,4 +1,5 @@
-"""Capture: raw subscriptions drained through one wait set - the recorder's hot path.
+"""
+Capture: raw subscriptions drained through one wait set - the recorder's hot path.
 
 Why not an executor: at 1 kHz per topic the per-message cost decides the recorder's CPU
 share. Measured here (rclpy 7.1.6, 3 topics at 1 kHz, no writing): SingleThreadedExecutor
@@ -47,8 +48,11 @@ class Capture:
         self._last_wake = 0
 
     def add(self, topic: str, msg_class: type, qos_profile, sink: Sink):
-        """Subscribe to absolute `topic` with `qos_profile`; sink(cdr_bytes, info) per message.
-        Returns the subscription handle (its get_publisher_count() is the matched count)."""
+        """
+        Subscribe to absolute `topic` with `qos_profile`; sink(cdr_bytes, info) per message.
+
+        Returns the subscription handle (its get_publisher_count() is the matched count).
+        """
         check_is_valid_msg_type(msg_class)   # loads the type support, as create_subscription does
         with self._node.handle:
             handle = _rclpy.Subscription(self._node.handle, msg_class, topic,

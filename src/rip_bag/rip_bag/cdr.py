@@ -1,4 +1,5 @@
-"""Fixed-layout CDR messages decoded column-wise with numpy: the fast path of bag analysis.
+"""
+Fixed-layout CDR messages decoded column-wise with numpy: the fast path of bag analysis.
 
 A message whose strings and sequence lengths are fixed - the graph's JointState names its two
 joints, its reference point carries one value per derivative, a Float64 is one double -
@@ -29,15 +30,19 @@ _UINT32 = np.dtype('<u4')
 
 
 class ByteBuffer:
-    """Bytes read as little-endian primitives at many offsets at once: one strided view of
-    the bytes per type (element i = the value starting at byte i), indexed by the offsets."""
+    """
+    Bytes read as little-endian primitives at many offsets at once.
+
+    One strided view of the bytes per type (element i = the value starting at byte i), indexed
+    by the offsets.
+    """
 
     def __init__(self, data: bytes) -> None:
         self.data = data
         self._views: dict[np.dtype, np.ndarray] = {}
 
     def read(self, dtype, at: np.ndarray) -> np.ndarray:
-        """The values of type `dtype` starting at the byte offsets `at`."""
+        """Return the values of type `dtype` starting at the byte offsets `at`."""
         dtype = np.dtype(dtype)
         view = self._views.get(dtype)
         if view is None:
@@ -49,8 +54,11 @@ class ByteBuffer:
 
 
 class FixedLayout:
-    """Where each field of one fixed-layout message type sits; built from `items` in
-    serialization order (field(), count(), string())."""
+    """
+    Where each field of one fixed-layout message type sits.
+
+    Built from `items` in serialization order (field(), count(), string()).
+    """
 
     def __init__(self, type_name: str, items: list[list[tuple]]) -> None:
         self.type_name = type_name
@@ -78,8 +86,11 @@ class FixedLayout:
 
     def decode(self, buffer: ByteBuffer, offsets: np.ndarray,
                lengths: np.ndarray) -> tuple[np.ndarray, dict[str, np.ndarray]]:
-        """(which messages have the layout, {field: value per message, 0 where not}) of the
-        messages at buffer.data[offsets[i]:offsets[i] + lengths[i]]."""
+        """
+        Decode the messages at buffer.data[offsets[i]:offsets[i] + lengths[i]].
+
+        Returns (which messages have the layout, {field: value per message, 0 where not}).
+        """
         fits = np.flatnonzero((lengths == self.size) | (lengths == self.padded_size))
         at = offsets[fits]
         same = np.ones(len(at), dtype=bool)
@@ -99,10 +110,13 @@ class FixedLayout:
 
 
 class StringLayout:
-    """A message of one string (std_msgs/String): the header, a uint32 length with the NUL,
-    the UTF-8 bytes without a NUL, the NUL, then at most 7 bytes of padding (serializers pad
-    the body to 4 or 8 bytes). Decoded one by one in Python: such topics are short (the
-    controller's mode), but need no rclpy."""
+    """
+    A message of one string (std_msgs/String).
+
+    The header, a uint32 length with the NUL, the UTF-8 bytes without a NUL, the NUL, then at
+    most 7 bytes of padding (serializers pad the body to 4 or 8 bytes). Decoded one by one in
+    Python: such topics are short (the controller's mode), but need no rclpy.
+    """
 
     fields = {'data': (None, np.dtype(object))}
     zeros = FixedLayout.zeros
@@ -131,25 +145,28 @@ class StringLayout:
 
 
 def field(name: str, dtype: str) -> list[tuple]:
-    """A value read from the message (e.g. field('sec', '<i4'))."""
+    """Return a value read from the message, e.g. the stamp's seconds as '<i4'."""
     return [(name, np.dtype(dtype), None)]
 
 
 def count(n: int) -> list[tuple]:
-    """A sequence count (uint32) the message must hold."""
+    """Return a sequence length, uint32, that the message must hold."""
     return [(None, _UINT32, np.array(n, _UINT32).tobytes())]
 
 
 def string(text: str) -> list[tuple]:
-    """A string the message must hold: its length with the NUL, its bytes, the NUL."""
+    """Return a string the message must hold: its length with the NUL, its bytes, the NUL."""
     raw = text.encode() + b'\0'
     return [*count(len(raw)), (None, np.dtype(np.uint8), raw)]
 
 
 def joint_state_layout(joint_names: tuple[str, ...]) -> FixedLayout:
-    """sensor_msgs/JointState with an empty frame_id, these names in this order and one
-    position, velocity and effort per name: fields sec, nanosec, position0.., velocity0..,
-    effort0.."""
+    """
+    Return the layout of a sensor_msgs/JointState with an empty frame_id and these names.
+
+    The names in this order and one position, velocity and effort per name: fields sec,
+    nanosec, position0.., velocity0.., effort0..
+    """
     n = len(joint_names)
     items = [field('sec', '<i4'), field('nanosec', '<u4'), string(''), count(n),
              *[string(name) for name in joint_names]]

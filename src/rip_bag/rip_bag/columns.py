@@ -1,4 +1,5 @@
-"""The messages of a bag's topics as numpy columns, read chunk by chunk (BagReader.columns).
+"""
+The messages of a bag's topics as numpy columns, read chunk by chunk (BagReader.columns).
 
 Per topic: the envelopes of its messages - log time, publish time, sequence - in log-time
 order (ties in file order, as BagReader.raw gives them), and for a topic asked to be decoded
@@ -49,6 +50,7 @@ class IndexMismatch(Exception):
 @dataclass
 class Columns:
     """One topic's messages in log-time order."""
+
     log_time: np.ndarray                  # int64 ns
     publish_time: np.ndarray              # int64 ns
     sequence: np.ndarray                  # int64, 0 = not recorded
@@ -57,8 +59,11 @@ class Columns:
 
 
 class TopicRows:
-    """A topic's rows gathered piece by piece (chunks, or the sequential reader), decoded
-    when `decode`: by `layout` for messages of its type, kept as bytes otherwise."""
+    """
+    A topic's rows gathered piece by piece (chunks, or the sequential reader).
+
+    Decoded when `decode`: by `layout` for messages of its type, kept as bytes otherwise.
+    """
 
     def __init__(self, decode: bool, layout: Layout | None) -> None:
         self.decode, self.layout = decode, layout
@@ -69,8 +74,12 @@ class TopicRows:
 
     def add(self, type_name: str, envelope: tuple[np.ndarray, ...], buffer: ByteBuffer,
             offsets: np.ndarray, lengths: np.ndarray) -> None:
-        """Messages of one type: `envelope` = (log time, publish time, sequence, position in
-        the file), data at buffer.data[offsets:offsets + lengths]."""
+        """
+        Messages of one type.
+
+        `envelope` = (log time, publish time, sequence, position in the file), data at
+        buffer.data[offsets:offsets + lengths].
+        """
         self._pieces.append(envelope)
         if self.decode:
             ok = np.zeros(len(offsets), dtype=bool)
@@ -87,7 +96,7 @@ class TopicRows:
         self._count += len(offsets)
 
     def columns(self) -> Columns:
-        """The rows in log-time order, ties in file order."""
+        """Return the rows in log-time order, ties in file order."""
         if not self._pieces:
             empty = np.zeros(0, dtype=np.int64)
             values = self.layout.zeros(0) if self.decode and self.layout else {}
@@ -109,9 +118,12 @@ class TopicRows:
 
 def read_indexed(handle, summary, rows: dict[str, TopicRows],
                  progress: Callable[[int], None]) -> None:
-    """Fills `rows` (topic: TopicRows) from the chunks through their message indexes;
-    IndexMismatch when the module doc's rules rule them out. `progress(messages)` after
-    each chunk."""
+    """
+    Fill `rows` (topic: TopicRows) from the chunks through their message indexes.
+
+    IndexMismatch when the module doc's rules rule them out. `progress(messages)` after each
+    chunk.
+    """
     wanted = {cid: c.topic for cid, c in summary.channels.items() if c.topic in rows}
     types = {cid: summary.schemas[c.schema_id].name if c.schema_id in summary.schemas else ''
              for cid, c in summary.channels.items()}
@@ -144,7 +156,7 @@ def read_indexed(handle, summary, rows: dict[str, TopicRows],
 
 
 def read_sequential(messages: Iterable, rows: dict[str, TopicRows]) -> None:
-    """Fills `rows` from BagReader.raw's RawMessages (any MCAP file it reads)."""
+    """Fill `rows` from BagReader.raw's RawMessages (any MCAP file it reads)."""
     gathered: dict[tuple[str, str], list] = {}
     for k, m in enumerate(messages):
         gathered.setdefault((m.topic, m.type), []).append((k, m))
@@ -194,8 +206,11 @@ def _read_chunk(handle, chunk_index: ChunkIndex) -> tuple[ByteBuffer, list[tuple
 
 
 def _indexed_messages(buffer: ByteBuffer, entries: list[tuple]) -> dict[str, np.ndarray]:
-    """{offset, channel, log_time, length} (int64) of every indexed message, in chunk order,
-    after checking the entries against the records (module doc)."""
+    """
+    Return {offset, channel, log_time, length} (int64) of every indexed message.
+
+    In chunk order, after checking the entries against the records (module doc).
+    """
     channel = np.concatenate([np.full(len(e), cid) for cid, e in entries])
     table = np.concatenate([e for _, e in entries])
     order = np.argsort(table[:, 1], kind='stable')
@@ -223,7 +238,7 @@ def _indexed_messages(buffer: ByteBuffer, entries: list[tuple]) -> dict[str, np.
 
 
 def _only_other_records(data: bytes, start: int, stop: int) -> None:
-    """IndexMismatch unless data[start:stop] is whole records, none of them a Message."""
+    """Raise IndexMismatch unless data[start:stop] is whole records, none of them a Message."""
     at = start
     while at < stop:
         if at + _RECORD_HEAD.size > stop:

@@ -1,5 +1,7 @@
-"""Whether a bag holds everything its publishers sent: the check behind `rip bag info`,
-`rip bag analyze` and `rip bag rerun`. No rclpy, no decoding.
+"""
+Whether a bag holds everything its publishers sent.
+
+The check behind `rip bag info`, `rip bag analyze` and `rip bag rerun`. No rclpy, no decoding.
 
 From the bag alone (the recorder stores each message's publication sequence number as the
 MCAP sequence), per topic that had exactly one publisher when it was subscribed (its
@@ -48,7 +50,7 @@ class Completeness:
 
 
 def check(reader) -> Completeness:
-    """The Completeness of an open BagReader (module doc)."""
+    """Return the Completeness of an open BagReader (module doc)."""
     single = [n for n, t in sorted(reader.topics.items())
               if len(t.offered_qos) == 1 and n not in UNCHECKED]
     result = Completeness()

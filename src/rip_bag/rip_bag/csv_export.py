@@ -1,4 +1,5 @@
-"""Per-topic CSV export: one file per topic, log_time_ns first, then the fields of its type.
+"""
+Per-topic CSV export: one file per topic, log_time_ns first, then the fields of its type.
 
   sensor_msgs/msg/JointState               stamp_ns, q1, q2 [rad], dq1, dq2 [rad/s], effort [N m]
   trajectory_msgs/msg/JointTrajectoryPoint time_ns, q_d [rad], dq_d [rad/s], ddq_d [rad/s^2]

@@ -1,4 +1,5 @@
-"""Exceptions of rip_bag: one root, specific subclasses.
+"""
+Exceptions of rip_bag: one root, specific subclasses.
 
 Every message is one line a user can act on; the `rip bag` commands print it as is.
 """
@@ -25,8 +26,12 @@ class NotMcapError(BagError):
 
 
 class BagWriteError(BagError):
-    """Writing a bag failed (disk full, file size limit, I/O error). A recording keeps what
-    it had flushed (rip bag recover); a replacement leaves the original as it was."""
+    """
+    Writing a bag failed (disk full, file size limit, I/O error).
+
+    A recording keeps what it had flushed (rip bag recover); a replacement leaves the original
+    as it was.
+    """
 
 
 class CorruptBagError(BagError):
@@ -34,12 +39,16 @@ class CorruptBagError(BagError):
 
 
 class MessageContentError(BagError):
-    """A message decodes but does not carry what the graph's contract says (rip_msgs.convert):
-    e.g. a JointState without the two joint names."""
+    """
+    A message decodes but does not carry what the graph's contract says (rip_msgs.convert).
+
+    e.g. a JointState without the two joint names.
+    """
 
 
 class TruncatedBagError(CorruptBagError):
-    """The file ends before its summary and footer: a recording that was cut off.
+    """
+    The file ends before its summary and footer: a recording that was cut off.
 
     `rip bag recover` rewrites the file around the complete records it holds.
     """

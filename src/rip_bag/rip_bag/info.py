@@ -1,4 +1,5 @@
-"""`rip bag info`: what a bag holds, from its summary (no message is decoded).
+"""
+`rip bag info`: what a bag holds, from its summary (no message is decoded).
 
 Reports duration, start and end (local time and ns since the Unix epoch), file size, and per
 topic its type, message count, mean rate in Hz - (count - 1) over the topic's first-to-last
@@ -45,7 +46,11 @@ class BagInfo:
 
 
 def bag_info(path: str | Path) -> BagInfo:
-    """The facts above for the bag at `path` (directory or .mcap); BagError if unreadable."""
+    """
+    Return the facts above for the bag at `path` (directory or .mcap).
+
+    BagError if unreadable.
+    """
     paths = layout.resolve(path)
     try:
         reader = BagReader(paths.mcap)
@@ -82,7 +87,7 @@ def _truncated(paths: layout.BagPaths) -> TruncatedBagError:
 
 
 def local_time(ns: int) -> str:
-    """ns since the Unix epoch as local 'YYYY-MM-DD HH:MM:SS.mmm'."""
+    """Return ns since the Unix epoch as local 'YYYY-MM-DD HH:MM:SS.mmm'."""
     return (time.strftime('%Y-%m-%d %H:%M:%S', time.localtime(ns // 10**9))
             + f'.{ns % 10**9 // 10**6:03d}')
 
@@ -98,7 +103,7 @@ def _size(n: float) -> str:
 
 
 def format_info(info: BagInfo) -> str:
-    """The `rip bag info` text."""
+    """Return the `rip bag info` text."""
     lines = [f'file:       {info.mcap} ({_size(info.file_size)})'
              + ('' if info.has_metadata_yaml else ', no metadata.yaml'),
              f'duration:   {info.duration_s:.3f} s',

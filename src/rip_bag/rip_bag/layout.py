@@ -1,4 +1,5 @@
-"""Where a bag's files are: the rosbag2 directory layout, and resolving what a user names.
+"""
+Where a bag's files are: the rosbag2 directory layout, and resolving what a user names.
 
 A bag is a directory NAME holding:
   NAME_0.mcap     the MCAP file (rip writes one file per bag; split bags are not supported)
@@ -47,7 +48,11 @@ def new_bag(output: str | Path | None) -> BagPaths:
 
 
 def resolve(path: str | Path) -> BagPaths:
-    """The bag a user named: a bag directory or an .mcap file (whose directory is the bag)."""
+    """
+    Return the bag a user named.
+
+    A bag directory or an .mcap file (whose directory is the bag).
+    """
     path = Path(path)
     if not path.exists():
         raise BagNotFoundError(f'no such bag: {path}')
@@ -72,7 +77,11 @@ def resolve(path: str | Path) -> BagPaths:
 
 
 def _listed_files(metadata: Path) -> list[str]:
-    """The files metadata.yaml lists; none if it is missing or unreadable (the .mcap decides)."""
+    """
+    Return the files metadata.yaml lists.
+
+    None if it is missing or unreadable (the .mcap decides).
+    """
     try:
         info = load_yaml(metadata.read_text())['rosbag2_bagfile_information']
         return [str(p) for p in info['relative_file_paths']]

@@ -1,4 +1,5 @@
-"""Message types by name: full definitions in the rosbag2 form, and their Python classes.
+"""
+Message types by name: full definitions in the rosbag2 form, and their Python classes.
 
 This is the text a bag stores as a schema (encoding 'ros2msg'), so a reader needs nothing
 installed to decode the messages. For a type T it is the text of T's .msg file, then for
@@ -47,7 +48,7 @@ def share_directories() -> list[Path]:
 
 
 def msg_file(package: str, name: str) -> Path:
-    """The installed <package>/msg/<name>.msg; SchemaNotFoundError names where it looked."""
+    """Return the installed <package>/msg/<name>.msg; SchemaNotFoundError names where it looked."""
     shares = share_directories()
     for share in shares:
         candidate = share / package / 'msg' / f'{name}.msg'
@@ -58,7 +59,8 @@ def msg_file(package: str, name: str) -> Path:
 
 
 def field_types(text: str, package: str) -> list[tuple[str, str]]:
-    """(pkg, Type) of every non-primitive field of a .msg text, in order.
+    """
+    (pkg, Type) of every non-primitive field of a .msg text, in order.
 
     A field line is `TYPE NAME [DEFAULT]` (constants, `TYPE NAME=VALUE`, are always
     primitive); TYPE may carry an array suffix ([], [N], [<=N]) or a string bound (<=N); a
@@ -82,7 +84,7 @@ def _msg_text(package: str, name: str) -> str:
 
 
 def message_definition(type_name: str) -> str:
-    """The full definition of `type_name` (pkg/msg/Type) with its dependencies, as above."""
+    """Return the full definition of `type_name` (pkg/msg/Type) with its dependencies, as above."""
     package, name = split_type(type_name)
     parts = [_msg_text(package, name)]
     seen = {(package, name)}
@@ -100,7 +102,11 @@ def message_definition(type_name: str) -> str:
 
 @lru_cache(maxsize=None)
 def message_class(type_name: str) -> type:
-    """The Python class of pkg/msg/Type (imports pkg.msg); UnknownTypeError if not installed."""
+    """
+    Return the Python class of pkg/msg/Type (imports pkg.msg).
+
+    UnknownTypeError if not installed.
+    """
     parts = type_name.split('/')
     if len(parts) != 3:
         raise UnknownTypeError(f'{type_name!r} is not a message type name (pkg/msg/Type)')

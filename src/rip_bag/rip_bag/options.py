@@ -1,5 +1,8 @@
-"""Command-line options of recording and playing, shared by the `recorder` executable and
-`rip bag record` / `rip bag play`. No rclpy here: the rip command builds its parser from it.
+"""
+Command-line options of recording and playing.
+
+Shared by the `recorder` executable and `rip bag record` / `rip bag play`. No rclpy here: the
+rip command builds its parser from it.
 """
 
 from __future__ import annotations

@@ -1,4 +1,5 @@
-"""ParameterFetcher: every parameter of other nodes, once each, through their standard services.
+"""
+ParameterFetcher: every parameter of other nodes, once each, through their standard services.
 
 For a node N: wait until N/list_parameters and N/get_parameters are available, list all
 names (recursive), get their values. Non-blocking: request() starts it, poll() - called

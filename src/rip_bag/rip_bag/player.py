@@ -1,4 +1,5 @@
-"""Player: republish a bag's messages with their recorded timing (`rip bag play`).
+"""
+Player: republish a bag's messages with their recorded timing (`rip bag play`).
 
 Timing: with first = log time of the first message played (at or after --start s from the
 bag's start), message i is published at wall time t0 + (log_time_i - first) / rate, t0
@@ -74,9 +75,12 @@ class Player:
         self.published = 0
 
     def wait_for_subscribers(self, timeout_s: float) -> bool:
-        """Wait until every played topic has a subscriber, then MATCH_SETTLE_S more (the
-        subscriber may see the match later than the publisher, and a volatile reader drops
-        what was sent before); False on timeout."""
+        """
+        Wait until every played topic has a subscriber, then MATCH_SETTLE_S more.
+
+        The subscriber may see the match later than the publisher, and a volatile reader
+        drops what was sent before. False on timeout.
+        """
         deadline = time.monotonic() + timeout_s
         while any(p.get_subscription_count() == 0 for p in self.publishers.values()):
             if time.monotonic() > deadline or not self.node.context.ok():
@@ -130,8 +134,11 @@ class Player:
 def play(path: str, topics: list[str] | None = None, rate: float = 1.0, start_s: float = 0.0,
          loop: bool = False, clock_hz: float | None = None, wait_s: float | None = None,
          ros_args: list[str] | None = None) -> int:
-    """Open the bag, play it through a node names.PLAYER_NODE in /rip; messages published.
-    BagError if the bag cannot be read or lacks a topic, or no subscriber came in wait_s."""
+    """
+    Open the bag, play it through a node names.PLAYER_NODE in /rip; messages published.
+
+    BagError if the bag cannot be read or lacks a topic, or no subscriber came in wait_s.
+    """
     with BagReader(path) as bag:
         rclpy.init(args=ros_args)
         node = None

@@ -1,4 +1,5 @@
-"""QoS in the rosbag2 `offered_qos_profiles` format, and the QoS rip records and plays with.
+"""
+QoS in the rosbag2 `offered_qos_profiles` format, and the QoS rip records and plays with.
 
 Format (rosbag2 metadata version 9; the MCAP channel metadata value is the same list as a
 YAML string): a list with one entry per publisher seen when the topic was first recorded,
@@ -29,7 +30,7 @@ PLAY_DEPTH = 100      # player publisher queue for volatile topics
 
 
 def profile_to_dict(profile) -> dict:
-    """An rclpy QoSProfile (e.g. TopicEndpointInfo.qos_profile) as a rosbag2 profile dict."""
+    """Return an rclpy QoSProfile (e.g. TopicEndpointInfo.qos_profile) as rosbag2's dict."""
     entry: dict = {'history': profile.history.name.lower(), 'depth': int(profile.depth)}
     entry['reliability'] = profile.reliability.name.lower()
     entry['durability'] = profile.durability.name.lower()
@@ -46,7 +47,7 @@ def _duration(ns: int) -> dict:
 
 
 def dump(profiles: list[dict]) -> str:
-    """The YAML string stored as MCAP channel metadata `offered_qos_profiles`."""
+    """Return the YAML string stored as MCAP channel metadata `offered_qos_profiles`."""
     return yaml.safe_dump(profiles, sort_keys=False, default_flow_style=False) if profiles else ''
 
 
@@ -79,7 +80,8 @@ def summary(profiles: list[dict]) -> str:
 
 
 def record_qos(profiles: list[dict]):
-    """The subscription QoS that matches every offer (rosbag2's adaptation rule).
+    """
+    Return the subscription QoS that matches every offer (rosbag2's adaptation rule).
 
     Reliable only if every publisher is reliable (a reliable reader does not match a
     best-effort writer); transient_local only if every publisher is, so latched values are
@@ -96,7 +98,8 @@ def record_qos(profiles: list[dict]):
 
 
 def play_qos(profiles: list[dict]):
-    """The publisher QoS that replays a topic as it was offered.
+    """
+    Return the publisher QoS that replays a topic as it was offered.
 
     Reliable if any recorded publisher was reliable (a reliable writer serves both kinds of
     reader); transient_local with depth 1 (latched) if any was, else volatile with
@@ -112,5 +115,5 @@ def play_qos(profiles: list[dict]):
 
 
 def is_latched(profiles: list[dict]) -> bool:
-    """True if every recorded publisher offered transient_local (latched)."""
+    """Return True if every recorded publisher offered transient_local (latched)."""
     return _all(profiles, 'durability', 'transient_local')

@@ -1,4 +1,5 @@
-"""BagReader: the messages of a finished bag, for tools and analysis.
+"""
+BagReader: the messages of a finished bag, for tools and analysis.
 
     with BagReader('bags/run1') as bag:
         bag.topics['/rip/joint_states'].message_count
@@ -62,8 +63,11 @@ class RawMessage(NamedTuple):
 
 
 def open_indexed(mcap: Path, handle) -> SeekingReader:
-    """An mcap reader on an open file whose summary is intact; else TruncatedBagError (no
-    footer) or CorruptBagError (unreadable or missing summary)."""
+    """
+    Return an mcap reader on an open file whose summary is intact.
+
+    Else TruncatedBagError (no footer) or CorruptBagError (unreadable or missing summary).
+    """
     size = check_magic(mcap)
     handle.seek(max(0, size - len(MAGIC)))
     if handle.read(len(MAGIC)) != MAGIC:
@@ -120,7 +124,8 @@ class BagReader:
         self._file.close()
 
     def time_range(self, topic: str) -> tuple[int, int] | None:
-        """(first, last) log time of `topic` in ns, None if it has no messages.
+        """
+        (first, last) log time of `topic` in ns, None if it has no messages.
 
         From the message indexes of the chunks that can hold its first and last message (no
         chunk is decompressed).
@@ -152,7 +157,7 @@ class BagReader:
         return times
 
     def metadata(self) -> list[tuple[str, dict[str, str]]]:
-        """The MCAP metadata records (name, map) in file order, e.g. 'rip_run'."""
+        """Return the MCAP metadata records (name, map) in file order, e.g. 'rip_run'."""
         try:
             return [(m.name, dict(m.metadata)) for m in self._reader.iter_metadata()
                     if m.name != ROSBAG2_RECORD]
@@ -162,7 +167,7 @@ class BagReader:
 
     def raw(self, topics: Iterable[str] | None = None, start_ns: int | None = None,
             progress: Progress | None = None) -> Iterator[RawMessage]:
-        """Serialized messages of `topics` (all if None) from `start_ns` on, in log-time order."""
+        """Yield the serialized messages of `topics` (all if None) from `start_ns` on."""
         selected = set(self.topics) if topics is None else set(topics)
         total = sum(t.message_count for n, t in self.topics.items() if n in selected)
         done = 0
@@ -194,8 +199,11 @@ class BagReader:
             yield raw, self.deserialize(raw.type, raw.data, raw.topic, raw.log_time)
 
     def deserialize(self, type_name: str, data: bytes, topic: str, log_time: int) -> object:
-        """The ROS message of one message's CDR bytes (rclpy); CorruptBagError if they do
-        not decode."""
+        """
+        Return the ROS message of one message's CDR bytes (rclpy).
+
+        CorruptBagError if they do not decode.
+        """
         from rclpy.serialization import deserialize_message
         cls = message_class(type_name)
         try:
@@ -207,10 +215,13 @@ class BagReader:
     def columns(self, topics: Iterable[str] | None = None,
                 layouts: dict[str, Layout | None] | None = None,
                 progress: Progress | None = None) -> dict[str, Columns]:
-        """{topic: Columns} of `topics` (all if None; a topic not in the bag has empty ones):
-        the envelopes of every message, and for a topic in `layouts` its values by that
-        layout and the CDR of the messages it does not decode (rip_bag.columns). Envelopes
-        alone come from memory when an earlier call read the topics."""
+        """
+        {topic: Columns} of `topics` (all if None; a topic not in the bag has empty ones).
+
+        The envelopes of every message, and for a topic in `layouts` its values by that layout
+        and the CDR of the messages it does not decode (rip_bag.columns). Envelopes alone come
+        from memory when an earlier call read the topics.
+        """
         layouts = layouts or {}
         selected = list(self.topics) if topics is None else list(topics)
         if not layouts and all(t in self._envelopes for t in selected):

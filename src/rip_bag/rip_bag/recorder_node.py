@@ -1,4 +1,5 @@
-"""The recorder node (names.RECORDER_NODE in names.NAMESPACE): the graph's topics into a bag.
+"""
+The recorder node (names.RECORDER_NODE in names.NAMESPACE): the graph's topics into a bag.
 
     recorder [-o DIR] [--topics T [T ...]] [--duration S] [--late-ms MS] [--ros-args ...]
     rip bag record ...            (the same options, from the rip command)
@@ -192,8 +193,12 @@ class Recorder:
                 self.report_progress()
 
     def report_progress(self) -> None:
-        """Lock-step pacing: tell the plant how far joint_states has been taken (its
-        publication sequence number), once per poll when it moved on."""
+        """
+        Lock-step pacing.
+
+        Tell the plant how far joint_states has been taken (its publication sequence number),
+        once per poll when it moved on.
+        """
         record = self.records.get(self.pace_topic)
         if record is not None and record.last_seq != self._progress_sent:
             self._progress_sent = self._progress_msg.data = record.last_seq
@@ -208,7 +213,7 @@ class Recorder:
         self.report()
 
     def held(self, topic: str) -> bool:
-        """Whether `topic` is the --subscribe-last topic and a required one has not matched."""
+        """Tell whether `topic` is the --subscribe-last one and a required one is unmatched."""
         if topic != self.last:
             return False
         missing = sorted(t for t in self.required
@@ -288,7 +293,7 @@ class Recorder:
             rec.reported = (rec.lost, rec.late)
 
     def recording_record(self) -> dict[str, str]:
-        """The 'rip_recording' record (module doc)."""
+        """Return the 'rip_recording' record (module doc)."""
         nodes = sorted(self.nodes_seen)
         short = {n.rsplit('/', 1)[-1] for n in nodes}
         setup = ('sim' if names.PLANT_NODE in short else
@@ -306,7 +311,8 @@ class Recorder:
         }
 
     def close(self) -> None:
-        """Store pending parameters and the recording's statistics; release the subscriptions.
+        """
+        Store pending parameters and the recording's statistics; release the subscriptions.
 
         Runs after the context may have shut down, so it does not log (rosout is gone).
         """
@@ -360,8 +366,11 @@ def record(output: str | None = None, topics: list[str] | None = None,
            duration_s: float | None = None, late_ms: float = DEFAULT_LATE_MS,
            ros_args: list[str] | None = None, subscribe_last: str | None = None,
            require: list[str] | None = None) -> RecordingResult:
-    """Record until SIGINT/SIGTERM or duration_s (module doc). BagError if the output cannot
-    be created."""
+    """
+    Record until SIGINT/SIGTERM or duration_s (module doc).
+
+    BagError if the output cannot be created.
+    """
     paths = layout.new_bag(output)
     rclpy.init(args=ros_args)
     node = services = None

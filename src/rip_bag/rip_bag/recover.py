@@ -1,4 +1,5 @@
-"""`rip bag recover`: make a cut-off recording a complete bag again, in place.
+"""
+`rip bag recover`: make a cut-off recording a complete bag again, in place.
 
 A recorder killed with SIGKILL leaves NAME_0.mcap without summary or footer (and possibly a
 torn last chunk), and no metadata.yaml. Recovery scans the file (rip_bag.scan), writes every
@@ -69,9 +70,12 @@ class RecoveryReport:
 
 
 def recover(path: str | Path, output: str | Path | None = None) -> RecoveryReport:
-    """Recover the bag at `path` (bag directory or .mcap file) in place, or into the new bag
-    directory `output` (the original untouched); see the module doc. BagWriteError when the
-    recovered copy cannot be written (the original is left as it was)."""
+    """
+    Recover the bag at `path` (bag directory or .mcap file); see the module doc.
+
+    In place, or into the new bag directory `output` (the original untouched). BagWriteError
+    when the recovered copy cannot be written (the original is left as it was).
+    """
     paths = layout.resolve(path)
     scanner = Scanner(paths.mcap)
     report = RecoveryReport(paths.mcap)
@@ -125,7 +129,7 @@ def _copy(scanner, target, in_place: bool, report: RecoveryReport) -> RecoveryRe
 
 
 def _readable(mcap: Path) -> bool:
-    """True if the file has an intact summary (nothing to recover)."""
+    """Return True if the file has an intact summary (nothing to recover)."""
     with open(mcap, 'rb') as handle:
         try:
             open_indexed(mcap, handle)

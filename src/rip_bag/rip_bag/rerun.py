@@ -1,4 +1,5 @@
-"""Re-run the recorded controller on the recorded samples and compare the commands.
+"""
+Re-run the recorded controller on the recorded samples and compare the commands.
 
 Steps the core (rip_controller.supervisor.Controller) exactly as the controller node did:
   params     ControllerParams from the bag's rip_params of /rip/controller, then `overrides`

@@ -1,4 +1,5 @@
-"""Run facts a recording keeps (MCAP metadata records), so a bag explains itself later.
+"""
+Run facts a recording keeps (MCAP metadata records), so a bag explains itself later.
 
 'rip_run' (one, written when recording starts), all values strings:
     start_time_ns, start_time (local ISO 8601), hostname, command (shell-quoted argv),
@@ -32,7 +33,7 @@ _GIT_TIMEOUT_S = 2.0
 
 
 def source_revision(directory: Path | None = None) -> str:
-    """The git commit of `directory` (default: this package's source), '+dirty' if modified."""
+    """Return the git commit of `directory` (default: this package's source), '+dirty' too."""
     directory = directory or Path(__file__).resolve().parent
     try:
         rev = _git(directory, 'rev-parse', 'HEAD')
@@ -52,7 +53,7 @@ def _git(directory: Path, *args: str) -> str:
 
 
 def run_record(start_ns: int) -> dict[str, str]:
-    """The 'rip_run' record (see the module doc) of a recording started at start_ns."""
+    """Return the 'rip_run' record (see the module doc) of a recording started at start_ns."""
     return {
         'start_time_ns': str(start_ns),
         'start_time': time.strftime('%Y-%m-%dT%H:%M:%S%z', time.localtime(start_ns // 10**9)),
@@ -67,7 +68,11 @@ def run_record(start_ns: int) -> dict[str, str]:
 
 
 def params_record(node: str, parameters: dict | None, error: str = '') -> dict[str, str]:
-    """A 'rip_params' record for one node: its parameters, or the error that prevented it."""
+    """
+    Return a 'rip_params' record for one node.
+
+    Its parameters, or the error that prevented it.
+    """
     record = {'node': node, 'time_ns': str(time.time_ns())}
     if parameters is None:
         record['error'] = error

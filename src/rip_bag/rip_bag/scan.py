@@ -1,4 +1,5 @@
-"""Fault-tolerant sequential reading of an MCAP file, record by record.
+"""
+Fault-tolerant sequential reading of an MCAP file, record by record.
 
 For files whose summary cannot be used - typically a recording cut off by SIGKILL, which
 ends inside or after the last chunk with no summary and no footer. `rip bag recover` and
@@ -35,7 +36,7 @@ _DECODE_ERRORS = (McapError, ValueError, struct.error, RuntimeError, zstandard.Z
 
 
 def check_magic(path: Path) -> int:
-    """The file size of an MCAP file; BagNotFoundError, EmptyBagError or NotMcapError."""
+    """Return the file size of an MCAP file; BagNotFoundError, EmptyBagError or NotMcapError."""
     try:
         with open(path, 'rb') as handle:
             head = handle.read(len(MAGIC))
@@ -52,7 +53,8 @@ def check_magic(path: Path) -> int:
 
 
 class Scanner:
-    """Reads an MCAP file front to back; after records() ends, the fields say how it ended.
+    """
+    Reads an MCAP file front to back; after records() ends, the fields say how it ended.
 
     complete     True if the footer and the closing magic were reached
     valid_bytes  offset just past the last good record

@@ -1,4 +1,5 @@
-"""BagWriter: one rosbag2-style bag (see rip_bag.layout) written through the `mcap` Writer.
+"""
+BagWriter: one rosbag2-style bag (see rip_bag.layout) written through the `mcap` Writer.
 
     with BagWriter(layout.new_bag('bags/run1')) as bag:
         channel = bag.add_topic(Topic('/rip/torque_cmd', 'std_msgs/msg/Float64'), definition)
@@ -34,7 +35,8 @@ LIBRARY = 'rip_bag'
 
 
 class BagWriter:
-    """Writes one bag directory; a context manager that finishes the file on exit.
+    """
+    Writes one bag directory; a context manager that finishes the file on exit.
 
     On an exception a recording is still finished (what was recorded is kept); a
     replacement (replace=True) is dropped instead, leaving the original untouched.
@@ -85,13 +87,14 @@ class BagWriter:
 
     @property
     def topics(self) -> list[Topic]:
-        """The topics so far, with their message counts."""
+        """Return the topics so far, with their message counts."""
         for channel, topic in self._topics.items():
             topic.message_count = self._counts[channel]
         return list(self._topics.values())
 
     def add_topic(self, topic: Topic, definition: str | None) -> int:
-        """Register a channel (and its type's schema, once); returns the channel id.
+        """
+        Register a channel (and its type's schema, once); returns the channel id.
 
         `definition` is the full message definition text (rip_bag.msgdef); None writes the
         channel without a schema (readers then cannot decode it).
@@ -123,7 +126,7 @@ class BagWriter:
             self.end_ns = log_time
 
     def add_metadata(self, name: str, data: dict[str, str]) -> None:
-        """An MCAP Metadata record (string to string map), e.g. name 'rip_run'."""
+        """Add an MCAP Metadata record (string to string map), e.g. name 'rip_run'."""
         try:
             self._mcap.add_metadata(name, {str(k): str(v) for k, v in data.items()})
         except OSError as exc:
@@ -164,8 +167,11 @@ class BagWriter:
             raise self._failed(exc) from None
 
     def abandon(self) -> None:
-        """Close the file as it is (after a write error): the chunks flushed before stay
-        readable by `rip bag recover`; nothing more is written."""
+        """
+        Close the file as it is (after a write error).
+
+        The chunks flushed before stay readable by `rip bag recover`; nothing more is written.
+        """
         self.closed = True
         try:
             self._file.close()

@@ -1,5 +1,9 @@
-"""YAML of a bag (metadata.yaml, QoS profiles, parameter dumps), parsed with libyaml where
-PyYAML has it: the pure-Python loader took a third of `rip bag analyze`'s time on a 30 s bag."""
+"""
+YAML of a bag (metadata.yaml, QoS profiles, parameter dumps).
+
+Parsed with libyaml where PyYAML has it: the pure-Python loader took a third of `rip bag
+analyze`'s time on a 30 s bag.
+"""
 
 from __future__ import annotations
 

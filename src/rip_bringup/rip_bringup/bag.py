@@ -1,4 +1,5 @@
-"""`rip bag`: record, play, inspect and recover bags (rosbag2 directories with one MCAP file).
+"""
+`rip bag`: record, play, inspect and recover bags (rosbag2 directories with one MCAP file).
 
   rip bag record [-o DIR] [--topics T ...] [--duration S] [--late-ms MS]
   rip bag play BAG [--rate R] [--topics T ...] [--loop] [--start S] [--clock [HZ]]
@@ -157,8 +158,12 @@ def run_rerun(args) -> int:
 
 
 def _progress_bar():
-    """A BagReader progress callback on stderr: a \r-updated bar on a terminal; elsewhere
-    (logs, CI) one line per tenth, and only for selections over PROGRESS_MIN_MESSAGES."""
+    r"""
+    Return a BagReader progress callback on stderr.
+
+    A \r-updated bar on a terminal; elsewhere (logs, CI) one line per tenth, and only for
+    selections over PROGRESS_MIN_MESSAGES.
+    """
     tty = sys.stderr.isatty()
     printed = [-1]
 
@@ -195,7 +200,7 @@ def _table(result: dict, indent: str = '') -> str:
 
 @contextmanager
 def _bag_errors():
-    """Turns a BagError into the rip command's one-line InputFileError."""
+    """Turn a BagError into the rip command's one-line InputFileError."""
     try:
         yield
     except BagError as exc:

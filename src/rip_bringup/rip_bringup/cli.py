@@ -1,4 +1,5 @@
-"""The `rip` command: one entry point, one subcommand per tool.
+"""
+The `rip` command: one entry point, one subcommand per tool.
 
 Errors a user can fix (bad input, missing files, rejected values) are printed as one line
 `rip <command>: error: ...` with exit code 2; no traceback.
@@ -29,15 +30,18 @@ COMMAND_MODULES = {
 
 
 class OneLineParser(argparse.ArgumentParser):
-    """Command-line mistakes as one line `rip <command>: error: ...` (exit code 2), like
-    every other user error; `rip <command> --help` still shows the usage."""
+    """
+    Command-line mistakes as one line `rip <command>: error: ...` (exit code 2).
+
+    Like every other user error; `rip <command> --help` still shows the usage.
+    """
 
     def error(self, message: str):
         self.exit(2, f'{self.prog}: error: {message}\n')
 
 
 def build_parser(command: str | None = None) -> argparse.ArgumentParser:
-    """The `rip` parser: with only `command`'s subparser when it names one, else all."""
+    """Return the `rip` parser: with only `command`'s subparser when it names one, else all."""
     parser = OneLineParser(
         prog='rip',
         description='Rotary inverted pendulum control stack: simulate, run node sets, tune, '

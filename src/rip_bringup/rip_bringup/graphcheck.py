@@ -1,4 +1,5 @@
-"""Is a node set already running on this ROS domain?
+"""
+Whether a node set is already running on this ROS domain.
 
 Two sets on one domain cross-talk: each controller sees both plants, `rip param set`
 reaches one of two same-named nodes. A launch checks twice, after its inputs:
@@ -43,7 +44,7 @@ class GraphProbe:
                                       start_parameter_services=False, enable_rosout=False)
 
     def taken(self, wanted: list[str]) -> list[str]:
-        """The full names of `wanted` (e.g. /rip/plant) that running nodes already have."""
+        """Return the full names of `wanted` (e.g. /rip/plant) that running nodes already have."""
         deadline = self._joined + DISCOVERY_S
         found: list[str] = []
         while True:

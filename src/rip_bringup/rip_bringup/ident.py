@@ -1,4 +1,5 @@
-"""`rip ident fit BAG... [--out FILE] [--json] [--plot DIR] [--base FILE] [--motor NAME=VALUE]`.
+"""
+`rip ident fit BAG... [--out FILE] [--json] [--plot DIR] [--base FILE] [--motor NAME=VALUE]`.
 
 Reads the joint_states (angles, applied torque) and the experiment phases of each bag
 (recorded with `rip launch sim|rig --experiment ident --record DIR`), fits P1..P7 by weighted
@@ -104,8 +105,12 @@ def run_fit(args) -> int:
 
 
 def datasheet(base: dict | None, items: list[str] | None):
-    """(MotorParams, motor_polarity): the driver's defaults, then the /rip/driver motor
-    parameters of the base file, then --motor NAME=VALUE."""
+    """
+    Return the rig's (MotorParams, motor_polarity).
+
+    The driver's defaults, then the /rip/driver motor parameters of the base file, then --motor
+    NAME=VALUE.
+    """
     from rip_driver.errors import DriverParameterError
     from rip_driver.motor import MotorParams
     from rip_ident.motor import MOTOR_NAMES

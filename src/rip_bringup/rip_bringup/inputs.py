@@ -1,4 +1,5 @@
-"""Command-line numbers and output paths, checked before a command starts anything.
+"""
+Command-line numbers and output paths, checked before a command starts anything.
 
 Numbers (argparse `type=` functions, so a bad one is the parser's one-line error, exit 2):
 finite, and within the bounds the option needs - durations positive and at most a bound
@@ -27,7 +28,7 @@ MAX_WALL_DURATION_S = 7 * 86400.0
 
 def number(low: float | None = None, high: float | None = None, low_open: bool = False,
            what: str = 'a number'):
-    """An argparse type: a finite float in [low, high] ((low, high] with low_open)."""
+    """Return an argparse type: a finite float in [low, high] ((low, high] with low_open)."""
     def parse(text: str) -> float:
         try:
             value = float(text)
@@ -52,7 +53,7 @@ non_negative_time = number(0.0, MAX_WALL_DURATION_S, what='a time in s')
 
 
 def check_duration(value: float | None, bound: float, option: str = '--duration') -> None:
-    """UsageError unless value is None or finite in (0, bound]."""
+    """Raise UsageError unless value is None or finite in (0, bound]."""
     if value is not None and not (math.isfinite(value) and 0.0 < value <= bound):
         raise UsageError(f'{option} must be > 0 s and at most {bound:g} s, got {value:g}')
 
@@ -66,7 +67,11 @@ def _probe(directory: Path, option: str, path) -> None:
 
 
 def writable_dir(path: str, option: str) -> Path:
-    """The directory `path`, created if missing; UsageError if files cannot be made in it."""
+    """
+    Return the directory `path`, created if missing.
+
+    UsageError if files cannot be made in it.
+    """
     p = Path(path)
     if p.exists() and not p.is_dir():
         raise UsageError(f'{option} {path}: exists and is not a directory')
@@ -94,8 +99,12 @@ def writable_file(path: str, option: str) -> Path:
 
 
 def scenario_run_inputs(args) -> dict[str, object]:
-    """Everything `rip scenario run` takes, checked before it runs: --duration bounded,
-    --plot writable, --set through rip_bringup.paramcheck; returns the --set overrides."""
+    """
+    Everything `rip scenario run` takes, checked before it runs.
+
+    --duration bounded, --plot writable, --set through rip_bringup.paramcheck; returns the
+    --set overrides.
+    """
     from rip_bringup.paramcheck import scenario_overrides
     check_duration(args.duration, MAX_SIM_DURATION_S)
     if args.plot:

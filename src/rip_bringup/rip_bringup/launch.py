@@ -1,4 +1,5 @@
-"""`rip launch SET`: start a node set as separate processes, stream their logs, stop it cleanly.
+"""
+`rip launch SET`: start a node set as separate processes, stream their logs, stop it cleanly.
 
 Sets (NODE_SETS):
   sim  plant (rip_sim), reference and controller (rip_controller); params/sim.yaml
@@ -106,9 +107,13 @@ EXPERIMENTS = {'ident': (NodeSpec('experiment', 'rip_ident.experiment_node',
 
 
 def lockstep_recording(nodes: tuple[NodeSpec, ...]) -> tuple[str, ...]:
-    """Recorder arguments in lock-step: it takes joint_states last, after the topics the
-    set's other nodes publish have matched, so the plant's start gate (its joint_states
-    readers) also waits for those (rip_bag.recorder_node, "Lock-step start")."""
+    """
+    Return the recorder's arguments in lock-step.
+
+    It takes joint_states last, after the topics the set's other nodes publish have matched, so
+    the plant's start gate (its joint_states readers) also waits for those
+    (rip_bag.recorder_node, "Lock-step start").
+    """
     required = [topic for spec in nodes for topic in spec.publishes]
     return ('--subscribe-last', rip_names.JOINT_STATES, '--require', *required)
 
@@ -122,8 +127,12 @@ NODE_SETS = {
 
 
 def params_dir() -> Path:
-    """rip_bringup/params of the source tree, else share/rip_bringup/params of the first
-    prefix that has it: AMENT_PREFIX_PATH (a sourced colcon install), then sys.prefix."""
+    """
+    Return the directory of the parameter files.
+
+    rip_bringup/params of the source tree, else share/rip_bringup/params of the first prefix
+    that has it: AMENT_PREFIX_PATH (a sourced colcon install), then sys.prefix.
+    """
     here = Path(__file__).resolve().parent.parent / 'params'
     if here.is_dir():
         return here
@@ -145,7 +154,7 @@ def node_overrides(items: list[str] | None, names: list[str]) -> dict[str, dict[
 
 
 def ros_value(value: object) -> str:
-    """A parsed --set value as the YAML text of `-p NAME:=VALUE`."""
+    """Return a parsed --set value as the YAML text of `-p NAME:=VALUE`."""
     if isinstance(value, bool):
         return 'true' if value else 'false'
     if isinstance(value, (list, tuple)):
@@ -167,8 +176,12 @@ def node_command(spec: NodeSpec, params_file: Path, parameters: dict[str, object
 
 def plan(args) -> tuple[tuple[NodeSpec, ...], Path, dict[str, dict[str, object]],
                         dict[str, tuple[str, ...]]]:
-    """The nodes, the params file, each node's -p parameters and its own command-line
-    arguments, for the parsed arguments."""
+    """
+    Plan the set for the parsed arguments.
+
+    Returns the nodes, the params file, each node's -p parameters and its own command-line
+    arguments.
+    """
     node_set = NODE_SETS[args.set]
     base = node_set.nodes
     if getattr(args, 'experiment', None):

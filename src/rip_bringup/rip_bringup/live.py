@@ -1,5 +1,7 @@
-"""The --live options of `rip launch` and `rip bag play`: the Foxglove live view as one more
-node (rip_live.live_node, node `live`, its own process).
+"""
+The --live options of `rip launch` and `rip bag play`.
+
+The Foxglove live view as one more node (rip_live.live_node, node `live`, its own process).
 
   --live               add the live view (ws://127.0.0.1:8765, read-only)
   --live-port N        its WebSocket port (0 = any free one; the node logs the one it took)
@@ -38,8 +40,11 @@ def add_live_arguments(parser) -> None:
 
 
 def live_parameters(args, overrides: dict[str, object] | None = None) -> dict[str, object] | None:
-    """The live node's -p parameters for the parsed --live options (None without --live);
-    `overrides` are its --set live.NAME values, checked by the same loopback rule."""
+    """
+    Return the live node's -p parameters for the parsed --live options (None without --live).
+
+    `overrides` are its --set live.NAME values, checked by the same loopback rule.
+    """
     from rip_live.bind import check_bind
     from rip_live.errors import BindRefused
     given = [f'--{n}' for n, v in (('live-port', args.live_port), ('live-bind', args.live_bind))
@@ -71,9 +76,12 @@ def _ros_value(value: object) -> str:
 
 @contextmanager
 def live_view(args):
-    """`rip bag play BAG --live`: the live node as a child process (its log prefixed
-    [live]) for the duration of the block, started START_S before it; stopped like a
-    launched node set (SIGINT, SIGTERM, SIGKILL)."""
+    """
+    Run the live view for `rip bag play BAG --live`.
+
+    The live node as a child process (its log prefixed [live]) for the duration of the block,
+    started START_S before it; stopped like a launched node set (SIGINT, SIGTERM, SIGKILL).
+    """
     parameters = live_parameters(args)
     if parameters is None:
         yield

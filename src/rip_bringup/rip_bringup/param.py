@@ -1,4 +1,5 @@
-"""`rip param list|get|set|dump NODE [NAME [VALUE]]`: a running node's parameters.
+"""
+`rip param list|get|set|dump NODE [NAME [VALUE]]`: a running node's parameters.
 
 Talks to the node's standard rcl_interfaces services (list_parameters, get_parameters,
 set_parameters, describe_parameters) through rclpy's AsyncParameterClient, as `ros2 param`

@@ -1,4 +1,5 @@
-"""Parameters checked before anything starts: params files, `--set`, `rip param set`.
+"""
+Parameters checked before anything starts: params files, `--set`, `rip param set`.
 
 The facts come from the nodes themselves: each node module's table of ParamSpec (type by
 default value, inclusive range, the same descriptors the running node declares), plus the
@@ -90,7 +91,7 @@ def _kind(default) -> str:
 
 
 def _number(value):
-    """A finite int/float from a YAML value (a text number counts), else None."""
+    """Return a finite int/float from a YAML value (a text number counts), else None."""
     if isinstance(value, bool):
         return None
     if isinstance(value, str):
@@ -135,7 +136,7 @@ def check_value(spec, value):
 
 
 def suggestion(name: str, known) -> str:
-    """"; did you mean 'X'?" for the closest known name (same letters in another case first)."""
+    """Return "; did you mean 'X'?" for the closest known name (same letters, other case first)."""
     known = list(known)
     close = ([k for k in known if k.lower() == name.lower()]
              or difflib.get_close_matches(name, known, n=1, cutoff=0.6))
@@ -143,8 +144,11 @@ def suggestion(name: str, known) -> str:
 
 
 def check_parameter(node: str, name: str, value, where: str):
-    """The checked value of `name` for our node `node` (short name); ParameterCheckError
-    starting with `where` (the file or option) otherwise."""
+    """
+    Return the checked value of `name` for our node `node` (short name).
+
+    ParameterCheckError starting with `where` (the file or option) otherwise.
+    """
     specs = node_specs(node)
     full = f'{names.NAMESPACE}/{node}'
     if name not in specs:
@@ -167,9 +171,12 @@ def flatten(body: dict, prefix: str = '') -> dict[str, object]:
 
 
 def load_params_file(path, nodes: list[str]) -> dict[str, dict[str, object]]:
-    """{short node name: {parameter: checked value}} of a params file, for the set `nodes`;
-    InputFileError naming the file, the key and the reason (module doc). Sections of our
-    other nodes (e.g. the driver's in a file shared by both sets) are checked too."""
+    """
+    {short node name: {parameter: checked value}} of a params file, for the set `nodes`.
+
+    InputFileError naming the file, the key and the reason (module doc). Sections of our other
+    nodes (e.g. the driver's in a file shared by both sets) are checked too.
+    """
     try:
         raw = open(path, 'rb').read()
     except OSError as exc:
@@ -262,7 +269,7 @@ def _short(value) -> str:
 
 
 def check_controller_gains(values: dict[str, object], where: str) -> None:
-    """The controller core's own checks (e.g. condition (18)) on a full set of its values."""
+    """Run the controller core's own checks (e.g. condition (18)) on a full set of values."""
     from rip_controller.errors import RipControllerError
     from rip_controller.gains import ControllerParams
     gains = set(ControllerParams().flat())
@@ -273,8 +280,12 @@ def check_controller_gains(values: dict[str, object], where: str) -> None:
 
 
 def check_reference(values: dict[str, object], where: str) -> None:
-    """The reference core's own checks (the trajectory type, frequency > 0, ...), which the
-    node applies at start: a value inside the declared range can still be refused there."""
+    """
+    Run the reference core's own checks (the trajectory type, frequency > 0, ...).
+
+    The node applies them at start: a value inside the declared range can still be refused
+    there.
+    """
     from dataclasses import fields
     from rip_controller.errors import TrajectoryError
     from rip_controller.reference import ReferenceParams
@@ -291,7 +302,11 @@ CORE_CHECKS = {names.CONTROLLER_NODE: check_controller_gains,
 
 
 def check_node_name(text: str) -> str:
-    """A node name as `rip param` takes it (controller, /rip/controller); UsageError else."""
+    """
+    Return a node name as `rip param` takes it (controller, /rip/controller).
+
+    UsageError else.
+    """
     if not NODE_RE.match(text):
         raise UsageError(f'{text!r} is not a valid node name (letters, digits and _ in '
                          "'/'-separated parts, not starting with a digit)")
@@ -309,8 +324,12 @@ SCENARIO_NODES = (names.CONTROLLER_NODE, names.REFERENCE_NODE, names.PLANT_NODE)
 
 
 def scenario_overrides(items: list[str] | None) -> dict[str, object]:
-    """`rip scenario run --set KEY=VALUE` items, each checked against the node that owns the
-    name (controller, reference, plant incl. its sensor model), as the nodes would."""
+    """
+    Check `rip scenario run --set KEY=VALUE` items as the nodes would.
+
+    Each against the node that owns the name (controller, reference, plant incl. its sensor
+    model).
+    """
     from rip_bringup.assignments import parse_assignments
     out = {}
     for key, value in parse_assignments(items).items():

@@ -1,4 +1,5 @@
-"""A set of child processes run together: prefixed log streaming and an escalating stop.
+"""
+A set of child processes run together: prefixed log streaming and an escalating stop.
 
 Each child runs in its own session (process group), so a Ctrl-C in the terminal reaches
 only the parent, which then stops the children in a defined way: SIGINT to every group,
@@ -26,8 +27,12 @@ DEATH_SIGNAL = signal.SIGTERM   # the nodes' clean stop (zero torque, bag finish
 
 
 def _die_with_parent(parent: int):
-    """A preexec_fn: the child gets DEATH_SIGNAL when the launcher dies, SIGKILL included
-    (Linux; elsewhere a no-op), and exits at once if the launcher is already gone."""
+    """
+    Return a preexec_fn.
+
+    The child gets DEATH_SIGNAL when the launcher dies, SIGKILL included (Linux; elsewhere a
+    no-op), and exits at once if the launcher is already gone.
+    """
     def arm() -> None:
         try:
             libc = ctypes.CDLL(None, use_errno=True)
@@ -96,8 +101,12 @@ class ProcessSet:
         return next((c for c in self.children if not c.running()), None)
 
     def stop(self, interrupts: list) -> list[Child]:
-        """Stop every child; returns those that needed SIGKILL. `interrupts` is the parent's
-        list of received stop signals: one arriving now skips to the next stage."""
+        """
+        Stop every child; returns those that needed SIGKILL.
+
+        `interrupts` is the parent's list of received stop signals: one arriving now skips to
+        the next stage.
+        """
         killed = []
         for sig, timeout in STOP_STAGES:
             running = [c for c in self.children if c.running()]

@@ -1,4 +1,5 @@
-"""`rip rig check`: bench bring-up of the rig, without ROS.
+"""
+`rip rig check`: bench bring-up of the rig, without ROS.
 
 1. lists the DAQ devices the backend sees;
 2. opens the channels (arm encoder, pendulum encoder, motor output), which verifies them;

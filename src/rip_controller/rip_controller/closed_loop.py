@@ -1,4 +1,5 @@
-"""Headless closed loop: the plant (RK4, fine step), the sensor model and the controller.
+"""
+Headless closed loop: the plant (RK4, fine step), the sensor model and the controller.
 
 Timing, identical to the node graph in lock-step mode: at each control tick t_k = k T the
 sensor samples the true state, the controller computes a torque from that sample and the
@@ -34,6 +35,7 @@ SERIES_FIELDS = ('time', 'q1', 'q2', 'dq1', 'dq2', 'q_d', 'torque', 'mode', 'y',
 @dataclass(frozen=True)
 class PendulumPush:
     """A torque on the pendulum joint [N m] from `start` [s] for `duration` [s]."""
+
     start: float
     duration: float
     torque: float
@@ -63,9 +65,12 @@ class ClosedLoopRun:
 
 
 def synchronized(setup: ClosedLoopSetup) -> ClosedLoopSetup:
-    """`setup` with the controller told the loop it runs in: control_rate = the sensors'
-    sample_rate (the controller's own delay_samples is left as set: it may differ from the
-    plant's on purpose)."""
+    """
+    Return `setup` with the controller told the loop it runs in.
+
+    control_rate = the sensors' sample_rate (the controller's own delay_samples is left as set:
+    it may differ from the plant's on purpose).
+    """
     if setup.controller.control_rate == setup.sensors.sample_rate:
         return setup
     return replace(setup, controller=setup.controller.with_values(

@@ -1,4 +1,5 @@
-"""The controller node: the supervisor (swing-up, adaptive or exact balance law, safety).
+"""
+The controller node: the supervisor (swing-up, adaptive or exact balance law, safety).
 
 Node `controller` in /rip (executable `controller`, or `python -m rip_controller.controller_node`).
 
@@ -225,8 +226,12 @@ class ControllerNode(Node):
         return self._references[-1][1] if self._references else ZERO_REFERENCE
 
     def _reference_for(self, stamp: int) -> tuple | None:
-        """Real time: the latest point. Sim time: the point for `stamp`, None while it has
-        not arrived (the nearest one if the reference has already moved past it)."""
+        """
+        Real time: the latest point.
+
+        Sim time: the point for `stamp`, None while it has not arrived (the nearest one if the
+        reference has already moved past it).
+        """
         if not self.sim_time:
             return self._latest_reference()
         for ns, reference in reversed(self._references):

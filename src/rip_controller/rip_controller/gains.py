@@ -1,4 +1,5 @@
-"""Controller parameters: the paper's gains, the adaptive networks, swing-up and supervision.
+"""
+Controller parameters: the paper's gains, the adaptive networks, swing-up and supervision.
 
 Names are the ROS parameter names of the controller node. Units in the comments.
 
@@ -165,7 +166,7 @@ class ControllerParams:
         return 1.0 / self.control_rate
 
     def with_values(self, **changes) -> 'ControllerParams':
-        """A validated copy; `model.P1`-style keys change the nominal model."""
+        """Return a validated copy; `model.P1`-style keys change the nominal model."""
         model_changes = {k.split('.', 1)[1]: float(v) for k, v in changes.items()
                          if k.startswith('model.')}
         plain = {k: v for k, v in changes.items() if not k.startswith('model.')}

@@ -1,4 +1,5 @@
-"""The two single-hidden-layer networks of eqs. (24)-(27) and their weight initialisation.
+"""
+The two single-hidden-layer networks of eqs. (24)-(27) and their weight initialisation.
 
     F_hat = W_f^T phi_f(V_f^T x),   phi_f = tanh      (tansig in the paper)
     G_hat = W_g^T phi_g(V_g^T x),   phi_g = logistic  (logsig in the paper)
@@ -56,7 +57,7 @@ def network_inputs(states: np.ndarray) -> np.ndarray:
 
 
 def fit_region(pendulum_angle: float, pendulum_speed: float) -> tuple[tuple[float, float], ...]:
-    """Sampling box of the nominal fit for states (q1, q2, dq1, dq2) [rad, rad/s]."""
+    """Return the sampling box of the nominal fit for states (q1, q2, dq1, dq2) [rad, rad/s]."""
     return ((0.0, 0.0), (-pendulum_angle, pendulum_angle), (-FIT_ARM_SPEED, FIT_ARM_SPEED),
             (-pendulum_speed, pendulum_speed))
 

@@ -1,4 +1,5 @@
-"""Delay compensation: the state at the time the command acts, from the nominal model.
+"""
+Delay compensation: the state at the time the command acts, from the nominal model.
 
 A sample that reaches the controller `delay_samples` periods after it was taken describes
 the plant as it was then; the commands the controller sent in the meantime are already
@@ -36,12 +37,12 @@ class StatePredictor:
                                              maxlen=max(1, self.delay_samples))
 
     def record(self, torque: float) -> None:
-        """The command sent this period [N m] (0 when none was)."""
+        """Record the command sent this period [N m] (0 when none was)."""
         if self.delay_samples:
             self._commands.append(torque if math.isfinite(torque) else 0.0)
 
     def predict(self, model: PlantParams, measured, period: float):
-        """The state d periods after `measured` under the recorded commands."""
+        """Return the state d periods after `measured` under the recorded commands."""
         if not self.delay_samples or not period > 0.0:
             return tuple(measured)
         substeps = max(1, math.ceil(period / MAX_PREDICTION_STEP - 1e-9))

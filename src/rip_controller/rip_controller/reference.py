@@ -1,4 +1,5 @@
-"""Arm reference trajectories q_d(t) with their first two derivatives (Assumption 1, eq. 16).
+"""
+Arm reference trajectories q_d(t) with their first two derivatives (Assumption 1, eq. 16).
 
 Every generator returns (q_d [rad], q_d' [rad/s], q_d'' [rad/s^2]) and is C2, so q_d, q_d'
 and q_d'' are bounded as eq. (16) asks.
@@ -119,7 +120,8 @@ def evaluate(p: ReferenceParams, t: float) -> Sample:
 
 
 class ReferenceGenerator:
-    """A trajectory whose parameters can change while it runs, without a jump in q_d.
+    """
+    A trajectory whose parameters can change while it runs, without a jump in q_d.
 
     After a change the output blends from what the generator produced before the change
     (itself possibly still blending) to the new trajectory.
@@ -131,8 +133,11 @@ class ReferenceGenerator:
         self._change_time = 0.0
 
     def update(self, t: float, **changes) -> ReferenceParams:
-        """Switch to new parameters at time t [s]; raises TrajectoryError and keeps the old ones
-        when the new set is invalid."""
+        """
+        Switch to new parameters at time t [s].
+
+        Raises TrajectoryError and keeps the old ones when the new set is invalid.
+        """
         new = replace(self.params, **changes)
         if new != self.params:
             before = ReferenceGenerator(self.params)

@@ -1,4 +1,5 @@
-"""The reference node: the arm trajectory q_d, q_d', q_d'' for the controller.
+"""
+The reference node: the arm trajectory q_d, q_d', q_d'' for the controller.
 
 Node `reference` in /rip (executable `reference`, or `python -m rip_controller.reference_node`).
 

@@ -1,4 +1,5 @@
-"""Energy-based swing-up from hanging, with the arm kept near its centre.
+"""
+Energy-based swing-up from hanging, with the arm kept near its centre.
 
 Pendulum energy with the arm still, normalised by the gravity torque P5:
     e = q2'^2 / (2 w^2) + cos q2 - 1,   w^2 = P5 / P4   [1]
@@ -60,8 +61,11 @@ OFFSET_RANGE = (-0.5, 1.0)    # bounds of the learnt energy-target correction [1
 
 
 class SwingUp:
-    """The swing-up law with its apex-corrected energy scale. `reset` restores the nominal
-    scale; call `torque` once per control period."""
+    """
+    The swing-up law with its apex-corrected energy scale.
+
+    `reset` restores the nominal scale; call `torque` once per control period.
+    """
 
     def __init__(self, params: ControllerParams) -> None:
         self.reset(params)
@@ -109,8 +113,11 @@ class SwingUp:
             self._last_speed = dq2
 
     def torque(self, params: ControllerParams, state, model: PlantParams | None = None) -> float:
-        """Arm torque [N m] of the energy swing-up for the state (q1, q2, dq1, dq2), with
-        `model` (default params.model) for the plant."""
+        """
+        Return the arm torque [N m] of the energy swing-up for the state (q1, q2, dq1, dq2).
+
+        With `model` (default params.model) for the plant.
+        """
         if model is None:
             model = params.model
         q1, q2, dq1, dq2 = state

@@ -1,4 +1,5 @@
-"""Tracking errors (eqs. 11-13), the filtered tracking error y (eq. 17) and condition (18).
+"""
+Tracking errors (eqs. 11-13), the filtered tracking error y (eq. 17) and condition (18).
 
     e1 = q_d1 - q1        arm tracking error              [rad]
     e2 = -wrap(q2)        pendulum error (q_d2 = 0)        [rad]
@@ -40,7 +41,7 @@ def tracking_errors(state, reference) -> TrackingErrors:
 
 
 def filtered_error(k1: float, k2: float, e: TrackingErrors) -> float:
-    """y of eq. (17) [rad/s]."""
+    """Return y of eq. (17) [rad/s]."""
     return k1 * e.e1 + k2 * e.e2 + e.de1 + e.de2
 
 
@@ -54,7 +55,8 @@ class GainCheck:
 
 
 def check_gain_condition(p: PlantParams, k1: float, k2: float) -> GainCheck:
-    """Condition (18) of the paper (from Aguilar-Avelar & Moreno-Valenzuela):
+    """
+    Check condition (18) of the paper (from Aguilar-Avelar & Moreno-Valenzuela).
 
         P3 > P4,   0 < k1 < P5 / P7,
         k2 > (k1 P4 + P7) / P3 + k1 P5 (P3 - P4) / (P3 (P5 - k1 P7))

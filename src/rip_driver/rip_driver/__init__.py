@@ -1,5 +1,7 @@
-"""rip_driver: the rig driver - NI-DAQmx or a simulated DAQ behind one interface - and its
-safety layer.
+"""
+rip_driver: the rig driver and its safety layer.
+
+NI-DAQmx or a simulated DAQ behind one interface.
 
 Pure core (no rclpy): encoders (counts -> angles), motor (torque <-> voltage), safety
 (watchdog, limits, latched arm soft limit), sample_clock (software timing, late cycles),

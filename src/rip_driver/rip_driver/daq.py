@@ -1,4 +1,5 @@
-"""The DAQ backend interface: two encoder counters in, one motor voltage out, at a sample rate.
+"""
+The DAQ backend interface: two encoder counters in, one motor voltage out, at a sample rate.
 
 Life cycle (a backend is a context manager: `with backend:` opens and always closes it):
 
@@ -140,7 +141,8 @@ class DaqBackend(abc.ABC):
 
 
 def make_daq(backend: str, config: DaqConfig, **options) -> DaqBackend:
-    """The backend named `backend` ('sim' or 'nidaqmx'), not yet opened.
+    """
+    Return the backend named `backend` ('sim' or 'nidaqmx'), not yet opened.
 
     `options` go to the backend's constructor: rip_driver.sim_daq.SimOptions fields for
     'sim', `task_factory`/`system_factory` (test stand-ins) for 'nidaqmx'.

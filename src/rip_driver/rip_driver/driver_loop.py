@@ -1,4 +1,5 @@
-"""The rig driver's loop without ROS: sample, convert, decide, write; and commands between.
+"""
+The rig driver's loop without ROS: sample, convert, decide, write; and commands between.
 
 Each cycle:
 
@@ -137,7 +138,8 @@ class DriverLoop:
         return CycleResult(tick, stamp, self.last_state, applied, mean, output)
 
     def command(self, torque: float) -> str:
-        """A torque_cmd [N m] arrived: register it and apply it now; '' or the fault it raises.
+        """
+        Take a torque_cmd [N m]: register it and apply it now; '' or the fault it raises.
 
         Before the first sample there is no arm state yet: the first cycle applies it; after
         the DAQ was closed nothing is written; after the end of the cycle it answers it is
@@ -182,7 +184,7 @@ class DriverLoop:
         return mean
 
     def timing_counts(self) -> str:
-        """Timing, cycles, late cycles, missed samples, stale commands, late writes (one line)."""
+        """Return timing, cycles, late cycles, missed samples, stale commands, late writes."""
         clock = self.daq.clock
         return (f'{clock.timing} timing: {self.statistics.cycles} cycles at '
                 f'{1e9 / clock.period_ns:g} Hz, {clock.late_cycles} late ({self.held_cycles} '

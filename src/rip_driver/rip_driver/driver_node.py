@@ -1,4 +1,5 @@
-"""ROS 2 node `driver` (executable `daq_driver`): the rig, drop-in for the simulated plant.
+"""
+ROS 2 node `driver` (executable `daq_driver`): the rig, drop-in for the simulated plant.
 
     ros2 run rip_driver daq_driver                              # the NI card (backend nidaqmx)
     ros2 run rip_driver daq_driver --ros-args -p backend:=sim   # the plant model behind it
@@ -201,7 +202,7 @@ class DriverNode(Node):
     # -- parameters ------------------------------------------------------------------------
 
     def _limits(self, values: dict) -> SafetyLimits:
-        """SafetyLimits from parameter values, checked against the sample period and AO range."""
+        """Return SafetyLimits from parameter values, checked against period and AO range."""
         limits = SafetyLimits(**{name: values[name] for name in LIMIT_PARAMETERS})
         if limits.watchdog_timeout < self.config.sample_period:
             raise DriverParameterError(
@@ -264,7 +265,8 @@ class DriverNode(Node):
         self._thread.start()
 
     def make_executor_thread_realtime(self) -> None:
-        """SCHED_FIFO one below the cycle thread for the calling (executor) thread.
+        """
+        SCHED_FIFO one below the cycle thread for the calling (executor) thread.
 
         The executor's callbacks hold the GIL the cycle thread needs; a holder at normal
         priority can be preempted by any other process while it holds it (priority

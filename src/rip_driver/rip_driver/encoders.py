@@ -1,4 +1,5 @@
-"""Quadrature encoder counts -> joint angles.
+"""
+Quadrature encoder counts -> joint angles.
 
 The rig's two encoders give 1000 pulses per revolution on each of the channels A and B; the
 DAQ counters decode them X4 (every edge of A and B), i.e. 4000 counts per revolution, one

@@ -1,4 +1,5 @@
-"""Exceptions of rip_driver: one root, specific subclasses.
+"""
+Exceptions of rip_driver: one root, specific subclasses.
 
 Every error the driver or `rip rig check` can meet on a rig (missing driver, wrong channel
 names, a DAQ that fails mid-run, a bad parameter) is a RipDriverError, so the node and the

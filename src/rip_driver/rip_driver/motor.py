@@ -1,4 +1,5 @@
-"""DC motor and amplifier: arm torque <-> DAQ output voltage.
+"""
+DC motor and amplifier: arm torque <-> DAQ output voltage.
 
 Signal chain: DAQ analog output V [V] -> voltage amplifier (gain A) -> motor armature
 voltage A V -> armature current i -> motor torque Kt i -> gear (ratio N, motor turns per arm

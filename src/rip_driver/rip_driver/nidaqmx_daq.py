@@ -1,4 +1,5 @@
-"""The `nidaqmx` backend: the rig's NI card (PCI-6221) through the `nidaqmx` package.
+"""
+The `nidaqmx` backend: the rig's NI card (PCI-6221) through the `nidaqmx` package.
 
 Channels (names are parameters; defaults are the card's first two counters and first AO):
 
@@ -87,7 +88,7 @@ WAIT_TIMEOUT_PERIODS = 10
 
 
 def import_nidaqmx():
-    """The nidaqmx package with its submodules, or DaqDriverMissingError."""
+    """Return the nidaqmx package with its submodules, or DaqDriverMissingError."""
     try:
         import nidaqmx
         import nidaqmx.constants
@@ -115,7 +116,8 @@ def translated_errors(nidaqmx, doing: str, error_type: type = DaqConfigurationEr
 
 
 def library_sample_clock_waiter(task, timeout_s: float, library=None) -> Callable[[], bool]:
-    """A function that waits for the next sample clock edge of `task` and returns isLate.
+    """
+    Return a function that waits for the next sample clock edge of `task` and returns isLate.
 
     NI-DAQmx's DAQmxWaitForNextSampleClock through ctypes (nidaqmx-python does not wrap it,
     see the module docstring) on `library`, the NI-DAQmx C library: by default the one
@@ -158,7 +160,8 @@ def device_name(channel: str) -> str:
 
 
 class NidaqmxDaq(DaqBackend):
-    """Two counter-input tasks, one analog-output task (and the clock task) on a device.
+    """
+    Two counter-input tasks, one analog-output task (and the clock task) on a device.
 
     `task_factory` (default nidaqmx.Task) and `system_factory` (default
     nidaqmx.system.System.local) are injectable so tests can record the configuration calls
@@ -200,7 +203,11 @@ class NidaqmxDaq(DaqBackend):
         return lines
 
     def _check_channels(self, nidaqmx, system_factory) -> dict:
-        """The devices by name, once every channel is found on one; else a one-line error."""
+        """
+        Return the devices by name, once every channel is found on one.
+
+        Else a one-line error.
+        """
         c = self.config
         with translated_errors(nidaqmx, 'looking for the device'):
             devices = {device.name: device for device in system_factory().devices}
@@ -267,7 +274,8 @@ class NidaqmxDaq(DaqBackend):
         return ''
 
     def _open_hardware_timed_counters(self, task_factory, devices: dict) -> str:
-        """Counters latched on the AI sample clock, the loop on its edges; '' or why not.
+        """
+        Counters latched on the AI sample clock, the loop on its edges; '' or why not.
 
         On a refusal every task it created is closed again, for the software-timed counters.
         """
@@ -308,7 +316,7 @@ class NidaqmxDaq(DaqBackend):
             return self._wait_for_edge()
 
     def _encoder_task(self, task_factory, counter: str, clock_source: str = ''):
-        """A counter task for `counter` (not started), on `clock_source` if one is given."""
+        """Return a counter task for `counter` (not started), on `clock_source` if one is given."""
         constants = self._module.constants
         task = task_factory()
         try:

@@ -1,4 +1,5 @@
-"""Scheduling of the driver's cycle thread: real-time priority where the OS grants it.
+"""
+Scheduling of the driver's cycle thread: real-time priority where the OS grants it.
 
 On Linux the cycle thread asks for SCHED_FIFO at the given priority (needs CAP_SYS_NICE or an
 rtprio limit, e.g. `@realtime - rtprio 98` in /etc/security/limits.conf) and, always, for a
@@ -18,7 +19,8 @@ PR_SET_TIMERSLACK = 29  # linux/prctl.h
 
 
 def make_current_thread_realtime(priority: int) -> str:
-    """Request SCHED_FIFO `priority` (1..99; 0 = keep the normal scheduler) for this thread.
+    """
+    Request SCHED_FIFO `priority` (1..99; 0 = keep the normal scheduler) for this thread.
 
     Returns '' when everything asked for was granted, else a one-line reason for a warning.
     """

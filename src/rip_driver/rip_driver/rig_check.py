@@ -1,4 +1,5 @@
-"""Bench bring-up checks on an opened DAQ backend: live encoder readings and a motor pulse.
+"""
+Bench bring-up checks on an opened DAQ backend: live encoder readings and a motor pulse.
 
 The pulse test applies a short, small voltage that should give positive arm torque (motor
 polarity included) to the pendulum hanging at rest and watches which way each joint moves
@@ -57,7 +58,7 @@ class Verdict:
 
 def read_encoders(daq: DaqBackend, arm: EncoderChannel, pendulum: EncoderChannel,
                   duration_s: float) -> list[EncoderSample]:
-    """Encoder angles at every sample for `duration_s` (the output stays at 0 V)."""
+    """Read the encoder angles at every sample for `duration_s` (the output stays at 0 V)."""
     samples: list[EncoderSample] = []
     period = daq.config.sample_period
     first_index = None
@@ -104,7 +105,7 @@ def expected_directions(plant: PlantParams = PlantParams()) -> tuple[int, int]:
 
 
 def judge(response: PulseResponse, expected: tuple[int, int]) -> Verdict:
-    """What the pulse says about motor_polarity and the two encoder directions."""
+    """Return what the pulse says about motor_polarity and the two encoder directions."""
     moved = (response.arm_direction, response.pendulum_direction)
     if not moved[0]:
         return Verdict(False, 'the arm did not move: check that the amplifier is powered and '

@@ -1,4 +1,5 @@
-"""The driver's safety layer: what voltage the motor actually gets for the latest torque command.
+"""
+The driver's safety layer: what voltage the motor actually gets for the latest torque command.
 
 Each cycle `SafetyLayer.output` decides, in this order of precedence:
 
@@ -82,7 +83,7 @@ class SafetyLayer:
         return self._latched_fault
 
     def set_limits(self, limits: SafetyLimits) -> None:
-        """New limits from the next cycle on (a latched fault stays latched)."""
+        """Apply new limits from the next cycle on (a latched fault stays latched)."""
         with self._lock:
             self._guard.set_limits(limits.watchdog_timeout, limits.torque_limit)
             self.limits = limits
@@ -97,7 +98,7 @@ class SafetyLayer:
             return self._command_fault
 
     def output(self, now_s: float, arm_angle: float, arm_velocity: float) -> Output:
-        """The output now, from the latest arm angle q1 [rad] and arm speed q1' [rad/s]."""
+        """Return the output now, from the latest arm angle q1 [rad] and arm speed q1' [rad/s]."""
         with self._lock:
             limits = self.limits
             if not self._latched_fault and abs(arm_angle) > limits.arm_soft_limit:
@@ -118,7 +119,8 @@ class SafetyLayer:
             return Output(self.motor_polarity * volts, torque, '')
 
     def reset(self, arm_angle: float) -> tuple[bool, str]:
-        """Clear a latched fault if the arm (at q1 [rad]) is back inside the soft limit.
+        """
+        Clear a latched fault if the arm (at q1 [rad]) is back inside the soft limit.
 
         The command is forgotten as well: the output stays at 0 V until the next torque_cmd.
         Returns (success, message for the user).

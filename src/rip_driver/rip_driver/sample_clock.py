@@ -1,4 +1,5 @@
-"""Sample clocks of the driver loop (software and the card's), late cycles, period statistics.
+"""
+Sample clocks of the driver loop (software and the card's), late cycles, period statistics.
 
 Two clocks with one interface (`wait() -> SampleTick`, `period_ns`, `late_cycles`,
 `missed_samples`, `elapsed_ns()`, `cycle_over(tick, margin_ns)`; `timing` names which):
@@ -70,7 +71,11 @@ class _Clock:
         return None if self._t0_ns is None else self._now_ns() - self._t0_ns
 
     def cycle_over(self, tick: SampleTick, margin_ns: int = 0) -> bool:
-        """Whether the cycle of `tick` has ended: the next sample instant is < `margin_ns` away."""
+        """
+        Tell whether the cycle of `tick` has ended.
+
+        The next sample instant is < `margin_ns` away.
+        """
         return self._now_ns() >= tick.deadline_ns + self.period_ns - margin_ns
 
 
@@ -117,7 +122,8 @@ LATE_WAKE_SHARE = 0.25  # see HardwareSampleClock: the edge count of a late wait
 
 
 class HardwareSampleClock(_Clock):
-    """The card's sample clock: `wait_for_edge()` blocks until its next edge, returns is_late.
+    """
+    The card's sample clock: `wait_for_edge()` blocks until its next edge, returns is_late.
 
     The host's estimate of edge k (SampleTick.deadline_ns) is the earliest time consistent
     with the wake-ups so far: min(woke_k, estimate_{k-1} + n T (1 + EDGE_DRIFT)) for n
@@ -158,7 +164,8 @@ class HardwareSampleClock(_Clock):
 
 
 class EmulatedCardClock:
-    """Wait For Next Sample Clock of a card whose edges are t_0 + k T on `now_ns` (sim backend).
+    """
+    Wait For Next Sample Clock of a card whose edges are t_0 + k T on `now_ns` (sim backend).
 
     Calling it is the wait: the first call starts the clock (edge 0 is now); each later call
     sleeps until the first edge after the current time and returns True (late) when an edge

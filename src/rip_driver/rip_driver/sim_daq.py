@@ -1,4 +1,5 @@
-"""The `sim` backend: the plant model behind the DAQ interface, paced in real time.
+"""
+The `sim` backend: the plant model behind the DAQ interface, paced in real time.
 
 What the card would see on a correctly wired rig: the counters report the simulated joint
 angles as X4 counts since open() (rip_sim.sensors.angle_to_counts: quantized like the real

@@ -1,4 +1,5 @@
-"""A recorded experiment bag -> Recording (joint_states, the driver's volts, the phases).
+"""
+A recorded experiment bag -> Recording (joint_states, the driver's volts, the phases).
 
 driver/voltage (std_msgs/Float64, no stamp) is published by the driver right after each
 joint_states: a sample's voltage is the one whose source timestamp (publish time) lies
@@ -45,7 +46,7 @@ def format_phase(name: str, stamp_ns: int) -> str:
 
 
 def read_bag(path: str | Path) -> Recording:
-    """The joint_states samples (stamp order, resent duplicates dropped) and the phases."""
+    """Return the joint_states samples (stamp order, resent duplicates dropped) and the phases."""
     from rip_bag.errors import BagError
     from rip_bag.reader import BagReader
     from rip_msgs.convert import joint_state_to_tuple
@@ -103,11 +104,15 @@ MAX_BRIDGE = 3  # at most this many consecutive missed instants are filled in
 
 
 def on_sample_grid(t: np.ndarray) -> tuple[np.ndarray, float, float, np.ndarray]:
-    """(instant numbers k, period T [s], t_0 [s], indices of the samples kept) of stamps t [s]
-    that lie at or up to a period after instants of a grid t_0 + k T: each stamp goes to the
+    """
+    Put stamps t [s] on a sample grid t_0 + k T.
+
+    Returns (instant numbers k, period T [s], t_0 [s], indices of the samples kept) of stamps
+    that lie at or up to a period after instants of the grid: each stamp goes to the
     latest instant at or before it (counted from the last on-time stamp, so a drift of the
     stamp clock does not add up); T and t_0 are then fitted to the on-time stamps. When two
-    stamps land on one instant the first is kept."""
+    stamps land on one instant the first is kept.
+    """
     period = float(np.median(np.diff(t))) if len(t) > 1 else 1.0
     regular = np.abs(np.diff(t) - period) < ON_TIME * period
     both = np.flatnonzero(regular[:-1] & regular[1:])
@@ -133,9 +138,12 @@ def on_sample_grid(t: np.ndarray) -> tuple[np.ndarray, float, float, np.ndarray]
 
 
 def bridge_missed(k: np.ndarray, columns: np.ndarray, volts: np.ndarray):
-    """(k, columns, volts) with runs of at most MAX_BRIDGE missing instants filled in: the
-    columns (q1, q2, effort) interpolated for the angles and taken from the sample after the
-    gap for the effort, likewise the volts."""
+    """
+    (k, columns, volts) with runs of at most MAX_BRIDGE missing instants filled in.
+
+    The columns (q1, q2, effort) interpolated for the angles and taken from the sample after
+    the gap for the effort, likewise the volts.
+    """
     steps = np.diff(k)
     if not np.any((steps > 1) & (steps <= MAX_BRIDGE + 1)):
         return k, columns, volts
@@ -149,9 +157,12 @@ def bridge_missed(k: np.ndarray, columns: np.ndarray, volts: np.ndarray):
 
 
 def pair_volts(published: np.ndarray, volts: list[tuple[int, float]]) -> np.ndarray:
-    """Per joint_states sample (its publish times, ns, in order) the driver/voltage published
-    after it and before the next one (within a median spacing after the last); NaN where
-    there is none (a message the recorder lost)."""
+    """
+    Pair each joint_states sample (its publish times, ns, in order) with a driver/voltage.
+
+    The one published after it and before the next one (within a median spacing after the
+    last); NaN where there is none (a message the recorder lost).
+    """
     v = np.array(sorted(volts))
     v_time = v[:, 0].astype(np.int64)
     spacing = int(np.median(np.diff(published))) if len(published) > 1 else 0

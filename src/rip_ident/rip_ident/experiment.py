@@ -1,4 +1,5 @@
-"""The identification experiment as a pure state machine: measured state in, arm torque out.
+"""
+The identification experiment as a pure state machine: measured state in, arm torque out.
 
 One sample at a time, `IdentExperiment.step(t, (q1, q2, dq1, dq2))` returns the arm torque
 [N m] for the next period. The node (rip_ident.experiment_node) and the headless runner
@@ -132,8 +133,12 @@ class IdentExperiment:
         self.events.append((phase, t))
 
     def _amplitude(self, q2: float, dq2: float) -> float:
-        """Swing amplitude from hanging: the peak of the last half swing (velocity sign
-        changes at the turning points), or the current excursion if larger."""
+        """
+        Swing amplitude from hanging.
+
+        The peak of the last half swing (velocity sign changes at the turning points), or the
+        current excursion if larger.
+        """
         x = abs(wrap_hanging(q2))
         self._peak = max(self._peak, x)
         if dq2 * self._last_dq2 < 0.0:
@@ -146,8 +151,11 @@ class IdentExperiment:
         return c.hold_kp * (setpoint - q1) - c.hold_kd * dq1
 
     def step(self, t: float, state) -> float:
-        """Arm torque [N m] to apply from sample time t [s] with measured state
-        (q1, q2, dq1, dq2) [rad, rad/s] until the next sample."""
+        """
+        Return the arm torque [N m] to apply from sample time t [s] until the next sample.
+
+        For the measured state (q1, q2, dq1, dq2) [rad, rad/s].
+        """
         c = self.config
         q1, q2, dq1, dq2 = (float(v) for v in state)
         if not all(math.isfinite(v) for v in (t, q1, q2, dq1, dq2)):

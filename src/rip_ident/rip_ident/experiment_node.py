@@ -1,4 +1,5 @@
-"""The identification experiment node: drives the plant or the rig in place of the controller.
+"""
+The identification experiment node: drives the plant or the rig in place of the controller.
 
 Node `experiment` in /rip (executable `ident_experiment`, or `python -m
 rip_ident.experiment_node`); `rip launch sim|rig --experiment ident` starts it with the plant

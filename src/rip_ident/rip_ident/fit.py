@@ -1,4 +1,5 @@
-"""Least-squares identification of P1..P7 and its validation on a held-out part.
+"""
+Least-squares identification of P1..P7 and its validation on a held-out part.
 
 For every recording (uniformly sampled):
   1. the angles are lightly smoothed without phase (a band that passes all of the motion)
@@ -73,6 +74,7 @@ GAP_FACTOR = 1.5          # a step longer than this many periods is a gap (lost 
 @dataclass
 class Validation:
     """The twin against the recording over the held-out part."""
+
     t: np.ndarray
     recorded: np.ndarray      # (n, 2) q1, q2 [rad]
     simulated: np.ndarray     # (n, 2)
@@ -143,7 +145,7 @@ def segments(rec: Recording, period: float) -> list[tuple[int, int]]:
 
 
 def fit_mask(rec: Recording) -> np.ndarray:
-    """Samples used for the fit: the fit phases, or all but the held-out tail."""
+    """Return the samples used for the fit: the fit phases, or all but the held-out tail."""
     if rec.phases:
         return rec.phase_mask(FIT_PHASES)
     return rec.t < rec.t[-1] - VALIDATION_S - 1.0
@@ -156,7 +158,7 @@ def held_out_mask(rec: Recording) -> np.ndarray:
 
 
 def check_excitation(rec: Recording, mask: np.ndarray) -> None:
-    """ExcitationError naming what is missing when the fit part excites too little."""
+    """Raise ExcitationError naming what is missing when the fit part excites too little."""
     if mask.sum() < MIN_SAMPLES:
         raise ExcitationError(f'{rec.source}: only {int(mask.sum())} samples outside the '
                               'held-out part: nothing to fit')
@@ -173,16 +175,23 @@ def check_excitation(rec: Recording, mask: np.ndarray) -> None:
 
 
 def light_taps(period: float) -> np.ndarray:
-    """The light smoothing before differentiation: it passes all of the motion (up to
-    LIGHT_FRACTION of the sampling rate, at most LIGHT_MAX_HZ) and only tames the noise."""
+    """
+    Return the light smoothing before differentiation.
+
+    It passes all of the motion (up to LIGHT_FRACTION of the sampling rate, at most
+    LIGHT_MAX_HZ) and only tames the noise.
+    """
     return smoothing.lowpass_taps(period, min(LIGHT_FRACTION / period, LIGHT_MAX_HZ), LIGHT_SPAN_S)
 
 
 def _smoothed(rec: Recording, period: float, cutoff_hz: float):
-    """Per stretch between lost samples (its ends dropped): the lightly smoothed
-    (q1, q2, q1', q2', q1'', q2'') the regressor is built from, the same after the fit's
-    low-pass (for initial states), the torque about each sample, and the mask of trustworthy
-    samples."""
+    """
+    Per stretch between lost samples (its ends dropped).
+
+    The lightly smoothed (q1, q2, q1', q2', q1'', q2'') the regressor is built from, the same
+    after the fit's low-pass (for initial states), the torque about each sample, and the mask
+    of trustworthy samples.
+    """
     taps = smoothing.lowpass_taps(period, cutoff_hz)
     light = light_taps(period)
     m = smoothing.margin(taps) + smoothing.margin(light)
@@ -205,9 +214,13 @@ def _smoothed(rec: Recording, period: float, cutoff_hz: float):
 
 
 def _rows(rec: Recording, cutoff_hz: float) -> _Rows:
-    """The regressor rows of one recording, built from the lightly smoothed signals and then,
-    columns and torque alike, low-passed by the same filter (the identity Y P = u is linear
-    in P, so filtering both sides keeps it exact, also for the terms nonlinear in q)."""
+    """
+    Return the regressor rows of one recording.
+
+    Built from the lightly smoothed signals and then, columns and torque alike, low-passed by
+    the same filter (the identity Y P = u is linear in P, so filtering both sides keeps it
+    exact, also for the terms nonlinear in q).
+    """
     period = _period(rec)
     mask = fit_mask(rec)
     check_excitation(rec, mask)
@@ -232,7 +245,8 @@ def _rows(rec: Recording, cutoff_hz: float) -> _Rows:
 
 
 def angle_noise(rec: Recording, period: float, valid: np.ndarray) -> tuple[float, float]:
-    """Variance of the angle noise of (arm, pendulum) [rad^2].
+    """
+    Variance of the angle noise of (arm, pendulum) [rad^2].
 
     With the experiment's settle phase (both joints at rest): the variance there about a
     quadratic trend, but at least the quantization's q^2 / 12 (q = the encoder step, the
@@ -240,7 +254,8 @@ def angle_noise(rec: Recording, period: float, valid: np.ndarray) -> tuple[float
     moving encoder adds and a resting one hides. Without it: the variance in the top of the
     band, above NOISE_BAND x Nyquist (for white noise n and that high-pass 1 - g,
     var(n - g*n) = s^2 (1 - 2 g_0 + sum g^2)) - which counts as noise whatever motion a fast
-    plant has up there."""
+    plant has up there.
+    """
     settle = rec.phase_mask(('settle',)) if rec.phases else np.zeros(len(rec), dtype=bool)
     out = []
     for q in (np.asarray(rec.q1, dtype=float), np.unwrap(rec.q2)):
@@ -262,15 +277,18 @@ def angle_noise(rec: Recording, period: float, valid: np.ndarray) -> tuple[float
 
 def derivative_noise(rec: Recording, period: float, taps: np.ndarray,
                      valid: np.ndarray) -> np.ndarray:
-    """Variances of the noise in (q1', q2', q1'', q2'') after smoothing with `taps` (the
-    light smoothing and the fit's low-pass together).
+    """
+    Return the variances of the noise in (q1', q2', q1'', q2'') after smoothing with `taps`.
+
+    `taps`: the light smoothing and the fit's low-pass together.
 
     The angle noise (encoder quantization, electrical noise) is taken as white with the
     variance of angle_noise. Through the derivative filters h1 = h * D1 / T and
     h2 = h * D2 / T^2 (smoothing's stencils) it becomes s^2 sum h1^2 and s^2 sum h2^2; h1 is
     odd and h2 even, so the noise of a velocity and of the acceleration of the same joint are
     uncorrelated. (The regressor's noise is then J L(n), with J varying slowly against the
-    filter.)"""
+    filter.)
+    """
     h1 = np.convolve(taps, smoothing.D1 / period)
     h2 = np.convolve(taps, smoothing.D2 / period ** 2)
     s1, s2 = angle_noise(rec, period, valid)
@@ -294,8 +312,11 @@ def _hac_meat(x: np.ndarray, r: np.ndarray, lag: int) -> np.ndarray:
 
 
 def _solve(classes, weights, inliers, scale, correct: bool = True) -> np.ndarray:
-    """Bias-compensated weighted normal equations: (X^T W X - sum w^2 E[N^T N]) P = X^T W y,
-    in columns scaled to unit norm."""
+    """
+    Bias-compensated weighted normal equations.
+
+    (X^T W X - sum w^2 E[N^T N]) P = X^T W y, in columns scaled to unit norm.
+    """
     a = np.zeros((7, 7))
     noise = np.zeros((7, 7))
     b = np.zeros(7)
@@ -317,8 +338,12 @@ def _solve(classes, weights, inliers, scale, correct: bool = True) -> np.ndarray
 
 
 def least_squares(blocks: list[_Rows]):
-    """(P, covariance, residual rms, rows kept, outliers, shift by the noise correction) of
-    the weighted, outlier-pruned stacked problem; the pendulum rows' right-hand side is zero."""
+    """
+    Solve the weighted, outlier-pruned stacked problem.
+
+    Returns (P, covariance, residual rms, rows kept, outliers, shift by the noise correction);
+    the pendulum rows' right-hand side is zero.
+    """
     classes = []   # (X, y, lag, kind, noise covariance of each row (n, 7, 7))
     for b in blocks:
         for x, y, jac, kind in ((b.arm_x, b.arm_y, b.arm_j, 'arm'),
@@ -383,10 +408,14 @@ def simulate(plant: PlantParams, state0, torques, period: float, max_dt: float =
 
 def initial_state(plant: PlantParams, guess, torques, recorded: np.ndarray, period: float,
                   seconds: float = STATE_FIT_S, iterations: int = 3) -> tuple:
-    """The twin's initial state: the smoothed state refined by Gauss-Newton so that the
-    simulation matches the recorded angles over the first `seconds`. The arm is nearly an
-    integrator, so a velocity error of a few hundredths of a rad/s (the noise of a smoothed
-    100 Hz encoder velocity) would otherwise grow into a drift of tenths of a radian."""
+    """
+    Return the twin's initial state.
+
+    The smoothed state refined by Gauss-Newton so that the simulation matches the recorded
+    angles over the first `seconds`. The arm is nearly an integrator, so a velocity error of a
+    few hundredths of a rad/s (the noise of a smoothed 100 Hz encoder velocity) would otherwise
+    grow into a drift of tenths of a radian.
+    """
     n = min(len(torques), max(3, int(round(seconds / period))))
     x = np.array(guess, dtype=float)
     if n >= len(torques):
@@ -447,8 +476,11 @@ def validate(plant: PlantParams, rec: Recording, cutoff_hz: float = smoothing.DE
 
 def identify(recordings: list[Recording], cutoff_hz: float = smoothing.DEFAULT_CUTOFF_HZ,
              validate_model: bool = True) -> FitResult:
-    """Fit P1..P7 to all recordings together; FitError / ExcitationError / RecordingError on
-    failure (nothing is half-returned)."""
+    """
+    Fit P1..P7 to all recordings together.
+
+    FitError / ExcitationError / RecordingError on failure (nothing is half-returned).
+    """
     if not recordings:
         raise RecordingError('no recordings given')
     blocks = [_rows(rec, cutoff_hz) for rec in recordings]

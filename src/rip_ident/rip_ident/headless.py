@@ -1,13 +1,16 @@
-"""The experiment on the simulated plant without ROS: rip_sim.PlantSimulator and its sensor
-model in a loop with the same IdentExperiment the node runs, in the plant node's ordering
-(sample k measured at t_k, the command then held over (t_k, t_k+1], and joint_states'
-effort at sample k+1 reporting it).
+"""
+The experiment on the simulated plant without ROS.
+
+rip_sim.PlantSimulator and its sensor model in a loop with the same IdentExperiment the node
+runs, in the plant node's ordering (sample k measured at t_k, the command then held over (t_k,
+t_k+1], and joint_states' effort at sample k+1 reporting it).
 
 With `motor` (a DriverMotor) the driver and its card are in the loop as well: the command
 becomes volts through the driver's motor model (with the measured arm speed, clipped to the
 output range), and the true motor turns them into a V - b q1', which is the plant with
 P6 + b driven by a V - what rip_driver.sim_daq integrates, with the true motor's constants
-instead of the driver's. The recording then has the driver's effort and volts."""
+instead of the driver's. The recording then has the driver's effort and volts.
+"""
 
 from __future__ import annotations
 
@@ -47,8 +50,12 @@ def run_experiment(plant: PlantParams, sensors: SensorParams,
                    torque_limit: float = 1.0, initial_state=HANGING,
                    tail_s: float = 0.5, motor: DriverMotor | None = None
                    ) -> tuple[Recording, IdentExperiment, np.ndarray]:
-    """Run the whole experiment; returns the recording, the finished experiment and the true
-    states (n, 4) at the samples. `tail_s` of zero torque is recorded after the end."""
+    """
+    Run the whole experiment.
+
+    Returns the recording, the finished experiment and the true states (n, 4) at the samples.
+    `tail_s` of zero torque is recorded after the end.
+    """
     if motor is not None:
         plant = plant.with_values(P6=plant.P6 + motor.true.back_emf_damping)
     sim = PlantSimulator(plant, sensors, initial_state, plant_dt)

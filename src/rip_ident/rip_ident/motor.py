@@ -1,4 +1,5 @@
-"""The motor from the driver's recorded volts: what volts and angles can tell, and the fit.
+"""
+The motor from the driver's recorded volts: what volts and angles can tell, and the fit.
 
 On the rig the arm torque is not measured: joint_states' effort is the driver's own model
 (rip_driver.motor) of the torque it meant to apply. What the card really puts out is the
@@ -67,8 +68,11 @@ class MotorResult:
 
 
 def volts_recording(rec: Recording, motor: MotorParams, polarity: int = 1) -> Recording:
-    """`rec` with the arm torque a * polarity * V in place of the effort; samples without a
-    recorded voltage are dropped (the fit treats them as lost samples)."""
+    """
+    `rec` with the arm torque a * polarity * V in place of the effort.
+
+    Samples without a recorded voltage are dropped (the fit treats them as lost samples).
+    """
     if rec.volts is None:
         raise RecordingError(f'{rec.source}: no driver/voltage in the recording: the motor '
                              'needs the volts the driver wrote (record a `rip launch rig` set)')
@@ -83,9 +87,12 @@ def volts_recording(rec: Recording, motor: MotorParams, polarity: int = 1) -> Re
 
 def identify_with_motor(recordings: list[Recording], motor: MotorParams, polarity: int = 1,
                         **fit_options) -> FitResult:
-    """P1..P7 from the recorded volts through the datasheet `motor` (see the module doc);
-    the result carries `motor` (MotorResult). FitError when the datasheet's back-EMF braking
-    exceeds the total arm damping the recordings show."""
+    """
+    P1..P7 from the recorded volts through the datasheet `motor` (see the module doc).
+
+    The result carries `motor` (MotorResult). FitError when the datasheet's back-EMF braking
+    exceeds the total arm damping the recordings show.
+    """
     if polarity not in (1, -1):
         raise FitError(f'motor_polarity must be +1 or -1, got {polarity!r}')
     try:

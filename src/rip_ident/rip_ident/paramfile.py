@@ -1,4 +1,5 @@
-"""The identified P as a ros__parameters file for `rip launch ... --params`.
+"""
+The identified P as a ros__parameters file for `rip launch ... --params`.
 
 It sets the simulated plant's P1..P7 (the twin of your rig) and the controller's nominal
 model model.P1..model.P7, and, for a fit from the driver's volts (rip_ident.motor), the
@@ -27,7 +28,7 @@ DRIVER_KEY = f'{names.NAMESPACE}/{names.DRIVER_NODE}'
 
 
 def params_document(result, base: dict | None = None) -> dict:
-    """The YAML document: base (deep-copied through YAML) plus the identified values."""
+    """Return the YAML document: base (deep-copied through YAML) plus the identified values."""
     doc = yaml.safe_load(yaml.safe_dump(base)) if base else {}
     values = {n: float(result.P[n]) for n in NAMES}
     for key in (PLANT_KEY, CONTROLLER_KEY):

@@ -9,7 +9,8 @@ import numpy as np
 
 @dataclass
 class Recording:
-    """One experiment; arrays of equal length n, in sample order.
+    """
+    One experiment; arrays of equal length n, in sample order.
 
     t       sample times [s] (from the joint_states stamps)
     q1, q2  measured arm and pendulum angles [rad] (pendulum continuous, pi hanging)
@@ -32,7 +33,7 @@ class Recording:
         return len(self.t)
 
     def phase_mask(self, names) -> np.ndarray:
-        """Samples that lie in one of the named phases (by each phase's start time)."""
+        """Return the samples that lie in one of the named phases (by each phase's start time)."""
         mask = np.zeros(len(self.t), dtype=bool)
         starts = [s for _, s in self.phases] + [np.inf]
         for (name, start), end in zip(self.phases, starts[1:]):

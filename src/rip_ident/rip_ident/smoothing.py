@@ -1,4 +1,5 @@
-"""Non-causal smoothing and differentiation of recorded, uniformly sampled signals.
+"""
+Non-causal smoothing and differentiation of recorded, uniformly sampled signals.
 
 The whole recording is available, so the angles are low-passed with a symmetric FIR filter
 (a Blackman-windowed sinc: linear phase centred on the sample, i.e. zero phase, no lag) and
@@ -49,10 +50,13 @@ D2 = np.array([-1.0, 16.0, -30.0, 16.0, -1.0]) / 12.0       # x'' T^2
 
 
 def derivatives(x, sample_period: float, taps: np.ndarray) -> tuple[np.ndarray, ...]:
-    """(x_f, x', x'') of a uniformly sampled signal: x_f = h * x, then fourth-order central
-    differences (error (w T)^4 / 30 and / 90 instead of (w T)^2 / 6 and / 12 of the 3-point
-    stencils: at 100 Hz a 10 Hz component is differentiated to 0.5 % rather than 7 %).
-    Entries within margin(taps) of the ends are unreliable."""
+    """
+    (x_f, x', x'') of a uniformly sampled signal.
+
+    x_f = h * x, then fourth-order central differences (error (w T)^4 / 30 and / 90 instead of
+    (w T)^2 / 6 and / 12 of the 3-point stencils: at 100 Hz a 10 Hz component is differentiated
+    to 0.5 % rather than 7 %). Entries within margin(taps) of the ends are unreliable.
+    """
     xf = lowpass(x, taps)
     d1 = np.zeros_like(xf)
     d2 = np.zeros_like(xf)
@@ -62,12 +66,13 @@ def derivatives(x, sample_period: float, taps: np.ndarray) -> tuple[np.ndarray, 
 
 
 def margin(taps: np.ndarray) -> int:
-    """Samples to drop at each end: half the filter plus two for the differences."""
+    """Return the samples to drop at each end: half the filter plus two for the differences."""
     return len(taps) // 2 + 2
 
 
 def torque_at_samples(effort) -> np.ndarray:
-    """The torque about each sample instant t_k from the recorded efforts.
+    """
+    Return the torque about each sample instant t_k from the recorded efforts.
 
     effort[k] is the torque held over (t_{k-1}, t_k] (what the plant and the driver put in
     joint_states); the value at the instant t_k is taken as the mean of the periods before

@@ -1,4 +1,5 @@
-"""Seeded identification trials on the simulated plant (the floors' test and benchmark).
+"""
+Seeded identification trials on the simulated plant (the floors' test and benchmark).
 
 A trial: P_i scaled by factors drawn from U[0.7, 1.3] (redrawn while the plant is invalid),
 the rig's sensors (4000 counts/rev, Gaussian angle noise, velocities differenced from the

@@ -1,4 +1,5 @@
-"""rip_live: the Foxglove live view of the RIP stack.
+"""
+rip_live: the Foxglove live view of the RIP stack.
 
 Core (no rclpy, no Foxglove): `scene` (the rig's primitives posed from the joint angles),
 `views` (the JSON shapes and schemas the view's channels carry,

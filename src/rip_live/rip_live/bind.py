@@ -20,8 +20,11 @@ def is_loopback(address: str) -> bool:
 
 
 def check_bind(address: str, allow_remote: bool) -> str | None:
-    """None for a loopback address; the warning to log for another one when allowed;
-    BindRefused (one line) otherwise."""
+    """
+    Check a listening address: None for a loopback one.
+
+    The warning to log for another one when allowed; BindRefused (one line) otherwise.
+    """
     if is_loopback(address):
         return None
     if not allow_remote:

@@ -1,4 +1,5 @@
-"""The fields the live view sends on, read from serialized (CDR) messages without rclpy.
+"""
+The fields the live view sends on, read from serialized (CDR) messages without rclpy.
 
 rclpy's take of a message deserializes all of it into Python objects: measured here, about
 40 us for a JointState and 10 us for a Float64, for every topic at every display tick. The
@@ -101,8 +102,11 @@ def joint_state(raw: bytes):
 
 
 def reference_point(raw: bytes):
-    """trajectory_msgs/JointTrajectoryPoint: (positions, velocities, accelerations,
-    time_from_start ns); its effort is skipped."""
+    """
+    Read a trajectory_msgs/JointTrajectoryPoint.
+
+    Returns (positions, velocities, accelerations, time_from_start ns); its effort is skipped.
+    """
     r = Reader(raw)
     positions, velocities, accelerations = r.f64s(), r.f64s(), r.f64s()
     r.f64s()     # effort

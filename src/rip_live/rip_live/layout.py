@@ -1,6 +1,8 @@
-"""The Foxglove layout shipped with rip (layouts/rip.json, installed under
-share/rip_live/layouts): built here with foxglove-sdk's layout types from the names in
-rip_msgs, so it can only name topics the stack has.
+"""
+The Foxglove layout shipped with rip (layouts/rip.json, installed under share/rip_live/layouts).
+
+Built here with foxglove-sdk's layout types from the names in rip_msgs, so it can only name
+topics the stack has.
 
 One layout for both sources: the plots use the ROS topics' own names and fields
 (/rip/joint_states.position[1], /rip/controller/y.data, ...), which the live view's JSON
@@ -69,7 +71,7 @@ def build_layout() -> fl.Layout:
 
 
 def layout_text() -> str:
-    """The layout as the shipped file holds it (indented JSON, newline at the end)."""
+    """Return the layout as the shipped file holds it (indented JSON, newline at the end)."""
     return json.dumps(json.loads(build_layout().to_json()), indent=2) + '\n'
 
 

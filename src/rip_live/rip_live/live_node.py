@@ -1,4 +1,5 @@
-"""The live node: the stack's topics served to the Foxglove app over its WebSocket protocol.
+"""
+The live node: the stack's topics served to the Foxglove app over its WebSocket protocol.
 
 Node `live` in /rip (executable `live`, or `python -m rip_live.live_node`); started by
 `rip launch sim|rig --live` and `rip bag play BAG --live`, in its own process.
@@ -85,7 +86,7 @@ def _vec(v) -> Vector3:
 
 
 def scene_update(stamp_ns: int, primitives) -> SceneUpdate:
-    """A foxglove.SceneUpdate with one entity `rig` holding the primitives."""
+    """Return a foxglove.SceneUpdate with one entity `rig` holding the primitives."""
     cubes, cylinders = [], []
     for p in primitives:
         pose = Pose(position=_vec(p.position), orientation=Quaternion(
@@ -150,8 +151,7 @@ class LiveView(Node):
                                f'{self.server.port} at {rate:g} Hz; parameters {tuning}')
 
     def _take(self) -> dict[str, bytes]:
-        """{topic: newest message, serialized} of the topics that received one since the
-        last tick."""
+        """Return {topic: newest message, serialized} for topics with news since the last tick."""
         fresh = {}
         for topic, sub in self.samplers.items():
             with sub.handle:
@@ -227,10 +227,12 @@ def _to_view(name: str, value) -> foxglove.Parameter:
 
 
 class ParameterBridge(ServerListener):
-    """The view's parameter requests as calls of the nodes' parameter services.
+    """
+    The view's parameter requests as calls of the nodes' parameter services.
 
     The SDK calls these methods on its own thread; each service call is started there and
-    its future, completed by the node's executor, is waited for with a timeout."""
+    its future, completed by the node's executor, is waited for with a timeout.
+    """
 
     def __init__(self, node: Node) -> None:
         self.node = node

@@ -1,5 +1,8 @@
-"""A matplotlib picture of the live view's scene: the same primitives (rip_live.scene) the
-node sends to Foxglove, drawn as 3D polygons, at samples of a real recording.
+"""
+A matplotlib picture of the live view's scene.
+
+The same primitives (rip_live.scene) the node sends to Foxglove, drawn as 3D polygons, at
+samples of a real recording.
 
     python -m rip_live.render BAG --at 0.5 1.2 8.0 -o docs/figures/live_scene.png
     python -m rip_live.render --scenario swing-up --at 0 1.2 1.6 6 -o docs/figures/live_scene.png
@@ -27,7 +30,7 @@ def _corners(p: Primitive, local: np.ndarray) -> np.ndarray:
 
 
 def polygons(p: Primitive) -> list[np.ndarray]:
-    """The faces of a primitive in world coordinates."""
+    """Return the faces of a primitive in world coordinates."""
     sx, sy, sz = (0.5 * s for s in p.size)
     if p.kind == 'cube':
         c = _corners(p, np.array([[x, y, z] for x in (-sx, sx) for y in (-sy, sy)

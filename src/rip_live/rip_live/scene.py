@@ -1,4 +1,5 @@
-"""The live view's 3D scene as plain numbers: primitives posed from the joint angles.
+"""
+The live view's 3D scene as plain numbers: primitives posed from the joint angles.
 
 No rclpy and no Foxglove here; the live node turns the primitives into a foxglove.SceneUpdate
 and rip_live.render draws the same primitives with matplotlib.
@@ -81,8 +82,11 @@ def default_geometry() -> Geometry:
 
 @dataclass(frozen=True)
 class Primitive:
-    """A cube (box) or cylinder of Foxglove's SceneEntity: centre, orientation, size, colour.
-    A cylinder's axis is its local z; size = (diameter x, diameter y, length)."""
+    """
+    A cube (box) or cylinder of Foxglove's SceneEntity: centre, orientation, size, colour.
+
+    A cylinder's axis is its local z; size = (diameter x, diameter y, length).
+    """
 
     id: str
     kind: str            # 'cube' | 'cylinder'
@@ -110,7 +114,7 @@ def quat_about_x(angle: float) -> Quat:
 
 
 def rotate(q: Quat, v: Vec3) -> Vec3:
-    """v rotated by the unit quaternion q."""
+    """Return v rotated by the unit quaternion q."""
     x, y, z, w = q
     # v' = v + 2 w (u x v) + 2 u x (u x v), u = (x, y, z)
     cx, cy, cz = y * v[2] - z * v[1], z * v[0] - x * v[2], x * v[1] - y * v[0]
@@ -120,12 +124,12 @@ def rotate(q: Quat, v: Vec3) -> Vec3:
 
 
 def pivot_position(q1: float, g: Geometry) -> Vec3:
-    """The pendulum's pivot, at the arm tip [m]."""
+    """Return the pendulum's pivot, at the arm tip [m]."""
     return (g.arm_length * math.cos(q1), g.arm_length * math.sin(q1), g.base_height)
 
 
 def pendulum_direction(q1: float, q2: float) -> Vec3:
-    """Unit vector from the pivot to the pendulum tip: sin q2 e_t + cos q2 z."""
+    """Return the unit vector from the pivot to the pendulum tip: sin q2 e_t + cos q2 z."""
     s = math.sin(q2)
     return (-s * math.sin(q1), s * math.cos(q1), math.cos(q2))
 
@@ -155,8 +159,12 @@ def mode_colour(mode: str | None) -> Rgba:
 
 def scene_primitives(q1: float, q2: float, reference: float | None, mode: str | None,
                      g: Geometry) -> list[Primitive]:
-    """The rig at (q1, q2): base post, arm, pendulum (coloured by mode) and, when a reference
-    arm angle is known, the ghost arm at q_d."""
+    """
+    Return the rig at (q1, q2).
+
+    Base post, arm, pendulum (coloured by mode) and, when a reference arm angle is known, the
+    ghost arm at q_d.
+    """
     out = [Primitive('base', 'cylinder', (0.0, 0.0, 0.5 * g.base_height), (0.0, 0.0, 0.0, 1.0),
                      (g.base_diameter, g.base_diameter, g.base_height), BASE_COLOUR),
            _arm_box('arm', q1, g, ARM_COLOUR)]

@@ -1,4 +1,5 @@
-"""Names of parameters in the view: NODE.PARAM, as `rip launch --set NODE.PARAM=VALUE`.
+"""
+Names of parameters in the view: NODE.PARAM, as `rip launch --set NODE.PARAM=VALUE`.
 
 Only the controller and the reference are tunable from the view. The plant's model, the
 driver's safety limits and the live node itself are not offered: a browser tab is no place
@@ -19,8 +20,12 @@ def view_name(node: str, param: str) -> str:
 
 
 def split_name(name: str) -> tuple[str, str]:
-    """'controller.k3' -> ('controller', 'k3'); parameter names may hold dots themselves
-    ('controller.model.P5' -> ('controller', 'model.P5'))."""
+    """
+    Split a view name: 'controller.k3' -> ('controller', 'k3').
+
+    Parameter names may hold dots themselves ('controller.model.P5' -> ('controller',
+    'model.P5')).
+    """
     node, sep, param = name.partition('.')
     if not sep or not param or node not in TUNABLE_NODES:
         raise UnknownParameterName(f'{name!r} is not NODE.PARAM of a tunable node '

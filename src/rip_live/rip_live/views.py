@@ -1,4 +1,5 @@
-"""What the view's channels carry besides the scene: JSON mirrors of the ROS messages.
+"""
+What the view's channels carry besides the scene: JSON mirrors of the ROS messages.
 
 Each channel has the ROS topic's absolute name and the ROS message's field names, so a
 Foxglove message path such as `/rip/joint_states.position[1]` or `/rip/controller/y.data`

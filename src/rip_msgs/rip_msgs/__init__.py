@@ -1,4 +1,5 @@
-"""rip_msgs: the interface contract of the RIP stack, as code.
+"""
+rip_msgs: the interface contract of the RIP stack, as code.
 
 Topic names, joint names, node names, QoS profiles and the conversions between ROS messages
 and the plain tuples the pure core works with. Only standard interfaces are used

@@ -1,4 +1,5 @@
-"""Conversions between messages and the core's plain tuples, at the node boundary.
+"""
+Conversions between messages and the core's plain tuples, at the node boundary.
 
 States are (q1, q2, dq1, dq2) in rad and rad/s; times are integer nanoseconds.
 """
@@ -27,7 +28,7 @@ def ns_to_time(ns: int) -> Time:
 
 
 def make_joint_state(stamp_ns: int, state, applied_torque: float) -> JointState:
-    """JointState for (q1, q2, dq1, dq2) with effort [applied arm torque, 0]."""
+    """Return a JointState for (q1, q2, dq1, dq2) with effort [applied arm torque, 0]."""
     msg = JointState()
     msg.header.stamp = ns_to_time(stamp_ns)
     msg.name = list(JOINT_NAMES)
@@ -85,7 +86,7 @@ def reference_fields_to_tuple(positions, velocities, accelerations) -> tuple[flo
 
 
 def reference_time_ns(msg: JointTrajectoryPoint) -> int:
-    """The time a reference point is for (its time_from_start) [ns]."""
+    """Return the time a reference point is for (its time_from_start) [ns]."""
     return msg.time_from_start.sec * 1_000_000_000 + msg.time_from_start.nanosec
 
 

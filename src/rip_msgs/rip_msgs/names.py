@@ -1,4 +1,7 @@
-"""Names of the graph: namespace, nodes, topics, joints. No other module spells a topic.
+"""
+Names of the graph: namespace, nodes, topics, joints.
+
+No other module spells a topic.
 
 Topic names are relative; every node of the stack runs in NAMESPACE, so e.g. JOINT_STATES
 resolves to /rip/joint_states. SI units and REP-103 throughout.
@@ -107,5 +110,5 @@ def diagnostic_topic(name: str) -> str:
 
 
 def qualified(topic: str) -> str:
-    """The absolute name of a relative topic in NAMESPACE (absolute names pass through)."""
+    """Return the absolute name of a relative topic in NAMESPACE (absolute names pass through)."""
     return topic if topic.startswith('/') else f'{NAMESPACE}/{topic}'

@@ -1,4 +1,5 @@
-"""Node parameters from a table: declaration with descriptors, typing of a parameter set.
+"""
+Node parameters from a table: declaration with descriptors, typing of a parameter set.
 
 Every node of the stack describes its parameters as a table {name: ParamSpec}. `declare`
 declares them all with a ParameterDescriptor (description with units, range, read-only),
@@ -52,8 +53,12 @@ class ParamSpec:
 
 
 def declare(node, specs: Mapping[str, ParamSpec]) -> dict[str, object]:
-    """Declare every parameter of `specs`; returns {name: value} after the overrides of
-    --params-file and -p. Tuples come back as tuples."""
+    """
+    Declare every parameter of `specs`.
+
+    Returns {name: value} after the overrides of --params-file and -p. Tuples come back as
+    tuples.
+    """
     overrides = node._parameter_overrides  # rclpy keeps --params-file / -p values here
     for p in _widen_integers(specs, [overrides[n] for n in specs if n in overrides]):
         overrides[p.name] = p

@@ -1,4 +1,5 @@
-"""QoS profiles for the control loop, the latched status topics and the recorder.
+"""
+QoS profiles for the control loop, the latched status topics and the recorder.
 
 Control loop (joint_states, torque_cmd, reference, disturbance):
   RELIABLE - over loopback/shared memory a retransmission costs microseconds, and lock-step

@@ -1,4 +1,5 @@
-"""The main() of every node of the stack: init, spin, clean shutdown on Ctrl-C and SIGTERM.
+"""
+The main() of every node of the stack: init, spin, clean shutdown on Ctrl-C and SIGTERM.
 
 Executor: RIP_EXECUTOR=events (default) runs rclpy.experimental.EventsExecutor, the C++
 event queue of rclpy 7.1; RIP_EXECUTOR=single runs the classic SingleThreadedExecutor. All
@@ -44,8 +45,11 @@ def make_executor():
 
 
 def spin_node(name: str, make_node, config_errors: tuple[type[Exception], ...] = ()) -> int:
-    """Build node `name` with `make_node()` and spin it until a stop signal; returns the exit
-    code. `config_errors` are the exceptions by which the node refuses its configuration."""
+    """
+    Build node `name` with `make_node()` and spin it until a stop signal; returns the exit code.
+
+    `config_errors` are the exceptions by which the node refuses its configuration.
+    """
     stop = []
 
     def on_signal(signum, frame):

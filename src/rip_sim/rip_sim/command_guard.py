@@ -1,4 +1,5 @@
-"""The command side of the safety layer, shared by the simulated plant and the rig driver.
+"""
+The command side of the safety layer, shared by the simulated plant and the rig driver.
 
 A `CommandGuard` holds the latest torque command and decides what is actually applied:
 zero when no command arrived within `timeout_s` (the watchdog), zero for a non-finite
@@ -50,7 +51,7 @@ class CommandGuard:
         return self._received_at is None or now_s - self._received_at > self.timeout_s
 
     def output(self, now_s: float) -> float:
-        """The torque to apply now [N m]."""
+        """Return the torque to apply now [N m]."""
         if self.is_stale(now_s):
             return 0.0
         return max(-self.torque_limit, min(self.torque_limit, self._command))

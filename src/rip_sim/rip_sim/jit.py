@@ -1,4 +1,5 @@
-"""Optional compilation of numeric hot paths.
+"""
+Optional compilation of numeric hot paths.
 
 `njit` is numba's `njit(cache=True)` when numba is installed; otherwise it returns the function
 unchanged, so the same source runs interpreted (correct, only slower). Functions decorated

@@ -1,4 +1,5 @@
-"""Timing of the closed loop as the plant sees it: command latency, misses, tick lateness.
+"""
+Timing of the closed loop as the plant sees it: command latency, misses, tick lateness.
 
 For each published sample, its latency is the time from its publication to the first
 torque command that arrives after it and before the next sample; a sample without such a
@@ -29,7 +30,7 @@ class LoopTiming:
         self.overruns = 0
 
     def published(self, now: float) -> None:
-        """A sample left the plant at `now`."""
+        """Note that a sample left the plant at `now`."""
         self._sample_time = now
         if self._first_command is not None and now >= self._first_command + self.warmup:
             self._started = True
@@ -38,7 +39,7 @@ class LoopTiming:
             self._answered = False
 
     def command(self, now: float) -> None:
-        """A torque command arrived at `now`."""
+        """Note that a torque command arrived at `now`."""
         if self._first_command is None:
             self._first_command = now
         if not self._started:
@@ -50,7 +51,7 @@ class LoopTiming:
         self.latencies.append(now - self._sample_time)
 
     def tick(self, lateness: float, skipped: int) -> None:
-        """A sampling tick ran `lateness` s after its schedule, `skipped` periods behind."""
+        """Note that a sampling tick ran `lateness` s late, `skipped` periods behind."""
         if not self._started:
             return
         self.tick_lateness.append(lateness)

@@ -1,4 +1,5 @@
-"""Plant parameters of the rotary inverted (Furuta) pendulum.
+"""
+Plant parameters of the rotary inverted (Furuta) pendulum.
 
 The model of the paper, eq. (1), is written in seven lumped parameters P1..P7. They come
 from the physical parameters of Table 1 through the mapping under eq. (1):
@@ -74,7 +75,7 @@ class PlantParams:
         )
 
     def with_values(self, **changes: float) -> 'PlantParams':
-        """A copy with some of P1..P7 changed (validated like the constructor)."""
+        """Return a copy with some of P1..P7 changed (validated like the constructor)."""
         unknown = set(changes) - set(self.as_dict())
         if unknown:
             raise ParameterError(f'unknown plant parameter(s): {", ".join(sorted(unknown))}')
@@ -99,7 +100,8 @@ class PhysicalParams:
 
     @classmethod
     def from_plant(cls, plant: PlantParams, gravity: float = STANDARD_GRAVITY) -> 'PhysicalParams':
-        """Invert the mapping: P2 and P5 fix l_p and m, P3 then fixes l_a.
+        """
+        Invert the mapping: P2 and P5 fix l_p and m, P3 then fixes l_a.
 
         Raises ParameterError when the lumped values imply a negative inertia (as the
         paper's own P2 > P4 does for J_p).

@@ -1,4 +1,5 @@
-"""The simulated plant between two samples: true state, RK4 integration, sensor model.
+"""
+The simulated plant between two samples: true state, RK4 integration, sensor model.
 
 Used by the plant node; the same ordering as the headless loop (rip_controller.closed_loop):
 sample k measures the true state at t_k = k T, then the plant integrates to t_{k+1} with the
@@ -34,8 +35,7 @@ class PlantSimulator:
         self.ticks = 0   # sample periods integrated so far: the true state is at ticks * period
 
     def advance(self, torque: float, disturbance: float = 0.0) -> None:
-        """Integrate one sample period with arm torque `torque` and pendulum torque
-        `disturbance` [N m] held."""
+        """Integrate one period, arm torque `torque` and pendulum `disturbance` [N m] held."""
         x = self.state
         for _ in range(self.substeps):
             x = rk4_step(self.plant, x, torque, disturbance, self._h)

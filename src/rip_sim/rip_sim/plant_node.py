@@ -1,4 +1,5 @@
-"""The simulated plant node: the Furuta pendulum model behind the rig driver's topics.
+"""
+The simulated plant node: the Furuta pendulum model behind the rig driver's topics.
 
 Node `plant` in /rip (executable `plant`, or `python -m rip_sim.plant_node`).
 

@@ -1,4 +1,5 @@
-"""The equations of motion of rip_sim.dynamics written linear in P = (P1, ..., P7).
+"""
+The equations of motion of rip_sim.dynamics written linear in P = (P1, ..., P7).
 
     M(q) q'' + C(q, q') q' + g(q) + f_v(q') = [u, d]
 
@@ -48,12 +49,14 @@ def generalized_forces(p, q2, dq1, dq2, ddq1, ddq2) -> np.ndarray:
 
 
 def regressor_jacobian(q2, dq1, dq2) -> np.ndarray:
-    """d Y / d (q1', q2', q1'', q2'') for n samples: (n, 2, 4, 7).
+    """
+    Return d Y / d (q1', q2', q1'', q2'') for n samples: (n, 2, 4, 7).
 
     Y is affine in the accelerations and quadratic in the velocities; the fit uses this to
     take the noise of the differentiated angles out of the normal equations (errors in the
     variables shrink a least-squares estimate otherwise: the pendulum row's right-hand side
-    is zero, so noise in Y pulls every P towards zero)."""
+    is zero, so noise in Y pulls every P towards zero).
+    """
     q2, dq1, dq2 = (np.asarray(v, dtype=float) for v in (q2, dq1, dq2))
     s, c = np.sin(q2), np.cos(q2)
     j = np.zeros(q2.shape + (2, 4, 7))

@@ -1,4 +1,5 @@
-"""Sensor model: quadrature encoders, noise, sampling, delay, and the velocity estimator.
+"""
+Sensor model: quadrature encoders, noise, sampling, delay, and the velocity estimator.
 
 The rig measures both joints with 1000-pulse quadrature encoders decoded X4 (4000 counts per
 revolution) and sampled at 100 Hz; velocities are not measured but estimated from the
@@ -20,17 +21,18 @@ TWO_PI = 2.0 * math.pi
 
 
 def counts_to_angle(counts: int, counts_per_rev: int, offset: float = 0.0) -> float:
-    """Encoder counts to angle [rad]: offset + 2 pi counts / counts_per_rev."""
+    """Convert encoder counts to angle [rad]: offset + 2 pi counts / counts_per_rev."""
     return offset + TWO_PI * counts / counts_per_rev
 
 
 def angle_to_counts(angle: float, counts_per_rev: int, offset: float = 0.0) -> int:
-    """The count an ideal incremental encoder shows at `angle` [rad] (floor: last edge passed)."""
+    """Return the count of an ideal incremental encoder at `angle` [rad] (last edge passed)."""
     return math.floor((angle - offset) * counts_per_rev / TWO_PI + 1e-9)
 
 
 class VelocityEstimator:
-    """Backward difference of sampled angles, optionally through a first-order low-pass.
+    """
+    Backward difference of sampled angles, optionally through a first-order low-pass.
 
     v_raw[k] = (angle[k] - angle[k-1]) / T
     v[k]     = v[k-1] + alpha (v_raw[k] - v[k-1]),  alpha = T / (T + 1 / (2 pi f_c))
@@ -69,7 +71,8 @@ class VelocityEstimator:
 
 @dataclass(frozen=True)
 class SensorParams:
-    """What the controller sees of the plant.
+    """
+    What the controller sees of the plant.
 
     counts_per_rev   encoder counts per revolution after X4 decoding; 0 = continuous angles
     angle_noise_std  standard deviation of additive Gaussian angle noise [rad]
@@ -121,7 +124,7 @@ class SensorModel:
         self._queue.clear()
 
     def measure_angles(self, state) -> list[float]:
-        """Sampled angles [rad] of (arm, pendulum): noise, then encoder quantization."""
+        """Sample the angles [rad] of (arm, pendulum): noise, then encoder quantization."""
         p = self.params
         angles = [float(state[0]), float(state[1])]
         if p.angle_noise_std > 0.0:
