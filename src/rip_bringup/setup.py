@@ -12,10 +12,13 @@ setup(
         ('share/ament_index/resource_index/packages', ['resource/' + PACKAGE]),
         ('share/' + PACKAGE, ['package.xml']),
         ('share/' + PACKAGE + '/params', glob('params/*.yaml')),
+        ('share/' + PACKAGE + '/launch', glob('launch/*.launch.xml')),
     ],
     install_requires=['setuptools'],
     zip_safe=True,
-    description='The rip command: node sets, parameter tools, headless scenarios and open-loop simulation.',
+    description=(
+        'The rip command: node sets, parameter tools, headless scenarios and open-loop '
+        'simulation.'),
     license='Apache-2.0',
     entry_points={
         'console_scripts': [

@@ -1,5 +1,7 @@
-"""Whether a bag holds everything its publishers sent: the check behind `rip bag info`,
-`rip bag analyze` and `rip bag rerun`. No rclpy, no decoding.
+"""
+Whether a bag holds everything its publishers sent.
+
+The check behind `rip bag info`, `rip bag analyze` and `rip bag rerun`. No rclpy, no decoding.
 
 From the bag alone (the recorder stores each message's publication sequence number as the
 MCAP sequence), per topic that had exactly one publisher when it was subscribed (its
@@ -10,9 +12,10 @@ not checked; read as columns, BagReader.columns):
               values; only the latest reached the recorder)
   gaps        jumps in the sequence numbers: messages lost on the way
 Parameters: a rip_params record with an error (the node did not answer) means the analysis
-and the rerun fall back to defaults for that node. And from the recorder's own report (rip_recording, written when it closes the bag): its lost
-total; a bag without that report was not closed by its recorder (killed; `rip bag recover`
-keeps what was flushed, up to flush_period_s before the end is missing).
+and the rerun fall back to defaults for that node. And from the recorder's own report
+(rip_recording, written when it closes the bag): its lost total; a bag without that report
+was not closed by its recorder (killed; `rip bag recover` keeps what was flushed, up to
+flush_period_s before the end is missing).
 """
 
 from __future__ import annotations
@@ -47,7 +50,7 @@ class Completeness:
 
 
 def check(reader) -> Completeness:
-    """The Completeness of an open BagReader (module doc)."""
+    """Return the Completeness of an open BagReader (module doc)."""
     single = [n for n, t in sorted(reader.topics.items())
               if len(t.offered_qos) == 1 and n not in UNCHECKED]
     result = Completeness()

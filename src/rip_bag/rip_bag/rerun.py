@@ -1,4 +1,5 @@
-"""Re-run the recorded controller on the recorded samples and compare the commands.
+"""
+Re-run the recorded controller on the recorded samples and compare the commands.
 
 Steps the core (rip_controller.supervisor.Controller) exactly as the controller node did:
   params     ControllerParams from the bag's rip_params of /rip/controller, then `overrides`
@@ -112,7 +113,8 @@ def rerun(rec: Recording, overrides: dict[str, object] | None = None) -> RerunRe
         gains = {}
         while changes and changes[0].log_ns < log_ns:
             values = changes.pop(0).values
-            gains.update({n: v for n, v in values.items() if n in gain_keys and n not in overrides})
+            gains.update({n: v for n, v in values.items()
+                          if n in gain_keys and n not in overrides})
             if 'autostart' in values:
                 controller.autostart = bool(values['autostart'])
         if gains:
@@ -164,4 +166,3 @@ def _compare(rec: Recording, torque: np.ndarray, mode: np.ndarray, same_transiti
         differing=int(np.sum(np.abs(diff) > ROUND_OFF)),
         mode_agreement=float(np.mean(mode[answered] == recorded_mode)) if n else float('nan'),
         same_transitions=same_transitions, overrides=overrides)
-

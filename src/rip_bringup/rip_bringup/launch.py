@@ -1,4 +1,5 @@
-"""`rip launch SET`: start a node set as separate processes, stream their logs, stop it cleanly.
+"""
+`rip launch SET`: start a node set as separate processes, stream their logs, stop it cleanly.
 
 Sets (NODE_SETS):
   sim  plant (rip_sim), reference and controller (rip_controller); params/sim.yaml
@@ -57,6 +58,7 @@ import time
 from dataclasses import dataclass
 from pathlib import Path
 
+from rip_bag.msgdef import share_directories
 from rip_bringup.assignments import parse_assignments
 from rip_bringup.errors import InputFileError, RipToolError, UsageError
 from rip_bringup.live import LIVE_MODULE, LIVE_NODE, add_live_arguments, live_parameters
@@ -105,11 +107,16 @@ EXPERIMENTS = {'ident': (NodeSpec('experiment', 'rip_ident.experiment_node',
 
 
 def lockstep_recording(nodes: tuple[NodeSpec, ...]) -> tuple[str, ...]:
-    """Recorder arguments in lock-step: it takes joint_states last, after the topics the
-    set's other nodes publish have matched, so the plant's start gate (its joint_states
-    readers) also waits for those (rip_bag.recorder_node, "Lock-step start")."""
+    """
+    Return the recorder's arguments in lock-step.
+
+    It takes joint_states last, after the topics the set's other nodes publish have matched, so
+    the plant's start gate (its joint_states readers) also waits for those
+    (rip_bag.recorder_node, "Lock-step start").
+    """
     required = [topic for spec in nodes for topic in spec.publishes]
     return ('--subscribe-last', rip_names.JOINT_STATES, '--require', *required)
+
 
 NODE_SETS = {
     'sim': NodeSet((NodeSpec('plant', 'rip_sim.plant_node', clock_source=True),
@@ -120,9 +127,17 @@ NODE_SETS = {
 
 
 def params_dir() -> Path:
-    """rip_bringup/params of the source tree, or share/rip_bringup/params when installed."""
+    """
+    Return the directory of the parameter files.
+
+    rip_bringup/params of the source tree, else share/rip_bringup/params of the first prefix
+    that has it: AMENT_PREFIX_PATH (a sourced colcon install), then sys.prefix.
+    """
     here = Path(__file__).resolve().parent.parent / 'params'
-    return here if here.is_dir() else Path(sys.prefix) / 'share' / 'rip_bringup' / 'params'
+    if here.is_dir():
+        return here
+    installed = [share / 'rip_bringup' / 'params' for share in share_directories()]
+    return next((p for p in installed if p.is_dir()), installed[-1])
 
 
 def node_overrides(items: list[str] | None, names: list[str]) -> dict[str, dict[str, object]]:
@@ -139,7 +154,7 @@ def node_overrides(items: list[str] | None, names: list[str]) -> dict[str, dict[
 
 
 def ros_value(value: object) -> str:
-    """A parsed --set value as the YAML text of `-p NAME:=VALUE`."""
+    """Return a parsed --set value as the YAML text of `-p NAME:=VALUE`."""
     if isinstance(value, bool):
         return 'true' if value else 'false'
     if isinstance(value, (list, tuple)):
@@ -161,8 +176,12 @@ def node_command(spec: NodeSpec, params_file: Path, parameters: dict[str, object
 
 def plan(args) -> tuple[tuple[NodeSpec, ...], Path, dict[str, dict[str, object]],
                         dict[str, tuple[str, ...]]]:
-    """The nodes, the params file, each node's -p parameters and its own command-line
-    arguments, for the parsed arguments."""
+    """
+    Plan the set for the parsed arguments.
+
+    Returns the nodes, the params file, each node's -p parameters and its own command-line
+    arguments.
+    """
     node_set = NODE_SETS[args.set]
     base = node_set.nodes
     if getattr(args, 'experiment', None):
@@ -223,8 +242,8 @@ def add_parser(subparsers) -> None:
     p.add_argument('set', choices=sorted(NODE_SETS), help='node set')
     p.add_argument('--params', metavar='FILE', help='ros__parameters YAML for all nodes '
                    '(default: the set\'s file in rip_bringup/params)')
-    p.add_argument('--duration', type=number(what='a duration in s'), metavar='S', help='stop after S seconds (wall '
-                   'time; simulated time with --lockstep)')
+    p.add_argument('--duration', type=number(what='a duration in s'), metavar='S',
+                   help='stop after S seconds (wall time; simulated time with --lockstep)')
     p.add_argument('--lockstep', action='store_true', help='deterministic simulated time, '
                    'faster than real time (sim only)')
     p.add_argument('--record', nargs='?', const='', metavar='DIR',

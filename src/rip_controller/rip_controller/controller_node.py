@@ -1,4 +1,5 @@
-"""The controller node: the supervisor (swing-up, adaptive or exact balance law, safety).
+"""
+The controller node: the supervisor (swing-up, adaptive or exact balance law, safety).
 
 Node `controller` in /rip (executable `controller`, or `python -m rip_controller.controller_node`).
 
@@ -77,8 +78,10 @@ RATE_TOLERANCE = 0.2        # relative difference to control_rate that earns a w
 
 # name: (description with units, low, high, read_only); defaults come from ControllerParams.
 _CONTROLLER_TABLE = {
-    'k1': ('weight of e1 in y, eq. (17) [1/s]; condition (18): 0 < k1 < P5/P7', 0.0, 1000.0, False),
-    'k2': ('weight of e2 in y, eq. (17) [1/s]; condition (18) bounds it below', 0.0, 1000.0, False),
+    'k1': ('weight of e1 in y, eq. (17) [1/s]; condition (18): 0 < k1 < P5/P7',
+           0.0, 1000.0, False),
+    'k2': ('weight of e2 in y, eq. (17) [1/s]; condition (18) bounds it below',
+           0.0, 1000.0, False),
     'k3': ('decay rate of y, eqs. (20), (31) [1/s]', 0.0, 1000.0, False),
     'K_f': ('learning gain of the F network, eq. (41) [1]; < 0', -1000.0, 0.0, False),
     'K_g': ('learning gain of the G network, eq. (42) [1]; < 0', -1000.0, 0.0, False),
@@ -222,8 +225,12 @@ class ControllerNode(Node):
         return self._references[-1][1] if self._references else ZERO_REFERENCE
 
     def _reference_for(self, stamp: int) -> tuple | None:
-        """Real time: the latest point. Sim time: the point for `stamp`, None while it has
-        not arrived (the nearest one if the reference has already moved past it)."""
+        """
+        Real time: the latest point.
+
+        Sim time: the point for `stamp`, None while it has not arrived (the nearest one if the
+        reference has already moved past it).
+        """
         if not self.sim_time:
             return self._latest_reference()
         for ns, reference in reversed(self._references):

@@ -1,4 +1,5 @@
-"""Controller parameters: the paper's gains, the adaptive networks, swing-up and supervision.
+"""
+Controller parameters: the paper's gains, the adaptive networks, swing-up and supervision.
 
 Names are the ROS parameter names of the controller node. Units in the comments.
 
@@ -165,7 +166,7 @@ class ControllerParams:
         return 1.0 / self.control_rate
 
     def with_values(self, **changes) -> 'ControllerParams':
-        """A validated copy; `model.P1`-style keys change the nominal model."""
+        """Return a validated copy; `model.P1`-style keys change the nominal model."""
         model_changes = {k.split('.', 1)[1]: float(v) for k, v in changes.items()
                          if k.startswith('model.')}
         plain = {k: v for k, v in changes.items() if not k.startswith('model.')}
@@ -176,7 +177,8 @@ class ControllerParams:
             expected = type(getattr(self, name))
             if expected is float and isinstance(value, int) and not isinstance(value, bool):
                 plain[name] = float(value)
-            elif not isinstance(plain[name], expected) or isinstance(plain[name], bool) != (expected is bool):
+            elif (not isinstance(plain[name], expected)
+                  or isinstance(plain[name], bool) != (expected is bool)):
                 raise GainError(f'{name} must be of type {expected.__name__}, '
                                 f'got {type(value).__name__} {value!r}')
         model = self.model.with_values(**model_changes) if model_changes else self.model

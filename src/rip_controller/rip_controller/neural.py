@@ -1,4 +1,5 @@
-"""The two single-hidden-layer networks of eqs. (24)-(27) and their weight initialisation.
+"""
+The two single-hidden-layer networks of eqs. (24)-(27) and their weight initialisation.
 
     F_hat = W_f^T phi_f(V_f^T x),   phi_f = tanh      (tansig in the paper)
     G_hat = W_g^T phi_g(V_g^T x),   phi_g = logistic  (logsig in the paper)
@@ -12,12 +13,12 @@ V_f, V_g are fixed, drawn uniformly in [-1, 1] from a seeded generator (reproduc
 the output weights W adapt. Each network has its own features (DESIGN.md slip 4: eq. (42)
 prints phi(V_f^T x) for the G network).
 
-Initialisation 'nominal' fits W0 by ridge-regularised least squares to the nominal model's F
-and G over the whole region the supervisor lets the balance law act in (|q2| up to
-fall_angle, |q2'| up to catch_velocity, |q1'| up to FIT_ARM_SPEED), so that G_hat starts near the true G (about -11.5 at upright)
-instead of at the projection bound -G_min: with 100 Hz quantized sensors, 1/G_hat multiplies
-the measurement noise and an 11x gain error at the start destabilises the loop. 'zero' starts
-from W = 0 as the paper does.
+Initialisation 'nominal' fits W0 by ridge-regularised least squares to the nominal model's
+F and G over the whole region the supervisor lets the balance law act in (|q2| up to
+fall_angle, |q2'| up to catch_velocity, |q1'| up to FIT_ARM_SPEED), so that G_hat starts
+near the true G (about -11.5 at upright) instead of at the projection bound -G_min: with
+100 Hz quantized sensors, 1/G_hat multiplies the measurement noise and an 11x gain error at
+the start destabilises the loop. 'zero' starts from W = 0 as the paper does.
 """
 
 from __future__ import annotations
@@ -56,7 +57,7 @@ def network_inputs(states: np.ndarray) -> np.ndarray:
 
 
 def fit_region(pendulum_angle: float, pendulum_speed: float) -> tuple[tuple[float, float], ...]:
-    """Sampling box of the nominal fit for states (q1, q2, dq1, dq2) [rad, rad/s]."""
+    """Return the sampling box of the nominal fit for states (q1, q2, dq1, dq2) [rad, rad/s]."""
     return ((0.0, 0.0), (-pendulum_angle, pendulum_angle), (-FIT_ARM_SPEED, FIT_ARM_SPEED),
             (-pendulum_speed, pendulum_speed))
 

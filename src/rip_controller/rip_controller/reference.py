@@ -1,4 +1,5 @@
-"""Arm reference trajectories q_d(t) with their first two derivatives (Assumption 1, eq. 16).
+"""
+Arm reference trajectories q_d(t) with their first two derivatives (Assumption 1, eq. 16).
 
 Every generator returns (q_d [rad], q_d' [rad/s], q_d'' [rad/s^2]) and is C2, so q_d, q_d'
 and q_d'' are bounded as eq. (16) asks.
@@ -64,7 +65,8 @@ class ReferenceParams:
 
     def __post_init__(self) -> None:
         if self.type not in REFERENCE_TYPES:
-            raise TrajectoryError(f"type must be one of {', '.join(REFERENCE_TYPES)}, got {self.type!r}")
+            raise TrajectoryError(f"type must be one of {', '.join(REFERENCE_TYPES)}, "
+                                  f'got {self.type!r}')
         for name in ('amplitude', 'frequency', 'offset', 'transition_time', 'blend_time',
                      'max_acceleration'):
             if not math.isfinite(getattr(self, name)):
@@ -74,7 +76,8 @@ class ReferenceParams:
         if self.transition_time <= 0.0:
             raise TrajectoryError(f'transition_time must be > 0 s, got {self.transition_time!r}')
         if self.max_acceleration <= 0.0:
-            raise TrajectoryError(f'max_acceleration must be > 0 rad/s^2, got {self.max_acceleration!r}')
+            raise TrajectoryError('max_acceleration must be > 0 rad/s^2, '
+                                  f'got {self.max_acceleration!r}')
         if self.type in ('step', 'square') and self.edge_time > math.pi / self.frequency:
             raise TrajectoryError(
                 f'the {self.type} edge takes {self.edge_time:.3g} s (transition_time, or what '
@@ -83,7 +86,6 @@ class ReferenceParams:
                 f'({math.pi / self.frequency:.3g} s)')
         if self.blend_time < 0.0:
             raise TrajectoryError(f'blend_time must be >= 0 s, got {self.blend_time!r}')
-
 
     @property
     def edge_time(self) -> float:
@@ -144,7 +146,8 @@ def trajectory_kernel(kind, amplitude, frequency, offset, edge_time, t):
 
 
 class ReferenceGenerator:
-    """A trajectory whose parameters can change while it runs, without a jump in q_d.
+    """
+    A trajectory whose parameters can change while it runs, without a jump in q_d.
 
     After a change the output blends from what the generator produced before the change
     (itself possibly still blending) to the new trajectory.
@@ -156,8 +159,11 @@ class ReferenceGenerator:
         self._change_time = 0.0
 
     def update(self, t: float, **changes) -> ReferenceParams:
-        """Switch to new parameters at time t [s]; raises TrajectoryError and keeps the old ones
-        when the new set is invalid."""
+        """
+        Switch to new parameters at time t [s].
+
+        Raises TrajectoryError and keeps the old ones when the new set is invalid.
+        """
         new = replace(self.params, **changes)
         if new != self.params:
             before = ReferenceGenerator(self.params)

@@ -1,4 +1,5 @@
-"""The reference node: the arm trajectory q_d, q_d', q_d'' for the controller.
+"""
+The reference node: the arm trajectory q_d, q_d', q_d'' for the controller.
 
 Node `reference` in /rip (executable `reference`, or `python -m rip_controller.reference_node`).
 
@@ -52,8 +53,9 @@ SPECS = {
                            -TWO_PI, TWO_PI),
     'frequency': ParamSpec(_D.frequency, 'angular frequency [rad/s]; live', 0.0, 1000.0),
     'offset': ParamSpec(_D.offset, 'centre of the trajectory [rad]; live', -TWO_PI, TWO_PI),
-    'transition_time': ParamSpec(_D.transition_time, 'shortest edge duration of step / square [s]; '
-                                 'live', 0.0, 1000.0),
+    'transition_time': ParamSpec(_D.transition_time,
+                                 'shortest edge duration of step / square [s]; live',
+                                 0.0, 1000.0),
     'blend_time': ParamSpec(_D.blend_time, 'cross-fade to new parameters [s]; live',
                             0.0, 1000.0),
     'max_acceleration': ParamSpec(_D.max_acceleration, "bound of |q_d''| on step / square "

@@ -1,4 +1,5 @@
-"""Tracking errors (eqs. 11-13), the filtered tracking error y (eq. 17) and condition (18).
+"""
+Tracking errors (eqs. 11-13), the filtered tracking error y (eq. 17) and condition (18).
 
     e1 = q_d1 - q1        arm tracking error              [rad]
     e2 = -wrap(q2)        pendulum error (q_d2 = 0)        [rad]
@@ -50,7 +51,7 @@ def error_kernel(q1, q2, dq1, dq2, q_d, dq_d):
 
 
 def filtered_error(k1: float, k2: float, e: TrackingErrors) -> float:
-    """y of eq. (17) [rad/s]."""
+    """Return y of eq. (17) [rad/s]."""
     return k1 * e.e1 + k2 * e.e2 + e.de1 + e.de2
 
 
@@ -64,7 +65,8 @@ class GainCheck:
 
 
 def check_gain_condition(p: PlantParams, k1: float, k2: float) -> GainCheck:
-    """Condition (18) of the paper (from Aguilar-Avelar & Moreno-Valenzuela):
+    """
+    Check condition (18) of the paper (from Aguilar-Avelar & Moreno-Valenzuela).
 
         P3 > P4,   0 < k1 < P5 / P7,
         k2 > (k1 P4 + P7) / P3 + k1 P5 (P3 - P4) / (P3 (P5 - k1 P7))
@@ -79,7 +81,8 @@ def check_gain_condition(p: PlantParams, k1: float, k2: float) -> GainCheck:
     if not 0.0 < k1 < k1_max:
         failures.append(f'0 < k1 < P5/P7 = {k1_max:.6g} fails (k1={k1:g})')
     else:
-        k2_min = (k1 * p.P4 + p.P7) / p.P3 + k1 * p.P5 * (p.P3 - p.P4) / (p.P3 * (p.P5 - k1 * p.P7))
+        k2_min = ((k1 * p.P4 + p.P7) / p.P3
+                  + k1 * p.P5 * (p.P3 - p.P4) / (p.P3 * (p.P5 - k1 * p.P7)))
         if not k2 > k2_min:
             failures.append(f'k2 > {k2_min:.6g} fails for k1={k1:g} (k2={k2:g})')
     return GainCheck(satisfied=not failures, failures=tuple(failures), k2_min=k2_min)

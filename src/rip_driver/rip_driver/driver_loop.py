@@ -1,4 +1,5 @@
-"""The rig driver's loop without ROS: sample, convert, decide, write; and commands between.
+"""
+The rig driver's loop without ROS: sample, convert, decide, write; and commands between.
 
 Each cycle:
 
@@ -108,7 +109,8 @@ class DriverLoop:
         self.late_writes = 0     # commands whose write ended after their cycle (preempted)
         self._tick: SampleTick | None = None  # the cycle of the latest sample
         self._written = Output(0.0, 0.0, '')  # the output written last (open() wrote 0 V)
-        self._volts = (0.0, None, 0.0)  # (volts written last, when [s], integral since cycle [V s])
+        # (volts written last, when [s], integral since the cycle began [V s])
+        self._volts = (0.0, None, 0.0)
         self._period_start: float | None = None   # when the last cycle's period ended [s]
         self._stamp_ns = stamp_ns
         self._monotonic_s = monotonic_s
@@ -136,7 +138,8 @@ class DriverLoop:
         return CycleResult(tick, stamp, self.last_state, applied, mean, output)
 
     def command(self, torque: float) -> str:
-        """A torque_cmd [N m] arrived: register it and apply it now; '' or the fault it raises.
+        """
+        Take a torque_cmd [N m]: register it and apply it now; '' or the fault it raises.
 
         Before the first sample there is no arm state yet: the first cycle applies it; after
         the DAQ was closed nothing is written; after the end of the cycle it answers it is
@@ -181,7 +184,7 @@ class DriverLoop:
         return mean
 
     def timing_counts(self) -> str:
-        """Timing, cycles, late cycles, missed samples, stale commands, late writes (one line)."""
+        """Return timing, cycles, late cycles, missed samples, stale commands, late writes."""
         clock = self.daq.clock
         return (f'{clock.timing} timing: {self.statistics.cycles} cycles at '
                 f'{1e9 / clock.period_ns:g} Hz, {clock.late_cycles} late ({self.held_cycles} '

@@ -1,4 +1,5 @@
-"""DC motor and amplifier: arm torque <-> DAQ output voltage.
+"""
+DC motor and amplifier: arm torque <-> DAQ output voltage.
 
 Signal chain: DAQ analog output V [V] -> voltage amplifier (gain A) -> motor armature
 voltage A V -> armature current i -> motor torque Kt i -> gear (ratio N, motor turns per arm
@@ -67,7 +68,7 @@ class MotorParams:
 
 
 def voltage_for_torque(motor: MotorParams, torque: float, arm_velocity: float) -> float:
-    """DAQ output voltage [V] that makes the motor apply `torque` [N m] at arm speed q1' [rad/s]."""
+    """DAQ output voltage [V] for the motor to apply `torque` [N m] at arm speed q1' [rad/s]."""
     m = motor
     current = torque / (m.gear_ratio * m.torque_constant)
     return (m.armature_resistance * current

@@ -1,4 +1,5 @@
-"""The identification experiment as a pure state machine: measured state in, arm torque out.
+"""
+The identification experiment as a pure state machine: measured state in, arm torque out.
 
 One sample at a time, `IdentExperiment.step(t, (q1, q2, dq1, dq2))` returns the arm torque
 [N m] for the next period. The node (rip_ident.experiment_node) and the headless runner
@@ -83,12 +84,14 @@ class ExperimentConfig:
         for name in ('torque_limit', 'arm_limit', 'hold_kp', 'chirp_f0', 'chirp_f1',
                      'free_swing_time', 'excitation_time', 'validation_time', 'stop_time'):
             if getattr(self, name) <= 0.0:
-                raise IdentParameterError(f'experiment {name} must be > 0, got {getattr(self, name)!r}')
+                raise IdentParameterError(f'experiment {name} must be > 0, '
+                                          f'got {getattr(self, name)!r}')
         if self.chirp_f1 <= self.chirp_f0:
             raise IdentParameterError(f'chirp_f1 ({self.chirp_f1:g} Hz) must exceed chirp_f0 '
                                       f'({self.chirp_f0:g} Hz)')
         if self.excitation_torque + self.centre_kp * self.arm_limit > 10.0 * self.torque_limit:
-            raise IdentParameterError('excitation_torque and centre_kp are far beyond torque_limit')
+            raise IdentParameterError('excitation_torque and centre_kp are far beyond '
+                                      'torque_limit')
 
     @property
     def nominal_duration(self) -> float:
@@ -130,8 +133,12 @@ class IdentExperiment:
         self.events.append((phase, t))
 
     def _amplitude(self, q2: float, dq2: float) -> float:
-        """Swing amplitude from hanging: the peak of the last half swing (velocity sign
-        changes at the turning points), or the current excursion if larger."""
+        """
+        Swing amplitude from hanging.
+
+        The peak of the last half swing (velocity sign changes at the turning points), or the
+        current excursion if larger.
+        """
         x = abs(wrap_hanging(q2))
         self._peak = max(self._peak, x)
         if dq2 * self._last_dq2 < 0.0:
@@ -144,8 +151,11 @@ class IdentExperiment:
         return c.hold_kp * (setpoint - q1) - c.hold_kd * dq1
 
     def step(self, t: float, state) -> float:
-        """Arm torque [N m] to apply from sample time t [s] with measured state
-        (q1, q2, dq1, dq2) [rad, rad/s] until the next sample."""
+        """
+        Return the arm torque [N m] to apply from sample time t [s] until the next sample.
+
+        For the measured state (q1, q2, dq1, dq2) [rad, rad/s].
+        """
         c = self.config
         q1, q2, dq1, dq2 = (float(v) for v in state)
         if not all(math.isfinite(v) for v in (t, q1, q2, dq1, dq2)):

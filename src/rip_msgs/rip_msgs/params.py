@@ -1,4 +1,5 @@
-"""Node parameters from a table: declaration with descriptors, typing of a parameter set.
+"""
+Node parameters from a table: declaration with descriptors, typing of a parameter set.
 
 Every node of the stack describes its parameters as a table {name: ParamSpec}. `declare`
 declares them all with a ParameterDescriptor (description with units, range, read-only),
@@ -42,7 +43,8 @@ class ParamSpec:
         if isinstance(self.default, bool):
             raise TypeError('a bool parameter has no range')
         if isinstance(self.default, int):
-            d.integer_range = [IntegerRange(from_value=int(self.low), to_value=int(self.high), step=1)]
+            d.integer_range = [IntegerRange(from_value=int(self.low), to_value=int(self.high),
+                                            step=1)]
         else:
             d.floating_point_range = [FloatingPointRange(
                 from_value=float(-1e300 if self.low is None else self.low),
@@ -51,8 +53,12 @@ class ParamSpec:
 
 
 def declare(node, specs: Mapping[str, ParamSpec]) -> dict[str, object]:
-    """Declare every parameter of `specs`; returns {name: value} after the overrides of
-    --params-file and -p. Tuples come back as tuples."""
+    """
+    Declare every parameter of `specs`.
+
+    Returns {name: value} after the overrides of --params-file and -p. Tuples come back as
+    tuples.
+    """
     overrides = node._parameter_overrides  # rclpy keeps --params-file / -p values here
     for p in _widen_integers(specs, [overrides[n] for n in specs if n in overrides]):
         overrides[p.name] = p
@@ -83,7 +89,8 @@ _ARRAY_TYPES = (Parameter.Type.DOUBLE_ARRAY, Parameter.Type.INTEGER_ARRAY,
                 Parameter.Type.BOOL_ARRAY, Parameter.Type.STRING_ARRAY, Parameter.Type.BYTE_ARRAY)
 
 
-def _widen_integers(specs: Mapping[str, ParamSpec], parameters: list[Parameter]) -> list[Parameter]:
+def _widen_integers(specs: Mapping[str, ParamSpec],
+                    parameters: list[Parameter]) -> list[Parameter]:
     out = []
     for p in parameters:
         spec = specs.get(p.name)

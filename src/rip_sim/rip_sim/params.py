@@ -1,4 +1,5 @@
-"""Plant parameters of the rotary inverted (Furuta) pendulum.
+"""
+Plant parameters of the rotary inverted (Furuta) pendulum.
 
 The model of the paper, eq. (1), is written in seven lumped parameters P1..P7. They come
 from the physical parameters of Table 1 through the mapping under eq. (1):
@@ -52,7 +53,8 @@ class PlantParams:
                 raise ParameterError(f'{name} must be positive, got {getattr(self, name)!r}')
         for name in ('P6', 'P7'):
             if getattr(self, name) < 0.0:
-                raise ParameterError(f'{name} (viscous friction) must be >= 0, got {getattr(self, name)!r}')
+                raise ParameterError(f'{name} (viscous friction) must be >= 0, '
+                                     f'got {getattr(self, name)!r}')
         if self.P1 * self.P4 <= self.P3 ** 2:
             raise ParameterError(
                 'P1*P4 must exceed P3^2, otherwise the mass matrix is singular at upright '
@@ -73,7 +75,7 @@ class PlantParams:
         )
 
     def with_values(self, **changes: float) -> 'PlantParams':
-        """A copy with some of P1..P7 changed (validated like the constructor)."""
+        """Return a copy with some of P1..P7 changed (validated like the constructor)."""
         unknown = set(changes) - set(self.as_dict())
         if unknown:
             raise ParameterError(f'unknown plant parameter(s): {", ".join(sorted(unknown))}')
@@ -102,7 +104,8 @@ class PhysicalParams:
 
     @classmethod
     def from_plant(cls, plant: PlantParams, gravity: float = STANDARD_GRAVITY) -> 'PhysicalParams':
-        """Invert the mapping: P2 and P5 fix l_p and m, P3 then fixes l_a.
+        """
+        Invert the mapping: P2 and P5 fix l_p and m, P3 then fixes l_a.
 
         Raises ParameterError when the lumped values imply a negative inertia (as the
         paper's own P2 > P4 does for J_p).
@@ -115,7 +118,8 @@ class PhysicalParams:
         if arm_inertia < 0.0 or pendulum_inertia < 0.0:
             raise ParameterError(
                 'these P1..P7 imply a negative inertia '
-                f'(J_a = P1 - P3^2/P2 = {arm_inertia:.4g}, J_p = P4 - P2 = {pendulum_inertia:.4g}); '
+                f'(J_a = P1 - P3^2/P2 = {arm_inertia:.4g}, '
+                f'J_p = P4 - P2 = {pendulum_inertia:.4g}); '
                 'they are a valid lumped model but no physical pendulum')
         return cls(arm_inertia=arm_inertia, arm_length=l_a, pendulum_mass=m,
                    pendulum_length=2.0 * l_p, pendulum_inertia=pendulum_inertia,

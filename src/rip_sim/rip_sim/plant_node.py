@@ -1,4 +1,5 @@
-"""The simulated plant node: the Furuta pendulum model behind the rig driver's topics.
+"""
+The simulated plant node: the Furuta pendulum model behind the rig driver's topics.
 
 Node `plant` in /rip (executable `plant`, or `python -m rip_sim.plant_node`).
 
@@ -189,7 +190,8 @@ class PlantNode(Node):
             plant = self.sim.plant.with_values(**{k: v for k, v in changes.items()
                                                   if k in _LIVE_PLANT})
             limits = {k: changes.get(k, v) for k, v in (
-                ('command_timeout', self.guard.timeout_s), ('torque_limit', self.guard.torque_limit))}
+                ('command_timeout', self.guard.timeout_s),
+                ('torque_limit', self.guard.torque_limit))}
             CommandGuard(limits['command_timeout'], limits['torque_limit'])  # validates them
         except RipSimError as exc:
             return reject(exc)
