@@ -1,4 +1,5 @@
-"""`rip scenario list|run`: headless closed-loop scenarios that reproduce the paper.
+"""
+`rip scenario list|run`: headless closed-loop scenarios that reproduce the paper.
 
 The plant runs with RK4 at 1 kHz; the controller runs at its own rate through the sensor
 model (rip_controller.closed_loop). `--set KEY=VALUE` takes the ROS parameter names of the

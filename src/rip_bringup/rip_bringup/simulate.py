@@ -1,4 +1,5 @@
-"""`rip simulate`: open-loop simulation of a torque sequence, to compare the model with the rig.
+"""
+`rip simulate`: open-loop simulation of a torque sequence, to compare the model with the rig.
 
 Input CSV: header `time,torque` (s, N m), one row per input period, uniform time step.
 Output CSV: `time,arm_angle,pendulum_angle,arm_velocity,pendulum_velocity`, one row per input
@@ -105,7 +106,7 @@ def plant_params(overrides: dict[str, object]) -> PlantParams:
 
 
 def run_simulation(params: PlantParams, x0, times, torques, dt: float):
-    """The states; UsageError when the run would be too long or its result is not finite."""
+    """Return the states; UsageError when the run would be too long or its result is not finite."""
     period = times[1] - times[0]
     try:
         steps = len(torques) * substeps_per_period(period, dt)

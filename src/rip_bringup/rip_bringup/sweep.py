@@ -1,4 +1,5 @@
-"""`rip scenario sweep`: a robustness study over seeded plant draws and a grid of conditions.
+"""
+`rip scenario sweep`: a robustness study over seeded plant draws and a grid of conditions.
 
 A condition is one point of the cartesian product of the axes given (control rate, delay,
 P spread, angle noise, encoder counts, torque limit, reference type, balance law); an axis
@@ -142,8 +143,12 @@ def run_chunk(tasks: list[SweepTask]) -> list[dict]:
 
 
 def _quiet_interrupt() -> None:
-    """Pool worker start: on Ctrl-C (SIGINT to the whole process group) end at once and
-    silently; the parent reports the interruption."""
+    """
+    Pool worker start.
+
+    On Ctrl-C (SIGINT to the whole process group) end at once and silently; the parent reports
+    the interruption.
+    """
     signal.signal(signal.SIGINT, lambda *_: os._exit(130))
 
 
@@ -171,7 +176,7 @@ def _parse_axis(name: str, texts: list[str] | None, default) -> list:
 
 
 def _scalar(text: str | None, flag: str, kind=float, minimum=None):
-    """A finite number from an option's text: > 0, or >= minimum when one is given."""
+    """Return a finite number from an option's text: > 0, or >= minimum when one is given."""
     if text is None:
         return None
     try:
@@ -186,7 +191,7 @@ def _scalar(text: str | None, flag: str, kind=float, minimum=None):
 
 
 def condition_setup(base: ClosedLoopSetup, cond: Condition, user_keys: set[str]) -> ClosedLoopSetup:
-    """The set-up of `cond` (nominal plant; the draws replace it)."""
+    """Return the set-up of `cond` (nominal plant; the draws replace it)."""
     sensors = replace(base.sensors, sample_rate=cond.rate_hz, delay_samples=cond.delay_samples,
                       angle_noise_std=cond.noise_std_rad, counts_per_rev=cond.counts_per_rev)
     if 'velocity_from_angles' not in user_keys and cond.counts_per_rev > 0:
@@ -341,8 +346,12 @@ def run_dask(tasks, address: str, progress) -> list[dict]:
 
 
 class Progress:
-    """Runs done of a total, on stderr: a bar redrawn in place on a terminal, else a plain
-    line at most every `interval` seconds (and at the end)."""
+    """
+    Runs done of a total, on stderr.
+
+    A bar redrawn in place on a terminal, else a plain line at most every `interval` seconds
+    (and at the end).
+    """
 
     def __init__(self, total: int, stream=None, interval: float = 5.0, enabled: bool = True):
         self.total, self.done = total, 0

@@ -81,11 +81,13 @@ def synchronized(setup: ClosedLoopSetup) -> ClosedLoopSetup:
 
 
 def run_closed_loop(setup: ClosedLoopSetup) -> ClosedLoopRun:
-    """Simulate `setup`; its controller must run at the sensors' rate (see `synchronized`).
+    """
+    Simulate `setup`; its controller must run at the sensors' rate (see `synchronized`).
 
     The whole loop runs compiled (`run_ticks`): the sensor kernel, the controller's own
     step (rip_controller.supervisor.controller_step) and the plant's RK4, with the reference,
-    the pushes and the angle noise tabulated beforehand (none depends on the state)."""
+    the pushes and the angle noise tabulated beforehand (none depends on the state).
+    """
     if setup.controller.control_rate != setup.sensors.sample_rate:
         raise GainError(f'controller control_rate {setup.controller.control_rate:g} Hz differs '
                         f'from the loop\'s sample_rate {setup.sensors.sample_rate:g} Hz')
@@ -128,8 +130,12 @@ def run_ticks(k, ticks, period, columns, x, plant, substeps, h, sensor, queue, n
               counts_per_rev, velocity_from_angles, alpha, inverse_period, references,
               pushes, applied, gains, state, events, sent, commands, swing, online, weights,
               gain, cost, model):
-    """Ticks k.. of the loop (the module docstring's timing) until `ticks` or until the
-    event array is nearly full; returns (next tick, the torque applied last)."""
+    """
+    Ticks k..
+
+    of the loop (the module docstring's timing) until `ticks` or until the event array is
+    nearly full; returns (next tick, the torque applied last).
+    """
     state[EVENTS] = 0.0
     P1, P2, P3, P4, P5, P6, P7 = plant[0], plant[1], plant[2], plant[3], plant[4], plant[5], plant[6]
     while k < ticks and state[EVENTS] <= events.shape[0] - STEP_EVENT_ROWS:

@@ -1,4 +1,5 @@
-"""Compiled inner loop of the adaptive neural law (eq. 31 with update laws 41, 42).
+"""
+Compiled inner loop of the adaptive neural law (eq. 31 with update laws 41, 42).
 
 Written as plain numeric Python over arrays and compiled with numba when it is installed
 (rip_sim.jit); without numba the very same function runs interpreted, only slower. `laws.AdaptiveNeuralLaw` is the documented interface; this module is its hot path:
@@ -24,7 +25,8 @@ from rip_sim.jit import njit
 @njit
 def adaptive_step(x, v, w, w0, phi, m, k1, k2, k3, K_f, K_g, k_wf, k_wg, G_min, eta,
                   robust_width, u_max, e1, e2, de1, de2, qdd_ref, dt, adapt):
-    """One control step; returns (u [N m], y [rad/s], F_hat, G_hat, |W_f|, |W_g|, u_raw).
+    """
+    One control step; returns (u [N m], y [rad/s], F_hat, G_hat, |W_f|, |W_g|, u_raw).
 
     u is saturated to +-u_max, u_raw is the law's unsaturated torque. Updates w (when it
     adapts, see the module docstring) and phi in place; the norms are those of the weights

@@ -1,4 +1,5 @@
-"""Balance/tracking laws: the exact-model law (20), the adaptive neural law (31) and LQR.
+"""
+Balance/tracking laws: the exact-model law (20), the adaptive neural law (31) and LQR.
 
 Both compute the arm torque u [N m] from the measured state, the arm reference and the
 filtered error y of eq. (17), using
@@ -87,15 +88,19 @@ def exact_law(model, k1, k2, k3, u_max, q1, q2, dq1, dq2, q_d, dq_d, ddq_d):
 
 
 def lqr_design(params: ControllerParams) -> lqr.LqrDesign:
-    """The LQR of `params` (nominal model, control period, weights)."""
+    """Return the LQR of `params` (nominal model, control period, weights)."""
     return lqr.design(params.model, 1.0 / params.control_rate,
                       (params.lqr_q_arm, params.lqr_q_pendulum, params.lqr_q_arm_velocity,
                        params.lqr_q_pendulum_velocity), params.lqr_r)
 
 
 def lqr_error(params: ControllerParams, state, reference) -> tuple[float, float, float, float]:
-    """LQR error state (q1 - q_d, q2, q1' - q_d', q2'); the arm part is clipped to
-    +-lqr_arm_error_max so that an arm far from its reference cannot saturate the catch."""
+    """
+    LQR error state (q1 - q_d, q2, q1' - q_d', q2').
+
+    The arm part is clipped to +-lqr_arm_error_max so that an arm far from its reference cannot
+    saturate the catch.
+    """
     return lqr_error_kernel(params.lqr_arm_error_max, *_numbers(state, reference)[:6])
 
 
@@ -143,7 +148,10 @@ def lqr_law(gain, arm_feedforward, k1, k2, u_max, arm_error_max, q1, q2, dq1, dq
 
 
 class AdaptiveNeuralLaw:
-    """Eq. (31) with the two adaptive networks; `reset` re-initialises the weights to W0.
+    """
+    Eq.
+
+    (31) with the two adaptive networks; `reset` re-initialises the weights to W0.
 
     The per-step arithmetic is `kernels.adaptive_step` (compiled when numba is present).
     """
@@ -216,8 +224,11 @@ class AdaptiveNeuralLaw:
 @lru_cache(maxsize=16)
 def nominal_weights(model: PlantParams, hidden: int, seed: int, fall_angle: float,
                     catch_velocity: float) -> tuple[np.ndarray, np.ndarray]:
-    """W0 fitted to `model` (cached: every controller of a sweep shares its nominal model);
-    read-only arrays."""
+    """
+    W0 fitted to `model` (cached: every controller of a sweep shares its nominal model).
+
+    read-only arrays.
+    """
     v_f, v_g = input_weights(hidden, seed)
     fitted = fit_nominal_weights(model, v_f, v_g, fit_region(fall_angle, catch_velocity))
     for w in fitted:

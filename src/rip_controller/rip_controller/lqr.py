@@ -1,4 +1,5 @@
-"""Discrete LQR around upright, designed for the sampled loop (the catch and `law: lqr`).
+"""
+Discrete LQR around upright, designed for the sampled loop (the catch and `law: lqr`).
 
 The nominal model is linearised at upright rest, x = (q1, q2, q1', q2') = 0, u = 0
 (rip_sim.dynamics.linearize), and discretised for a zero-order hold of one control period
@@ -72,11 +73,13 @@ def discretize(a: np.ndarray, b: np.ndarray, period: float) -> tuple[np.ndarray,
 
 
 def solve_dare(a: np.ndarray, b: np.ndarray, q: np.ndarray, r: np.ndarray) -> np.ndarray:
-    """P of the discrete algebraic Riccati equation
-    P = Q + A' P A - A' P B (R + B' P B)^-1 B' P A, by the structure-preserving doubling
-    algorithm (quadratic convergence: a few dozen iterations even for poles near 1):
-        W = I + G_k H_k,  A_k+1 = A_k W^-1 A_k,  G_k+1 = G_k + A_k W^-1 G_k A_k',
-        H_k+1 = H_k + A_k' H_k W^-1 A_k,   from A_0 = A, G_0 = B R^-1 B', H_0 = Q;  H_k -> P.
+    """
+    P of the discrete algebraic Riccati equation P = Q + A' P A.
+
+    A' P B (R + B' P B)^-1 B' P A, by the structure-preserving doubling algorithm (quadratic
+    convergence: a few dozen iterations even for poles near 1): W = I + G_k H_k,  A_k+1 = A_k
+    W^-1 A_k,  G_k+1 = G_k + A_k W^-1 G_k A_k', H_k+1 = H_k + A_k' H_k W^-1 A_k,   from A_0 =
+    A, G_0 = B R^-1 B', H_0 = Q;  H_k -> P.
     """
     n = len(a)
     a_k, g_k, h_k = a.copy(), b @ np.linalg.solve(r, b.T), q.copy()
@@ -111,8 +114,11 @@ class LqrDesign:
 
     def rollout(self, model: PlantParams, error, *, arm_error_max: float, u_max: float,
                 horizon: float, fall_angle: float) -> float:
-        """`value` after `horizon` [s] of the saturated LQR from `error` (see
-        `rollout_cost`); inf when the pendulum falls on the way."""
+        """
+        `value` after `horizon` [s] of the saturated LQR from `error` (see `rollout_cost`).
+
+        Inf when the pendulum falls on the way.
+        """
         return float(rollout_cost(model.P1, model.P2, model.P3, model.P4, model.P5, model.P6,
                                   model.P7, self.gain, self.cost, arm_error_max, u_max,
                                   self.period, max(1, round(horizon / self.period)), fall_angle,

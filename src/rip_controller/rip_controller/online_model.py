@@ -65,8 +65,11 @@ SINGULAR_MARGIN = 0.01   # P1 P4 must exceed P3^2 by this fraction
 
 
 def triangle_weights(h: int) -> np.ndarray:
-    """Weights of the 2h period torques in a second difference over +-h periods: the
-    integral of the triangle (h - |s|) / h^2 over each period [1]; they sum to 1."""
+    """
+    Weights of the 2h period torques in a second difference over +-h periods.
+
+    The integral of the triangle (h - |s|) / h^2 over each period [1]; they sum to 1.
+    """
     def primitive(s: float) -> float:
         return (h * s - 0.5 * s * abs(s)) / h ** 2
     edges = np.arange(-h, h + 1, dtype=float)
@@ -117,7 +120,7 @@ class OnlineModel:
         self.counters[:] = 0.0
 
     def gap(self) -> None:
-        """The sample stream was interrupted: start the stencil afresh."""
+        """Return the sample stream was interrupted: start the stencil afresh."""
         model_gap(self.counters)
 
     @property
@@ -134,12 +137,15 @@ class OnlineModel:
         return self._estimate[1]
 
     def observe(self, arm_angle: float, pendulum_angle: float) -> None:
-        """The angles [rad] received this step (a non-finite one is a gap)."""
+        """Return the angles [rad] received this step (a non-finite one is a gap)."""
         model_observe(self.counters, self.angles, float(arm_angle), float(pendulum_angle))
 
     def record(self, torque: float, applied: bool = True) -> None:
-        """The torque [N m] sent this step; `applied` False when the plant is known not to
-        apply what was sent."""
+        """
+        Return the torque [N m] sent this step.
+
+        `applied` False when the plant is known not to apply what was sent.
+        """
         model_record(*self.arrays, self.span, self.stride, float(torque), bool(applied))
 
     def factors(self) -> tuple[float, ...]:
@@ -188,8 +194,12 @@ def model_observe(counters, angles, arm_angle, pendulum_angle):
 @njit
 def model_record(counters, angles, sent, pending, normal, rhs, p_hat, p0, prior, weights,
                  span, stride, torque, applied):
-    """OnlineModel.record on its arrays: a row when the stencil is complete and every
-    torque in it was applied, a solve every SOLVE_EVERY rows."""
+    """
+    OnlineModel.record on its arrays.
+
+    A row when the stencil is complete and every torque in it was applied, a solve every
+    SOLVE_EVERY rows.
+    """
     counters[SENT] = _push(sent, int(counters[SENT]), torque)
     counters[APPLIED_RUN] = counters[APPLIED_RUN] + 1.0 if applied else 0.0
     counters[STEPS] += 1.0
@@ -237,7 +247,7 @@ def _update(counters, pending, normal, rhs, p_hat, p0, prior):
 
 @njit
 def _plausible(p):
-    """What PlantParams accepts: finite, P1..P5 > 0, P6, P7 >= 0, P1 P4 > P3^2."""
+    """Return what PlantParams accepts: finite, P1..P5 > 0, P6, P7 >= 0, P1 P4 > P3^2."""
     for i in range(7):
         if not math.isfinite(p[i]) or p[i] < 0.0 or (i < 5 and p[i] == 0.0):
             return False

@@ -1,4 +1,5 @@
-"""Compile the numeric kernels into numba's disk cache before anything needs them.
+"""
+Compile the numeric kernels into numba's disk cache before anything needs them.
 
 A node compiles what it has not found in the cache when it starts: on a fresh install that
 is about 20 s of a controller that is not yet listening. `python -m

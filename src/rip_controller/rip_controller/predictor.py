@@ -1,4 +1,5 @@
-"""Delay compensation: the state at the time the command acts, from the nominal model.
+"""
+Delay compensation: the state at the time the command acts, from the nominal model.
 
 A sample that reaches the controller `delay_samples` periods after it was taken describes
 the plant as it was then; the commands the controller sent in the meantime are already
@@ -26,8 +27,9 @@ MAX_PREDICTION_STEP = 0.002   # s, RK4 step of the prediction
 
 
 class StatePredictor:
-    """Keeps the last `delay_samples` commands (`commands`, oldest first) and predicts over
-    them."""
+    """
+    Keeps the last `delay_samples` commands (`commands`, oldest first) and predicts over them.
+    """
 
     def __init__(self, delay_samples: int) -> None:
         self.delay_samples = delay_samples
@@ -39,11 +41,11 @@ class StatePredictor:
         self.commands[:] = 0.0
 
     def record(self, torque: float) -> None:
-        """The command sent this period [N m] (0 when none was)."""
+        """Return the command sent this period [N m] (0 when none was)."""
         record_command(self.commands, torque)
 
     def predict(self, model: PlantParams, measured, period: float):
-        """The state d periods after `measured` under the recorded commands."""
+        """Return the state d periods after `measured` under the recorded commands."""
         return predict_state(np.array(model.as_tuple()), self.commands, period,
                              *(float(v) for v in measured))
 

@@ -1,4 +1,5 @@
-"""Mode supervisor and the complete controller: swing-up, catch, balance/tracking, safety.
+"""
+Mode supervisor and the complete controller: swing-up, catch, balance/tracking, safety.
 
 Modes and transitions (every transition carries a reason):
 
@@ -234,8 +235,11 @@ class Controller:
                 self.catch_law.design.gain, self.catch_law.design.cost, self.model)
 
     def set_params(self, params: ControllerParams) -> None:
-        """New parameters take effect at the next step; a new network structure or law
-        re-initialises the weights."""
+        """
+        New parameters take effect at the next step.
+
+        A new network structure or law re-initialises the weights.
+        """
         rebuild = _structure(params) != _structure(self.params)
         if _estimator_key(params) != _estimator_key(self.params):
             self.online_model = _online_model(params)
@@ -262,8 +266,11 @@ class Controller:
         return out
 
     def fault(self, t: float, reason: str, brake: bool = False) -> list[Transition]:
-        """Go SAFE for a reason seen outside the state (a stale input, a driver fault):
-        zero torque, or with `brake` the arm brake first."""
+        """
+        Go SAFE for a reason seen outside the state (a stale input, a driver fault).
+
+        Zero torque, or with `brake` the arm brake first.
+        """
         out: list[Transition] = []
         if self.mode is not Mode.SAFE:
             self.state[BRAKING] = float(brake)
@@ -345,8 +352,11 @@ def warm_up(params: ControllerParams) -> None:
 # -- the compiled step ---------------------------------------------------------------------
 @njit(inline=True)
 def _event(state, events, t, target, code, v0=0.0, v1=0.0, v2=0.0, v3=0.0):
-    """Record a transition to `target` (even to the same mode: the hand-back); returns the
-    row for further numbers."""
+    """
+    Record a transition to `target` (even to the same mode: the hand-back).
+
+    Returns the row for further numbers.
+    """
     row = events[int(state[EVENTS])]
     row[0], row[1], row[2], row[3] = t, state[MODE], target, code
     row[4], row[5], row[6], row[7] = v0, v1, v2, v3
@@ -394,7 +404,7 @@ def _lqr_value(g, cost, q1, q2, dq1, dq2, q_d, dq_d):
 @njit(inline=True)
 def _balance(g, state, events, weights, gain, cost, model, t, q1, q2, dq1, dq2, q_d, dq_d,
              ddq_d, dt):
-    """The balance stage: the LQR catch, the blend, the law, the hand-back."""
+    """Return the balance stage: the LQR catch, the blend, the law, the hand-back."""
     if state[STAGE] == math.inf:     # handed back: the LQR until the next catch
         return _lqr(g, gain, q1, q2, dq1, dq2, q_d, dq_d, ddq_d)
     if math.isnan(state[STAGE]):
@@ -423,7 +433,7 @@ def _balance(g, state, events, weights, gain, cost, model, t, q1, q2, dq1, dq2, 
 @njit(inline=True)
 def _supervise(g, state, events, swing, online, weights, gain, cost, model, t, q1, q2, dq1,
                dq2, q_d, dq_d):
-    """The catch test in SWING_UP, the fall test in BALANCE."""
+    """Return the catch test in SWING_UP, the fall test in BALANCE."""
     wrapped = wrap_angle(q2)
     mode = state[MODE]
     p_hat = online[6]
@@ -457,9 +467,12 @@ def _supervise(g, state, events, swing, online, weights, gain, cost, model, t, q
 @njit
 def controller_step(g, state, events, sent, commands, swing, online, weights, gain, cost,
                     model, t, m1, m2, m3, m4, q_d, dq_d, ddq_d, dt, applied):
-    """Controller.step on its arrays (see `Controller.arrays`); `applied` NaN when unknown.
+    """
+    Controller.step on its arrays (see `Controller.arrays`); `applied` NaN when unknown.
+
     Returns (torque, mode index, has law output, y, e1, e2, F_hat, G_hat, u_raw, |W_f|,
-    |W_g|)."""
+    |W_g|).
+    """
     counters, angles, om_sent, pending, normal, rhs, p_hat, p0, prior, tri = online
     period = g.period
     if dt > STALL_PERIODS * period:

@@ -1,4 +1,5 @@
-"""Energy-based swing-up from hanging, with the arm kept near its centre.
+"""
+Energy-based swing-up from hanging, with the arm kept near its centre.
 
 Pendulum energy with the arm still, normalised by the gravity torque P5:
     e = q2'^2 / (2 w^2) + cos q2 - 1,   w^2 = P5 / P4   [1]
@@ -67,8 +68,11 @@ OMEGA_FACTOR, BOTTOM_SPEED, LAST_SPEED, TARGET_OFFSET, LAST_ANGLE = range(5)
 
 
 class SwingUp:
-    """The swing-up law with its apex-corrected energy scale. `reset` restores the nominal
-    scale; call `torque` once per control period."""
+    """
+    The swing-up law with its apex-corrected energy scale.
+
+    `reset` restores the nominal scale; call `torque` once per control period.
+    """
 
     def __init__(self, params: ControllerParams) -> None:
         self.state = np.zeros(5)
@@ -122,7 +126,7 @@ def _energy(swing, P4, P5, q2, dq2):
 
 @njit
 def _observe(swing, P4, P5, gain, q2, dq2):
-    """The apex and over-the-top corrections of the module docstring."""
+    """Return the apex and over-the-top corrections of the module docstring."""
     speed = abs(dq2)
     wrapped = wrap_angle(q2)
     last_angle = swing[LAST_ANGLE]

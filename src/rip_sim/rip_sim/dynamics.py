@@ -1,4 +1,5 @@
-"""Equations of motion of the Furuta pendulum, eq. (1) of the paper, derived from the Lagrangian.
+"""
+Equations of motion of the Furuta pendulum, eq. (1) of the paper, derived from the Lagrangian.
 
 Conventions (a spec sheet; every module of the stack uses them):
 
@@ -97,7 +98,8 @@ def rk4_kernel(P1, P2, P3, P4, P5, P6, P7, q1, q2, w1, w2, u, d, dt):
 
 def accelerations(p: PlantParams, state: State, torque: float,
                   disturbance: float = 0.0) -> tuple[float, float]:
-    """Joint accelerations (q1'', q2'') [rad/s^2] for arm torque u and pendulum torque d.
+    """
+    Joint accelerations (q1'', q2'') [rad/s^2] for arm torque u and pendulum torque d.
 
     Scalar closed form of M^-1 ([u, d] - C q' - g - f_v), compiled (rip_sim.jit) because it
     is the hot path of every simulation. Tests tie it to the matrix functions above.
@@ -124,7 +126,8 @@ def affine_kernel(P1, P2, P3, P4, P5, P6, P7, q2, dq1, dq2):
 
 
 def lumped_drift_and_gain(p: PlantParams, state: State) -> tuple[float, float]:
-    """(F, G) of eq. (19): F = f1 + f2 [rad/s^2], G = g1 + g2 [rad/(s^2 N m)].
+    """
+    (F, G) of eq. (19): F = f1 + f2 [rad/s^2], G = g1 + g2 [rad/(s^2 N m)].
 
     G < 0 exactly where P3 cos q2 > P4, i.e. |q2| < arccos(P4/P3) (Remark 1, eq. 19a).
     """
@@ -141,7 +144,8 @@ def total_energy(p: PlantParams, state: State) -> float:
 
 
 def pendulum_energy(p: PlantParams, pendulum_angle: float, pendulum_velocity: float) -> float:
-    """Energy of the pendulum alone with the arm held still [J]: 0 at upright rest, -2 P5 hanging.
+    """
+    Energy of the pendulum alone with the arm held still [J]: 0 at upright rest, -2 P5 hanging.
 
     The quantity the energy swing-up drives to zero.
     """

@@ -32,7 +32,8 @@ def substeps_per_period(period: float, dt: float) -> int:
 
 def simulate_open_loop(p: PlantParams, initial_state: State, torques, period: float,
                        dt: float) -> list[State]:
-    """States at the start of each input period for a torque sequence, one value per period.
+    """
+    States at the start of each input period for a torque sequence, one value per period.
 
     Each torque is held for `period` seconds, integrated in RK4 steps of `dt` (the period
     must be a whole multiple of dt). Entry k of the result is the state at t = k * period,

@@ -54,9 +54,12 @@ COMPILED = _numba_njit is not None
 
 
 def njit(function=None, *, inline: bool = False):
-    """Compile `function` with numba (cached on disk) when available; `inline` asks numba to
-    inline it into its compiled callers (the small helpers of a hot loop that take large
-    argument tuples, which a call would copy)."""
+    """
+    Compile `function` with numba (cached on disk) when available.
+
+    `inline` asks numba to inline it into its compiled callers (the small helpers of a hot loop
+    that take large argument tuples, which a call would copy).
+    """
     def compile_(f):
         if not COMPILED:
             return f

@@ -1,4 +1,5 @@
-"""Sensor model: quadrature encoders, noise, sampling, delay, and the velocity estimator.
+"""
+Sensor model: quadrature encoders, noise, sampling, delay, and the velocity estimator.
 
 The rig measures both joints with 1000-pulse quadrature encoders decoded X4 (4000 counts per
 revolution) and sampled at 100 Hz; velocities are not measured but estimated from the
@@ -30,7 +31,8 @@ def angle_to_counts(angle: float, counts_per_rev: int, offset: float = 0.0) -> i
 
 
 class VelocityEstimator:
-    """Backward difference of sampled angles, optionally through a first-order low-pass.
+    """
+    Backward difference of sampled angles, optionally through a first-order low-pass.
 
     v_raw[k] = (angle[k] - angle[k-1]) / T
     v[k]     = v[k-1] + alpha (v_raw[k] - v[k-1]),  alpha = T / (T + 1 / (2 pi f_c))
@@ -91,7 +93,8 @@ def quantized(angle, counts_per_rev):
 
 @dataclass(frozen=True)
 class SensorParams:
-    """What the controller sees of the plant.
+    """
+    What the controller sees of the plant.
 
     counts_per_rev   encoder counts per revolution after X4 decoding; 0 = continuous angles
     angle_noise_std  standard deviation of additive Gaussian angle noise [rad]
@@ -147,8 +150,11 @@ class SensorModel:
         self.state[:] = 0.0
 
     def noise(self, samples: int) -> np.ndarray:
-        """The next `samples` draws of angle noise, (samples, 2) [rad]: the very numbers
-        `samples` calls of `sample` would add."""
+        """
+        Return the next `samples` draws of angle noise, (samples, 2) [rad].
+
+        The very numbers `samples` calls of `sample` would add.
+        """
         if self.params.angle_noise_std > 0.0:
             return self._rng.normal(0.0, self.params.angle_noise_std, (samples, 2))
         return np.zeros((samples, 2))
@@ -171,8 +177,9 @@ class SensorModel:
 
 @njit
 def sampled_angles(q1, q2, noise1, noise2, counts_per_rev):
-    """(arm, pendulum) angles as sampled [rad]: noise added, then quantized (0 counts:
-    continuous)."""
+    """
+    (arm, pendulum) angles as sampled [rad]: noise added, then quantized (0 counts: continuous).
+    """
     arm, pendulum = q1 + noise1, q2 + noise2
     if counts_per_rev:
         return quantized(arm, counts_per_rev), quantized(pendulum, counts_per_rev)
