@@ -45,7 +45,9 @@ def test_rig_set_on_the_sim_backend_swings_up_balances_and_tracks(tmp_path):
                                                                launch.stderr[-3000:])
         caught = next(t for t, m in probe.snapshot(mode) if m.data == 'BALANCE')
         time.sleep(max(0.0, caught + 8.0 - time.monotonic()))
-        assert [m.data for t, m in probe.snapshot(mode) if t >= caught] == ['BALANCE']
+        # BALANCE only (a repeated BALANCE is a hand-back to the LQR, still balancing)
+        assert {m.data for t, m in probe.snapshot(mode) if t >= caught} == {'BALANCE'}, (
+            transitions(launch.stderr))
         window = [s for s in states(probe.snapshot(js)) if s[0] >= caught + 3.0]
         assert len(window) > 0.8 * 250 * 5, 'joint_states at about 250 Hz'
         assert max(abs(wrap(s[2][1])) for s in window) < 0.15
