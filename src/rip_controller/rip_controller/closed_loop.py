@@ -131,13 +131,14 @@ def run_ticks(k, ticks, period, columns, x, plant, substeps, h, sensor, queue, n
               pushes, applied, gains, state, events, sent, commands, swing, online, weights,
               gain, cost, model):
     """
-    Ticks k..
+    Run ticks k.. of the loop (the module docstring's timing).
 
-    of the loop (the module docstring's timing) until `ticks` or until the event array is
-    nearly full; returns (next tick, the torque applied last).
+    Runs until `ticks` or until the event array is nearly full; returns (next tick, the
+    torque applied last).
     """
     state[EVENTS] = 0.0
-    P1, P2, P3, P4, P5, P6, P7 = plant[0], plant[1], plant[2], plant[3], plant[4], plant[5], plant[6]
+    P1, P2, P3, P4, P5, P6, P7 = (plant[0], plant[1], plant[2], plant[3], plant[4], plant[5],
+                                  plant[6])
     while k < ticks and state[EVENTS] <= events.shape[0] - STEP_EVENT_ROWS:
         t = k * period
         m1, m2, m3, m4 = sample_kernel(sensor, queue, x[0], x[1], x[2], x[3], noise[k, 0],

@@ -2,8 +2,9 @@
 Compiled inner loop of the adaptive neural law (eq. 31 with update laws 41, 42).
 
 Written as plain numeric Python over arrays and compiled with numba when it is installed
-(rip_sim.jit); without numba the very same function runs interpreted, only slower. `laws.AdaptiveNeuralLaw` is the documented interface; this module is its hot path:
-one call per control step does the features, the law, the Euler update of the weights,
+(rip_sim.jit); without numba the very same function runs interpreted, only slower.
+`laws.AdaptiveNeuralLaw` is the documented interface; this module is its hot path: one call
+per control step does the features, the law, the Euler update of the weights,
 the e-modification and the projection of Remark 2.
 
 Saturation-aware adaptation (no windup): the update laws assume that the torque the law

@@ -149,9 +149,7 @@ def lqr_law(gain, arm_feedforward, k1, k2, u_max, arm_error_max, q1, q2, dq1, dq
 
 class AdaptiveNeuralLaw:
     """
-    Eq.
-
-    (31) with the two adaptive networks; `reset` re-initialises the weights to W0.
+    Eq. (31) with the two adaptive networks; `reset` re-initialises the weights to W0.
 
     The per-step arithmetic is `kernels.adaptive_step` (compiled when numba is present).
     """
@@ -212,8 +210,12 @@ class AdaptiveNeuralLaw:
 
     def step(self, params: ControllerParams, state, reference, dt: float,
              adapt: bool = True) -> LawOutput:
-        """`adapt` false holds the weights this period (the caller knows the torque will
-        not be applied as computed)."""
+        """
+        Compute one step of the law.
+
+        `adapt` false holds the weights this period (the caller knows the torque will not be
+        applied as computed).
+        """
         p = params
         out = adaptive_law(*self.arrays, self._m, p.k1, p.k2, p.k3, p.K_f, p.K_g, p.k_wf,
                            p.k_wg, p.G_min, p.eta, p.robust_width, p.u_max,
@@ -225,9 +227,9 @@ class AdaptiveNeuralLaw:
 def nominal_weights(model: PlantParams, hidden: int, seed: int, fall_angle: float,
                     catch_velocity: float) -> tuple[np.ndarray, np.ndarray]:
     """
-    W0 fitted to `model` (cached: every controller of a sweep shares its nominal model).
+    Return W0 fitted to `model`, as read-only arrays.
 
-    read-only arrays.
+    Cached: every controller of a sweep shares its nominal model.
     """
     v_f, v_g = input_weights(hidden, seed)
     fitted = fit_nominal_weights(model, v_f, v_g, fit_region(fall_angle, catch_velocity))
@@ -269,4 +271,3 @@ def make_law(params: ControllerParams):
     if params.law == 'adaptive':
         return AdaptiveNeuralLaw(params)
     return LqrLaw(params) if params.law == 'lqr' else ExactModelLaw()
-

@@ -74,12 +74,12 @@ def discretize(a: np.ndarray, b: np.ndarray, period: float) -> tuple[np.ndarray,
 
 def solve_dare(a: np.ndarray, b: np.ndarray, q: np.ndarray, r: np.ndarray) -> np.ndarray:
     """
-    P of the discrete algebraic Riccati equation P = Q + A' P A.
+    Return P of the discrete algebraic Riccati equation.
 
-    A' P B (R + B' P B)^-1 B' P A, by the structure-preserving doubling algorithm (quadratic
-    convergence: a few dozen iterations even for poles near 1): W = I + G_k H_k,  A_k+1 = A_k
-    W^-1 A_k,  G_k+1 = G_k + A_k W^-1 G_k A_k', H_k+1 = H_k + A_k' H_k W^-1 A_k,   from A_0 =
-    A, G_0 = B R^-1 B', H_0 = Q;  H_k -> P.
+    P = Q + A' P A - A' P B (R + B' P B)^-1 B' P A, by the structure-preserving doubling
+    algorithm (quadratic convergence: a few dozen iterations even for poles near 1):
+        W = I + G_k H_k,  A_k+1 = A_k W^-1 A_k,  G_k+1 = G_k + A_k W^-1 G_k A_k',
+        H_k+1 = H_k + A_k' H_k W^-1 A_k,   from A_0 = A, G_0 = B R^-1 B', H_0 = Q;  H_k -> P.
     """
     n = len(a)
     a_k, g_k, h_k = a.copy(), b @ np.linalg.solve(r, b.T), q.copy()
@@ -106,8 +106,11 @@ class LqrDesign:
     period: float             # s
 
     def value(self, error, arm_position: bool = False) -> float:
-        """T x' P x [s] of a state error (q1 - q_d, q2, q1' - q_d', q2'), by default with the
-        arm position error left out."""
+        """
+        Return T x' P x [s] of a state error (q1 - q_d, q2, q1' - q_d', q2').
+
+        By default the arm position error is left out.
+        """
         arm = float(error[0]) if arm_position else 0.0
         return float(cost_to_go(self.cost, self.period, arm, float(error[1]), float(error[2]),
                                 float(error[3])))
@@ -115,9 +118,9 @@ class LqrDesign:
     def rollout(self, model: PlantParams, error, *, arm_error_max: float, u_max: float,
                 horizon: float, fall_angle: float) -> float:
         """
-        `value` after `horizon` [s] of the saturated LQR from `error` (see `rollout_cost`).
+        Return `value` after `horizon` [s] of the saturated LQR from `error`.
 
-        Inf when the pendulum falls on the way.
+        See `rollout_cost`; inf when the pendulum falls on the way.
         """
         return float(rollout_cost(model.P1, model.P2, model.P3, model.P4, model.P5, model.P6,
                                   model.P7, self.gain, self.cost, arm_error_max, u_max,
@@ -129,8 +132,11 @@ class LqrDesign:
 @lru_cache(maxsize=64)
 def design(model: PlantParams, period: float, weights: tuple[float, float, float, float],
            r: float) -> LqrDesign:
-    """The discrete LQR of this module for `model` at sample period `period` [s] (cached:
-    the controllers of a sweep share it; its arrays are read-only)."""
+    """
+    Return the discrete LQR of this module for `model` at sample period `period` [s].
+
+    Cached: the controllers of a sweep share it; its arrays are read-only.
+    """
     a, b = linearize(model, UPRIGHT)
     a_d, b_d = discretize(a, b, period)
     q = np.diag(weights)
@@ -147,9 +153,12 @@ def design(model: PlantParams, period: float, weights: tuple[float, float, float
 @njit
 def rollout_cost(P1, P2, P3, P4, P5, P6, P7, gain, cost, q1_error_max, u_max, period,
                  steps, fall_angle, q1, q2, w1, w2):
-    """T x' P x after `steps` periods of the saturated LQR on the nominal model, from
-    (q1 - q_d, q2, q1' - q_d', q2') with a still reference, the arm position left out; inf
-    when |q2| passed fall_angle on the way."""
+    """
+    Return T x' P x after `steps` periods of the saturated LQR on the nominal model.
+
+    The rollout starts from (q1 - q_d, q2, q1' - q_d', q2') with a still reference; the arm
+    position is left out of the cost. Inf when |q2| passed fall_angle on the way.
+    """
     substeps = max(1, int(math.ceil(period / MAX_ROLLOUT_STEP - 1e-9)))
     h = period / substeps
     for _ in range(steps):

@@ -1,6 +1,8 @@
-"""Online estimate of the plant's P1..P7 from the angles the controller receives and the
-torques it sends: the swing-up and the catch test work with the plant as it is, not as the
-nominal model says.
+"""
+Online estimate of the plant's P1..P7 from the angles received and the torques sent.
+
+The estimate uses the angles the controller receives and the torques it sends: the swing-up
+and the catch test work with the plant as it is, not as the nominal model says.
 
 Why: a Furuta pendulum's swing-up and catch depend on its model far more than the balance
 law does. With the arm-pendulum coupling strong (P3^2 close to P1 P4, so M is nearly
@@ -81,11 +83,15 @@ APPLIED_RUN, STEPS, ANGLES, SENT, PENDING, ROWS = range(6)
 
 
 class OnlineModel:
-    """Call `observe` with each step's received angles, then `record` with the torque sent
-    (and whether it is the torque applied); `estimate` is the current P_hat.
+    """
+    Online estimate of P1..P7; `estimate` is the current P_hat.
+
+    Call `observe` with each step's received angles, then `record` with the torque sent (and
+    whether it is the torque applied).
 
     The state is a handful of arrays (`arrays`, in the order the kernels take them) so
-    that the compiled controller step works on the very same numbers."""
+    that the compiled controller step works on the very same numbers.
+    """
 
     def __init__(self, nominal: PlantParams, period: float, delay_samples: int,
                  prior: float) -> None:
@@ -120,7 +126,7 @@ class OnlineModel:
         self.counters[:] = 0.0
 
     def gap(self) -> None:
-        """Return the sample stream was interrupted: start the stencil afresh."""
+        """Note that the sample stream was interrupted: start the stencil afresh."""
         model_gap(self.counters)
 
     @property
@@ -137,12 +143,12 @@ class OnlineModel:
         return self._estimate[1]
 
     def observe(self, arm_angle: float, pendulum_angle: float) -> None:
-        """Return the angles [rad] received this step (a non-finite one is a gap)."""
+        """Take the angles [rad] received this step (a non-finite one is a gap)."""
         model_observe(self.counters, self.angles, float(arm_angle), float(pendulum_angle))
 
     def record(self, torque: float, applied: bool = True) -> None:
         """
-        Return the torque [N m] sent this step.
+        Record the torque [N m] sent this step.
 
         `applied` False when the plant is known not to apply what was sent.
         """
@@ -247,7 +253,7 @@ def _update(counters, pending, normal, rhs, p_hat, p0, prior):
 
 @njit
 def _plausible(p):
-    """Return what PlantParams accepts: finite, P1..P5 > 0, P6, P7 >= 0, P1 P4 > P3^2."""
+    """Return whether PlantParams accepts p: finite, P1..P5 > 0, P6, P7 >= 0, P1 P4 > P3^2."""
     for i in range(7):
         if not math.isfinite(p[i]) or p[i] < 0.0 or (i < 5 and p[i] == 0.0):
             return False
@@ -256,7 +262,7 @@ def _plausible(p):
 
 @njit
 def _solve_spd(a, b):
-    """x of a x = b for a symmetric positive definite a (Cholesky); NaN when it is not."""
+    """Solve a x = b for a symmetric positive definite a (Cholesky); NaN when it is not."""
     n = b.shape[0]
     low = np.zeros((n, n))
     for j in range(n):

@@ -28,7 +28,9 @@ MAX_PREDICTION_STEP = 0.002   # s, RK4 step of the prediction
 
 class StatePredictor:
     """
-    Keeps the last `delay_samples` commands (`commands`, oldest first) and predicts over them.
+    Delay compensation over the last `delay_samples` commands.
+
+    Keeps those commands (`commands`, oldest first) and predicts over them.
     """
 
     def __init__(self, delay_samples: int) -> None:
@@ -41,7 +43,7 @@ class StatePredictor:
         self.commands[:] = 0.0
 
     def record(self, torque: float) -> None:
-        """Return the command sent this period [N m] (0 when none was)."""
+        """Record the command sent this period [N m] (0 when none was)."""
         record_command(self.commands, torque)
 
     def predict(self, model: PlantParams, measured, period: float):
@@ -67,7 +69,8 @@ def predict_state(model, commands, period, q1, q2, w1, w2):
         return q1, q2, w1, w2
     substeps = max(1, math.ceil(period / MAX_PREDICTION_STEP - 1e-9))
     h = period / substeps
-    P1, P2, P3, P4, P5, P6, P7 = model[0], model[1], model[2], model[3], model[4], model[5], model[6]
+    P1, P2, P3, P4, P5, P6, P7 = (model[0], model[1], model[2], model[3], model[4], model[5],
+                                  model[6])
     for u in commands:
         for _ in range(substeps):
             q1, q2, w1, w2 = rk4_kernel(P1, P2, P3, P4, P5, P6, P7, q1, q2, w1, w2, u, 0.0, h)

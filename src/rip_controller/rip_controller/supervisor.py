@@ -23,12 +23,11 @@ adaptive law is the paper's answer to its error).
 
 Catch test on the whole state: |q2| < catch_angle, |q2'| < catch_velocity, and a rollout
 of the saturated, sampled LQR (designed on the nominal model, rip_controller.lqr) on the
-plant model over catch_horizon
-from the predicted state ends below catch_level without falling on the way (LQR costs
-are rip_controller.lqr's `value`, the arm position left out). With
-lqr_catch the LQR
-designed for the sampled loop holds the pendulum first; once the LQR cost is below handover_level the torque blends linearly into the balance
-law over handover_time. The adaptive law adapts only once the blend is complete and only
+plant model over catch_horizon from the predicted state ends below catch_level without
+falling on the way (LQR costs are rip_controller.lqr's `value`, the arm position left out).
+With lqr_catch the LQR designed for the sampled loop holds the pendulum first; once the LQR
+cost is below handover_level the torque blends linearly into the balance law over
+handover_time. The adaptive law adapts only once the blend is complete and only
 in periods where its torque is the torque applied: not saturated, and not clipped or
 replaced downstream (the applied torque the plant or driver reports for the last period,
 `applied_torque`, matches none of the last delay_samples + 1 commands to within
@@ -88,6 +87,7 @@ UNIFORM_TOLERANCE = 0.25      # of a period: a dt further off breaks the estimat
 
 class Mode(str, Enum):
     """The modes of rip_msgs.names.MODES, in that order."""
+
     IDLE = 'IDLE'
     SWING_UP = 'SWING_UP'
     BALANCE = 'BALANCE'
@@ -214,7 +214,7 @@ class Controller:
 
     @property
     def plant_model(self):
-        """The model of the swing-up and the catch test (see the module docstring)."""
+        """Return the model of the swing-up and the catch test (see the module docstring)."""
         return self.online_model.estimate if self.params.online_model else self.params.model
 
     def _rebuilt(self) -> None:
@@ -227,8 +227,11 @@ class Controller:
         self.state[NORM_F], self.state[NORM_G] = self.law.weight_norms
 
     def arrays(self, events: np.ndarray | None = None) -> tuple:
-        """Everything `controller_step` works on, in its order (`events`: another event
-        array than the step's own)."""
+        """
+        Return everything `controller_step` works on, in its order.
+
+        `events`: another event array than the step's own.
+        """
         return (self.gains, self.state, self.events if events is None else events,
                 self.sent, self.predictor.commands,
                 self.swing_up.state, self.online_model.arrays, self.weights,
@@ -236,7 +239,7 @@ class Controller:
 
     def set_params(self, params: ControllerParams) -> None:
         """
-        New parameters take effect at the next step.
+        Set new parameters; they take effect at the next step.
 
         A new network structure or law re-initialises the weights.
         """
@@ -293,9 +296,13 @@ class Controller:
 
     def step(self, t: float, measured, reference, dt: float,
              applied_torque: float | None = None) -> ControlOutput:
-        """Torque [N m] for the measured state (q1, q2, dq1, dq2) and the reference
-        (q_d, q_d', q_d''); `applied_torque` is the torque the plant or driver reports as
-        applied over the last period (None when unknown)."""
+        """
+        Compute the torque [N m] for the measured state and the reference.
+
+        The measured state is (q1, q2, dq1, dq2), the reference (q_d, q_d', q_d'');
+        `applied_torque` is the torque the plant or driver reports as applied over the last
+        period (None when unknown).
+        """
         self.state[EVENTS] = 0.0
         out = controller_step(*self.arrays(), float(t), float(measured[0]),
                               float(measured[1]), float(measured[2]), float(measured[3]),
@@ -308,8 +315,12 @@ class Controller:
         return ControlOutput(torque, mode, law, (out[9], out[10]), transitions)
 
     def drain_events(self, events: np.ndarray | None = None) -> list[Transition]:
-        """The Transitions of the events a step (or the headless loop) left in `events`
-        (default: this controller's own), appended to `transitions`; empties the array."""
+        """
+        Return the Transitions of the events a step (or the headless loop) left in `events`.
+
+        `events` defaults to this controller's own array. The Transitions are appended to
+        `transitions`; the array is emptied.
+        """
         events = self.events if events is None else events
         count = int(self.state[EVENTS])
         out = [Transition(float(row[0]), MODE_LIST[int(row[1])], MODE_LIST[int(row[2])],
@@ -344,8 +355,12 @@ class Controller:
 
 
 def warm_up(params: ControllerParams) -> None:
-    """One throwaway step, so that the compiled step is loaded (or compiled, on a fresh
-    install) before the first real sample instead of stalling it by seconds."""
+    """
+    Run one throwaway step.
+
+    So the compiled step is loaded (or compiled, on a fresh install) before the first real
+    sample instead of stalling it by seconds.
+    """
     Controller(params).step(0.0, (0.0, 0.1, 0.0, 0.0), (0.0, 0.0, 0.0), params.period)
 
 
@@ -355,7 +370,7 @@ def _event(state, events, t, target, code, v0=0.0, v1=0.0, v2=0.0, v3=0.0):
     """
     Record a transition to `target` (even to the same mode: the hand-back).
 
-    Returns the row for further numbers.
+    Return the row for further numbers.
     """
     row = events[int(state[EVENTS])]
     row[0], row[1], row[2], row[3] = t, state[MODE], target, code
@@ -404,7 +419,7 @@ def _lqr_value(g, cost, q1, q2, dq1, dq2, q_d, dq_d):
 @njit(inline=True)
 def _balance(g, state, events, weights, gain, cost, model, t, q1, q2, dq1, dq2, q_d, dq_d,
              ddq_d, dt):
-    """Return the balance stage: the LQR catch, the blend, the law, the hand-back."""
+    """Run the balance stage: the LQR catch, the blend, the law, the hand-back."""
     if state[STAGE] == math.inf:     # handed back: the LQR until the next catch
         return _lqr(g, gain, q1, q2, dq1, dq2, q_d, dq_d, ddq_d)
     if math.isnan(state[STAGE]):
@@ -433,7 +448,7 @@ def _balance(g, state, events, weights, gain, cost, model, t, q1, q2, dq1, dq2, 
 @njit(inline=True)
 def _supervise(g, state, events, swing, online, weights, gain, cost, model, t, q1, q2, dq1,
                dq2, q_d, dq_d):
-    """Return the catch test in SWING_UP, the fall test in BALANCE."""
+    """Run the catch test in SWING_UP, the fall test in BALANCE."""
     wrapped = wrap_angle(q2)
     mode = state[MODE]
     p_hat = online[6]

@@ -88,7 +88,7 @@ class SwingUp:
 
     @property
     def target_offset(self) -> float:
-        """The learnt correction of the energy target [1]."""
+        """Return the learnt correction of the energy target [1]."""
         return float(self.state[TARGET_OFFSET])
 
     def omega_sq(self, model: PlantParams) -> float:
@@ -101,8 +101,11 @@ class SwingUp:
         return _energy(self.state, model.P4, model.P5, pendulum_angle, pendulum_velocity)
 
     def torque(self, params: ControllerParams, state, model: PlantParams | None = None) -> float:
-        """Arm torque [N m] of the energy swing-up for the state (q1, q2, dq1, dq2), with
-        `model` (default params.model) for the plant."""
+        """
+        Return the arm torque [N m] of the energy swing-up for the state (q1, q2, dq1, dq2).
+
+        `model` (default params.model) is used for the plant.
+        """
         model = params.model if model is None else model
         p = params
         return swing_up_torque(self.state, np.array(model.as_tuple()), p.swing_apex_gain,
@@ -126,7 +129,7 @@ def _energy(swing, P4, P5, q2, dq2):
 
 @njit
 def _observe(swing, P4, P5, gain, q2, dq2):
-    """Return the apex and over-the-top corrections of the module docstring."""
+    """Apply the apex and over-the-top corrections of the module docstring."""
     speed = abs(dq2)
     wrapped = wrap_angle(q2)
     last_angle = swing[LAST_ANGLE]
@@ -155,7 +158,8 @@ def _observe(swing, P4, P5, gain, q2, dq2):
 def swing_up_torque(swing, model, apex_gain, energy_margin, swing_gain, arm_kp, arm_kd,
                     u_max, q1, q2, dq1, dq2):
     """SwingUp.torque on its state array `swing` with `model` = (P1, ..., P7)."""
-    P1, P2, P3, P4, P5, P6, P7 = model[0], model[1], model[2], model[3], model[4], model[5], model[6]
+    P1, P2, P3, P4, P5, P6, P7 = (model[0], model[1], model[2], model[3], model[4], model[5],
+                                  model[6])
     _observe(swing, P4, P5, apex_gain, q2, dq2)
     energy = _energy(swing, P4, P5, q2, dq2)
     if abs(dq2) < RESTING_SPEED and abs(dq1) < RESTING_SPEED and energy < RESTING_ENERGY:
