@@ -99,7 +99,7 @@ def rk4_kernel(P1, P2, P3, P4, P5, P6, P7, q1, q2, w1, w2, u, d, dt):
 def accelerations(p: PlantParams, state: State, torque: float,
                   disturbance: float = 0.0) -> tuple[float, float]:
     """
-    Joint accelerations (q1'', q2'') [rad/s^2] for arm torque u and pendulum torque d.
+    Return the joint accelerations q1'', q2'' [rad/s^2] for arm torque u, pendulum torque d.
 
     Scalar closed form of M^-1 ([u, d] - C q' - g - f_v), compiled (rip_sim.jit) because it
     is the hot path of every simulation. Tests tie it to the matrix functions above.
@@ -154,7 +154,7 @@ def pendulum_energy(p: PlantParams, pendulum_angle: float, pendulum_velocity: fl
 
 def linearize(p: PlantParams, state: State, torque: float = 0.0,
               step: float = 1e-6) -> tuple[np.ndarray, np.ndarray]:
-    """(A, B) of x' = A x + B u around (state, torque), by central differences."""
+    """Return (A, B) of x' = A x + B u around (state, torque), by central differences."""
     def rhs(x: np.ndarray, u: float) -> np.ndarray:
         a1, a2 = accelerations(p, tuple(x), u)
         return np.array([x[2], x[3], a1, a2])

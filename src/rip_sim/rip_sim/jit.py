@@ -43,6 +43,7 @@ def cache_dir() -> str:
     """Where the compiled kernels are cached."""
     return os.environ['NUMBA_CACHE_DIR']
 
+
 try:
     from numba import config as _numba_config, njit as _numba_njit
 except ImportError:  # pragma: no cover - exercised only where numba is missing

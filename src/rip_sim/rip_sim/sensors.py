@@ -21,12 +21,16 @@ TWO_PI = 2.0 * math.pi
 
 
 def counts_to_angle(counts: int, counts_per_rev: int, offset: float = 0.0) -> float:
-    """Encoder counts to angle [rad]: offset + 2 pi counts / counts_per_rev."""
+    """Convert encoder counts to angle [rad]: offset + 2 pi counts / counts_per_rev."""
     return offset + TWO_PI * counts / counts_per_rev
 
 
 def angle_to_counts(angle: float, counts_per_rev: int, offset: float = 0.0) -> int:
-    """The count an ideal incremental encoder shows at `angle` [rad] (floor: the last edge passed)."""
+    """
+    Return the count an ideal incremental encoder shows at `angle` [rad].
+
+    Floor: the last edge passed.
+    """
     return math.floor((angle - offset) * counts_per_rev / TWO_PI + 1e-9)
 
 
@@ -72,8 +76,9 @@ class VelocityEstimator:
 
 
 def velocity_filter_alpha(sample_period: float, cutoff_hz: float) -> float:
-    """alpha of VelocityEstimator [1]: 1 without a filter (cutoff_hz = 0)."""
-    return 1.0 if cutoff_hz == 0.0 else sample_period / (sample_period + 1.0 / (TWO_PI * cutoff_hz))
+    """Return alpha of VelocityEstimator [1]: 1 without a filter (cutoff_hz = 0)."""
+    return 1.0 if cutoff_hz == 0.0 else sample_period / (sample_period
+                                                         + 1.0 / (TWO_PI * cutoff_hz))
 
 
 @njit
@@ -86,8 +91,11 @@ def estimate_velocity(last, velocity, joint, angle, alpha, inverse_period):
 
 @njit
 def quantized(angle, counts_per_rev):
-    """The angle an ideal incremental encoder with `counts_per_rev` counts reports [rad]
-    (counts_to_angle of angle_to_counts, zero offset)."""
+    """
+    Return the angle an ideal incremental encoder with `counts_per_rev` counts reports [rad].
+
+    That is counts_to_angle of angle_to_counts, zero offset.
+    """
     return TWO_PI * math.floor(angle * counts_per_rev / TWO_PI + 1e-9) / counts_per_rev
 
 
@@ -122,7 +130,8 @@ class SensorParams:
         if not (math.isfinite(self.sample_rate) and self.sample_rate > 0.0):
             raise ParameterError(f'sample_rate must be > 0 Hz, got {self.sample_rate!r}')
         if not (math.isfinite(self.velocity_cutoff_hz) and self.velocity_cutoff_hz >= 0.0):
-            raise ParameterError(f'velocity_cutoff_hz must be >= 0 Hz, got {self.velocity_cutoff_hz!r}')
+            raise ParameterError(
+                f'velocity_cutoff_hz must be >= 0 Hz, got {self.velocity_cutoff_hz!r}')
         if self.delay_samples < 0:
             raise ParameterError(f'delay_samples must be >= 0, got {self.delay_samples}')
 
@@ -160,7 +169,7 @@ class SensorModel:
         return np.zeros((samples, 2))
 
     def measure_angles(self, state) -> list[float]:
-        """Sampled angles [rad] of (arm, pendulum): noise, then encoder quantization."""
+        """Sample the angles [rad] of (arm, pendulum): noise, then encoder quantization."""
         noise = self.noise(1)[0]
         return list(sampled_angles(float(state[0]), float(state[1]), noise[0], noise[1],
                                    self.params.counts_per_rev))
@@ -178,7 +187,9 @@ class SensorModel:
 @njit
 def sampled_angles(q1, q2, noise1, noise2, counts_per_rev):
     """
-    (arm, pendulum) angles as sampled [rad]: noise added, then quantized (0 counts: continuous).
+    Return the (arm, pendulum) angles as sampled [rad].
+
+    Noise added, then quantized (0 counts: continuous).
     """
     arm, pendulum = q1 + noise1, q2 + noise2
     if counts_per_rev:
@@ -189,9 +200,13 @@ def sampled_angles(q1, q2, noise1, noise2, counts_per_rev):
 @njit
 def sample_kernel(sensor, queue, q1, q2, dq1, dq2, noise1, noise2, counts_per_rev,
                   velocity_from_angles, alpha, inverse_period):
-    """SensorModel.sample on its state arrays (`sensor`, see the indices above; `queue`, the
-    delay line, delay_samples + 1 rows): noise, then encoder quantization, then velocities
-    from the angles (or the true ones), then the delay."""
+    """
+    SensorModel.sample on its state arrays.
+
+    `sensor`: see the indices above; `queue`: the delay line, delay_samples + 1 rows. Noise,
+    then encoder quantization, then velocities from the angles (or the true ones), then the
+    delay.
+    """
     arm, pendulum = sampled_angles(q1, q2, noise1, noise2, counts_per_rev)
     if not velocity_from_angles:
         v1, v2 = dq1, dq2
