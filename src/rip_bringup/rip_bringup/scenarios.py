@@ -23,7 +23,7 @@ from rip_analysis.sweep import uncertain_plants
 from rip_bringup.inputs import scenario_run_inputs
 from rip_bringup.errors import UsageError
 from rip_controller.closed_loop import (ClosedLoopSetup, PendulumPush, run_closed_loop,
-                                       synchronized)
+                                        synchronized)
 from rip_controller.errors import RipControllerError
 from rip_controller.gains import ControllerParams
 from rip_controller.reference import ReferenceParams
@@ -46,6 +46,7 @@ UNCERTAINTY_RANGE = (0.7, 1.3)
 @dataclass(frozen=True)
 class Floor:
     """A requirement on a metric: `metric op value` (op is '<=' or '==')."""
+
     metric: str
     op: str
     value: object
@@ -142,7 +143,8 @@ def evaluate(scenario: Scenario, setup: ClosedLoopSetup, plot_dir: str | None = 
         result.update(run_metrics(run.series, scenario.score_from, u_max))
         result['wall_time_s'] = run.wall_time_s
         result['transitions'] = [
-            {'time_s': tr.time, 'from': tr.source.value, 'to': tr.target.value, 'reason': tr.reason}
+            {'time_s': tr.time, 'from': tr.source.value, 'to': tr.target.value,
+             'reason': tr.reason}
             for tr in run.transitions]
         if plot_dir:
             from rip_analysis.plots import write_figures
@@ -191,7 +193,8 @@ def add_parser(subparsers) -> None:
                               formatter_class=argparse.RawDescriptionHelpFormatter)
     sub = p.add_subparsers(dest='action', metavar='ACTION')
     sub.required = True
-    lst = sub.add_parser('list', help='list the scenarios, their set-up, scoring window and floors')
+    lst = sub.add_parser('list',
+                         help='list the scenarios, their set-up, scoring window and floors')
     lst.set_defaults(run=run_list)
     r = sub.add_parser('run', help='run one scenario and print its metrics')
     r.add_argument('name', help='scenario name (see `rip scenario list`)')
@@ -210,7 +213,8 @@ def run_list(args) -> int:
     for s in SCENARIOS.values():
         floors = ', '.join(str(f) for f in s.floors)
         print(f'{s.name:12s} {s.description}')
-        print(f'{"":12s} {s.setup.duration:g} s, scored for t >= {s.score_from:g} s; floors: {floors}')
+        print(f'{"":12s} {s.setup.duration:g} s, scored for t >= {s.score_from:g} s; '
+              f'floors: {floors}')
     return 0
 
 

@@ -35,7 +35,7 @@ HANGING_AT_REST = (0.0, math.pi, 0.0, 0.0)
 
 
 def read_torque_csv(path: str) -> tuple[list[float], list[float]]:
-    """(times, torques) from a `time,torque` CSV; InputFileError names the first bad cell."""
+    """Read (times, torques) from a `time,torque` CSV; InputFileError names the first bad cell."""
     try:
         with open(path, newline='', encoding='utf-8') as handle:
             rows = list(csv.reader(handle))
@@ -138,7 +138,8 @@ def add_parser(subparsers) -> None:
                    help='initial state in rad and rad/s (default: hanging at rest, 0,pi,0,0)')
     p.add_argument('--dt', type=number(0.0, 1.0, low_open=True, what='a time step in s'),
                    default=0.001,
-                   help='RK4 step in s; the CSV time step must be a multiple of it (default 0.001)')
+                   help='RK4 step in s; the CSV time step must be a multiple of it '
+                        '(default 0.001)')
     p.add_argument('--set', action='append', metavar='NAME=VALUE',
                    help='plant parameter override, e.g. --set P6=0.01 (P1..P7)')
     p.add_argument('--out', default='-', help='output CSV (default: standard output)')

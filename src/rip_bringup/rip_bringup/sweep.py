@@ -144,10 +144,9 @@ def run_chunk(tasks: list[SweepTask]) -> list[dict]:
 
 def _quiet_interrupt() -> None:
     """
-    Pool worker start.
+    Start a pool worker that ends at once and silently on Ctrl-C.
 
-    On Ctrl-C (SIGINT to the whole process group) end at once and silently; the parent reports
-    the interruption.
+    Ctrl-C is SIGINT to the whole process group; the parent reports the interruption.
     """
     signal.signal(signal.SIGINT, lambda *_: os._exit(130))
 
@@ -182,7 +181,8 @@ def _scalar(text: str | None, flag: str, kind=float, minimum=None):
     try:
         value = kind(text)
     except ValueError:
-        raise UsageError(f'{flag}: {text!r} is not a {"whole " if kind is int else ""}number') from None
+        raise UsageError(
+            f'{flag}: {text!r} is not a {"whole " if kind is int else ""}number') from None
     if not math.isfinite(value) or (minimum is None and value <= 0) or (
             minimum is not None and value < minimum):
         bound = '> 0' if minimum is None else f'>= {minimum}'
@@ -190,7 +190,8 @@ def _scalar(text: str | None, flag: str, kind=float, minimum=None):
     return value
 
 
-def condition_setup(base: ClosedLoopSetup, cond: Condition, user_keys: set[str]) -> ClosedLoopSetup:
+def condition_setup(base: ClosedLoopSetup, cond: Condition,
+                    user_keys: set[str]) -> ClosedLoopSetup:
     """Return the set-up of `cond` (nominal plant; the draws replace it)."""
     sensors = replace(base.sensors, sample_rate=cond.rate_hz, delay_samples=cond.delay_samples,
                       angle_noise_std=cond.noise_std_rad, counts_per_rev=cond.counts_per_rev)
@@ -323,7 +324,8 @@ def run_dask(tasks, address: str, progress) -> list[dict]:
         from distributed import Client
         from distributed import as_completed as dask_completed
     except ImportError:
-        raise UsageError('--cluster needs the dask distributed package (requirements.txt)') from None
+        raise UsageError(
+            '--cluster needs the dask distributed package (requirements.txt)') from None
     try:
         client = Client(address, timeout=CONNECT_TIMEOUT_S)
     except (OSError, TimeoutError, ValueError) as exc:
@@ -436,15 +438,16 @@ def print_table(result: dict) -> None:
              'delay_samples': 'delay'}
     print(f'sweep {result["scenario"]}: {result["draws_per_condition"]} draws per condition, '
           f'seed {result["seed"]}, {result["duration_s"]:g} s per run, scored for '
-          f't >= {result["score_from_s"]:g} s; ' + ', '.join(f'{heads[a]} {conds[0][a]}'
-                                                              for a in fixed))
+          f't >= {result["score_from_s"]:g} s; '
+          + ', '.join(f'{heads[a]} {conds[0][a]}' for a in fixed))
     cols = [heads[a] for a in varying] + ['draws', 'balanced', 'swing-up p50/p95 s',
                                           'rms e1 p50/p95 rad', 'sat % p50', 'max|q1|',
                                           'rejected']
     rows = []
     for c in conds:
         never = 'never' if c['never_caught_draws'] else '-'
-        rows.append([str(c[a]) if not isinstance(c[a], float) else f'{c[a]:g}' for a in varying] + [
+        rows.append([str(c[a]) if not isinstance(c[a], float) else f'{c[a]:g}'
+                     for a in varying] + [
             str(c['draws']),
             f'{100 * c["balanced_fraction"]:.0f}%',
             f'{_fmt(c["swing_up_time_p50_s"], none=never)}/'
@@ -458,14 +461,15 @@ def print_table(result: dict) -> None:
     for r in rows:
         print('  '.join(v.rjust(w) for v, w in zip(r, widths)))
     print(f'{result["runs"]} runs, {result["sim_time_s"]:.0f} simulated s in '
-          f'{result["wall_time_s"]:.1f} s wall ({result["sim_s_per_wall_s"]:.0f} sim s per wall s, '
-          f'{result["engine"]})')
+          f'{result["wall_time_s"]:.1f} s wall ({result["sim_s_per_wall_s"]:.0f} sim s per '
+          f'wall s, {result["engine"]})')
 
 
 def add_parser(subparsers) -> None:
     """Register `sweep` under the `rip scenario` actions."""
     p = subparsers.add_parser('sweep', help='robustness sweep: seeded plant draws x rates, '
-                                            'delays, noise, counts, torque limits, references, laws',
+                                            'delays, noise, counts, torque limits, references, '
+                                            'laws',
                               description=__doc__,
                               formatter_class=argparse.RawDescriptionHelpFormatter)
     # A malformed option value: one line on stderr and exit code 2, not the usage dump.
