@@ -9,6 +9,7 @@
 
   <exec_depend>rip_msgs</exec_depend>
   <exec_depend>rip_sim</exec_depend>
+  <exec_depend>rip_controller</exec_depend>
   <exec_depend>rip_bag</exec_depend>
   <exec_depend>rip_driver</exec_depend>
   <exec_depend>rclpy</exec_depend>

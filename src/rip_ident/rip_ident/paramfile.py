@@ -5,17 +5,28 @@ model model.P1..model.P7, and, for a fit from the driver's volts (rip_ident.moto
 driver's motor parameters and motor_polarity the P are consistent with, optionally on top of
 a base params file (e.g. rig.yaml), with the date, the bags and the intervals in a comment. Written to a temporary file and renamed, so
 a failure leaves nothing behind.
+
+The controller refuses a model whose region G < 0 (|q2| < arccos(P4/P3), eq. 19a) ends
+before its fall_angle. A rig whose pendulum inertia P4 is closer to the coupling P3 than the
+paper's has such a narrower region; the file then also sets the catch and fall angles inside
+it, in the paper's proportions (fall_angle 0.9 of the region, catch_angle half of that: 0.7
+and 0.35 of the paper's 0.78 rad), and says so in its comment. A model the controller still
+refuses (no region at all, or condition (18) failing with the gains of the base) is an
+error: no file is written.
 """
 
 from __future__ import annotations
 
 import datetime
+import math
 import os
 import tempfile
 from pathlib import Path
 
 import yaml
 
+from rip_controller.errors import RipControllerError
+from rip_controller.gains import ControllerParams
 from rip_ident.errors import IdentError
 from rip_ident.motor import MOTOR_NAMES
 from rip_sim.regressor import NAMES
@@ -24,10 +35,42 @@ from rip_msgs import names
 PLANT_KEY = f'{names.NAMESPACE}/{names.PLANT_NODE}'
 CONTROLLER_KEY = f'{names.NAMESPACE}/{names.CONTROLLER_NODE}'
 DRIVER_KEY = f'{names.NAMESPACE}/{names.DRIVER_NODE}'
+FALL_SHARE = 0.9     # fall_angle as a share of the region G < 0, when it must shrink [1]
+CATCH_SHARE = 0.5    # catch_angle as a share of that fall_angle [1]
 
 
-def params_document(result, base: dict | None = None) -> dict:
-    """The YAML document: base (deep-copied through YAML) plus the identified values."""
+def region_angles(model: dict[str, float], catch_angle: float, fall_angle: float
+                  ) -> dict[str, float] | None:
+    """catch_angle and fall_angle inside the model's region G < 0, or None when the given
+    ones already fit (fall_angle <= arccos(P4/P3)) or when there is no region (P3 <= P4)."""
+    if not model['P3'] > model['P4']:
+        return None
+    edge = math.acos(model['P4'] / model['P3'])
+    if fall_angle <= edge:
+        return None
+    fall = FALL_SHARE * edge
+    return {'catch_angle': min(catch_angle, CATCH_SHARE * fall), 'fall_angle': fall}
+
+
+def controller_values(section: dict) -> dict[str, object]:
+    """The controller parameters of a ros__parameters section, model.P* flattened."""
+    flat = {k: v for k, v in section.items() if k != 'model'}
+    flat.update({f'model.{k}': v for k, v in (section.get('model') or {}).items()})
+    known = set(ControllerParams().flat())
+    return {k: v for k, v in flat.items() if k in known}
+
+
+def checked_controller(section: dict) -> ControllerParams:
+    """The controller the section configures, as the controller node would build it."""
+    try:
+        return ControllerParams().with_values(**controller_values(section))
+    except (RipControllerError, TypeError, ValueError) as exc:
+        raise IdentError(f'the controller would refuse the identified model: {exc}') from None
+
+
+def params_document(result, base: dict | None = None) -> tuple[dict, dict[str, float] | None]:
+    """The YAML document: base (deep-copied through YAML) plus the identified values; and the
+    catch and fall angles it had to set inside the model's region G < 0 (None: kept)."""
     doc = yaml.safe_load(yaml.safe_dump(base)) if base else {}
     values = {n: float(result.P[n]) for n in NAMES}
     for key in (PLANT_KEY, CONTROLLER_KEY):
@@ -41,10 +84,17 @@ def params_document(result, base: dict | None = None) -> dict:
         motor = result.motor.as_json()
         doc.setdefault(DRIVER_KEY, {}).setdefault('ros__parameters', {}).update(
             {n: motor[n] for n in (*MOTOR_NAMES, 'motor_polarity')})
-    return doc
+    defaults = ControllerParams()
+    angles = region_angles(values, controller.get('catch_angle', defaults.catch_angle),
+                           controller.get('fall_angle', defaults.fall_angle))
+    if angles:
+        controller.update(angles)
+    checked_controller(controller)
+    return doc, angles
 
 
-def header(result, when: datetime.datetime | None = None) -> str:
+def header(result, when: datetime.datetime | None = None,
+           angles: dict[str, float] | None = None) -> str:
     when = when or datetime.datetime.now(datetime.timezone.utc)
     lines = [f'# Identified by `rip ident fit` on {when.strftime("%Y-%m-%d %H:%M UTC")}',
              f'# from: {", ".join(result.sources)}',
@@ -53,6 +103,10 @@ def header(result, when: datetime.datetime | None = None) -> str:
              f'# twin on the held-out part: rms arm {result.validation_rms["arm"]:.4f} rad, '
              f'pendulum {result.validation_rms["pendulum"]:.4f} rad',
              f'# /rip/plant: the simulation twin; /rip/controller model.*: the nominal model']
+    if angles:
+        lines.append(f'# catch_angle {angles["catch_angle"]:.3f} and fall_angle '
+                     f'{angles["fall_angle"]:.3f} rad: inside this model\'s region G < 0, which '
+                     f'ends at arccos(P4/P3) = {math.acos(result.P["P4"] / result.P["P3"]):.3f} rad')
     if result.motor is not None:
         m = result.motor
         lines.append(f'# from the volts: torque per volt A Kt N / R = {m.torque_per_volt:.5g} N m/V '
@@ -64,7 +118,8 @@ def header(result, when: datetime.datetime | None = None) -> str:
 
 def write_params(path: str | Path, result, base: dict | None = None) -> Path:
     path = Path(path)
-    text = header(result) + yaml.safe_dump(params_document(result, base), sort_keys=False)
+    doc, angles = params_document(result, base)
+    text = header(result, angles=angles) + yaml.safe_dump(doc, sort_keys=False)
     directory = path.parent if str(path.parent) else Path('.')
     if not directory.is_dir():
         raise IdentError(f'cannot write {path}: directory {directory} does not exist')
