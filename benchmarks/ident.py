@@ -14,7 +14,7 @@
    3 % for P1..P5, 5 % for the damping, 20 % for P7), and of the fit from the driver's effort.
 
 Run inside `source scripts/bootstrap` (LOCALHOST discovery). Last line: JSON.
-    python benchmarks/ident.py [--seeds 20] [--rate 250] [--no-graph] [--no-motor]
+    python benchmarks/ident.py [--seeds 20] [--first-seed 0] [--rate 250] [--no-graph] [--no-motor]
 """
 
 from __future__ import annotations
@@ -63,23 +63,23 @@ def graph_run(rate: float, seed: int) -> dict:
             'validation_rms_rad': result['validation_rms_rad']}
 
 
-def sweep(rate: float, seeds: int) -> dict:
+def sweep(rate: float, seeds: range) -> dict:
     start = time.perf_counter()
-    rows = [run_trial(s, rate) for s in range(seeds)]
+    rows = [run_trial(s, rate) for s in seeds]
     wall = time.perf_counter() - start
     worst = {n: round(100 * max(abs(r['rel_error'][n]) for r in rows), 3) for n in NAMES}
     inside = sum(sum(r['inside'].values()) for r in rows) / (7 * len(rows))
     val = {k: round(max(r['validation_rms_rad'][k] for r in rows), 4) for k in ('arm', 'pendulum')}
     ok = (all(worst[n] <= 3.0 for n in NAMES[:5]) and all(worst[n] <= 20.0 for n in NAMES[5:])
           and inside >= 0.9 and max(val.values()) <= 0.05)
-    return {'rate_hz': rate, 'seeds': seeds, 'worst_rel_error_pct': worst,
+    return {'rate_hz': rate, 'seeds': [seeds.start, seeds.stop - 1], 'worst_rel_error_pct': worst,
             'coverage': round(inside, 3), 'worst_validation_rms_rad': val,
-            'wall_per_trial_s': round(wall / seeds, 2), 'floors_met': ok}
+            'wall_per_trial_s': round(wall / len(seeds), 2), 'floors_met': ok}
 
 
-def motor_sweep(rate: float, seeds: int) -> dict:
+def motor_sweep(rate: float, seeds: range) -> dict:
     start = time.perf_counter()
-    rows = [run_motor_trial(s, rate) for s in range(seeds)]
+    rows = [run_motor_trial(s, rate) for s in seeds]
     wall = time.perf_counter() - start
 
     def worst(key):
@@ -91,36 +91,39 @@ def motor_sweep(rate: float, seeds: int) -> dict:
     ok = (all(true_sheet[n] <= 3.0 for n in NAMES[:5]) and all(true_sheet[n] <= 20.0 for n in NAMES[5:])
           and all(ratios[n] <= 3.0 for n in NAMES[:5]) and ratios['P6+b'] <= 5.0
           and ratios['P7'] <= 20.0 and val <= 0.05)
-    return {'rate_hz': rate, 'seeds': seeds, 'worst_rel_error_pct_true_datasheet': true_sheet,
+    return {'rate_hz': rate, 'seeds': [seeds.start, seeds.stop - 1],
+            'worst_rel_error_pct_true_datasheet': true_sheet,
             'worst_ratio_error_pct_default_datasheet': ratios,
             'worst_rel_error_pct_from_effort': worst('effort'), 'worst_validation_rms_rad': val,
-            'wall_per_trial_s': round(wall / seeds, 2), 'floors_met': ok}
+            'wall_per_trial_s': round(wall / len(seeds), 2), 'floors_met': ok}
 
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument('--seeds', type=int, default=20)
+    ap.add_argument('--seeds', type=int, default=20, help='plants per rate')
+    ap.add_argument('--first-seed', type=int, default=0, help='seeds first .. first + seeds - 1')
     ap.add_argument('--rate', type=float, default=250.0, help='graph run sampling rate [Hz]')
     ap.add_argument('--no-graph', action='store_true')
     ap.add_argument('--no-motor', action='store_true')
     args = ap.parse_args()
+    seeds = range(args.first_seed, args.first_seed + args.seeds)
     out = {}
     if not args.no_graph:
-        g = graph_run(args.rate, seed=101)
+        g = graph_run(args.rate, seed=101 + args.first_seed)
         print(f'graph, lock-step at {g["rate_hz"]:g} Hz: experiment {g["experiment_wall_s"]} s '
               f'+ fit {g["fit_wall_s"]} s = {g["total_wall_s"]} s wall (floor 120 s)')
         print(f'  errors %: {g["rel_error_pct"]}; twin rms {g["validation_rms_rad"]}')
         out['graph'] = g
     for rate in (100.0, 1000.0):
-        s = sweep(rate, args.seeds)
-        print(f'headless {rate:g} Hz, {s["seeds"]} seeded plants: worst |error| % '
+        s = sweep(rate, seeds)
+        print(f'headless {rate:g} Hz, seeded plants {s["seeds"][0]}..{s["seeds"][1]}: worst |error| % '
               f'{s["worst_rel_error_pct"]}, coverage {s["coverage"]:.3f}, worst twin rms '
               f'{s["worst_validation_rms_rad"]}, {s["wall_per_trial_s"]} s per trial, '
               f'floors {"met" if s["floors_met"] else "NOT met"}')
         out[f'headless_{int(rate)}hz'] = s
     for rate in (() if args.no_motor else (100.0, 250.0)):
-        m = motor_sweep(rate, args.seeds)
-        print(f'motor {rate:g} Hz, {m["seeds"]} seeded plants and motors: worst |error| % with '
+        m = motor_sweep(rate, seeds)
+        print(f'motor {rate:g} Hz, seeded plants and motors {m["seeds"][0]}..{m["seeds"][1]}: worst |error| % with '
               f'the rig\'s datasheet {m["worst_rel_error_pct_true_datasheet"]}; identifiable '
               f'combinations with the default datasheet {m["worst_ratio_error_pct_default_datasheet"]}; '
               f'from the driver\'s effort {m["worst_rel_error_pct_from_effort"]}; worst twin rms '

@@ -1,4 +1,5 @@
-"""`rip ident fit BAG... [--out FILE] [--json] [--plot DIR] [--base FILE] [--motor NAME=VALUE]`.
+"""`rip ident fit BAG... [--out FILE] [--json] [--plot DIR] [--base FILE] [--motor NAME=VALUE]`
+and `rip ident compare [FILE | --class NAME --draws N] [--rate HZ] [--delay N] [--json]`.
 
 Reads the joint_states (angles, applied torque) and the experiment phases of each bag
 (recorded with `rip launch sim|rig --experiment ident --record DIR`), fits P1..P7 by weighted
@@ -14,6 +15,11 @@ and the arm's viscous friction only together with the back-EMF braking, so the m
 datasheet supplies A Kt N / R and N^2 Kt Ke / R - the /rip/driver motor parameters of
 --base (else the driver's defaults), each replaceable with --motor NAME=VALUE - and the
 file gets them in /rip/driver next to the P they are consistent with.
+
+`rip ident compare` runs the swing-up and tracking with the paper's nominal P and with the
+identified ones in the controller, side by side (rip_bringup.ident_compare): on the twin of
+a params file of `rip ident fit`, or on seeded plants of a class, each identified from a
+simulated experiment.
 """
 
 from __future__ import annotations
@@ -49,6 +55,30 @@ def add_parser(subparsers) -> None:
     f.add_argument('--cutoff', type=float, default=None, metavar='HZ',
                    help='cut-off of the fit\'s low-pass [Hz] (default 6)')
     f.set_defaults(run=run_fit)
+    from rip_bringup.ident_compare import PLANT_CLASSES
+    c = sub.add_parser('compare', help='swing-up and tracking with the paper\'s P and with '
+                       'the identified P in the controller, side by side')
+    c.add_argument('file', nargs='?', metavar='FILE', help='a params file of `rip ident fit`: '
+                   'its twin (/rip/plant P) with the paper\'s P and with its model.P*')
+    c.add_argument('--class', dest='plant_class', choices=sorted(PLANT_CLASSES),
+                   help='seeded plants of a class instead of a file, each identified from '
+                   'a simulated experiment: ' + '; '.join(
+                       f'{k}: {v.description}' for k, v in PLANT_CLASSES.items()))
+    c.add_argument('--draws', type=int, default=20, help='plants of the class (default 20)')
+    c.add_argument('--seed', type=int, default=2024, help='seed of the draws (default 2024, '
+                   'as the robustness sweep)')
+    c.add_argument('--rate', type=float, default=100.0, metavar='HZ',
+                   help='sample and control rate (default 100, the paper\'s rig)')
+    c.add_argument('--delay', type=int, default=1, metavar='N',
+                   help='samples of delay, plant and controller (default 1)')
+    c.add_argument('--online-model', choices=('both', 'true', 'false'), default='both',
+                   help='the controller\'s online plant model in the runs (default both)')
+    c.add_argument('--true-model', action='store_true',
+                   help='with --class: also run each draw with its true P in the controller')
+    c.add_argument('--workers', type=int, default=None, metavar='N',
+                   help='processes (default: all cores)')
+    c.add_argument('--json', action='store_true', help='print one JSON object')
+    c.set_defaults(run=run_compare)
 
 
 def run_fit(args) -> int:
@@ -126,3 +156,60 @@ def datasheet(base: dict | None, items: list[str] | None):
         return MotorParams(**values), polarity
     except (DriverParameterError, TypeError) as exc:
         raise IdentFitError(f'motor datasheet: {exc}') from None
+
+
+def run_compare(args) -> int:
+    from rip_bringup import ident_compare as ic
+    from rip_bringup.errors import UsageError
+    from rip_bringup.sweep import default_workers
+    from rip_ident.errors import IdentError
+    from rip_ident.paramfile import load_base
+
+    if (args.file is None) == (args.plant_class is None):
+        raise UsageError('rip ident compare: give a params FILE or --class NAME (one of them)')
+    if args.draws < 1 or args.seed < 0 or args.delay < 0 or not args.rate > 0:
+        raise UsageError('--draws must be >= 1, --seed and --delay >= 0, --rate > 0')
+    online = {'both': (True, False), 'true': (True,), 'false': (False,)}[args.online_model]
+    condition = ic.Condition(args.rate, args.delay)
+    try:
+        if args.file:
+            result = ic.compare_file(load_base(args.file), condition, online, args.seed)
+        else:
+            result = ic.compare_class(ic.PLANT_CLASSES[args.plant_class], args.draws, args.seed,
+                                      condition, online, args.true_model,
+                                      args.workers or default_workers())
+    except IdentError as exc:
+        raise IdentFitError(str(exc)) from exc
+    if args.json:
+        print(json.dumps(result))
+        return 0
+    if args.file:
+        print(f'twin of {args.file}: {args.rate:g} Hz, delay {args.delay}')
+    else:
+        print(f'class {result["class"]} ({result["description"]}): {result["draws"]} draws, '
+              f'seed {result["seed"]}, {args.rate:g} Hz, delay {args.delay}; identified at '
+              f'{ic.IDENT_RATE_HZ:g} Hz, worst |error| % ' + ', '.join(
+                  f'{n} {100 * e:.2f}' for n, e in result['worst_identification_error'].items())
+              + (f'; identification failed on draws {result["identification_failed"]}'
+                 if result['identification_failed'] else ''))
+    print(f'{"model":10s} {"online":6s} {"balanced":>9s} {"never":>5s} {"falls":>5s} '
+          f'{"swing-up p50/p95 s":>18s} {"rms e1 p50/p95 rad":>19s} {"max|q1| p95":>11s} '
+          f'{"sat p50":>7s}  not balanced')
+    for s in result['summary']:
+        print(f'{s["model"]:10s} {str(s["online_model"]).lower():6s} '
+              f'{s["balanced"]:>4d}/{s["runs"]:<4d} {s["never_caught"]:>5d} {s["falls"]:>5d} '
+              f'{ic.fmt(s["swing_up_time_p50_s"]):>8s}/{ic.fmt(s["swing_up_time_p95_s"]):<9s} '
+              f'{ic.fmt(s["rms_e1_p50_rad"]):>9s}/{ic.fmt(s["rms_e1_p95_rad"]):<9s} '
+              f'{ic.fmt(s["max_abs_q1_p95_rad"]):>11s} '
+              f'{_percent(s["saturation_p50"]):>7s}'
+              f'  {s["not_balanced_draws"]}')
+    for online_model, p in result['paired'].items():
+        print(f'online_model {str(online_model).lower()}: the identified P balance draws '
+              f'{p["rescued"]} the nominal P do not, and lose {p["lost"]}')
+    print(f'{result["wall_time_s"]:.1f} s wall')
+    return 0
+
+
+def _percent(share: float | None) -> str:
+    from rip_bringup.ident_compare import fmt
+    return '-' if share is None else f'{fmt(100 * share)}%'
