@@ -40,8 +40,9 @@ SCORE_FROM_S = 10.0
 FREQUENCY = 0.5               # rad/s of the tracked 0.5 sin(0.5 t)
 IDENT_RATE_HZ = 250.0         # sample rate of the class study's experiments
 NOMINAL = PlantParams()
-# Controller parameters the condition sets, or the model's own, never taken from a file.
-CONDITION_KEYS = ('control_rate', 'delay_samples', 'catch_angle', 'fall_angle')
+# Controller parameters the run sets (condition, online model, the model's angles), never
+# taken from a file.
+CONDITION_KEYS = ('control_rate', 'delay_samples', 'online_model', 'catch_angle', 'fall_angle')
 
 
 def _heavy_pendulum() -> dict[str, float]:
@@ -109,10 +110,10 @@ def model_angles(model: dict[str, float], controller: dict | None = None) -> dic
 
 def run_setup(run: Run):
     c = run.condition
-    overrides = {'sample_rate': float(c.rate_hz), 'delay_samples': c.delay_samples,
-                 'frequency': FREQUENCY, 'seed': run.noise_seed,
+    overrides = {**run.controller, 'sample_rate': float(c.rate_hz),
+                 'delay_samples': c.delay_samples, 'frequency': FREQUENCY, 'seed': run.noise_seed,
                  'velocity_cutoff_hz': FILTER_CUTOFF_HZ if c.rate_hz >= FILTER_FROM_HZ else 0.0,
-                 'online_model': run.online_model, **run.controller,
+                 'online_model': run.online_model,
                  **run.plant.as_dict(), **{f'model.{k}': v for k, v in run.model.items()},
                  **model_angles(run.model, run.controller)}
     return replace(apply_overrides(SCENARIOS['swing-up'].setup, overrides), duration=DURATION_S)
