@@ -1,4 +1,7 @@
-"""`rip ident fit BAG... [--out FILE] [--json] [--plot DIR] [--base FILE] [--motor NAME=VALUE]`
+"""
+`rip ident fit` and `rip ident compare`: identify P from recordings, and compare in the loop.
+
+`rip ident fit BAG... [--out FILE] [--json] [--plot DIR] [--base FILE] [--motor NAME=VALUE]`
 and `rip ident compare [FILE | --class NAME --draws N] [--rate HZ] [--delay N] [--json]`.
 
 Reads the joint_states (angles, applied torque) and the experiment phases of each bag
@@ -134,8 +137,12 @@ def run_fit(args) -> int:
 
 
 def datasheet(base: dict | None, items: list[str] | None):
-    """(MotorParams, motor_polarity): the driver's defaults, then the /rip/driver motor
-    parameters of the base file, then --motor NAME=VALUE."""
+    """
+    Return (MotorParams, motor_polarity).
+
+    The driver's defaults, then the /rip/driver motor parameters of the base file, then
+    --motor NAME=VALUE.
+    """
     from rip_driver.errors import DriverParameterError
     from rip_driver.motor import MotorParams
     from rip_ident.motor import MOTOR_NAMES

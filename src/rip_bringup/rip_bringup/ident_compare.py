@@ -1,4 +1,5 @@
-"""`rip ident compare`: the identified P against the paper's nominal P in the controller.
+"""
+`rip ident compare`: the identified P against the paper's nominal P in the controller.
 
 Every run is the swing-up scenario under the rig's conditions as the robustness sweep sets
 them (rip_bringup.sweep): start hanging, 4000-count encoders with velocities differenced
@@ -46,8 +47,11 @@ CONDITION_KEYS = ('control_rate', 'delay_samples', 'online_model', 'catch_angle'
 
 
 def _heavy_pendulum() -> dict[str, float]:
-    """Pendulum mass x 2, its shape kept: P2..P5 x 2 and the arm's share m l_a^2 = P3^2 / P2
-    of P1 doubled."""
+    """
+    Return the factors of a pendulum of twice the mass, its shape kept.
+
+    P2..P5 x 2 and the arm's share m l_a^2 = P3^2 / P2 of P1 doubled.
+    """
     p = NOMINAL
     return {'P1': 1.0 + p.P3 ** 2 / p.P2 / p.P1, 'P2': 2.0, 'P3': 2.0, 'P4': 2.0, 'P5': 2.0}
 
@@ -86,6 +90,7 @@ class Condition:
 @dataclass(frozen=True)
 class Run:
     """One closed-loop run: the plant, the controller's model and the rest."""
+
     draw: int
     model_name: str               # 'nominal', 'identified' or 'true'
     online_model: bool
@@ -97,9 +102,12 @@ class Run:
 
 
 def model_angles(model: dict[str, float], controller: dict | None = None) -> dict[str, float]:
-    """The catch and fall angles the controller runs `model` with: its defaults (or the
-    file's), moved inside the model's region G < 0 when they do not fit (as `rip ident fit`
-    writes them)."""
+    """
+    Return the catch and fall angles the controller runs `model` with.
+
+    Its defaults (or the file's), moved inside the model's region G < 0 when they do not fit
+    (as `rip ident fit` writes them).
+    """
     from rip_ident.paramfile import region_angles
     defaults = ControllerParams()
     given = controller or {}
@@ -120,7 +128,7 @@ def run_setup(run: Run):
 
 
 def run_one(run: Run) -> dict:
-    """The run's metrics (rip_analysis.metrics) plus the arm's excursion, falls and catches."""
+    """Return the run's metrics (rip_analysis.metrics) and the arm's excursion, falls, catches."""
     start = time.perf_counter()
     setup = run_setup(run)
     closed = run_closed_loop(setup)
@@ -139,7 +147,7 @@ def run_one(run: Run) -> dict:
 
 
 def identify_draw(args: tuple[PlantParams, int]) -> dict:
-    """The headless experiment and the fit on `plant`: {'P': ...} or {'error': ...}."""
+    """Run the headless experiment and the fit on `plant`: {'P': ...} or {'error': ...}."""
     from rip_ident.errors import IdentError
     from rip_ident.fit import identify
     from rip_ident.headless import run_experiment
@@ -188,8 +196,11 @@ def summarize(rows: list[dict]) -> list[dict]:
 
 
 def paired(rows: list[dict], against: str = 'identified') -> dict:
-    """Per online_model: draws `against` balances and the nominal P do not (rescued), and
-    the reverse (lost)."""
+    """
+    Return, per online_model, the draws rescued and lost.
+
+    Rescued: `against` balances them and the nominal P do not; lost: the reverse.
+    """
     out = {}
     for online in sorted({r['online_model'] for r in rows}, reverse=True):
         by = {(r['model'], r['draw']): r['balanced'] for r in rows if r['online_model'] == online}
@@ -215,7 +226,8 @@ def compare_class(cls: PlantClass, draws: int, seed: int, condition: Condition,
         runs += [Run(i, name, o, plant, model, condition, sensor_seed(seed, i), {})
                  for name, model in models.items() for o in online]
     rows = _map(run_one, runs, workers)
-    errors = {n: max(abs(f['P'][n] / getattr(p, n) - 1.0) for p, f in zip(plants, fits) if 'P' in f)
+    errors = {n: max(abs(f['P'][n] / getattr(p, n) - 1.0)
+                     for p, f in zip(plants, fits) if 'P' in f)
               for n in NOMINAL.as_dict()} if any('P' in f for f in fits) else {}
     return {'class': cls.name, 'description': cls.description, 'draws': draws, 'seed': seed,
             'rate_hz': condition.rate_hz, 'delay_samples': condition.delay_samples,

@@ -1,10 +1,11 @@
-"""The identified P as a ros__parameters file for `rip launch ... --params`.
+"""
+The identified P as a ros__parameters file for `rip launch ... --params`.
 
 It sets the simulated plant's P1..P7 (the twin of your rig) and the controller's nominal
 model model.P1..model.P7, and, for a fit from the driver's volts (rip_ident.motor), the
 driver's motor parameters and motor_polarity the P are consistent with, optionally on top of
-a base params file (e.g. rig.yaml), with the date, the bags and the intervals in a comment. Written to a temporary file and renamed, so
-a failure leaves nothing behind.
+a base params file (e.g. rig.yaml), with the date, the bags and the intervals in a comment.
+Written to a temporary file and renamed, so a failure leaves nothing behind.
 
 The controller refuses a model whose region G < 0 (|q2| < arccos(P4/P3), eq. 19a) ends
 before its fall_angle. A rig whose pendulum inertia P4 is closer to the coupling P3 than the
@@ -41,8 +42,12 @@ CATCH_SHARE = 0.5    # catch_angle as a share of that fall_angle [1]
 
 def region_angles(model: dict[str, float], catch_angle: float, fall_angle: float
                   ) -> dict[str, float] | None:
-    """catch_angle and fall_angle inside the model's region G < 0, or None when the given
-    ones already fit (fall_angle <= arccos(P4/P3)) or when there is no region (P3 <= P4)."""
+    """
+    Return catch_angle and fall_angle inside the model's region G < 0.
+
+    None when the given ones already fit (fall_angle <= arccos(P4/P3)) or when there is no
+    region (P3 <= P4).
+    """
     if not model['P3'] > model['P4']:
         return None
     edge = math.acos(model['P4'] / model['P3'])
@@ -53,7 +58,7 @@ def region_angles(model: dict[str, float], catch_angle: float, fall_angle: float
 
 
 def controller_values(section: dict) -> dict[str, object]:
-    """The controller parameters of a ros__parameters section, model.P* flattened."""
+    """Return the controller parameters of a ros__parameters section, model.P* flattened."""
     flat = {k: v for k, v in section.items() if k != 'model'}
     flat.update({f'model.{k}': v for k, v in (section.get('model') or {}).items()})
     known = set(ControllerParams().flat())
@@ -61,7 +66,7 @@ def controller_values(section: dict) -> dict[str, object]:
 
 
 def checked_controller(section: dict) -> ControllerParams:
-    """The controller the section configures, as the controller node would build it."""
+    """Return the controller the section configures, as the controller node would build it."""
     try:
         return ControllerParams().with_values(**controller_values(section))
     except (RipControllerError, TypeError, ValueError) as exc:
@@ -69,8 +74,12 @@ def checked_controller(section: dict) -> ControllerParams:
 
 
 def params_document(result, base: dict | None = None) -> tuple[dict, dict[str, float] | None]:
-    """The YAML document: base (deep-copied through YAML) plus the identified values; and the
-    catch and fall angles it had to set inside the model's region G < 0 (None: kept)."""
+    """
+    Return the YAML document and the catch and fall angles it had to set.
+
+    The document is the base (deep-copied through YAML) plus the identified values; the
+    angles are those set inside the model's region G < 0 (None: kept).
+    """
     doc = yaml.safe_load(yaml.safe_dump(base)) if base else {}
     values = {n: float(result.P[n]) for n in NAMES}
     for key in (PLANT_KEY, CONTROLLER_KEY):
@@ -102,15 +111,17 @@ def header(result, when: datetime.datetime | None = None,
                  f'{n} {result.P[n]:.5g} +- {result.ci[n]:.2g}' for n in NAMES),
              f'# twin on the held-out part: rms arm {result.validation_rms["arm"]:.4f} rad, '
              f'pendulum {result.validation_rms["pendulum"]:.4f} rad',
-             f'# /rip/plant: the simulation twin; /rip/controller model.*: the nominal model']
+             '# /rip/plant: the simulation twin; /rip/controller model.*: the nominal model']
     if angles:
         lines.append(f'# catch_angle {angles["catch_angle"]:.3f} and fall_angle '
                      f'{angles["fall_angle"]:.3f} rad: inside this model\'s region G < 0, which '
-                     f'ends at arccos(P4/P3) = {math.acos(result.P["P4"] / result.P["P3"]):.3f} rad')
+                     'ends at arccos(P4/P3) = '
+                     f'{math.acos(result.P["P4"] / result.P["P3"]):.3f} rad')
     if result.motor is not None:
         m = result.motor
-        lines.append(f'# from the volts: torque per volt A Kt N / R = {m.torque_per_volt:.5g} N m/V '
-                     f'and back-EMF N^2 Kt Ke / R = {m.back_emf_damping:.4g} N m s/rad from the '
+        lines.append('# from the volts: torque per volt A Kt N / R = '
+                     f'{m.torque_per_volt:.5g} N m/V and back-EMF N^2 Kt Ke / R = '
+                     f'{m.back_emf_damping:.4g} N m s/rad from the '
                      f'datasheet (/rip/driver), total arm damping P6 + b = '
                      f'{m.total_damping:.4g} +- {m.total_damping_ci:.2g} identified')
     return '\n'.join(lines) + '\n'
