@@ -29,6 +29,10 @@ from rip_msgs import names, qos
 RATE = 100.0
 PERIOD = 1.0 / RATE
 WATCHDOG = 2 * PERIOD          # the default: two sample periods
+# A constant test torque spins the simulated arm (0.05 N m reaches the default 3 rad soft
+# limit in about 3 s, after which the latched fault zeroes the output): where the soft limit
+# is not the subject, the tests lift it.
+FREE_ARM = 'arm_soft_limit:=100.0'
 TIMING_MARGIN = 0.005          # s: wake-up jitter and message latency
 
 COMMANDER = '''
@@ -117,7 +121,7 @@ def output_zero_after(probe, joint_states, t_ns):
 
 
 def test_watchdog_zeroes_when_commands_stop(probe, driver, tmp_path):
-    proc = driver()
+    proc = driver(FREE_ARM)
     joint_states = probe.subscribe(JointState, names.JOINT_STATES, DEEP)
     commander = Commander(probe, 0.05)
     wait_for_effort(probe, joint_states, 0.05)
@@ -133,7 +137,7 @@ def test_watchdog_zeroes_when_commands_stop(probe, driver, tmp_path):
 
 
 def test_watchdog_zeroes_when_the_controller_is_killed(probe, driver, tmp_path):
-    driver()
+    driver(FREE_ARM)
     joint_states = probe.subscribe(JointState, names.JOINT_STATES, DEEP)
     commander = NodeProcess([sys.executable, '-c', COMMANDER, '0.05'], tmp_path, 'commander')
     try:
@@ -188,7 +192,7 @@ def test_arm_soft_limit_latches_until_reset(probe, driver, tmp_path):
 
 @pytest.mark.parametrize('how', ['SIGINT', 'SIGTERM', 'exception'])
 def test_zero_volts_on_every_exit_path(probe, driver, tmp_path, how):
-    proc = driver()
+    proc = driver(FREE_ARM)
     joint_states = probe.subscribe(JointState, names.JOINT_STATES, DEEP)
     Commander(probe, 0.02)
     wait_for_effort(probe, joint_states, 0.02)
@@ -213,7 +217,7 @@ def test_zero_volts_on_every_exit_path(probe, driver, tmp_path, how):
 
 
 def test_bad_parameters_are_rejected_with_a_reason(probe, driver):
-    driver()
+    driver(FREE_ARM)
     joint_states = probe.subscribe(JointState, names.JOINT_STATES, DEEP)
     params = AsyncParameterClient(probe.node, f'{names.NAMESPACE}/{names.DRIVER_NODE}')
     assert params.wait_for_services(10.0)
