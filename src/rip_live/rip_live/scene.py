@@ -2,7 +2,7 @@
 The live view's 3D scene as plain numbers: primitives posed from the joint angles.
 
 No rclpy and no Foxglove here; the live node turns the primitives into a foxglove.SceneUpdate
-and rip_live.render draws the same primitives with matplotlib.
+and rip_bringup.scene_figure draws the same primitives with matplotlib.
 
 Frame `world`, REP-103: x forward, y left, z up, metres; the motor axis is the z axis and the
 arm turns in the plane z = base_height. Angles as everywhere in the stack (README,

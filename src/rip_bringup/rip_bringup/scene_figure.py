@@ -1,11 +1,11 @@
 """
-A matplotlib picture of the live view's scene.
+A matplotlib picture of the live view's scene (a tool of the CLI tier).
 
 The same primitives (rip_live.scene) the node sends to Foxglove, drawn as 3D polygons, at
 samples of a real recording.
 
-    python -m rip_live.render BAG --at 0.5 1.2 8.0 -o docs/figures/live_scene.png
-    python -m rip_live.render --scenario swing-up --at 0 1.2 1.6 6 -o docs/figures/live_scene.png
+    python -m rip_bringup.scene_figure BAG --at 0.5 1.2 8.0 -o scene.png
+    python -m rip_bringup.scene_figure --scenario swing-up --at 0 1.2 1.6 6 -o scene.png
 
 draws one panel per time (seconds after the first sample) with the q1, q2, reference q_d
 and controller mode of that sample: from a bag, or from a headless scenario run
