@@ -171,7 +171,13 @@ def _estimator_key(p: ControllerParams):
     return (p.model, p.control_rate, p.delay_samples, p.online_model_prior)
 
 
-_NO_WEIGHTS = (np.ones(4), np.zeros((4, 0)), np.zeros(0), np.zeros(0), np.zeros(0))
+def _no_weights() -> tuple:
+    """
+    Return (x, V, W, W0, phi) of no network: the step's argument for the exact and LQR laws.
+
+    Empty arrays of the adaptive law's types, so that one compiled step serves every law.
+    """
+    return np.ones(4), np.zeros((4, 0)), np.zeros(0), np.zeros(0), np.zeros(0)
 
 
 class Controller:
@@ -223,7 +229,7 @@ class Controller:
         self.gains = step_gains(self.params, self.catch_law, self.online_model)
         self.model = np.array(self.params.model.as_tuple())
         self.weights = (self.law.arrays if isinstance(self.law, AdaptiveNeuralLaw)
-                        else _NO_WEIGHTS)
+                        else _no_weights())
         self.state[NORM_F], self.state[NORM_G] = self.law.weight_norms
 
     def arrays(self, events: np.ndarray | None = None) -> tuple:
