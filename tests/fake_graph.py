@@ -19,9 +19,10 @@ on stdout, one JSON object per line:
     {"event": "start", "start_ns": ...}                   when sample 0 is due
     {"event": "published", "end_ns": ...}                 after the last sample
     {"event": "done", "counts": {topic: n}, "start_ns": ..., "end_ns": ...}
-Names, QoS and message construction come from rip_msgs. The publishers keep 10 samples
-(rip_msgs.qos), i.e. 10 ms at 1 kHz: a subscriber stalled longer than that - e.g. on a
-loaded machine - loses samples; --depth D gives them room for tests that need every sample.
+Names, QoS and message construction come from rip_msgs. The loop publishers keep what
+rip_msgs.qos.CONTROL_PUB_QOS keeps (1000 samples, 1 s at 1 kHz), the diagnostics what
+DIAGNOSTIC_QOS keeps (100): a subscriber stalled longer than that - e.g. on a loaded machine -
+loses samples; --depth D sets another depth for both.
 """
 
 from __future__ import annotations

@@ -9,7 +9,7 @@ RK4 to k + 1, reference q_d(t_k) paired by stamp), so every state sample must eq
 headless one to 1e-12 (round-off in t_k = k T computed two ways is the only difference
 allowed), and the metrics over ROS must equal the headless run's over the same samples to
 1e-9 relative. The test's probe is a Python subscriber beside a loop running at a few kHz:
-it loses samples to DDS when it falls more than the publishers' 10 samples behind (0 to 3 %
+it loses samples to DDS when it falls further behind than the publishers keep (0 to 3 %
 measured with other suites running), so up to MAX_PROBE_LOSS of the samples may be missing
 from its record; and the last sample's torque is not observable (effort shows the torque
 applied before a sample). A sample the plant published again because its answer was slow
@@ -21,6 +21,7 @@ agreeing to 1e-12 is the proof that the controller used it.
 
 import json
 import time
+from dataclasses import asdict
 
 import numpy as np
 import pytest
@@ -48,9 +49,7 @@ MAX_PROBE_LOSS = 0.05
 def scenario_overrides(setup) -> list[str]:
     """--set NODE.PARAM=VALUE for every parameter of the headless set-up."""
     values = {f'plant.{k}': v for k, v in setup.plant.as_dict().items()}
-    values.update({f'plant.{k}': getattr(setup.sensors, k) for k in (
-        'counts_per_rev', 'angle_noise_std', 'sample_rate', 'velocity_from_angles',
-        'velocity_cutoff_hz', 'delay_samples', 'seed')})
+    values.update({f'plant.{k}': v for k, v in asdict(setup.sensors).items()})
     values['plant.plant_dt'] = setup.plant_dt
     values['plant.initial_state'] = '[' + ', '.join(repr(float(v)) for v in setup.initial_state) + ']'
     values.update({f'reference.{k}': v for k, v in vars(setup.reference).items()})

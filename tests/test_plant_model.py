@@ -119,10 +119,14 @@ def test_affine_form_reproduces_accelerations():
     assert a2 == pytest.approx(f2 + g2 * 0.37, rel=1e-12)
 
 
-def test_upright_drift_slope_matches_design_note():
-    # F is about 47 q2 near upright (DESIGN.md)
-    f_small, _ = lumped_drift_and_gain(PAPER, (0.0, 1e-4, 0.0, 0.0))
-    assert f_small / 1e-4 == pytest.approx(47.0, rel=0.02)
+def test_upright_drift_slope_is_the_linearised_model():
+    # at rest near upright M0 q'' = [0, P5 q2] with M0 = [[P1, P3], [P3, P4]], so
+    # F = q1'' + q2'' = P5 (P1 - P3) / (P1 P4 - P3^2) q2, about 47 q2 for the paper's P
+    p = PAPER
+    slope = p.P5 * (p.P1 - p.P3) / (p.P1 * p.P4 - p.P3 ** 2)
+    f_small, _ = lumped_drift_and_gain(p, (0.0, 1e-4, 0.0, 0.0))
+    assert f_small / 1e-4 == pytest.approx(slope, rel=1e-6)
+    assert slope == pytest.approx(47.0, rel=0.01)
 
 
 def test_physical_parameters_round_trip():

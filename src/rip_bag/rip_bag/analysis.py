@@ -10,7 +10,7 @@ earlier one - a lock-step resend - is dropped, as the controller node ignores it
   time       stamp - first stamp [s]
   q1 .. dq2  the sample's state; torque = its effort[0], the torque applied *before* it [N m]
   q_d        paired (the controller ran on sim time): the reference point whose time is
-             within MATCH_TOLERANCE_NS of the stamp; otherwise, and for a stamp without a
+             within names.MATCH_TOLERANCE_NS of the stamp; otherwise, and for a stamp without a
              point, the latest reference by log time at the sample's log time (0 before the
              first) - the controller node's own rules
   mode       the mode after the controller's step on the sample (mode_after_samples:
@@ -45,7 +45,6 @@ CONTROLLER = f'{names.NAMESPACE}/{names.CONTROLLER_NODE}'
 PLANT = f'{names.NAMESPACE}/{names.PLANT_NODE}'
 LOOP_TOPICS = (JOINT_STATES, TORQUE_CMD, REFERENCE, MODE, names.PARAMETER_EVENTS,
                *DIAGNOSTIC_TOPICS)
-MATCH_TOLERANCE_NS = 1000   # as rip_controller.controller_node: a point within 1 us is paired
 GAP_FACTOR = 1.5            # a period longer than this many median periods is a gap
 DEFAULT_U_MAX = 1.0         # N m, when the bag has no controller parameters
 
@@ -228,7 +227,7 @@ def latest_index(log_ns: np.ndarray, at_ns: np.ndarray) -> np.ndarray:
 
 
 def paired_index(point_ns: np.ndarray, stamp_ns: np.ndarray) -> np.ndarray:
-    """Index of a point whose time is within MATCH_TOLERANCE_NS of each stamp, else -1."""
+    """Index of a point whose time is within names.MATCH_TOLERANCE_NS of each stamp, else -1."""
     if not len(point_ns):
         return np.full(len(stamp_ns), -1)
     order = np.argsort(point_ns, kind='stable')
@@ -238,7 +237,7 @@ def paired_index(point_ns: np.ndarray, stamp_ns: np.ndarray) -> np.ndarray:
     left = np.clip(pos - 1, 0, None)
     closer = np.abs(sorted_ns[left] - stamp_ns) < np.abs(sorted_ns[pos] - stamp_ns)
     best[closer] = left[closer]
-    ok = np.abs(sorted_ns[best] - stamp_ns) <= MATCH_TOLERANCE_NS
+    ok = np.abs(sorted_ns[best] - stamp_ns) <= names.MATCH_TOLERANCE_NS
     return np.where(ok, order[best], -1)
 
 

@@ -1,7 +1,8 @@
 """
 The one parser of parameter values typed on a command line.
 
-`--set` of every command (launch, scenario run, simulate, bag rerun) and `rip param set`.
+`--set` of every command (launch, scenario run and sweep, simulate, bag rerun), `rip ident`'s
+`--motor` and `rip param set` (tests/test_assignments.py).
 
 A value is read the way `ros2 param set` and a params file read it - a YAML scalar or list
 (20 integer, 20.0 double, true bool, sine string, [0.0, 1.0] array) - except that a number

@@ -139,14 +139,19 @@ def run_analyze(args) -> int:
     return 0
 
 
+def rerun_overrides(items: list[str] | None) -> dict[str, object]:
+    """Return the checked `rip bag rerun --set KEY=VALUE` values: the controller's parameters."""
+    return {key: check_parameter(names.CONTROLLER_NODE, key, value, f'--set {key}')
+            for key, value in parse_assignments(items).items()}
+
+
 def run_rerun(args) -> int:
     from rip_analysis.metrics import finite_or_none
     from rip_bag.analysis import read_recording
     from rip_bag.reader import BagReader
     from rip_bag.rerun import rerun
     from rip_controller.errors import GainError
-    overrides = {key: check_parameter(names.CONTROLLER_NODE, key, value, f'--set {key}')
-                 for key, value in parse_assignments(args.set).items()}
+    overrides = rerun_overrides(args.set)
     with _bag_errors(), BagReader(args.bag) as bag:
         rec = read_recording(bag, _progress_bar())
     try:

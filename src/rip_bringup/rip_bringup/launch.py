@@ -68,6 +68,7 @@ from rip_bringup.inputs import (MAX_SIM_DURATION_S, MAX_WALL_DURATION_S, check_d
 from rip_bringup.paramcheck import (CORE_CHECKS, SPEC_TABLES, check_parameter,
                                     load_params_file)
 from rip_bringup.processes import POLL_S, ProcessSet
+from rip_driver.daq import BACKENDS
 from rip_msgs import names as rip_names
 
 
@@ -93,16 +94,16 @@ class NodeSet:
     backend_node: str | None = None   # the node whose `backend` parameter --backend sets
 
 
-RECORDER = NodeSpec('recorder', 'rip_bag.recorder_node')
+RECORDER = NodeSpec(rip_names.RECORDER_NODE, 'rip_bag.recorder_node')
 LIVE = NodeSpec(LIVE_NODE, LIVE_MODULE)
-_REFERENCE = NodeSpec('reference', 'rip_controller.reference_node',
+_REFERENCE = NodeSpec(rip_names.REFERENCE_NODE, 'rip_controller.reference_node',
                       publishes=(rip_names.REFERENCE,))
-_CONTROLLER = NodeSpec('controller', 'rip_controller.controller_node',
+_CONTROLLER = NodeSpec(rip_names.CONTROLLER_NODE, 'rip_controller.controller_node',
                        publishes=(rip_names.TORQUE_CMD, rip_names.MODE,
                                   *(rip_names.diagnostic_topic(d) for d in rip_names.DIAGNOSTICS)))
 
 # --experiment NAME: these nodes replace everything but the set's first node (plant/driver).
-EXPERIMENTS = {'ident': (NodeSpec('experiment', 'rip_ident.experiment_node',
+EXPERIMENTS = {'ident': (NodeSpec(rip_names.IDENT_EXPERIMENT_NODE, 'rip_ident.experiment_node',
                                   publishes=(rip_names.TORQUE_CMD, rip_names.IDENT_PHASE)),)}
 
 
@@ -119,10 +120,11 @@ def lockstep_recording(nodes: tuple[NodeSpec, ...]) -> tuple[str, ...]:
 
 
 NODE_SETS = {
-    'sim': NodeSet((NodeSpec('plant', 'rip_sim.plant_node', clock_source=True),
+    'sim': NodeSet((NodeSpec(rip_names.PLANT_NODE, 'rip_sim.plant_node', clock_source=True),
                     _REFERENCE, _CONTROLLER), 'sim.yaml', lockstep=True),
-    'rig': NodeSet((NodeSpec('driver', 'rip_driver.driver_node'), _REFERENCE, _CONTROLLER),
-                   'rig.yaml', lockstep=False, backend_node='driver'),
+    'rig': NodeSet((NodeSpec(rip_names.DRIVER_NODE, 'rip_driver.driver_node'),
+                    _REFERENCE, _CONTROLLER),
+                   'rig.yaml', lockstep=False, backend_node=rip_names.DRIVER_NODE),
 }
 
 
@@ -249,7 +251,7 @@ def add_parser(subparsers) -> None:
     p.add_argument('--record', nargs='?', const='', metavar='DIR',
                    help='also record the graph into an MCAP bag (in DIR, else the recorder\'s '
                         'default place)')
-    p.add_argument('--backend', choices=('nidaqmx', 'sim'), help='rig set: the DAQ backend '
+    p.add_argument('--backend', choices=BACKENDS, help='rig set: the DAQ backend '
                    '(nidaqmx = the NI card, sim = the plant model behind the same driver)')
     p.add_argument('--experiment', choices=sorted(EXPERIMENTS), help='run an experiment '
                    'node in place of reference and controller (ident: rig identification)')

@@ -20,8 +20,8 @@ import time
 from contextlib import contextmanager
 
 from rip_bringup.errors import RipToolError, UsageError
+from rip_msgs.names import LIVE_NODE
 
-LIVE_NODE = 'live'
 LIVE_MODULE = 'rip_live.live_node'
 START_S = 3.0   # `rip bag play --live`: time the view gets to start and subscribe before playing
 

@@ -130,18 +130,26 @@ class _Session:
         rclpy.try_shutdown(context=self.context)
 
 
+def set_value(target: str, name: str, text: str):
+    """
+    Return the value `rip param set TARGET NAME TEXT` sends.
+
+    For one of the stack's nodes its own table decides, before the node is asked.
+    """
+    value = parse_value(text)
+    ours = short_name(target)
+    if ours is not None:
+        value = check_parameter(ours, name, value, f'{target} {name}')
+        value = list(value) if isinstance(value, tuple) else value
+    return value
+
+
 def run(args) -> int:
     from rclpy.parameter import Parameter
 
     target = qualified(check_node_name(args.node))
     name = check_parameter_name(args.name) if getattr(args, 'name', None) is not None else None
-    ours = short_name(target)
-    value = None
-    if args.verb == 'set':
-        value = parse_value(args.value)
-        if ours is not None:   # one of the stack's nodes: its own table decides, before asking
-            value = check_parameter(ours, name, value, f'{target} {name}')
-            value = list(value) if isinstance(value, tuple) else value
+    value = set_value(target, name, args.value) if args.verb == 'set' else None
     session = _Session(target, args.timeout)
     try:
         if args.verb == 'list':

@@ -25,7 +25,7 @@ import sys
 
 from rip_bringup.errors import RipToolError, UsageError
 from rip_driver import rig_check
-from rip_driver.daq import DaqBackend, DaqConfig, make_daq
+from rip_driver.daq import BACKENDS, DaqBackend, DaqConfig, make_daq
 from rip_driver.encoders import EncoderChannel
 from rip_driver.errors import DaqDriverMissingError, RipDriverError
 
@@ -42,7 +42,7 @@ def add_parser(subparsers) -> None:
     p = rig_commands.add_parser(
         'check', help='list devices, read the encoders, pulse the motor to check the signs',
         description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    p.add_argument('--backend', choices=('nidaqmx', 'sim'), default='nidaqmx',
+    p.add_argument('--backend', choices=BACKENDS, default='nidaqmx',
                    help='the NI card (default) or the simulated rig')
     p.add_argument('--yes', action='store_true',
                    help='give the motor pulse without asking for confirmation')

@@ -19,6 +19,7 @@ from rip_bringup.assignments import parse_assignments
 from rip_bringup.errors import InputFileError, RipToolError, UsageError
 from rip_bringup.inputs import number, writable_file
 from rip_bringup.paramcheck import check_parameter, suggestion
+from rip_msgs.names import PLANT_NODE
 from rip_sim.errors import RipSimError
 from rip_sim.integrate import simulate_open_loop, substeps_per_period
 from rip_sim.params import PlantParams
@@ -98,7 +99,7 @@ def plant_params(overrides: dict[str, object]) -> PlantParams:
         if key not in known:
             raise UsageError(f'--set {key}: not a plant model parameter (P1..P7)'
                              + suggestion(key, known))
-        check_parameter('plant', key, value, f'--set {key}')
+        check_parameter(PLANT_NODE, key, value, f'--set {key}')
     try:
         return PlantParams().with_values(**{k: float(v) for k, v in overrides.items()})
     except (TypeError, ValueError) as exc:

@@ -70,7 +70,6 @@ from rip_msgs.qos import (CONTROL_PUB_QOS, CONTROL_SUB_QOS, DIAGNOSTIC_QOS, LATC
 from rip_msgs.runtime import spin_node
 
 STALE_CHECK_S = 0.005       # how often staleness is checked [s, wall]
-MATCH_TOLERANCE_NS = 1000   # a reference within 1 us of a sample's stamp is its reference
 ZERO_REFERENCE = (0.0, 0.0, 0.0)
 REFERENCE_BUFFER = PAIRED_SUB_QOS.depth  # sim time: points kept for pairing with samples
 RATE_CHECK_SAMPLES = 200    # sample intervals per check of the observed rate
@@ -234,7 +233,7 @@ class ControllerNode(Node):
         if not self.sim_time:
             return self._latest_reference()
         for ns, reference in reversed(self._references):
-            if abs(ns - stamp) <= MATCH_TOLERANCE_NS:
+            if abs(ns - stamp) <= names.MATCH_TOLERANCE_NS:
                 return reference
         if self._references and self._references[-1][0] > stamp:
             return min(self._references, key=lambda r: abs(r[0] - stamp))[1]

@@ -3,14 +3,14 @@ Controller parameters: the paper's gains, the adaptive networks, swing-up and su
 
 Names are the ROS parameter names of the controller node. Units in the comments.
 
-Sign conventions of the adaptive networks (DESIGN.md, slip 5): the update laws are written as
+Sign conventions of the adaptive networks (README, slip 5): the update laws are written as
     W_f' = K_f y phi_f - |K_f| k_wf |y| (W_f - W_f0)           (41) + leakage
     W_g' = K_g y u phi_g - |K_g| k_wg |y| (W_g - W_g0)          (42) + leakage
 with y' = ... - F - G u (eq. 19). The Lyapunov function (32) then decreases only for
 K_f < 0 and K_g < 0, which are the paper's values (K_f = -10, K_g = -2.5 in simulation,
 -0.85 / -0.65 on the rig); the text's "W' = -K y phi" with negative K is a sign slip.
 
-k_wf, k_wg (the paper's undefined k_w, DESIGN.md slip 8) are read as e-modification gains:
+k_wf, k_wg (the paper's undefined k_w, README, slip 8) are read as e-modification gains:
 a leakage toward the initial weights W0, proportional to |y|, which keeps the weights
 bounded when the estimation error cannot reach zero (noise, quantization) and vanishes
 when tracking is perfect.

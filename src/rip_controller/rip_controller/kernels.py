@@ -71,9 +71,9 @@ def adaptive_step(x, v, w, w0, phi, m, k1, k2, k3, K_f, K_g, k_wf, k_wg, G_min, 
         scale = excess / phi_g_sq
         for j in range(m):
             w[m + j] -= scale * phi[m + j]
-    sq_f = 0.0
-    sq_g = 0.0
+    wf_sq = 0.0
+    wg_sq = 0.0
     for j in range(m):
-        sq_f += w[j] * w[j]
-        sq_g += w[m + j] * w[m + j]
-    return u, y, f_hat, g_hat, math.sqrt(sq_f), math.sqrt(sq_g), u_raw
+        wf_sq += w[j] * w[j]
+        wg_sq += w[m + j] * w[m + j]
+    return u, y, f_hat, g_hat, math.sqrt(wf_sq), math.sqrt(wg_sq), u_raw

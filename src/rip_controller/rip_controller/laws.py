@@ -10,7 +10,7 @@ Exact law (20):    u = (k1 e1' + k2 e2' + q_d1'' - F + k3 y) / G
                    gives y' = -k3 y on the true model.
 Adaptive law (31): u = (k1 e1' + k2 e2' + q_d1'' - F_hat + k3 y + u_s) / G_hat
                    with F_hat, G_hat from the networks of `neural`, the update laws of
-                   `gains` (signs per DESIGN.md), G_hat <= -G_min by projection (Remark 2)
+                   `gains` (signs: README, slip 5), G_hat <= -G_min by projection (Remark 2)
                    and the bounded robust term u_s = eta tanh(y / robust_width).
 
 The weights are integrated with forward Euler over the control period; they move only in
@@ -261,10 +261,10 @@ def adaptive_law(x, v, w, w0, phi, m, k1, k2, k3, K_f, K_g, k_wf, k_wg, G_min, e
     """AdaptiveNeuralLaw.step: (u, y, e1, e2, F_hat, G_hat, u_raw, |W_f|, |W_g|)."""
     e1, e2, de1, de2 = error_kernel(q1, q2, dq1, dq2, q_d, dq_d)
     x[0], x[1], x[2] = wrap_angle(q2), dq1, dq2
-    u, y, f_hat, g_hat, norm_f, norm_g, u_raw = adaptive_step(
+    u, y, f_hat, g_hat, wf_norm, wg_norm, u_raw = adaptive_step(
         x, v, w, w0, phi, m, k1, k2, k3, K_f, K_g, k_wf, k_wg, G_min, eta, robust_width,
         u_max, e1, e2, de1, de2, ddq_d, dt, adapt)
-    return u, y, e1, e2, f_hat, g_hat, u_raw, norm_f, norm_g
+    return u, y, e1, e2, f_hat, g_hat, u_raw, wf_norm, wg_norm
 
 
 def make_law(params: ControllerParams):

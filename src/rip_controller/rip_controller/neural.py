@@ -10,7 +10,7 @@ rotation of the arm), and an input that does not matter only adds error where th
 wanders from where the weights were fitted.
 
 V_f, V_g are fixed, drawn uniformly in [-1, 1] from a seeded generator (reproducible); only
-the output weights W adapt. Each network has its own features (DESIGN.md slip 4: eq. (42)
+the output weights W adapt. Each network has its own features (README, slip 4: eq. (42)
 prints phi(V_f^T x) for the G network).
 
 Initialisation 'nominal' fits W0 by ridge-regularised least squares to the nominal model's

@@ -391,12 +391,12 @@ def _law(g, state, weights, gain, model, law, q1, q2, dq1, dq2, q_d, dq_d, ddq_d
     """One step of the balance law `law`: (u, y, e1, e2, F, G, u_raw)."""
     if law == ADAPTIVE:
         x, v, w, w0, phi = weights
-        u, y, e1, e2, f, gg, raw, norm_f, norm_g = adaptive_law(
+        u, y, e1, e2, f, gg, raw, wf_norm, wg_norm = adaptive_law(
             x, v, w, w0, phi, g.hidden_neurons, g.k1, g.k2, g.k3, g.K_f, g.K_g, g.k_wf,
             g.k_wg, g.G_min, g.eta, g.robust_width, g.u_max, q1, q2, dq1, dq2, q_d, dq_d,
             ddq_d, dt, adapt)
         if math.isfinite(u):
-            state[NORM_F], state[NORM_G] = norm_f, norm_g
+            state[NORM_F], state[NORM_G] = wf_norm, wg_norm
         return u, y, e1, e2, f, gg, raw
     if law == EXACT:
         return exact_law(model, g.k1, g.k2, g.k3, g.u_max, q1, q2, dq1, dq2, q_d, dq_d, ddq_d)

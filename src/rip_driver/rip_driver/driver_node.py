@@ -247,7 +247,7 @@ class DriverNode(Node):
         if response.success:
             self.get_logger().info(f'reset: {response.message}')
         else:
-            self.get_logger().warn(f'reset refused: {response.message}')
+            self.get_logger().warning(f'reset refused: {response.message}')
         return response
 
     # -- the cycle thread ------------------------------------------------------------------
@@ -259,7 +259,7 @@ class DriverNode(Node):
         except DaqDriverMissingError as exc:
             raise DaqDriverMissingError(f'{exc}; {SIM_HINT}') from None
         if self.daq.timing_note:
-            self.get_logger().warn(self.daq.timing_note)
+            self.get_logger().warning(self.daq.timing_note)
         self.timing_status.publish(make_string(self.loop.timing_counts()))
         self._thread = threading.Thread(target=self._run, name='driver_cycle', daemon=True)
         self._thread.start()
@@ -283,7 +283,7 @@ class DriverNode(Node):
         try:
             warning = make_current_thread_realtime(self.realtime_priority)
             if warning:
-                self.get_logger().warn(warning)
+                self.get_logger().warning(warning)
             self.get_logger().info(
                 f'driving the rig through the {self.backend} backend at '
                 f'{self.config.sample_rate:g} Hz, {self.daq.clock.timing} timing')
@@ -308,7 +308,7 @@ class DriverNode(Node):
             self._reported_counts, self._reported_at = counts, now
             status = self.loop.timing_counts()
             self.timing_status.publish(make_string(status))
-            self.get_logger().warn(status)
+            self.get_logger().warning(status)
 
     def _report_fault(self, fault: str) -> None:
         self._published_fault = fault
@@ -318,7 +318,7 @@ class DriverNode(Node):
         elif fault == self.safety.latched_fault:
             self.get_logger().error(fault)
         else:
-            self.get_logger().warn(fault)
+            self.get_logger().warning(fault)
 
     def check(self) -> None:
         """Re-raise, in the calling thread, the exception that ended the cycle thread."""

@@ -58,6 +58,9 @@ JOINT_NAMES = (ARM_JOINT, PENDULUM_JOINT)
 JOINT_STATES = 'joint_states'
 TORQUE_CMD = 'torque_cmd'
 REFERENCE = 'reference'
+# A reference point pairs with the joint_states sample whose stamp is within this of the
+# point's time (time_from_start): the controller node and the bag analysis both pair so.
+MATCH_TOLERANCE_NS = 1000
 DISTURBANCE = 'disturbance'
 MODE = 'controller/mode'
 DRIVER_FAULT = 'driver/fault'

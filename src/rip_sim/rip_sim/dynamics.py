@@ -20,12 +20,12 @@ Model: M(q) q'' + C(q, q') q' + g(q) + f_v(q') = [u, d], with
     g = [0, -P5 sin q2]          (potential energy P5 cos q2: maximal upright)
     f_v = [P6 dq1, P7 dq2]
 
-The C(1,2) entry has P3 where the paper's text prints P4 (DESIGN.md slip 1); the Christoffel
+The C(1,2) entry has P3 where the paper's text prints P4 (README, slip 1); the Christoffel
 symbols of M give P3 and only then is energy conserved without friction.
 
 The paper's affine form (eqs. 4-10) is q1'' = f1 + g1 u, q2'' = f2 + g2 u, and the filtered
 error dynamics (19) use F = f1 + f2 and G = g1 + g2. In H2 (eq. 9) gravity enters as
-+P5 sin q2 (slip 2 in DESIGN.md).
++P5 sin q2 (README, slip 2).
 """
 
 from __future__ import annotations

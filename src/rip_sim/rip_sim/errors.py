@@ -7,7 +7,3 @@ class RipSimError(Exception):
 
 class ParameterError(RipSimError, ValueError):
     """A plant or sensor parameter is out of its valid range."""
-
-
-class InputError(RipSimError, ValueError):
-    """An input sequence (e.g. a torque CSV) is malformed."""

@@ -52,6 +52,7 @@ from __future__ import annotations
 import json
 import math
 import time
+from dataclasses import fields
 
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
@@ -133,9 +134,7 @@ class PlantNode(Node):
     def __init__(self) -> None:
         super().__init__(names.PLANT_NODE, namespace=names.NAMESPACE)
         p = declare(self, SPECS)
-        sensors = SensorParams(**{k: p[k] for k in (
-            'counts_per_rev', 'angle_noise_std', 'sample_rate', 'velocity_from_angles',
-            'velocity_cutoff_hz', 'delay_samples', 'seed')})
+        sensors = SensorParams(**{f.name: p[f.name] for f in fields(SensorParams)})
         self.sim = PlantSimulator(PlantParams(**{k: p[k] for k in _LIVE_PLANT}), sensors,
                                   p['initial_state'], p['plant_dt'])
         self.guard = CommandGuard(p['command_timeout'], p['torque_limit'])
