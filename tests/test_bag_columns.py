@@ -1,4 +1,4 @@
-"""The column reader of bag analysis (rip_bag.columns, rip_bag.cdr) on real MCAP files.
+"""The column reader of bag analysis (rip_bag.columns, rip_msgs.cdr) on real MCAP files.
 
 The files are written by rip_bag's BagWriter (CDR from rclpy's serialize_message, which
 leaves its buffer's old bytes in the padding, plus the graph's own forms of a reference and
@@ -33,12 +33,12 @@ from std_msgs.msg import Float64, String
 from trajectory_msgs.msg import JointTrajectoryPoint
 
 from bag_checks import FIXTURE, rip
-from rip_bag import analysis, cdr, completeness, layout, msgdef, qos
+from rip_bag import analysis, completeness, layout, msgdef, qos
 from rip_bag.bag_metadata import Topic
 from rip_bag.columns import IndexMismatch, TopicRows, read_indexed, read_sequential
 from rip_bag.reader import BagReader
 from rip_bag.writer import BagWriter
-from rip_msgs import convert, names
+from rip_msgs import cdr, convert, names
 from rip_msgs.qos import CONTROL_PUB_QOS
 
 JS, REF, CMD, MODE = (analysis.JOINT_STATES, analysis.REFERENCE, analysis.TORQUE_CMD,

@@ -189,7 +189,7 @@ def test_launch_plan_refuses_a_remote_address_without_the_option():
         plan(_launch_args(live=True, live_port=70000))
 
 
-# The view reads the serialized messages itself (rip_live.cdr): against rclpy's own
+# The view reads the serialized messages itself (rip_msgs.cdr): against rclpy's own
 # serialization of the messages the stack publishes, and of messages it must refuse.
 def _serialized(msg) -> bytes:
     from rclpy.serialization import serialize_message
@@ -199,7 +199,7 @@ def _serialized(msg) -> bytes:
 @pytest.mark.parametrize('order', [(0, 1), (1, 0)])
 def test_cdr_joint_state_reads_what_rclpy_wrote(order):
     from sensor_msgs.msg import JointState
-    from rip_live import cdr
+    from rip_msgs import cdr
     from rip_msgs.convert import joint_fields_to_tuple, joint_state_to_tuple, make_joint_state
     msg = make_joint_state(1_234_567_890_123, (0.1, -3.0, 0.25, -1e-3), 0.5)
     msg.header.frame_id = 'base_odd'          # a string that leaves the next field unaligned
@@ -215,7 +215,7 @@ def test_cdr_joint_state_reads_what_rclpy_wrote(order):
 def test_cdr_reference_float_and_string_read_what_rclpy_wrote():
     from std_msgs.msg import Float64, String
     from trajectory_msgs.msg import JointTrajectoryPoint
-    from rip_live import cdr
+    from rip_msgs import cdr
     from rip_msgs.convert import make_reference, reference_time_ns, reference_to_tuple
     point = make_reference(12.345, 0.5, -0.25, 1.5)
     point.effort = [7.0]
@@ -229,15 +229,22 @@ def test_cdr_reference_float_and_string_read_what_rclpy_wrote():
 
 
 def test_cdr_refuses_bytes_that_are_not_the_message():
+    # rip_msgs raises its own root's error; the live view reports it as rip_live's
     from std_msgs.msg import Float64
-    from rip_live import cdr
-    from rip_live.errors import CdrError
+    from rip_live.errors import CdrError, LiveViewError
+    from rip_live.live_node import decoded
+    from rip_msgs import cdr
+    from rip_msgs.errors import ConversionError
     raw = _serialized(Float64(data=1.0))
-    with pytest.raises(CdrError, match='ends at byte 8'):
-        cdr.float64(raw[:8])
-    with pytest.raises(CdrError, match='not a CDR message'):
-        cdr.float64(b'')
-    with pytest.raises(CdrError, match='ends at byte 12'):
-        cdr.joint_state(raw)      # a Float64 read as a JointState
-    with pytest.raises(CdrError, match='string of 0 bytes does not fit'):
-        cdr.string(raw)           # the double's low word (0) read as a string length
+    for read, data, reason in [
+            (cdr.float64, raw[:8], 'ends at byte 8'),
+            (cdr.float64, b'', 'not a CDR message'),
+            (cdr.joint_state, raw, 'ends at byte 12'),      # a Float64 read as a JointState
+            (cdr.string, raw, 'string of 0 bytes does not fit')]:   # the double's low word
+        with pytest.raises(cdr.CdrError, match=reason) as refused:
+            read(data)
+        assert isinstance(refused.value, ConversionError)
+        with pytest.raises(CdrError, match=reason) as refused:
+            decoded(read, data)
+        assert isinstance(refused.value, LiveViewError)
+    assert decoded(cdr.float64, raw) == 1.0

@@ -2,7 +2,7 @@
 A recorded run as the analysis core sees it: series, events, loop timing, metrics.
 
 One read of the loop topics as columns (BagReader.columns: per topic, in log-time order; the
-graph's fixed-layout messages decoded with numpy, rip_bag.cdr, any other by rclpy) makes a
+graph's fixed-layout messages decoded with numpy, rip_msgs.cdr, any other by rclpy) makes a
 Recording; everything else is numpy on it. Alignment rules, all on the joint_states
 samples (one row per sample, in log-time order; a sample whose stamp is not newer than an
 earlier one - a lock-step resend - is dropped, as the controller node ignores it):
@@ -31,10 +31,9 @@ from typing import Callable, NamedTuple
 import numpy as np
 
 from rip_analysis.metrics import run_metrics
-from rip_bag import cdr
 from rip_bag.errors import MessageContentError
 from rip_bag.yamlio import load_yaml
-from rip_msgs import names
+from rip_msgs import cdr, names
 
 JOINT_STATES = names.qualified(names.JOINT_STATES)
 TORQUE_CMD = names.qualified(names.TORQUE_CMD)
@@ -114,7 +113,7 @@ def read_recording(bag, progress=None, on_message=None) -> Recording:
     `progress(done, total)` as BagReader.raw.
 
     The loop topics are read as columns (BagReader.columns): the graph's fixed-layout
-    messages decoded with numpy (rip_bag.cdr), any other message by rclpy and rip_msgs.convert.
+    messages decoded with numpy (rip_msgs.cdr), any other message by rclpy and rip_msgs.convert.
     """
     if on_message is not None:
         for raw, msg in bag.decoded(progress=progress):
@@ -149,7 +148,7 @@ def read_recording(bag, progress=None, on_message=None) -> Recording:
         cols[MODE].publish_time)
 
 
-# Per loop topic: the rip_bag.cdr layout of its messages as the graph writes them (None: decoded
+# Per loop topic: the rip_msgs.cdr layout of its messages as the graph writes them (None: decoded
 # by rclpy), and a _Conversion of its columns.
 TOPIC_LAYOUTS = {JOINT_STATES: cdr.JOINT_STATE, REFERENCE: cdr.REFERENCE,
                  TORQUE_CMD: cdr.FLOAT64, MODE: cdr.STRING, names.PARAMETER_EVENTS: None,

@@ -3,7 +3,7 @@ The messages of a bag's topics as numpy columns, read chunk by chunk (BagReader.
 
 Per topic: the envelopes of its messages - log time, publish time, sequence - in log-time
 order (ties in file order, as BagReader.raw gives them), and for a topic asked to be decoded
-the values of its rip_bag.cdr layout (one array per field, 0 in rows the layout did not decode)
+the values of its rip_msgs.cdr layout (one array per field, 0 in rows the layout did not decode)
 plus the CDR bytes of every message the layout did not decode, for the general decoder.
 
 How: the summary's chunk indexes locate every chunk and its message indexes (per channel,
@@ -33,7 +33,7 @@ from mcap.data_stream import ReadDataStream
 from mcap.opcode import Opcode
 from mcap.records import Chunk, ChunkIndex
 
-from rip_bag.cdr import ByteBuffer, Layout
+from rip_msgs.cdr import ByteBuffer, Layout
 
 _RECORD_HEAD = struct.Struct('<BQ')          # opcode, record length
 _INDEX_HEAD = struct.Struct('<BQHI')         # MessageIndex: + channel id, entries' bytes

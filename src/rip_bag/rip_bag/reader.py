@@ -17,7 +17,7 @@ decode, so reading summaries and raw bytes needs no ROS.
 
 Columns (BagReader.columns, rip_bag.columns) are what analysis works with: per topic numpy
 arrays of log time, publish time and sequence, and the fields of the graph's fixed-layout
-messages decoded with numpy (rip_bag.cdr) - a chunk read once, no Python object per message.
+messages decoded with numpy (rip_msgs.cdr) - a chunk read once, no Python object per message.
 
 Tuples (BagReader.tuples) are what the core works with, via rip_msgs.convert:
   sensor_msgs/msg/JointState             (stamp_ns, (q1, q2, dq1, dq2), applied arm torque)
@@ -40,11 +40,11 @@ from mcap.records import ChunkIndex, MessageIndex
 
 from rip_bag import layout
 from rip_bag.bag_metadata import ROSBAG2_RECORD, Topic
-from rip_bag.cdr import Layout
 from rip_bag.columns import Columns, IndexMismatch, TopicRows, read_indexed, read_sequential
 from rip_bag.errors import CorruptBagError, TruncatedBagError
 from rip_bag.msgdef import message_class
 from rip_bag.scan import MAGIC, check_magic
+from rip_msgs.cdr import Layout
 
 PROGRESS_EVERY = 1000   # messages between two progress callbacks
 _READ_ERRORS = (McapError, ValueError, struct.error, RuntimeError, EOFError,

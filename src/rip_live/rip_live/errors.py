@@ -18,4 +18,4 @@ class ServeError(LiveViewError):
 
 
 class CdrError(LiveViewError):
-    """Serialized bytes that are not the message they should be (rip_live.cdr)."""
+    """Serialized bytes that are not the message they should be (rip_msgs.cdr, as reported)."""

@@ -17,7 +17,7 @@ Display rate: the subscriptions (best effort, KEEP_LAST 1) belong to a second no
 `live_sampler`, that no executor spins; a steady-clock timer at `display_rate` takes the
 newest message of each topic that arrived since the last tick and sends it. The messages in
 between are overwritten inside DDS and cost no Python. A taken message stays serialized: the
-few numbers the view sends on are read from its bytes (rip_live.cdr), which costs a tenth
+few numbers the view sends on are read from its bytes (rip_msgs.cdr), which costs a tenth
 of rclpy building the message object. The scene and joint_states go out
 together from the same sample, the entity's timestamp being the sample's stamp; the mode
 goes out on a change and once a second. The node needs no sim time (it keeps the stamps).
@@ -52,12 +52,12 @@ from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64, String
 from trajectory_msgs.msg import JointTrajectoryPoint
 
-from rip_live import cdr, views
+from rip_live import views
 from rip_live.bind import DEFAULT_ADDRESS, DEFAULT_PORT, check_bind
 from rip_live.errors import CdrError, LiveViewError, ServeError, UnknownParameterName
 from rip_live.scene import default_geometry, scene_primitives
 from rip_live.tuning import TUNABLE_NODES, group_by_node, split_name, view_name
-from rip_msgs import names
+from rip_msgs import cdr, names
 from rip_msgs.convert import ConversionError, joint_fields_to_tuple, reference_fields_to_tuple
 from rip_msgs.params import ParamSpec, declare
 from rip_msgs.qos import LATCHED_QOS, VIEW_SUB_QOS
@@ -100,6 +100,18 @@ def scene_update(stamp_ns: int, primitives) -> SceneUpdate:
     stamp = Timestamp(sec=stamp_ns // 1_000_000_000, nsec=stamp_ns % 1_000_000_000)
     return SceneUpdate(entities=[SceneEntity(timestamp=stamp, frame_id=FRAME, id='rig',
                                              cubes=cubes, cylinders=cylinders)])
+
+
+def decoded(read, raw: bytes):
+    """
+    Return read(raw) for one of rip_msgs.cdr's readers.
+
+    Its rip_msgs CdrError becomes rip_live's (rip_live.errors), with the same one-line reason.
+    """
+    try:
+        return read(raw)
+    except cdr.CdrError as exc:
+        raise CdrError(str(exc)) from None
 
 
 def _json_channel(topic: str, ros_type: str) -> foxglove.Channel:
@@ -172,7 +184,7 @@ class LiveView(Node):
         mode = fresh.pop(names.MODE, None)
         if mode is not None:
             try:
-                self.mode = cdr.string(mode)
+                self.mode = decoded(cdr.string, mode)
             except CdrError as exc:
                 self._ignored(names.MODE, exc)
         # the mode on a change, and again now and then for clients that join late
@@ -181,7 +193,7 @@ class LiveView(Node):
             self._log(q(names.MODE), views.text(self.mode))
         if names.REFERENCE in fresh:
             try:
-                *fields, time_ns = cdr.reference_point(fresh.pop(names.REFERENCE))
+                *fields, time_ns = decoded(cdr.reference_point, fresh.pop(names.REFERENCE))
                 position, velocity, acceleration = reference_fields_to_tuple(*fields)
             except (CdrError, ConversionError):
                 pass
@@ -192,7 +204,7 @@ class LiveView(Node):
         if names.JOINT_STATES in fresh:
             try:
                 stamp, x, effort = joint_fields_to_tuple(
-                    *cdr.joint_state(fresh.pop(names.JOINT_STATES)))
+                    *decoded(cdr.joint_state, fresh.pop(names.JOINT_STATES)))
             except (CdrError, ConversionError) as exc:
                 self._ignored(names.JOINT_STATES, exc)
             else:
@@ -202,7 +214,7 @@ class LiveView(Node):
                         x[0], x[1], self.reference, self.mode, self.geometry)))
         for topic, raw in fresh.items():
             try:
-                self._log(q(topic), views.scalar(cdr.float64(raw)))
+                self._log(q(topic), views.scalar(decoded(cdr.float64, raw)))
             except CdrError as exc:
                 self._ignored(topic, exc)
 

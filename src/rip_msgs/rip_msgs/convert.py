@@ -12,11 +12,8 @@ from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64, String
 from trajectory_msgs.msg import JointTrajectoryPoint
 
+from rip_msgs.errors import ConversionError   # the package root; raised below
 from rip_msgs.names import ARM_JOINT, JOINT_NAMES, PENDULUM_JOINT
-
-
-class ConversionError(ValueError):
-    """A message does not carry what the contract says it must."""
 
 
 def time_to_ns(stamp: Time) -> int:
@@ -46,7 +43,7 @@ def joint_state_to_tuple(msg: JointState) -> tuple[int, tuple[float, float, floa
 
 def joint_fields_to_tuple(stamp_ns: int, name, position, velocity, effort
                           ) -> tuple[int, tuple[float, float, float, float], float]:
-    """joint_state_to_tuple of a JointState's fields (also read without rclpy: rip_live.cdr)."""
+    """joint_state_to_tuple of a JointState's fields (also read without rclpy: rip_msgs.cdr)."""
     name = list(name)
     try:
         ia, ip = name.index(ARM_JOINT), name.index(PENDULUM_JOINT)
