@@ -20,6 +20,7 @@ from rip_controller.gains import ControllerParams
 from rip_controller.reference import ReferenceParams, trajectory_table
 from rip_controller.supervisor import (EVENT_COLUMNS, EVENTS, STEP_EVENT_ROWS, Controller,
                                        Transition, controller_step)
+from rip_msgs.names import DIAGNOSTICS
 from rip_sim.dynamics import rk4_kernel
 from rip_sim.jit import njit
 from rip_sim.params import PlantParams
@@ -30,9 +31,9 @@ HANGING = (0.0, math.pi, 0.0, 0.0)
 
 # Recorded per control tick under the names rip_analysis.metrics and the bag analysis use:
 # q1..dq2 are the true plant state at the tick, 'mode' the index into rip_msgs.names.MODES,
-# the balance diagnostics are NaN outside BALANCE.
-SERIES_FIELDS = ('time', 'q1', 'q2', 'dq1', 'dq2', 'q_d', 'torque', 'mode', 'y', 'e1', 'e2',
-                 'F_hat', 'G_hat', 'Wf_norm', 'Wg_norm')
+# the controller's diagnostics (rip_msgs.names.DIAGNOSTICS, rows 8.. in that order) are NaN
+# outside BALANCE.
+SERIES_FIELDS = ('time', 'q1', 'q2', 'dq1', 'dq2', 'q_d', 'torque', 'mode', *DIAGNOSTICS)
 
 
 @dataclass(frozen=True)

@@ -259,11 +259,9 @@ class ControllerNode(Node):
         if stamp >= self._next_diagnostics:
             self._next_diagnostics = stamp + self.diagnostics_period_ns
             law = out.law
-            diag = dict(zip(('y', 'e1', 'e2', 'F_hat', 'G_hat'),
-                            (law.y, law.e1, law.e2, law.F_hat, law.G_hat) if law is not None
-                            else (math.nan,) * 5))
-            diag['Wf_norm'], diag['Wg_norm'] = out.weight_norms
-            for name, value in diag.items():
+            values = ((law.y, law.e1, law.e2, law.F_hat, law.G_hat) if law is not None
+                      else (math.nan,) * 5)
+            for name, value in zip(names.DIAGNOSTICS, (*values, *out.weight_norms), strict=True):
                 self._diag_pubs[name].publish(make_float(value))
 
     def _check_rate(self, dt: float) -> None:
