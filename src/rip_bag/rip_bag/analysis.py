@@ -2,7 +2,7 @@
 A recorded run as the analysis core sees it: series, events, loop timing, metrics.
 
 One read of the loop topics as columns (BagReader.columns: per topic, in log-time order; the
-graph's fixed-layout messages decoded with numpy, rip_bag.cdr, any other by rclpy) makes a
+graph's fixed-layout messages decoded with numpy, rip_msgs.cdr, any other by rclpy) makes a
 Recording; everything else is numpy on it. Alignment rules, all on the joint_states
 samples (one row per sample, in log-time order; a sample whose stamp is not newer than an
 earlier one - a lock-step resend - is dropped, as the controller node ignores it):
@@ -10,7 +10,7 @@ earlier one - a lock-step resend - is dropped, as the controller node ignores it
   time       stamp - first stamp [s]
   q1 .. dq2  the sample's state; torque = its effort[0], the torque applied *before* it [N m]
   q_d        paired (the controller ran on sim time): the reference point whose time is
-             within MATCH_TOLERANCE_NS of the stamp; otherwise, and for a stamp without a
+             within names.MATCH_TOLERANCE_NS of the stamp; otherwise, and for a stamp without a
              point, the latest reference by log time at the sample's log time (0 before the
              first) - the controller node's own rules
   mode       the mode after the controller's step on the sample (mode_after_samples:
@@ -31,10 +31,9 @@ from typing import Callable, NamedTuple
 import numpy as np
 
 from rip_analysis.metrics import run_metrics
-from rip_bag import cdr
 from rip_bag.errors import MessageContentError
 from rip_bag.yamlio import load_yaml
-from rip_msgs import names
+from rip_msgs import cdr, names
 
 JOINT_STATES = names.qualified(names.JOINT_STATES)
 TORQUE_CMD = names.qualified(names.TORQUE_CMD)
@@ -45,7 +44,6 @@ CONTROLLER = f'{names.NAMESPACE}/{names.CONTROLLER_NODE}'
 PLANT = f'{names.NAMESPACE}/{names.PLANT_NODE}'
 LOOP_TOPICS = (JOINT_STATES, TORQUE_CMD, REFERENCE, MODE, names.PARAMETER_EVENTS,
                *DIAGNOSTIC_TOPICS)
-MATCH_TOLERANCE_NS = 1000   # as rip_controller.controller_node: a point within 1 us is paired
 GAP_FACTOR = 1.5            # a period longer than this many median periods is a gap
 DEFAULT_U_MAX = 1.0         # N m, when the bag has no controller parameters
 
@@ -115,7 +113,7 @@ def read_recording(bag, progress=None, on_message=None) -> Recording:
     `progress(done, total)` as BagReader.raw.
 
     The loop topics are read as columns (BagReader.columns): the graph's fixed-layout
-    messages decoded with numpy (rip_bag.cdr), any other message by rclpy and rip_msgs.convert.
+    messages decoded with numpy (rip_msgs.cdr), any other message by rclpy and rip_msgs.convert.
     """
     if on_message is not None:
         for raw, msg in bag.decoded(progress=progress):
@@ -150,7 +148,7 @@ def read_recording(bag, progress=None, on_message=None) -> Recording:
         cols[MODE].publish_time)
 
 
-# Per loop topic: the rip_bag.cdr layout of its messages as the graph writes them (None: decoded
+# Per loop topic: the rip_msgs.cdr layout of its messages as the graph writes them (None: decoded
 # by rclpy), and a _Conversion of its columns.
 TOPIC_LAYOUTS = {JOINT_STATES: cdr.JOINT_STATE, REFERENCE: cdr.REFERENCE,
                  TORQUE_CMD: cdr.FLOAT64, MODE: cdr.STRING, names.PARAMETER_EVENTS: None,
@@ -228,7 +226,7 @@ def latest_index(log_ns: np.ndarray, at_ns: np.ndarray) -> np.ndarray:
 
 
 def paired_index(point_ns: np.ndarray, stamp_ns: np.ndarray) -> np.ndarray:
-    """Index of a point whose time is within MATCH_TOLERANCE_NS of each stamp, else -1."""
+    """Index of a point whose time is within names.MATCH_TOLERANCE_NS of each stamp, else -1."""
     if not len(point_ns):
         return np.full(len(stamp_ns), -1)
     order = np.argsort(point_ns, kind='stable')
@@ -238,7 +236,7 @@ def paired_index(point_ns: np.ndarray, stamp_ns: np.ndarray) -> np.ndarray:
     left = np.clip(pos - 1, 0, None)
     closer = np.abs(sorted_ns[left] - stamp_ns) < np.abs(sorted_ns[pos] - stamp_ns)
     best[closer] = left[closer]
-    ok = np.abs(sorted_ns[best] - stamp_ns) <= MATCH_TOLERANCE_NS
+    ok = np.abs(sorted_ns[best] - stamp_ns) <= names.MATCH_TOLERANCE_NS
     return np.where(ok, order[best], -1)
 
 
