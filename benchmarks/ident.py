@@ -4,17 +4,19 @@
    recorder as processes) on a plant with P scaled by seeded U[0.7, 1.3] factors and rig
    sensors (4000 counts/rev, 0.001 rad noise, velocities from counts) at --rate Hz, then
    `rip ident fit --json`: wall times and errors (floor: experiment plus fit < 120 s);
-2. headless: rip_ident.trials on --seeds seeded plants at 100 Hz and 1 kHz: worst relative
-   errors (floors P1..P5 3 %, P6, P7 20 %), share of true P inside the intervals (>= 90 %),
-   worst rms twin errors on the held-out 10 s (<= 0.05 rad);
+2. headless: rip_ident.trials on --seeds seeded plants at 100 Hz and 1 kHz (or --rates):
+   worst relative errors (floors P1..P5 3 %, P6, P7 20 %), share of true P inside the
+   intervals (>= 90 %), worst rms twin errors on the held-out 10 s (<= 0.05 rad);
 3. motor: rip_ident.trials.run_motor_trial on --seeds seeded plants and motors (Kt, Ke, R, A
-   x U[0.8, 1.2] on the rig, the driver converting with its defaults) at 100 and 250 Hz:
-   worst errors of the fit from the volts with the rig's datasheet (floors as in 2.), of the
-   identifiable combinations P_i / a and (P6 + b) / a with the default datasheet (floors
-   3 % for P1..P5, 5 % for the damping, 20 % for P7), and of the fit from the driver's effort.
+   x U[0.8, 1.2] on the rig, the driver converting with its defaults) at 100 and 250 Hz (or
+   --rates): worst errors of the fit from the volts with the rig's datasheet (floors as in
+   2., the share inside its intervals included), of the identifiable combinations P_i / a
+   and (P6 + b) / a with the default datasheet (floors 3 % for P1..P5, 5 % for the damping,
+   20 % for P7), and of the fit from the driver's effort.
 
 Run inside `source scripts/bootstrap` (LOCALHOST discovery). Last line: JSON.
     python benchmarks/ident.py [--seeds 20] [--first-seed 0] [--rate 250] [--no-graph] [--no-motor]
+                               [--rates 100 250 1000]
 """
 
 from __future__ import annotations
@@ -88,13 +90,17 @@ def motor_sweep(rate: float, seeds: range) -> dict:
               for n in rows[0]['ratio_error']}
     true_sheet = worst('volts, true datasheet')
     val = round(max(max(r['validation_rms_rad']['volts, true datasheet'].values()) for r in rows), 4)
+    inside = (sum(sum(r['inside']['volts, true datasheet'].values()) for r in rows)
+              / (7 * len(rows)))
     ok = (all(true_sheet[n] <= 3.0 for n in NAMES[:5]) and all(true_sheet[n] <= 20.0 for n in NAMES[5:])
+          and inside >= 0.9
           and all(ratios[n] <= 3.0 for n in NAMES[:5]) and ratios['P6+b'] <= 5.0
           and ratios['P7'] <= 20.0 and val <= 0.05)
     return {'rate_hz': rate, 'seeds': [seeds.start, seeds.stop - 1],
             'worst_rel_error_pct_true_datasheet': true_sheet,
             'worst_ratio_error_pct_default_datasheet': ratios,
-            'worst_rel_error_pct_from_effort': worst('effort'), 'worst_validation_rms_rad': val,
+            'worst_rel_error_pct_from_effort': worst('effort'),
+            'coverage_true_datasheet': round(inside, 3), 'worst_validation_rms_rad': val,
             'wall_per_trial_s': round(wall / len(seeds), 2), 'floors_met': ok}
 
 
@@ -105,6 +111,9 @@ def main() -> None:
     ap.add_argument('--rate', type=float, default=250.0, help='graph run sampling rate [Hz]')
     ap.add_argument('--no-graph', action='store_true')
     ap.add_argument('--no-motor', action='store_true')
+    ap.add_argument('--rates', type=float, nargs='+', metavar='HZ',
+                    help='sampling rates of both sweeps (default: 100 and 1000 Hz headless, '
+                    '100 and 250 Hz motor)')
     args = ap.parse_args()
     seeds = range(args.first_seed, args.first_seed + args.seeds)
     out = {}
@@ -114,17 +123,18 @@ def main() -> None:
               f'+ fit {g["fit_wall_s"]} s = {g["total_wall_s"]} s wall (floor 120 s)')
         print(f'  errors %: {g["rel_error_pct"]}; twin rms {g["validation_rms_rad"]}')
         out['graph'] = g
-    for rate in (100.0, 1000.0):
+    for rate in args.rates or (100.0, 1000.0):
         s = sweep(rate, seeds)
         print(f'headless {rate:g} Hz, seeded plants {s["seeds"][0]}..{s["seeds"][1]}: worst |error| % '
               f'{s["worst_rel_error_pct"]}, coverage {s["coverage"]:.3f}, worst twin rms '
               f'{s["worst_validation_rms_rad"]}, {s["wall_per_trial_s"]} s per trial, '
               f'floors {"met" if s["floors_met"] else "NOT met"}')
         out[f'headless_{int(rate)}hz'] = s
-    for rate in (() if args.no_motor else (100.0, 250.0)):
+    for rate in (() if args.no_motor else args.rates or (100.0, 250.0)):
         m = motor_sweep(rate, seeds)
         print(f'motor {rate:g} Hz, seeded plants and motors {m["seeds"][0]}..{m["seeds"][1]}: worst |error| % with '
-              f'the rig\'s datasheet {m["worst_rel_error_pct_true_datasheet"]}; identifiable '
+              f'the rig\'s datasheet {m["worst_rel_error_pct_true_datasheet"]} (coverage '
+              f'{m["coverage_true_datasheet"]:.3f}); identifiable '
               f'combinations with the default datasheet {m["worst_ratio_error_pct_default_datasheet"]}; '
               f'from the driver\'s effort {m["worst_rel_error_pct_from_effort"]}; worst twin rms '
               f'{m["worst_validation_rms_rad"]} rad, {m["wall_per_trial_s"]} s per trial, floors '

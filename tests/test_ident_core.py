@@ -58,8 +58,13 @@ def test_smoothing_differentiates_a_sine_without_lag(rate):
     x, dx, ddx = smoothing.derivatives(np.sin(w * t), 1.0 / rate, taps)
     m = smoothing.margin(taps)
     inner = slice(m, len(t) - m)
-    np.testing.assert_allclose(dx[inner], w * np.cos(w * t[inner]), atol=2e-3 * w)
-    np.testing.assert_allclose(ddx[inner], -w * w * np.sin(w * t[inner]), atol=3e-3 * w * w)
+    # symmetric taps: a real gain at 1.1 Hz (no phase), a little below 1 in the roll-off
+    k = np.arange(len(taps)) - len(taps) // 2
+    gain = float(np.sum(taps * np.cos(w * k / rate)))
+    assert 0.9 < gain < 1.0
+    np.testing.assert_allclose(dx[inner], gain * w * np.cos(w * t[inner]), atol=2e-3 * w)
+    np.testing.assert_allclose(ddx[inner], -gain * w * w * np.sin(w * t[inner]),
+                               atol=3e-3 * w * w)
 
 
 def test_experiment_respects_torque_limit_and_ends_at_rest_with_zero_torque():

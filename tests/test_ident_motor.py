@@ -159,3 +159,41 @@ def test_the_datasheet_comes_from_the_base_then_motor_options():
         datasheet(None, ['kt=0.1'])
     with pytest.raises(IdentFitError, match='armature_resistance must be a finite number > 0'):
         datasheet(None, ['armature_resistance=-1'])
+
+
+# The fit from the volts at the rig's 100 Hz on seeded plants and motors, among them seed 112,
+# where P2 (the least excited P: its interval is about ten times P1's) came out 3.4 % off
+# with the former 6 Hz low-pass. At 100 Hz P2 is limited by the noise of the differentiated
+# angles, which grows as f^2 in a velocity and f^4 in an acceleration: the band between
+# 4.5 and 6 Hz adds that noise and next to no excitation (chirp <= 3 Hz).
+VOLTS_100HZ_SEEDS = range(106, 116)
+
+
+@pytest.fixture(scope='module')
+def volts_100hz():
+    out = []
+    for seed in VOLTS_100HZ_SEEDS:
+        true, motor = perturbed_plant(seed), perturbed_motor(seed)
+        rec, _, _ = run_experiment(true, rig_sensors(100.0, seed),
+                                   motor=DriverMotor(motor, MotorParams()))
+        out.append((seed, true.as_dict(), motor, rec, identify_with_motor([rec], motor)))
+    return out
+
+
+def test_volts_at_100_hz_meet_the_floors_on_seeded_plants(volts_100hz):
+    inside = []
+    for seed, truth, _, _, fit in volts_100hz:
+        for n in NAMES:
+            limit = 0.03 if n in ('P1', 'P2', 'P3', 'P4', 'P5') else 0.20
+            assert abs(fit.P[n] / truth[n] - 1.0) <= limit, (seed, n, fit.P[n], truth[n])
+            inside.append(abs(fit.P[n] - truth[n]) <= fit.ci[n])
+        assert max(fit.validation_rms.values()) <= 0.05, (seed, fit.validation_rms)
+    assert np.mean(inside) >= 0.9
+
+
+def test_the_band_above_the_excitation_only_widens_p2_at_100_hz(volts_100hz):
+    ratios = []
+    for _, _, motor, rec, fit in volts_100hz:
+        wider = identify_with_motor([rec], motor, cutoff_hz=6.0, validate_model=False)
+        ratios.append(fit.ci['P2'] / wider.ci['P2'])
+    assert np.mean(ratios) < 0.9, ratios

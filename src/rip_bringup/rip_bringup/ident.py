@@ -56,7 +56,7 @@ def add_parser(subparsers) -> None:
                    'back_emf_constant, armature_resistance, gear_ratio, amplifier_gain, '
                    'motor_polarity (driver parameter names; for bags with driver/voltage)')
     f.add_argument('--cutoff', type=float, default=None, metavar='HZ',
-                   help='cut-off of the fit\'s low-pass [Hz] (default 6)')
+                   help='cut-off of the fit\'s low-pass [Hz] (default 4.5)')
     f.set_defaults(run=run_fit)
     from rip_bringup.ident_compare import PLANT_CLASSES
     c = sub.add_parser('compare', help='swing-up and tracking with the paper\'s P and with '

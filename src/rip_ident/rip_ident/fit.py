@@ -6,7 +6,7 @@ For every recording (uniformly sampled):
      and differentiated (rip_ident.smoothing);
   2. each sample gives two equations of the regressor (rip_ident.regressor): the arm row
      Y_a P = u and the pendulum row Y_p P = 0; every column of Y and the torque about each
-     sample instant are then low-passed by one zero-phase filter (cut-off 6 Hz by
+     sample instant are then low-passed by one zero-phase filter (cut-off 4.5 Hz by
      default): the identity is linear in P, so it holds exactly after the filter, while the
      noise of the differentiated angles is averaged down; samples of the held-out phase
      (validation), and those where the filter runs off the record, are left out; at high

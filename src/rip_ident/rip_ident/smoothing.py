@@ -22,7 +22,11 @@ import numpy as np
 
 from rip_ident.errors import IdentParameterError
 
-DEFAULT_CUTOFF_HZ = 6.0    # the fit's low-pass: above the excitation (chirp <= 3, pendulum ~1 Hz)
+# The fit's low-pass. It passes the excitation (chirp <= 3 Hz at gain 0.79, pendulum ~1-2 Hz
+# at 0.92-0.98) and rolls off above it, where the differentiated angles carry little but
+# noise (its spectrum in an acceleration grows as f^4): at 100 Hz, 4.5 instead of 6 Hz
+# halves the spread of P1, P3..P5 and narrows P2's, the least excited P, by a quarter.
+DEFAULT_CUTOFF_HZ = 4.5
 DEFAULT_SPAN_S = 0.5       # filter length in time: transition band ~ 5.5 / span = 11 Hz
 
 

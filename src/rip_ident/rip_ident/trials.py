@@ -70,6 +70,7 @@ def run_motor_trial(seed: int, sample_rate: float, angle_noise_std: float = 0.00
     fits = {'effort': identify([rec]), 'volts, true datasheet': identify_with_motor([rec], motor),
             'volts, default datasheet': identify_with_motor([rec], driver)}
     rel = {k: {n: (r.P[n] - truth[n]) / truth[n] for n in NAMES} for k, r in fits.items()}
+    inside = {k: {n: abs(r.P[n] - truth[n]) <= r.ci[n] for n in NAMES} for k, r in fits.items()}
     # What the volts determine whatever the datasheet: P / a and (P6 + b) / a.
     a, damping = motor.torque_per_volt, truth['P6'] + motor.back_emf_damping
     default = fits['volts, default datasheet']
@@ -77,5 +78,5 @@ def run_motor_trial(seed: int, sample_rate: float, angle_noise_std: float = 0.00
               for n in NAMES if n != 'P6'}
     ratios['P6+b'] = default.motor.total_damping / driver.torque_per_volt / (damping / a) - 1.0
     return {'seed': seed, 'sample_rate': sample_rate, 'aborted': experiment.aborted,
-            'motor': vars(motor), 'rel_error': rel, 'ratio_error': ratios,
+            'motor': vars(motor), 'rel_error': rel, 'inside': inside, 'ratio_error': ratios,
             'validation_rms_rad': {k: r.validation_rms for k, r in fits.items()}}
