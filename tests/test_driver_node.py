@@ -152,10 +152,16 @@ def test_watchdog_zeroes_when_the_controller_is_killed(probe, driver, tmp_path):
         commander.stop()
 
 
-def call(probe, future_factory, timeout=5.0):
-    future = future_factory()
-    assert wait_until(future.done, timeout), 'no answer from the driver'
-    return future.result()
+def call(probe, future_factory, timeout=5.0, attempts=2):
+    """Call a service (the calls here are idempotent); ask again once when no answer came:
+    Fast DDS drops a response sent before the client's response reader has matched
+    ('failed to send response (timeout)' in the server's log), a discovery race of the
+    middleware, not of the driver."""
+    for _ in range(attempts):
+        future = future_factory()
+        if wait_until(future.done, timeout):
+            return future.result()
+    raise AssertionError(f'no answer from the driver in {attempts} calls')
 
 
 def test_arm_soft_limit_latches_until_reset(probe, driver, tmp_path):
