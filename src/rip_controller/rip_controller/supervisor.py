@@ -106,10 +106,10 @@ ADAPTIVE, EXACT, LQR = 0, 1, 2
 # The supervisor's state array: mode index, falls, braking (0/1), the time the arm became
 # slow while braking (NaN: not slow), the balance stage (NaN the LQR catch stage, -inf no
 # LQR stage, a time [s] the hand-over blend started at, +inf handed back to the LQR),
-# whether the last torque was applied (0/1), how many commands `sent` holds, the weight
-# norms, autostart (0/1), and how many events the step left in the event array.
-(MODE, FALLS, BRAKING, SLOW_SINCE, STAGE, ACTUATOR_OK, SENT_COUNT, NORM_F, NORM_G,
- AUTOSTART, EVENTS) = range(11)
+# whether the last torque was applied (0/1), how many commands `sent` holds, autostart
+# (0/1), and how many events the step left in the event array.
+(MODE, FALLS, BRAKING, SLOW_SINCE, STAGE, ACTUATOR_OK, SENT_COUNT, AUTOSTART,
+ EVENTS) = range(9)
 
 # Events of a step, one row each: time, source mode, target mode, code, then the numbers
 # its reason needs (see `_reason`).
@@ -186,7 +186,7 @@ class Controller:
     def __init__(self, params: ControllerParams | None = None, autostart: bool = True) -> None:
         self.params = params or ControllerParams()
         self.transitions: list[Transition] = []
-        self.state = np.zeros(11)
+        self.state = np.zeros(EVENTS + 1)
         self.state[MODE] = IDLE
         self.state[SLOW_SINCE] = math.nan
         self.state[STAGE] = math.nan
@@ -230,7 +230,6 @@ class Controller:
         self.model = np.array(self.params.model.as_tuple())
         self.weights = (self.law.arrays if isinstance(self.law, AdaptiveNeuralLaw)
                         else _no_weights())
-        self.state[NORM_F], self.state[NORM_G] = self.law.weight_norms
 
     def arrays(self, events: np.ndarray | None = None) -> tuple:
         """
@@ -296,7 +295,6 @@ class Controller:
         self.state[FALLS] = 0.0
         self.state[BRAKING] = 0.0
         self.state[SLOW_SINCE] = math.nan
-        self.state[NORM_F], self.state[NORM_G] = self.law.weight_norms
         self._go(t, Mode.IDLE, reason, out)
         return out
 
@@ -397,12 +395,10 @@ def _law(g, state, weights, gain, model, law, q1, q2, dq1, dq2, q_d, dq_d, ddq_d
     """One step of the balance law `law`: (u, y, e1, e2, F, G, u_raw)."""
     if law == ADAPTIVE:
         x, v, w, w0, phi = weights
-        u, y, e1, e2, f, gg, raw, wf_norm, wg_norm = adaptive_law(
+        u, y, e1, e2, f, gg, raw, _, _ = adaptive_law(
             x, v, w, w0, phi, g.hidden_neurons, g.k1, g.k2, g.k3, g.K_f, g.K_g, g.k_wf,
             g.k_wg, g.G_min, g.eta, g.robust_width, g.u_max, q1, q2, dq1, dq2, q_d, dq_d,
             ddq_d, dt, adapt)
-        if math.isfinite(u):
-            state[NORM_F], state[NORM_G] = wf_norm, wg_norm
         return u, y, e1, e2, f, gg, raw
     if law == EXACT:
         return exact_law(model, g.k1, g.k2, g.k3, g.u_max, q1, q2, dq1, dq2, q_d, dq_d, ddq_d)
@@ -468,7 +464,6 @@ def _supervise(g, state, events, swing, online, weights, gain, cost, model, t, q
             if g.law == ADAPTIVE:
                 x, v, w, w0, phi = weights
                 reset_weights(w, w0, x, phi)
-                state[NORM_F], state[NORM_G] = weight_norm_pair(w, g.hidden_neurons)
             state[STAGE] = math.nan if (g.lqr_catch and g.law != LQR) else -math.inf
             row = _event(state, events, t, BALANCE, EVENT_CAUGHT, abs(wrapped), abs(dq2),
                          value)
@@ -567,5 +562,7 @@ def controller_step(g, state, events, sent, commands, swing, online, weights, ga
         sent[n - 1] = torque
     model_record(counters, angles, om_sent, pending, normal, rhs, p_hat, p0, prior, tri,
                  g.om_span, g.om_stride, torque, state[ACTUATOR_OK] != 0.0)
+    w = weights[2]   # the norms of the weights as they are (none: (0, 0))
+    wf_norm, wg_norm = weight_norm_pair(w, w.shape[0] // 2)
     return (torque, int(state[MODE]), has_law, law[1], law[2], law[3], law[4], law[5],
-            law[6], state[NORM_F], state[NORM_G])
+            law[6], wf_norm, wg_norm)
