@@ -18,6 +18,14 @@ from rip_sim.params import PlantParams
 TRUE = {'P1': 0.07, 'P4': 0.0118, 'P5': 0.56, 'P6': 0.01}
 
 
+def record_experiment(node_set: str, bag, *args: str) -> None:
+    """`rip launch NODE_SET --experiment ident --record BAG ARGS...`, which must end well."""
+    run = rip('launch', node_set, '--experiment', 'ident', '--record', str(bag), *args,
+              timeout=400)
+    assert run.returncode == 0, run.stdout[-3000:] + run.stderr[-3000:]
+    assert 'experiment exited with code 0' in run.stdout
+
+
 @pytest.fixture(scope='module')
 def ident_bag(tmp_path_factory):
     out = tmp_path_factory.mktemp('ident')
@@ -27,10 +35,7 @@ def ident_bag(tmp_path_factory):
             '--set', 'plant.velocity_cutoff_hz=30.0']
     for k, v in TRUE.items():
         sets += ['--set', f'plant.{k}={v}']
-    run = rip('launch', 'sim', '--experiment', 'ident', '--lockstep', '--record', str(bag),
-              *sets, timeout=400)
-    assert run.returncode == 0, run.stdout[-3000:] + run.stderr[-3000:]
-    assert 'experiment exited with code 0' in run.stdout
+    record_experiment('sim', bag, '--lockstep', *sets)
     return out, bag
 
 
@@ -62,10 +67,7 @@ def rig_bag(tmp_path_factory):
     bag = out / 'bag'
     # 100 Hz (the paper's rate): a real-time loop on a loaded 2-core machine misses fewer
     # samples at 10 ms than at rig.yaml's 4 ms
-    run = rip('launch', 'rig', '--backend', 'sim', '--experiment', 'ident', '--record',
-              str(bag), '--set', 'driver.sample_rate=100.0', timeout=400)
-    assert run.returncode == 0, run.stdout[-3000:] + run.stderr[-3000:]
-    assert 'experiment exited with code 0' in run.stdout
+    record_experiment('rig', bag, '--backend', 'sim', '--set', 'driver.sample_rate=100.0')
     return out, bag
 
 
