@@ -58,7 +58,7 @@ def spin_node(name: str, make_node, config_errors: tuple[type[Exception], ...] =
     signal.signal(signal.SIGINT, on_signal)
     signal.signal(signal.SIGTERM, on_signal)
     rclpy.init(args=sys.argv, signal_handler_options=SignalHandlerOptions.NO)
-    node = None
+    node = executor = None
     code = 0
     try:
         node = make_node()
@@ -71,6 +71,13 @@ def spin_node(name: str, make_node, config_errors: tuple[type[Exception], ...] =
         print(f'{name}: configuration refused: {exc}', file=sys.stderr)
         code = 2
     finally:
+        # the executor lets go of the node before the node is destroyed: an event that
+        # reaches it meanwhile (a peer killed, a subscription unmatched) must not find its
+        # handler half torn down (a segfault in the event handler's teardown was seen)
+        if executor is not None:
+            if node is not None:
+                executor.remove_node(node)
+            executor.shutdown()
         if node is not None:
             node.destroy_node()
         rclpy.try_shutdown()
