@@ -99,7 +99,7 @@ def run_config(rate: float, executor: str, duration: float, domain: int,
                                                                 'LOCALHOST'))
         params = {'plant': [f'sample_rate:={rate}', f'timing_report:={report}'],
                   'reference': [f'rate:={rate}'], 'controller': []}
-        params['live'] = ['port:=0', f'sample_rate:={rate}']
+        params['live'] = ['port:=0']
         nodes = NODES + ((LIVE,) if live else ())
         procs = {name: subprocess.Popen([sys.executable, '-m', module, '--ros-args',
                                          *sum((['-p', p] for p in params[name]), [])],

@@ -168,14 +168,12 @@ def test_launch_plan_with_live_adds_the_node_read_only_on_loopback():
     nodes, _, parameters, _ = plan(_launch_args(live=True, lockstep=True, duration=5.0))
     assert [n.name for n in nodes] == ['plant', 'reference', 'controller', 'live']
     assert [n.module for n in nodes][-1] == 'rip_live.live_node'
-    # node defaults (127.0.0.1:8765, params off) but for the loop's rate, from the params file
-    assert parameters['live'] == {'sample_rate': 1000.0}
+    assert parameters['live'] == {}          # node defaults: 127.0.0.1:8765, params off
     assert parameters['controller']['use_sim_time'] is True
     nodes, _, parameters, _ = plan(_launch_args(live=True, live_port=9001, live_params=True,
-                                                live_bind='0.0.0.0', set='rig',
-                                                assignments=['driver.sample_rate=500']))
+                                                live_bind='0.0.0.0', set='rig'))
     assert parameters['live'] == {'port': 9001, 'params': True, 'address': '0.0.0.0',
-                                  'allow_remote': True, 'sample_rate': 500.0}
+                                  'allow_remote': True}
     nodes, _, _, _ = plan(_launch_args())
     assert 'live' not in [n.name for n in nodes]
 
@@ -250,28 +248,3 @@ def test_cdr_refuses_bytes_that_are_not_the_message():
             decoded(read, data)
         assert isinstance(refused.value, LiveViewError)
     assert decoded(cdr.float64, raw) == 1.0
-
-
-@pytest.mark.parametrize('sample_rate, per_s', [(1000.0, 60.0), (1000.0, 120.0), (250.0, 60.0),
-                                                (100.0, 30.0)])
-def test_stamp_windows_pass_one_sample_each_of_a_regular_stream_at_any_phase(sample_rate,
-                                                                             per_s):
-    from rip_live.filtered import window_filter, windows
-    bounds = windows(per_s, sample_rate)
-    period = round(1e9 / sample_rate)
-    assert len(bounds) == int(per_s)
-    rng = np.random.default_rng(5)
-    for phase in [0, 1, period // 2, period - 1, *rng.integers(0, period, 5)]:
-        stamps = phase + period * np.arange(int(3 * sample_rate))     # 3 s of samples
-        nanosec = stamps % 1_000_000_000
-        hits = [np.count_nonzero((nanosec >= lo) & (nanosec <= hi)) for lo, hi in bounds]
-        assert hits == [3] * len(bounds), phase        # one sample per window and second
-        passed = np.sort(stamps[np.any([(nanosec >= lo) & (nanosec <= hi)
-                                        for lo, hi in bounds], axis=0)])
-        # evenly spread: consecutive shown samples 1/per_s apart, within one sample period
-        assert np.all(np.abs(np.diff(passed) - 1e9 / int(per_s)) <= period)
-    text = window_filter('header.stamp.nanosec', per_s, sample_rate)
-    assert text.count(' OR ') == len(bounds) - 1
-    assert f'header.stamp.nanosec BETWEEN {bounds[1][0]} AND {bounds[1][1]}' in text
-    with pytest.raises(ValueError, match='need a sample rate above it'):
-        windows(sample_rate, sample_rate)

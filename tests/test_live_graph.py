@@ -31,7 +31,6 @@ from std_msgs.msg import String
 
 from foxglove_ws import FoxgloveClient, decode, descriptors, message_data
 from graph_helpers import DEEP, RIP, ParameterServices, no_traceback, rip, states, wrap
-from rip_live import filtered
 from rip_live.scene import MODE_COLOURS, default_geometry
 from rip_msgs import names
 from rip_msgs.qos import LATCHED_QOS
@@ -192,13 +191,6 @@ def test_scene_follows_the_simulated_angles_and_the_view_is_read_only(tmp_path):
     # a loaded machine delivers is a matter for the benchmark, not for this test
     assert np.all(np.diff(stamps) > 0)
     assert len(entities) <= 1.1 * 7.0 * DISPLAY_RATE
-    # thinned out inside DDS (rip launch passes the plant's 1 kHz): only samples whose stamp
-    # falls in one of the content filter's windows reach the view (6 % of them, 1 ms each)
-    assert 'taking every sample' not in logs(launch)
-    windows = np.array(filtered.windows(2.0 * DISPLAY_RATE, 1000.0))
-    nanosec = (stamps % 1_000_000_000)[:, None]
-    assert np.all(np.any((nanosec >= windows[:, 0]) & (nanosec <= windows[:, 1]), axis=1)), \
-        nanosec.ravel()
     recorded_stamps = np.array(sorted(recorded))
     exact = near = 0
     for e in entities:

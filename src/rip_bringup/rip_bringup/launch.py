@@ -230,10 +230,6 @@ def plan(args) -> tuple[tuple[NodeSpec, ...], Path, dict[str, dict[str, object]]
         live_values = live_parameters(args, parameters.get(LIVE_NODE))
         if live_values is not None:
             parameters[LIVE_NODE].update(live_values)
-            # the view thins out the loop's topics knowing their rate: the plant's or driver's
-            loop = {**from_file.get(base[0].name, {}), **parameters[base[0].name]}
-            if 'sample_rate' in loop:
-                parameters[LIVE_NODE].setdefault('sample_rate', float(loop['sample_rate']))
     for node, check in CORE_CHECKS.items():
         if node in names:
             check({**from_file.get(node, {}), **parameters[node]}, f'{params_file} with --set')

@@ -19,7 +19,3 @@ class ServeError(LiveViewError):
 
 class CdrError(LiveViewError):
     """Serialized bytes that are not the message they should be (rip_msgs.cdr, as reported)."""
-
-
-class SubscriptionError(LiveViewError):
-    """A content-filtered subscription could not be made or taken from (rip_live.filtered)."""

@@ -16,11 +16,7 @@ Node `live` in /rip (executable `live`, or `python -m rip_live.live_node`); star
 Display rate: the subscriptions (best effort, KEEP_LAST 1) belong to a second node,
 `live_sampler`, that no executor spins; a steady-clock timer at `display_rate` takes the
 newest message of each topic that arrived since the last tick and sends it. The messages in
-between are overwritten inside DDS and cost no Python. The two 1 kHz stamped topics,
-joint_states and reference, are thinned out before they reach the process at all: given the
-loop's `sample_rate`, their subscriptions carry a content filter on the stamp that passes
-twice the display rate (rip_live.filtered), which Fast DDS evaluates on the writer's side;
-this halved the node's CPU (README, "Watch it live"). A taken message stays serialized: the
+between are overwritten inside DDS and cost no Python. A taken message stays serialized: the
 few numbers the view sends on are read from its bytes (rip_msgs.cdr), which costs a tenth
 of rclpy building the message object. The scene and joint_states go out
 together from the same sample, the entity's timestamp being the sample's stamp; the mode
@@ -58,9 +54,7 @@ from trajectory_msgs.msg import JointTrajectoryPoint
 
 from rip_live import views
 from rip_live.bind import DEFAULT_ADDRESS, DEFAULT_PORT, check_bind
-from rip_live.errors import (CdrError, LiveViewError, ServeError, SubscriptionError,
-                             UnknownParameterName)
-from rip_live.filtered import FilteredSubscription, window_filter
+from rip_live.errors import CdrError, LiveViewError, ServeError, UnknownParameterName
 from rip_live.scene import default_geometry, scene_primitives
 from rip_live.tuning import TUNABLE_NODES, group_by_node, split_name, view_name
 from rip_msgs import cdr, names
@@ -84,14 +78,7 @@ SPECS = {
                         'for live tuning (rip launch --live-params); read-only', read_only=True),
     'display_rate': ParamSpec(30.0, 'rate of the scene and the plots sent to the view [Hz]; '
                               'read-only', 1.0, 60.0, True),
-    'sample_rate': ParamSpec(0.0, 'rate of the loop\'s stamped topics, joint_states and '
-                             'reference [Hz] (rip launch passes the plant\'s or the driver\'s): '
-                             'they are thinned out inside DDS, by a content filter on the '
-                             'stamp, to twice the display rate; 0 = take every sample (a bag); '
-                             'read-only', 0.0, 100000.0, True),
 }
-# the topics thinned out by their stamps: {topic: the stamp's nanosecond field}
-STAMPED = {names.JOINT_STATES: 'header.stamp.nanosec', names.REFERENCE: 'time_from_start.nanosec'}
 
 
 def _vec(v) -> Vector3:
@@ -160,12 +147,14 @@ class LiveView(Node):
         # message that is never shown costs no Python at all.
         self.sampler = Node(names.LIVE_SAMPLER_NODE, namespace=names.NAMESPACE,
                             context=self.context)
-        self._filtered: list[FilteredSubscription] = []
         types = {names.JOINT_STATES: JointState, names.REFERENCE: JointTrajectoryPoint,
                  names.MODE: String, names.TORQUE_CMD: Float64}
         types.update({names.diagnostic_topic(d): Float64 for d in names.DIAGNOSTICS})
-        self.samplers = {topic: self._sampler(topic, msg_type, 2.0 * rate, cfg['sample_rate'])
-                         for topic, msg_type in types.items()}
+        self.samplers = {
+            topic: self.sampler.create_subscription(
+                msg_type, topic, lambda msg: None,
+                LATCHED_QOS if topic == names.MODE else VIEW_SUB_QOS)
+            for topic, msg_type in types.items()}
         self._ticks_per_mode = max(1, round(rate * MODE_REPEAT_S))
         self._tick = 0
         self.create_timer(1.0 / rate, self._on_tick, clock=Clock(clock_type=ClockType.STEADY_TIME))
@@ -173,38 +162,14 @@ class LiveView(Node):
         self.get_logger().info(f'serving the live view on ws://{cfg["address"]}:'
                                f'{self.server.port} at {rate:g} Hz; parameters {tuning}')
 
-    def _sampler(self, topic: str, msg_type, per_s: float, sample_rate: float):
-        """
-        Return a function taking the topic's newest message, serialized (None: no news).
-
-        A stamped topic at a sample rate of at least twice `per_s` is thinned out to `per_s`
-        samples a second by a content filter (rip_live.filtered), where the RMW has them.
-        """
-        if topic in STAMPED and 2.0 * per_s <= sample_rate:
-            try:
-                sub = FilteredSubscription(self.sampler, msg_type, topic, VIEW_SUB_QOS,
-                                           window_filter(STAMPED[topic], per_s, sample_rate))
-            except SubscriptionError as exc:
-                self.get_logger().warning(f'{exc}; taking every sample')
-            else:
-                self._filtered.append(sub)
-                return sub.take
-        qos = LATCHED_QOS if topic == names.MODE else VIEW_SUB_QOS
-        sub = self.sampler.create_subscription(msg_type, topic, lambda msg: None, qos)
-
-        def take() -> bytes | None:
-            with sub.handle:
-                taken = sub.handle.take_message(sub.msg_type, True)
-            return None if taken is None else taken[0]
-        return take
-
     def _take(self) -> dict[str, bytes]:
         """Return {topic: newest message, serialized} for topics with news since the last tick."""
         fresh = {}
-        for topic, take in self.samplers.items():
-            raw = take()
-            if raw is not None:
-                fresh[topic] = raw
+        for topic, sub in self.samplers.items():
+            with sub.handle:
+                taken = sub.handle.take_message(sub.msg_type, True)
+            if taken is not None:
+                fresh[topic] = taken[0]
         return fresh
 
     def _log(self, topic: str, message: dict) -> None:
@@ -258,8 +223,6 @@ class LiveView(Node):
 
     def destroy_node(self) -> None:
         self.server.stop()
-        for sub in self._filtered:
-            sub.destroy()
         self.sampler.destroy_node()
         super().destroy_node()
 
