@@ -4,19 +4,24 @@ The live node: the stack's topics served to the Foxglove app over its WebSocket 
 Node `live` in /rip (executable `live`, or `python -m rip_live.live_node`); started by
 `rip launch sim|rig --live` and `rip bag play BAG --live`, in its own process.
 
-  subscribes  joint_states, torque_cmd, reference, controller/mode, controller/<diagnostic>
+  subscribes  joint_states, reference, controller/mode, controller/<diagnostic>
               (best effort, newest only: rip_msgs.qos.VIEW_SUB_QOS; the mode latched), through
               its helper node live_sampler
   serves      ws://ADDRESS:PORT (foxglove-sdk, subprotocol foxglove.sdk.v1) with channels
               /rip/live/scene                 foxglove.SceneUpdate: the rig in 3D (rip_live.scene)
-              /rip/joint_states, /rip/torque_cmd, /rip/reference, /rip/controller/mode,
+              /rip/joint_states, /rip/reference, /rip/controller/mode,
               /rip/controller/{y,e1,e2,F_hat,G_hat,Wf_norm,Wg_norm}
                                               JSON mirrors of the ROS messages (rip_live.views)
 
 Display rate: the subscriptions (best effort, KEEP_LAST 1) belong to a second node,
 `live_sampler`, that no executor spins; a steady-clock timer at `display_rate` takes the
 newest message of each topic that arrived since the last tick and sends it. The messages in
-between are overwritten inside DDS and cost no Python. A taken message stays serialized: the
+between are overwritten inside DDS and cost no Python. torque_cmd is not taken: a 1 kHz
+topic costs the process about 2-3 % of a core just for DDS delivering every sample (the
+unspun subscription does not stop that) and its writer one more reader on the loop's
+critical path; the torque the view shows is the applied one, joint_states' effort, of the
+sample the scene is posed from (the layout's commanded line is drawn from a bag opened in
+Foxglove). A taken message stays serialized: the
 few numbers the view sends on are read from its bytes (rip_msgs.cdr), which costs a tenth
 of rclpy building the message object. The scene and joint_states go out
 together from the same sample, the entity's timestamp being the sample's stamp; the mode
@@ -148,7 +153,7 @@ class LiveView(Node):
         self.sampler = Node(names.LIVE_SAMPLER_NODE, namespace=names.NAMESPACE,
                             context=self.context)
         types = {names.JOINT_STATES: JointState, names.REFERENCE: JointTrajectoryPoint,
-                 names.MODE: String, names.TORQUE_CMD: Float64}
+                 names.MODE: String}
         types.update({names.diagnostic_topic(d): Float64 for d in names.DIAGNOSTICS})
         self.samplers = {
             topic: self.sampler.create_subscription(

@@ -4,7 +4,9 @@ What the view's channels carry besides the scene: JSON mirrors of the ROS messag
 Each channel has the ROS topic's absolute name and the ROS message's field names, so a
 Foxglove message path such as `/rip/joint_states.position[1]` or `/rip/controller/y.data`
 means the same in the live view and in a bag opened directly: one layout serves both
-(layouts/rip.json). Schemas are JSON Schema, named after the ROS type they mirror.
+(layouts/rip.json). Schemas are JSON Schema, named after the ROS type they mirror. Not
+mirrored: torque_cmd (rip_live.live_node says why); the layout's commanded torque comes from a
+bag, the applied one from joint_states' effort in both.
 """
 
 from __future__ import annotations
@@ -39,7 +41,6 @@ SCHEMAS = {
 def view_topics() -> dict[str, str]:
     """{absolute topic: mirrored ROS type} of every JSON channel of the view."""
     out = {names.qualified(names.JOINT_STATES): JOINT_STATE_TYPE,
-           names.qualified(names.TORQUE_CMD): FLOAT64_TYPE,
            names.qualified(names.REFERENCE): REFERENCE_TYPE,
            names.qualified(names.MODE): STRING_TYPE}
     for d in names.DIAGNOSTICS:
