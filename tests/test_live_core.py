@@ -134,8 +134,9 @@ def test_the_shipped_layout_names_only_topics_of_rip_msgs():
                                                names.REFERENCE, names.MODE,
                                                *map(names.diagnostic_topic, names.DIAGNOSTICS))}
     scene = names.qualified(names.LIVE_SCENE)
-    # the view serves the ROS names; all but torque_cmd (1 kHz, no stamp to thin it out by:
-    # its plot line comes with a bag, the applied torque with joint_states)
+    # the view serves the ROS names; all but torque_cmd (1 kHz, every sample of which DDS
+    # would deliver to the view: its plot line comes with a bag, the applied torque with
+    # joint_states)
     assert set(views.view_topics()) == ros_topics - {names.qualified(names.TORQUE_CMD)}
     fields = {'/rip/joint_states': r'\.(position|velocity|effort)\[[01]\]',
               '/rip/reference': r'\.(positions|velocities|accelerations)\[0\]'}
