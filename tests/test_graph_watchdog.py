@@ -19,6 +19,7 @@ from rip_msgs.qos import LATCHED_QOS
 from rosgraph import NodeProcess, Probe, wait_until
 
 WATCHDOG_BOUND_S = 0.05
+SETTLED_NS = 500_000_000   # the samples judged after a kill: stamped up to this late [ns]
 STALE_TIMEOUT_S = 0.5
 # The controller's stale_timeout is relaxed: with other suites running on the two cores the
 # plant process stalls for 50-60 ms now and then (measured), which the default 50 ms rightly
@@ -84,12 +85,19 @@ def test_killing_the_controller_zeroes_the_applied_torque_within_50_ms(graph):
         'the controller should be driving the plant'
     killed_ns = time.time_ns()
     controller.send(signal.SIGKILL)
-    time.sleep(0.5)
+    # judged on the plant's stamps up to 0.5 s after the kill, once the probe has them: on a
+    # loaded machine the probe's Python executor runs a second or more behind the 1 kHz topic
+    # (measured) while the plant keeps sampling on time
+    assert wait_until(lambda: any(s[1] > killed_ns + SETTLED_NS
+                                  for s in states(graph.probe.snapshot(graph.states))), 20.0), \
+        'the plant should go on sampling after the controller died'
     samples = states(graph.probe.snapshot(graph.states))
     before = [s for s in samples if killed_ns - 200_000_000 < s[1] < killed_ns]
-    late = [s for s in samples if s[1] > killed_ns + WATCHDOG_BOUND_S * 1e9]
+    late = [s for s in samples
+            if killed_ns + WATCHDOG_BOUND_S * 1e9 < s[1] <= killed_ns + SETTLED_NS]
     assert any(s[3] != 0.0 for s in before)
-    assert len(late) > 300 and all(s[3] == 0.0 for s in late), \
+    # of 450 periods: a starved plant sends one sample per late tick (46 % fewer at load 12)
+    assert len(late) > 150 and all(s[3] == 0.0 for s in late), \
         [(round((s[1] - killed_ns) / 1e6, 1), s[3]) for s in late if s[3] != 0.0][:5]
     assert controller.wait(5) == -signal.SIGKILL
 
