@@ -89,15 +89,16 @@ def test_the_estimate_keeps_the_mass_matrix_positive_definite():
     assert est.P1 * est.P4 >= 1.01 * est.P3 ** 2 * (1.0 - 1e-9)
 
 
-# Plants of the robustness sweep (`rip scenario sweep --seed 2024 --spread 0.2`, draws 62
-# and 78) on which the nominal model fails at 100 Hz: strong coupling (P1 P4 only 25 % above
-# P3^2: the swing-up stalls near horizontal for seconds) and weak coupling (caught by a
-# rollout that overstates the arm's authority, then it falls).
-STRONG = {'P1': 0.80, 'P2': 1.19, 'P3': 1.14, 'P4': 0.87, 'P5': 1.04, 'P6': 0.98, 'P7': 0.86}
-WEAK = {'P1': 0.91, 'P2': 0.83, 'P3': 0.81, 'P4': 1.10, 'P5': 0.90, 'P6': 1.19, 'P7': 0.90}
+# Weak-coupling plants of the robustness sweep (`rip scenario sweep --seed 2024 --spread 0.2`,
+# draws 25 and 36, P3 low and P4 high) on which the nominal model fails at 100 Hz: its catch
+# rollout overstates the arm's authority, the pendulum falls after the catch and the next
+# swing-up runs the arm into its limit.
+WEAK_A = {'P1': 1.051, 'P2': 0.914, 'P3': 0.854, 'P4': 1.166, 'P5': 0.992, 'P6': 0.949,
+          'P7': 1.084}
+WEAK_B = {'P1': 1.14, 'P2': 1.13, 'P3': 0.89, 'P4': 1.18, 'P5': 0.81, 'P6': 1.04, 'P7': 1.07}
 
 
-@pytest.mark.parametrize('factors', [STRONG, WEAK], ids=['strong-coupling', 'weak-coupling'])
+@pytest.mark.parametrize('factors', [WEAK_A, WEAK_B], ids=['draw-25', 'draw-36'])
 def test_the_online_model_swings_up_and_catches_where_the_nominal_model_does_not(factors):
     scenario = SCENARIOS['swing-up']
     overrides = {name: getattr(NOMINAL, name) * f for name, f in factors.items()}
@@ -105,10 +106,12 @@ def test_the_online_model_swings_up_and_catches_where_the_nominal_model_does_not
     nominal = evaluate(scenario, apply_overrides(scenario.setup,
                                                  dict(overrides, online_model=False)))
     online = evaluate(scenario, apply_overrides(scenario.setup, overrides))
-    # nominal model: falls after its catches (weak), or pumps for 8.5 s (strong)
-    assert not nominal['balanced'] or nominal['swing_up_time_s'] > 5.0
-    # online model: one catch within 5 s, held (by the law or, handed back, by the LQR)
-    assert online['balanced'] and online['swing_up_time_s'] < 5.0, online['transitions']
+    # nominal model: caught, fallen, SAFE at the arm limit
+    assert not nominal['balanced']
+    assert [t['to'] for t in nominal['transitions']][-1] == 'SAFE'
+    # online model: one catch within the sweep's 10 s, held (by the law or, handed back, by
+    # the LQR)
+    assert online['balanced'] and online['swing_up_time_s'] < 10.0, online['transitions']
     modes = [t['to'] for t in online['transitions']]
     assert modes[:2] == ['SWING_UP', 'BALANCE'] and set(modes[2:]) <= {'BALANCE'}
     assert 'plant model P/P0' in online['transitions'][1]['reason']

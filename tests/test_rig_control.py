@@ -9,6 +9,7 @@ import math
 import numpy as np
 import pytest
 
+from rip_analysis.metrics import run_metrics
 from rip_bringup.scenarios import SCENARIOS, apply_overrides, evaluate
 from rip_controller.errors import GainError
 from rip_controller.gains import ControllerParams
@@ -209,6 +210,39 @@ def test_apex_correction_reaches_the_top_where_the_nominal_energy_scale_does_not
     assert _swing_from_hanging(plant, ControllerParams(swing_apex_gain=0.0)) is None
     reached = _swing_from_hanging(plant, ControllerParams())
     assert reached is not None and reached < 5.0
+
+
+# draw 32 of `rip scenario sweep --spread 0.2 --seed 11`: P1 P4 only 11 % above P3^2. Holding
+# the arm still against the pendulum's reaction needs more than 1 N m here; the energy of the
+# pendulum on a free arm is what the swing-up pumps (tests: it stalled 100 degrees short of
+# upright for 40 s when it pumped the energy of the pendulum on a held arm).
+NEAR_SINGULAR = {'P1': 0.050075, 'P2': 0.016143, 'P3': 0.022189, 'P4': 0.010950, 'P5': 0.56187,
+                 'P6': 0.006726, 'P7': 0.000727}
+
+
+@pytest.mark.parametrize('rate', [100.0, 250.0, 1000.0])
+def test_a_near_singular_plant_swings_up_and_balances_with_the_nominal_model(rate):
+    plant = PlantParams(**NEAR_SINGULAR)
+    assert plant.P1 * plant.P4 < 1.12 * plant.P3 ** 2
+    scenario = SCENARIOS['swing-up']
+    setup = apply_overrides(scenario.setup, dict(
+        NEAR_SINGULAR, sample_rate=rate, velocity_cutoff_hz=30.0 if rate >= 250 else 0.0,
+        frequency=0.5))
+    run = run_closed_loop(setup)
+    metrics = run_metrics(run.series, scenario.score_from, setup.controller.u_max)
+    assert metrics['balanced'] and metrics['swing_up_time_s'] < 5.0, run.transitions
+    assert np.max(np.abs(run.series['q1'])) < ControllerParams().arm_limit
+
+
+def test_a_running_arm_goes_safe_while_it_can_still_stop_inside_the_limit():
+    c = Controller(ControllerParams(lqr_catch=False))
+    assert c.step(0.0, UPRIGHT, REF, 1e-3).mode is Mode.BALANCE
+    # 1.8 rad at 3 rad/s: the full brake (g1 = 28 rad/s^2 per N m) stops it at 1.96 rad
+    assert c.step(0.001, (1.8, 0.05, 3.0, 0.0), REF, 1e-3).mode is Mode.BALANCE
+    # at 7 rad/s it would stop at 2.68 rad, beyond the 2.5 rad arm_limit: SAFE, brake on
+    out = c.step(0.002, (1.8, 0.05, 7.0, 0.0), REF, 1e-3)
+    assert out.mode is Mode.SAFE and out.torque == pytest.approx(-1.0)
+    assert 'would stop at 2.6' in out.transitions[-1].reason
 
 
 # -- reference shaping ---------------------------------------------------------------------

@@ -71,8 +71,8 @@ def test_safe_on_bad_state_until_reset(state, reason):
 def test_safe_on_non_finite_torque():
     c = Controller(ControllerParams(lqr_catch=False))
     c.step(0.0, UPRIGHT, REF, 1e-3)
-    # an arm speed the law's arithmetic overflows on (finite, so the state test passes)
-    out = c.step(0.1, (0.0, 0.0, 1e308, 0.0), REF, 1e-3)
+    # a pendulum speed the law's arithmetic overflows on (finite, so the state test passes)
+    out = c.step(0.1, (0.0, 0.0, 0.0, 1e308), REF, 1e-3)
     assert out.mode is Mode.SAFE and out.torque == 0.0
     assert 'non-finite torque' in out.transitions[-1].reason
 

@@ -92,10 +92,10 @@ class ControllerParams:
     handover_time: float = 1.0         # LQR -> law blend duration [s]
     handback_level: float = 1.0        # LQR cost at which the LQR takes back over [s]; 0 off
     # swing-up (energy pumping with arm centring) and mode supervision
-    swing_gain: float = 10.0           # rad/s^2 of arm acceleration per J rad/s of E q2'
-    swing_energy_margin: float = 0.2   # target energy above upright [J]
-    swing_arm_kp: float = 10.0         # 1/s^2  arm centring during swing-up
-    swing_arm_kd: float = 6.0          # 1/s
+    swing_gain: float = 50.0           # N m of pumping torque per unit of e b [N m s/rad]
+    swing_energy_margin: float = 0.05  # target energy above upright [J]
+    swing_arm_kp: float = 8.0          # arm centring stiffness during swing-up [N m/rad]
+    swing_arm_kd: float = 3.0          # arm centring damping [N m s/rad]
     swing_u_max: float = 1.0           # torque limit during swing-up [N m]
     swing_apex_gain: float = 0.5       # energy-scale correction per observed apex [1], 0 = off
     catch_angle: float = 0.35          # |q2| below which balance may take over [rad]

@@ -115,19 +115,6 @@ class LqrDesign:
         return float(cost_to_go(self.cost, self.period, arm, float(error[1]), float(error[2]),
                                 float(error[3])))
 
-    def rollout(self, model: PlantParams, error, *, arm_error_max: float, u_max: float,
-                horizon: float, fall_angle: float) -> float:
-        """
-        Return `value` after `horizon` [s] of the saturated LQR from `error`.
-
-        See `rollout_cost`; inf when the pendulum falls on the way.
-        """
-        return float(rollout_cost(model.P1, model.P2, model.P3, model.P4, model.P5, model.P6,
-                                  model.P7, self.gain, self.cost, arm_error_max, u_max,
-                                  self.period, max(1, round(horizon / self.period)), fall_angle,
-                                  float(error[0]), float(error[1]), float(error[2]),
-                                  float(error[3])))
-
 
 @lru_cache(maxsize=64)
 def design(model: PlantParams, period: float, weights: tuple[float, float, float, float],
@@ -152,12 +139,13 @@ def design(model: PlantParams, period: float, weights: tuple[float, float, float
 
 @njit
 def rollout_cost(P1, P2, P3, P4, P5, P6, P7, gain, cost, q1_error_max, u_max, period,
-                 steps, fall_angle, q1, q2, w1, w2):
+                 steps, fall_angle, arm_offset, arm_limit, q1, q2, w1, w2):
     """
     Return T x' P x after `steps` periods of the saturated LQR on the nominal model.
 
     The rollout starts from (q1 - q_d, q2, q1' - q_d', q2') with a still reference; the arm
-    position is left out of the cost. Inf when |q2| passed fall_angle on the way.
+    position is left out of the cost. Inf when |q2| passed fall_angle on the way, or the
+    arm angle (the error plus `arm_offset`, the reference at the start) passed arm_limit.
     """
     substeps = max(1, int(math.ceil(period / MAX_ROLLOUT_STEP - 1e-9)))
     h = period / substeps
@@ -167,7 +155,7 @@ def rollout_cost(P1, P2, P3, P4, P5, P6, P7, gain, cost, q1_error_max, u_max, pe
         u = max(-u_max, min(u_max, u))
         for _ in range(substeps):
             q1, q2, w1, w2 = rk4_kernel(P1, P2, P3, P4, P5, P6, P7, q1, q2, w1, w2, u, 0.0, h)
-        if abs(q2) > fall_angle or not math.isfinite(q2):
+        if abs(q2) > fall_angle or abs(q1 + arm_offset) > arm_limit or not math.isfinite(q2):
             return math.inf
     return cost_to_go(cost, period, 0.0, q2, w1, w2)
 

@@ -33,6 +33,12 @@ replaced downstream (the applied torque the plant or driver reports for the last
 `applied_torque`, matches none of the last delay_samples + 1 commands to within
 APPLIED_TOLERANCE u_max).
 
+Arm limit: SAFE when |q1| > arm_limit, and in BALANCE already when the arm moving as it is
+would stop beyond arm_limit under the full brake (q1 + q1' |q1'| / (2 g1 swing_u_max), g1 of
+the plant model at the measured q2): a balance law that lets the arm run away is stopped
+while there is room to brake inside the driver's soft limit. In SWING_UP the arm's fast
+swings are the pumping's own and only the angle counts.
+
 SAFE: torque 0, except after a fault of the controller's own making (arm limit, falls)
 where the arm is still measured: then u = -brake_gain q1' (within swing_u_max) brakes the
 arm until |q1'| has stayed below BRAKE_RELEASE_SPEED for BRAKE_RELEASE_HOLD, and only then
@@ -114,7 +120,7 @@ ADAPTIVE, EXACT, LQR = 0, 1, 2
 # Events of a step, one row each: time, source mode, target mode, code, then the numbers
 # its reason needs (see `_reason`).
 (EVENT_NON_FINITE_STATE, EVENT_ARM_LIMIT, EVENT_AUTOSTART, EVENT_CAUGHT, EVENT_FELL,
- EVENT_FELL_SAFE, EVENT_HANDED_BACK, EVENT_NON_FINITE_TORQUE) = range(1, 9)
+ EVENT_FELL_SAFE, EVENT_HANDED_BACK, EVENT_NON_FINITE_TORQUE, EVENT_ARM_STOP) = range(1, 10)
 EVENT_COLUMNS = 14
 STEP_EVENT_ROWS = 8          # more than one step can raise (autostart + catch + ...)
 
@@ -340,6 +346,9 @@ class Controller:
             return f'non-finite state {tuple(float(x) for x in v[:4])}'
         if code == EVENT_ARM_LIMIT:
             return f'arm angle {v[0]:.3f} rad beyond arm_limit {p.arm_limit:.3f} rad'
+        if code == EVENT_ARM_STOP:
+            return (f'arm at {v[0]:.3f} rad moving at {v[1]:.2f} rad/s would stop at '
+                    f'{v[2]:.3f} rad under the brake, beyond arm_limit {p.arm_limit:.3f} rad')
         if code == EVENT_AUTOSTART:
             return 'autostart'
         if code == EVENT_CAUGHT:
@@ -459,7 +468,8 @@ def _supervise(g, state, events, swing, online, weights, gain, cost, model, t, q
         e = lqr_error_kernel(g.lqr_arm_error_max, q1, q2, dq1, dq2, q_d, dq_d)
         value = rollout_cost(m[0], m[1], m[2], m[3], m[4], m[5], m[6], gain, cost,
                              g.lqr_arm_error_max, g.catch_torque_fraction * g.u_max,
-                             g.lqr_period, g.catch_steps, g.fall_angle, e[0], e[1], e[2], e[3])
+                             g.lqr_period, g.catch_steps, g.fall_angle, q_d, g.arm_limit, e[0],
+                             e[1], e[2], e[3])
         if value < g.catch_level:
             if g.law == ADAPTIVE:
                 x, v, w, w0, phi = weights
@@ -478,6 +488,15 @@ def _supervise(g, state, events, swing, online, weights, gain, cost, model, t, q
         else:
             reset_swing_up(swing)
             _event(state, events, t, SWING_UP, EVENT_FELL, abs(wrapped), state[FALLS])
+
+
+@njit(inline=True)
+def _arm_stop(m, brake_torque, q1, q2, dq1):
+    """Where the arm [rad] comes to rest under a full brake, the pendulum's reaction left out."""
+    c = math.cos(q2)
+    det = (m[0] + m[1] * (1.0 - c * c)) * m[3] - (m[2] * c) ** 2
+    deceleration = brake_torque * m[3] / max(det, 1e-12)     # g1 of eq. (4) times the torque
+    return q1 + dq1 * abs(dq1) / (2.0 * deceleration)
 
 
 @njit
@@ -513,6 +532,11 @@ def controller_step(g, state, events, sent, commands, swing, online, weights, ga
         elif abs(m1) > g.arm_limit:
             state[BRAKING] = 1.0
             _go(state, events, t, SAFE, EVENT_ARM_LIMIT, m1)
+        elif state[MODE] == BALANCE:
+            stop = _arm_stop(p_hat if g.online_model else model, g.swing_u_max, m1, m2, m3)
+            if abs(stop) > g.arm_limit:
+                state[BRAKING] = 1.0
+                _go(state, events, t, SAFE, EVENT_ARM_STOP, m1, m3, stop)
     if state[MODE] != SAFE:
         q1, q2, dq1, dq2 = predict_state(model, commands, period, m1, m2, m3, m4)
     else:

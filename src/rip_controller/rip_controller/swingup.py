@@ -59,7 +59,8 @@ RESTING_ENERGY = -1.95
 # a reversal after a swing slower than MIN_SWING_SPEED [rad/s] is noise, not an apex.
 MIN_APEX_HEIGHT = 0.5
 MIN_SWING_SPEED = 1.0
-OMEGA_SQ_RANGE = (0.3, 3.0)   # an apex's w^2 counts within these factors of the model's P5 / P4
+OMEGA_SQ_RANGE = (0.1, 10.0)  # an apex's w^2 counts within these factors of the model's one
+MIN_REDUCED_SHARE = 0.02      # floor of det M / (J P4) in the energy (a singular model) [1]
 OFFSET_RANGE = (-0.5, 1.0)    # bounds of the learnt energy-target correction [1]
 
 
@@ -123,6 +124,12 @@ def reset_swing_up(swing):
 
 
 @njit
+def _bottom_inertia(P1, P3, P4):
+    """P4 - P3^2 / P1: the pendulum's inertia about its joint on a free arm at q2 = 0 or pi."""
+    return max(P4 - P3 * P3 / P1, MIN_REDUCED_SHARE * P4)
+
+
+@njit
 def _energy(swing, P4, P5, q2, dq2):
     return dq2 ** 2 / (2.0 * (swing[OMEGA_FACTOR] * P5 / P4)) + math.cos(q2) - 1.0
 
@@ -158,15 +165,16 @@ def _observe(swing, P4, P5, gain, q2, dq2):
 def swing_up_torque(swing, model, apex_gain, energy_margin, swing_gain, arm_kp, arm_kd,
                     u_max, q1, q2, dq1, dq2):
     """SwingUp.torque on its state array `swing` with `model` = (P1, ..., P7)."""
-    P1, P2, P3, P4, P5, P6, P7 = (model[0], model[1], model[2], model[3], model[4], model[5],
-                                  model[6])
-    _observe(swing, P4, P5, apex_gain, q2, dq2)
-    energy = _energy(swing, P4, P5, q2, dq2)
+    P1, P2, P3, P4, P5 = model[0], model[1], model[2], model[3], model[4]
+    inertia = _bottom_inertia(P1, P3, P4)
+    _observe(swing, inertia, P5, apex_gain, q2, dq2)
+    c = math.cos(q2)
+    arm_inertia = P1 + P2 * (1.0 - c * c)                        # J(q2)
+    reduced = max(arm_inertia * P4 - (P3 * c) ** 2, MIN_REDUCED_SHARE * arm_inertia * P4)
+    energy = 0.5 * reduced / arm_inertia * dq2 * dq2 / (swing[OMEGA_FACTOR] * P5) + c - 1.0
     if abs(dq2) < RESTING_SPEED and abs(dq1) < RESTING_SPEED and energy < RESTING_ENERGY:
         return 0.5 * u_max
     target = energy_margin / P5 + swing[TARGET_OFFSET]
-    arm_accel = (swing_gain * P5 * (energy - target) * dq2 * math.cos(q2)
-                 - arm_kp * q1 - arm_kd * dq1)
-    f1, _, g1, _ = affine_kernel(P1, P2, P3, P4, P5, P6, P7, q2, dq1, dq2)
-    u = (arm_accel - f1) / g1
+    coupling = P3 * c * dq2 / arm_inertia                          # b: e' = -b u / P5 + ...
+    u = swing_gain * (energy - target) * coupling - arm_kp * q1 - arm_kd * dq1
     return max(-u_max, min(u_max, u))
