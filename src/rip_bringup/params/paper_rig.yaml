@@ -2,8 +2,8 @@
 #   rip launch rig --params src/rip_bringup/params/paper_rig.yaml
 # Measured in simulation with these gains: rig-100hz balanced, rms e1 0.045 rad, but 57 %
 # of the samples at the 1 N m torque limit (the paper's u was most likely amplifier volts);
-# swing-up at 100 Hz from hanging caught at 2.95 s and balanced (rms e1 0.042 rad), 57 %
-# saturated.
+# swing-up at 100 Hz from hanging (q_d = 0.5 sin 0.5t) caught at 2.29 s and balanced
+# (rms e1 0.041 rad), 58 % saturated.
 /rip/driver:
   ros__parameters:
     sample_rate: 100.0     # Hz

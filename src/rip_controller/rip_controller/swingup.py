@@ -1,41 +1,45 @@
 """
-Energy-based swing-up from hanging, with the arm kept near its centre.
+Energy-based swing-up from hanging: the energy of the pendulum on a free arm, pumped by torque.
 
-Pendulum energy with the arm still, normalised by the gravity torque P5:
-    e = q2'^2 / (2 w^2) + cos q2 - 1,   w^2 = P5 / P4   [1]
-0 at upright rest, -2 hanging at rest. From the second row of eq. (1), the arm acceleration
-changes it at the rate
-    P5 e' = q2' (-P3 cos(q2) q1'' + P2 sin(q2) cos(q2) q1'^2 - P7 q2')
-so an arm acceleration with the sign of (e - e_ref) q2' cos q2 pumps energy in while
-e < e_ref and takes it out above. The swing-up commands the arm acceleration
+The arm angle q1 is cyclic, so with J(q2) = P1 + P2 sin^2 q2 the arm's momentum is
+p1 = J q1' + P3 cos(q2) q2' and p1' = u - P6 q1'. The kinetic energy splits into p1^2 / (2 J)
+and the pendulum's share on an arm that carries no momentum, with the inertia det M / J.
+The pendulum energy of the swing-up, normalised by the gravity torque P5, is that share:
+    e = det M / (2 J P5 f) q2'^2 + cos q2 - 1                                         [1]
+0 at upright rest, -2 hanging at rest (f = 1 with the model's own scale; see below). Along
+the motion (Lagrange's equations)
+    P5 f e' = -b (u - P6 q1') - P7 q2'^2 + P2 sin(2 q2) q2' p1^2 / (2 J^2),  b = P3 cos(q2) q2' / J
+so a torque with the sign of (e - e_ref) b pumps energy in while e < e_ref and takes it out
+above. The swing-up commands
 
-    a_d = swing_gain P5 (e - e_ref) q2' cos q2 - swing_arm_kp q1 - swing_arm_kd q1'
+    u = swing_gain (e - e_ref) b - swing_arm_kp q1 - swing_arm_kd q1'
 
-with e_ref = swing_energy_margin / P5, and realises it through the model (below),
-u = (a_d - f1) / g1 (eq. 4), limited to +-swing_u_max. Commanding the acceleration rather
-than the torque matters on a Furuta pendulum: the swinging pendulum pushes the arm back
-through the P3 cos q2 coupling, and a plain torque law lets the arm soak up the energy it
-pumps in. Hanging exactly at rest (q2' = 0) gives no drive at all, so a resting pendulum
-on a resting arm gets a kick of half the swing torque limit (only then: a pendulum held
-still by an accelerating arm is not at rest, and kicking it again would spin the arm up).
+with e_ref = swing_energy_margin / P5 (plus the learnt offset below), limited to
++-swing_u_max. Torque goes into the pendulum's energy only: the arm is left free to answer
+the pendulum's reaction, where a law that holds the arm still pays for that reaction out of
+the torque limit (more than 1 N m on plants with P1 P4 close to P3^2, which then stall short
+of upright). The pumping torque changes sign with b every half swing, so it does not wind
+the arm's momentum up; the weak arm PD keeps the arm near its centre. Hanging exactly at rest
+(q2' = 0) gives no drive at all, so a resting pendulum on a resting arm gets a kick of half
+the swing torque limit (only then: a pendulum held still by an accelerating arm is not at
+rest, and kicking it again would spin the arm up).
 
-Robustness to the model (the apex correction): e needs only w^2 = P5 / P4, the one number
-that sets how fast the pendulum must pass the bottom to reach the top, and that number can
-be observed. At an apex (q2' = 0) the normalised energy is cos(q2) - 1 whatever w is; at
-the bottom pass before it, |q2'| is largest, v_b. A half swing that keeps its energy
-satisfies v_b^2 / (2 w^2) - 2 = cos(apex) - 1, so each apex gives an estimate
+Robustness to the model (the apex correction): at q2 = 0 and pi the inertia in e is
+P4 - P3^2 / P1, the model number most sensitive to errors in P (close to zero where P1 P4 is
+close to P3^2), and it sets how fast the pendulum must pass the bottom to reach the top. It
+can be observed: at an apex (q2' = 0) the normalised energy is cos(q2) - 1 whatever the
+scale; at the bottom pass before it |q2'| is largest, v_b. A half swing that keeps its
+energy satisfies v_b^2 / (2 w^2) - 2 = cos(apex) - 1, so each apex gives an estimate
     w^2 = v_b^2 / (2 (1 + cos apex))
-and w_hat^2 moves towards it by the fraction swing_apex_gain (estimates outside [0.3, 3]
-times the nominal value are ignored; swings that stay within 60 degrees of hanging are too
-small to tell). The arm moves while the pendulum swings, so w_hat^2 is not P5 / P4 itself
-but the effective scale that makes e agree with the apexes this arm motion produces - the
-number the pumping needs. With P5 +30 % and P4 -20 % the nominal scale stalls 88 degrees
-short of upright; the corrected one reaches the catch window in 2.3 s (tests).
+and f = w_hat^2 / (P5 / (P4 - P3^2 / P1)) moves towards it by the fraction swing_apex_gain
+(estimates outside OMEGA_SQ_RANGE times the model's value are ignored; swings that stay
+within 60 degrees of hanging are too small to tell). Apexes short of the top raise the target
+by swing_apex_gain (1 - cos apex); passing the top uncaught lowers it by the energy left.
+With P5 +30 % and P4 -20 % the nominal scale stalls short of upright; the corrected one
+reaches the catch window (tests).
 
 The model: `torque` takes the plant model to work with (the supervisor passes its online
-estimate, rip_controller.online_model; the nominal model when none is given). It sets f1,
-g1, P5 and the base of the energy scale, w^2 = factor P5 / P4, where `omega_factor` is what
-the apexes have taught on top of that model's own ratio.
+estimate, rip_controller.online_model; the nominal model when none is given).
 """
 
 from __future__ import annotations
@@ -46,7 +50,6 @@ import numpy as np
 
 from rip_controller.gains import ControllerParams
 from rip_controller.tracking import wrap_angle
-from rip_sim.dynamics import affine_kernel
 from rip_sim.jit import njit
 from rip_sim.params import PlantParams
 
@@ -81,25 +84,6 @@ class SwingUp:
 
     def reset(self, params: ControllerParams) -> None:
         reset_swing_up(self.state)
-
-    @property
-    def omega_factor(self) -> float:
-        """w_hat^2 / (P5 / P4) of the model in use [1]."""
-        return float(self.state[OMEGA_FACTOR])
-
-    @property
-    def target_offset(self) -> float:
-        """Return the learnt correction of the energy target [1]."""
-        return float(self.state[TARGET_OFFSET])
-
-    def omega_sq(self, model: PlantParams) -> float:
-        """w_hat^2 [rad^2/s^2] for `model`."""
-        return self.omega_factor * model.P5 / model.P4
-
-    def energy(self, model: PlantParams, pendulum_angle: float,
-               pendulum_velocity: float) -> float:
-        """Normalised pendulum energy e [1] with the current w_hat."""
-        return _energy(self.state, model.P4, model.P5, pendulum_angle, pendulum_velocity)
 
     def torque(self, params: ControllerParams, state, model: PlantParams | None = None) -> float:
         """
