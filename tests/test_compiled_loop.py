@@ -40,7 +40,7 @@ def stepwise(setup) -> dict[str, np.ndarray]:
     controller = Controller(setup.controller)
     rows, applied = [], None
     for k in range(int(round(setup.duration / plant.period))):
-        t = k * plant.period
+        t = plant.time_of(k)
         x = plant.state
         ref = evaluate(setup.reference, t)
         out = controller.step(t, plant.measure(), ref, plant.period, applied)

@@ -5,6 +5,9 @@ Timing, identical to the node graph in lock-step mode: at each control tick t_k 
 sensor samples the true state, the controller computes a torque from that sample and the
 reference at t_k, and the plant integrates with that torque and the pendulum push in force
 at t_k held until t_{k+1} (rip_sim.plant.PlantSimulator, the plant node's own stepping).
+t_k is the time the graph's stamps carry, k T_ns / 1e9 with T_ns the period in whole
+nanoseconds (not k T in floating point): a time test such as the end of the hand-over blend
+then falls on the same sample in both.
 """
 
 from __future__ import annotations
@@ -96,7 +99,7 @@ def run_closed_loop(setup: ClosedLoopSetup) -> ClosedLoopRun:
     period = plant.period
     ticks = int(round(setup.duration / period))
     controller = Controller(setup.controller)
-    times = np.arange(ticks) * period
+    times = np.arange(ticks) * plant.period_ns / 1e9      # the stamps' times (PlantSimulator)
     references = trajectory_table(setup.reference, times)
     pushes = np.zeros(ticks)
     for push in setup.pushes:
@@ -111,10 +114,11 @@ def run_closed_loop(setup: ClosedLoopSetup) -> ClosedLoopRun:
     k = 0
     start = time.perf_counter()
     while k < ticks:
-        k, applied = run_ticks(k, ticks, period, columns, x, np.array(setup.plant.as_tuple()),
-                               plant.substeps, plant.period / plant.substeps,
-                               plant.sensor.state, plant.sensor.queue, noise,
-                               sensors.counts_per_rev, sensors.velocity_from_angles,
+        k, applied = run_ticks(k, ticks, period, plant.period_ns, columns, x,
+                               np.array(setup.plant.as_tuple()), plant.substeps,
+                               plant.period / plant.substeps, plant.sensor.state,
+                               plant.sensor.queue, noise, sensors.counts_per_rev,
+                               sensors.velocity_from_angles,
                                plant.sensor.alpha, 1.0 / sensors.sample_period, references,
                                pushes, applied, *controller.arrays(events))
         controller.drain_events(events)
@@ -127,7 +131,7 @@ LOOP_EVENT_ROWS = 256   # events the compiled loop collects before handing them 
 
 
 @njit
-def run_ticks(k, ticks, period, columns, x, plant, substeps, h, sensor, queue, noise,
+def run_ticks(k, ticks, period, period_ns, columns, x, plant, substeps, h, sensor, queue, noise,
               counts_per_rev, velocity_from_angles, alpha, inverse_period, references,
               pushes, applied, gains, state, events, sent, commands, swing, online, weights,
               gain, cost, model):
@@ -141,7 +145,7 @@ def run_ticks(k, ticks, period, columns, x, plant, substeps, h, sensor, queue, n
     P1, P2, P3, P4, P5, P6, P7 = (plant[0], plant[1], plant[2], plant[3], plant[4], plant[5],
                                   plant[6])
     while k < ticks and state[EVENTS] <= events.shape[0] - STEP_EVENT_ROWS:
-        t = k * period
+        t = k * period_ns / 1e9
         m1, m2, m3, m4 = sample_kernel(sensor, queue, x[0], x[1], x[2], x[3], noise[k, 0],
                                        noise[k, 1], counts_per_rev, velocity_from_angles,
                                        alpha, inverse_period)

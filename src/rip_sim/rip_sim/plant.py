@@ -29,6 +29,9 @@ class PlantSimulator:
         self.plant = plant
         self.sensor = SensorModel(sensors)
         self.period = sensors.sample_period
+        # the sample stamps are whole nanoseconds, k period_ns: sample k's time is
+        # k period_ns / 1e9 s in the node graph (a stamp) and in the headless loop alike
+        self.period_ns = round(1e9 / sensors.sample_rate)
         self.substeps = substeps_per_period(self.period, plant_dt)
         self._h = self.period / self.substeps
         self.state = state
@@ -41,6 +44,10 @@ class PlantSimulator:
             x = rk4_step(self.plant, x, torque, disturbance, self._h)
         self.state = x
         self.ticks += 1
+
+    def time_of(self, tick: int) -> float:
+        """Return sample `tick`'s time [s] as its stamp carries it (k period_ns / 1e9)."""
+        return tick * self.period_ns / 1e9
 
     def measure(self) -> tuple[float, float, float, float]:
         """One sensor sample of the current true state (call once per sample period)."""

@@ -142,7 +142,7 @@ class PlantNode(Node):
         self.lockstep = p['lockstep']
         self._subscribers_needed = p['lockstep_subscribers']
         self._report_path = p['timing_report']
-        self._period_ns = round(1e9 / sensors.sample_rate)
+        self._period_ns = self.sim.period_ns
         self._stop_tick = (round(p['stop_time'] / self.sim.period) if p['stop_time'] > 0.0
                            else None)
         self.done = Future()
