@@ -233,7 +233,7 @@ def test_hardware_clock_estimates_edges_from_wake_ups_and_counts_late_cycles():
         late = edges()
         t.ns += next(latency)
         return late
-    clock = HardwareSampleClock(0.010, wait_with_latency, now_ns=t.now)
+    clock = HardwareSampleClock(0.010, wait_with_latency, now_ns=t.now, warmup_edges=0)
     def fields(tick):
         return tick.index, tick.deadline_ns, tick.woke_ns
     ticks = [clock.wait()]
@@ -254,6 +254,51 @@ def test_hardware_clock_estimates_edges_from_wake_ups_and_counts_late_cycles():
     assert (ticks[4].index, ticks[4].missed) == (6, 1)    # rounding would say 7 and 2
     assert ticks[4].deadline_ns == 40_000_000 + round(20_000_000 * 1.0002)   # not the wake-up
     assert (clock.late_cycles, clock.missed_samples, clock.timing) == (2, 2, 'hardware')
+
+
+def test_hardware_clock_warms_up_before_sample_0():
+    t = FakeTime()
+    edges = EmulatedCardClock(0.010, now_ns=t.now, sleep_s=t.sleep)
+    latency = iter([3_000_000, 50_000, 20_000_000, 60_000, 0])
+
+    def wait_with_latency():
+        late = edges()
+        t.ns += next(latency)
+        return late
+    clock = HardwareSampleClock(0.010, wait_with_latency, now_ns=t.now)
+    # edge 0 woken 3 ms after it, edge 10 ms 50 us after, edge 20 ms 20 ms after (a stall:
+    # edges 30 and 40 ms missed), edge 50 ms 60 us after: sample 0 is edge 50 ms, on the best
+    # wake-up (50 us) and three periods of drift allowance, not 3 ms after it
+    tick = clock.wait()
+    assert (tick.index, tick.late, tick.deadline_ns) == (0, False, 50_058_000)
+    assert (clock.late_cycles, clock.missed_samples) == (0, 0)   # the warm-up counts nothing
+    tick = clock.wait()
+    assert (tick.index, tick.deadline_ns, tick.woke_ns) == (1, 60_000_000, 60_000_000)
+
+
+def test_a_late_wake_up_near_the_next_edge_never_times_its_cycle_from_the_wake_up():
+    t = FakeTime()
+    edges = EmulatedCardClock(0.010, now_ns=t.now, sleep_s=t.sleep)
+    latency = iter([0, 0, 9_000_000, 0])
+
+    def wait_with_latency():
+        late = edges()
+        t.ns += next(latency)
+        return late
+    clock = HardwareSampleClock(0.010, wait_with_latency, now_ns=t.now, warmup_edges=0)
+    clock.wait()
+    clock.wait()                                  # edge 10 ms, woke on it
+    t.ns += 15_000_000                            # overran past edge 20 ms
+    tick = clock.wait()        # returned on edge 30 ms, the host woke 0.9 T later: 39 ms
+    assert (tick.late, tick.woke_ns) == (True, 39_000_000)
+    # floor(2.9 + 1/4) would count edge 40 ms, ahead of the wake-up: the cycle is timed from
+    # the edge before, 30 ms, the one the encoders were latched on; it ends at the next edge
+    assert (tick.index, tick.missed) == (3, 1)
+    assert tick.deadline_ns == 10_000_000 + 2 * 10_002_000
+    t.ns = 39_900_000                             # 100 us before the next edge
+    assert clock.cycle_over(tick, 150_000)        # within the driver's write guard of its end
+    tick = clock.wait()                           # edge 40 ms: the estimate is back on it
+    assert (tick.index, tick.late, tick.deadline_ns) == (4, False, 40_000_000)
 
 
 def test_sim_backend_emulates_hardware_timing():

@@ -21,6 +21,7 @@ from rip_driver.errors import DaqConfigurationError, DaqDriverMissingError, DaqI
 from rip_driver.motor import MotorParams, voltage_for_torque
 from rip_driver.nidaqmx_daq import NidaqmxDaq
 from rip_driver.safety import SafetyLayer, SafetyLimits
+from rip_driver.sample_clock import WARMUP_EDGES
 from rip_sim.sensors import VelocityEstimator
 
 HWTSP = c.AcquisitionType.HW_TIMED_SINGLE_POINT
@@ -274,8 +275,13 @@ def run_loop(daq, card, cycles, overrun=(), slow_answer=(), latency_ns=1_000_000
 
 
 def first_edge(card, tick):
-    """Card time of the edge of `tick`: the loop's first wait returns on the card's edge 1."""
-    return card.t0_ns + (tick.index + 1) * PERIOD_NS
+    """
+    Card time of the edge of `tick`.
+
+    The clock's first wait returns on the card's edge 1, sample 0 is the edge of its last
+    warm-up wait.
+    """
+    return card.t0_ns + (tick.index + 1 + WARMUP_EDGES) * PERIOD_NS
 
 
 def test_every_command_is_written_within_the_cycle_it_answers():

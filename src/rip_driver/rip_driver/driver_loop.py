@@ -149,12 +149,12 @@ class DriverLoop:
         with self._lock:
             if self._tick is None or not self.daq.is_open:
                 return fault
-            output = self.safety.output(self._monotonic_s(), self.last_state[0],
-                                        self.last_state[2])
-            if self.daq.clock.cycle_over(self._tick, WRITE_GUARD_NS):
+            now = self._monotonic_s()
+            output = self.safety.output(now, self.last_state[0], self.last_state[2])
+            if self.daq.clock.cycle_over(self._tick, WRITE_GUARD_NS):   # just before the write
                 self.stale_commands += 1
                 return fault
-            self._apply(output, self._monotonic_s())
+            self._apply(output, now)
             if self.daq.clock.cycle_over(self._tick):
                 self.late_writes += 1
         return fault

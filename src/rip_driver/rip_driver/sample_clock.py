@@ -119,6 +119,9 @@ class SampleClock(_Clock):
 # the edge by the smallest wake-up latency, 45-52 us p50 on a loaded 2-core machine.
 EDGE_DRIFT = 2e-4
 LATE_WAKE_SHARE = 0.25  # see HardwareSampleClock: the edge count of a late wait
+# Edges the card's clock is waited on before sample 0: the estimate of the first edge is the
+# best of these wake-ups, not the first alone (NI-DAQmx's real-time warm-up iterations).
+WARMUP_EDGES = 3
 
 
 class HardwareSampleClock(_Clock):
@@ -136,31 +139,60 @@ class HardwareSampleClock(_Clock):
     for any wake-up latency up to 3/4 of a period (after a stall the thread wakes late; a
     count rounded to the nearest period was off by one from half a period on, and the
     estimate then took the late wake-up for the edge).
+
+    That count can take a wake-up more than 3/4 of a period after its edge for the next edge,
+    which has not come yet; the estimate, the wake-up itself, would then be up to a period
+    after the edge the encoders were latched on, and a command answering them written after
+    their cycle had ended. So when the edge counted is ahead of the wake-up on the estimate
+    (its drift allowance aside) and one edge fewer still makes the wait late, the count is
+    one edge fewer and the tick's deadline that edge on the estimate: the cycle ends early,
+    its command at worst stale, never written late. The estimate the next edges are
+    predicted from takes the wake-up all the same: an estimate a period early would persist
+    (the estimate only moves earlier with the wake-ups), a late one is corrected by the next
+    wake-up. (If the edge ahead had in fact passed - a wake-up sooner after its edge than
+    the estimate lags the edges - the index stays one short: one missed edge not counted.)
+
+    The first call waits `warmup_edges` edges more before it returns sample 0 (counting
+    nothing): a first wake-up held up by the start of the process would otherwise be the
+    estimate the first cycle ends by.
     """
 
     timing = 'hardware'
 
     def __init__(self, period_s: float, wait_for_edge: Callable[[], bool],
-                 now_ns: Callable[[], int] = time.monotonic_ns) -> None:
+                 now_ns: Callable[[], int] = time.monotonic_ns,
+                 warmup_edges: int = WARMUP_EDGES) -> None:
         super().__init__(period_s, now_ns)
         self._wait_for_edge = wait_for_edge
         self._edge_ns = 0
+        self._warmup_edges = warmup_edges
 
     def wait(self) -> SampleTick:
+        if self._t0_ns is not None:
+            return self._next()
+        self._wait_for_edge()
+        self._t0_ns = self._edge_ns = self._now_ns()
+        tick = SampleTick(0, self._t0_ns, self._t0_ns, False, 0)
+        for _ in range(self._warmup_edges):
+            tick = self._next()
+        self._t0_ns, self._index = tick.deadline_ns, 0
+        self.late_cycles = self.missed_samples = 0
+        return SampleTick(0, tick.deadline_ns, tick.woke_ns, False, 0)
+
+    def _next(self) -> SampleTick:
         late = bool(self._wait_for_edge())
         now = self._now_ns()
-        if self._t0_ns is None:
-            self._t0_ns = self._edge_ns = now
-            return SampleTick(0, now, now, False, 0)
-        steps = 1
+        steps, ahead = 1, False
         if late:
             steps = max(2, int((now - self._edge_ns) / self.period_ns + LATE_WAKE_SHARE))
+            ahead = steps > 2 and self._edge_ns + steps * self.period_ns > now
+            steps -= ahead
             self.late_cycles += 1
             self.missed_samples += steps - 1
-        predicted = self._edge_ns + round(steps * self.period_ns * (1.0 + EDGE_DRIFT))
-        self._edge_ns = min(now, predicted)
+        deadline = self._edge_ns + round(steps * self.period_ns * (1.0 + EDGE_DRIFT))
+        self._edge_ns = now if ahead else min(now, deadline)
         self._index += steps
-        return SampleTick(self._index, self._edge_ns, now, late, steps - 1)
+        return SampleTick(self._index, min(now, deadline), now, late, steps - 1)
 
 
 class EmulatedCardClock:
