@@ -16,9 +16,11 @@ saw them (waits that returned late), held outputs, missed samples, answers writt
 cycle they answer, answers not written (stale, counted), answers that came after the next
 sample was out (the held command of the next cycle), and answers written after their cycle
 had ended (the floor: none; how far past, and how many of them the driver itself saw as
-`late_writes`). For hardware timing the cycle's end is the card's next edge, and the lag of
-the host's estimate of each edge behind the card's is shown; for software timing the end is
-the next instant of the host clock.
+`late_writes`). For hardware timing a cycle answers the sample its reads latched - the
+card's latest edge when the arm counter is read, which is the edge the wait returned on
+unless the thread was held up for a period or more in between - and ends at the card's
+next edge; the lag of the host's estimate of each edge behind that edge is shown. For
+software timing the end is the next instant of the host clock.
 
 Part 2, the driver node (`python -m rip_driver.driver_node`, backend sim, which emulates the
 card's clock for timing hardware) as its own process, the loop closed from here like a
@@ -66,7 +68,8 @@ from rip_driver.encoders import EncoderChannel  # noqa: E402
 from rip_driver.motor import MotorParams  # noqa: E402
 from rip_driver.realtime import make_current_thread_realtime  # noqa: E402
 from rip_driver.safety import SafetyLayer, SafetyLimits  # noqa: E402
-from rip_driver.sample_clock import PeriodStatistics, SampleClock  # noqa: E402
+from rip_driver.sample_clock import (  # noqa: E402
+    WARMUP_EDGES, PeriodStatistics, SampleClock)
 from rip_msgs import names, qos  # noqa: E402
 from rip_msgs.convert import time_to_ns  # noqa: E402
 from rip_sim.sensors import VelocityEstimator  # noqa: E402
@@ -86,9 +89,12 @@ class RealTimeCard(StandInCard):
     def __init__(self, period_ns: int) -> None:
         self.late: list[bool] = []   # each wait: did it return late, as the card saw it
         self.edges: list[int] = []   # the edge each wait returned on
+        self.sampled: list[int] = []  # each cycle: the edge the arm counter's read latched on
         super().__init__(period_ns)
 
     def latched(self, task) -> float:
+        if task.channel == DaqConfig.arm_counter:
+            self.sampled.append(self.edge())
         return 0.0                   # the rig at rest: no soft limit, the motor model at 0 rad/s
 
     @property
@@ -161,8 +167,8 @@ def standin_run(timing: str, rate: float, duration: float, priority: int, answer
             thread.join()
         summary = loop.timing_summary()
     def cycle_end_ns(n: int) -> int:
-        if timing == 'hardware':
-            return card.t0_ns + (card.edges[n] + 1) * period_ns    # the card's next edge
+        if timing == 'hardware':   # the edge after the one the sample was latched on
+            return card.t0_ns + (card.sampled[n] + 1) * period_ns
         return ticks[n].deadline_ns + period_ns                   # the next host instant
 
     cycle_of = {id(tick): n for n, tick in enumerate(ticks)}
@@ -183,8 +189,10 @@ def standin_run(timing: str, rate: float, duration: float, priority: int, answer
             counts['after'] += 1
             overshoot_us.append((write_ns - cycle_end_ns(attributed)) * 1e-3)
     clock = daq.clock
+    # the waits from sample 0 on: the clock's first wait and its warm-up count nothing
+    run_late, run_edges = card.late[1 + WARMUP_EDGES:], card.edges[WARMUP_EDGES:]
     if timing == 'hardware':   # the host's estimate of each edge against the card's edge
-        lag = [(tick.deadline_ns - card.t0_ns - card.edges[n] * period_ns) * 1e-3
+        lag = [(tick.deadline_ns - card.t0_ns - card.sampled[n] * period_ns) * 1e-3
                for n, tick, _, _ in answers]
         edge_lag_us = {f'edge_lag_{k}_us': round(float(v), 1) for k, v in zip(
             ('p50', 'p99', 'max'), (*np.percentile(lag, [50, 99]), max(lag)))}
@@ -192,9 +200,9 @@ def standin_run(timing: str, rate: float, duration: float, priority: int, answer
         edge_lag_us = {}
     return dict(timing=clock.timing, rate=rate, fifo=granted['fifo'],
                 cycles=loop.statistics.cycles, late=clock.late_cycles,
-                late_seen_by_card=sum(card.late[1:]) if timing == 'hardware' else None,
+                late_seen_by_card=sum(run_late) if timing == 'hardware' else None,
                 held=loop.held_cycles, missed=clock.missed_samples,
-                missed_seen_by_card=(int(np.diff(card.edges).sum()) - len(card.edges) + 1
+                missed_seen_by_card=(int(np.diff(run_edges).sum()) - len(run_edges) + 1
                                      if timing == 'hardware' else None),
                 answers=len(answers),
                 written_in_cycle=counts['in_cycle'], stale=counts['stale'],
