@@ -205,7 +205,7 @@ def _converted(bag, topic: str, columns, convert: _Conversion) -> dict[str, np.n
 
     A message without what the contract says (rip_msgs.convert) is one line naming it.
     """
-    from rip_msgs.convert import ConversionError
+    from rip_msgs.errors import ConversionError   # not via convert: no ROS message modules
     out = convert.columns(columns.values, len(columns.log_time))
     for row, (type_name, data) in columns.rest.items():
         log_ns = int(columns.log_time[row])

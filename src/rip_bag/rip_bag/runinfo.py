@@ -16,16 +16,15 @@ Later changes are in the recorded /parameter_events.
 from __future__ import annotations
 
 import os
-import platform
-import shlex
-import socket
-import subprocess
 import sys
 import time
-from importlib.metadata import PackageNotFoundError, version
 from pathlib import Path
 
 import yaml
+
+# subprocess, socket, platform, shlex and importlib.metadata are imported by the functions
+# that collect the run facts: analysis imports this module for PARAMS_RECORD, and these
+# imports were a sixth of `rip bag analyze`'s start-up (benchmarks/bag_analyze.py).
 
 RUN_RECORD = 'rip_run'
 PARAMS_RECORD = 'rip_params'
@@ -34,6 +33,8 @@ _GIT_TIMEOUT_S = 2.0
 
 def source_revision(directory: Path | None = None) -> str:
     """Return the git commit of `directory` (default: this package's source), '+dirty' too."""
+    import subprocess
+    from importlib.metadata import PackageNotFoundError, version
     directory = directory or Path(__file__).resolve().parent
     try:
         rev = _git(directory, 'rev-parse', 'HEAD')
@@ -47,6 +48,7 @@ def source_revision(directory: Path | None = None) -> str:
 
 
 def _git(directory: Path, *args: str) -> str:
+    import subprocess
     done = subprocess.run(['git', '-C', str(directory), *args], capture_output=True, text=True,
                           timeout=_GIT_TIMEOUT_S, check=True)
     return done.stdout.strip()
@@ -54,6 +56,9 @@ def _git(directory: Path, *args: str) -> str:
 
 def run_record(start_ns: int) -> dict[str, str]:
     """Return the 'rip_run' record (see the module doc) of a recording started at start_ns."""
+    import platform
+    import shlex
+    import socket
     return {
         'start_time_ns': str(start_ns),
         'start_time': time.strftime('%Y-%m-%dT%H:%M:%S%z', time.localtime(start_ns // 10**9)),
