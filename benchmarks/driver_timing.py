@@ -371,7 +371,7 @@ def main() -> int:
     verdicts = floors(standin, sim)
     for name, value in verdicts.items():
         print(f'floor {name}: {value}')
-    print(json.dumps(dict(standin=standin, sim=sim, floors=verdicts)))
+    print(json.dumps(dict(benchmark='driver_timing', standin=standin, sim=sim, floors=verdicts)))
     return 0
 
 

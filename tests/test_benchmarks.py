@@ -1,0 +1,57 @@
+"""Every benchmark ends its output with one JSON line of its figures, so runs can be compared.
+
+Each script's last print is print(json.dumps(...)) (read from its source); the cheap ones run
+here with tiny durations and their last line of output is parsed.
+"""
+
+import ast
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+BENCHMARKS = Path(__file__).resolve().parent.parent / 'benchmarks'
+
+
+def last_print(source: str) -> ast.Call:
+    prints = [node for node in ast.walk(ast.parse(source)) if isinstance(node, ast.Call)
+              and isinstance(node.func, ast.Name) and node.func.id == 'print']
+    return max(prints, key=lambda node: (node.lineno, node.col_offset))
+
+
+@pytest.mark.parametrize('script', sorted(p.name for p in BENCHMARKS.glob('*.py')))
+def test_the_last_print_is_a_json_line(script):
+    call = last_print((BENCHMARKS / script).read_text())
+    arg = call.args[0] if len(call.args) == 1 and not call.keywords else None
+    assert (isinstance(arg, ast.Call) and isinstance(arg.func, ast.Attribute)
+            and arg.func.attr == 'dumps' and getattr(arg.func.value, 'id', '') == 'json'), (
+        f'{script}: the last print (line {call.lineno}) is not print(json.dumps(...))')
+
+
+def final_json(script: str, *args: str) -> dict:
+    env = {**os.environ, 'ROS_AUTOMATIC_DISCOVERY_RANGE': 'LOCALHOST'}
+    done = subprocess.run([sys.executable, str(BENCHMARKS / script), *args], env=env,
+                          capture_output=True, text=True, timeout=120)
+    assert done.returncode == 0, done.stderr[-2000:]
+    return json.loads(done.stdout.strip().splitlines()[-1])
+
+
+def test_bag_analyze_on_a_two_second_bag():
+    figures = final_json('bag_analyze.py', '--duration', '2', '--repeat', '1')
+    assert figures['benchmark'] == 'bag_analyze' and figures['samples'] == 2000   # 2 s, 1 kHz
+    assert figures['speedup'] == pytest.approx(figures['rosbags_s'] / figures['analyze_s'])
+
+
+def test_driver_timing_against_the_stand_ins_briefly():
+    figures = final_json('driver_timing.py', '--no-sim', '--standin-duration', '0.2',
+                         '--rates', '250', '--timings', 'hardware,software')
+    runs = figures['standin']
+    assert [(r['timing'], r['cycles'], r['answers']) for r in runs] == [
+        ('hardware', 50, 50), ('software', 50, 50)]
+    for r in runs:   # every answer is accounted for once
+        assert r['answers'] == (r['written_in_cycle'] + r['stale'] + r['written_in_next_cycle']
+                                + r['written_after_cycle'])
+    assert set(figures['floors']['hardware_commands_within_their_cycle']) == {'250'}
