@@ -384,6 +384,28 @@ def test_sim_backend_advances_all_the_time_of_a_late_cycle():
         assert daq.time_s == pytest.approx(0.040)
 
 
+
+def test_sim_backend_on_the_card_s_clock_samples_on_the_card_s_edges():
+    t = FakeTime()
+    daq = SimulatedDaq(DaqConfig(sample_rate=100.0), SimOptions())
+    daq._card = EmulatedCardClock(0.010, now_ns=t.now, sleep_s=t.sleep)
+    latency = iter([50_000, 50_000, 20_000])
+
+    def wait_with_latency():
+        late = daq._card()
+        t.ns += next(latency)
+        return late
+    daq.clock = HardwareSampleClock(0.010, wait_with_latency, now_ns=t.now, warmup_edges=0)
+    with daq:
+        daq.wait_for_next_sample()
+        assert daq.wait_for_next_sample().index == 1 and daq.time_s == pytest.approx(0.010)
+        t.ns += 25_000_000             # overran past edges 20 and 30 ms
+        tick = daq.wait_for_next_sample()
+        # woke 20 us after edge 40 ms, sooner than the estimate (50 us) lags the edges: the
+        # host counts one edge short; the plant is sampled on the card's edge all the same
+        assert (tick.index, tick.late) == (3, True)
+        assert daq.time_s == pytest.approx(0.040)
+
 def test_driver_loop_applies_commands_at_once_and_reports_the_held_torque():
     t, daq = fake_clocked_sim()
     safety = layer()

@@ -210,7 +210,7 @@ class EmulatedCardClock:
         self._now_ns = now_ns
         self._sleep_s = sleep_s
         self._t0_ns: int | None = None
-        self._last_edge = 0
+        self.last_edge = 0   # the edge the latest wait returned on (0: the clock's start)
 
     def __call__(self) -> bool:
         now = self._now_ns()
@@ -218,9 +218,9 @@ class EmulatedCardClock:
             self._t0_ns = now
             return False
         passed = (now - self._t0_ns) // self.period_ns   # edges up to now
-        late = passed > self._last_edge
-        self._last_edge = passed + 1
-        deadline = self._t0_ns + self._last_edge * self.period_ns
+        late = passed > self.last_edge
+        self.last_edge = passed + 1
+        deadline = self._t0_ns + self.last_edge * self.period_ns
         while now < deadline:
             self._sleep_s((deadline - now) * 1e-9)
             now = self._now_ns()

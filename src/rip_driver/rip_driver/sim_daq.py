@@ -11,7 +11,9 @@ Plant time runs with the sample clock: sample instant k is plant time k T. With 
 'hardware' the clock is the card's (rip_driver.sample_clock.HardwareSampleClock) on an
 emulated card (EmulatedCardClock: edges at t_0 + k T of the monotonic clock, NI-DAQmx's
 Wait For Next Sample Clock semantics), so `rip launch rig --backend sim` runs the loop the
-rig runs; with 'software' it is the software SampleClock. A voltage takes
+rig runs; the encoders are latched on the card's edge, plant time (edge - edge of sample 0)
+T, whatever the host's count of the edges says; with 'software' it is the software
+SampleClock, plant time (index) T. A voltage takes
 effect at the moment it is written - the driver writes once per sample and again whenever a
 torque_cmd arrives between samples - so the plant is first integrated up to that moment
 with the voltage held before. Integration is rip_sim.integrate.rk4_step in equal steps of at
@@ -80,9 +82,11 @@ class SimulatedDaq(DaqBackend):
         self._lock = threading.Lock()
         self._log_fd: int | None = None
         self._raise_next = False
+        self._card: EmulatedCardClock | None = None
+        self._first_edge = 0      # the card's edge of sample 0
         if config.timing == 'hardware':
-            self.clock = HardwareSampleClock(config.sample_period,
-                                             EmulatedCardClock(config.sample_period))
+            self._card = EmulatedCardClock(config.sample_period)
+            self.clock = HardwareSampleClock(config.sample_period, self._card)
 
     def describe_devices(self) -> list[str]:
         c = self.config
@@ -109,8 +113,13 @@ class SimulatedDaq(DaqBackend):
 
     def wait_for_next_sample(self):
         tick = super().wait_for_next_sample()
+        sample = tick.index
+        if self._card is not None and self.clock.timing == 'hardware':   # the card's clock
+            if tick.index == 0:
+                self._first_edge = self._card.last_edge
+            sample = self._card.last_edge - self._first_edge
         with self._lock:
-            self._advance_to(tick.index * self.config.sample_period)
+            self._advance_to(sample * self.config.sample_period)
         return tick
 
     def read_counts(self) -> tuple[int, int]:
