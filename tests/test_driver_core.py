@@ -384,7 +384,6 @@ def test_sim_backend_advances_all_the_time_of_a_late_cycle():
         assert daq.time_s == pytest.approx(0.040)
 
 
-
 def test_sim_backend_on_the_card_s_clock_samples_on_the_card_s_edges():
     t = FakeTime()
     daq = SimulatedDaq(DaqConfig(sample_rate=100.0), SimOptions())
@@ -405,6 +404,7 @@ def test_sim_backend_on_the_card_s_clock_samples_on_the_card_s_edges():
         # host counts one edge short; the plant is sampled on the card's edge all the same
         assert (tick.index, tick.late) == (3, True)
         assert daq.time_s == pytest.approx(0.040)
+
 
 def test_driver_loop_applies_commands_at_once_and_reports_the_held_torque():
     t, daq = fake_clocked_sim()
