@@ -11,13 +11,21 @@ out (timing_warmup). Each configuration lists its executor (RIP_EXECUTOR) and th
 rip_msgs.qos in use.
 
     python benchmarks/graph_latency.py [--duration 60] [--rates 1000 500 250]
-                                       [--executors events single]
+                                       [--executors events single] [--record]
+                                       [--profile DIR]
     python benchmarks/graph_latency.py --live [--repeats 3] [--duration 60] [--domain N]
 
 --live: at the first rate, alternately without and with the live view (rip_live.live_node
 as a fourth process on a free port, with a plain WebSocket client subscribed to every
 channel, as the Foxglove app would be), --repeats times each, so the difference can be
 set against the run-to-run spread; adds the live node's CPU and the messages the client got.
+--record: the recorder (rip_bag.recorder_node) records every topic into a temporary bag
+meanwhile, as a real run would; its CPU is listed on its own, outside the three nodes' sum.
+--profile DIR: every node runs under cProfile over the measured duration, CPU time of its
+Python thread (DIR/<node>-<rate>.prof; slower, so its timing figures are not the loop's),
+and the top functions by own CPU time are printed.
+CPU is also split by thread: the node's Python thread (its callbacks and rclpy) against the
+middleware's threads (DDS transport and events), from /proc/<pid>/task.
 The last line is JSON.
 Floors at 1 kHz: p99 <= 1 ms, misses <= 0.5 %. Timing figures are only meaningful on a
 quiet machine: run it when nothing else is.
@@ -41,11 +49,27 @@ from rip_msgs.qos import CONTROL_PUB_QOS, CONTROL_SUB_QOS
 
 NODES = (('plant', 'rip_sim.plant_node'), ('reference', 'rip_controller.reference_node'),
          ('controller', 'rip_controller.controller_node'))
+RECORDER = ('recorder', 'rip_bag.recorder_node')
 START_S = 4.0   # start-up allowance before the measured duration
+PROFILE_TOP = 12   # functions printed per node with --profile
+# A node under cProfile counting the CPU time of its Python thread (not the waits), from the
+# SIGUSR1 sent at the start of the measured duration (start-up and compilation left out).
+PROFILED = """import cProfile, runpy, signal, time
+profiler = cProfile.Profile(time.thread_time)
+signal.signal(signal.SIGUSR1, lambda *_: profiler.enable())
+try:
+    runpy.run_module('{module}', run_name='__main__')
+except SystemExit:
+    pass
+finally:
+    profiler.disable()
+    profiler.dump_stats('{path}')
+"""
 
 
-def cpu_seconds(pid: int) -> float:
-    with open(f'/proc/{pid}/stat') as f:
+def cpu_seconds(pid: int, tid: int | None = None) -> float:
+    path = f'/proc/{pid}/stat' if tid is None else f'/proc/{pid}/task/{tid}/stat'
+    with open(path) as f:
         fields = f.read().rsplit(')', 1)[1].split()
     return (int(fields[11]) + int(fields[12])) / os.sysconf('SC_CLK_TCK')
 
@@ -91,7 +115,7 @@ class Viewer:
 
 
 def run_config(rate: float, executor: str, duration: float, domain: int,
-               live: bool = False) -> dict:
+               live: bool = False, record: bool = False, profile: Path | None = None) -> dict:
     with tempfile.TemporaryDirectory() as tmp:
         report = Path(tmp) / 'timing.json'
         env = dict(os.environ, RIP_EXECUTOR=executor, ROS_DOMAIN_ID=str(domain),
@@ -100,20 +124,35 @@ def run_config(rate: float, executor: str, duration: float, domain: int,
         params = {'plant': [f'sample_rate:={rate}', f'timing_report:={report}'],
                   'reference': [f'rate:={rate}'], 'controller': []}
         params['live'] = ['port:=0']
-        nodes = NODES + ((LIVE,) if live else ())
-        procs = {name: subprocess.Popen([sys.executable, '-m', module, '--ros-args',
-                                         *sum((['-p', p] for p in params[name]), [])],
-                                        env=env, stdout=subprocess.DEVNULL,
-                                        stderr=subprocess.PIPE, text=True,
-                                        start_new_session=True)
+        params['recorder'] = []
+        nodes = NODES + ((LIVE,) if live else ()) + ((RECORDER,) if record else ())
+
+        def command(name, module):
+            profiled = profile is not None and name in dict(NODES)
+            run = (['-c', PROFILED.format(module=module,
+                                          path=profile / f'{name}-{rate:g}.prof')]
+                   if profiled else ['-m', module])
+            options = ['-o', str(Path(tmp) / 'bag')] if name == 'recorder' else []
+            return [sys.executable, *run, *options, '--ros-args',
+                    *sum((['-p', p] for p in params[name]), [])]
+
+        procs = {name: subprocess.Popen(command(name, module), env=env,
+                                        stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
+                                        text=True, start_new_session=True)
                  for name, module in nodes}
         viewer = Viewer(procs['live']) if live else None
         time.sleep(START_S)
+        if profile is not None:
+            for name, _ in NODES:
+                procs[name].send_signal(signal.SIGUSR1)
         cpu0 = {n: cpu_seconds(p.pid) for n, p in procs.items()}
+        main0 = {n: cpu_seconds(p.pid, p.pid) for n, p in procs.items()}
         received0 = viewer.received if viewer else 0
         load0 = os.getloadavg()[0]
         time.sleep(duration)
         cpu = {n: (cpu_seconds(p.pid) - cpu0[n]) / duration for n, p in procs.items()}
+        main_thread = {n: (cpu_seconds(p.pid, p.pid) - main0[n]) / duration
+                       for n, p in procs.items()}
         received = (viewer.close() - received0) if viewer else 0
         for p in procs.values():
             p.send_signal(signal.SIGINT)
@@ -123,9 +162,22 @@ def run_config(rate: float, executor: str, duration: float, domain: int,
                 raise SystemExit(f'{name} exited with {p.returncode}:\n{err[-2000:]}')
         summary = json.loads(report.read_text())
     summary['cpu'] = cpu
+    summary['cpu_main_thread'] = main_thread
     summary['load'] = (load0, os.getloadavg()[0])
     summary['viewer_messages_per_s'] = received / duration
     return summary
+
+
+def print_profiles(directory: Path) -> None:
+    """Print the top functions by own time of each node's cProfile stats."""
+    import pstats
+    for path in sorted(directory.glob('*.prof')):
+        stats = pstats.Stats(str(path))
+        print(f'--- {path.stem}: {stats.total_tt:.2f} s CPU of the Python thread')
+        rows = sorted(stats.stats.items(), key=lambda item: -item[1][2])[:PROFILE_TOP]
+        for (file, line, function), (_, calls, own, cumulative, _) in rows:
+            print(f'{own:8.2f} s own {cumulative:8.2f} s cum {calls:9d} calls  '
+                  f'{Path(file).name}:{line} {function}')
 
 
 def ms(value) -> str:
@@ -146,7 +198,13 @@ def main() -> None:
                         help='with --live: runs of each configuration (alternating)')
     parser.add_argument('--domain', type=int, default=None,
                         help='ROS_DOMAIN_ID of every run (default: one of 40-89 per run)')
+    parser.add_argument('--record', action='store_true',
+                        help='run the recorder too (every topic, into a temporary bag)')
+    parser.add_argument('--profile', type=Path, metavar='DIR',
+                        help='run the nodes under cProfile, stats into DIR')
     args = parser.parse_args()
+    if args.profile is not None:
+        args.profile.mkdir(parents=True, exist_ok=True)
     if args.live:
         configs = [(args.rates[0], args.executors[0], live)
                    for _ in range(args.repeats) for live in (False, True)]
@@ -160,14 +218,18 @@ def main() -> None:
           f'KEEP_LAST {CONTROL_SUB_QOS.depth}')
     header = (f'{"rate Hz":>8} {"executor":>8} {"samples":>8} {"p50 ms":>8} {"p99 ms":>8} '
               f'{"max ms":>8} {"misses %":>9} {"extra":>6} {"tick p99":>9} {"overruns":>8}  '
-              'CPU plant/reference/controller' + ('  live  load  msgs/s' if args.live else ''))
+              'CPU plant/reference/controller (Python thread)'
+              + ('  recorder' if args.record else '')
+              + ('  live  load  msgs/s' if args.live else ''))
     print(header)
     results = []
     for i, (rate, executor, live) in enumerate(configs):
         domain = args.domain if args.domain is not None else 40 + (os.getpid() + i) % 50
-        s = run_config(rate, executor, args.duration, domain, live)
+        s = run_config(rate, executor, args.duration, domain, live, args.record, args.profile)
         lat, tick = s['latency_s'], s['tick_lateness_s']
-        cpu = '/'.join(f'{s["cpu"][n] * 100:.0f}%' for n, _ in NODES)
+        cpu = ('/'.join(f'{s["cpu"][n] * 100:.0f}%' for n, _ in NODES)
+               + ' (' + '/'.join(f'{s["cpu_main_thread"][n] * 100:.0f}%' for n, _ in NODES)
+               + ')' + (f'  {s["cpu"]["recorder"] * 100:.0f}%' if args.record else ''))
         extra = (f'  {s["cpu"].get("live", 0.0) * 100:4.1f}% {s["load"][0]:5.2f} '
                  f'{s["viewer_messages_per_s"]:6.0f}' if args.live else '')
         print(f'{rate:8.0f} {executor:>8} {s["samples"]:8d} {ms(lat["p50"]):>8} '
@@ -177,8 +239,12 @@ def main() -> None:
         results.append({'rate': rate, 'executor': executor, 'live': live,
                         'p50_ms': lat['p50'] * 1e3, 'p99_ms': lat['p99'] * 1e3,
                         'max_ms': lat['max'] * 1e3, 'miss_percent': s['miss_fraction'] * 100,
-                        'cpu': s['cpu'], 'load': s['load'],
+                        'cpu': s['cpu'], 'cpu_main_thread': s['cpu_main_thread'],
+                        'cpu_loop_nodes': sum(s['cpu'][n] for n, _ in NODES),
+                        'record': args.record, 'load': s['load'],
                         'viewer_messages_per_s': s['viewer_messages_per_s']})
+    if args.profile is not None:
+        print_profiles(args.profile)
     print(f'load average {os.getloadavg()[0]:.2f} at the end')
     print(json.dumps({'duration_s': args.duration, 'cpus': os.cpu_count(), 'runs': results}))
 

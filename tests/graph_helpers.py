@@ -10,7 +10,7 @@ import sys
 
 from rosgraph import ros_env
 
-from rip_msgs.convert import joint_state_to_tuple
+from rip_msgs.convert import joint_state_from_cdr, joint_state_to_tuple
 
 RIP = [sys.executable, '-m', 'rip_bringup.cli']
 # A deep probe queue: the probe's Python executor may lag the 1-2 kHz topics for a moment.
@@ -41,7 +41,8 @@ def states(records) -> list[tuple[float, int, tuple, float]]:
     """(receive time, stamp ns, (q1, q2, dq1, dq2), effort) of recorded joint_states."""
     out = []
     for t, msg in records:
-        stamp, x, effort = joint_state_to_tuple(msg)
+        stamp, x, effort = (joint_state_from_cdr(msg) if isinstance(msg, bytes)
+                            else joint_state_to_tuple(msg))
         out.append((t, stamp, x, effort))
     return out
 

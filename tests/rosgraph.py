@@ -101,15 +101,15 @@ class Probe:
         while self._running and self.context.ok():
             self.executor.spin_once(timeout_sec=0.05)
 
-    def subscribe(self, msg_type, topic: str, qos=10) -> list:
-        """A list that fills with (monotonic receive time, message)."""
+    def subscribe(self, msg_type, topic: str, qos=10, raw: bool = False) -> list:
+        """A list that fills with (monotonic receive time, message; its bytes if raw)."""
         received: list = []
 
         def on_msg(msg):
             with self._lock:
                 received.append((time.monotonic(), msg))
         with self._lock:
-            self.node.create_subscription(msg_type, topic, on_msg, qos)
+            self.node.create_subscription(msg_type, topic, on_msg, qos, raw=raw)
         return received
 
     def publisher(self, msg_type, topic: str, qos=10):

@@ -8,7 +8,8 @@ the same core code in the same order as rip_controller.closed_loop (sample k -> 
 RK4 to k + 1, reference q_d(t_k) paired by stamp), so every state sample must equal the
 headless one to 1e-12 (round-off in t_k = k T computed two ways is the only difference
 allowed), and the metrics over ROS must equal the headless run's over the same samples to
-1e-9 relative. The test's probe is a Python subscriber beside a loop running at a few kHz:
+1e-9 relative. The test's probe is a Python subscriber beside a loop running at a few kHz
+(it takes the serialized bytes, decoded afterwards, to keep up):
 it loses samples to DDS when it falls further behind than the publishers keep (0 to 3 %
 measured with other suites running), so up to MAX_PROBE_LOSS of the samples may be missing
 from its record; and the last sample's torque is not observable (effort shows the torque
@@ -67,7 +68,7 @@ def test_lockstep_run_equals_the_headless_run(tmp_path):
     assert setup.duration == 20.0 and not setup.pushes
     probe = Probe('lockstep_probe')
     try:
-        js = probe.subscribe(JointState, names.JOINT_STATES, DEEP)
+        js = probe.subscribe(JointState, names.JOINT_STATES, DEEP, raw=True)
         mode = probe.subscribe(String, names.MODE, LATCHED_QOS)
         started = time.monotonic()
         launch = NodeProcess([*RIP, 'launch', 'sim', '--lockstep', '--duration', '20',

@@ -62,8 +62,9 @@ from rip_controller.errors import GainError, RipControllerError
 from rip_controller.gains import BALANCE_LAWS, WEIGHT_INITS, ControllerParams
 from rip_controller.supervisor import Controller, Mode, warm_up
 from rip_msgs import names
-from rip_msgs.convert import (ConversionError, joint_state_to_tuple, make_float, make_string,
-                              reference_time_ns, reference_to_tuple)
+from rip_msgs.cdr import pack_float64
+from rip_msgs.convert import (ConversionError, joint_state_from_cdr, make_string,
+                              reference_from_cdr)
 from rip_msgs.params import ParamSpec, accept, declare, reject, values
 from rip_msgs.qos import (CONTROL_PUB_QOS, CONTROL_SUB_QOS, DIAGNOSTIC_QOS, LATCHED_QOS,
                           PAIRED_SUB_QOS)
@@ -178,10 +179,11 @@ class ControllerNode(Node):
         self._mode_pub = self.create_publisher(String, names.MODE, LATCHED_QOS)
         self._diag_pubs = {d: self.create_publisher(Float64, names.diagnostic_topic(d),
                                                     DIAGNOSTIC_QOS) for d in names.DIAGNOSTICS}
-        self.create_subscription(JointState, names.JOINT_STATES, self._on_state, CONTROL_SUB_QOS)
+        self.create_subscription(JointState, names.JOINT_STATES, self._on_state, CONTROL_SUB_QOS,
+                                 raw=True)
         self.create_subscription(String, names.DRIVER_FAULT, self._on_driver_fault, LATCHED_QOS)
         self.create_subscription(JointTrajectoryPoint, names.REFERENCE, self._on_reference,
-                                 PAIRED_SUB_QOS if self.sim_time else CONTROL_SUB_QOS)
+                                 PAIRED_SUB_QOS if self.sim_time else CONTROL_SUB_QOS, raw=True)
         self.create_service(Trigger, names.CONTROLLER_RESET, self._on_reset)
         self.create_service(Trigger, names.CONTROLLER_START, self._on_start)
         self.create_timer(STALE_CHECK_S, self._check_stale,
@@ -192,9 +194,9 @@ class ControllerNode(Node):
             f'reference {"paired by stamp (sim time)" if self.sim_time else "latest"}')
 
     # -- inputs -----------------------------------------------------------------------
-    def _on_state(self, msg: JointState) -> None:
+    def _on_state(self, raw: bytes) -> None:
         try:
-            stamp, state, applied = joint_state_to_tuple(msg)
+            stamp, state, applied = joint_state_from_cdr(raw)
         except ConversionError as exc:
             self.get_logger().warning(f'ignored joint_states: {exc}', throttle_duration_sec=1.0)
             return
@@ -208,9 +210,9 @@ class ControllerNode(Node):
             return
         self._control(stamp, state, applied, reference)
 
-    def _on_reference(self, msg: JointTrajectoryPoint) -> None:
+    def _on_reference(self, raw: bytes) -> None:
         try:
-            self._references.append((reference_time_ns(msg), reference_to_tuple(msg)))
+            self._references.append(reference_from_cdr(raw))
         except ConversionError as exc:
             self.get_logger().warning(f'ignored reference: {exc}', throttle_duration_sec=1.0)
             return
@@ -243,7 +245,7 @@ class ControllerNode(Node):
     def _on_driver_fault(self, msg: String) -> None:
         if msg.data and not msg.data.startswith(names.WATCHDOG_FAULT_PREFIX):
             transitions = self.controller.fault(self._now_s(), f'driver fault: {msg.data}')
-            self._torque_pub.publish(make_float(0.0))
+            self._torque_pub.publish(pack_float64(0.0))
             self._report(transitions)
 
     def _control(self, stamp: int, state, applied: float, reference) -> None:
@@ -254,7 +256,7 @@ class ControllerNode(Node):
         self._last_stamp = stamp
         self._check_rate(dt)
         out = self.controller.step(stamp / 1e9, state, reference, dt, applied)
-        self._torque_pub.publish(make_float(out.torque))
+        self._torque_pub.publish(pack_float64(out.torque))
         self._report(out.transitions)
         if stamp >= self._next_diagnostics:
             self._next_diagnostics = stamp + self.diagnostics_period_ns
@@ -262,7 +264,7 @@ class ControllerNode(Node):
             values = ((law.y, law.e1, law.e2, law.F_hat, law.G_hat) if law is not None
                       else (math.nan,) * 5)
             for name, value in zip(names.DIAGNOSTICS, (*values, *out.weight_norms), strict=True):
-                self._diag_pubs[name].publish(make_float(value))
+                self._diag_pubs[name].publish(pack_float64(value))
 
     def _check_rate(self, dt: float) -> None:
         """Warn (once per mismatch) when samples arrive at another rate than control_rate."""
@@ -305,7 +307,7 @@ class ControllerNode(Node):
         transitions = self.controller.fault(
             self._now_s(), f'stale state: no joint_states for {age / 1e6:.0f} ms '
                            f'(stale_timeout {self.stale_timeout_ns / 1e6:g} ms)')
-        self._torque_pub.publish(make_float(0.0))
+        self._torque_pub.publish(pack_float64(0.0))
         self._report(transitions)
 
     # -- services ---------------------------------------------------------------------

@@ -39,7 +39,8 @@ from trajectory_msgs.msg import JointTrajectoryPoint
 from rip_controller.errors import RipControllerError, TrajectoryError
 from rip_controller.reference import REFERENCE_TYPES, ReferenceGenerator, ReferenceParams
 from rip_msgs import names
-from rip_msgs.convert import make_reference, time_to_ns
+from rip_msgs.cdr import pack_reference
+from rip_msgs.convert import time_to_ns
 from rip_msgs.params import ParamSpec, accept, declare, reject, values
 from rip_msgs.qos import CONTROL_PUB_QOS, PAIRED_SUB_QOS
 from rip_msgs.runtime import spin_node
@@ -90,7 +91,7 @@ class ReferenceNode(Node):
 
     def _publish(self, t: float) -> None:
         self._t = t
-        self._pub.publish(make_reference(t, *self.generator.sample(t)))
+        self._pub.publish(pack_reference(t, *self.generator.sample(t)))
 
     def _on_clock(self, msg: ClockMsg) -> None:
         now = time_to_ns(msg.clock)

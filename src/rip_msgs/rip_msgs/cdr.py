@@ -31,6 +31,16 @@ sequence count - is the layout's. Padding is not compared: serializers leave in 
 their buffer held. A message that fails is left to the general decoder
 (rclpy.serialization), so another joint order, another array length or a damaged count is
 never read at the fixed places; nothing is raised.
+
+FixedLayout.pack and FixedLayout.unpack - one message of the layout, for the nodes of the
+control loop, which publish and take the serialized bytes (rclpy's publish of bytes and raw
+subscriptions) instead of message objects: rclpy's conversion of a message object to and
+from its C struct costs tens of microseconds per message and per field list, a struct pack
+of the fixed places about one. pack writes the layout's bytes (the constants and zero
+padding prebuilt, one struct.Struct over the whole message, the length rclpy's
+serialize_message gives); unpack checks what decode checks, as one masked integer compare,
+and returns the field values, or None when the bytes do not have the layout - the node then
+hands them to the general decoder (rip_msgs.convert).
 """
 
 from __future__ import annotations
@@ -48,6 +58,7 @@ _U32 = {'<': struct.Struct('<I'), '>': struct.Struct('>I')}
 _I32 = {'<': struct.Struct('<i'), '>': struct.Struct('>i')}
 _F64 = {'<': struct.Struct('<d'), '>': struct.Struct('>d')}
 _UINT32 = np.dtype('<u4')
+_STRUCT_CODE = {'i4': 'i', 'u4': 'I', 'f8': 'd', 'u1': 'B', 'i8': 'q', 'u8': 'Q'}
 
 
 def padding(offset: int, size: int) -> int:
@@ -190,6 +201,7 @@ class FixedLayout:
             checked += (b'\xff' if constant is not None else b'\0') * len(raw)
         self.size = len(data)
         self.padded_size = self.size + padding(self.size, 8)
+        self._build_codec(bytes(data), bytes(checked))
         # the checked bytes as 8-byte words (mask, value) at offsets inside the message
         self._words = []
         for at in sorted({*range(0, self.size - 7, 8), self.size - 8}):
@@ -197,6 +209,49 @@ class FixedLayout:
             if mask:
                 self._words.append((at, np.uint64(mask),
                                     np.uint64(int.from_bytes(data[at:at + 8], 'little') & mask)))
+
+    def _build_codec(self, data: bytes, checked: bytes) -> None:
+        """Prepare pack and unpack: the whole message as one struct, its fields by offset."""
+        places = sorted((offset, name, dtype) for name, (offset, dtype) in self.fields.items())
+        pack_format, unpack_format, arguments, argument_of = ['<'], ['<'], [], {}
+        end = 0
+        for offset, name, dtype in places:
+            if offset > end:
+                pack_format.append(f'{offset - end}s')
+                unpack_format.append(f'{offset - end}x')
+                arguments.append(data[end:offset])
+            code = _STRUCT_CODE[dtype.str[1:]]
+            pack_format.append(code)
+            unpack_format.append(code)
+            argument_of[name] = len(arguments)
+            arguments.append(None)
+            end = offset + dtype.itemsize
+        if self.padded_size > end:
+            pack_format.append(f'{self.padded_size - end}s')
+            arguments.append(data[end:].ljust(self.padded_size - end, b'\0'))
+        self._arguments = arguments          # the constants, and a place for each field
+        self._slots = [argument_of[name] for name in self.fields]
+        self._packer = struct.Struct(''.join(pack_format))
+        self._unpacker = struct.Struct(''.join(unpack_format))
+        rank = [name for _, name, _ in places]
+        self._order = None if rank == list(self.fields) else [rank.index(n) for n in self.fields]
+        self._mask = int.from_bytes(checked, 'little')
+        self._value = int.from_bytes(data, 'little') & self._mask
+
+    def pack(self, *values) -> bytes:
+        """Return the serialized message with these field values (in `fields` order)."""
+        arguments = self._arguments
+        for slot, value in zip(self._slots, values):
+            arguments[slot] = value
+        return self._packer.pack(*arguments)
+
+    def unpack(self, raw: bytes) -> tuple | None:
+        """Return the field values (in `fields` order), or None: not this layout."""
+        if ((len(raw) != self.size and len(raw) != self.padded_size)
+                or int.from_bytes(raw, 'little') & self._mask != self._value):
+            return None
+        values = self._unpacker.unpack_from(raw)
+        return values if self._order is None else tuple(values[i] for i in self._order)
 
     def decode(self, buffer: ByteBuffer, offsets: np.ndarray,
                lengths: np.ndarray) -> tuple[np.ndarray, dict[str, np.ndarray]]:
@@ -301,4 +356,32 @@ REFERENCE = FixedLayout('trajectory_msgs/msg/JointTrajectoryPoint', [
     fixed_count(0),                                                   # no effort
     field_value('sec', '<i4'), field_value('nanosec', '<u4')])        # time_from_start
 FLOAT64 = FixedLayout('std_msgs/msg/Float64', [field_value('data', '<f8')])
+CLOCK = FixedLayout('rosgraph_msgs/msg/Clock', [field_value('sec', '<i4'),
+                                                field_value('nanosec', '<u4')])
 STRING = StringLayout('std_msgs/msg/String')
+
+
+# Encoders of the graph's messages as rip_msgs.convert makes them (the same bytes as rclpy's
+# serialize_message of make_joint_state, make_reference, make_float, make_clock).
+def pack_joint_state(stamp_ns: int, state, applied_torque: float) -> bytes:
+    """Return the serialized make_joint_state(stamp_ns, state, applied_torque)."""
+    sec, nanosec = divmod(stamp_ns, 1_000_000_000)
+    return JOINT_STATE.pack(sec, nanosec, state[0], state[1], state[2], state[3],
+                            applied_torque, 0.0)
+
+
+def pack_reference(time_s: float, position: float, velocity: float,
+                   acceleration: float) -> bytes:
+    """Return the serialized make_reference(time_s, position, velocity, acceleration)."""
+    sec, nanosec = divmod(int(round(time_s * 1e9)), 1_000_000_000)
+    return REFERENCE.pack(position, velocity, acceleration, sec, nanosec)
+
+
+def pack_float64(value: float) -> bytes:
+    """Return the serialized std_msgs/Float64."""
+    return FLOAT64.pack(value)
+
+
+def pack_clock(ns: int) -> bytes:
+    """Return the serialized make_clock(ns)."""
+    return CLOCK.pack(*divmod(ns, 1_000_000_000))

@@ -2,6 +2,12 @@
 Conversions between messages and the core's plain tuples, at the node boundary.
 
 States are (q1, q2, dq1, dq2) in rad and rad/s; times are integer nanoseconds.
+
+The nodes of the control loop publish serialized bytes (rip_msgs.cdr.pack_*) and take them
+from raw subscriptions: joint_state_from_cdr, reference_from_cdr and float_from_cdr read the
+fixed layout of the graph's own messages in place and every other message of the type
+(another joint order, other lengths, a frame_id, big-endian) with the general reader of
+rip_msgs.cdr, to the same tuples as the message-object conversions below.
 """
 
 from __future__ import annotations
@@ -12,6 +18,7 @@ from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64, String
 from trajectory_msgs.msg import JointTrajectoryPoint
 
+from rip_msgs import cdr
 from rip_msgs.errors import ConversionError   # the package root; raised below
 from rip_msgs.names import ARM_JOINT, JOINT_NAMES, PENDULUM_JOINT
 
@@ -98,3 +105,28 @@ def make_float(value: float) -> Float64:
 
 def make_string(text: str) -> String:
     return String(data=text)
+
+
+def joint_state_from_cdr(raw: bytes) -> tuple[int, tuple[float, float, float, float], float]:
+    """joint_state_to_tuple of a serialized JointState."""
+    values = cdr.JOINT_STATE.unpack(raw)
+    if values is None:
+        return joint_fields_to_tuple(*cdr.joint_state(raw))
+    sec, nanosec, q1, q2, dq1, dq2, applied, _ = values
+    return sec * 1_000_000_000 + nanosec, (q1, q2, dq1, dq2), applied
+
+
+def reference_from_cdr(raw: bytes) -> tuple[int, tuple[float, float, float]]:
+    """(reference_time_ns, reference_to_tuple) of a serialized JointTrajectoryPoint."""
+    values = cdr.REFERENCE.unpack(raw)
+    if values is None:
+        positions, velocities, accelerations, time_ns = cdr.reference_point(raw)
+        return time_ns, reference_fields_to_tuple(positions, velocities, accelerations)
+    position, velocity, acceleration, sec, nanosec = values
+    return sec * 1_000_000_000 + nanosec, (position, velocity, acceleration)
+
+
+def float_from_cdr(raw: bytes) -> float:
+    """Return the data of a serialized Float64."""
+    values = cdr.FLOAT64.unpack(raw)
+    return cdr.float64(raw) if values is None else values[0]

@@ -42,6 +42,11 @@ joint_states are not yet taken by the recorder, and publishes it when the record
 progress catches up; a recorder silent for PACE_TIMEOUT_S ends the pacing (warning). The
 command watchdog runs on simulated time here: the loop waits for the controller.
 
+Messages: joint_states, /clock and torque_cmd travel as serialized bytes (rip_msgs.cdr's
+fixed layouts, rip_msgs.convert's readers): the same messages as the message objects, without
+rclpy's per-field conversion (profiled at 1 kHz: the object's construction and conversion
+were most of the node's Python time besides the middleware's own).
+
 Timing (both modes): per sample, the latency from publication to the first torque_cmd
 after it and before the next sample, the misses, and the tick lateness
 (rip_sim.loop_timing); logged at shutdown and written as JSON to `timing_report` if set.
@@ -62,7 +67,8 @@ from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64, Int64
 
 from rip_msgs import names
-from rip_msgs.convert import make_clock, make_joint_state
+from rip_msgs.cdr import pack_clock, pack_joint_state
+from rip_msgs.convert import ConversionError, float_from_cdr
 from rip_msgs.params import ParamSpec, accept, declare, reject, values
 from rip_msgs.qos import CONTROL_PUB_QOS, CONTROL_SUB_QOS
 from rip_msgs.runtime import spin_node
@@ -148,8 +154,8 @@ class PlantNode(Node):
         self.done = Future()
         self._disturbance = 0.0
         self._applied = 0.0
-        self._message: JointState | None = None
-        self._clock_message: ClockMsg | None = None
+        self._message: bytes | None = None          # the latest joint_states, serialized
+        self._clock_message: bytes | None = None    # ... and its /clock
         self._sent_at = self._first_sent_at = 0.0
         self._waiting = False
         self._ready_since: float | None = None   # monotonic time the lock-step peers appeared
@@ -158,7 +164,7 @@ class PlantNode(Node):
 
         self._state_pub = self.create_publisher(JointState, names.JOINT_STATES, CONTROL_PUB_QOS)
         self._command_sub = self.create_subscription(Float64, names.TORQUE_CMD,
-                                                     self._on_command, CONTROL_SUB_QOS)
+                                                     self._on_command, CONTROL_SUB_QOS, raw=True)
         self.create_subscription(Float64, names.DISTURBANCE, self._on_disturbance,
                                  CONTROL_SUB_QOS)
         wall = Clock(clock_type=ClockType.STEADY_TIME)
@@ -205,16 +211,21 @@ class PlantNode(Node):
         else:
             self.get_logger().warning(f'ignored non-finite disturbance {msg.data!r}')
 
-    def _on_command(self, msg: Float64) -> None:
+    def _on_command(self, raw: bytes) -> None:
         now = time.monotonic()
+        try:
+            torque = float_from_cdr(raw)
+        except ConversionError as exc:
+            self.get_logger().warning(f'ignored torque_cmd: {exc}', throttle_duration_sec=1.0)
+            return
         self.timing.command(now)
         if not self.lockstep:
-            self.guard.command(msg.data, now)
+            self.guard.command(torque, now)
             return
         if not self._waiting:
             return
         t = self.sim.ticks * self.sim.period
-        self.guard.command(msg.data, t)
+        self.guard.command(torque, t)
         self._waiting = False
         if self._stop_tick is not None and self.sim.ticks + 1 >= self._stop_tick:
             self.get_logger().info(f'lock-step reached stop_time at t = {t + self.sim.period:g} s')
@@ -255,9 +266,9 @@ class PlantNode(Node):
         self._publish_sample(self._origin_ns + self.sim.ticks * self._period_ns)
 
     def _publish_sample(self, stamp_ns: int) -> None:
-        self._message = make_joint_state(stamp_ns, self.sim.measure(), self._applied)
+        self._message = pack_joint_state(stamp_ns, self.sim.measure(), self._applied)
         if self.lockstep:
-            self._clock_message = make_clock(stamp_ns)
+            self._clock_message = pack_clock(stamp_ns)
             self._clock_pub.publish(self._clock_message)
             self._waiting = True
         self._sent_at = self._first_sent_at = time.monotonic()
