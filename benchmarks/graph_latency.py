@@ -45,6 +45,7 @@ import threading
 import time
 from pathlib import Path
 
+from rip_controller.reference_node import REAL_TIME_RATE
 from rip_msgs.qos import CONTROL_PUB_QOS, CONTROL_SUB_QOS
 
 NODES = (('plant', 'rip_sim.plant_node'), ('reference', 'rip_controller.reference_node'),
@@ -115,14 +116,15 @@ class Viewer:
 
 
 def run_config(rate: float, executor: str, duration: float, domain: int,
-               live: bool = False, record: bool = False, profile: Path | None = None) -> dict:
+               live: bool = False, record: bool = False, profile: Path | None = None,
+               reference_rate: float | None = None) -> dict:
     with tempfile.TemporaryDirectory() as tmp:
         report = Path(tmp) / 'timing.json'
         env = dict(os.environ, RIP_EXECUTOR=executor, ROS_DOMAIN_ID=str(domain),
                    ROS_AUTOMATIC_DISCOVERY_RANGE=os.environ.get('ROS_AUTOMATIC_DISCOVERY_RANGE',
                                                                 'LOCALHOST'))
         params = {'plant': [f'sample_rate:={rate}', f'timing_report:={report}'],
-                  'reference': [f'rate:={rate}'], 'controller': []}
+                  'reference': [f'rate:={reference_rate or rate}'], 'controller': []}
         params['live'] = ['port:=0']
         params['recorder'] = []
         nodes = NODES + ((LIVE,) if live else ()) + ((RECORDER,) if record else ())
@@ -198,6 +200,9 @@ def main() -> None:
                         help='with --live: runs of each configuration (alternating)')
     parser.add_argument('--domain', type=int, default=None,
                         help='ROS_DOMAIN_ID of every run (default: one of 40-89 per run)')
+    parser.add_argument('--reference-rate', type=float, default=REAL_TIME_RATE, metavar='HZ',
+                        help='the reference node\'s rate (default: its own, %(default)g); '
+                             '0 = the loop\'s rate (one point per sample)')
     parser.add_argument('--record', action='store_true',
                         help='run the recorder too (every topic, into a temporary bag)')
     parser.add_argument('--profile', type=Path, metavar='DIR',
@@ -213,6 +218,8 @@ def main() -> None:
         configs += [(args.rates[0], e, False) for e in args.executors[1:]]
     print(f'closed loop over ROS, real time, {args.duration:g} s per configuration, '
           f'{os.cpu_count()} CPUs, load average {os.getloadavg()[0]:.2f} at start')
+    print(f'reference node at {args.reference_rate:g} Hz' if args.reference_rate
+          else 'reference node at the loop\'s rate')
     print(f'QoS: joint_states/torque_cmd/reference publishers {CONTROL_PUB_QOS.reliability.name} '
           f'KEEP_LAST {CONTROL_PUB_QOS.depth}, subscribers {CONTROL_SUB_QOS.reliability.name} '
           f'KEEP_LAST {CONTROL_SUB_QOS.depth}')
@@ -225,7 +232,8 @@ def main() -> None:
     results = []
     for i, (rate, executor, live) in enumerate(configs):
         domain = args.domain if args.domain is not None else 40 + (os.getpid() + i) % 50
-        s = run_config(rate, executor, args.duration, domain, live, args.record, args.profile)
+        s = run_config(rate, executor, args.duration, domain, live, args.record, args.profile,
+                       args.reference_rate)
         lat, tick = s['latency_s'], s['tick_lateness_s']
         cpu = ('/'.join(f'{s["cpu"][n] * 100:.0f}%' for n, _ in NODES)
                + ' (' + '/'.join(f'{s["cpu_main_thread"][n] * 100:.0f}%' for n, _ in NODES)
@@ -236,7 +244,8 @@ def main() -> None:
               f'{ms(lat["p99"]):>8} {ms(lat["max"]):>8} {s["miss_fraction"] * 100:9.3f} '
               f'{s["extra_commands"]:6d} {ms(tick["p99"]):>9} {s["overruns"]:8d}  {cpu}'
               + (' live' if live else '') + extra, flush=True)
-        results.append({'rate': rate, 'executor': executor, 'live': live,
+        results.append({'rate': rate, 'reference_rate': args.reference_rate or rate,
+                        'executor': executor, 'live': live,
                         'p50_ms': lat['p50'] * 1e3, 'p99_ms': lat['p99'] * 1e3,
                         'max_ms': lat['max'] * 1e3, 'miss_percent': s['miss_fraction'] * 100,
                         'cpu': s['cpu'], 'cpu_main_thread': s['cpu_main_thread'],

@@ -226,10 +226,16 @@ def test_fixture_series_events_and_alignment():
     assert np.isnan(s['y']).all()                           # no diagnostics recorded
     (t, label), = events(rec)
     assert label == 'fake_graph phase=second_half' and 0.0 < t < 1.5
-    # the fake graph is not on sim time: q_d is the latest reference by log time
+    # the fake graph is not on sim time: q_d is the latest reference by log time, carried
+    # forward to the sample's log time along the point's own derivatives, as the controller
     idx = latest_index(rec.reference_log_ns, rec.sample_log_ns)
-    expected = np.where(idx >= 0, rec.reference[np.clip(idx, 0, None), 0], 0.0)
-    assert np.array_equal(s['q_d'], expected)
+    row = np.clip(idx, 0, None)
+    dt = (rec.sample_log_ns - rec.reference_log_ns[row]) / 1e9
+    assert np.all(dt[idx >= 0] >= 0.0) and np.all(dt < names.REFERENCE_CARRY_MAX_NS / 1e9)
+    point = rec.reference[row]
+    carried = point[:, 0] + point[:, 1] * dt + 0.5 * point[:, 2] * dt ** 2
+    assert np.allclose(s['q_d'], np.where(idx >= 0, carried, 0.0), rtol=0.0, atol=1e-12)
+    assert not np.array_equal(s['q_d'], np.where(idx >= 0, point[:, 0], 0.0))
 
 
 def test_rerun_pairs_by_log_time_when_a_command_is_missing():

@@ -152,3 +152,23 @@ def test_damaged_bytes_are_refused_not_read_at_the_fixed_places():
         convert.joint_state_from_cdr(raw[:40])
     with pytest.raises(ConversionError):
         convert.float_from_cdr(b'\x00\x01\x00\x00\x00')
+
+
+def test_a_carried_reference_point_is_the_trajectory_to_third_order():
+    from rip_controller.reference import ReferenceGenerator, ReferenceParams
+    from rip_controller.reference_node import REAL_TIME_RATE
+    params = ReferenceParams(type='sine', amplitude=0.5, frequency=3.0)
+    generator = ReferenceGenerator(params)
+    dt = 1.0 / REAL_TIME_RATE        # the longest carry between two points in real time
+    times = np.linspace(0.0, 10.0, 1001)
+    bound = params.amplitude * params.frequency ** 3 * dt ** 3 / 6.0   # |q_d'''| dt^3 / 6
+    errors = [abs(convert.carry_reference(generator.sample(t), round(dt * 1e9))[0]
+                  - generator.sample(t + dt)[0]) for t in times]
+    assert max(errors) <= bound * (1.0 + 1e-6) and max(errors) > bound / 2   # the bound is tight
+    point = (0.1, 0.2, 0.3)
+    assert convert.carry_reference(point, -5) == point
+    assert (convert.carry_reference(point, 10 * names.REFERENCE_CARRY_MAX_NS)
+            == convert.carry_reference(point, names.REFERENCE_CARRY_MAX_NS))
+    columns = convert.carry_reference(np.array([point, point]).T, np.array([7_000_000, -1]))
+    assert [c[0] for c in columns] == list(convert.carry_reference(point, 7_000_000))
+    assert [c[1] for c in columns] == list(point)

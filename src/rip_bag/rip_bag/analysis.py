@@ -12,7 +12,8 @@ earlier one - a lock-step resend - is dropped, as the controller node ignores it
   q_d        paired (the controller ran on sim time): the reference point whose time is
              within names.MATCH_TOLERANCE_NS of the stamp; otherwise, and for a stamp without a
              point, the latest reference by log time at the sample's log time (0 before the
-             first) - the controller node's own rules
+             first), in real time carried forward from its log time to the sample's
+             (rip_msgs.convert.carry_reference) - the controller node's own rules
   mode       the mode after the controller's step on the sample (mode_after_samples:
              exact in lock-step, else the latest mode received before the next sample)
   y .. Wg_norm   the latest diagnostic by log time, NaN before the first
@@ -289,8 +290,16 @@ def mode_after_samples(rec: Recording) -> np.ndarray:
 def series(rec: Recording) -> dict[str, np.ndarray]:
     """Return the run's SERIES_FIELDS (rip_controller.closed_loop), one row per sample."""
     ref = reference_indices(rec)
-    q_d = rec.reference[np.clip(ref, 0, None), 0] if len(rec.reference) else 0.0
-    q_d = np.where(ref >= 0, q_d, 0.0)
+    q_d = np.zeros(len(ref))
+    if len(rec.reference):
+        row = np.clip(ref, 0, None)
+        if rec.paired:
+            q_d = rec.reference[row, 0]
+        else:   # real time: carried to the sample as the controller carries it
+            from rip_msgs.convert import carry_reference
+            q_d = carry_reference(rec.reference[row].T,
+                                  rec.sample_log_ns - rec.reference_log_ns[row])[0]
+        q_d = np.where(ref >= 0, q_d, 0.0)
     out = {'time': (rec.stamp_ns - (rec.stamp_ns[0] if len(rec.stamp_ns) else 0)) / 1e9}
     for i, name in enumerate(('q1', 'q2', 'dq1', 'dq2')):
         out[name] = rec.state[:, i]

@@ -25,7 +25,7 @@
     type: sine
     amplitude: 0.5      # rad
     frequency: 0.5      # rad/s, the paper's experimental case 2
-    rate: 250.0         # Hz
+    rate: 100.0         # Hz (the controller carries each point to its samples)
 
 /rip/controller:
   ros__parameters:

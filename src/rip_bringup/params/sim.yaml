@@ -26,7 +26,7 @@
     amplitude: 0.5      # rad
     frequency: 1.0      # rad/s
     offset: 0.0         # rad
-    rate: 1000.0        # Hz (real time)
+    rate: 100.0         # Hz (real time; the controller carries each point to its samples)
 
 /rip/controller:
   ros__parameters:

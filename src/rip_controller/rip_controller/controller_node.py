@@ -6,7 +6,7 @@ Node `controller` in /rip (executable `controller`, or `python -m rip_controller
   subscribes joint_states     one control step per new sample (stamp newer than the last);
                               effort[0] is the torque applied over the last period, which
                               gates the adaptation (rip_controller.supervisor)
-             reference        the arm reference; the latest one is used, see "Timing"
+             reference        the arm reference, see "Timing"
              driver/fault     a fault of the rig driver puts the controller in SAFE at once
                               (zero torque); torque flows again only after controller/reset,
                               whatever the driver does meanwhile. The watchdog's own fault
@@ -24,9 +24,11 @@ Node `controller` in /rip (executable `controller`, or `python -m rip_controller
 
 Timing: the supervisor's time is the sample stamp [s]; dt of the adaptation is the stamp
 difference to the previous sample (the plant's model time step; 0 for the very first
-sample, which therefore adapts nothing). Real time: the latest reference is used (a zero
-reference until the first one arrives). Sim time (use_sim_time:=true, lock-step): the
-reference node publishes points for the /clock times (one tick ahead), the last
+sample, which therefore adapts nothing). Real time: the latest reference point, carried
+forward to the sample along its own derivatives by the time from its arrival to the
+sample's (rip_msgs.convert.carry_reference: the reference node publishes at a rate of its
+own, below the loop's; a zero reference until the first point arrives). Sim time
+(use_sim_time:=true, lock-step): the reference node publishes points for the /clock times (one tick ahead), the last
 REFERENCE_BUFFER are kept here, and a sample waits until the point for its own stamp has
 arrived - so sample k meets q_d(t_k) exactly as in the headless loop, whichever of the two
 messages comes first.
@@ -63,8 +65,8 @@ from rip_controller.gains import BALANCE_LAWS, WEIGHT_INITS, ControllerParams
 from rip_controller.supervisor import Controller, Mode, warm_up
 from rip_msgs import names
 from rip_msgs.cdr import pack_float64
-from rip_msgs.convert import (ConversionError, joint_state_from_cdr, make_string,
-                              reference_from_cdr)
+from rip_msgs.convert import (ConversionError, carry_reference, joint_state_from_cdr,
+                              make_string, reference_from_cdr)
 from rip_msgs.params import ParamSpec, accept, declare, reject, values
 from rip_msgs.qos import (CONTROL_PUB_QOS, CONTROL_SUB_QOS, DIAGNOSTIC_QOS, LATCHED_QOS,
                           PAIRED_SUB_QOS)
@@ -166,6 +168,7 @@ class ControllerNode(Node):
         self.sim_time = bool(self.get_parameter('use_sim_time').value)
         self._next_params: ControllerParams | None = None
         self._references: deque[tuple[int, tuple]] = deque(maxlen=REFERENCE_BUFFER)
+        self._latest: tuple[int, tuple] | None = None   # real time: (arrival ns, point)
         self._pending: tuple[int, tuple, float] | None = None
         self._last_stamp: int | None = None
         self._last_received_ns: int | None = None
@@ -212,28 +215,32 @@ class ControllerNode(Node):
 
     def _on_reference(self, raw: bytes) -> None:
         try:
-            self._references.append(reference_from_cdr(raw))
+            point = reference_from_cdr(raw)
         except ConversionError as exc:
             self.get_logger().warning(f'ignored reference: {exc}', throttle_duration_sec=1.0)
             return
+        if not self.sim_time:
+            self._latest = (self.get_clock().now().nanoseconds, point[1])
+            return
+        self._references.append(point)
         if self._pending is not None:
             reference = self._reference_for(self._pending[0])
             if reference is not None:
                 (stamp, state, applied), self._pending = self._pending, None
                 self._control(stamp, state, applied, reference)
 
-    def _latest_reference(self) -> tuple:
-        return self._references[-1][1] if self._references else ZERO_REFERENCE
-
     def _reference_for(self, stamp: int) -> tuple | None:
         """
-        Real time: the latest point.
+        Real time: the latest point carried forward to the sample's arrival.
 
         Sim time: the point for `stamp`, None while it has not arrived (the nearest one if the
         reference has already moved past it).
         """
         if not self.sim_time:
-            return self._latest_reference()
+            if self._latest is None:
+                return ZERO_REFERENCE
+            arrived_ns, reference = self._latest
+            return carry_reference(reference, self._last_received_ns - arrived_ns)
         for ns, reference in reversed(self._references):
             if abs(ns - stamp) <= names.MATCH_TOLERANCE_NS:
                 return reference

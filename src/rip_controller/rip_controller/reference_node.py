@@ -8,7 +8,9 @@ Node `reference` in /rip (executable `reference`, or `python -m rip_controller.r
                         time_from_start = the time t the point is for
 
 Time base t [s]:
-  real time   a steady timer at `rate`; t counts from the node's start.
+  real time   a steady timer at `rate` (REAL_TIME_RATE, below the loop's: the controller
+              carries the latest point forward to each sample); t counts from the node's
+              start.
   sim time    (use_sim_time:=true, lock-step) points for the /clock times themselves
               (t = simulated time, 0 at the plant's start), so the controller can pair each
               joint_states sample with the reference of the same instant - the timing of
@@ -46,6 +48,12 @@ from rip_msgs.qos import CONTROL_PUB_QOS, PAIRED_SUB_QOS
 from rip_msgs.runtime import spin_node
 
 _D = ReferenceParams()
+# Real time: points per second. The controller carries the latest point forward to each of
+# its samples along the point's own derivatives (rip_msgs.convert.carry_reference), which is
+# exact to third order: over 10 ms the default sine is off by A w^3 dt^3 / 6 = 1e-7 rad, a
+# quintic step edge by at most 4e-5 rad - at a tenth of the publishing cost of one point per
+# 1 kHz sample (README, "Loop timing").
+REAL_TIME_RATE = 100.0
 TWO_PI = 2.0 * math.pi
 
 SPECS = {
@@ -61,7 +69,8 @@ SPECS = {
                             0.0, 1000.0),
     'max_acceleration': ParamSpec(_D.max_acceleration, "bound of |q_d''| on step / square "
                                   'edges, which stretches them [rad/s^2]; live', 0.0, 1000.0),
-    'rate': ParamSpec(1000.0, 'publishing rate in real time [Hz]; under sim time one point '
+    'rate': ParamSpec(REAL_TIME_RATE, 'publishing rate in real time [Hz] (the controller '
+                      'carries each point forward to its samples); under sim time one point '
                       'per /clock message', 1.0, 100000.0, True),
 }
 _TRAJECTORY = tuple(f.name for f in fields(ReferenceParams))
