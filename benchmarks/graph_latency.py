@@ -12,13 +12,15 @@ rip_msgs.qos in use.
 
     python benchmarks/graph_latency.py [--duration 60] [--rates 1000 500 250]
                                        [--executors events single] [--record]
-                                       [--profile DIR]
+                                       [--compose] [--reference-rate HZ] [--profile DIR]
     python benchmarks/graph_latency.py --live [--repeats 3] [--duration 60] [--domain N]
 
 --live: at the first rate, alternately without and with the live view (rip_live.live_node
 as a fourth process on a free port, with a plain WebSocket client subscribed to every
 channel, as the Foxglove app would be), --repeats times each, so the difference can be
 set against the run-to-run spread; adds the live node's CPU and the messages the client got.
+--compose: plant, reference and controller in one process with one executor
+(rip_bringup.compose, what `rip launch sim --compose` runs); its CPU is the three together.
 --record: the recorder (rip_bag.recorder_node) records every topic into a temporary bag
 meanwhile, as a real run would; its CPU is listed on its own, outside the three nodes' sum.
 --profile DIR: every node runs under cProfile over the measured duration, CPU time of its
@@ -45,12 +47,15 @@ import threading
 import time
 from pathlib import Path
 
+import yaml
+
 from rip_controller.reference_node import REAL_TIME_RATE
 from rip_msgs.qos import CONTROL_PUB_QOS, CONTROL_SUB_QOS
 
 NODES = (('plant', 'rip_sim.plant_node'), ('reference', 'rip_controller.reference_node'),
          ('controller', 'rip_controller.controller_node'))
 RECORDER = ('recorder', 'rip_bag.recorder_node')
+COMPOSED = ('composed', 'rip_bringup.compose')   # --compose: NODES in one process
 START_S = 4.0   # start-up allowance before the measured duration
 PROFILE_TOP = 12   # functions printed per node with --profile
 # A node under cProfile counting the CPU time of its Python thread (not the waits), from the
@@ -117,7 +122,7 @@ class Viewer:
 
 def run_config(rate: float, executor: str, duration: float, domain: int,
                live: bool = False, record: bool = False, profile: Path | None = None,
-               reference_rate: float | None = None) -> dict:
+               reference_rate: float | None = None, compose: bool = False) -> dict:
     with tempfile.TemporaryDirectory() as tmp:
         report = Path(tmp) / 'timing.json'
         env = dict(os.environ, RIP_EXECUTOR=executor, ROS_DOMAIN_ID=str(domain),
@@ -128,6 +133,13 @@ def run_config(rate: float, executor: str, duration: float, domain: int,
         params['live'] = ['port:=0']
         params['recorder'] = []
         nodes = NODES + ((LIVE,) if live else ()) + ((RECORDER,) if record else ())
+        if compose:   # the three in one process; their parameters by node (a -p sets all)
+            composed = Path(tmp) / 'composed.yaml'
+            composed.write_text(json.dumps({f'/rip/{name}': {'ros__parameters': {
+                k: yaml.safe_load(v) for k, v in (p.split(':=', 1) for p in params[name])}}
+                for name, _ in NODES}))
+            params[COMPOSED[0]] = []
+            nodes = (COMPOSED,) + nodes[len(NODES):]
 
         def command(name, module):
             profiled = profile is not None and name in dict(NODES)
@@ -135,6 +147,9 @@ def run_config(rate: float, executor: str, duration: float, domain: int,
                                           path=profile / f'{name}-{rate:g}.prof')]
                    if profiled else ['-m', module])
             options = ['-o', str(Path(tmp) / 'bag')] if name == 'recorder' else []
+            if name == COMPOSED[0]:
+                return [sys.executable, '-m', module, *(m for _, m in NODES), '--ros-args',
+                        '--params-file', str(composed)]
             return [sys.executable, *run, *options, '--ros-args',
                     *sum((['-p', p] for p in params[name]), [])]
 
@@ -145,7 +160,7 @@ def run_config(rate: float, executor: str, duration: float, domain: int,
         viewer = Viewer(procs['live']) if live else None
         time.sleep(START_S)
         if profile is not None:
-            for name, _ in NODES:
+            for name in set(procs) & set(dict(NODES)):
                 procs[name].send_signal(signal.SIGUSR1)
         cpu0 = {n: cpu_seconds(p.pid) for n, p in procs.items()}
         main0 = {n: cpu_seconds(p.pid, p.pid) for n, p in procs.items()}
@@ -203,6 +218,9 @@ def main() -> None:
     parser.add_argument('--reference-rate', type=float, default=REAL_TIME_RATE, metavar='HZ',
                         help='the reference node\'s rate (default: its own, %(default)g); '
                              '0 = the loop\'s rate (one point per sample)')
+    parser.add_argument('--compose', action='store_true',
+                        help='plant, reference and controller in one process '
+                             '(rip_bringup.compose, as `rip launch sim --compose`)')
     parser.add_argument('--record', action='store_true',
                         help='run the recorder too (every topic, into a temporary bag)')
     parser.add_argument('--profile', type=Path, metavar='DIR',
@@ -233,10 +251,12 @@ def main() -> None:
     for i, (rate, executor, live) in enumerate(configs):
         domain = args.domain if args.domain is not None else 40 + (os.getpid() + i) % 50
         s = run_config(rate, executor, args.duration, domain, live, args.record, args.profile,
-                       args.reference_rate)
+                       args.reference_rate, args.compose)
         lat, tick = s['latency_s'], s['tick_lateness_s']
-        cpu = ('/'.join(f'{s["cpu"][n] * 100:.0f}%' for n, _ in NODES)
-               + ' (' + '/'.join(f'{s["cpu_main_thread"][n] * 100:.0f}%' for n, _ in NODES)
+        loop = [COMPOSED[0]] if args.compose else [n for n, _ in NODES]
+        cpu = ('/'.join(f'{s["cpu"][n] * 100:.0f}%' for n in loop)
+               + (' in one process' if args.compose else '')
+               + ' (' + '/'.join(f'{s["cpu_main_thread"][n] * 100:.0f}%' for n in loop)
                + ')' + (f'  {s["cpu"]["recorder"] * 100:.0f}%' if args.record else ''))
         extra = (f'  {s["cpu"].get("live", 0.0) * 100:4.1f}% {s["load"][0]:5.2f} '
                  f'{s["viewer_messages_per_s"]:6.0f}' if args.live else '')
@@ -249,8 +269,8 @@ def main() -> None:
                         'p50_ms': lat['p50'] * 1e3, 'p99_ms': lat['p99'] * 1e3,
                         'max_ms': lat['max'] * 1e3, 'miss_percent': s['miss_fraction'] * 100,
                         'cpu': s['cpu'], 'cpu_main_thread': s['cpu_main_thread'],
-                        'cpu_loop_nodes': sum(s['cpu'][n] for n, _ in NODES),
-                        'record': args.record, 'load': s['load'],
+                        'cpu_loop_nodes': sum(s['cpu'][n] for n in loop),
+                        'record': args.record, 'compose': args.compose, 'load': s['load'],
                         'viewer_messages_per_s': s['viewer_messages_per_s']})
     if args.profile is not None:
         print_profiles(args.profile)

@@ -85,12 +85,12 @@ class NodeProcess:
 class Probe:
     """An rclpy node in the test process that records and publishes topics."""
 
-    def __init__(self, name: str = 'probe') -> None:
+    def __init__(self, name: str = 'probe', executor=SingleThreadedExecutor) -> None:
         self.context = rclpy.Context()
         rclpy.init(context=self.context)
         self.node = rclpy.create_node(f'{name}_{os.getpid()}', namespace='/rip',
                                       context=self.context)
-        self.executor = SingleThreadedExecutor(context=self.context)
+        self.executor = executor(context=self.context)
         self.executor.add_node(self.node)
         self._lock = threading.Lock()
         self._thread = threading.Thread(target=self._spin, daemon=True)

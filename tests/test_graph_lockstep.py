@@ -3,13 +3,14 @@ numbers. How fast it runs is printed, not asserted: speed depends on the machine
 is a benchmark's business (benchmarks/graph_latency.py).
 
 The set-up is the headless scenario paper-case1 (rip_bringup.scenarios), handed to the nodes
-as `rip launch sim --lockstep --set ...` overrides. Expected agreement: exact. The nodes run
+as `rip launch sim --lockstep --set ...` overrides; once with the nodes as processes, once
+composed in one process (--compose), which must give the same samples. Expected agreement: exact. The nodes run
 the same core code in the same order as rip_controller.closed_loop (sample k -> command ->
 RK4 to k + 1, reference q_d(t_k) paired by stamp), so every state sample must equal the
 headless one to 1e-12 (round-off in t_k = k T computed two ways is the only difference
 allowed), and the metrics over ROS must equal the headless run's over the same samples to
 1e-9 relative. The test's probe is a Python subscriber beside a loop running at a few kHz
-(it takes the serialized bytes, decoded afterwards, to keep up):
+(it takes the serialized bytes, decoded afterwards, in rclpy's EventsExecutor, to keep up):
 it loses samples to DDS when it falls further behind than the publishers keep (0 to 3 %
 measured with other suites running), so up to MAX_PROBE_LOSS of the samples may be missing
 from its record; and the last sample's torque is not observable (effort shows the torque
@@ -26,6 +27,7 @@ from dataclasses import asdict
 
 import numpy as np
 import pytest
+from rclpy.experimental import EventsExecutor
 from sensor_msgs.msg import JointState
 from std_msgs.msg import String
 
@@ -63,16 +65,18 @@ def scenario_overrides(setup) -> list[str]:
     return out
 
 
-def test_lockstep_run_equals_the_headless_run(tmp_path):
+@pytest.mark.parametrize('compose', [False, True], ids=['processes', 'composed'])
+def test_lockstep_run_equals_the_headless_run(tmp_path, compose):
     setup = SCENARIO.setup
     assert setup.duration == 20.0 and not setup.pushes
-    probe = Probe('lockstep_probe')
+    probe = Probe('lockstep_probe', EventsExecutor)
     try:
         js = probe.subscribe(JointState, names.JOINT_STATES, DEEP, raw=True)
         mode = probe.subscribe(String, names.MODE, LATCHED_QOS)
         started = time.monotonic()
         launch = NodeProcess([*RIP, 'launch', 'sim', '--lockstep', '--duration', '20',
-                              *scenario_overrides(setup), '--set', 'plant.lockstep_subscribers=2'],
+                              *scenario_overrides(setup), '--set', 'plant.lockstep_subscribers=2',
+                              *(['--compose'] if compose else [])],
                              tmp_path, 'launch')
         try:
             code = launch.wait(90)

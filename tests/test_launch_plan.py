@@ -7,7 +7,8 @@ import pytest
 from rclpy.parameter import Parameter
 
 from rip_bringup.errors import RipToolError
-from rip_bringup.launch import NODE_SETS, node_command, params_dir, plan, ros_value
+from rip_bringup.launch import (NODE_SETS, compose_command, node_command, params_dir, plan,
+                                ros_value)
 from rip_bringup.param import nest, parse_value, to_yaml
 from rip_controller.controller_node import SPECS as CONTROLLER_SPECS
 from rip_controller.gains import ControllerParams
@@ -54,6 +55,24 @@ def test_record_adds_the_recorder_and_lockstep_waits_for_it():
                                                                            'ident/phase']
 
 
+def test_compose_gives_each_node_its_own_parameters_in_one_command(tmp_path):
+    import yaml
+    nodes, params_file, parameters, _ = plan(args(lockstep=True, compose=True,
+                                                  assignments=['controller.k3=20']))
+    argv = compose_command(nodes, params_file, parameters, tmp_path)
+    assert argv[1:6] == ['-m', 'rip_bringup.compose', 'rip_sim.plant_node',
+                         'rip_controller.reference_node', 'rip_controller.controller_node']
+    assert argv[6:] == ['--ros-args', '--params-file', str(params_file), '--params-file',
+                        str(tmp_path / 'overrides.yaml')]
+    overrides = yaml.safe_load((tmp_path / 'overrides.yaml').read_text())
+    assert overrides == {f'/rip/{n}': {'ros__parameters': parameters[n]}
+                         for n in ('plant', 'reference', 'controller')}
+    assert overrides['/rip/controller']['ros__parameters'] == {'use_sim_time': True, 'k3': 20}
+    _, _, parameters, _ = plan(args(compose=True))   # nothing to override: the set's file only
+    assert compose_command(nodes, params_file, parameters, tmp_path)[6:] == [
+        '--ros-args', '--params-file', str(params_file)]
+
+
 def test_list_values_go_to_the_nodes_as_one_element_type():
     _, _, parameters, _ = plan(args(assignments=['plant.initial_state=[0, 3.1, 0, 0]']))
     assert ros_value(parameters['plant']['initial_state']) == '[0.0, 3.1, 0.0, 0.0]'
@@ -73,6 +92,7 @@ def test_rig_backend_goes_to_the_driver():
     (dict(params='/nonexistent.yaml'), 'not found'),
     (dict(set='rig', lockstep=True), '--lockstep needs the simulated plant'),
     (dict(backend='sim'), 'the sim set has no DAQ'),
+    (dict(set='rig', compose=True), '--compose composes the sim set'),
 ])
 def test_bad_launch_arguments_are_usage_errors(kw, message):
     with pytest.raises(RipToolError, match=message):

@@ -54,12 +54,14 @@ import importlib.util
 import os
 import signal
 import sys
+import tempfile
 import time
 from dataclasses import dataclass
 from pathlib import Path
 
 from rip_bag.msgdef import share_directories
 from rip_bringup.assignments import parse_assignments
+from rip_bringup.compose import PROCESS as COMPOSE_PROCESS
 from rip_bringup.errors import InputFileError, RipToolError, UsageError
 from rip_bringup.live import LIVE_MODULE, LIVE_NODE, add_live_arguments, live_parameters
 from rip_bringup.graphcheck import DomainInUseError, DomainLock, GraphProbe
@@ -92,9 +94,11 @@ class NodeSet:
     params_file: str             # default params file in rip_bringup/params
     lockstep: bool               # whether --lockstep is possible
     backend_node: str | None = None   # the node whose `backend` parameter --backend sets
+    composable: bool = False     # whether --compose runs its nodes in one process
 
 
 RECORDER = NodeSpec(rip_names.RECORDER_NODE, 'rip_bag.recorder_node')
+COMPOSE_MODULE = 'rip_bringup.compose'
 LIVE = NodeSpec(LIVE_NODE, LIVE_MODULE)
 _REFERENCE = NodeSpec(rip_names.REFERENCE_NODE, 'rip_controller.reference_node',
                       publishes=(rip_names.REFERENCE,))
@@ -121,7 +125,7 @@ def lockstep_recording(nodes: tuple[NodeSpec, ...]) -> tuple[str, ...]:
 
 NODE_SETS = {
     'sim': NodeSet((NodeSpec(rip_names.PLANT_NODE, 'rip_sim.plant_node', clock_source=True),
-                    _REFERENCE, _CONTROLLER), 'sim.yaml', lockstep=True),
+                    _REFERENCE, _CONTROLLER), 'sim.yaml', lockstep=True, composable=True),
     'rig': NodeSet((NodeSpec(rip_names.DRIVER_NODE, 'rip_driver.driver_node'),
                     _REFERENCE, _CONTROLLER),
                    'rig.yaml', lockstep=False, backend_node=rip_names.DRIVER_NODE),
@@ -167,6 +171,25 @@ def ros_value(value: object) -> str:
     return repr(value) if isinstance(value, float) else str(value)
 
 
+def compose_command(specs: tuple[NodeSpec, ...], params_file: Path,
+                    parameters: dict[str, dict[str, object]], scratch: Path) -> list[str]:
+    """
+    Return the one process of --compose: the nodes' modules and their params files.
+
+    Each node's -p parameters go into a params file section of its own (in `scratch`).
+    """
+    import yaml
+    argv = [sys.executable, '-m', COMPOSE_MODULE, *(spec.module for spec in specs),
+            '--ros-args', '--params-file', str(params_file)]
+    overrides = {f'{rip_names.NAMESPACE}/{spec.name}': {'ros__parameters': parameters[spec.name]}
+                 for spec in specs if parameters[spec.name]}
+    if overrides:
+        path = scratch / 'overrides.yaml'
+        path.write_text(yaml.safe_dump(overrides))
+        argv += ['--params-file', str(path)]
+    return argv
+
+
 def node_command(spec: NodeSpec, params_file: Path, parameters: dict[str, object],
                  node_args: tuple[str, ...] = ()) -> list[str]:
     argv = [sys.executable, '-m', spec.module, *node_args, '--ros-args', '--params-file',
@@ -199,6 +222,8 @@ def plan(args) -> tuple[tuple[NodeSpec, ...], Path, dict[str, dict[str, object]]
                          'set has no DAQ')
     if args.lockstep and not node_set.lockstep:
         raise UsageError(f'--lockstep needs the simulated plant; the {args.set} set has none')
+    if getattr(args, 'compose', False) and not node_set.composable:
+        raise UsageError(f'--compose composes the sim set; the {args.set} set runs as processes')
     check_duration(args.duration, MAX_SIM_DURATION_S if args.lockstep else MAX_WALL_DURATION_S)
     params_file = Path(args.params) if args.params else params_dir() / node_set.params_file
     if not params_file.is_file():
@@ -255,6 +280,9 @@ def add_parser(subparsers) -> None:
                    '(nidaqmx = the NI card, sim = the plant model behind the same driver)')
     p.add_argument('--experiment', choices=sorted(EXPERIMENTS), help='run an experiment '
                    'node in place of reference and controller (ident: rig identification)')
+    p.add_argument('--compose', action='store_true', help='sim set: plant, reference and '
+                   'controller in one process with one executor (still separate nodes and '
+                   'topics; the recorder and the live view stay processes of their own)')
     p.add_argument('--set', dest='assignments', action='append', metavar='NODE.PARAM=VALUE',
                    help='parameter override, e.g. --set controller.k3=20 (repeatable)')
     add_live_arguments(p)
@@ -303,8 +331,17 @@ def _run_set(args, nodes, params_file, parameters, node_args, env) -> int:
 
     previous = {s: signal.signal(s, on_signal) for s in (signal.SIGINT, signal.SIGTERM)}
     children = ProcessSet(env)
+    composed = NODE_SETS[args.set].nodes if getattr(args, 'compose', False) else ()
+    scratch = tempfile.TemporaryDirectory(prefix='rip-compose-') if composed else None
     try:
+        if composed:
+            child = children.start(COMPOSE_PROCESS, compose_command(
+                composed, params_file, parameters, Path(scratch.name)))
+            say(f'started {", ".join(spec.name for spec in composed)} in one process (pid '
+                f'{child.proc.pid}): python -m {COMPOSE_MODULE}')
         for spec in nodes:
+            if spec in composed:
+                continue
             child = children.start(spec.name, node_command(spec, params_file,
                                                            parameters[spec.name],
                                                            node_args.get(spec.name, ())))
@@ -329,6 +366,8 @@ def _run_set(args, nodes, params_file, parameters, node_args, env) -> int:
         killed = children.stop(interrupts)
         for s, handler in previous.items():
             signal.signal(s, handler)
+        if scratch is not None:
+            scratch.cleanup()
     # A node still starting up when asked to stop dies of the signal itself: stopped, too.
     by_signal = {-signal.SIGINT, -signal.SIGTERM}
     failed = [c for c in children.children if c not in killed and c.proc.returncode != 0

@@ -28,10 +28,10 @@ sample, which therefore adapts nothing). Real time: the latest reference point, 
 forward to the sample along its own derivatives by the time from its arrival to the
 sample's (rip_msgs.convert.carry_reference: the reference node publishes at a rate of its
 own, below the loop's; a zero reference until the first point arrives). Sim time
-(use_sim_time:=true, lock-step): the reference node publishes points for the /clock times (one tick ahead), the last
-REFERENCE_BUFFER are kept here, and a sample waits until the point for its own stamp has
-arrived - so sample k meets q_d(t_k) exactly as in the headless loop, whichever of the two
-messages comes first.
+(use_sim_time:=true, lock-step): the reference node publishes points for the /clock times
+(one tick ahead), the last REFERENCE_BUFFER are kept here, and a sample waits until the
+point for its own stamp has arrived - so sample k meets q_d(t_k) exactly as in the headless
+loop, whichever of the two messages comes first.
 
 Staleness: no new joint_states for stale_timeout (ROS time: wall time, or simulated time
 under use_sim_time, where the graph simply pauses together), seen by two checks in a row
@@ -194,7 +194,8 @@ class ControllerNode(Node):
         self._mode_pub.publish(make_string(self.controller.mode.value))
         self.get_logger().info(
             f'{params.law} balance law, autostart {"on" if p["autostart"] else "off"}, '
-            f'reference {"paired by stamp (sim time)" if self.sim_time else "latest"}')
+            'reference ' + ('paired by stamp (sim time)' if self.sim_time
+                            else 'latest, carried to each sample'))
 
     # -- inputs -----------------------------------------------------------------------
     def _on_state(self, raw: bytes) -> None:
@@ -353,8 +354,12 @@ class ControllerNode(Node):
         return accept()
 
 
+# what `rip launch sim --compose` (rip_bringup.compose) builds in its one process
+NODE, CONFIG_ERRORS = ControllerNode, (RipControllerError,)
+
+
 def main() -> int:
-    return spin_node(names.CONTROLLER_NODE, ControllerNode, (RipControllerError,))
+    return spin_node(names.CONTROLLER_NODE, NODE, CONFIG_ERRORS)
 
 
 if __name__ == '__main__':

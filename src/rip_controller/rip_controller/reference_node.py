@@ -129,8 +129,12 @@ class ReferenceNode(Node):
         return accept()
 
 
+# what `rip launch sim --compose` (rip_bringup.compose) builds in its one process
+NODE, CONFIG_ERRORS = ReferenceNode, (RipControllerError,)
+
+
 def main() -> int:
-    return spin_node(names.REFERENCE_NODE, ReferenceNode, (RipControllerError,))
+    return spin_node(names.REFERENCE_NODE, NODE, CONFIG_ERRORS)
 
 
 if __name__ == '__main__':

@@ -50,6 +50,16 @@ def spin_node(name: str, make_node, config_errors: tuple[type[Exception], ...] =
 
     `config_errors` are the exceptions by which the node refuses its configuration.
     """
+    return spin_nodes(name, [make_node], config_errors)
+
+
+def spin_nodes(name: str, makers, config_errors: tuple[type[Exception], ...] = ()) -> int:
+    """
+    Spin the nodes `maker()` for each of makers in one executor, as spin_node spins one.
+
+    The process `name` ends when any node's `done` future completes (or on a stop signal);
+    the nodes are removed and destroyed in reverse order of creation.
+    """
     stop = []
 
     def on_signal(signum, frame):
@@ -58,14 +68,17 @@ def spin_node(name: str, make_node, config_errors: tuple[type[Exception], ...] =
     signal.signal(signal.SIGINT, on_signal)
     signal.signal(signal.SIGTERM, on_signal)
     rclpy.init(args=sys.argv, signal_handler_options=SignalHandlerOptions.NO)
-    node = executor = None
+    nodes = []
+    executor = None
     code = 0
     try:
-        node = make_node()
+        for make_node in makers:
+            nodes.append(make_node())
         executor = make_executor()
-        executor.add_node(node)
-        done = getattr(node, 'done', None)
-        while not stop and not (done is not None and done.done()):
+        for node in nodes:
+            executor.add_node(node)
+        done = [node.done for node in nodes if getattr(node, 'done', None) is not None]
+        while not stop and not any(future.done() for future in done):
             executor.spin_once(timeout_sec=SPIN_SLICE_S)
     except (ParameterException, *config_errors) as exc:
         print(f'{name}: configuration refused: {exc}', file=sys.stderr)
@@ -75,10 +88,10 @@ def spin_node(name: str, make_node, config_errors: tuple[type[Exception], ...] =
         # reaches it meanwhile (a peer killed, a subscription unmatched) must not find its
         # handler half torn down (a segfault in the event handler's teardown was seen)
         if executor is not None:
-            if node is not None:
+            for node in reversed(nodes):
                 executor.remove_node(node)
             executor.shutdown()
-        if node is not None:
+        for node in reversed(nodes):
             node.destroy_node()
         rclpy.try_shutdown()
     return code

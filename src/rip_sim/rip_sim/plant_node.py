@@ -334,8 +334,12 @@ class PlantNode(Node):
         super().destroy_node()
 
 
+# what `rip launch sim --compose` (rip_bringup.compose) builds in its one process
+NODE, CONFIG_ERRORS = PlantNode, (RipSimError,)
+
+
 def main() -> int:
-    return spin_node(names.PLANT_NODE, PlantNode, (RipSimError,))
+    return spin_node(names.PLANT_NODE, NODE, CONFIG_ERRORS)
 
 
 if __name__ == '__main__':
