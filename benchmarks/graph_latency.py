@@ -29,8 +29,9 @@ and the top functions by own CPU time are printed.
 CPU is also split by thread: the node's Python thread (its callbacks and rclpy) against the
 middleware's threads (DDS transport and events), from /proc/<pid>/task.
 The last line is JSON.
-Floors at 1 kHz: p99 <= 1 ms, misses <= 0.5 %. Timing figures are only meaningful on a
-quiet machine: run it when nothing else is.
+Floors (with --record, 60 s): at 1 kHz misses <= 0.1 %, p99 <= 0.5 ms, plant + reference +
+controller <= 60 % of one core; at 500 Hz misses <= 0.05 %. Timing figures are only
+meaningful on a quiet machine: run it when nothing else is; CPU per node much less so.
 """
 
 from __future__ import annotations
