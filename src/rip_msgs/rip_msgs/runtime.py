@@ -17,6 +17,11 @@ inside a callback is logged with its stack by the executor. A node with a `done`
 (the lock-step plant with a stop time) also ends, with code 0, when that future completes.
 A configuration the node refuses at start-up (a bad params file, -p value) is one line on
 stderr and exit code 2.
+
+Scheduling (optional, before rclpy starts its threads, which inherit it): RIP_RT_PRIORITY=N
+runs the process under SCHED_FIFO at priority N (1-99), RIP_CPUS=0,1 pins it to those CPUs.
+Where the system does not permit it (no CAP_SYS_NICE or RLIMIT_RTPRIO, a CPU not in the
+allowed set) the node says so in one line on stderr and runs on unchanged.
 """
 
 from __future__ import annotations
@@ -44,6 +49,31 @@ def make_executor():
     raise SystemExit(f'RIP_EXECUTOR must be one of {", ".join(EXECUTORS)}, got {kind!r}')
 
 
+PRIORITY_ENV = 'RIP_RT_PRIORITY'
+CPUS_ENV = 'RIP_CPUS'
+
+
+def apply_scheduling(name: str, environ=os.environ) -> list[str]:
+    """Apply RIP_RT_PRIORITY and RIP_CPUS to this process; return what was refused, a line each."""
+    refused = []
+    priority, cpus = environ.get(PRIORITY_ENV, ''), environ.get(CPUS_ENV, '')
+    if priority:
+        try:
+            os.sched_setscheduler(0, os.SCHED_FIFO, os.sched_param(int(priority)))
+        except (ValueError, OSError) as exc:
+            refused.append(f'{name}: {PRIORITY_ENV}={priority} (SCHED_FIFO) not applied: '
+                           f'{getattr(exc, "strerror", None) or exc}; running with the default '
+                           'scheduler (needs CAP_SYS_NICE or an RLIMIT_RTPRIO, and 1-99)')
+    if cpus:
+        try:
+            os.sched_setaffinity(0, {int(c) for c in cpus.split(',')})
+        except (ValueError, OSError) as exc:
+            refused.append(f'{name}: {CPUS_ENV}={cpus} not applied: '
+                           f'{getattr(exc, "strerror", None) or exc}; running on every CPU '
+                           f'allowed ({sorted(os.sched_getaffinity(0))})')
+    return refused
+
+
 def spin_node(name: str, make_node, config_errors: tuple[type[Exception], ...] = ()) -> int:
     """
     Build node `name` with `make_node()` and spin it until a stop signal; returns the exit code.
@@ -67,6 +97,8 @@ def spin_nodes(name: str, makers, config_errors: tuple[type[Exception], ...] = (
 
     signal.signal(signal.SIGINT, on_signal)
     signal.signal(signal.SIGTERM, on_signal)
+    for line in apply_scheduling(name):
+        print(line, file=sys.stderr)
     rclpy.init(args=sys.argv, signal_handler_options=SignalHandlerOptions.NO)
     nodes = []
     executor = None
