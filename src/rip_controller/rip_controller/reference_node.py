@@ -50,9 +50,9 @@ from rip_msgs.runtime import spin_node
 _D = ReferenceParams()
 # Real time: points per second. The controller carries the latest point forward to each of
 # its samples along the point's own derivatives (rip_msgs.convert.carry_reference), which is
-# exact to third order: over 10 ms the default sine is off by A w^3 dt^3 / 6 = 1e-7 rad, a
-# quintic step edge by at most 4e-5 rad - at a tenth of the publishing cost of one point per
-# 1 kHz sample (README, "Loop timing").
+# exact to third order: over 10 ms the default sine is off by A w^3 dt^3 / 6 = 8e-8 rad, the
+# default step edge by 8e-6 rad - at a tenth of the publishing cost of one point per 1 kHz
+# sample (README, "The 1 kHz loop over ROS").
 REAL_TIME_RATE = 100.0
 TWO_PI = 2.0 * math.pi
 

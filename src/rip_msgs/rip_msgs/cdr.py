@@ -1,5 +1,5 @@
 """
-The CDR layouts of the graph's messages, read without rclpy.
+The CDR layouts of the graph's messages, read and written without rclpy.
 
 sensor_msgs/JointState, std_msgs/Float64, std_msgs/String and
 trajectory_msgs/JointTrajectoryPoint as OMG CDR (XCDR1) serializes them - what rmw_fastrtps
@@ -58,7 +58,7 @@ _U32 = {'<': struct.Struct('<I'), '>': struct.Struct('>I')}
 _I32 = {'<': struct.Struct('<i'), '>': struct.Struct('>i')}
 _F64 = {'<': struct.Struct('<d'), '>': struct.Struct('>d')}
 _UINT32 = np.dtype('<u4')
-_STRUCT_CODE = {'i4': 'i', 'u4': 'I', 'f8': 'd', 'u1': 'B', 'i8': 'q', 'u8': 'Q'}
+_STRUCT_CODE = {'i4': 'i', 'u4': 'I', 'f8': 'd'}   # struct's codes of the field types
 
 
 def padding(offset: int, size: int) -> int:
@@ -239,7 +239,12 @@ class FixedLayout:
         self._value = int.from_bytes(data, 'little') & self._mask
 
     def pack(self, *values) -> bytes:
-        """Return the serialized message with these field values (in `fields` order)."""
+        """
+        Return the serialized message with these field values (in `fields` order).
+
+        The argument list is the layout's own (no allocation but the bytes): one thread per
+        layout, as every node of the stack spins its callbacks on one.
+        """
         arguments = self._arguments
         for slot, value in zip(self._slots, values):
             arguments[slot] = value
