@@ -85,12 +85,12 @@ class NodeProcess:
 class Probe:
     """An rclpy node in the test process that records and publishes topics."""
 
-    def __init__(self, name: str = 'probe') -> None:
+    def __init__(self, name: str = 'probe', executor=SingleThreadedExecutor) -> None:
         self.context = rclpy.Context()
         rclpy.init(context=self.context)
         self.node = rclpy.create_node(f'{name}_{os.getpid()}', namespace='/rip',
                                       context=self.context)
-        self.executor = SingleThreadedExecutor(context=self.context)
+        self.executor = executor(context=self.context)
         self.executor.add_node(self.node)
         self._lock = threading.Lock()
         self._thread = threading.Thread(target=self._spin, daemon=True)
@@ -101,15 +101,15 @@ class Probe:
         while self._running and self.context.ok():
             self.executor.spin_once(timeout_sec=0.05)
 
-    def subscribe(self, msg_type, topic: str, qos=10) -> list:
-        """A list that fills with (monotonic receive time, message)."""
+    def subscribe(self, msg_type, topic: str, qos=10, raw: bool = False) -> list:
+        """A list that fills with (monotonic receive time, message; its bytes if raw)."""
         received: list = []
 
         def on_msg(msg):
             with self._lock:
                 received.append((time.monotonic(), msg))
         with self._lock:
-            self.node.create_subscription(msg_type, topic, on_msg, qos)
+            self.node.create_subscription(msg_type, topic, on_msg, qos, raw=raw)
         return received
 
     def publisher(self, msg_type, topic: str, qos=10):

@@ -6,7 +6,7 @@ Node `controller` in /rip (executable `controller`, or `python -m rip_controller
   subscribes joint_states     one control step per new sample (stamp newer than the last);
                               effort[0] is the torque applied over the last period, which
                               gates the adaptation (rip_controller.supervisor)
-             reference        the arm reference; the latest one is used, see "Timing"
+             reference        the arm reference, see "Timing"
              driver/fault     a fault of the rig driver puts the controller in SAFE at once
                               (zero torque); torque flows again only after controller/reset,
                               whatever the driver does meanwhile. The watchdog's own fault
@@ -24,12 +24,14 @@ Node `controller` in /rip (executable `controller`, or `python -m rip_controller
 
 Timing: the supervisor's time is the sample stamp [s]; dt of the adaptation is the stamp
 difference to the previous sample (the plant's model time step; 0 for the very first
-sample, which therefore adapts nothing). Real time: the latest reference is used (a zero
-reference until the first one arrives). Sim time (use_sim_time:=true, lock-step): the
-reference node publishes points for the /clock times (one tick ahead), the last
-REFERENCE_BUFFER are kept here, and a sample waits until the point for its own stamp has
-arrived - so sample k meets q_d(t_k) exactly as in the headless loop, whichever of the two
-messages comes first.
+sample, which therefore adapts nothing). Real time: the latest reference point, carried
+forward to the sample along its own derivatives by the time from its arrival to the
+sample's (rip_msgs.convert.carry_reference: the reference node publishes at a rate of its
+own, below the loop's; a zero reference until the first point arrives). Sim time
+(use_sim_time:=true, lock-step): the reference node publishes points for the /clock times
+(one tick ahead), the last REFERENCE_BUFFER are kept here, and a sample waits until the
+point for its own stamp has arrived - so sample k meets q_d(t_k) exactly as in the headless
+loop, whichever of the two messages comes first.
 
 Staleness: no new joint_states for stale_timeout (ROS time: wall time, or simulated time
 under use_sim_time, where the graph simply pauses together), seen by two checks in a row
@@ -62,8 +64,9 @@ from rip_controller.errors import GainError, RipControllerError
 from rip_controller.gains import BALANCE_LAWS, WEIGHT_INITS, ControllerParams
 from rip_controller.supervisor import Controller, Mode, warm_up
 from rip_msgs import names
-from rip_msgs.convert import (ConversionError, joint_state_to_tuple, make_float, make_string,
-                              reference_time_ns, reference_to_tuple)
+from rip_msgs.cdr import pack_float64
+from rip_msgs.convert import (ConversionError, carry_reference, joint_state_from_cdr,
+                              make_string, reference_from_cdr)
 from rip_msgs.params import ParamSpec, accept, declare, reject, values
 from rip_msgs.qos import (CONTROL_PUB_QOS, CONTROL_SUB_QOS, DIAGNOSTIC_QOS, LATCHED_QOS,
                           PAIRED_SUB_QOS)
@@ -165,6 +168,7 @@ class ControllerNode(Node):
         self.sim_time = bool(self.get_parameter('use_sim_time').value)
         self._next_params: ControllerParams | None = None
         self._references: deque[tuple[int, tuple]] = deque(maxlen=REFERENCE_BUFFER)
+        self._latest: tuple[int, tuple] | None = None   # real time: (arrival ns, point)
         self._pending: tuple[int, tuple, float] | None = None
         self._last_stamp: int | None = None
         self._last_received_ns: int | None = None
@@ -178,10 +182,11 @@ class ControllerNode(Node):
         self._mode_pub = self.create_publisher(String, names.MODE, LATCHED_QOS)
         self._diag_pubs = {d: self.create_publisher(Float64, names.diagnostic_topic(d),
                                                     DIAGNOSTIC_QOS) for d in names.DIAGNOSTICS}
-        self.create_subscription(JointState, names.JOINT_STATES, self._on_state, CONTROL_SUB_QOS)
+        self.create_subscription(JointState, names.JOINT_STATES, self._on_state, CONTROL_SUB_QOS,
+                                 raw=True)
         self.create_subscription(String, names.DRIVER_FAULT, self._on_driver_fault, LATCHED_QOS)
         self.create_subscription(JointTrajectoryPoint, names.REFERENCE, self._on_reference,
-                                 PAIRED_SUB_QOS if self.sim_time else CONTROL_SUB_QOS)
+                                 PAIRED_SUB_QOS if self.sim_time else CONTROL_SUB_QOS, raw=True)
         self.create_service(Trigger, names.CONTROLLER_RESET, self._on_reset)
         self.create_service(Trigger, names.CONTROLLER_START, self._on_start)
         self.create_timer(STALE_CHECK_S, self._check_stale,
@@ -189,12 +194,13 @@ class ControllerNode(Node):
         self._mode_pub.publish(make_string(self.controller.mode.value))
         self.get_logger().info(
             f'{params.law} balance law, autostart {"on" if p["autostart"] else "off"}, '
-            f'reference {"paired by stamp (sim time)" if self.sim_time else "latest"}')
+            'reference ' + ('paired by stamp (sim time)' if self.sim_time
+                            else 'latest, carried to each sample'))
 
     # -- inputs -----------------------------------------------------------------------
-    def _on_state(self, msg: JointState) -> None:
+    def _on_state(self, raw: bytes) -> None:
         try:
-            stamp, state, applied = joint_state_to_tuple(msg)
+            stamp, state, applied = joint_state_from_cdr(raw)
         except ConversionError as exc:
             self.get_logger().warning(f'ignored joint_states: {exc}', throttle_duration_sec=1.0)
             return
@@ -208,30 +214,34 @@ class ControllerNode(Node):
             return
         self._control(stamp, state, applied, reference)
 
-    def _on_reference(self, msg: JointTrajectoryPoint) -> None:
+    def _on_reference(self, raw: bytes) -> None:
         try:
-            self._references.append((reference_time_ns(msg), reference_to_tuple(msg)))
+            point = reference_from_cdr(raw)
         except ConversionError as exc:
             self.get_logger().warning(f'ignored reference: {exc}', throttle_duration_sec=1.0)
             return
+        if not self.sim_time:
+            self._latest = (self.get_clock().now().nanoseconds, point[1])
+            return
+        self._references.append(point)
         if self._pending is not None:
             reference = self._reference_for(self._pending[0])
             if reference is not None:
                 (stamp, state, applied), self._pending = self._pending, None
                 self._control(stamp, state, applied, reference)
 
-    def _latest_reference(self) -> tuple:
-        return self._references[-1][1] if self._references else ZERO_REFERENCE
-
     def _reference_for(self, stamp: int) -> tuple | None:
         """
-        Real time: the latest point.
+        Real time: the latest point carried forward to the sample's arrival.
 
         Sim time: the point for `stamp`, None while it has not arrived (the nearest one if the
         reference has already moved past it).
         """
         if not self.sim_time:
-            return self._latest_reference()
+            if self._latest is None:
+                return ZERO_REFERENCE
+            arrived_ns, reference = self._latest
+            return carry_reference(reference, self._last_received_ns - arrived_ns)
         for ns, reference in reversed(self._references):
             if abs(ns - stamp) <= names.MATCH_TOLERANCE_NS:
                 return reference
@@ -243,7 +253,7 @@ class ControllerNode(Node):
     def _on_driver_fault(self, msg: String) -> None:
         if msg.data and not msg.data.startswith(names.WATCHDOG_FAULT_PREFIX):
             transitions = self.controller.fault(self._now_s(), f'driver fault: {msg.data}')
-            self._torque_pub.publish(make_float(0.0))
+            self._torque_pub.publish(pack_float64(0.0))
             self._report(transitions)
 
     def _control(self, stamp: int, state, applied: float, reference) -> None:
@@ -254,7 +264,7 @@ class ControllerNode(Node):
         self._last_stamp = stamp
         self._check_rate(dt)
         out = self.controller.step(stamp / 1e9, state, reference, dt, applied)
-        self._torque_pub.publish(make_float(out.torque))
+        self._torque_pub.publish(pack_float64(out.torque))
         self._report(out.transitions)
         if stamp >= self._next_diagnostics:
             self._next_diagnostics = stamp + self.diagnostics_period_ns
@@ -262,7 +272,7 @@ class ControllerNode(Node):
             values = ((law.y, law.e1, law.e2, law.F_hat, law.G_hat) if law is not None
                       else (math.nan,) * 5)
             for name, value in zip(names.DIAGNOSTICS, (*values, *out.weight_norms), strict=True):
-                self._diag_pubs[name].publish(make_float(value))
+                self._diag_pubs[name].publish(pack_float64(value))
 
     def _check_rate(self, dt: float) -> None:
         """Warn (once per mismatch) when samples arrive at another rate than control_rate."""
@@ -305,7 +315,7 @@ class ControllerNode(Node):
         transitions = self.controller.fault(
             self._now_s(), f'stale state: no joint_states for {age / 1e6:.0f} ms '
                            f'(stale_timeout {self.stale_timeout_ns / 1e6:g} ms)')
-        self._torque_pub.publish(make_float(0.0))
+        self._torque_pub.publish(pack_float64(0.0))
         self._report(transitions)
 
     # -- services ---------------------------------------------------------------------
@@ -344,8 +354,12 @@ class ControllerNode(Node):
         return accept()
 
 
+# what `rip launch sim --compose` (rip_bringup.compose) builds in its one process
+NODE, CONFIG_ERRORS = ControllerNode, (RipControllerError,)
+
+
 def main() -> int:
-    return spin_node(names.CONTROLLER_NODE, ControllerNode, (RipControllerError,))
+    return spin_node(names.CONTROLLER_NODE, NODE, CONFIG_ERRORS)
 
 
 if __name__ == '__main__':

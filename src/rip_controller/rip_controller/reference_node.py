@@ -8,7 +8,9 @@ Node `reference` in /rip (executable `reference`, or `python -m rip_controller.r
                         time_from_start = the time t the point is for
 
 Time base t [s]:
-  real time   a steady timer at `rate`; t counts from the node's start.
+  real time   a steady timer at `rate` (REAL_TIME_RATE, below the loop's: the controller
+              carries the latest point forward to each sample); t counts from the node's
+              start.
   sim time    (use_sim_time:=true, lock-step) points for the /clock times themselves
               (t = simulated time, 0 at the plant's start), so the controller can pair each
               joint_states sample with the reference of the same instant - the timing of
@@ -39,12 +41,19 @@ from trajectory_msgs.msg import JointTrajectoryPoint
 from rip_controller.errors import RipControllerError, TrajectoryError
 from rip_controller.reference import REFERENCE_TYPES, ReferenceGenerator, ReferenceParams
 from rip_msgs import names
-from rip_msgs.convert import make_reference, time_to_ns
+from rip_msgs.cdr import pack_reference
+from rip_msgs.convert import time_to_ns
 from rip_msgs.params import ParamSpec, accept, declare, reject, values
 from rip_msgs.qos import CONTROL_PUB_QOS, PAIRED_SUB_QOS
 from rip_msgs.runtime import spin_node
 
 _D = ReferenceParams()
+# Real time: points per second. The controller carries the latest point forward to each of
+# its samples along the point's own derivatives (rip_msgs.convert.carry_reference), which is
+# exact to third order: over 10 ms the default sine is off by A w^3 dt^3 / 6 = 8e-8 rad, the
+# default step edge by 8e-6 rad - at a tenth of the publishing cost of one point per 1 kHz
+# sample (README, "The 1 kHz loop over ROS").
+REAL_TIME_RATE = 100.0
 TWO_PI = 2.0 * math.pi
 
 SPECS = {
@@ -60,7 +69,8 @@ SPECS = {
                             0.0, 1000.0),
     'max_acceleration': ParamSpec(_D.max_acceleration, "bound of |q_d''| on step / square "
                                   'edges, which stretches them [rad/s^2]; live', 0.0, 1000.0),
-    'rate': ParamSpec(1000.0, 'publishing rate in real time [Hz]; under sim time one point '
+    'rate': ParamSpec(REAL_TIME_RATE, 'publishing rate in real time [Hz] (the controller '
+                      'carries each point forward to its samples); under sim time one point '
                       'per /clock message', 1.0, 100000.0, True),
 }
 _TRAJECTORY = tuple(f.name for f in fields(ReferenceParams))
@@ -90,7 +100,7 @@ class ReferenceNode(Node):
 
     def _publish(self, t: float) -> None:
         self._t = t
-        self._pub.publish(make_reference(t, *self.generator.sample(t)))
+        self._pub.publish(pack_reference(t, *self.generator.sample(t)))
 
     def _on_clock(self, msg: ClockMsg) -> None:
         now = time_to_ns(msg.clock)
@@ -119,8 +129,12 @@ class ReferenceNode(Node):
         return accept()
 
 
+# what `rip launch sim --compose` (rip_bringup.compose) builds in its one process
+NODE, CONFIG_ERRORS = ReferenceNode, (RipControllerError,)
+
+
 def main() -> int:
-    return spin_node(names.REFERENCE_NODE, ReferenceNode, (RipControllerError,))
+    return spin_node(names.REFERENCE_NODE, NODE, CONFIG_ERRORS)
 
 
 if __name__ == '__main__':

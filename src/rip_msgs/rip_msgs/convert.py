@@ -2,18 +2,26 @@
 Conversions between messages and the core's plain tuples, at the node boundary.
 
 States are (q1, q2, dq1, dq2) in rad and rad/s; times are integer nanoseconds.
+
+The nodes of the control loop publish serialized bytes (rip_msgs.cdr.pack_*) and take them
+from raw subscriptions: joint_state_from_cdr, reference_from_cdr and float_from_cdr read the
+fixed layout of the graph's own messages in place and every other message of the type
+(another joint order, other lengths, a frame_id, big-endian) with the general reader of
+rip_msgs.cdr, to the same tuples as the message-object conversions below.
 """
 
 from __future__ import annotations
 
+import numpy as np
 from builtin_interfaces.msg import Duration, Time
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64, String
 from trajectory_msgs.msg import JointTrajectoryPoint
 
+from rip_msgs import cdr
 from rip_msgs.errors import ConversionError   # the package root; raised below
-from rip_msgs.names import ARM_JOINT, JOINT_NAMES, PENDULUM_JOINT
+from rip_msgs.names import ARM_JOINT, JOINT_NAMES, PENDULUM_JOINT, REFERENCE_CARRY_MAX_NS
 
 
 def time_to_ns(stamp: Time) -> int:
@@ -82,6 +90,19 @@ def reference_fields_to_tuple(positions, velocities, accelerations) -> tuple[flo
     return positions[0], v, a
 
 
+def carry_reference(reference, elapsed_ns):
+    """
+    Return the reference point (q_d, q_d', q_d'') carried forward by elapsed_ns [ns].
+
+    The second-order Taylor step along the point's own derivatives, with the elapsed time
+    clipped to [0, names.REFERENCE_CARRY_MAX_NS]; numbers or numpy arrays (the bag analysis).
+    """
+    q, v, a = reference
+    dt = (min(max(elapsed_ns, 0), REFERENCE_CARRY_MAX_NS) if np.ndim(elapsed_ns) == 0
+          else np.clip(elapsed_ns, 0, REFERENCE_CARRY_MAX_NS)) * 1e-9
+    return q + (v + 0.5 * a * dt) * dt, v + a * dt, a
+
+
 def reference_time_ns(msg: JointTrajectoryPoint) -> int:
     """Return the time a reference point is for (its time_from_start) [ns]."""
     return msg.time_from_start.sec * 1_000_000_000 + msg.time_from_start.nanosec
@@ -98,3 +119,28 @@ def make_float(value: float) -> Float64:
 
 def make_string(text: str) -> String:
     return String(data=text)
+
+
+def joint_state_from_cdr(raw: bytes) -> tuple[int, tuple[float, float, float, float], float]:
+    """joint_state_to_tuple of a serialized JointState."""
+    values = cdr.JOINT_STATE.unpack(raw)
+    if values is None:
+        return joint_fields_to_tuple(*cdr.joint_state(raw))
+    sec, nanosec, q1, q2, dq1, dq2, applied, _ = values
+    return sec * 1_000_000_000 + nanosec, (q1, q2, dq1, dq2), applied
+
+
+def reference_from_cdr(raw: bytes) -> tuple[int, tuple[float, float, float]]:
+    """(reference_time_ns, reference_to_tuple) of a serialized JointTrajectoryPoint."""
+    values = cdr.REFERENCE.unpack(raw)
+    if values is None:
+        positions, velocities, accelerations, time_ns = cdr.reference_point(raw)
+        return time_ns, reference_fields_to_tuple(positions, velocities, accelerations)
+    position, velocity, acceleration, sec, nanosec = values
+    return sec * 1_000_000_000 + nanosec, (position, velocity, acceleration)
+
+
+def float_from_cdr(raw: bytes) -> float:
+    """Return the data of a serialized Float64."""
+    values = cdr.FLOAT64.unpack(raw)
+    return cdr.float64(raw) if values is None else values[0]
