@@ -99,7 +99,7 @@ def run_closed_loop(setup: ClosedLoopSetup) -> ClosedLoopRun:
     period = plant.period
     ticks = int(round(setup.duration / period))
     controller = Controller(setup.controller)
-    times = np.arange(ticks) * plant.period_ns / 1e9      # the stamps' times (PlantSimulator)
+    times = plant.time_of(np.arange(ticks))
     references = trajectory_table(setup.reference, times)
     pushes = np.zeros(ticks)
     for push in setup.pushes:

@@ -81,6 +81,7 @@ from rip_controller.predictor import StatePredictor, predict_state, record_comma
 from rip_controller.swingup import SwingUp, reset_swing_up, swing_up_torque
 from rip_controller.tracking import wrap_angle
 from rip_msgs.names import MODES
+from rip_sim.dynamics import affine_kernel
 from rip_sim.jit import njit
 
 DT_MAX_PERIODS = 2.0          # dt of one step is at most this many control periods
@@ -493,10 +494,8 @@ def _supervise(g, state, events, swing, online, weights, gain, cost, model, t, q
 @njit(inline=True)
 def _arm_stop(m, brake_torque, q1, q2, dq1):
     """Where the arm [rad] comes to rest under a full brake, the pendulum's reaction left out."""
-    c = math.cos(q2)
-    det = (m[0] + m[1] * (1.0 - c * c)) * m[3] - (m[2] * c) ** 2
-    deceleration = brake_torque * m[3] / max(det, 1e-12)     # g1 of eq. (4) times the torque
-    return q1 + dq1 * abs(dq1) / (2.0 * deceleration)
+    g1 = affine_kernel(m[0], m[1], m[2], m[3], m[4], m[5], m[6], q2, dq1, 0.0)[2]
+    return q1 + dq1 * abs(dq1) / (2.0 * brake_torque * g1)   # g1 of eq. (4): rad/s^2 per N m
 
 
 @njit

@@ -45,8 +45,8 @@ class PlantSimulator:
         self.state = x
         self.ticks += 1
 
-    def time_of(self, tick: int) -> float:
-        """Return sample `tick`'s time [s] as its stamp carries it (k period_ns / 1e9)."""
+    def time_of(self, tick):
+        """Return the time [s] of sample `tick` (an int or an array) as its stamp carries it."""
         return tick * self.period_ns / 1e9
 
     def measure(self) -> tuple[float, float, float, float]:
