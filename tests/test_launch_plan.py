@@ -93,6 +93,7 @@ def test_rig_backend_goes_to_the_driver():
     (dict(set='rig', lockstep=True), '--lockstep needs the simulated plant'),
     (dict(backend='sim'), 'the sim set has no DAQ'),
     (dict(set='rig', compose=True), '--compose composes the sim set'),
+    (dict(experiment='ident', compose=True), 'an --experiment runs as processes'),
 ])
 def test_bad_launch_arguments_are_usage_errors(kw, message):
     with pytest.raises(RipToolError, match=message):

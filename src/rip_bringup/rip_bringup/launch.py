@@ -60,6 +60,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from rip_bag.msgdef import share_directories
+from rip_bringup import compose
 from rip_bringup.assignments import parse_assignments
 from rip_bringup.compose import PROCESS as COMPOSE_PROCESS
 from rip_bringup.errors import InputFileError, RipToolError, UsageError
@@ -98,7 +99,7 @@ class NodeSet:
 
 
 RECORDER = NodeSpec(rip_names.RECORDER_NODE, 'rip_bag.recorder_node')
-COMPOSE_MODULE = 'rip_bringup.compose'
+COMPOSE_MODULE = compose.__name__
 LIVE = NodeSpec(LIVE_NODE, LIVE_MODULE)
 _REFERENCE = NodeSpec(rip_names.REFERENCE_NODE, 'rip_controller.reference_node',
                       publishes=(rip_names.REFERENCE,))
@@ -224,6 +225,9 @@ def plan(args) -> tuple[tuple[NodeSpec, ...], Path, dict[str, dict[str, object]]
         raise UsageError(f'--lockstep needs the simulated plant; the {args.set} set has none')
     if getattr(args, 'compose', False) and not node_set.composable:
         raise UsageError(f'--compose composes the sim set; the {args.set} set runs as processes')
+    if getattr(args, 'compose', False) and getattr(args, 'experiment', None):
+        raise UsageError('--compose composes the sim set\'s own nodes; an --experiment runs '
+                         'as processes')
     check_duration(args.duration, MAX_SIM_DURATION_S if args.lockstep else MAX_WALL_DURATION_S)
     params_file = Path(args.params) if args.params else params_dir() / node_set.params_file
     if not params_file.is_file():
