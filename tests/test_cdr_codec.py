@@ -18,7 +18,7 @@ from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64
 from trajectory_msgs.msg import JointTrajectoryPoint
 
-from rip_msgs import cdr, convert, names
+from rip_msgs import carry, cdr, convert, names
 from rip_msgs.errors import ConversionError
 
 RNG = np.random.default_rng(13)
@@ -162,13 +162,13 @@ def test_a_carried_reference_point_is_the_trajectory_to_third_order():
     dt = 1.0 / REAL_TIME_RATE        # the longest carry between two points in real time
     times = np.linspace(0.0, 10.0, 1001)
     bound = params.amplitude * params.frequency ** 3 * dt ** 3 / 6.0   # |q_d'''| dt^3 / 6
-    errors = [abs(convert.carry_reference(generator.sample(t), round(dt * 1e9))[0]
+    errors = [abs(carry.carry_reference(generator.sample(t), round(dt * 1e9))[0]
                   - generator.sample(t + dt)[0]) for t in times]
     assert max(errors) <= bound * (1.0 + 1e-6) and max(errors) > bound / 2   # the bound is tight
     point = (0.1, 0.2, 0.3)
-    assert convert.carry_reference(point, -5) == point
-    assert (convert.carry_reference(point, 10 * names.REFERENCE_CARRY_MAX_NS)
-            == convert.carry_reference(point, names.REFERENCE_CARRY_MAX_NS))
-    columns = convert.carry_reference(np.array([point, point]).T, np.array([7_000_000, -1]))
-    assert [c[0] for c in columns] == list(convert.carry_reference(point, 7_000_000))
+    assert carry.carry_reference(point, -5) == point
+    assert (carry.carry_reference(point, 10 * names.REFERENCE_CARRY_MAX_NS)
+            == carry.carry_reference(point, names.REFERENCE_CARRY_MAX_NS))
+    columns = carry.carry_reference(np.array([point, point]).T, np.array([7_000_000, -1]))
+    assert [c[0] for c in columns] == list(carry.carry_reference(point, 7_000_000))
     assert [c[1] for c in columns] == list(point)

@@ -13,7 +13,7 @@ earlier one - a lock-step resend - is dropped, as the controller node ignores it
              within names.MATCH_TOLERANCE_NS of the stamp; otherwise, and for a stamp without a
              point, the latest reference by log time at the sample's log time (0 before the
              first), in real time carried forward from its log time to the sample's
-             (rip_msgs.convert.carry_reference) - the controller node's own rules
+             (rip_msgs.carry.carry_reference) - the controller node's own rules
   mode       the mode after the controller's step on the sample (mode_after_samples:
              exact in lock-step, else the latest mode received before the next sample)
   y .. Wg_norm   the latest diagnostic by log time, NaN before the first
@@ -35,6 +35,7 @@ from rip_analysis.metrics import run_metrics
 from rip_bag.errors import MessageContentError
 from rip_bag.yamlio import load_yaml
 from rip_msgs import cdr, names
+from rip_msgs.carry import carry_reference
 
 JOINT_STATES = names.qualified(names.JOINT_STATES)
 TORQUE_CMD = names.qualified(names.TORQUE_CMD)
@@ -296,7 +297,6 @@ def series(rec: Recording) -> dict[str, np.ndarray]:
         if rec.paired:
             q_d = rec.reference[row, 0]
         else:   # real time: carried to the sample as the controller carries it
-            from rip_msgs.convert import carry_reference
             q_d = carry_reference(rec.reference[row].T,
                                   rec.sample_log_ns - rec.reference_log_ns[row])[0]
         q_d = np.where(ref >= 0, q_d, 0.0)

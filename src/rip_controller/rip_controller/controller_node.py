@@ -26,7 +26,7 @@ Timing: the supervisor's time is the sample stamp [s]; dt of the adaptation is t
 difference to the previous sample (the plant's model time step; 0 for the very first
 sample, which therefore adapts nothing). Real time: the latest reference point, carried
 forward to the sample along its own derivatives by the time from its arrival to the
-sample's (rip_msgs.convert.carry_reference: the reference node publishes at a rate of its
+sample's (rip_msgs.carry.carry_reference: the reference node publishes at a rate of its
 own, below the loop's; a zero reference until the first point arrives). Sim time
 (use_sim_time:=true, lock-step): the reference node publishes points for the /clock times
 (one tick ahead), the last REFERENCE_BUFFER are kept here, and a sample waits until the
@@ -64,9 +64,10 @@ from rip_controller.errors import GainError, RipControllerError
 from rip_controller.gains import BALANCE_LAWS, WEIGHT_INITS, ControllerParams
 from rip_controller.supervisor import Controller, Mode, warm_up
 from rip_msgs import names
+from rip_msgs.carry import carry_reference
 from rip_msgs.cdr import pack_float64
-from rip_msgs.convert import (ConversionError, carry_reference, joint_state_from_cdr,
-                              make_string, reference_from_cdr)
+from rip_msgs.convert import (ConversionError, joint_state_from_cdr, make_string,
+                              reference_from_cdr)
 from rip_msgs.params import ParamSpec, accept, declare, reject, values
 from rip_msgs.qos import (CONTROL_PUB_QOS, CONTROL_SUB_QOS, DIAGNOSTIC_QOS, LATCHED_QOS,
                           PAIRED_SUB_QOS)

@@ -12,7 +12,6 @@ rip_msgs.cdr, to the same tuples as the message-object conversions below.
 
 from __future__ import annotations
 
-import numpy as np
 from builtin_interfaces.msg import Duration, Time
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
@@ -21,7 +20,7 @@ from trajectory_msgs.msg import JointTrajectoryPoint
 
 from rip_msgs import cdr
 from rip_msgs.errors import ConversionError   # the package root; raised below
-from rip_msgs.names import ARM_JOINT, JOINT_NAMES, PENDULUM_JOINT, REFERENCE_CARRY_MAX_NS
+from rip_msgs.names import ARM_JOINT, JOINT_NAMES, PENDULUM_JOINT
 
 
 def time_to_ns(stamp: Time) -> int:
@@ -88,19 +87,6 @@ def reference_fields_to_tuple(positions, velocities, accelerations) -> tuple[flo
     v = velocities[0] if len(velocities) else 0.0
     a = accelerations[0] if len(accelerations) else 0.0
     return positions[0], v, a
-
-
-def carry_reference(reference, elapsed_ns):
-    """
-    Return the reference point (q_d, q_d', q_d'') carried forward by elapsed_ns [ns].
-
-    The second-order Taylor step along the point's own derivatives, with the elapsed time
-    clipped to [0, names.REFERENCE_CARRY_MAX_NS]; numbers or numpy arrays (the bag analysis).
-    """
-    q, v, a = reference
-    dt = (min(max(elapsed_ns, 0), REFERENCE_CARRY_MAX_NS) if np.ndim(elapsed_ns) == 0
-          else np.clip(elapsed_ns, 0, REFERENCE_CARRY_MAX_NS)) * 1e-9
-    return q + (v + 0.5 * a * dt) * dt, v + a * dt, a
 
 
 def reference_time_ns(msg: JointTrajectoryPoint) -> int:
