@@ -58,7 +58,6 @@ _U32 = {'<': struct.Struct('<I'), '>': struct.Struct('>I')}
 _I32 = {'<': struct.Struct('<i'), '>': struct.Struct('>i')}
 _F64 = {'<': struct.Struct('<d'), '>': struct.Struct('>d')}
 _UINT32 = np.dtype('<u4')
-_STRUCT_CODE = {'i4': 'i', 'u4': 'I', 'f8': 'd'}   # struct's codes of the field types
 
 
 def padding(offset: int, size: int) -> int:
@@ -212,17 +211,15 @@ class FixedLayout:
 
     def _build_codec(self, data: bytes, checked: bytes) -> None:
         """Prepare pack and unpack: the whole message as one struct, its fields by offset."""
-        places = sorted((offset, name, dtype) for name, (offset, dtype) in self.fields.items())
         pack_format, unpack_format, arguments, argument_of = ['<'], ['<'], [], {}
         end = 0
-        for offset, name, dtype in places:
+        for name, (offset, dtype) in self.fields.items():   # in serialization order
             if offset > end:
                 pack_format.append(f'{offset - end}s')
                 unpack_format.append(f'{offset - end}x')
                 arguments.append(data[end:offset])
-            code = _STRUCT_CODE[dtype.str[1:]]
-            pack_format.append(code)
-            unpack_format.append(code)
+            pack_format.append(dtype.char)      # numpy's type codes are struct's
+            unpack_format.append(dtype.char)
             argument_of[name] = len(arguments)
             arguments.append(None)
             end = offset + dtype.itemsize
@@ -233,8 +230,6 @@ class FixedLayout:
         self._slots = [argument_of[name] for name in self.fields]
         self._packer = struct.Struct(''.join(pack_format))
         self._unpacker = struct.Struct(''.join(unpack_format))
-        rank = [name for _, name, _ in places]
-        self._order = None if rank == list(self.fields) else [rank.index(n) for n in self.fields]
         self._mask = int.from_bytes(checked, 'little')
         self._value = int.from_bytes(data, 'little') & self._mask
 
@@ -255,8 +250,7 @@ class FixedLayout:
         if ((len(raw) != self.size and len(raw) != self.padded_size)
                 or int.from_bytes(raw, 'little') & self._mask != self._value):
             return None
-        values = self._unpacker.unpack_from(raw)
-        return values if self._order is None else tuple(values[i] for i in self._order)
+        return self._unpacker.unpack_from(raw)
 
     def decode(self, buffer: ByteBuffer, offsets: np.ndarray,
                lengths: np.ndarray) -> tuple[np.ndarray, dict[str, np.ndarray]]:
