@@ -50,13 +50,15 @@ from pathlib import Path
 
 import yaml
 
+from rip_bringup.launch import COMPOSE_MODULE
 from rip_controller.reference_node import REAL_TIME_RATE
+from rip_msgs import names
 from rip_msgs.qos import CONTROL_PUB_QOS, CONTROL_SUB_QOS
 
 NODES = (('plant', 'rip_sim.plant_node'), ('reference', 'rip_controller.reference_node'),
          ('controller', 'rip_controller.controller_node'))
 RECORDER = ('recorder', 'rip_bag.recorder_node')
-COMPOSED = ('composed', 'rip_bringup.compose')   # --compose: NODES in one process
+COMPOSED = ('composed', COMPOSE_MODULE)   # --compose: NODES in one process
 START_S = 4.0   # start-up allowance before the measured duration
 PROFILE_TOP = 12   # functions printed per node with --profile
 # A node under cProfile counting the CPU time of its Python thread (not the waits), from the
@@ -136,7 +138,7 @@ def run_config(rate: float, executor: str, duration: float, domain: int,
         nodes = NODES + ((LIVE,) if live else ()) + ((RECORDER,) if record else ())
         if compose:   # the three in one process; their parameters by node (a -p sets all)
             composed = Path(tmp) / 'composed.yaml'
-            composed.write_text(json.dumps({f'/rip/{name}': {'ros__parameters': {
+            composed.write_text(json.dumps({f'{names.NAMESPACE}/{name}': {'ros__parameters': {
                 k: yaml.safe_load(v) for k, v in (p.split(':=', 1) for p in params[name])}}
                 for name, _ in NODES}))
             params[COMPOSED[0]] = []

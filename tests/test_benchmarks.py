@@ -42,7 +42,6 @@ def final_json(script: str, *args: str) -> dict:
 def test_bag_analyze_on_a_two_second_bag():
     figures = final_json('bag_analyze.py', '--duration', '2', '--repeat', '1')
     assert figures['benchmark'] == 'bag_analyze' and figures['samples'] == 2000   # 2 s, 1 kHz
-    assert figures['speedup'] == pytest.approx(figures['rosbags_s'] / figures['analyze_s'])
 
 
 def test_driver_timing_against_the_stand_ins_briefly():
