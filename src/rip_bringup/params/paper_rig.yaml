@@ -1,6 +1,6 @@
 # The paper's experiment (Section 4.2): 100 Hz and the experimental gains.
 #   rip launch rig --params src/rip_bringup/params/paper_rig.yaml
-# Measured in simulation with these gains: rig-100hz balanced, rms e1 0.045 rad, but 57 %
+# Measured in simulation with these gains: rig-100hz balanced, rms e1 0.044 rad, but 59 %
 # of the samples at the 1 N m torque limit (the paper's u was most likely amplifier volts);
 # swing-up at 100 Hz from hanging (q_d = 0.5 sin 0.5t) caught at 2.29 s and balanced
 # (rms e1 0.041 rad), 58 % saturated.
