@@ -35,6 +35,8 @@ from rclpy.exceptions import ParameterException
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.signals import SignalHandlerOptions
 
+from rip_msgs.scheduling import request_fifo
+
 EXECUTORS = ('events', 'single')
 SPIN_SLICE_S = 0.1   # longest wait inside the executor before the stop flag is looked at [s]
 
@@ -59,11 +61,15 @@ def apply_scheduling(name: str, environ=os.environ) -> list[str]:
     priority, cpus = environ.get(PRIORITY_ENV, ''), environ.get(CPUS_ENV, '')
     if priority:
         try:
-            os.sched_setscheduler(0, os.SCHED_FIFO, os.sched_param(int(priority)))
-        except (ValueError, OSError) as exc:
+            value = int(priority)
+            reason = (request_fifo(value) if 1 <= value <= 99
+                      else f'{value} is not a priority')
+        except ValueError as exc:
+            reason = str(exc)
+        if reason is not None:
             refused.append(f'{name}: {PRIORITY_ENV}={priority} (SCHED_FIFO) not applied: '
-                           f'{getattr(exc, "strerror", None) or exc}; running with the default '
-                           'scheduler (needs CAP_SYS_NICE or an RLIMIT_RTPRIO, and 1-99)')
+                           f'{reason}; running with the default scheduler (needs '
+                           'CAP_SYS_NICE or an RLIMIT_RTPRIO, and 1-99)')
     if cpus:
         try:
             os.sched_setaffinity(0, {int(c) for c in cpus.split(',')})
