@@ -113,11 +113,14 @@ def test_stale_state_goes_safe_and_reset_rearms(graph):
                       5.0), 'the controller should go SAFE without joint_states'
 
     graph.plant = graph.start('rip_sim.plant_node', 'plant3')   # samples again, still SAFE
-    restarted = time.monotonic()
+    restarted, restarted_ns = time.monotonic(), time.time_ns()
     assert wait_until(lambda: len(recent_efforts(graph, 0.3)) > 200 and any(  # controller sees them
         t > restarted for t, _ in graph.probe.snapshot(graph.diagnostics)), 20.0)
     time.sleep(0.3)
-    assert all(e == 0.0 for e in recent_efforts(graph, 0.3))
+    # judged on the new plant's stamps: a probe running behind on a loaded machine still
+    # receives the killed plant's last (driven) samples after the restart
+    after = [s[3] for s in states(graph.probe.snapshot(graph.states)) if s[1] > restarted_ns]
+    assert len(after) > 200 and all(e == 0.0 for e in after)
     assert graph.probe.snapshot(graph.mode)[-1][1].data == 'SAFE'
 
     answer = graph.services.call_trigger('/rip/' + names.CONTROLLER_RESET)
