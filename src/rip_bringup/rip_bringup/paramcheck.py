@@ -35,7 +35,7 @@ SPEC_TABLES = {
     names.PLANT_NODE: ('rip_sim.plant_node', 'SPECS'),
     names.REFERENCE_NODE: ('rip_controller.reference_node', 'SPECS'),
     names.CONTROLLER_NODE: ('rip_controller.controller_node', 'SPECS'),
-    names.DRIVER_NODE: ('rip_driver.driver_node', None),
+    names.DRIVER_NODE: ('rip_driver.driver_node', 'SPECS'),
     names.RECORDER_NODE: (None, None),
 }
 # Declared by rclpy on every node.
@@ -52,12 +52,7 @@ def node_specs(node: str) -> dict:
     """{name: ParamSpec} of one of the stack's nodes (short name), builtins included."""
     from rip_msgs.params import ParamSpec
     module, attribute = SPEC_TABLES[node]
-    table = {}
-    if node == names.DRIVER_NODE:
-        driver = importlib.import_module('rip_driver.driver_node')
-        table = {'sample_rate': driver.SAMPLE_RATE, **driver.PARAMETERS}
-    elif module is not None:
-        table = dict(getattr(importlib.import_module(module), attribute))
+    table = dict(getattr(importlib.import_module(module), attribute)) if module else {}
     return {**{k: ParamSpec(v, 'rclpy') for k, v in BUILTIN.items()}, **table}
 
 

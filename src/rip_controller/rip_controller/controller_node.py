@@ -40,18 +40,19 @@ was descheduled has been delivered), puts the supervisor in SAFE through
 fault() (torque 0; re-arm with controller/reset), with the reason in the transition.
 
 Parameters: every field of ControllerParams under its own name (the nominal model as
-model.P1 ... model.P7), plus stale_timeout, diagnostics_rate and autostart. The on-set
-callback builds the candidate ControllerParams with `with_values` and refuses it with the
-GainError reason (non-finite, out of range, condition (18), wrong type); an accepted set
-takes effect at the next control step. Read-only (fixed at start, since changing them
-re-initialises or refits the networks mid-run, a stall of tens of milliseconds):
-hidden_neurons, nn_seed, weight_init, law and the model.
+model.P1 ... model.P7), plus ControllerNodeParams. The on-set callback builds the candidate
+ControllerParams with `with_values` and refuses it with the GainError reason (non-finite,
+out of range, condition (18), wrong type); the post-set callback hands an accepted set to
+the supervisor, where it takes effect at the next control step. Read-only (fixed at start,
+since changing them re-initialises or refits the networks mid-run, a stall of tens of
+milliseconds): hidden_neurons, nn_seed, weight_init, law and the model.
 """
 
 from __future__ import annotations
 
 import math
 from collections import deque
+from dataclasses import dataclass
 
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
@@ -61,14 +62,14 @@ from std_srvs.srv import Trigger
 from trajectory_msgs.msg import JointTrajectoryPoint
 
 from rip_controller.errors import GainError, RipControllerError
-from rip_controller.gains import BALANCE_LAWS, WEIGHT_INITS, ControllerParams
+from rip_controller.gains import ControllerParams
 from rip_controller.supervisor import Controller, Mode, warm_up
 from rip_msgs import names
 from rip_msgs.carry import carry_reference
 from rip_msgs.cdr import pack_float64
 from rip_msgs.convert import (ConversionError, joint_state_from_cdr, make_string,
                               reference_from_cdr)
-from rip_msgs.params import ParamSpec, accept, declare, reject, values
+from rip_msgs.params import accept, declare, names_of, param, reject, specs, values
 from rip_msgs.qos import (CONTROL_PUB_QOS, CONTROL_SUB_QOS, DIAGNOSTIC_QOS, LATCHED_QOS,
                           PAIRED_SUB_QOS)
 from rip_msgs.runtime import spin_node
@@ -79,79 +80,21 @@ REFERENCE_BUFFER = PAIRED_SUB_QOS.depth  # sim time: points kept for pairing wit
 RATE_CHECK_SAMPLES = 200    # sample intervals per check of the observed rate
 RATE_TOLERANCE = 0.2        # relative difference to control_rate that earns a warning
 
-# name: (description with units, low, high, read_only); defaults come from ControllerParams.
-_CONTROLLER_TABLE = {
-    'k1': ('weight of e1 in y, eq. (17) [1/s]; condition (18): 0 < k1 < P5/P7',
-           0.0, 1000.0, False),
-    'k2': ('weight of e2 in y, eq. (17) [1/s]; condition (18) bounds it below',
-           0.0, 1000.0, False),
-    'k3': ('decay rate of y, eqs. (20), (31) [1/s]', 0.0, 1000.0, False),
-    'K_f': ('learning gain of the F network, eq. (41) [1]; < 0', -1000.0, 0.0, False),
-    'K_g': ('learning gain of the G network, eq. (42) [1]; < 0', -1000.0, 0.0, False),
-    'k_wf': ('e-modification (leakage) gain of the F network [1]', 0.0, 100.0, False),
-    'k_wg': ('e-modification (leakage) gain of the G network [1]', 0.0, 100.0, False),
-    'G_min': ('G_hat is kept <= -G_min, Remark 2 [rad/(s^2 N m)]', 0.0, 1000.0, False),
-    'eta': ('bound of the robust term eta tanh(y / robust_width) [rad/s^2]', 0.0, 1000.0, False),
-    'robust_width': ('y scale of the robust term [rad/s]', 0.0, 1000.0, False),
-    'hidden_neurons': ('hidden neurons per network [1]', 1, 1000, True),
-    'nn_seed': ('seed of the fixed input weights V [1]', 0, 2**31 - 1, True),
-    'weight_init': (f'initial output weights: {", ".join(WEIGHT_INITS)}', None, None, True),
-    'law': (f'balance law: {", ".join(BALANCE_LAWS)} (eq. 31 / eq. 20 / discrete LQR)', None,
-            None, True),
-    'u_max': ('torque saturation of the balance law [N m]', 0.0, 100.0, False),
-    'control_rate': ('sample rate of the loop [Hz]: LQR design, dt bound, gain checks; set it '
-                     'to the plant or driver sample_rate', 1.0, 100000.0, False),
-    'delay_samples': ('periods from sampling to the command acting, compensated by the state '
-                      'predictor [1]', 0, 10, False),
-    'lqr_catch': ('catch with the LQR, then hand over to the balance law', None, None, False),
-    'lqr_q_arm': ('LQR Q weight of q1 - q_d [1/rad^2]', 0.0, 1e6, False),
-    'lqr_q_pendulum': ('LQR Q weight of q2 [1/rad^2]', 0.0, 1e6, False),
-    'lqr_q_arm_velocity': ("LQR Q weight of q1' - q_d' [s^2/rad^2]", 0.0, 1e6, False),
-    'lqr_q_pendulum_velocity': ("LQR Q weight of q2' [s^2/rad^2]", 0.0, 1e6, False),
-    'lqr_r': ('LQR R weight of u [1/(N m)^2]', 0.0, 1e6, False),
-    'lqr_arm_error_max': ('|q1 - q_d| seen by the LQR is clipped to this [rad]', 0.0, 100.0,
-                          False),
-    'catch_horizon': ('rollout length of the catch test [s]', 0.0, 5.0, False),
-    'catch_level': ('LQR cost the catch rollout must end below [s]', 0.0, 1e6, False),
-    'catch_torque_fraction': ('share of u_max the catch rollout may use, a margin for model '
-                              'error [1]', 0.0, 1.0, False),
-    'handover_level': ('LQR cost below which the LQR hands over to the law [s]', 0.0, 1e6,
-                       False),
-    'handover_time': ('LQR -> balance law blend duration [s]', 0.0, 60.0, False),
-    'swing_gain': ('swing-up pumping gain [N m s/rad]', 0.0, 10000.0, False),
-    'swing_energy_margin': ('swing-up target energy above upright [J]', 0.0, 10.0, False),
-    'swing_arm_kp': ('swing-up arm centring stiffness [N m/rad]', 0.0, 1000.0, False),
-    'swing_arm_kd': ('swing-up arm centring damping [N m s/rad]', 0.0, 1000.0, False),
-    'swing_u_max': ('torque limit during swing-up and the SAFE brake [N m]', 0.0, 100.0, False),
-    'swing_apex_gain': ('energy-scale correction per observed apex [1], 0 = off', 0.0, 1.0,
-                        False),
-    'handback_level': ('LQR cost above which the LQR takes back over from the law [s], 0 = never',
-                       0.0, 1e6, False),
-    'online_model': ('learn the plant model of the swing-up and the catch test from the run',
-                     None, None, False),
-    'online_model_prior': ('relative std of the nominal P as the online estimate\'s prior [1]',
-                           0.0, 10.0, False),
-    'catch_angle': ('|q2| below which balance takes over [rad]', 0.0, math.pi, False),
-    'catch_velocity': ('|dq2| below which balance takes over [rad/s]', 0.0, 1000.0, False),
-    'fall_angle': ('|q2| above which balance has failed [rad]', 0.0, math.pi, False),
-    'max_falls': ('falls before SAFE, 0 = retry for ever [1]', 0, 1000, False),
-    'arm_limit': ('|q1| above which the supervisor brakes the arm and goes SAFE [rad]; keep '
-                  "it inside the driver's arm_soft_limit", 0.0, 1000.0, False),
-    'brake_gain': ("arm brake in SAFE, u = -brake_gain q1' [N m s/rad]", 0.0, 1000.0, False),
-    **{f'model.{k}': (f'nominal model {k} [{u}] (exact law, weight fit, condition 18)',
-                      0.0, None, True)
-       for k, u in (('P1', 'kg m^2'), ('P2', 'kg m^2'), ('P3', 'kg m^2'), ('P4', 'kg m^2'),
-                    ('P5', 'N m'), ('P6', 'N m s/rad'), ('P7', 'N m s/rad'))},
-}
-_NODE_SPECS = {
-    'stale_timeout': ParamSpec(0.05, 'SAFE when no joint_states came for this long [s]; live',
-                               0.001, 10.0),
-    'diagnostics_rate': ParamSpec(100.0, 'rate of the controller/<d> diagnostics [Hz]; live',
-                                  0.01, 100000.0),
-    'autostart': ParamSpec(True, 'start swing-up on the first sample and after a reset; live'),
-}
-SPECS = {**{name: ParamSpec(value, *_CONTROLLER_TABLE[name])
-            for name, value in ControllerParams().flat().items()}, **_NODE_SPECS}
+
+@dataclass(frozen=True)
+class ControllerNodeParams:
+    """The controller node's parameters beside ControllerParams."""
+
+    stale_timeout: float = param(0.05, 'SAFE when no joint_states came for this long', 's',
+                                 0.001, 10.0)
+    diagnostics_rate: float = param(100.0, 'rate of the controller/<d> diagnostics', 'Hz', 0.01,
+                                    100000.0)
+    autostart: bool = param(True, 'start swing-up on the first sample and after a reset')
+
+
+SPECS = {**specs(ControllerParams), **specs(ControllerNodeParams)}
+_NODE = names_of(ControllerNodeParams)
+_GAINS = tuple(name for name in SPECS if name not in _NODE)
 
 
 class ControllerNode(Node):
@@ -160,14 +103,13 @@ class ControllerNode(Node):
     def __init__(self) -> None:
         super().__init__(names.CONTROLLER_NODE, namespace=names.NAMESPACE)
         p = declare(self, SPECS)
-        params = ControllerParams().with_values(
-            **{k: v for k, v in p.items() if k not in _NODE_SPECS})
+        params = ControllerParams().with_values(**{k: p[k] for k in _GAINS})
         self.controller = Controller(params, autostart=p['autostart'])
         warm_up(params)
         self.stale_timeout_ns = round(p['stale_timeout'] * 1e9)
         self.diagnostics_period_ns = round(1e9 / p['diagnostics_rate'])
         self.sim_time = bool(self.get_parameter('use_sim_time').value)
-        self._next_params: ControllerParams | None = None
+        self._next_params: ControllerParams | None = None   # applied at the next step
         self._references: deque[tuple[int, tuple]] = deque(maxlen=REFERENCE_BUFFER)
         self._latest: tuple[int, tuple] | None = None   # real time: (arrival ns, point)
         self._pending: tuple[int, tuple, float] | None = None
@@ -177,7 +119,8 @@ class ControllerNode(Node):
         self._next_diagnostics = 0
         self._dts: deque[float] = deque(maxlen=RATE_CHECK_SAMPLES)
         self._rate_warned = False
-        self.add_on_set_parameters_callback(self._on_set)
+        self.add_on_set_parameters_callback(self._validate_parameters)
+        self.add_post_set_parameters_callback(self._apply_parameters)
 
         self._torque_pub = self.create_publisher(Float64, names.TORQUE_CMD, CONTROL_PUB_QOS)
         self._mode_pub = self.create_publisher(String, names.MODE, LATCHED_QOS)
@@ -336,23 +279,28 @@ class ControllerNode(Node):
         return response
 
     # -- parameters -------------------------------------------------------------------
-    def _on_set(self, parameters):
+    def _validate_parameters(self, parameters):
         changes = values(parameters)
-        gains = {k: v for k, v in changes.items() if k in SPECS and k not in _NODE_SPECS}
-        try:
-            candidate = ((self._next_params or self.controller.params).with_values(**gains)
-                         if gains else None)
-        except GainError as exc:
-            return reject(exc)
-        if candidate is not None:
-            self._next_params = candidate
-        if 'stale_timeout' in changes:
-            self.stale_timeout_ns = round(changes['stale_timeout'] * 1e9)
-        if 'diagnostics_rate' in changes:
-            self.diagnostics_period_ns = round(1e9 / changes['diagnostics_rate'])
-        if 'autostart' in changes:
-            self.controller.autostart = changes['autostart']
+        if any(name in _GAINS for name in changes):
+            try:
+                self._gains(changes)
+            except GainError as exc:
+                return reject(exc)
         return accept()
+
+    def _apply_parameters(self, parameters) -> None:
+        changes = values(parameters)
+        if any(name in _GAINS for name in changes):
+            self._next_params = self._gains({})
+        p = values(self.get_parameters(_NODE))
+        self.stale_timeout_ns = round(p['stale_timeout'] * 1e9)
+        self.diagnostics_period_ns = round(1e9 / p['diagnostics_rate'])
+        self.controller.autostart = p['autostart']
+
+    def _gains(self, changes: dict) -> ControllerParams:
+        """Return ControllerParams of the node's values with `changes`; GainError if refused."""
+        return self.controller.params.with_values(
+            **{**values(self.get_parameters(_GAINS)), **changes})
 
 
 # what `rip launch sim --compose` (rip_bringup.compose) builds in its one process

@@ -1,7 +1,8 @@
 """
 Controller parameters: the paper's gains, the adaptive networks, swing-up and supervision.
 
-Names are the ROS parameter names of the controller node. Units in the comments.
+Names are the ROS parameter names of the controller node; each field's `param` carries its
+meaning, unit and range (rip_msgs.params).
 
 Sign conventions of the adaptive networks (README, slip 5): the update laws are written as
     W_f' = K_f y phi_f - |K_f| k_wf |y| (W_f - W_f0)           (41) + leakage
@@ -27,6 +28,7 @@ from dataclasses import asdict, dataclass, fields, replace
 
 from rip_controller.errors import GainError
 from rip_controller.tracking import check_gain_condition
+from rip_msgs.params import param
 from rip_sim.params import PlantParams
 
 BALANCE_LAWS = ('adaptive', 'exact', 'lqr')
@@ -58,57 +60,85 @@ def check_sampled_gains(p: 'ControllerParams') -> None:
 @dataclass(frozen=True)
 class ControllerParams:
     # filtered error and closed-loop gains, eqs. (17), (20), (31)
-    k1: float = 1.0            # 1/s     weight of e1 in y
-    k2: float = 5.0            # 1/s     weight of e2 in y
-    k3: float = 18.0           # 1/s     decay rate of y
+    k1: float = param(1.0, 'weight of e1 in y, eq. (17); condition (18): 0 < k1 < P5/P7',
+                      '1/s', 0.0, 1000.0)
+    k2: float = param(5.0, 'weight of e2 in y, eq. (17); condition (18) bounds it below',
+                      '1/s', 0.0, 1000.0)
+    k3: float = param(18.0, 'decay rate of y, eqs. (20), (31)', '1/s', 0.0, 1000.0)
     # adaptive networks, eqs. (24)-(27), (41), (42)
-    K_f: float = -10.0         # learning gain of the F network (must be < 0, see above)
-    K_g: float = -2.5          # learning gain of the G network (must be < 0)
-    k_wf: float = 0.1          # e-modification gain of the F network [1]
-    k_wg: float = 0.35         # e-modification gain of the G network [1]
-    G_min: float = 1.0         # G_hat is kept <= -G_min (Remark 2) [rad/(s^2 N m)]
-    eta: float = 1.0           # bound of the robust term u_s [rad/s^2]
-    robust_width: float = 0.5  # y scale of the robust term's tanh [rad/s]
-    hidden_neurons: int = 10   # hidden neurons per network
-    nn_seed: int = 1           # seed of the fixed random input weights V in [-1, 1]
-    weight_init: str = 'nominal'   # 'nominal': W0 fitted to the nominal model; 'zero'
-    law: str = 'adaptive'      # 'adaptive' (eq. 31), 'exact' (eq. 20) or 'lqr' (baseline)
-    u_max: float = 1.0         # torque saturation [N m]
+    K_f: float = param(-10.0, 'learning gain of the F network, eq. (41); < 0', '1',
+                       -1000.0, 0.0)
+    K_g: float = param(-2.5, 'learning gain of the G network, eq. (42); < 0', '1', -1000.0, 0.0)
+    k_wf: float = param(0.1, 'e-modification (leakage) gain of the F network', '1', 0.0, 100.0)
+    k_wg: float = param(0.35, 'e-modification (leakage) gain of the G network', '1', 0.0,
+                        100.0)
+    G_min: float = param(1.0, 'G_hat is kept <= -G_min, Remark 2', 'rad/(s^2 N m)', 0.0,
+                         1000.0)
+    eta: float = param(1.0, 'bound of the robust term eta tanh(y / robust_width)', 'rad/s^2',
+                       0.0, 1000.0)
+    robust_width: float = param(0.5, 'y scale of the robust term', 'rad/s', 0.0, 1000.0)
+    hidden_neurons: int = param(10, 'hidden neurons per network', '1', 1, 1000, read_only=True)
+    nn_seed: int = param(1, 'seed of the fixed input weights V in [-1, 1]', '1', 0, 2**31 - 1,
+                         read_only=True)
+    weight_init: str = param('nominal', f'initial output weights: {", ".join(WEIGHT_INITS)} '
+                             '(W0 fitted to the nominal model, or 0)', read_only=True)
+    law: str = param('adaptive', f'balance law: {", ".join(BALANCE_LAWS)} (eq. 31 / eq. 20 / '
+                     'discrete LQR)', read_only=True)
+    u_max: float = param(1.0, 'torque saturation of the balance law', 'N m', 0.0, 100.0)
     # the sampled loop the controller runs in
-    control_rate: float = 1000.0       # sample rate of the loop [Hz]
-    delay_samples: int = 0             # periods from sampling to the command acting [1]
+    control_rate: float = param(1000.0, 'sample rate of the loop: LQR design, dt bound, gain '
+                                'checks; set it to the plant or driver sample_rate', 'Hz', 1.0,
+                                100000.0)
+    delay_samples: int = param(0, 'periods from sampling to the command acting, compensated by '
+                               'the state predictor', '1', 0, 10)
     # discrete LQR (rip_controller.lqr): the catch stage and law 'lqr'
-    lqr_catch: bool = True             # catch with the LQR, then hand over to `law`
-    lqr_q_arm: float = 2.0             # Q weight of q1 - q_d [1/rad^2]
-    lqr_q_pendulum: float = 40.0       # Q weight of q2 [1/rad^2]
-    lqr_q_arm_velocity: float = 0.2    # Q weight of q1' - q_d' [s^2/rad^2]
-    lqr_q_pendulum_velocity: float = 1.0   # Q weight of q2' [s^2/rad^2]
-    lqr_r: float = 20.0                # R weight of u [1/(N m)^2]
-    lqr_arm_error_max: float = 0.5     # |q1 - q_d| seen by the LQR is clipped to this [rad]
-    catch_horizon: float = 1.0         # rollout of the catch test [s]
-    catch_level: float = 0.3           # LQR cost (lqr.value) the rollout must end below [s]
-    catch_torque_fraction: float = 0.7  # the rollout may use this share of u_max [1]
-    handover_level: float = 0.1        # LQR cost below which the hand-over starts [s]
-    handover_time: float = 1.0         # LQR -> law blend duration [s]
-    handback_level: float = 1.0        # LQR cost at which the LQR takes back over [s]; 0 off
+    lqr_catch: bool = param(True, 'catch with the LQR, then hand over to the balance law')
+    lqr_q_arm: float = param(2.0, 'LQR Q weight of q1 - q_d', '1/rad^2', 0.0, 1e6)
+    lqr_q_pendulum: float = param(40.0, 'LQR Q weight of q2', '1/rad^2', 0.0, 1e6)
+    lqr_q_arm_velocity: float = param(0.2, "LQR Q weight of q1' - q_d'", 's^2/rad^2', 0.0, 1e6)
+    lqr_q_pendulum_velocity: float = param(1.0, "LQR Q weight of q2'", 's^2/rad^2', 0.0, 1e6)
+    lqr_r: float = param(20.0, 'LQR R weight of u', '1/(N m)^2', 0.0, 1e6)
+    lqr_arm_error_max: float = param(0.5, '|q1 - q_d| seen by the LQR is clipped to this', 'rad',
+                                     0.0, 100.0)
+    catch_horizon: float = param(1.0, 'rollout length of the catch test', 's', 0.0, 5.0)
+    catch_level: float = param(0.3, 'LQR cost (lqr.value) the catch rollout must end below',
+                               's', 0.0, 1e6)
+    catch_torque_fraction: float = param(0.7, 'share of u_max the catch rollout may use, a '
+                                         'margin for model error', '1', 0.0, 1.0)
+    handover_level: float = param(0.1, 'LQR cost below which the LQR hands over to the law',
+                                  's', 0.0, 1e6)
+    handover_time: float = param(1.0, 'LQR -> balance law blend duration', 's', 0.0, 60.0)
+    handback_level: float = param(1.0, 'LQR cost above which the LQR takes back over from the '
+                                  'law; 0 = never', 's', 0.0, 1e6)
     # swing-up (energy pumping with arm centring) and mode supervision
-    swing_gain: float = 50.0           # N m of pumping torque per unit of e b [N m s/rad]
-    swing_energy_margin: float = 0.05  # target energy above upright [J]
-    swing_arm_kp: float = 8.0          # arm centring stiffness during swing-up [N m/rad]
-    swing_arm_kd: float = 3.0          # arm centring damping [N m s/rad]
-    swing_u_max: float = 1.0           # torque limit during swing-up [N m]
-    swing_apex_gain: float = 0.5       # energy-scale correction per observed apex [1], 0 = off
-    catch_angle: float = 0.35          # |q2| below which balance may take over [rad]
-    catch_velocity: float = 6.0        # |q2'| below which balance may take over [rad/s]
-    fall_angle: float = 0.7            # |q2| above which balance has failed [rad]
-    max_falls: int = 5                 # falls before SAFE; 0 = retry for ever [1]
-    arm_limit: float = 2.5             # |q1| above which the supervisor goes SAFE [rad]
-    brake_gain: float = 1.0            # arm brake in SAFE, u = -brake_gain q1' [N m s/rad]
+    swing_gain: float = param(50.0, 'swing-up pumping gain: torque per unit of e b',
+                              'N m s/rad', 0.0, 10000.0)
+    swing_energy_margin: float = param(0.05, 'swing-up target energy above upright', 'J', 0.0,
+                                       10.0)
+    swing_arm_kp: float = param(8.0, 'swing-up arm centring stiffness', 'N m/rad', 0.0, 1000.0)
+    swing_arm_kd: float = param(3.0, 'swing-up arm centring damping', 'N m s/rad', 0.0, 1000.0)
+    swing_u_max: float = param(1.0, 'torque limit during swing-up and the SAFE brake', 'N m',
+                               0.0, 100.0)
+    swing_apex_gain: float = param(0.5, 'energy-scale correction per observed apex; 0 = off',
+                                   '1', 0.0, 1.0)
+    catch_angle: float = param(0.35, '|q2| below which balance takes over', 'rad', 0.0, math.pi)
+    catch_velocity: float = param(6.0, '|dq2| below which balance takes over', 'rad/s', 0.0,
+                                  1000.0)
+    fall_angle: float = param(0.7, '|q2| above which balance has failed', 'rad', 0.0, math.pi)
+    max_falls: int = param(5, 'falls before SAFE; 0 = retry for ever', '1', 0, 1000)
+    arm_limit: float = param(2.5, "|q1| above which the supervisor brakes the arm and goes "
+                             "SAFE; keep it inside the driver's arm_soft_limit", 'rad', 0.0,
+                             1000.0)
+    brake_gain: float = param(1.0, "arm brake in SAFE, u = -brake_gain q1'", 'N m s/rad', 0.0,
+                              1000.0)
     # online plant model of the swing-up and the catch test (rip_controller.online_model)
-    online_model: bool = True          # learn P from the run; False: the nominal model
-    online_model_prior: float = 0.3    # relative std of the nominal P as the estimate's prior [1]
+    online_model: bool = param(True, 'learn the plant model of the swing-up and the catch test '
+                               'from the run; false: the nominal model')
+    online_model_prior: float = param(0.3, "relative std of the nominal P as the online "
+                                      "estimate's prior", '1', 0.0, 10.0)
     # nominal model used by the exact law, the weight initialisation and condition (18)
-    model: PlantParams = PlantParams()
+    model: PlantParams = param(PlantParams(), 'nominal model (exact law, weight fit, condition '
+                               '18, prior of the online model)', read_only=True)
 
     def __post_init__(self) -> None:
         for f in fields(self):

@@ -31,9 +31,11 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from rip_controller.errors import TrajectoryError
+from rip_msgs.params import param
 from rip_sim.jit import njit
 
 REFERENCE_TYPES = ('constant', 'sine', 'step', 'square')
+TWO_PI = 2.0 * math.pi
 
 Sample = tuple[float, float, float]
 
@@ -55,13 +57,15 @@ def smoothstep5(x: float) -> tuple[float, float, float]:
 class ReferenceParams:
     """Parameters of the arm reference (the ROS parameter names of the reference node)."""
 
-    type: str = 'sine'
-    amplitude: float = 0.5          # rad
-    frequency: float = 1.0          # rad/s (angular)
-    offset: float = 0.0             # rad
-    transition_time: float = 0.5    # s, shortest edge duration of step / square
-    blend_time: float = 2.0         # s, cross-fade after a parameter change
-    max_acceleration: float = 4.0   # rad/s^2, bound of |q_d''| on step / square edges
+    type: str = param('sine', f'trajectory: {", ".join(REFERENCE_TYPES)}')
+    amplitude: float = param(0.5, 'amplitude of sine / step / square', 'rad', -TWO_PI, TWO_PI)
+    frequency: float = param(1.0, 'angular frequency', 'rad/s', 0.0, 1000.0)
+    offset: float = param(0.0, 'centre of the trajectory', 'rad', -TWO_PI, TWO_PI)
+    transition_time: float = param(0.5, 'shortest edge duration of step / square', 's', 0.0,
+                                   1000.0)
+    blend_time: float = param(2.0, 'cross-fade to new parameters', 's', 0.0, 1000.0)
+    max_acceleration: float = param(4.0, "bound of |q_d''| on step / square edges, which "
+                                    'stretches them', 'rad/s^2', 0.0, 1000.0)
 
     def __post_init__(self) -> None:
         if self.type not in REFERENCE_TYPES:

@@ -20,18 +20,16 @@ Time base t [s]:
               the lock-step loop's critical path; q_d(t_k) itself goes out first whenever it
               has not been published yet (the first ticks).
 
-Parameters type, amplitude, frequency, offset, transition_time, blend_time, max_acceleration
-are live: the
-on-set callback hands them to ReferenceGenerator.update at the current t, which blends from
-the old trajectory to the new one over blend_time without a jump in q_d; a set it refuses
-(TrajectoryError) is rejected with that reason and the old trajectory stays.
+Parameters: the fields of ReferenceParams are live. The on-set callback refuses a set that
+ReferenceParams refuses (TrajectoryError), with that reason, and the old trajectory stays;
+the post-set callback hands the accepted values to ReferenceGenerator.update at the current
+t, which blends from the old trajectory to the new one over blend_time without a jump in q_d.
 """
 
 from __future__ import annotations
 
-import math
 import time
-from dataclasses import fields
+from dataclasses import dataclass
 
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
@@ -39,41 +37,33 @@ from rosgraph_msgs.msg import Clock as ClockMsg
 from trajectory_msgs.msg import JointTrajectoryPoint
 
 from rip_controller.errors import RipControllerError, TrajectoryError
-from rip_controller.reference import REFERENCE_TYPES, ReferenceGenerator, ReferenceParams
+from rip_controller.reference import ReferenceGenerator, ReferenceParams
 from rip_msgs import names
 from rip_msgs.cdr import pack_reference
 from rip_msgs.convert import time_to_ns
-from rip_msgs.params import ParamSpec, accept, declare, reject, values
+from rip_msgs.params import accept, declare, names_of, param, reject, specs, values
 from rip_msgs.qos import CONTROL_PUB_QOS, PAIRED_SUB_QOS
 from rip_msgs.runtime import spin_node
 
-_D = ReferenceParams()
 # Real time: points per second. The controller carries the latest point forward to each of
 # its samples along the point's own derivatives (rip_msgs.carry.carry_reference), which is
 # exact to third order: over 10 ms the default sine is off by A w^3 dt^3 / 6 = 8e-8 rad, the
 # default step edge by 8e-6 rad - at a tenth of the publishing cost of one point per 1 kHz
 # sample (README, "The 1 kHz loop over ROS").
 REAL_TIME_RATE = 100.0
-TWO_PI = 2.0 * math.pi
 
-SPECS = {
-    'type': ParamSpec(_D.type, f'trajectory: {", ".join(REFERENCE_TYPES)}; live'),
-    'amplitude': ParamSpec(_D.amplitude, 'amplitude of sine / step / square [rad]; live',
-                           -TWO_PI, TWO_PI),
-    'frequency': ParamSpec(_D.frequency, 'angular frequency [rad/s]; live', 0.0, 1000.0),
-    'offset': ParamSpec(_D.offset, 'centre of the trajectory [rad]; live', -TWO_PI, TWO_PI),
-    'transition_time': ParamSpec(_D.transition_time,
-                                 'shortest edge duration of step / square [s]; live',
-                                 0.0, 1000.0),
-    'blend_time': ParamSpec(_D.blend_time, 'cross-fade to new parameters [s]; live',
-                            0.0, 1000.0),
-    'max_acceleration': ParamSpec(_D.max_acceleration, "bound of |q_d''| on step / square "
-                                  'edges, which stretches them [rad/s^2]; live', 0.0, 1000.0),
-    'rate': ParamSpec(REAL_TIME_RATE, 'publishing rate in real time [Hz] (the controller '
-                      'carries each point forward to its samples); under sim time one point '
-                      'per /clock message', 1.0, 100000.0, True),
-}
-_TRAJECTORY = tuple(f.name for f in fields(ReferenceParams))
+
+@dataclass(frozen=True)
+class ReferenceNodeParams:
+    """The reference node's parameter beside the trajectory's (ReferenceParams)."""
+
+    rate: float = param(REAL_TIME_RATE, 'publishing rate in real time (the controller carries '
+                        'each point forward to its samples); under sim time one point per '
+                        '/clock message', 'Hz', 1.0, 100000.0, read_only=True)
+
+
+SPECS = {**specs(ReferenceParams), **specs(ReferenceNodeParams)}
+_TRAJECTORY = names_of(ReferenceParams)
 
 
 class ReferenceNode(Node):
@@ -93,7 +83,8 @@ class ReferenceNode(Node):
             self._origin = time.monotonic()
             self.create_timer(1.0 / p['rate'], self._on_timer,
                               clock=Clock(clock_type=ClockType.STEADY_TIME))
-        self.add_on_set_parameters_callback(self._on_set)
+        self.add_on_set_parameters_callback(self._validate_parameters)
+        self.add_post_set_parameters_callback(self._apply_parameters)
         self.get_logger().info(
             f'{self.generator.params.type} reference, '
             + ('one point per /clock tick' if self.sim_time else f'{p["rate"]:g} Hz'))
@@ -118,15 +109,17 @@ class ReferenceNode(Node):
     def _on_timer(self) -> None:
         self._publish(time.monotonic() - self._origin)
 
-    def _on_set(self, parameters):
-        changes = {k: v for k, v in values(parameters).items() if k in _TRAJECTORY}
-        if changes:
-            try:
-                new = self.generator.update(self._t, **changes)
-            except TrajectoryError as exc:
-                return reject(exc)
-            self.get_logger().info(f'reference now {new} (blending from t = {self._t:.3f} s)')
+    def _validate_parameters(self, parameters):
+        try:
+            ReferenceParams(**{**values(self.get_parameters(_TRAJECTORY)), **values(parameters)})
+        except TrajectoryError as exc:
+            return reject(exc)
         return accept()
+
+    def _apply_parameters(self, parameters) -> None:
+        if any(p.name in _TRAJECTORY for p in parameters):
+            new = self.generator.update(self._t, **values(self.get_parameters(_TRAJECTORY)))
+            self.get_logger().info(f'reference now {new} (blending from t = {self._t:.3f} s)')
 
 
 # what `rip launch sim --compose` (rip_bringup.compose) builds in its one process

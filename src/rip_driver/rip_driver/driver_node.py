@@ -48,11 +48,12 @@ Exit codes: 0 stopped by Ctrl-C or SIGTERM; 1 the cycle failed (one FATAL line w
 reason, output at 0 V); 2 refused to start (one line `driver: cannot start: ...`, e.g. no
 NI-DAQmx driver, a bad parameter).
 
-Parameters: see PARAMETERS below (rip_msgs.params tables; units in each description). The
-channel, timing, encoder and motor-model parameters are read-only (changing them under a
-running loop is unsafe); torque_limit, voltage_limit, arm_soft_limit and watchdog_timeout
-can be changed at run time and are validated by an on-set callback that rejects bad values
-with a reason (e.g. a watchdog shorter than one sample period).
+Parameters: SPECS below, from the fields of DriverParams, MotorParams and SafetyLimits
+(rip_msgs.params; units in each description). The channel, timing, encoder and motor-model
+parameters are read-only (changing them under a running loop is unsafe); torque_limit,
+voltage_limit, arm_soft_limit and watchdog_timeout can be changed at run time: the on-set
+callback validates them and rejects bad values with a reason (e.g. a watchdog shorter than
+one sample period), the post-set callback applies them.
 """
 
 from __future__ import annotations
@@ -61,7 +62,7 @@ import math
 import sys
 import threading
 import time
-from dataclasses import replace
+from dataclasses import dataclass, replace
 
 import rclpy
 from rcl_interfaces.msg import SetParametersResult
@@ -82,7 +83,7 @@ from rip_driver.realtime import make_current_thread_realtime
 from rip_driver.safety import MAX_WATCHDOG_TIMEOUT, SafetyLayer, SafetyLimits
 from rip_msgs import names, qos
 from rip_msgs.convert import make_float, make_joint_state, make_string
-from rip_msgs.params import ParamSpec, accept, declare, reject, values
+from rip_msgs.params import accept, declare, names_of, param, reject, specs, values
 from rip_sim.sensors import VelocityEstimator
 
 # The cycle thread waits at most this long for the GIL when another thread holds it
@@ -92,54 +93,48 @@ SIM_HINT = ('to run without the card, use the simulated DAQ: '
             'ros2 run rip_driver daq_driver --ros-args -p backend:=sim')
 
 
-RO = dict(read_only=True)  # fixed at start: changing it under a running loop is unsafe
-SAMPLE_RATE = ParamSpec(100.0, 'sample and control rate [Hz]', 20.0, 2000.0, **RO)
-PARAMETERS: dict[str, ParamSpec] = {
-    'backend': ParamSpec('nidaqmx', "DAQ backend, one of: nidaqmx (the NI card), sim (plant "
-                                    'model)', **RO),
-    'arm_counter': ParamSpec('Dev1/ctr0', 'NI-DAQmx counter of the arm encoder', **RO),
-    'pendulum_counter': ParamSpec('Dev1/ctr1', 'NI-DAQmx counter of the pendulum encoder', **RO),
-    'motor_output': ParamSpec('Dev1/ao0', 'NI-DAQmx analog output to the motor amplifier', **RO),
-    'timing': ParamSpec('hardware', "loop timing: hardware (the card's sample clock; software "
-                                    'with a warning where unavailable) or software', **RO),
-    'output_range': ParamSpec(10.0, 'analog output channel range +- [V]', 0.1, 10.0, **RO),
-    'encoder_pulses_per_rev': ParamSpec(1000, 'encoder pulses per revolution (X4: 4x counts)',
-                                        1, 1_000_000, **RO),
-    'arm_initial_angle': ParamSpec(0.0, 'arm angle q1 at start-up [rad]', -10.0, 10.0, **RO),
-    'pendulum_initial_angle': ParamSpec(math.pi, 'pendulum angle q2 at start-up, hanging = pi '
-                                                 '[rad]', -10.0, 10.0, **RO),
-    'arm_encoder_direction': ParamSpec(1, 'arm encoder counting direction, +1 or -1 (see rip '
-                                          'rig check)', -1, 1, **RO),
-    'pendulum_encoder_direction': ParamSpec(1, 'pendulum encoder counting direction, +1 or -1',
-                                            -1, 1, **RO),
-    'motor_polarity': ParamSpec(1, 'motor wiring, +1 or -1: -1 if positive voltage turns the '
-                                   'arm negative', -1, 1, **RO),
-    'velocity_cutoff_hz': ParamSpec(0.0, 'velocity estimator low-pass cut-off, 0 = none [Hz]',
-                                    0.0, 1000.0, **RO),
-    'torque_constant': ParamSpec(0.09, 'motor torque constant Kt [N m/A]', 1e-4, 10.0, **RO),
-    'back_emf_constant': ParamSpec(0.09, 'motor back-EMF constant Ke [V s/rad]', 1e-4, 10.0,
-                                   **RO),
-    'armature_resistance': ParamSpec(2.2, 'motor armature resistance R [ohm]', 1e-3, 1000.0,
-                                     **RO),
-    'gear_ratio': ParamSpec(1.0, 'motor turns per arm turn N', 0.01, 1000.0, **RO),
-    'amplifier_gain': ParamSpec(2.4, 'amplifier armature volts per DAQ output volt A [V/V]',
-                                0.01, 100.0, **RO),
-    'torque_limit': ParamSpec(1.0, 'largest |arm torque| applied [N m]; live', 0.0, 10.0),
-    'voltage_limit': ParamSpec(10.0, 'largest |DAQ output voltage|, <= output_range [V]; live',
-                               0.0, 10.0),
-    'arm_soft_limit': ParamSpec(3.0, '|q1| beyond this latches a fault and zeroes the output '
-                                     'until driver/reset [rad]; live', 0.0, 100.0),
-    'watchdog_timeout': ParamSpec(0.02, 'no torque_cmd for longer -> output 0 V; default 2 '
-                                        'sample periods, at least 1 period [s]; live',
-                                  0.0, MAX_WATCHDOG_TIMEOUT),
-    'realtime_priority': ParamSpec(50, 'SCHED_FIFO priority of the cycle thread, 0 = normal '
-                                       'scheduler', 0, 99, **RO),
-    'sim_voltage_log': ParamSpec('', "sim backend: file rewritten with each voltage written, "
-                                     "'' = none (lets tests see the output after exit)", **RO),
-    'sim_raise_in_cycle': ParamSpec(False, 'TEST ONLY, sim backend: set true to make the next '
-                                           'cycle raise, to test the exit path'),
-}
-LIMIT_PARAMETERS = ('torque_limit', 'voltage_limit', 'arm_soft_limit', 'watchdog_timeout')
+@dataclass(frozen=True)
+class DriverParams:
+    """The driver's channels, timing, encoders and cycle thread (beside motor and limits)."""
+
+    sample_rate: float = param(100.0, 'sample and control rate', 'Hz', 20.0, 2000.0,
+                               read_only=True)
+    backend: str = param('nidaqmx', 'DAQ backend, one of: nidaqmx (the NI card), sim (plant '
+                         'model)', read_only=True)
+    arm_counter: str = param('Dev1/ctr0', 'NI-DAQmx counter of the arm encoder', read_only=True)
+    pendulum_counter: str = param('Dev1/ctr1', 'NI-DAQmx counter of the pendulum encoder',
+                                  read_only=True)
+    motor_output: str = param('Dev1/ao0', 'NI-DAQmx analog output to the motor amplifier',
+                              read_only=True)
+    timing: str = param('hardware', "loop timing: hardware (the card's sample clock; software "
+                        'with a warning where unavailable) or software', read_only=True)
+    output_range: float = param(10.0, 'analog output channel range +-', 'V', 0.1, 10.0,
+                                read_only=True)
+    encoder_pulses_per_rev: int = param(1000, 'encoder pulses per revolution (X4: 4x counts)',
+                                        '1', 1, 1_000_000, read_only=True)
+    arm_initial_angle: float = param(0.0, 'arm angle q1 at start-up', 'rad', -10.0, 10.0,
+                                     read_only=True)
+    pendulum_initial_angle: float = param(math.pi, 'pendulum angle q2 at start-up, hanging = pi',
+                                          'rad', -10.0, 10.0, read_only=True)
+    arm_encoder_direction: int = param(1, 'arm encoder counting direction, +1 or -1 (see rip '
+                                       'rig check)', '1', -1, 1, read_only=True)
+    pendulum_encoder_direction: int = param(1, 'pendulum encoder counting direction, +1 or -1',
+                                            '1', -1, 1, read_only=True)
+    motor_polarity: int = param(1, 'motor wiring, +1 or -1: -1 if positive voltage turns the '
+                                'arm negative', '1', -1, 1, read_only=True)
+    velocity_cutoff_hz: float = param(0.0, 'velocity estimator low-pass cut-off, 0 = none',
+                                      'Hz', 0.0, 1000.0, read_only=True)
+    realtime_priority: int = param(50, 'SCHED_FIFO priority of the cycle thread, 0 = normal '
+                                   'scheduler', '1', 0, 99, read_only=True)
+    sim_voltage_log: str = param('', "sim backend: file rewritten with each voltage written, "
+                                 "'' = none (lets tests see the output after exit)",
+                                 read_only=True)
+    sim_raise_in_cycle: bool = param(False, 'TEST ONLY, sim backend: set true to make the next '
+                                     'cycle raise, to test the exit path')
+
+
+SPECS = {**specs(DriverParams), **specs(MotorParams), **specs(SafetyLimits)}
+LIMIT_PARAMETERS = names_of(SafetyLimits)
 
 
 class DriverNode(Node):
@@ -147,9 +142,10 @@ class DriverNode(Node):
 
     def __init__(self) -> None:
         super().__init__(names.DRIVER_NODE, namespace=names.NAMESPACE)
-        rate = declare(self, {'sample_rate': SAMPLE_RATE})['sample_rate']
-        p = declare(self, {**PARAMETERS, 'watchdog_timeout': replace(
-            PARAMETERS['watchdog_timeout'], default=min(2.0 / rate, MAX_WATCHDOG_TIMEOUT))})
+        rate = declare(self, {'sample_rate': SPECS['sample_rate']})['sample_rate']
+        p = declare(self, {**{k: s for k, s in SPECS.items() if k != 'sample_rate'},
+                           'watchdog_timeout': replace(SPECS['watchdog_timeout'], default=min(
+                               2.0 / rate, MAX_WATCHDOG_TIMEOUT))})
         p['sample_rate'] = rate
 
         if p['backend'] not in BACKENDS:

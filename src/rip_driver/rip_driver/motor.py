@@ -36,17 +36,23 @@ import math
 from dataclasses import dataclass, fields
 
 from rip_driver.errors import DriverParameterError
+from rip_msgs.params import param
 
 
 @dataclass(frozen=True)
 class MotorParams:
     """DC motor, gear and voltage amplifier between the DAQ output and the arm."""
 
-    torque_constant: float = 0.09      # Kt, motor torque per armature current      [N m/A]
-    back_emf_constant: float = 0.09    # Ke, armature voltage per motor speed        [V s/rad]
-    armature_resistance: float = 2.2   # R, terminal resistance                      [ohm]
-    gear_ratio: float = 1.0            # N, motor turns per arm turn (1 = direct drive)  [-]
-    amplifier_gain: float = 2.4        # A, armature voltage per DAQ output voltage  [V/V]
+    torque_constant: float = param(0.09, 'motor torque constant Kt: torque per armature '
+                                   'current', 'N m/A', 1e-4, 10.0, read_only=True)
+    back_emf_constant: float = param(0.09, 'motor back-EMF constant Ke: armature voltage per '
+                                     'motor speed', 'V s/rad', 1e-4, 10.0, read_only=True)
+    armature_resistance: float = param(2.2, 'motor armature (terminal) resistance R', 'ohm',
+                                       1e-3, 1000.0, read_only=True)
+    gear_ratio: float = param(1.0, 'motor turns per arm turn N (1 = direct drive)', '1', 0.01,
+                              1000.0, read_only=True)
+    amplifier_gain: float = param(2.4, 'amplifier armature volts per DAQ output volt A',
+                                  'V/V', 0.01, 100.0, read_only=True)
 
     def __post_init__(self) -> None:
         for f in fields(self):

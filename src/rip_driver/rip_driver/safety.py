@@ -30,6 +30,7 @@ from dataclasses import dataclass, fields
 from rip_driver.errors import DriverParameterError
 from rip_driver.motor import MotorParams, torque_for_voltage, voltage_for_torque
 from rip_msgs.names import WATCHDOG_FAULT_PREFIX
+from rip_msgs.params import param
 from rip_sim.command_guard import CommandGuard
 
 MAX_WATCHDOG_TIMEOUT = 0.05  # s; a longer silence from the controller is never tolerated
@@ -39,10 +40,15 @@ MAX_WATCHDOG_TIMEOUT = 0.05  # s; a longer silence from the controller is never 
 class SafetyLimits:
     """Limits of the driver's output; all are magnitudes, applied symmetrically."""
 
-    torque_limit: float = 1.0       # |arm torque| at most (the motor's ~stall) [N m]
-    voltage_limit: float = 10.0     # |DAQ output voltage| at most               [V]
-    arm_soft_limit: float = 3.0     # |q1| beyond this latches a fault           [rad]
-    watchdog_timeout: float = 0.02  # silence of torque_cmd tolerated, <= 0.05 s  [s]
+    torque_limit: float = param(1.0, "largest |arm torque| applied (about the motor's stall)",
+                                'N m', 0.0, 10.0)
+    voltage_limit: float = param(10.0, 'largest |DAQ output voltage|, <= output_range', 'V',
+                                 0.0, 10.0)
+    arm_soft_limit: float = param(3.0, '|q1| beyond this latches a fault and zeroes the output '
+                                  'until driver/reset', 'rad', 0.0, 100.0)
+    watchdog_timeout: float = param(0.02, 'no torque_cmd for longer -> output 0 V; default 2 '
+                                    'sample periods, at least 1 period', 's', 0.0,
+                                    MAX_WATCHDOG_TIMEOUT)
 
     def __post_init__(self) -> None:
         for f in fields(self):

@@ -39,6 +39,7 @@ import math
 from dataclasses import dataclass, fields
 
 from rip_ident.errors import IdentParameterError
+from rip_msgs.params import param
 
 PHASES = ('settle', 'pump', 'free_swing', 'arm_excitation', 'damp', 'validation', 'stop',
           'done')
@@ -51,29 +52,41 @@ TWO_PI = 2.0 * math.pi
 class ExperimentConfig:
     """Durations [s], gains and amplitudes of the experiment; all validated on construction."""
 
-    torque_limit: float = 0.8          # N m, |u| never exceeds it
-    arm_limit: float = 2.0             # rad from q1_0: beyond it the experiment stops
-    hold_kp: float = 4.0               # N m/rad, PD position loop of the arm
-    hold_kd: float = 0.3               # N m s/rad
-    settle_time: float = 1.0           # s
-    pump_gain: float = 0.1             # N m s/rad, arm torque per pendulum velocity
-    pump_torque: float = 0.5           # N m, clip of that torque
-    pump_centre_kp: float = 0.3        # N m/rad, weak centring while pumping/damping
-    pump_centre_kd: float = 0.05       # N m s/rad
-    swing_amplitude: float = 1.2       # rad from hanging, end of pumping
-    pump_time: float = 10.0            # s, at most
-    free_swing_time: float = 15.0      # s
-    damp_time: float = 10.0            # s, at most
-    damp_amplitude: float = 0.05       # rad, damping ends below it
-    excitation_torque: float = 0.4     # N m, chirp amplitude
-    chirp_f0: float = 0.2              # Hz
-    chirp_f1: float = 3.0              # Hz
-    excitation_time: float = 30.0      # s
-    centre_kp: float = 1.5             # N m/rad, soft centring during excitation
-    centre_kd: float = 0.15            # N m s/rad
-    validation_torque: float = 0.15    # N m, multisine amplitude (sum of the components)
-    validation_time: float = 12.0      # s
-    stop_time: float = 3.0             # s
+    torque_limit: float = param(0.8, '|u| never exceeds it', 'N m', 0.0, read_only=True)
+    arm_limit: float = param(2.0, 'arm angle from the start angle q1_0 beyond which the '
+                             'experiment stops', 'rad', 0.0, read_only=True)
+    hold_kp: float = param(4.0, 'PD position loop of the arm: stiffness', 'N m/rad', 0.0,
+                           read_only=True)
+    hold_kd: float = param(0.3, 'PD position loop of the arm: damping', 'N m s/rad', 0.0,
+                           read_only=True)
+    settle_time: float = param(1.0, 'hold at the start', 's', 0.0, read_only=True)
+    pump_gain: float = param(0.1, 'arm torque per pendulum velocity while pumping',
+                             'N m s/rad', 0.0, read_only=True)
+    pump_torque: float = param(0.5, 'clip of the pumping torque', 'N m', 0.0, read_only=True)
+    pump_centre_kp: float = param(0.3, 'weak centring of the arm while pumping and damping: '
+                                  'stiffness', 'N m/rad', 0.0, read_only=True)
+    pump_centre_kd: float = param(0.05, 'weak centring of the arm while pumping and damping: '
+                                  'damping', 'N m s/rad', 0.0, read_only=True)
+    swing_amplitude: float = param(1.2, 'swing from hanging at which pumping ends', 'rad', 0.0,
+                                   read_only=True)
+    pump_time: float = param(10.0, 'pumping at most this long', 's', 0.0, read_only=True)
+    free_swing_time: float = param(15.0, 'free swing', 's', 0.0, read_only=True)
+    damp_time: float = param(10.0, 'damping at most this long', 's', 0.0, read_only=True)
+    damp_amplitude: float = param(0.05, 'damping ends below this swing', 'rad', 0.0,
+                                  read_only=True)
+    excitation_torque: float = param(0.4, 'chirp amplitude of the arm excitation', 'N m', 0.0,
+                                     read_only=True)
+    chirp_f0: float = param(0.2, 'chirp start frequency', 'Hz', 0.0, read_only=True)
+    chirp_f1: float = param(3.0, 'chirp end frequency', 'Hz', 0.0, read_only=True)
+    excitation_time: float = param(30.0, 'arm excitation (chirp)', 's', 0.0, read_only=True)
+    centre_kp: float = param(1.5, 'soft centring of the arm during the excitation: '
+                             'stiffness', 'N m/rad', 0.0, read_only=True)
+    centre_kd: float = param(0.15, 'soft centring of the arm during the excitation: '
+                             'damping', 'N m s/rad', 0.0, read_only=True)
+    validation_torque: float = param(0.15, 'multisine amplitude (sum of the components) of the '
+                                     'held-out part', 'N m', 0.0, read_only=True)
+    validation_time: float = param(12.0, 'held-out multisine part', 's', 0.0, read_only=True)
+    stop_time: float = param(3.0, 'hold at the end', 's', 0.0, read_only=True)
 
     def __post_init__(self) -> None:
         for f in fields(self):

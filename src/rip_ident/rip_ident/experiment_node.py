@@ -20,8 +20,6 @@ the torque anyway when the commands stop. Parameters: the fields of ExperimentCo
 
 from __future__ import annotations
 
-from dataclasses import fields
-
 from rclpy.node import Node
 from rclpy.task import Future
 from sensor_msgs.msg import JointState
@@ -32,24 +30,11 @@ from rip_ident.errors import IdentError
 from rip_ident.experiment import ExperimentConfig, IdentExperiment
 from rip_msgs import names
 from rip_msgs.convert import joint_state_to_tuple, make_float, make_string
-from rip_msgs.params import ParamSpec, declare
+from rip_msgs.params import declare, specs
 from rip_msgs.qos import CONTROL_PUB_QOS, CONTROL_SUB_QOS, EVENTS_LATCHED_QOS
 from rip_msgs.runtime import spin_node
 
-_UNITS = {
-    'torque_limit': 'N m, |u| never exceeds it', 'arm_limit': 'rad from the start angle: the '
-    'experiment stops beyond it', 'hold_kp': 'N m/rad, PD hold of the arm',
-    'hold_kd': 'N m s/rad, PD hold', 'pump_gain': 'N m s/rad, arm torque per pendulum velocity',
-    'pump_torque': 'N m, clip of the pumping torque',
-    'pump_centre_kp': 'N m/rad, centring while pumping', 'pump_centre_kd': 'N m s/rad',
-    'swing_amplitude': 'rad from hanging, pumping ends there',
-    'damp_amplitude': 'rad, damping ends below it', 'excitation_torque': 'N m, chirp amplitude',
-    'chirp_f0': 'Hz, chirp start', 'chirp_f1': 'Hz, chirp end',
-    'centre_kp': 'N m/rad, soft centring during excitation', 'centre_kd': 'N m s/rad',
-    'validation_torque': 'N m, multisine amplitude of the held-out part',
-}
-SPECS = {f.name: ParamSpec(float(f.default), f'{f.name} [{_UNITS.get(f.name, "s")}]', 0.0,
-                           None, True) for f in fields(ExperimentConfig)}
+SPECS = specs(ExperimentConfig)
 
 
 class ExperimentNode(Node):

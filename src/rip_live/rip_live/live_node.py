@@ -42,6 +42,7 @@ address is one line on stderr and exit code 2.
 from __future__ import annotations
 
 import threading
+from dataclasses import dataclass
 
 import foxglove
 from foxglove.channels import SceneUpdateChannel
@@ -64,7 +65,7 @@ from rip_live.scene import default_geometry, scene_primitives
 from rip_live.tuning import TUNABLE_NODES, group_by_node, split_name, view_name
 from rip_msgs import cdr, names
 from rip_msgs.convert import ConversionError, joint_fields_to_tuple, reference_fields_to_tuple
-from rip_msgs.params import ParamSpec, declare
+from rip_msgs.params import declare, param, specs
 from rip_msgs.qos import LATCHED_QOS, VIEW_SUB_QOS
 from rip_msgs.runtime import spin_node
 
@@ -72,18 +73,24 @@ FRAME = 'world'
 MODE_REPEAT_S = 1.0          # the mode is sent again this often, for clients that join late
 SERVICE_TIMEOUT_S = 2.0      # a parameter service call from the view waits this long
 
-SPECS = {
-    'address': ParamSpec(DEFAULT_ADDRESS, 'address the WebSocket server binds to; anything '
-                         'but loopback needs allow_remote; read-only', read_only=True),
-    'port': ParamSpec(DEFAULT_PORT, 'WebSocket port (0 = any free port); read-only',
-                      0, 65535, True),
-    'allow_remote': ParamSpec(False, 'permit a non-loopback address (rip launch --live-bind); '
-                              'read-only', read_only=True),
-    'params': ParamSpec(False, 'offer the controller and reference parameters to the view '
-                        'for live tuning (rip launch --live-params); read-only', read_only=True),
-    'display_rate': ParamSpec(30.0, 'rate of the scene and the plots sent to the view [Hz]; '
-                              'read-only', 1.0, 60.0, True),
-}
+
+@dataclass(frozen=True)
+class LiveParams:
+    """The live view's parameters, all read-only (fixed when the server starts)."""
+
+    address: str = param(DEFAULT_ADDRESS, 'address the WebSocket server binds to; anything but '
+                         'loopback needs allow_remote', read_only=True)
+    port: int = param(DEFAULT_PORT, 'WebSocket port (0 = any free port)', '1', 0, 65535,
+                      read_only=True)
+    allow_remote: bool = param(False, 'permit a non-loopback address (rip launch --live-bind)',
+                               read_only=True)
+    params: bool = param(False, 'offer the controller and reference parameters to the view for '
+                         'live tuning (rip launch --live-params)', read_only=True)
+    display_rate: float = param(30.0, 'rate of the scene and the plots sent to the view', 'Hz',
+                                1.0, 60.0, read_only=True)
+
+
+SPECS = specs(LiveParams)
 
 
 def _vec(v) -> Vector3:

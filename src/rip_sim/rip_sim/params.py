@@ -26,6 +26,7 @@ from __future__ import annotations
 import math
 from dataclasses import asdict, dataclass, fields, replace
 
+from rip_msgs.params import param
 from rip_sim.errors import ParameterError
 
 STANDARD_GRAVITY = 9.81  # m/s^2
@@ -35,13 +36,13 @@ STANDARD_GRAVITY = 9.81  # m/s^2
 class PlantParams:
     """Lumped parameters P1..P7 of eq. (1); the defaults are the paper's (Section 4.1)."""
 
-    P1: float = 0.0619  # kg m^2
-    P2: float = 0.0149  # kg m^2
-    P3: float = 0.0185  # kg m^2
-    P4: float = 0.0131  # kg m^2
-    P5: float = 0.5076  # N m
-    P6: float = 0.0083  # N m s/rad
-    P7: float = 0.0007  # N m s/rad
+    P1: float = param(0.0619, 'arm inertia J_a + m l_a^2 (eq. 1)', 'kg m^2', 0.0)
+    P2: float = param(0.0149, 'pendulum m l_p^2 (eq. 1)', 'kg m^2', 0.0)
+    P3: float = param(0.0185, 'coupling m l_a l_p (eq. 1)', 'kg m^2', 0.0)
+    P4: float = param(0.0131, 'pendulum inertia J_p + m l_p^2 (eq. 1)', 'kg m^2', 0.0)
+    P5: float = param(0.5076, 'gravity torque m g l_p (eq. 1)', 'N m', 0.0)
+    P6: float = param(0.0083, 'arm viscous friction (eq. 1)', 'N m s/rad', 0.0)
+    P7: float = param(0.0007, 'pendulum viscous friction (eq. 1)', 'N m s/rad', 0.0)
 
     def __post_init__(self) -> None:
         for f in fields(self):

@@ -57,7 +57,7 @@ from __future__ import annotations
 import json
 import math
 import time
-from dataclasses import fields
+from dataclasses import dataclass
 
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
@@ -69,7 +69,7 @@ from std_msgs.msg import Float64, Int64
 from rip_msgs import names
 from rip_msgs.cdr import pack_clock, pack_joint_state
 from rip_msgs.convert import ConversionError, float_from_cdr
-from rip_msgs.params import ParamSpec, accept, declare, reject, values
+from rip_msgs.params import accept, declare, names_of, param, reject, specs, values
 from rip_msgs.qos import CONTROL_PUB_QOS, CONTROL_SUB_QOS
 from rip_msgs.runtime import spin_node
 from rip_sim.command_guard import CommandGuard
@@ -85,53 +85,35 @@ PACE_TIMEOUT_S = 10.0   # ... held this long without progress: stop pacing [s, w
 LOCKSTEP_SETTLE_S = 0.5  # lock-step: how long the peers must be in the graph before sample 0 [s]
 START_POLL_S = 0.02     # lock-step: how often to look for the controller before starting [s]
 
-_P_UNITS = {'P1': 'kg m^2', 'P2': 'kg m^2', 'P3': 'kg m^2', 'P4': 'kg m^2', 'P5': 'N m',
-            'P6': 'N m s/rad', 'P7': 'N m s/rad'}
-_P_MEANING = {'P1': 'arm inertia J_a + m l_a^2', 'P2': 'pendulum m l_p^2',
-              'P3': 'coupling m l_a l_p', 'P4': 'pendulum inertia J_p + m l_p^2',
-              'P5': 'gravity torque m g l_p', 'P6': 'arm viscous friction',
-              'P7': 'pendulum viscous friction'}
-_SENSOR = SensorParams()
 
-SPECS = {
-    **{name: ParamSpec(value, f'{_P_MEANING[name]} [{_P_UNITS[name]}] (eq. 1); live', low=0.0)
-       for name, value in PlantParams().as_dict().items()},
-    'counts_per_rev': ParamSpec(_SENSOR.counts_per_rev, 'encoder counts per revolution after '
-                                'X4 decoding [1]; 0 = continuous angles', 0, 2**31 - 1, True),
-    'angle_noise_std': ParamSpec(_SENSOR.angle_noise_std, 'std of Gaussian angle noise [rad]',
-                                 0.0, None, True),
-    'sample_rate': ParamSpec(_SENSOR.sample_rate, 'sensor sampling and publishing rate [Hz]',
-                             1.0, 100000.0, True),
-    'velocity_from_angles': ParamSpec(_SENSOR.velocity_from_angles, 'true: velocities '
-                                      'differenced from the sampled angles (the rig); false: '
-                                      'true velocities', read_only=True),
-    'velocity_cutoff_hz': ParamSpec(_SENSOR.velocity_cutoff_hz, 'low-pass cut-off of the '
-                                    'velocity estimate [Hz]; 0 = unfiltered', 0.0, None, True),
-    'delay_samples': ParamSpec(_SENSOR.delay_samples, 'transport delay of the samples '
-                               '[samples]', 0, 10000, True),
-    'seed': ParamSpec(_SENSOR.seed, 'seed of the angle noise [1]', 0, 2**31 - 1, True),
-    'plant_dt': ParamSpec(0.001, 'RK4 step [s]; 1/sample_rate must be a whole multiple',
-                          1e-6, 1.0, True),
-    'initial_state': ParamSpec((0.0, math.pi, 0.0, 0.0), 'start state [q1, q2, dq1, dq2] '
-                               '[rad, rad, rad/s, rad/s]; q2 = pi hangs', read_only=True),
-    'torque_limit': ParamSpec(1.0, 'motor torque limit: commands clamp to +-this [N m]; live',
-                              0.0, 100.0),
-    'command_timeout': ParamSpec(0.02, 'watchdog: zero torque when no torque_cmd came for '
-                                 'this long [s]; live', 0.0, 10.0),
-    'lockstep': ParamSpec(False, 'true: advance one sample per command and publish /clock '
-                          '(use_sim_time:=true in the other nodes)', read_only=True),
-    'lockstep_subscribers': ParamSpec(1, 'lock-step: publish the first sample once joint_states '
-                                      'has this many subscribers (the controller, plus e.g. a '
-                                      'recorder that must not miss the start)', 1, 1000, True),
-    'stop_time': ParamSpec(0.0, 'lock-step: stop and exit at this simulated time [s]; '
-                           '0 = run until stopped', 0.0, None, True),
-    'timing_warmup': ParamSpec(1.0, 'loop timing counts from this long after the first '
-                               'torque_cmd [s]', 0.0, None, True),
-    'timing_report': ParamSpec('', 'file to write the loop timing summary to at shutdown '
-                               '(JSON); empty = log only', read_only=True),
-}
+@dataclass(frozen=True)
+class PlantNodeParams:
+    """The plant node's parameters beside the model's (PlantParams) and the sensors'."""
 
-_LIVE_PLANT = tuple(PlantParams().as_dict())
+    plant_dt: float = param(0.001, 'RK4 step; 1/sample_rate must be a whole multiple', 's',
+                            1e-6, 1.0, read_only=True)
+    initial_state: tuple = param((0.0, math.pi, 0.0, 0.0), 'start state [q1, q2, dq1, dq2]; '
+                                 'q2 = pi hangs', 'rad, rad, rad/s, rad/s', read_only=True)
+    torque_limit: float = param(1.0, 'motor torque limit: commands clamp to +-this', 'N m',
+                                0.0, 100.0)
+    command_timeout: float = param(0.02, 'watchdog: zero torque when no torque_cmd came for '
+                                   'this long', 's', 0.0, 10.0)
+    lockstep: bool = param(False, 'true: advance one sample per command and publish /clock '
+                           '(use_sim_time:=true in the other nodes)', read_only=True)
+    lockstep_subscribers: int = param(1, 'lock-step: publish the first sample once '
+                                      'joint_states has this many subscribers (the controller, '
+                                      'plus e.g. a recorder that must not miss the start)', '1',
+                                      1, 1000, read_only=True)
+    stop_time: float = param(0.0, 'lock-step: stop and exit at this simulated time; 0 = run '
+                             'until stopped', 's', 0.0, None, read_only=True)
+    timing_warmup: float = param(1.0, 'loop timing counts from this long after the first '
+                                 'torque_cmd', 's', 0.0, None, read_only=True)
+    timing_report: str = param('', 'file to write the loop timing summary to at shutdown '
+                               '(JSON); empty = log only', read_only=True)
+
+
+SPECS = {**specs(PlantParams), **specs(SensorParams), **specs(PlantNodeParams)}
+_LIVE = tuple(name for name, spec in SPECS.items() if not spec.read_only)
 
 
 class PlantNode(Node):
@@ -140,10 +122,10 @@ class PlantNode(Node):
     def __init__(self) -> None:
         super().__init__(names.PLANT_NODE, namespace=names.NAMESPACE)
         p = declare(self, SPECS)
-        sensors = SensorParams(**{f.name: p[f.name] for f in fields(SensorParams)})
-        self.sim = PlantSimulator(PlantParams(**{k: p[k] for k in _LIVE_PLANT}), sensors,
-                                  p['initial_state'], p['plant_dt'])
-        self.guard = CommandGuard(p['command_timeout'], p['torque_limit'])
+        sensors = SensorParams(**{k: p[k] for k in names_of(SensorParams)})
+        plant, limits = _live_settings(p)
+        self.sim = PlantSimulator(plant, sensors, p['initial_state'], p['plant_dt'])
+        self.guard = CommandGuard(*limits)
         self.timing = LoopTiming(p['timing_warmup'])
         self.lockstep = p['lockstep']
         self._subscribers_needed = p['lockstep_subscribers']
@@ -160,7 +142,8 @@ class PlantNode(Node):
         self._waiting = False
         self._ready_since: float | None = None   # monotonic time the lock-step peers appeared
         self._warned_at = 0.0
-        self.add_on_set_parameters_callback(self._on_set)
+        self.add_on_set_parameters_callback(self._validate_parameters)
+        self.add_post_set_parameters_callback(self._apply_parameters)
 
         self._state_pub = self.create_publisher(JointState, names.JOINT_STATES, CONTROL_PUB_QOS)
         self._command_sub = self.create_subscription(Float64, names.TORQUE_CMD,
@@ -189,20 +172,16 @@ class PlantNode(Node):
             f'{self.guard.timeout_s:g} s')
 
     # -- parameters -------------------------------------------------------------------
-    def _on_set(self, parameters):
-        changes = values(parameters)
+    def _validate_parameters(self, parameters):
         try:
-            plant = self.sim.plant.with_values(**{k: v for k, v in changes.items()
-                                                  if k in _LIVE_PLANT})
-            limits = {k: changes.get(k, v) for k, v in (
-                ('command_timeout', self.guard.timeout_s),
-                ('torque_limit', self.guard.torque_limit))}
-            CommandGuard(limits['command_timeout'], limits['torque_limit'])  # validates them
+            _live_settings({**values(self.get_parameters(_LIVE)), **values(parameters)})
         except RipSimError as exc:
             return reject(exc)
-        self.sim.plant = plant
-        self.guard.set_limits(limits['command_timeout'], limits['torque_limit'])
         return accept()
+
+    def _apply_parameters(self, parameters) -> None:
+        self.sim.plant, limits = _live_settings(values(self.get_parameters(_LIVE)))
+        self.guard.set_limits(*limits)
 
     # -- inputs -----------------------------------------------------------------------
     def _on_disturbance(self, msg: Float64) -> None:
@@ -332,6 +311,13 @@ class PlantNode(Node):
             with open(self._report_path, 'w') as handle:
                 json.dump(summary, handle, indent=1)
         super().destroy_node()
+
+
+def _live_settings(p: dict) -> tuple[PlantParams, tuple[float, float]]:
+    """Return the model and the guard's (timeout, limit) of parameter values, or RipSimError."""
+    limits = (p['command_timeout'], p['torque_limit'])
+    CommandGuard(*limits)  # validates them
+    return PlantParams(**{k: p[k] for k in names_of(PlantParams)}), limits
 
 
 # what `rip launch sim --compose` (rip_bringup.compose) builds in its one process

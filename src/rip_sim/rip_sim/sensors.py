@@ -14,6 +14,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from rip_msgs.params import param
 from rip_sim.errors import ParameterError
 from rip_sim.jit import njit
 
@@ -101,26 +102,22 @@ def quantized(angle, counts_per_rev):
 
 @dataclass(frozen=True)
 class SensorParams:
-    """
-    What the controller sees of the plant.
+    """What the controller sees of the plant (the plant node's sensor parameters)."""
 
-    counts_per_rev   encoder counts per revolution after X4 decoding; 0 = continuous angles
-    angle_noise_std  standard deviation of additive Gaussian angle noise [rad]
-    sample_rate      sampling frequency of the sensor and the control loop [Hz]
-    velocity_from_angles  True: velocities differenced from the sampled angles (the rig);
-                          False: the true velocities (plus nothing) - "ideal sensors"
-    velocity_cutoff_hz    low-pass cut-off of the velocity estimator [Hz], 0 = unfiltered
-    delay_samples    transport delay between sampling and availability [samples]
-    seed             seed of the noise generator
-    """
-
-    counts_per_rev: int = 0
-    angle_noise_std: float = 0.0
-    sample_rate: float = 1000.0
-    velocity_from_angles: bool = False
-    velocity_cutoff_hz: float = 0.0
-    delay_samples: int = 0
-    seed: int = 0
+    counts_per_rev: int = param(0, 'encoder counts per revolution after X4 decoding; 0 = '
+                                'continuous angles', '1', 0, 2**31 - 1, read_only=True)
+    angle_noise_std: float = param(0.0, 'std of Gaussian angle noise', 'rad', 0.0, None,
+                                   read_only=True)
+    sample_rate: float = param(1000.0, 'sensor sampling and publishing rate', 'Hz', 1.0,
+                               100000.0, read_only=True)
+    velocity_from_angles: bool = param(False, 'true: velocities differenced from the sampled '
+                                       'angles (the rig); false: true velocities',
+                                       read_only=True)
+    velocity_cutoff_hz: float = param(0.0, 'low-pass cut-off of the velocity estimate; 0 = '
+                                      'unfiltered', 'Hz', 0.0, None, read_only=True)
+    delay_samples: int = param(0, 'transport delay of the samples', 'samples', 0, 10000,
+                               read_only=True)
+    seed: int = param(0, 'seed of the angle noise', '1', 0, 2**31 - 1, read_only=True)
 
     def __post_init__(self) -> None:
         if self.counts_per_rev < 0:
