@@ -30,13 +30,13 @@ import yaml
 from rip_bringup.errors import InputFileError, UsageError
 from rip_msgs import names
 
-# node name -> (module, attribute holding its {name: ParamSpec} table)
+# node name -> the module whose SPECS is its {name: ParamSpec} table (None: no parameters)
 SPEC_TABLES = {
-    names.PLANT_NODE: ('rip_sim.plant_node', 'SPECS'),
-    names.REFERENCE_NODE: ('rip_controller.reference_node', 'SPECS'),
-    names.CONTROLLER_NODE: ('rip_controller.controller_node', 'SPECS'),
-    names.DRIVER_NODE: ('rip_driver.driver_node', 'SPECS'),
-    names.RECORDER_NODE: (None, None),
+    names.PLANT_NODE: 'rip_sim.plant_node',
+    names.REFERENCE_NODE: 'rip_controller.reference_node',
+    names.CONTROLLER_NODE: 'rip_controller.controller_node',
+    names.DRIVER_NODE: 'rip_driver.driver_node',
+    names.RECORDER_NODE: None,
 }
 # Declared by rclpy on every node.
 BUILTIN = {'use_sim_time': False, 'start_type_description_service': True}
@@ -51,8 +51,8 @@ class ParameterCheckError(UsageError):
 def node_specs(node: str) -> dict:
     """{name: ParamSpec} of one of the stack's nodes (short name), builtins included."""
     from rip_msgs.params import ParamSpec
-    module, attribute = SPEC_TABLES[node]
-    table = dict(getattr(importlib.import_module(module), attribute)) if module else {}
+    module = SPEC_TABLES[node]
+    table = dict(importlib.import_module(module).SPECS) if module else {}
     return {**{k: ParamSpec(v, 'rclpy') for k, v in BUILTIN.items()}, **table}
 
 

@@ -87,8 +87,8 @@ class ControllerParams:
     u_max: float = param(1.0, 'torque saturation of the balance law', 'N m', 0.0, 100.0)
     # the sampled loop the controller runs in
     control_rate: float = param(1000.0, 'sample rate of the loop: LQR design, dt bound, gain '
-                                'checks; set it to the plant or driver sample_rate', 'Hz', 1.0,
-                                100000.0)
+                                'checks; set it to the plant or driver sample_rate (a '
+                                'mismatch is logged)', 'Hz', 1.0, 100000.0)
     delay_samples: int = param(0, 'periods from sampling to the command acting, compensated by '
                                'the state predictor', '1', 0, 10)
     # discrete LQR (rip_controller.lqr): the catch stage and law 'lqr'
@@ -137,8 +137,8 @@ class ControllerParams:
     online_model_prior: float = param(0.3, "relative std of the nominal P as the online "
                                       "estimate's prior", '1', 0.0, 10.0)
     # nominal model used by the exact law, the weight initialisation and condition (18)
-    model: PlantParams = param(PlantParams(), 'nominal model (exact law, weight fit, condition '
-                               '18, prior of the online model)', read_only=True)
+    model: PlantParams = param(PlantParams(), 'nominal model (W0, exact law, LQR, predictor, '
+                               'condition 18, prior of the online model)', read_only=True)
 
     def __post_init__(self) -> None:
         for f in fields(self):

@@ -129,15 +129,22 @@ def markdown_table(table: Mapping[str, ParamSpec]) -> str:
     for name, s in table.items():
         rows.append(f'| `{name}` | {_show(s.default)} | {s.unit or "—"} | {_show_range(s)} | '
                     f'{"read-only" if s.read_only else "live"} | '
-                    f'{s.description.replace("|", chr(92) + "|")} |')
+                    f'{_cell(s.description)} |')
     return '\n'.join(rows) + '\n'
+
+
+def _cell(text: str) -> str:
+    return text.replace('|', '\\|').replace('<', '&lt;')
 
 
 def _show(value) -> str:
     if isinstance(value, bool):
         return 'true' if value else 'false'
     if isinstance(value, float):
-        return 'π' if value == math.pi else f'{value:g}'
+        for turn, text in ((math.pi, 'π'), (2.0 * math.pi, '2π')):
+            if abs(value) == turn:
+                return ('-' if value < 0.0 else '') + text
+        return f'{value:g}'
     if isinstance(value, tuple):
         return '[' + ', '.join(_show(v) for v in value) + ']'
     if isinstance(value, str):

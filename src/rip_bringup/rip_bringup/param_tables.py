@@ -1,0 +1,78 @@
+"""
+The README's parameter tables, written from the nodes' own tables (rip_msgs.params).
+
+    python -m rip_bringup.param_tables [README.md]           # rewrite the tables in place
+    python -m rip_bringup.param_tables --check [README.md]   # exit 1 if they are not current
+
+The tables stand between BEGIN and END in the README, one per node of NODES, each under a
+line naming the node and its module; everything outside the markers is left as it is.
+tests/test_param_tables.py fails when the README's tables differ from what this writes.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import sys
+from pathlib import Path
+
+from rip_bringup.errors import InputFileError
+from rip_bringup.paramcheck import SPEC_TABLES
+from rip_msgs import names
+from rip_msgs.params import markdown_table
+
+BEGIN = '<!-- parameter tables: python -m rip_bringup.param_tables -->'
+END = '<!-- end of parameter tables -->'
+# node -> module with its SPECS, in the README's order
+NODES = {names.CONTROLLER_NODE: SPEC_TABLES[names.CONTROLLER_NODE],
+         names.REFERENCE_NODE: SPEC_TABLES[names.REFERENCE_NODE],
+         names.PLANT_NODE: SPEC_TABLES[names.PLANT_NODE],
+         names.DRIVER_NODE: SPEC_TABLES[names.DRIVER_NODE],
+         names.LIVE_NODE: 'rip_live.live_node',
+         names.IDENT_EXPERIMENT_NODE: 'rip_ident.experiment_node'}
+
+
+def tables() -> str:
+    """Return the text between the markers: every node's table under its name."""
+    parts = []
+    for node, module in NODES.items():
+        parts.append(f'Node `{node}` (`{module}`):\n\n'
+                     + markdown_table(importlib.import_module(module).SPECS))
+    return '\n' + '\n'.join(parts) + '\n'
+
+
+def rewrite(text: str) -> str:
+    """Return `text` with the block between BEGIN and END replaced by `tables()`."""
+    head, sep, rest = text.partition(BEGIN)
+    _, sep2, tail = rest.partition(END)
+    if not sep or not sep2:
+        raise InputFileError(f'no {BEGIN} ... {END} block to write the tables into')
+    return head + BEGIN + tables() + END + tail
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(prog='python -m rip_bringup.param_tables',
+                                     description=__doc__.split('\n\n')[0].strip())
+    parser.add_argument('readme', nargs='?', default='README.md', type=Path)
+    parser.add_argument('--check', action='store_true',
+                        help='only check that the tables are current (exit 1 if not)')
+    args = parser.parse_args(argv)
+    try:
+        text = args.readme.read_text(encoding='utf-8')
+        new = rewrite(text)
+    except (OSError, InputFileError) as exc:
+        print(f'{args.readme}: {exc}', file=sys.stderr)
+        return 2
+    if args.check:
+        if new != text:
+            print(f'{args.readme}: the parameter tables are not current; run '
+                  'python -m rip_bringup.param_tables', file=sys.stderr)
+            return 1
+        return 0
+    if new != text:
+        args.readme.write_text(new, encoding='utf-8')
+    return 0
+
+
+if __name__ == '__main__':
+    raise SystemExit(main())
