@@ -4,16 +4,12 @@ Plant parameters of the rotary inverted (Furuta) pendulum.
 The model of the paper, eq. (1), is written in seven lumped parameters P1..P7. They come
 from the physical parameters of Table 1 through the mapping under eq. (1):
 
-    P1 = J_a + m l_a^2      arm inertia seen at the motor shaft            [kg m^2]
-    P2 = m l_p^2            pendulum mass moment about the pivot            [kg m^2]
-    P3 = m l_a l_p          arm/pendulum coupling                          [kg m^2]
-    P4 = J_p + m l_p^2      pendulum inertia about the pivot               [kg m^2]
-    P5 = m g l_p            gravity torque amplitude of the pendulum        [N m]
-    P6 = b_a                viscous friction of the arm                     [N m s/rad]
-    P7 = b_p                viscous friction of the pendulum                [N m s/rad]
+    P1 = J_a + m l_a^2    P2 = m l_p^2    P3 = m l_a l_p    P4 = J_p + m l_p^2
+    P5 = m g l_p          P6 = b_a        P7 = b_p
 
 with l_a = L_a the arm length (pivot to pendulum axis) and l_p = L_p / 2 the distance from
-the pendulum pivot to its centre of gravity.
+the pendulum pivot to its centre of gravity. Each P's meaning, unit and range as a
+parameter are on its field (rip_msgs.params.param).
 
 Note on the paper's numbers: P4 = 0.0131 < P2 = 0.0149, which maps back to a negative
 J_p = P4 - P2. The values still give a well-posed model (the mass matrix stays positive
