@@ -12,8 +12,9 @@ parameter is read-only (fixed at start by a params file or -p) or live (may be s
 node runs). `specs(Cls)` turns the fields into the node's table {name: ParamSpec}, a nested
 parameter dataclass giving dotted names (model.P1); `declare` declares a table with
 ParameterDescriptors (description with the unit, range, read-only), so `ros2 param describe`,
-`rip param list`, the checks of rip_bringup.paramcheck and the README's tables (`rip param
-table`, `markdown_table`) show the one description the code enforces.
+`rip param list`, the checks of rip_bringup.paramcheck and the README's tables
+(`python -m rip_bringup.param_tables`, from `markdown_table`) show the one description the
+code enforces.
 
 Typing: parameters are statically typed by their default. A whole number given for a float
 parameter (`k3: 20` in a params file, `-p k3:=20`, `ros2 param set /rip/controller k3 20`:
