@@ -59,7 +59,7 @@ from pathlib import Path
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / 'tests'))
-from rosgraph import NodeProcess, Probe, wait_until  # noqa: E402
+from node_processes import NodeProcess, Probe, wait_until  # noqa: E402
 from test_driver_nidaqmx import PCI_6221, StandInCard, backend  # noqa: E402
 
 from rip_driver.daq import DaqConfig  # noqa: E402

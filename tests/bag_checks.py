@@ -17,7 +17,7 @@ from mcap.reader import make_reader
 from mcap_ros2.decoder import DecoderFactory
 from rosbags.highlevel import AnyReader
 
-from rosgraph import NodeProcess, ros_env, wait_until
+from node_processes import NodeProcess, ros_env, wait_until
 
 TESTS = Path(__file__).resolve().parent
 FAKE_GRAPH = TESTS / 'fake_graph.py'

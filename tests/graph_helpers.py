@@ -8,7 +8,7 @@ import re
 import subprocess
 import sys
 
-from rosgraph import ros_env
+from node_processes import ros_env
 
 from rip_msgs.convert import joint_state_from_cdr, joint_state_to_tuple
 

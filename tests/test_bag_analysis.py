@@ -31,6 +31,7 @@ from bag_checks import FIXTURE
 # on a quiet machine, more than a minute with the load at 13 on 2 cores
 rip = partial(bag_checks.rip, timeout=300)
 from graph_helpers import RIP
+from node_processes import NodeProcess
 from rip_analysis.metrics import run_metrics
 from rip_bag.analysis import (events, latest_index, paired_index, read_recording,
                               series)
@@ -41,7 +42,6 @@ from rip_bag.writer import BagWriter
 from rip_msgs import names
 from rip_bag.rerun import ROUND_OFF, rerun
 from rip_controller.closed_loop import ClosedLoopSetup, run_closed_loop
-from rosgraph import NodeProcess
 
 DURATION = 8.0
 METRIC_TOLERANCE = 1e-6

@@ -19,9 +19,9 @@ from sensor_msgs.msg import JointState
 
 from bag_checks import (mcap_ros2_decoded, rip, rosbags_decoded, start_fake_graph,
                         start_recorder, three_reader_counts, wait_event)
+from node_processes import NodeProcess, Probe, wait_until
 from rip_bag.reader import BagReader
 from rip_msgs import names
-from rosgraph import NodeProcess, Probe, wait_until
 
 COUNT = 1500           # samples per loop topic, at 1 kHz
 DECIMATE = 10          # diagnostics and disturbance at 100 Hz

@@ -11,8 +11,8 @@ import subprocess
 import sys
 
 from bag_checks import rip, start_fake_graph, wait_event
+from node_processes import ros_env
 from rip_bag.reader import BagReader
-from rosgraph import ros_env
 
 LIMIT = 300_000        # bytes: the recorder's file passes it within about a second
 

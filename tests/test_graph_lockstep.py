@@ -32,6 +32,7 @@ from sensor_msgs.msg import JointState
 from std_msgs.msg import String
 
 from graph_helpers import DEEP, RIP, no_traceback, rip, states
+from node_processes import NodeProcess, Probe
 from rip_analysis.metrics import run_metrics
 from rip_bringup.scenarios import SCENARIOS
 from rip_controller.closed_loop import run_closed_loop
@@ -40,7 +41,6 @@ from rip_controller.supervisor import Mode
 from rip_msgs import names
 from rip_msgs.names import MODES
 from rip_msgs.qos import LATCHED_QOS
-from rosgraph import NodeProcess, Probe
 
 SCENARIO = SCENARIOS['paper-case1']
 STATE_TOLERANCE = 1e-12          # rad, rad/s, N m

@@ -18,10 +18,10 @@ from std_msgs.msg import String
 from trajectory_msgs.msg import JointTrajectoryPoint
 
 from graph_helpers import DEEP, RIP, ParameterServices, no_traceback, states, transitions, wrap
+from node_processes import NodeProcess, Probe, wait_until
 from rip_msgs import names
 from rip_msgs.convert import reference_to_tuple
 from rip_msgs.qos import LATCHED_QOS
-from rosgraph import NodeProcess, Probe, wait_until
 
 
 def test_rig_set_on_the_sim_backend_swings_up_balances_and_tracks(tmp_path):

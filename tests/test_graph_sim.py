@@ -29,10 +29,10 @@ from trajectory_msgs.msg import JointTrajectoryPoint
 
 from graph_helpers import (DEEP, RIP, ParameterServices, alive, launched_pids, no_traceback,
                            rip, states, wrap)
+from node_processes import NodeProcess, Probe, wait_until
 from rip_msgs import names
 from rip_msgs.convert import reference_time_ns, reference_to_tuple
 from rip_msgs.qos import LATCHED_QOS
-from rosgraph import NodeProcess, Probe, wait_until
 
 CONTROLLER = '/rip/controller'
 LOAD_TOLERANT = ('--set', 'controller.stale_timeout=0.5', '--set', 'plant.command_timeout=0.2')

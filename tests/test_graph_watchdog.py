@@ -14,9 +14,9 @@ from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64, String
 
 from graph_helpers import DEEP, RIP, ParameterServices, alive, launched_pids, no_traceback, states
+from node_processes import NodeProcess, Probe, wait_until
 from rip_msgs import names
 from rip_msgs.qos import LATCHED_QOS
-from rosgraph import NodeProcess, Probe, wait_until
 
 WATCHDOG_BOUND_S = 0.05
 SETTLED_NS = 500_000_000   # the samples judged after a kill: stamped up to this late [ns]

@@ -18,7 +18,7 @@ import time
 import pytest
 
 from graph_helpers import RIP, alive, kill_group, launched_pids, rip
-from rosgraph import NodeProcess, wait_until
+from node_processes import NodeProcess, wait_until
 
 SET = ('plant', 'reference', 'controller', 'recorder')
 

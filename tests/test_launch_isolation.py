@@ -9,7 +9,7 @@ import signal
 import time
 
 from graph_helpers import RIP, alive, kill_group, launched_pids, rip
-from rosgraph import NodeProcess, wait_until
+from node_processes import NodeProcess, wait_until
 
 
 def _startup_s() -> float:
