@@ -19,7 +19,7 @@ from rip_bag.errors import (BagExistsError, BagNotFoundError, CorruptBagError, E
                             NotMcapError, SchemaNotFoundError, TruncatedBagError,
                             UnknownTypeError)
 from rip_bag.reader import BagReader
-from rip_bag.recorder_node import TopicRecord
+from rip_bag.topic_stats import TopicRecord
 from rip_bag.recover import recover
 from rip_bag.scan import Scanner
 from rip_bag.writer import BagWriter

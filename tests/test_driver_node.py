@@ -16,10 +16,10 @@ import time
 
 import pytest
 from graph_helpers import DEEP, states
+from node_processes import NodeProcess, Probe, wait_until
 from rcl_interfaces.msg import ParameterType
 from rclpy.parameter import Parameter
 from rclpy.parameter_client import AsyncParameterClient
-from rosgraph import NodeProcess, Probe, wait_until
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64, String
 from std_srvs.srv import Trigger
@@ -275,7 +275,7 @@ def test_bad_timing_is_refused_with_one_line(tmp_path):
     finally:
         proc.stop()
     assert proc.stderr_path.read_text().strip() == (
-        "driver: cannot start: timing must be one of hardware, software, got 'wallclock'")
+        "driver: configuration refused: timing must be one of hardware, software, got 'wallclock'")
 
 
 def test_missing_ni_driver_exits_with_one_line(tmp_path):
@@ -290,6 +290,6 @@ def test_missing_ni_driver_exits_with_one_line(tmp_path):
     assert code == 2 and elapsed < 5.0
     lines = [line for line in stderr.splitlines() if line.strip()]
     assert len(lines) == 1, stderr
-    assert lines[0].startswith('driver: cannot start: NI-DAQmx driver not found')
+    assert lines[0].startswith('driver: configuration refused: NI-DAQmx driver not found')
     assert 'backend:=sim' in lines[0]
     assert 'Traceback' not in stderr

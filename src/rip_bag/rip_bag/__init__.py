@@ -2,7 +2,10 @@
 rip_bag: MCAP bags in the rosbag2 layout - record, replay, inspect, recover, read.
 
 Modules (each one topic):
-  recorder_node  the `recorder` node / `rip bag record`: the graph into a bag
+  recorder_node  the `recorder` node / `rip bag record`: its start, stop and command line
+  recorder       what is recorded: topic scan, lock-step start and pacing, flushes, records
+  topic_stats    per recorded topic: the message into the bag, losses, lateness, latency
+  recording_result  a finished recording and its per-topic table
   capture        raw subscriptions drained through one wait set (the recorder's hot path)
   writer         BagWriter: MCAP file (profile ros2) + metadata.yaml
   reader         BagReader: messages of a finished bag as bytes, ROS messages, tuples or columns

@@ -19,8 +19,8 @@ far more than BATCH_NS of messages.
 
 The subscriptions are created directly on the node's handle (as Node.create_subscription
 does) but not registered with the node, so an executor spinning the same node for its
-services never takes their messages. The wait set also holds rclpy's signal guard
-condition, so SIGINT/SIGTERM end a wait at once.
+services never takes their messages. The wait set also holds a guard condition, so wake()
+(from another thread: the recorder node stopping) ends a wait at once.
 """
 
 from __future__ import annotations
@@ -28,8 +28,8 @@ from __future__ import annotations
 import time
 from typing import Callable
 
+from rclpy.guard_condition import GuardCondition
 from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
-from rclpy.signals import SignalHandlerGuardCondition
 from rclpy.type_support import check_is_valid_msg_type
 
 Sink = Callable[[bytes, dict], None]
@@ -43,7 +43,7 @@ class Capture:
     def __init__(self, node) -> None:
         self._node = node
         self._entries: list[tuple[object, type, Sink]] = []
-        self._guard = SignalHandlerGuardCondition(context=node.context)
+        self._guard = GuardCondition(None, None, context=node.context)
         self._wait_set = None
         self._last_wake = 0
 
@@ -86,6 +86,10 @@ class Capture:
                     if got is None:
                         break
                     sink(*got)
+
+    def wake(self) -> None:
+        """End the poll() in progress (or the next one) now."""
+        self._guard.trigger()
 
     def close(self) -> None:
         for handle, _, _ in self._entries:

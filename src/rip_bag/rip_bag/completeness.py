@@ -28,7 +28,7 @@ from rip_bag.runinfo import PARAMS_RECORD
 from rip_msgs import names
 
 UNCHECKED = (names.ROSOUT, names.PARAMETER_EVENTS)
-RECORDING_RECORD = 'rip_recording'   # written by rip_bag.recorder_node at close
+RECORDING_RECORD = 'rip_recording'   # written by rip_bag.recorder at close
 
 
 @dataclass

@@ -79,6 +79,8 @@ def run_record(args) -> int:
     with _bag_errors():
         result = record(args.output, args.topics, args.duration, args.late_ms,
                         subscribe_last=args.subscribe_last, require=args.require)
+    if result is None:      # refused at start, said on stderr
+        return 2
     print(result.format())
     return 0
 

@@ -118,7 +118,7 @@ def lockstep_recording(nodes: tuple[NodeSpec, ...]) -> tuple[str, ...]:
 
     It takes joint_states last, after the topics the set's other nodes publish have matched, so
     the plant's start gate (its joint_states readers) also waits for those
-    (rip_bag.recorder_node, "Lock-step start").
+    (rip_bag.recorder, "Lock-step start").
     """
     required = [topic for spec in nodes for topic in spec.publishes]
     return ('--subscribe-last', rip_names.JOINT_STATES, '--require', *required)

@@ -32,21 +32,22 @@ hardware timing is unavailable the driver runs software-timed and logs why. Late
 stale commands and late writes (rip_driver.driver_loop) are logged, published on
 driver/timing and in the summary at exit.
 
-Threads: the cycle runs in its own thread on the sample clock, at SCHED_FIFO
-`realtime_priority` where the OS permits it (rip_driver.realtime); the main thread spins an
-EventsExecutor for torque_cmd, the reset service and the parameter services, one priority
-below (a GIL holder at normal priority could be preempted while the cycle waits for it),
-with spin_once in a loop: the EventsExecutor's spin() of rclpy 7.1.6 does not return after
-a signal. The GIL switch interval is 0.2 ms instead of 5 ms, so a waiting cycle gets the GIL
-within a fraction of a period.
+Threads: the node runs in rip_msgs.runtime like every node (its start() and finish()
+hooks). start() opens the DAQ and starts the cycle in its own thread on the sample clock, at
+SCHED_FIFO `realtime_priority` where the OS permits it (rip_driver.realtime); the main
+thread spins the runtime's executor for torque_cmd, the reset service and the parameter
+services, one priority below (a GIL holder at normal priority could be preempted while the
+cycle waits for it). The GIL switch interval is 0.2 ms instead of 5 ms, so a waiting cycle
+gets the GIL within a fraction of a period. The cycle thread's end completes the node's
+`done` future, which ends the process.
 
 Zero output on every exit path: the cycle thread closes the DAQ (0 V) when it ends for any
-reason - stop request, exception inside the cycle - and the main thread's `finally` (Ctrl-C,
-SIGTERM as ExternalShutdownException, any error) stops the thread and closes the DAQ again,
-which is a no-op when it is already closed. At exit the node logs a timing summary.
+reason - stop request, exception inside the cycle - and finish() (after Ctrl-C, SIGTERM, a
+failed cycle, a refused start, any error) stops the thread and closes the DAQ again, which
+is a no-op when it is already closed; it then logs a timing summary.
 Exit codes: 0 stopped by Ctrl-C or SIGTERM; 1 the cycle failed (one FATAL line with the
-reason, output at 0 V); 2 refused to start (one line `driver: cannot start: ...`, e.g. no
-NI-DAQmx driver, a bad parameter).
+reason, output at 0 V); 2 refused to start (one line `driver: configuration refused: ...`,
+e.g. no NI-DAQmx driver, a bad parameter).
 
 Parameters: see PARAMETERS below (rip_msgs.params tables; units in each description). The
 channel, timing, encoder and motor-model parameters are read-only (changing them under a
@@ -65,10 +66,8 @@ from dataclasses import replace
 
 import rclpy
 from rcl_interfaces.msg import SetParametersResult
-from rclpy.exceptions import ParameterException
-from rclpy.executors import ExternalShutdownException
-from rclpy.experimental import EventsExecutor
 from rclpy.node import Node
+from rclpy.task import Future
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64, String
 from std_srvs.srv import Trigger
@@ -83,6 +82,7 @@ from rip_driver.safety import MAX_WATCHDOG_TIMEOUT, SafetyLayer, SafetyLimits
 from rip_msgs import names, qos
 from rip_msgs.convert import make_float, make_joint_state, make_string
 from rip_msgs.params import ParamSpec, accept, declare, reject, values
+from rip_msgs.runtime import spin_node
 from rip_sim.sensors import VelocityEstimator
 
 # The cycle thread waits at most this long for the GIL when another thread holds it
@@ -198,6 +198,7 @@ class DriverNode(Node):
         self._stop = threading.Event()
         self._thread: threading.Thread | None = None
         self._loop_error: BaseException | None = None
+        self.done = Future()   # completed by the cycle thread's end (rip_msgs.runtime)
 
     # -- parameters ------------------------------------------------------------------------
 
@@ -253,7 +254,14 @@ class DriverNode(Node):
     # -- the cycle thread ------------------------------------------------------------------
 
     def start(self) -> None:
-        """Open the DAQ (raises e.g. DaqDriverMissingError) and start the cycle thread."""
+        """
+        Open the DAQ (raises e.g. DaqDriverMissingError) and start the cycle thread.
+
+        Runs in the executor's thread (rip_msgs.runtime), which then goes to SCHED_FIFO one
+        below the cycle thread: the executor's callbacks hold the GIL the cycle thread
+        needs, and a holder at normal priority can be preempted by any other process while
+        it holds it (priority inversion, stalls of tens of ms on a loaded machine).
+        """
         try:
             self.daq.open()
         except DaqDriverMissingError as exc:
@@ -263,21 +271,8 @@ class DriverNode(Node):
         self.timing_status.publish(make_string(self.loop.timing_counts()))
         self._thread = threading.Thread(target=self._run, name='driver_cycle', daemon=True)
         self._thread.start()
-
-    def make_executor_thread_realtime(self) -> None:
-        """
-        SCHED_FIFO one below the cycle thread for the calling (executor) thread.
-
-        The executor's callbacks hold the GIL the cycle thread needs; a holder at normal
-        priority can be preempted by any other process while it holds it (priority
-        inversion, stalls of tens of ms on a loaded machine).
-        """
         if self.realtime_priority > 1:
             make_current_thread_realtime(self.realtime_priority - 1)
-
-    @property
-    def running(self) -> bool:
-        return self._thread is not None and self._thread.is_alive()
 
     def _run(self) -> None:
         try:
@@ -290,10 +285,13 @@ class DriverNode(Node):
             while not self._stop.is_set():
                 self._publish(self.loop.cycle())
         except BaseException as exc:
-            if self.context.ok():  # else: publishing raced with rclpy's shutdown on a signal
-                self._loop_error = exc
+            self._loop_error = exc
         finally:
             self.loop.close()
+            if self._loop_error is None:
+                self.done.set_result(None)
+            else:
+                self.done.set_exception(self._loop_error)
 
     def _publish(self, result) -> None:
         self.joint_states.publish(make_joint_state(result.stamp_ns, result.state,
@@ -320,20 +318,16 @@ class DriverNode(Node):
         else:
             self.get_logger().warning(fault)
 
-    def check(self) -> None:
-        """Re-raise, in the calling thread, the exception that ended the cycle thread."""
-        if self._loop_error is not None:
-            raise self._loop_error
-
-    def shutdown(self) -> str:
-        """Stop the cycle thread, make sure the output is at 0 V; returns the timing summary."""
+    def finish(self) -> None:
+        """Stop the cycle thread, make sure the output is at 0 V, log the timing summary."""
         self._stop.set()
         if self._thread is not None:
             self._thread.join(timeout=2.0)
         self.loop.close()
-        if self._loop_error is not None and self.context.ok():
+        if self._loop_error is not None:
             self.fault.publish(make_string(f'driver stopped: {self._loop_error}'))
-        return self.loop.timing_summary() if self._thread is not None else ''
+        if self._thread is not None:
+            self.get_logger().info(self.loop.timing_summary())
 
 
 def _touches_limits(changed: dict) -> bool:
@@ -343,42 +337,12 @@ def _touches_limits(changed: dict) -> bool:
 def main(args=None) -> int:
     """Exit codes: 0 stopped (Ctrl-C, SIGTERM), 1 the cycle failed, 2 refused to start."""
     sys.setswitchinterval(SWITCH_INTERVAL_S)
-    rclpy.init(args=args)
-    logger = rclpy.logging.get_logger(f'{names.NAMESPACE[1:]}.{names.DRIVER_NODE}')
-    executor = EventsExecutor()
-    node = None
-    exit_code = 0
-    summary = ''
     try:
-        try:
-            node = DriverNode()
-            executor.add_node(node)
-            executor.spin_once(timeout_sec=0.0)  # the first spin holds the GIL ~0.1 s
-            node.start()
-            node.make_executor_thread_realtime()
-        except (RipDriverError, ParameterException) as exc:
-            print(f'{names.DRIVER_NODE}: cannot start: {exc}', file=sys.stderr)
-            return 2
-        while rclpy.ok() and node.running:
-            executor.spin_once(timeout_sec=0.1)
-        node.check()
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    except RipDriverError as exc:
-        logger.fatal(f'stopped, output at 0 V: {exc}')
-        exit_code = 1
-    finally:
-        if node is not None:
-            summary = node.shutdown()
-        # Shut the executor down before the node: otherwise the node's /rosout publisher
-        # outlives a signal-stopped context and the last log line cannot be published.
-        executor.shutdown()
-        if node is not None:
-            node.destroy_node()
-        rclpy.try_shutdown()
-    if summary:
-        logger.info(summary)
-    return exit_code
+        return spin_node(names.DRIVER_NODE, DriverNode, (RipDriverError,), args)
+    except RipDriverError as exc:   # the cycle failed; finish() has zeroed the output
+        rclpy.logging.get_logger(f'{names.NAMESPACE[1:]}.{names.DRIVER_NODE}').fatal(
+            f'stopped, output at 0 V: {exc}')
+        return 1
 
 
 if __name__ == '__main__':

@@ -13,7 +13,7 @@ or the driver (and the recorder with --record).
 
 When the experiment is done (arm back at rest), the node publishes zero torque and exits with
 code 0, which ends the launched set. On every other exit path (Ctrl-C, SIGTERM, an error) it
-publishes zero torque in destroy_node; the plant's and the driver's command watchdogs zero
+publishes zero torque in finish(); the plant's and the driver's command watchdogs zero
 the torque anyway when the commands stop. Parameters: the fields of ExperimentConfig
 (read-only, units in the descriptions).
 """
@@ -99,11 +99,9 @@ class ExperimentNode(Node):
             self.get_logger().info(f'phase {name} at t = {t:.2f} s')
             self._published_events += 1
 
-    def destroy_node(self) -> None:
-        try:
-            self._command.publish(make_float(0.0))
-        finally:
-            super().destroy_node()
+    def finish(self) -> None:
+        """Publish zero torque (rip_msgs.runtime calls it before destroy_node)."""
+        self._command.publish(make_float(0.0))
 
 
 def main() -> int:

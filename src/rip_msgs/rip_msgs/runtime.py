@@ -8,15 +8,29 @@ callbacks of a node run on one thread either way. Measured on this 2-core machin
 nodes use about 106 % of a core with EventsExecutor against 144 % with the
 SingleThreadedExecutor, and the loop misses several times fewer samples.
 
-Shutdown: SIGINT and SIGTERM set a flag that ends the spin loop, which then returns within
-SPIN_SLICE_S; the node's destroy_node() runs (a node that owns a file or hardware finishes
-it there), rclpy shuts down and the exit code is 0, without a traceback. rclpy's own signal
-handlers are not installed: EventsExecutor.spin() does not return on them (measured with
-rclpy 7.1.6: the process hangs on SIGINT and SIGTERM), and a KeyboardInterrupt raised
-inside a callback is logged with its stack by the executor. A node with a `done` future
-(the lock-step plant with a stop time) also ends, with code 0, when that future completes.
-A configuration the node refuses at start-up (a bad params file, -p value) is one line on
-stderr and exit code 2.
+Life of a node, the same for every node of the stack (hooks optional, looked up by name):
+  1. build     make_node(); a configuration error here (config_errors or rclpy's
+               ParameterException: a bad params file, -p value) is one line on stderr,
+               `<name>: configuration refused: <reason>`, and exit code 2.
+  2. start     node.start(), once the node is in the executor and the executor has taken
+               its first events (the first spin holds the GIL ~0.1 s); it runs in the
+               executor's thread and may start the node's own threads (the driver's cycle,
+               the recorder's capture). It refuses a configuration as build does.
+  3. spin      until SIGINT or SIGTERM (a flag the loop looks at every SPIN_SLICE_S) or
+               until a node's `done` future completes (the lock-step plant at its stop time,
+               a recorder's --duration, the driver's cycle thread ending). A `done` that
+               ends with an exception (the driver's cycle failed, the recorder's disk is
+               full) is raised from spin_node after the teardown, for the node's main() to
+               report with its own exit code.
+  4. teardown  the executor lets go of the nodes (remove_node, shutdown), then node.finish()
+               (stop the node's threads, zero an output, close a file, write a report: the
+               context is still up, so it may log and publish), then destroy_node(), each in
+               reverse order of creation, then rclpy shuts down. finish() runs for every
+               node that was built, also after a refused start or a failure.
+The exit code is 0 after a signal or a `done` without an exception, without a traceback.
+rclpy's own signal handlers are not installed: EventsExecutor.spin() does not return on
+them (measured with rclpy 7.1.6: the process hangs on SIGINT and SIGTERM), and a
+KeyboardInterrupt raised inside a callback is logged with its stack by the executor.
 
 Scheduling (optional, before rclpy starts its threads, which inherit it): RIP_RT_PRIORITY=N
 runs the process under SCHED_FIFO at priority N (1-99), RIP_CPUS=0,1 pins it to those CPUs.
@@ -80,48 +94,67 @@ def apply_scheduling(name: str, environ=os.environ) -> list[str]:
     return refused
 
 
-def spin_node(name: str, make_node, config_errors: tuple[type[Exception], ...] = ()) -> int:
+def spin_node(name: str, make_node, config_errors: tuple[type[Exception], ...] = (),
+              args: list[str] | None = None) -> int:
     """
-    Build node `name` with `make_node()` and spin it until a stop signal; returns the exit code.
+    Build node `name` with `make_node()`, run it as the module doc says; return the exit code.
 
-    `config_errors` are the exceptions by which the node refuses its configuration.
+    `config_errors` are the exceptions by which the node refuses its configuration; `args`
+    the command line for rclpy (default sys.argv).
     """
-    return spin_nodes(name, [make_node], config_errors)
+    return spin_nodes(name, [make_node], config_errors, args)
 
 
-def spin_nodes(name: str, makers, config_errors: tuple[type[Exception], ...] = ()) -> int:
+def spin_nodes(name: str, makers, config_errors: tuple[type[Exception], ...] = (),
+               args: list[str] | None = None) -> int:
     """
-    Spin the nodes `maker()` for each of makers in one executor, as spin_node spins one.
+    Run the nodes `maker()` for each of makers in one executor, as spin_node runs one.
 
-    The process `name` ends when any node's `done` future completes (or on a stop signal);
-    the nodes are removed and destroyed in reverse order of creation.
+    The process `name` ends when any node's `done` future completes (or on a stop signal).
     """
     stop = []
 
     def on_signal(signum, frame):
         stop.append(signum)
 
-    signal.signal(signal.SIGINT, on_signal)
-    signal.signal(signal.SIGTERM, on_signal)
+    previous = {sig: signal.signal(sig, on_signal) for sig in (signal.SIGINT, signal.SIGTERM)}
     for line in apply_scheduling(name):
         print(line, file=sys.stderr)
-    rclpy.init(args=sys.argv, signal_handler_options=SignalHandlerOptions.NO)
+    rclpy.init(args=sys.argv if args is None else args,
+               signal_handler_options=SignalHandlerOptions.NO)
     nodes = []
     executor = None
-    code = 0
+    failure = None
     try:
-        for make_node in makers:
-            nodes.append(make_node())
-        executor = make_executor()
-        for node in nodes:
-            executor.add_node(node)
+        try:
+            for make_node in makers:
+                nodes.append(make_node())
+            executor = make_executor()
+            for node in nodes:
+                executor.add_node(node)
+            executor.spin_once(timeout_sec=0.0)
+            for node in nodes:
+                if hasattr(node, 'start'):
+                    node.start()
+        except (ParameterException, *config_errors) as exc:
+            print(f'{name}: configuration refused: {exc}', file=sys.stderr)
+            return 2
         done = [node.done for node in nodes if getattr(node, 'done', None) is not None]
         while not stop and not any(future.done() for future in done):
             executor.spin_once(timeout_sec=SPIN_SLICE_S)
-    except (ParameterException, *config_errors) as exc:
-        print(f'{name}: configuration refused: {exc}', file=sys.stderr)
-        code = 2
+        failure = next((f.exception() for f in done if f.exception() is not None), None)
     finally:
+        _teardown(executor, nodes)
+        for sig, handler in previous.items():
+            signal.signal(sig, handler)
+    if failure is not None:
+        raise failure
+    return 0
+
+
+def _teardown(executor, nodes) -> None:
+    """Step 4 of the module doc; finish() and destroy_node() run even if a step before failed."""
+    try:
         # the executor lets go of the node before the node is destroyed: an event that
         # reaches it meanwhile (a peer killed, a subscription unmatched) must not find its
         # handler half torn down (a segfault in the event handler's teardown was seen)
@@ -129,7 +162,12 @@ def spin_nodes(name: str, makers, config_errors: tuple[type[Exception], ...] = (
             for node in reversed(nodes):
                 executor.remove_node(node)
             executor.shutdown()
-        for node in reversed(nodes):
-            node.destroy_node()
-        rclpy.try_shutdown()
-    return code
+    finally:
+        try:
+            for node in reversed(nodes):
+                if hasattr(node, 'finish'):
+                    node.finish()
+        finally:
+            for node in reversed(nodes):
+                node.destroy_node()
+            rclpy.try_shutdown()

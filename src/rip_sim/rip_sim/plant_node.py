@@ -28,7 +28,7 @@ is then taken as the answer to sample k. The whole graph runs on this clock
 in the exact ordering of rip_controller.closed_loop. The first sample goes out once
 joint_states has lockstep_subscribers matched readers (the controller, and a recorder that
 subscribes to joint_states last, once it has matched every other loop topic:
-rip_bag.recorder_node) and our torque_cmd subscription a matched publisher; a sample left
+rip_bag.recorder) and our torque_cmd subscription a matched publisher; a sample left
 unanswered for RESEND_S seconds (wall time) is published again unchanged - the cure for a
 node that joined after the sample had left - and the controller ignores a sample it has
 already seen (torque_cmd carries no stamp, so one answer per sample is the protocol).
@@ -37,7 +37,7 @@ it (the first answer is then lost and the run stalls), the first sample waits un
 condition has held for LOCKSTEP_SETTLE_S. With stop_time > 0 the plant stops after the
 command for the last sample before stop_time and the node exits (code 0).
 Pacing: when recorder/progress has a publisher at sample 0 (a recorder started for the run,
-rip_bag.recorder_node), the plant holds a sample while more than PACE_WINDOW of its
+rip_bag.recorder), the plant holds a sample while more than PACE_WINDOW of its
 joint_states are not yet taken by the recorder, and publishes it when the recorder's
 progress catches up; a recorder silent for PACE_TIMEOUT_S ends the pacing (warning). The
 command watchdog runs on simulated time here: the loop waits for the controller.
@@ -316,7 +316,8 @@ class PlantNode(Node):
         return {'mode': 'lockstep' if self.lockstep else 'realtime',
                 'sample_rate_hz': 1.0 / self.sim.period, **self.timing.summary()}
 
-    def destroy_node(self) -> None:
+    def finish(self) -> None:
+        """Log the loop timing and write `timing_report` (rip_msgs.runtime, before destroy)."""
         summary = self.timing_summary()
         lat = summary['latency_s']
         if lat['p50'] is not None:
@@ -331,7 +332,6 @@ class PlantNode(Node):
         if self._report_path:
             with open(self._report_path, 'w') as handle:
                 json.dump(summary, handle, indent=1)
-        super().destroy_node()
 
 
 # what `rip launch sim --compose` (rip_bringup.compose) builds in its one process
