@@ -14,16 +14,16 @@ Node `plant` in /rip (executable `plant`, or `python -m rip_sim.plant_node`).
                            positively), held from the next period until the next message;
                            publish 0 to end a push
 
-Real time (default): a timer at sample_rate. A tick integrates the model over the periods
-that elapsed since the last one (several when a tick came late, so model time stays locked
-to the wall clock; a late tick is an "overrun") with the guard's output, then samples and
-publishes. The command received during a period acts over the whole of it (the headless
-loop's zero-order hold); the few hundred microseconds of transport inside a period are not
-modelled. Stamps are the start time plus k T.
+Real time (default, class RealTime): a timer at sample_rate. A tick integrates the model
+over the periods that elapsed since the last one (several when a tick came late, so model
+time stays locked to the wall clock; a late tick is an "overrun") with the guard's output,
+then samples and publishes. The command received during a period acts over the whole of it
+(the headless loop's zero-order hold); the few hundred microseconds of transport inside a
+period are not modelled. Stamps are the start time plus k T.
 
-Lock-step (lockstep:=true, read-only): sample k goes out with /clock = k T (simulated time
-from 0), and the plant integrates to k + 1 only when a torque_cmd arrives after it, which
-is then taken as the answer to sample k. The whole graph runs on this clock
+Lock-step (lockstep:=true, read-only, class LockStep): sample k goes out with /clock = k T
+(simulated time from 0), and the plant integrates to k + 1 only when a torque_cmd arrives
+after it, which is then taken as the answer to sample k. The whole graph runs on this clock
 (use_sim_time:=true in the other nodes), deterministically and as fast as the loop allows,
 in the exact ordering of rip_controller.closed_loop. The first sample goes out once
 joint_states has lockstep_subscribers matched readers (the controller, and a recorder that
@@ -35,12 +35,12 @@ already seen (torque_cmd carries no stamp, so one answer per sample is the proto
 Because the graph can show the controller's publisher before our subscription has matched
 it (the first answer is then lost and the run stalls), the first sample waits until the
 condition has held for LOCKSTEP_SETTLE_S. With stop_time > 0 the plant stops after the
-command for the last sample before stop_time and the node exits (code 0).
-Pacing: when recorder/progress has a publisher at sample 0 (a recorder started for the run,
-rip_bag.recorder), the plant holds a sample while more than PACE_WINDOW of its
-joint_states are not yet taken by the recorder, and publishes it when the recorder's
-progress catches up; a recorder silent for PACE_TIMEOUT_S ends the pacing (warning). The
-command watchdog runs on simulated time here: the loop waits for the controller.
+command for the last sample before stop_time and the node exits (code 0). Pacing: when
+recorder/progress has a publisher at sample 0 (a recorder started for the run,
+rip_bag.recorder), the plant holds a sample while more than PACE_WINDOW of its joint_states
+are not yet taken by the recorder, and publishes it when the recorder's progress catches
+up; a recorder silent for PACE_TIMEOUT_S ends the pacing (warning). The command watchdog
+runs on simulated time here: the loop waits for the controller.
 
 Messages: joint_states, /clock and torque_cmd travel as serialized bytes (rip_msgs.cdr's
 fixed layouts, rip_msgs.convert's readers): the same messages as the message objects, without
@@ -145,45 +145,24 @@ class PlantNode(Node):
                                   p['initial_state'], p['plant_dt'])
         self.guard = CommandGuard(p['command_timeout'], p['torque_limit'])
         self.timing = LoopTiming(p['timing_warmup'])
-        self.lockstep = p['lockstep']
-        self._subscribers_needed = p['lockstep_subscribers']
         self._report_path = p['timing_report']
-        self._period_ns = self.sim.period_ns
-        self._stop_tick = (round(p['stop_time'] / self.sim.period) if p['stop_time'] > 0.0
-                           else None)
         self.done = Future()
-        self._disturbance = 0.0
-        self._applied = 0.0
-        self._message: bytes | None = None          # the latest joint_states, serialized
-        self._clock_message: bytes | None = None    # ... and its /clock
-        self._sent_at = self._first_sent_at = 0.0
-        self._waiting = False
-        self._ready_since: float | None = None   # monotonic time the lock-step peers appeared
-        self._warned_at = 0.0
+        self.disturbance = 0.0
+        self.applied = 0.0              # the torque over the period that ends at the next sample
+        self.message: bytes | None = None   # the latest joint_states, serialized
+        self.published = 0              # joint_states publications (= its sequence number)
         self.add_on_set_parameters_callback(self._on_set)
 
-        self._state_pub = self.create_publisher(JointState, names.JOINT_STATES, CONTROL_PUB_QOS)
-        self._command_sub = self.create_subscription(Float64, names.TORQUE_CMD,
-                                                     self._on_command, CONTROL_SUB_QOS, raw=True)
+        self.state_pub = self.create_publisher(JointState, names.JOINT_STATES, CONTROL_PUB_QOS)
+        self.command_sub = self.create_subscription(Float64, names.TORQUE_CMD,
+                                                    self._on_command, CONTROL_SUB_QOS, raw=True)
         self.create_subscription(Float64, names.DISTURBANCE, self._on_disturbance,
                                  CONTROL_SUB_QOS)
-        wall = Clock(clock_type=ClockType.STEADY_TIME)
-        self._published = 0             # joint_states publications (= its sequence number)
-        self._recorded = 0              # ... of which the pacing recorder has taken this many
-        self._pacing = False
-        self._held_stamp: int | None = None
-        self._held_since = 0.0
-        if self.lockstep:
-            self._clock_pub = self.create_publisher(ClockMsg, names.CLOCK, CONTROL_PUB_QOS)
-            self._progress_sub = self.create_subscription(
-                Int64, names.RECORDER_PROGRESS, self._on_progress, CONTROL_SUB_QOS)
-            self.create_timer(START_POLL_S, self._lockstep_watch, clock=wall)
-        else:
-            self._origin: float | None = None
-            self._origin_ns = 0
-            self.create_timer(self.sim.period, self._on_tick, clock=wall)
+        # the one place the mode is chosen; all that differs between the two is in its class
+        self.mode = (LockStep(self, p['lockstep_subscribers'], p['stop_time']) if p['lockstep']
+                     else RealTime(self))
         self.get_logger().info(
-            f'{"lock-step" if self.lockstep else "real-time"} at {sensors.sample_rate:g} Hz, '
+            f'{self.mode.LABEL} at {sensors.sample_rate:g} Hz, '
             f'RK4 {self.sim.substeps} x {self.sim.period / self.sim.substeps:g} s per sample, '
             f'torque limit {self.guard.torque_limit:g} N m, command timeout '
             f'{self.guard.timeout_s:g} s')
@@ -207,7 +186,7 @@ class PlantNode(Node):
     # -- inputs -----------------------------------------------------------------------
     def _on_disturbance(self, msg: Float64) -> None:
         if math.isfinite(msg.data):
-            self._disturbance = msg.data
+            self.disturbance = msg.data
         else:
             self.get_logger().warning(f'ignored non-finite disturbance {msg.data!r}')
 
@@ -219,102 +198,21 @@ class PlantNode(Node):
             self.get_logger().warning(f'ignored torque_cmd: {exc}', throttle_duration_sec=1.0)
             return
         self.timing.command(now)
-        if not self.lockstep:
-            self.guard.command(torque, now)
-            return
-        if not self._waiting:
-            return
-        t = self.sim.ticks * self.sim.period
-        self.guard.command(torque, t)
-        self._waiting = False
-        if self._stop_tick is not None and self.sim.ticks + 1 >= self._stop_tick:
-            self.get_logger().info(f'lock-step reached stop_time at t = {t + self.sim.period:g} s')
-            self.done.set_result(True)
-            return
-        self._applied = self.guard.output(t)
-        self.sim.advance(self._applied, self._disturbance)
-        if self._pacing and self._published - self._recorded >= PACE_WINDOW:
-            self._held_stamp, self._held_since = self.sim.ticks * self._period_ns, now
-            return
-        self._publish_sample(self.sim.ticks * self._period_ns)
-
-    def _on_progress(self, msg: Int64) -> None:
-        self._recorded = msg.data
-        if self._held_stamp is not None and self._published - self._recorded < PACE_WINDOW:
-            self._release()
-
-    def _release(self) -> None:
-        stamp, self._held_stamp = self._held_stamp, None
-        self._publish_sample(stamp)
+        self.mode.command(torque, now)
 
     # -- sampling ---------------------------------------------------------------------
-    def _on_tick(self) -> None:
-        now = time.monotonic()
-        if self._origin is None:
-            self._origin = now
-            self._origin_ns = self.get_clock().now().nanoseconds
-            self._publish_sample(self._origin_ns)
-            return
-        due = int((now - self._origin) / self.sim.period)
-        behind = due - self.sim.ticks
-        if behind <= 0:
-            return
-        self.timing.tick(now - (self._origin + (self.sim.ticks + 1) * self.sim.period), behind - 1)
-        self._applied = self.guard.output(now)
-        for _ in range(behind):
-            self.sim.advance(self._applied, self._disturbance)
-        self._publish_sample(self._origin_ns + self.sim.ticks * self._period_ns)
-
-    def _publish_sample(self, stamp_ns: int) -> None:
-        self._message = pack_joint_state(stamp_ns, self.sim.measure(), self._applied)
-        if self.lockstep:
-            self._clock_message = pack_clock(stamp_ns)
-            self._clock_pub.publish(self._clock_message)
-            self._waiting = True
-        self._sent_at = self._first_sent_at = time.monotonic()
-        self.timing.published(self._sent_at)
-        self._published += 1
-        self._state_pub.publish(self._message)
-
-    def _lockstep_watch(self) -> None:
-        now = time.monotonic()
-        if self._message is None:
-            # matched counts, not the graph: an endpoint shows in the graph before it matched
-            if (self._state_pub.get_subscription_count() >= self._subscribers_needed
-                    and self._command_sub.get_publisher_count() > 0):
-                self._ready_since = self._ready_since or now
-                if now - self._ready_since >= LOCKSTEP_SETTLE_S:
-                    self._pacing = self._progress_sub.get_publisher_count() > 0
-                    self._publish_sample(0)
-            else:
-                self._ready_since = None
-            return
-        if self._held_stamp is not None:
-            if now - self._held_since > PACE_TIMEOUT_S:
-                self._pacing = False
-                self.get_logger().warning(
-                    f'lock-step: no progress from the recorder for {PACE_TIMEOUT_S:g} s; '
-                    'going on without pacing (the recording may miss samples)')
-                self._release()
-            return
-        if not self._waiting or now - self._sent_at < RESEND_S:
-            return
-        if now - self._first_sent_at > 1.0 and now - self._warned_at > 5.0:
-            self._warned_at = now
-            self.get_logger().warning(
-                f'lock-step: no torque_cmd for the sample at t = '
-                f'{self.sim.ticks * self.sim.period:g} s for {now - self._first_sent_at:.1f} s; '
-                f'publishing it again every {RESEND_S:g} s (are controller and reference '
-                'running?)')
-        self._clock_pub.publish(self._clock_message)
-        self._sent_at = now
-        self._published += 1
-        self._state_pub.publish(self._message)
+    def publish_sample(self, stamp_ns: int) -> None:
+        """Sample the model, publish joint_states stamped `stamp_ns` (the mode's /clock first)."""
+        self.message = pack_joint_state(stamp_ns, self.sim.measure(), self.applied)
+        sent_at = self.mode.sending(stamp_ns)
+        self.timing.published(sent_at)
+        self.published += 1
+        self.state_pub.publish(self.message)
 
     # -- shutdown ---------------------------------------------------------------------
     def timing_summary(self) -> dict:
-        return {'mode': 'lockstep' if self.lockstep else 'realtime',
-                'sample_rate_hz': 1.0 / self.sim.period, **self.timing.summary()}
+        return {'mode': self.mode.KIND, 'sample_rate_hz': 1.0 / self.sim.period,
+                **self.timing.summary()}
 
     def finish(self) -> None:
         """Log the loop timing and write `timing_report` (rip_msgs.runtime, before destroy)."""
@@ -325,13 +223,152 @@ class PlantNode(Node):
                 f'loop timing over {summary["samples"]} samples: command latency p50 '
                 f'{lat["p50"] * 1e3:.3f} ms, p99 {lat["p99"] * 1e3:.3f} ms, max '
                 f'{lat["max"] * 1e3:.3f} ms, misses {summary["miss_fraction"] * 100:.3f} %'
-                + ('' if self.lockstep else
-                   f'; tick lateness p99 {summary["tick_lateness_s"]["p99"] * 1e3:.3f} ms, max '
-                   f'{summary["tick_lateness_s"]["max"] * 1e3:.3f} ms, {summary["overruns"]} '
-                   'overruns'))
+                + self.mode.timing_tail(summary))
         if self._report_path:
             with open(self._report_path, 'w') as handle:
                 json.dump(summary, handle, indent=1)
+
+
+class RealTime:
+    """Real-time mode (module doc): a timer at sample_rate keeps model time on the wall clock."""
+
+    KIND, LABEL = 'realtime', 'real-time'
+
+    def __init__(self, node: PlantNode) -> None:
+        self.node = node
+        self._origin: float | None = None
+        self._origin_ns = 0
+        node.create_timer(node.sim.period, self._on_tick,
+                          clock=Clock(clock_type=ClockType.STEADY_TIME))
+
+    def command(self, torque: float, now: float) -> None:
+        self.node.guard.command(torque, now)
+
+    def sending(self, stamp_ns: int) -> float:
+        """Return the monotonic send time of the sample about to be published."""
+        return time.monotonic()
+
+    def timing_tail(self, summary: dict) -> str:
+        return (f'; tick lateness p99 {summary["tick_lateness_s"]["p99"] * 1e3:.3f} ms, max '
+                f'{summary["tick_lateness_s"]["max"] * 1e3:.3f} ms, {summary["overruns"]} '
+                'overruns')
+
+    def _on_tick(self) -> None:
+        node, sim = self.node, self.node.sim
+        now = time.monotonic()
+        if self._origin is None:
+            self._origin = now
+            self._origin_ns = node.get_clock().now().nanoseconds
+            node.publish_sample(self._origin_ns)
+            return
+        due = int((now - self._origin) / sim.period)
+        behind = due - sim.ticks
+        if behind <= 0:
+            return
+        node.timing.tick(now - (self._origin + (sim.ticks + 1) * sim.period), behind - 1)
+        node.applied = node.guard.output(now)
+        for _ in range(behind):
+            sim.advance(node.applied, node.disturbance)
+        node.publish_sample(self._origin_ns + sim.ticks * sim.period_ns)
+
+
+class LockStep:
+    """Lock-step mode (module doc): one sample per answer, /clock, start gate, resend, pacing."""
+
+    KIND, LABEL = 'lockstep', 'lock-step'
+
+    def __init__(self, node: PlantNode, subscribers_needed: int, stop_time: float) -> None:
+        self.node = node
+        self._subscribers_needed = subscribers_needed
+        self._stop_tick = round(stop_time / node.sim.period) if stop_time > 0.0 else None
+        self._clock_message: bytes | None = None    # the latest sample's /clock, serialized
+        self._sent_at = self._first_sent_at = 0.0
+        self._waiting = False
+        self._ready_since: float | None = None   # monotonic time the lock-step peers appeared
+        self._warned_at = 0.0
+        self._recorded = 0              # joint_states the pacing recorder has taken
+        self._pacing = False
+        self._held_stamp: int | None = None
+        self._held_since = 0.0
+        self._clock_pub = node.create_publisher(ClockMsg, names.CLOCK, CONTROL_PUB_QOS)
+        self._progress_sub = node.create_subscription(
+            Int64, names.RECORDER_PROGRESS, self._on_progress, CONTROL_SUB_QOS)
+        node.create_timer(START_POLL_S, self._watch, clock=Clock(clock_type=ClockType.STEADY_TIME))
+
+    def command(self, torque: float, now: float) -> None:
+        """Take `torque` as the answer to the sample out, advance one sample, publish it."""
+        if not self._waiting:
+            return
+        node, sim = self.node, self.node.sim
+        t = sim.ticks * sim.period
+        node.guard.command(torque, t)
+        self._waiting = False
+        if self._stop_tick is not None and sim.ticks + 1 >= self._stop_tick:
+            node.get_logger().info(f'lock-step reached stop_time at t = {t + sim.period:g} s')
+            node.done.set_result(True)
+            return
+        node.applied = node.guard.output(t)
+        sim.advance(node.applied, node.disturbance)
+        if self._pacing and node.published - self._recorded >= PACE_WINDOW:
+            self._held_stamp, self._held_since = sim.ticks * sim.period_ns, now
+            return
+        node.publish_sample(sim.ticks * sim.period_ns)
+
+    def sending(self, stamp_ns: int) -> float:
+        """Publish /clock for the sample about to be published; return its send time."""
+        self._clock_message = pack_clock(stamp_ns)
+        self._clock_pub.publish(self._clock_message)
+        self._waiting = True
+        self._sent_at = self._first_sent_at = time.monotonic()
+        return self._sent_at
+
+    def timing_tail(self, summary: dict) -> str:
+        return ''
+
+    def _on_progress(self, msg: Int64) -> None:
+        self._recorded = msg.data
+        if self._held_stamp is not None and self.node.published - self._recorded < PACE_WINDOW:
+            self._release()
+
+    def _release(self) -> None:
+        stamp, self._held_stamp = self._held_stamp, None
+        self.node.publish_sample(stamp)
+
+    def _watch(self) -> None:
+        node = self.node
+        now = time.monotonic()
+        if node.message is None:
+            # matched counts, not the graph: an endpoint shows in the graph before it matched
+            if (node.state_pub.get_subscription_count() >= self._subscribers_needed
+                    and node.command_sub.get_publisher_count() > 0):
+                self._ready_since = self._ready_since or now
+                if now - self._ready_since >= LOCKSTEP_SETTLE_S:
+                    self._pacing = self._progress_sub.get_publisher_count() > 0
+                    node.publish_sample(0)
+            else:
+                self._ready_since = None
+            return
+        if self._held_stamp is not None:
+            if now - self._held_since > PACE_TIMEOUT_S:
+                self._pacing = False
+                node.get_logger().warning(
+                    f'lock-step: no progress from the recorder for {PACE_TIMEOUT_S:g} s; '
+                    'going on without pacing (the recording may miss samples)')
+                self._release()
+            return
+        if not self._waiting or now - self._sent_at < RESEND_S:
+            return
+        if now - self._first_sent_at > 1.0 and now - self._warned_at > 5.0:
+            self._warned_at = now
+            node.get_logger().warning(
+                f'lock-step: no torque_cmd for the sample at t = '
+                f'{node.sim.ticks * node.sim.period:g} s for {now - self._first_sent_at:.1f} s; '
+                f'publishing it again every {RESEND_S:g} s (are controller and reference '
+                'running?)')
+        self._clock_pub.publish(self._clock_message)
+        self._sent_at = now
+        node.published += 1
+        node.state_pub.publish(node.message)
 
 
 # what `rip launch sim --compose` (rip_bringup.compose) builds in its one process
