@@ -253,6 +253,35 @@ def test_bad_parameters_are_rejected_with_a_reason(probe, driver):
     wait_for_effort(probe, joint_states, 0.3, count=5, timeout=2.0)
 
 
+def test_display_copy_is_the_first_sample_of_each_period_and_follows_its_parameter(probe,
+                                                                                   driver):
+    """The live view's copy of joint_states (rip_msgs.display): at 20 Hz one sample per 50 ms
+    of stamps (the rig's clock, with its jitter), each the same sample as on joint_states and
+    the first of its period; set to 0 live, no more copies."""
+    period = 50_000_000
+    driver('display_copy_rate:=20.0')
+    joint_states = probe.subscribe(JointState, names.JOINT_STATES, DEEP)
+    copies = probe.subscribe(JointState, names.DISPLAY_JOINT_STATES, DEEP)
+    assert wait_until(lambda: len(probe.snapshot(copies)) >= 40, 20.0)
+    samples = {s: (x, e) for _, s, x, e in states(probe.snapshot(joint_states))}
+    stamps = sorted(samples)
+    copied = [c for c in states(probe.snapshot(copies)) if c[1] > stamps[0]]
+    for _, stamp, x, effort in copied:
+        assert samples[stamp] == (x, effort)   # the very sample
+        before = stamps[stamps.index(stamp) - 1]
+        assert before // period < stamp // period   # the first of its period
+    periods = [s // period for _, s, _, _ in copied]
+    assert len(set(periods)) == len(periods) and periods == sorted(periods)
+    params = AsyncParameterClient(probe.node, f'{names.NAMESPACE}/{names.DRIVER_NODE}')
+    assert params.wait_for_services(10.0)
+    assert call(probe, lambda: params.set_parameters(
+        [Parameter('display_copy_rate', value=0.0)])).results[0].successful
+    time.sleep(0.3)
+    n = len(probe.snapshot(copies))
+    time.sleep(1.0)
+    assert len(probe.snapshot(copies)) == n
+
+
 @pytest.mark.parametrize('timing', ['hardware', 'software'])
 def test_timing_is_published_and_summarised(probe, driver, timing):
     proc = driver(f'timing:={timing}')

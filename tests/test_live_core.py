@@ -20,6 +20,7 @@ from rip_live.scene import (MODE_COLOURS, Geometry, default_geometry,
                             scene_primitives)
 from rip_live.tuning import split_name
 from rip_msgs import names
+from rip_msgs.display import DISPLAY_COPY_RATE, DisplayDecimator
 from rip_sim.dynamics import mass_matrix
 from rip_sim.params import PlantParams
 
@@ -83,6 +84,43 @@ def test_primitives_are_posed_by_the_kinematics():
         ghost = rotate(prims['reference_arm'].orientation, (1.0, 0.0, 0.0))
         assert ghost == pytest.approx((math.cos(0.4), math.sin(0.4), 0.0), abs=1e-12)
     assert 'reference_arm' not in by_id(scene_primitives(0.0, 0.0, None, None, g))
+
+
+def copied(decimator: DisplayDecimator, stamps) -> list[int]:
+    return [int(s) for s in stamps if decimator.due(int(s))]
+
+
+def test_the_display_copy_is_the_first_sample_of_each_display_period():
+    rate = DISPLAY_COPY_RATE.default
+    period = round(1e9 / rate)
+    sample = 1_000_000                                 # 1 kHz, as the simulated plant
+    stamps = np.arange(0, 10_000_000_000, sample)      # 10 s
+    out = copied(DisplayDecimator(rate), stamps)
+    assert len(out) == round(10 * rate)                # exactly `rate` a second
+    assert all(s % period < sample for s in out)       # the first sample of its period ...
+    assert len({s // period for s in out}) == len(out)   # ... and one per period
+    assert set(np.diff(out)) <= {period // sample * sample, (period // sample + 1) * sample}
+    # the rig at 100 Hz with its clock's jitter: one copy per period that holds a sample
+    rng = np.random.default_rng(3)
+    jittered = 7_000_000_000 + np.arange(0, 10_000_000_000, 10_000_000) + rng.integers(
+        -2_000_000, 2_000_000, 1000)
+    out = copied(DisplayDecimator(rate), jittered)
+    assert len(out) == len(set(jittered // period)) <= 10 * rate + 1
+    # a sample published again (lock-step resend) is not copied again; a recording played
+    # again from its start (stamps going back) is copied from its first sample
+    d = DisplayDecimator(rate)
+    assert copied(d, [0, 0, 1_000_000]) == [0]
+    assert copied(d, [period, period, 0]) == [period, 0]
+    # faster than the samples: every sample; 0: none
+    assert copied(DisplayDecimator(2000.0), stamps[:100]) == list(stamps[:100])
+    assert copied(DisplayDecimator(0.0), stamps) == []
+    # a new rate: the next sample is copied, the new periods count from there
+    d = DisplayDecimator(rate)
+    assert len(copied(d, stamps[:1000])) == round(rate)
+    d.set_rate(10.0)
+    assert copied(d, stamps[1000:3000]) == [1_000_000_000 + k * 100_000_000 for k in range(20)]
+    d.set_rate(0.0)
+    assert copied(d, stamps[3000:]) == []
 
 
 def test_loopback_only_unless_allowed():

@@ -11,6 +11,12 @@ upright, positive q2 leaning along the arm tip's direction of motion) to 1e-9 m,
 every update must lie within one display period of a recorded sample. The graph runs in
 lock-step, so the run is the same however loaded the machine is. Lengths are the ones the
 paper's P imply (checked against the model in test_live_core).
+
+The view reads the plant's display copy, not the 1 kHz joint_states (rip_msgs.display): the
+first sample of each 1/60 s of sample time, so in lock-step (stamps k ms from 0) every
+update's stamp lies within one sample after a multiple of the copy's period; a live change
+of the plant's display_copy_rate moves the copies onto the new period's grid. A bag played
+with --live gets its copy from the player (the recorder leaves the hidden topic out).
 """
 
 from __future__ import annotations
@@ -33,6 +39,7 @@ from foxglove_ws import FoxgloveClient, decode, descriptors, message_data
 from graph_helpers import DEEP, RIP, ParameterServices, no_traceback, rip, states, wrap
 from rip_live.scene import MODE_COLOURS, default_geometry
 from rip_msgs import names
+from rip_msgs.display import DISPLAY_COPY_RATE, PARAMETER
 from rip_msgs.qos import LATCHED_QOS
 from rosgraph import NodeProcess, Probe, ros_env, wait_until
 
@@ -41,6 +48,13 @@ JS = names.qualified(names.JOINT_STATES)
 MODE = names.qualified(names.MODE)
 DISPLAY_RATE = 30.0   # the live node's default display_rate [Hz]
 PERIOD_NS = int(1e9 / DISPLAY_RATE)
+COPY_PERIOD_NS = round(1e9 / DISPLAY_COPY_RATE.default)   # the plant's display copy
+SAMPLE_NS = 1_000_000   # the simulated plant's 1 kHz
+
+
+def on_copy_grid(stamp_ns: int, period_ns: int = COPY_PERIOD_NS) -> bool:
+    """Whether a lock-step sample (stamps k ms from 0) is the first of its copy period."""
+    return stamp_ns % period_ns < SAMPLE_NS
 SERVING = re.compile(r'serving the live view on ws://127\.0\.0\.1:(\d+)')
 
 
@@ -158,6 +172,7 @@ def test_scene_follows_the_simulated_angles_and_the_view_is_read_only(tmp_path):
                           '--duration', '120'], tmp_path, 'launch')
     try:
         js = probe.subscribe(JointState, names.JOINT_STATES, DEEP)
+        copies = probe.subscribe(JointState, names.DISPLAY_JOINT_STATES, DEEP)
         mode = probe.subscribe(String, names.MODE, LATCHED_QOS)
         port = wait_for_port(launch)
         # the controller is driving the plant (start-up is slow on a loaded machine)
@@ -177,10 +192,17 @@ def test_scene_follows_the_simulated_angles_and_the_view_is_read_only(tmp_path):
         client.collect(1.0)
         assert params.get('/rip/controller', 'k3') == 18.0   # not applied
         client.close()
+        # the plant's display copy is live-tunable: 10 Hz puts it on a 100 ms grid
+        assert not params.set('/rip/plant', PARAMETER, -1.0).successful   # out of range
+        assert params.set('/rip/plant', PARAMETER, 10.0).successful
+        n_set = len(probe.snapshot(copies))
+        assert wait_until(lambda: len(probe.snapshot(copies)) >= n_set + 8, 30.0)
+        slow = [s for _, s, _, _ in states(probe.snapshot(copies)[-5:])]
     finally:
         launch.stop()
         params.close()
         recorded = {stamp: x for _, stamp, x, _ in states(probe.snapshot(js))}
+        copied = [s for _, s, _, _ in states(probe.snapshot(copies)[:n_set])]
         probe.close()
     assert no_traceback(logs(launch))
     entities = scene_frames(frames, subs, channels, schema)
@@ -191,6 +213,11 @@ def test_scene_follows_the_simulated_angles_and_the_view_is_read_only(tmp_path):
     # a loaded machine delivers is a matter for the benchmark, not for this test
     assert np.all(np.diff(stamps) > 0)
     assert len(entities) <= 1.1 * 7.0 * DISPLAY_RATE
+    # ... from the display copy: samples of the plant, the first of each 1/60 s
+    assert len(copied) > 30 and all(s in recorded for s in copied[-30:])
+    assert all(on_copy_grid(s) for s in copied) and np.all(np.diff(copied) >= 16 * SAMPLE_NS)
+    assert all(on_copy_grid(int(s)) for s in stamps)
+    assert all(on_copy_grid(s, 100_000_000) for s in slow), slow   # after the change to 10 Hz
     recorded_stamps = np.array(sorted(recorded))
     exact = near = 0
     for e in entities:
@@ -314,6 +341,7 @@ def test_a_bag_played_with_live_shows_its_samples_in_the_same_scene(tmp_path):
     assert r.returncode == 0, r.stderr[-2000:]
     with BagReader(str(bag)) as reader:
         rec = read_recording(reader)
+        assert names.qualified(names.DISPLAY_JOINT_STATES) not in reader.topics   # hidden
     recorded = {int(s): x for s, x in zip(rec.stamp_ns, rec.state)}
     play = NodeProcess([*RIP, 'bag', 'play', str(bag), '--live', '--live-port', '0'],
                        tmp_path, 'play')
@@ -335,5 +363,6 @@ def test_a_bag_played_with_live_shows_its_samples_in_the_same_scene(tmp_path):
     for e in entities:
         q = recorded[e['stamp_ns']]   # every update is a recorded sample, posed from it
         check_pose(e, q[0], q[1], g, 1e-9)
+        assert on_copy_grid(e['stamp_ns'])   # ... of the player's display copy
     shown = np.array([recorded[e['stamp_ns']][:2] for e in entities])
     assert np.ptp(shown, axis=0).max() > 0.2   # the scene moved with the recording

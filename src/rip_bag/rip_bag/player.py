@@ -10,6 +10,11 @@ and durability as offered, latched topics latched.
 Clock (--clock HZ): rosgraph_msgs/Clock on /clock at HZ with the bag time
 first + (now - t0) * rate; a /clock recorded in the bag is then not replayed.
 --loop plays the selection again and again; SIGINT/SIGTERM stop it between two messages.
+Display copy: when joint_states is played and the bag does not hold the display copy
+(names.DISPLAY_JOINT_STATES, hidden, so a recorder of every topic leaves it out), the player
+publishes one as the plant does (rip_msgs.display, at the default display_copy_rate, by the
+recorded stamps, each copy right after its sample): what the live view reads
+(`rip bag play BAG --live`).
 Before the first message the player may wait (up to `wait_s`) until every topic has a
 subscriber, and after the last one it waits (up to ACK_TIMEOUT_S) until reliable
 subscribers acknowledged everything.
@@ -28,7 +33,8 @@ from rip_bag import qos
 from rip_bag.errors import BagError, UnknownTypeError
 from rip_bag.msgdef import message_class
 from rip_bag.reader import BagReader
-from rip_msgs import convert, names
+from rip_msgs import cdr, convert, names
+from rip_msgs.display import DISPLAY_COPY_RATE, DisplayCopy
 
 ACK_TIMEOUT_S = 3.0
 MATCH_SETTLE_S = 0.3
@@ -70,6 +76,11 @@ class Player:
             self.publishers[name] = node.create_publisher(cls, name,
                                                           qos.play_qos(topic.offered_qos))
         self.clock = node.create_publisher(Clock, names.CLOCK, 10) if clock_hz else None
+        joint_states = names.qualified(names.JOINT_STATES)
+        self.copied = (joint_states if joint_states in self.publishers
+                       and names.qualified(names.DISPLAY_JOINT_STATES) not in bag.topics
+                       else None)
+        self.display = DisplayCopy(node, DISPLAY_COPY_RATE.default) if self.copied else None
         self.clock_period_ns = int(1e9 / clock_hz) if clock_hz else 0
         self._next_clock = 0
         self.published = 0
@@ -113,6 +124,17 @@ class Player:
             self._wait_until(t0, first, msg.log_time)
             self.publishers[msg.topic].publish(msg.data)
             self.published += 1
+            if msg.topic == self.copied:
+                self._copy(msg.data)
+
+    def _copy(self, data: bytes) -> None:
+        try:
+            stamp_ns = cdr.header_stamp(data)
+        except cdr.CdrError as exc:
+            self.log.warning(f'no display copy of a joint_states message: {exc}',
+                             throttle_duration_sec=5.0)
+            return
+        self.display.offer(stamp_ns, data)
 
     def _wait_until(self, t0: int, first: int, log_time: int) -> None:
         """Sleep until log_time is due (see the module doc), publishing /clock meanwhile."""

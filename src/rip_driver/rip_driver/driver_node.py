@@ -9,6 +9,9 @@ Topics and services (namespace /rip, names from rip_msgs.names):
     pub  joint_states   sensor_msgs/JointState [q1, q2] rad, [q1', q2'] rad/s, effort [arm
                                                torque applied over the period that ended at
                                                the sample N m, 0], stamp = sample time
+    pub  _display/joint_states                 the same message for the first sample of each
+                                               period of 1 / display_copy_rate, for the live
+                                               view (rip_msgs.display)
     pub  driver/voltage std_msgs/Float64       mean DAQ output voltage over the period that
                                                ended at the sample [V], after each joint_states
     pub  driver/fault   std_msgs/String        latched; '' when driving, else why output is 0 V
@@ -52,7 +55,8 @@ Parameters: see PARAMETERS below (rip_msgs.params tables; units in each descript
 channel, timing, encoder and motor-model parameters are read-only (changing them under a
 running loop is unsafe); torque_limit, voltage_limit, arm_soft_limit and watchdog_timeout
 can be changed at run time and are validated by an on-set callback that rejects bad values
-with a reason (e.g. a watchdog shorter than one sample period).
+with a reason (e.g. a watchdog shorter than one sample period); so can display_copy_rate
+(rip_msgs.display: the rate of the live view's copy of joint_states, range-checked).
 """
 
 from __future__ import annotations
@@ -82,6 +86,7 @@ from rip_driver.realtime import make_current_thread_realtime
 from rip_driver.safety import MAX_WATCHDOG_TIMEOUT, SafetyLayer, SafetyLimits
 from rip_msgs import names, qos
 from rip_msgs.convert import make_float, make_joint_state, make_string
+from rip_msgs.display import DISPLAY_COPY_RATE, PARAMETER as DISPLAY_PARAMETER, DisplayCopy
 from rip_msgs.params import ParamSpec, accept, declare, reject, values
 from rip_sim.sensors import VelocityEstimator
 
@@ -138,6 +143,7 @@ PARAMETERS: dict[str, ParamSpec] = {
                                      "'' = none (lets tests see the output after exit)", **RO),
     'sim_raise_in_cycle': ParamSpec(False, 'TEST ONLY, sim backend: set true to make the next '
                                            'cycle raise, to test the exit path'),
+    DISPLAY_PARAMETER: DISPLAY_COPY_RATE,
 }
 LIMIT_PARAMETERS = ('torque_limit', 'voltage_limit', 'arm_soft_limit', 'watchdog_timeout')
 
@@ -183,6 +189,7 @@ class DriverNode(Node):
 
         self.joint_states = self.create_publisher(JointState, names.JOINT_STATES,
                                                   qos.CONTROL_PUB_QOS)
+        self.display = DisplayCopy(self, p[DISPLAY_PARAMETER])
         self.voltage = self.create_publisher(Float64, names.DRIVER_VOLTAGE, qos.CONTROL_PUB_QOS)
         self.fault = self.create_publisher(String, names.DRIVER_FAULT, qos.LATCHED_QOS)
         self.timing_status = self.create_publisher(String, names.DRIVER_TIMING, qos.LATCHED_QOS)
@@ -296,9 +303,10 @@ class DriverNode(Node):
             self.loop.close()
 
     def _publish(self, result) -> None:
-        self.joint_states.publish(make_joint_state(result.stamp_ns, result.state,
-                                                   result.applied_torque))
+        state = make_joint_state(result.stamp_ns, result.state, result.applied_torque)
+        self.joint_states.publish(state)
         self.voltage.publish(make_float(result.mean_volts))
+        self.display.offer(result.stamp_ns, state)
         fault = result.output.fault
         if fault != self._published_fault:
             self._report_fault(fault)

@@ -4,9 +4,10 @@ The live node: the stack's topics served to the Foxglove app over its WebSocket 
 Node `live` in /rip (executable `live`, or `python -m rip_live.live_node`); started by
 `rip launch sim|rig --live` and `rip bag play BAG --live`, in its own process.
 
-  subscribes  joint_states, reference, controller/mode, controller/<diagnostic>
-              (best effort, newest only: rip_msgs.qos.VIEW_SUB_QOS; the mode latched), through
-              its helper node live_sampler
+  subscribes  _display/joint_states (the display copy of joint_states: rip_msgs.display),
+              reference, controller/mode, controller/<diagnostic> (best effort, newest only:
+              rip_msgs.qos.VIEW_SUB_QOS; the mode latched), through its helper node
+              live_sampler
   serves      ws://ADDRESS:PORT (foxglove-sdk, subprotocol foxglove.sdk.v1) with channels
               /rip/live/scene                 foxglove.SceneUpdate: the rig in 3D (rip_live.scene)
               /rip/joint_states, /rip/reference, /rip/controller/mode,
@@ -16,12 +17,15 @@ Node `live` in /rip (executable `live`, or `python -m rip_live.live_node`); star
 Display rate: the subscriptions (best effort, KEEP_LAST 1) belong to a second node,
 `live_sampler`, that no executor spins; a steady-clock timer at `display_rate` takes the
 newest message of each topic that arrived since the last tick and sends it. The messages in
-between are overwritten inside DDS and cost no Python. torque_cmd is not taken: a 1 kHz
-topic costs the process about 2-3 % of a core just for DDS delivering every sample (the
-unspun subscription does not stop that) and its writer one more reader on the loop's
-critical path; the torque the view shows is the applied one, joint_states' effort, of the
-sample the scene is posed from (the layout's commanded line is drawn from a bag opened in
-Foxglove). A taken message stays serialized: the
+between are overwritten inside DDS and cost no Python. No 1 kHz topic is taken: one costs
+the process about 2-3 % of a core just for DDS delivering every sample (the unspun
+subscription does not stop that) and its writer one more reader on the loop's critical
+path. So the state comes from the display copy the plant, the driver or the bag player
+publish at their display_copy_rate (60 Hz by default: every 30 Hz tick has a sample at most
+17 ms old), and goes out on the view's /rip/joint_states channel as the sample it is; and
+torque_cmd is not taken: the torque the view shows is the applied one, joint_states' effort,
+of the sample the scene is posed from (the layout's commanded line is drawn from a bag
+opened in Foxglove). A taken message stays serialized: the
 few numbers the view sends on are read from its bytes (rip_msgs.cdr), which costs a tenth
 of rclpy building the message object. The scene and joint_states go out
 together from the same sample, the entity's timestamp being the sample's stamp; the mode
@@ -152,7 +156,7 @@ class LiveView(Node):
         # message that is never shown costs no Python at all.
         self.sampler = Node(names.LIVE_SAMPLER_NODE, namespace=names.NAMESPACE,
                             context=self.context)
-        types = {names.JOINT_STATES: JointState, names.REFERENCE: JointTrajectoryPoint,
+        types = {names.DISPLAY_JOINT_STATES: JointState, names.REFERENCE: JointTrajectoryPoint,
                  names.MODE: String}
         types.update({names.diagnostic_topic(d): Float64 for d in names.DIAGNOSTICS})
         self.samplers = {
@@ -206,12 +210,12 @@ class LiveView(Node):
                 self.reference = position
                 self._log(q(names.REFERENCE), views.reference(
                     time_ns, position, velocity, acceleration))
-        if names.JOINT_STATES in fresh:
+        if names.DISPLAY_JOINT_STATES in fresh:
             try:
                 stamp, x, effort = joint_fields_to_tuple(
-                    *decoded(cdr.joint_state, fresh.pop(names.JOINT_STATES)))
+                    *decoded(cdr.joint_state, fresh.pop(names.DISPLAY_JOINT_STATES)))
             except (CdrError, ConversionError) as exc:
-                self._ignored(names.JOINT_STATES, exc)
+                self._ignored(names.DISPLAY_JOINT_STATES, exc)
             else:
                 self._log(q(names.JOINT_STATES), views.joint_state(stamp, x, effort))
                 if self.scene.has_sinks():

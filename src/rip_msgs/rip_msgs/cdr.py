@@ -133,6 +133,11 @@ def string(raw: bytes) -> str:
     return Reader(raw).string()
 
 
+def header_stamp(raw: bytes) -> int:
+    """Return the stamp [ns] of a message that starts with a std_msgs/Header (JointState)."""
+    return Reader(raw).time_ns()
+
+
 def joint_state(raw: bytes):
     """sensor_msgs/JointState: (stamp ns, name, position, velocity, effort)."""
     r = Reader(raw)

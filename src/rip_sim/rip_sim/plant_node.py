@@ -6,6 +6,8 @@ Node `plant` in /rip (executable `plant`, or `python -m rip_sim.plant_node`).
   publishes  joint_states  one sensor sample per period T = 1 / sample_rate; stamp = sample
                            time; effort[0] = the arm torque applied over the period that
                            ended at the sample [N m] (0 when the command watchdog tripped)
+             _display/joint_states  the same bytes for the first sample of each period of
+                           1 / display_copy_rate, for the live view (rip_msgs.display)
              /clock        lock-step only: the sample time, published before each sample
   subscribes torque_cmd    arm torque [N m] through rip_sim.command_guard.CommandGuard:
                            zero-order hold, clamp to +-torque_limit, zero when no command
@@ -69,6 +71,7 @@ from std_msgs.msg import Float64, Int64
 from rip_msgs import names
 from rip_msgs.cdr import pack_clock, pack_joint_state
 from rip_msgs.convert import ConversionError, float_from_cdr
+from rip_msgs.display import DISPLAY_COPY_RATE, PARAMETER as DISPLAY_PARAMETER, DisplayCopy
 from rip_msgs.params import ParamSpec, accept, declare, reject, values
 from rip_msgs.qos import CONTROL_PUB_QOS, CONTROL_SUB_QOS
 from rip_msgs.runtime import spin_node
@@ -129,6 +132,7 @@ SPECS = {
                                'torque_cmd [s]', 0.0, None, True),
     'timing_report': ParamSpec('', 'file to write the loop timing summary to at shutdown '
                                '(JSON); empty = log only', read_only=True),
+    DISPLAY_PARAMETER: DISPLAY_COPY_RATE,
 }
 
 _LIVE_PLANT = tuple(PlantParams().as_dict())
@@ -163,6 +167,7 @@ class PlantNode(Node):
         self.add_on_set_parameters_callback(self._on_set)
 
         self._state_pub = self.create_publisher(JointState, names.JOINT_STATES, CONTROL_PUB_QOS)
+        self._display = DisplayCopy(self, p[DISPLAY_PARAMETER])
         self._command_sub = self.create_subscription(Float64, names.TORQUE_CMD,
                                                      self._on_command, CONTROL_SUB_QOS, raw=True)
         self.create_subscription(Float64, names.DISTURBANCE, self._on_disturbance,
@@ -275,6 +280,7 @@ class PlantNode(Node):
         self.timing.published(self._sent_at)
         self._published += 1
         self._state_pub.publish(self._message)
+        self._display.offer(stamp_ns, self._message)
 
     def _lockstep_watch(self) -> None:
         now = time.monotonic()
