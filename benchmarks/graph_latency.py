@@ -18,7 +18,9 @@ rip_msgs.qos in use.
 --live: at the first rate, alternately without and with the live view (rip_live.live_node
 as a fourth process on a free port, with a plain WebSocket client subscribed to every
 channel, as the Foxglove app would be), --repeats times each, so the difference can be
-set against the run-to-run spread; adds the live node's CPU and the messages the client got.
+set against the run-to-run spread; adds the live node's CPU, the live node's and the plant's
+CPU time per sample the plant published (us; less sensitive to the machine's load than the
+timing figures) and the messages the client got.
 --compose: plant, reference and controller in one process with one executor
 (rip_bringup.compose, what `rip launch sim --compose` runs); its CPU is the three together.
 --record: the recorder (rip_bag.recorder_node) records every topic into a temporary bag
@@ -248,7 +250,7 @@ def main() -> None:
               f'{"max ms":>8} {"misses %":>9} {"extra":>6} {"tick p99":>9} {"overruns":>8}  '
               'CPU plant/reference/controller (Python thread)'
               + ('  recorder' if args.record else '')
-              + ('  live  load  msgs/s' if args.live else ''))
+              + ('  live  us/sample live/plant  load  msgs/s' if args.live else ''))
     print(header)
     results = []
     for i, (rate, executor, live) in enumerate(configs):
@@ -261,8 +263,12 @@ def main() -> None:
                + (' in one process' if args.compose else '')
                + ' (' + '/'.join(f'{s["cpu_main_thread"][n] * 100:.0f}%' for n in loop)
                + ')' + (f'  {s["cpu"]["recorder"] * 100:.0f}%' if args.record else ''))
-        extra = (f'  {s["cpu"].get("live", 0.0) * 100:4.1f}% {s["load"][0]:5.2f} '
-                 f'{s["viewer_messages_per_s"]:6.0f}' if args.live else '')
+        # CPU time per published sample (the timing counts them over about the measured time)
+        per_sample = {n: c * args.duration / max(1, s['samples']) * 1e6
+                      for n, c in s['cpu'].items()}
+        extra = (f'  {s["cpu"].get("live", 0.0) * 100:4.1f}% '
+                 f'{per_sample.get("live", 0.0):6.1f} / {per_sample.get("plant", 0.0):5.1f}  '
+                 f'{s["load"][0]:5.2f} {s["viewer_messages_per_s"]:6.0f}' if args.live else '')
         print(f'{rate:8.0f} {executor:>8} {s["samples"]:8d} {ms(lat["p50"]):>8} '
               f'{ms(lat["p99"]):>8} {ms(lat["max"]):>8} {s["miss_fraction"] * 100:9.3f} '
               f'{s["extra_commands"]:6d} {ms(tick["p99"]):>9} {s["overruns"]:8d}  {cpu}'
@@ -271,6 +277,7 @@ def main() -> None:
                         'executor': executor, 'live': live,
                         'p50_ms': lat['p50'] * 1e3, 'p99_ms': lat['p99'] * 1e3,
                         'max_ms': lat['max'] * 1e3, 'miss_percent': s['miss_fraction'] * 100,
+                        'samples': s['samples'], 'cpu_us_per_sample': per_sample,
                         'cpu': s['cpu'], 'cpu_main_thread': s['cpu_main_thread'],
                         'cpu_loop_nodes': sum(s['cpu'][n] for n in loop),
                         'record': args.record, 'compose': args.compose, 'load': s['load'],

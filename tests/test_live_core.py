@@ -114,6 +114,7 @@ def test_the_display_copy_is_the_first_sample_of_each_display_period():
     # faster than the samples: every sample; 0: none
     assert copied(DisplayDecimator(2000.0), stamps[:100]) == list(stamps[:100])
     assert copied(DisplayDecimator(0.0), stamps) == []
+    assert copied(DisplayDecimator(1e-300), stamps) == [0]   # the range allows it
     # a new rate: the next sample is copied, the new periods count from there
     d = DisplayDecimator(rate)
     assert len(copied(d, stamps[:1000])) == round(rate)
