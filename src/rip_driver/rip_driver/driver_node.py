@@ -9,6 +9,9 @@ Topics and services (namespace /rip, names from rip_msgs.names):
     pub  joint_states   sensor_msgs/JointState [q1, q2] rad, [q1', q2'] rad/s, effort [arm
                                                torque applied over the period that ended at
                                                the sample N m, 0], stamp = sample time
+    pub  _display/joint_states                 the same message for the first sample of each
+                                               period of 1 / display_copy_rate, for the live
+                                               view (rip_msgs.display)
     pub  driver/voltage std_msgs/Float64       mean DAQ output voltage over the period that
                                                ended at the sample [V], after each joint_states
     pub  driver/fault   std_msgs/String        latched; '' when driving, else why output is 0 V
@@ -54,7 +57,8 @@ Parameters: SPECS below, from the fields of DriverParams, MotorParams and Safety
 parameters are read-only (changing them under a running loop is unsafe); torque_limit,
 voltage_limit, arm_soft_limit and watchdog_timeout can be changed at run time: the on-set
 callback validates them and rejects bad values with a reason (e.g. a watchdog shorter than
-one sample period), the post-set callback applies them.
+one sample period), the post-set callback applies them; so can display_copy_rate
+(rip_msgs.display: the rate of the live view's copy of joint_states).
 """
 
 from __future__ import annotations
@@ -82,6 +86,7 @@ from rip_driver.realtime import make_current_thread_realtime
 from rip_driver.safety import MAX_WATCHDOG_TIMEOUT, SafetyLayer, SafetyLimits
 from rip_msgs import names, qos
 from rip_msgs.convert import make_float, make_joint_state, make_string
+from rip_msgs.display import PARAMETER as DISPLAY_PARAMETER, DisplayCopy, DisplayCopyParams
 from rip_msgs.params import accept, declare, names_of, param, reject, specs, values
 from rip_msgs.runtime import spin_node
 from rip_sim.sensors import VelocityEstimator
@@ -129,11 +134,12 @@ class DriverParams:
     sim_voltage_log: str = param('', "sim backend: file rewritten with each voltage written, "
                                  "'' = none (lets tests see the output after exit)",
                                  read_only=True)
-    sim_raise_in_cycle: bool = param(False, 'TEST ONLY, sim backend: set true to make the next '
-                                     'cycle raise, to test the exit path')
+    sim_raise_in_cycle: bool = param(False, 'sim backend fault injection: true makes the next '
+                                     'cycle raise, to check the zero-output exit path')
 
 
-SPECS = {**specs(DriverParams), **specs(MotorParams), **specs(SafetyLimits)}
+SPECS = {**specs(DriverParams), **specs(MotorParams), **specs(SafetyLimits),
+         **specs(DisplayCopyParams)}
 LIMIT_PARAMETERS = names_of(SafetyLimits)
 
 
@@ -179,6 +185,7 @@ class DriverNode(Node):
 
         self.joint_states = self.create_publisher(JointState, names.JOINT_STATES,
                                                   qos.CONTROL_PUB_QOS)
+        self.display = DisplayCopy(self, p[DISPLAY_PARAMETER])
         self.voltage = self.create_publisher(Float64, names.DRIVER_VOLTAGE, qos.CONTROL_PUB_QOS)
         self.fault = self.create_publisher(String, names.DRIVER_FAULT, qos.LATCHED_QOS)
         self.timing_status = self.create_publisher(String, names.DRIVER_TIMING, qos.LATCHED_QOS)
@@ -290,9 +297,10 @@ class DriverNode(Node):
                 self.done.set_exception(self._loop_error)
 
     def _publish(self, result) -> None:
-        self.joint_states.publish(make_joint_state(result.stamp_ns, result.state,
-                                                   result.applied_torque))
+        state = make_joint_state(result.stamp_ns, result.state, result.applied_torque)
+        self.joint_states.publish(state)
         self.voltage.publish(make_float(result.mean_volts))
+        self.display.offer(result.stamp_ns, state)
         fault = result.output.fault
         if fault != self._published_fault:
             self._report_fault(fault)

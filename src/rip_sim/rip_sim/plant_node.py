@@ -6,6 +6,8 @@ Node `plant` in /rip (executable `plant`, or `python -m rip_sim.plant_node`).
   publishes  joint_states  one sensor sample per period T = 1 / sample_rate; stamp = sample
                            time; effort[0] = the arm torque applied over the period that
                            ended at the sample [N m] (0 when the command watchdog tripped)
+             _display/joint_states  the same bytes for the first sample of each period of
+                           1 / display_copy_rate, for the live view (rip_msgs.display)
              /clock        lock-step only: the sample time, published before each sample
   subscribes torque_cmd    arm torque [N m] through rip_sim.command_guard.CommandGuard:
                            zero-order hold, clamp to +-torque_limit, zero when no command
@@ -70,6 +72,7 @@ from rip_msgs import names
 from rip_msgs.cdr import pack_clock, pack_joint_state
 from rip_msgs.convert import ConversionError, float_from_cdr
 from rip_msgs.params import accept, declare, names_of, param, reject, specs, values
+from rip_msgs.display import PARAMETER as DISPLAY_PARAMETER, DisplayCopy, DisplayCopyParams
 from rip_msgs.qos import CONTROL_PUB_QOS, CONTROL_SUB_QOS
 from rip_msgs.runtime import spin_node
 from rip_sim.command_guard import CommandGuard
@@ -112,7 +115,8 @@ class PlantNodeParams:
                                '(JSON); empty = log only', read_only=True)
 
 
-SPECS = {**specs(PlantParams), **specs(SensorParams), **specs(PlantNodeParams)}
+SPECS = {**specs(PlantParams), **specs(SensorParams), **specs(PlantNodeParams),
+         **specs(DisplayCopyParams)}
 _LIVE = tuple(name for name, spec in SPECS.items() if not spec.read_only)
 
 
@@ -137,6 +141,7 @@ class PlantNode(Node):
         self.add_post_set_parameters_callback(self._apply_parameters)
 
         self.state_pub = self.create_publisher(JointState, names.JOINT_STATES, CONTROL_PUB_QOS)
+        self.display = DisplayCopy(self, p[DISPLAY_PARAMETER])
         self.command_sub = self.create_subscription(Float64, names.TORQUE_CMD,
                                                     self._on_command, CONTROL_SUB_QOS, raw=True)
         self.create_subscription(Float64, names.DISTURBANCE, self._on_disturbance,
@@ -187,6 +192,7 @@ class PlantNode(Node):
         self.timing.published(sent_at)
         self.published += 1
         self.state_pub.publish(self.message)
+        self.display.offer(stamp_ns, self.message)
 
     # -- shutdown ---------------------------------------------------------------------
     def timing_summary(self) -> dict:
