@@ -52,7 +52,7 @@ import yaml
 
 from rip_bringup.launch import COMPOSE_MODULE
 from rip_controller.reference_node import REAL_TIME_RATE
-from rip_msgs import names
+from rip_msgs import names, transport
 from rip_msgs.qos import CONTROL_PUB_QOS, CONTROL_SUB_QOS
 
 NODES = (('plant', 'rip_sim.plant_node'), ('reference', 'rip_controller.reference_node'),
@@ -243,7 +243,9 @@ def main() -> None:
           else 'reference node at the loop\'s rate')
     print(f'QoS: joint_states/torque_cmd/reference publishers {CONTROL_PUB_QOS.reliability.name} '
           f'KEEP_LAST {CONTROL_PUB_QOS.depth}, subscribers {CONTROL_SUB_QOS.reliability.name} '
-          f'KEEP_LAST {CONTROL_SUB_QOS.depth}')
+          f'KEEP_LAST {CONTROL_SUB_QOS.depth}; DDS: '
+          f'{transport.describe(dict(os.environ, ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST"))} '
+          f'(RIP_TRANSPORT=shm: rmw_fastrtps\'s shared memory and UDP)')
     header = (f'{"rate Hz":>8} {"executor":>8} {"samples":>8} {"p50 ms":>8} {"p99 ms":>8} '
               f'{"max ms":>8} {"misses %":>9} {"extra":>6} {"tick p99":>9} {"overruns":>8}  '
               'CPU plant/reference/controller (Python thread)'

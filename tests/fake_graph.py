@@ -43,7 +43,7 @@ from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64, String
 from trajectory_msgs.msg import JointTrajectoryPoint
 
-from rip_msgs import convert, names, qos
+from rip_msgs import convert, names, qos, transport
 
 
 def main() -> int:
@@ -62,7 +62,7 @@ def main() -> int:
                         help='at most this long in total for subscribers to acknowledge')
     args = parser.parse_args()
 
-    rclpy.init()
+    transport.init()
     node = rclpy.create_node('fake_graph', namespace=names.NAMESPACE)
     node.declare_parameter('rate', args.rate)
     node.declare_parameter('count', args.count)

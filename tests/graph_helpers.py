@@ -10,6 +10,7 @@ import sys
 
 from rosgraph import ros_env
 
+from rip_msgs import transport
 from rip_msgs.convert import joint_state_from_cdr, joint_state_to_tuple
 
 RIP = [sys.executable, '-m', 'rip_bringup.cli']
@@ -75,7 +76,7 @@ class ParameterServices:
         from rclpy.executors import SingleThreadedExecutor
         self.timeout = timeout
         self.context = rclpy.Context()
-        rclpy.init(context=self.context)
+        transport.init(context=self.context)
         self.node = rclpy.create_node(f'param_caller_{os.getpid()}', context=self.context)
         self.executor = SingleThreadedExecutor(context=self.context)
         self.executor.add_node(self.node)

@@ -18,6 +18,8 @@ from pathlib import Path
 import rclpy
 from rclpy.executors import SingleThreadedExecutor
 
+from rip_msgs import transport
+
 
 def ros_env(**extra: str) -> dict[str, str]:
     env = dict(os.environ)
@@ -87,7 +89,7 @@ class Probe:
 
     def __init__(self, name: str = 'probe', executor=SingleThreadedExecutor) -> None:
         self.context = rclpy.Context()
-        rclpy.init(context=self.context)
+        transport.init(context=self.context)
         self.node = rclpy.create_node(f'{name}_{os.getpid()}', namespace='/rip',
                                       context=self.context)
         self.executor = executor(context=self.context)

@@ -39,8 +39,8 @@ COMMANDER = '''
 import sys, rclpy
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64
-from rip_msgs import names, qos
-rclpy.init()
+from rip_msgs import names, qos, transport
+transport.init()
 node = rclpy.create_node('commander', namespace=names.NAMESPACE)
 pub = node.create_publisher(Float64, names.TORQUE_CMD, qos.CONTROL_PUB_QOS)
 torque = Float64(data=float(sys.argv[1]))

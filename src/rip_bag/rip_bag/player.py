@@ -28,7 +28,7 @@ from rip_bag import qos
 from rip_bag.errors import BagError, UnknownTypeError
 from rip_bag.msgdef import message_class
 from rip_bag.reader import BagReader
-from rip_msgs import convert, names
+from rip_msgs import convert, names, transport
 
 ACK_TIMEOUT_S = 3.0
 MATCH_SETTLE_S = 0.3
@@ -140,7 +140,7 @@ def play(path: str, topics: list[str] | None = None, rate: float = 1.0, start_s:
     BagError if the bag cannot be read or lacks a topic, or no subscriber came in wait_s.
     """
     with BagReader(path) as bag:
-        rclpy.init(args=ros_args)
+        transport.init(args=ros_args)
         node = None
         try:
             node = rclpy.create_node(names.PLAYER_NODE, namespace=names.NAMESPACE)

@@ -81,7 +81,7 @@ from rip_bag.options import DEFAULT_LATE_MS, add_record_arguments
 from rip_bag.param_fetch import ParameterFetcher
 from rip_bag.runinfo import PARAMS_RECORD, RUN_RECORD, params_record, run_record
 from rip_bag.writer import BagWriter
-from rip_msgs import names
+from rip_msgs import names, transport
 
 FLUSH_PERIOD_S = 0.5       # chunk closed and flushed, parameters stored, losses reported
 SCAN_PERIOD_S = 0.1        # graph re-read for new topics and nodes
@@ -372,7 +372,7 @@ def record(output: str | None = None, topics: list[str] | None = None,
     BagError if the output cannot be created.
     """
     paths = layout.new_bag(output)
-    rclpy.init(args=ros_args)
+    transport.init(args=ros_args)
     node = services = None
     try:
         node = rclpy.create_node(names.RECORDER_NODE, namespace=names.NAMESPACE)

@@ -36,10 +36,12 @@ class GraphProbe:
         import rclpy
         from rclpy.signals import SignalHandlerOptions
 
+        from rip_msgs import transport
+
         self._rclpy = rclpy
         self._joined = time.monotonic()
         self.context = rclpy.Context()
-        rclpy.init(context=self.context, signal_handler_options=SignalHandlerOptions.NO)
+        transport.init(context=self.context, signal_handler_options=SignalHandlerOptions.NO)
         self.node = rclpy.create_node(f'rip_launch_check_{os.getpid()}', context=self.context,
                                       start_parameter_services=False, enable_rosout=False)
 

@@ -9,7 +9,8 @@ Sets (NODE_SETS):
 Every node runs as `python -m MODULE --ros-args --params-file FILE -p NAME:=VALUE ...` in
 its own process group; its stdout and stderr come out here line by line, prefixed with the
 node's name. DDS stays on this machine unless ROS_AUTOMATIC_DISCOVERY_RANGE is already set
-(e.g. to SUBNET, for multi-host use).
+(e.g. to SUBNET, for multi-host use): LOCALHOST discovery, over loopback UDP only
+(rip_msgs.transport), the launch's own graph probe included.
 
 --lockstep (sim only): the plant advances one sample per command and publishes /clock, the
 other nodes run with use_sim_time:=true; the graph is deterministic and runs as fast as it
@@ -73,6 +74,7 @@ from rip_bringup.paramcheck import (CORE_CHECKS, SPEC_TABLES, check_parameter,
 from rip_bringup.processes import POLL_S, ProcessSet
 from rip_driver.daq import BACKENDS
 from rip_msgs import names as rip_names
+from rip_msgs import transport
 
 
 class NodeSetError(RipToolError):
@@ -320,7 +322,7 @@ def run(args) -> int:
             probe.close()
         if taken:
             raise NodeSetError(f'{", ".join(taken)} already running on ROS_DOMAIN_ID={domain} '
-                               f'(discovery {env["ROS_AUTOMATIC_DISCOVERY_RANGE"]}): {advice}')
+                               f'(discovery {transport.describe(env)}): {advice}')
         return _run_set(args, nodes, params_file, parameters, node_args, env)
     finally:
         lock.release()
@@ -352,7 +354,7 @@ def _run_set(args, nodes, params_file, parameters, node_args, env) -> int:
             say(f'started {spec.name} (pid {child.proc.pid}): python -m {spec.module}')
         say(f'{args.set} set, {"lock-step" if args.lockstep else "real time"}, params '
             f'{params_file}, ROS_DOMAIN_ID={env.get("ROS_DOMAIN_ID", "0")}, discovery '
-            f'{env["ROS_AUTOMATIC_DISCOVERY_RANGE"]}')
+            f'{transport.describe(env)}')
         wall_limit = (time.monotonic() + args.duration
                       if args.duration and not args.lockstep else None)
         exited = None

@@ -87,9 +87,11 @@ class _Session:
         from rclpy.parameter_client import AsyncParameterClient
         from rclpy.signals import SignalHandlerOptions
 
+        from rip_msgs import transport
+
         self.target, self.timeout = target, timeout
         self.context = rclpy.Context()
-        rclpy.init(context=self.context, signal_handler_options=SignalHandlerOptions.NO)
+        transport.init(context=self.context, signal_handler_options=SignalHandlerOptions.NO)
         self.node = rclpy.create_node(f'rip_param_{os.getpid()}', context=self.context,
                                       start_parameter_services=False)
         self.executor = SingleThreadedExecutor(context=self.context)

@@ -80,7 +80,7 @@ from rip_driver.errors import DaqDriverMissingError, DriverParameterError, RipDr
 from rip_driver.motor import MotorParams
 from rip_driver.realtime import make_current_thread_realtime
 from rip_driver.safety import MAX_WATCHDOG_TIMEOUT, SafetyLayer, SafetyLimits
-from rip_msgs import names, qos
+from rip_msgs import names, qos, transport
 from rip_msgs.convert import make_float, make_joint_state, make_string
 from rip_msgs.params import ParamSpec, accept, declare, reject, values
 from rip_sim.sensors import VelocityEstimator
@@ -343,7 +343,7 @@ def _touches_limits(changed: dict) -> bool:
 def main(args=None) -> int:
     """Exit codes: 0 stopped (Ctrl-C, SIGTERM), 1 the cycle failed, 2 refused to start."""
     sys.setswitchinterval(SWITCH_INTERVAL_S)
-    rclpy.init(args=args)
+    transport.init(args=args)
     logger = rclpy.logging.get_logger(f'{names.NAMESPACE[1:]}.{names.DRIVER_NODE}')
     executor = EventsExecutor()
     node = None

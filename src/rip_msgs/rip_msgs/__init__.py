@@ -6,5 +6,6 @@ and the plain tuples the pure core works with, and (`cdr`) the messages' seriali
 layouts, read without rclpy by the live view and bag analysis. Only standard interfaces are
 used (sensor_msgs, std_msgs, trajectory_msgs, rosgraph_msgs, std_srvs), so nothing needs
 compiling. `params` (parameter tables with descriptors) and `runtime` (every node's main
-loop and clean shutdown) are shared by the stack's nodes.
+loop and clean shutdown) are shared by the stack's nodes; `transport.init` is rclpy.init
+with the stack's DDS transport (loopback UDP only, see there).
 """

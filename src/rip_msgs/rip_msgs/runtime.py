@@ -16,7 +16,9 @@ rclpy 7.1.6: the process hangs on SIGINT and SIGTERM), and a KeyboardInterrupt r
 inside a callback is logged with its stack by the executor. A node with a `done` future
 (the lock-step plant with a stop time) also ends, with code 0, when that future completes.
 A configuration the node refuses at start-up (a bad params file, -p value) is one line on
-stderr and exit code 2.
+stderr and exit code 2. A fatal signal inside rclpy or the DDS library (SIGSEGV, SIGABRT)
+prints the Python stack of every thread on stderr first (faulthandler), which the launch
+shows under the node's name.
 
 Scheduling (optional, before rclpy starts its threads, which inherit it): RIP_RT_PRIORITY=N
 runs the process under SCHED_FIFO at priority N (1-99), RIP_CPUS=0,1 pins it to those CPUs.
@@ -26,6 +28,7 @@ allowed set) the node says so in one line on stderr and runs on unchanged.
 
 from __future__ import annotations
 
+import faulthandler
 import os
 import signal
 import sys
@@ -35,6 +38,7 @@ from rclpy.exceptions import ParameterException
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.signals import SignalHandlerOptions
 
+from rip_msgs import transport
 from rip_msgs.scheduling import request_fifo
 
 EXECUTORS = ('events', 'single')
@@ -103,9 +107,10 @@ def spin_nodes(name: str, makers, config_errors: tuple[type[Exception], ...] = (
 
     signal.signal(signal.SIGINT, on_signal)
     signal.signal(signal.SIGTERM, on_signal)
+    faulthandler.enable()   # a crash in rclpy or DDS leaves its Python stack on stderr
     for line in apply_scheduling(name):
         print(line, file=sys.stderr)
-    rclpy.init(args=sys.argv, signal_handler_options=SignalHandlerOptions.NO)
+    transport.init(args=sys.argv, signal_handler_options=SignalHandlerOptions.NO)
     nodes = []
     executor = None
     code = 0
