@@ -33,7 +33,7 @@ from rip_bag import qos
 from rip_bag.errors import BagError, UnknownTypeError
 from rip_bag.msgdef import message_class
 from rip_bag.reader import BagReader
-from rip_msgs import cdr, convert, names
+from rip_msgs import cdr, convert, names, transport
 from rip_msgs.display import DISPLAY_COPY_RATE, DisplayCopy
 
 ACK_TIMEOUT_S = 3.0
@@ -162,7 +162,7 @@ def play(path: str, topics: list[str] | None = None, rate: float = 1.0, start_s:
     BagError if the bag cannot be read or lacks a topic, or no subscriber came in wait_s.
     """
     with BagReader(path) as bag:
-        rclpy.init(args=ros_args)
+        transport.init(args=ros_args)
         node = None
         try:
             node = rclpy.create_node(names.PLAYER_NODE, namespace=names.NAMESPACE)

@@ -31,6 +31,9 @@ The exit code is 0 after a signal or a `done` without an exception, without a tr
 rclpy's own signal handlers are not installed: EventsExecutor.spin() does not return on
 them (measured with rclpy 7.1.6: the process hangs on SIGINT and SIGTERM), and a
 KeyboardInterrupt raised inside a callback is logged with its stack by the executor.
+A fatal signal inside rclpy or the DDS library (SIGSEGV, SIGABRT) prints the Python stack
+of every thread on stderr first (faulthandler), which the launch shows under the node's
+name.
 
 Scheduling (optional, before rclpy starts its threads, which inherit it): RIP_RT_PRIORITY=N
 runs the process under SCHED_FIFO at priority N (1-99), RIP_CPUS=0,1 pins it to those CPUs.
@@ -40,6 +43,7 @@ allowed set) the node says so in one line on stderr and runs on unchanged.
 
 from __future__ import annotations
 
+import faulthandler
 import os
 import signal
 import sys
@@ -49,6 +53,7 @@ from rclpy.exceptions import ParameterException
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.signals import SignalHandlerOptions
 
+from rip_msgs import transport
 from rip_msgs.scheduling import request_fifo
 
 EXECUTORS = ('events', 'single')
@@ -118,10 +123,11 @@ def spin_nodes(name: str, makers, config_errors: tuple[type[Exception], ...] = (
         stop.append(signum)
 
     previous = {sig: signal.signal(sig, on_signal) for sig in (signal.SIGINT, signal.SIGTERM)}
+    faulthandler.enable()   # a crash in rclpy or DDS leaves its Python stack on stderr
     for line in apply_scheduling(name):
         print(line, file=sys.stderr)
-    rclpy.init(args=sys.argv if args is None else args,
-               signal_handler_options=SignalHandlerOptions.NO)
+    transport.init(args=sys.argv if args is None else args,
+                   signal_handler_options=SignalHandlerOptions.NO)
     nodes = []
     executor = None
     failure = None
