@@ -216,7 +216,7 @@ def test_scene_follows_the_simulated_angles_and_the_view_is_read_only(tmp_path):
     # ... from the display copy: samples of the plant, the first of each 1/60 s
     assert len(copied) > 30 and sum(s in recorded for s in copied) >= 0.8 * len(copied)
     assert all(on_copy_grid(s) for s in copied) and np.all(np.diff(copied) >= 16 * SAMPLE_NS)
-    assert all(on_copy_grid(int(s)) for s in stamps)
+    assert all(on_copy_grid(int(s)) for s in stamps), [int(s) for s in stamps if not on_copy_grid(int(s))]
     assert all(on_copy_grid(s, 100_000_000) for s in slow), slow   # after the change to 10 Hz
     recorded_stamps = np.array(sorted(recorded))
     exact = near = 0
