@@ -37,8 +37,8 @@ from pathlib import Path
 
 from rclpy.serialization import serialize_message
 
+from rip_analysis.recorded_run import CONTROLLER
 from rip_bag import layout
-from rip_bag.analysis import CONTROLLER
 from rip_bag.bag_metadata import Topic
 from rip_bag.msgdef import message_definition
 from rip_bag.runinfo import PARAMS_RECORD, params_record

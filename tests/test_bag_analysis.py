@@ -32,9 +32,9 @@ from bag_checks import FIXTURE
 rip = partial(bag_checks.rip, timeout=300)
 from graph_helpers import RIP
 from rip_analysis.metrics import run_metrics
-from rip_bag.analysis import (events, latest_index, paired_index, read_recording,
-                              series)
+from rip_analysis.recorded_run import events, latest_index, paired_index, series
 from rip_bag import layout, msgdef
+from rip_bag.loop_topics import read_recording
 from rip_bag.bag_metadata import Topic
 from rip_bag.reader import BagReader
 from rip_bag.writer import BagWriter

@@ -33,7 +33,8 @@ from std_msgs.msg import Float64, String
 from trajectory_msgs.msg import JointTrajectoryPoint
 
 from bag_checks import FIXTURE, rip
-from rip_bag import analysis, completeness, layout, msgdef, qos
+from rip_analysis.recorded_run import Recording
+from rip_bag import completeness, layout, loop_topics, msgdef, qos
 from rip_bag.bag_metadata import Topic
 from rip_bag.columns import IndexMismatch, TopicRows, read_indexed, read_sequential
 from rip_bag.reader import BagReader
@@ -41,8 +42,8 @@ from rip_bag.writer import BagWriter
 from rip_msgs import cdr, convert, names
 from rip_msgs.qos import CONTROL_PUB_QOS
 
-JS, REF, CMD, MODE = (analysis.JOINT_STATES, analysis.REFERENCE, analysis.TORQUE_CMD,
-                      analysis.MODE)
+JS, REF, CMD, MODE = (loop_topics.JOINT_STATES, loop_topics.REFERENCE, loop_topics.TORQUE_CMD,
+                      loop_topics.MODE)
 Y = names.qualified(names.diagnostic_topic('y'))
 TYPES = {JS: 'sensor_msgs/msg/JointState', REF: 'trajectory_msgs/msg/JointTrajectoryPoint',
          CMD: 'std_msgs/msg/Float64', Y: 'std_msgs/msg/Float64', MODE: 'std_msgs/msg/String'}
@@ -216,10 +217,10 @@ def general(path) -> dict[str, tuple]:
             for t, v in rows.items()}
 
 
-def assert_equals_general(path) -> analysis.Recording:
+def assert_equals_general(path) -> Recording:
     expected = general(path)
     with BagReader(path) as bag:
-        rec = analysis.read_recording(bag)
+        rec = loop_topics.read_recording(bag)
     log, js = expected[JS]
     assert np.array_equal(rec.sample_log_ns, log) and rec.resent == 0
     assert np.array_equal(rec.stamp_ns, np.array([v[0] for v in js], dtype=np.int64))
@@ -245,7 +246,7 @@ def assert_equals_general(path) -> analysis.Recording:
 def left_to_rclpy(path) -> dict[str, set[int]]:
     """The rows of each decoded loop topic that no fixed layout decoded."""
     with BagReader(path) as bag:
-        cols = bag.columns(TYPES, analysis.TOPIC_LAYOUTS)
+        cols = bag.columns(TYPES, loop_topics.TOPIC_LAYOUTS)
     return {t: set(c.rest) for t, c in cols.items()}
 
 
@@ -368,8 +369,8 @@ def test_message_indexes_that_disagree_with_the_chunk_are_not_trusted(tmp_path, 
 
 def test_indexed_and_sequential_columns_agree_on_the_recorded_fixture():
     with BagReader(FIXTURE) as bag:
-        indexed = bag.columns(None, analysis.TOPIC_LAYOUTS)
-        rows = {t: TopicRows(t in analysis.TOPIC_LAYOUTS, analysis.TOPIC_LAYOUTS.get(t))
+        indexed = bag.columns(None, loop_topics.TOPIC_LAYOUTS)
+        rows = {t: TopicRows(t in loop_topics.TOPIC_LAYOUTS, loop_topics.TOPIC_LAYOUTS.get(t))
                 for t in bag.topics}
         read_sequential(bag.raw(), rows)
     assert set(indexed) == set(rows)

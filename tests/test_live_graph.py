@@ -306,7 +306,7 @@ def test_binding_beyond_loopback_without_the_option_is_refused_with_one_line(tmp
 
 
 def test_a_bag_played_with_live_shows_its_samples_in_the_same_scene(tmp_path):
-    from rip_bag.analysis import read_recording
+    from rip_bag.loop_topics import read_recording
     from rip_bag.reader import BagReader
     bag = tmp_path / 'run'
     # lock-step: the recording holds the swing-up from t = 0 however loaded the machine is

@@ -3,7 +3,7 @@
 <package format="3">
   <name>rip_analysis</name>
   <version>0.1.0</version>
-  <description>Metrics and paper-style figures from closed-loop time series, shared by scenarios and bag analysis.</description>
+  <description>Metrics and paper-style figures from closed-loop time series, shared by scenarios and bag analysis; sweep statistics; the analysis of recorded runs (series, events, loop timing).</description>
   <maintainer email="maintainers@rip-stack.invalid">RIP stack maintainers</maintainer>
   <license>Apache-2.0</license>
 

@@ -14,7 +14,7 @@ setup(
     zip_safe=True,
     description=(
         'Metrics and paper-style figures from closed-loop time series, shared by '
-        'scenarios and bag analysis.'),
+        'scenarios and bag analysis; sweep statistics; the analysis of recorded runs.'),
     license='Apache-2.0',
     entry_points={
         'console_scripts': [

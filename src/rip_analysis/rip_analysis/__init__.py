@@ -1,1 +1,1 @@
-"""rip_analysis: metrics and paper-style figures from closed-loop time series (pure core)."""
+"""rip_analysis: metrics, figures, sweep statistics and recorded runs' analysis (pure core)."""

@@ -13,9 +13,9 @@ BAG is a bag directory or its .mcap file. Bags open in `ros2 bag`, Foxglove, Plo
 the `mcap` tools and the `rosbags` library. A bag whose recorder was killed is repaired in
 place by `rip bag recover`. `analyze` computes the run's metrics (rip_analysis) and loop
 timing from a bag, `rerun` steps the recorded controller over the recorded samples and
-compares its commands with the recorded ones (rules: rip_bag.analysis, rip_bag.rerun); it
-exits with code 1 when they are not reproduced. `info` and `analyze` say when a recording
-misses data (rip_bag.completeness).
+compares its commands with the recorded ones (rules: rip_analysis.recorded_run,
+rip_bag.rerun); it exits with code 1 when they are not reproduced. `info` and `analyze` say
+when a recording misses data (rip_bag.completeness).
 """
 
 from __future__ import annotations
@@ -107,8 +107,10 @@ def run_recover(args) -> int:
 
 
 def run_analyze(args) -> int:
+    from rip_analysis import recorded_run
     from rip_analysis.metrics import finite_or_none
-    from rip_bag import analysis, completeness
+    from rip_bag import completeness
+    from rip_bag.loop_topics import read_recording
     from rip_bag.csv_export import CsvExport
     from rip_bag.reader import BagReader
     if args.plot:
@@ -119,14 +121,15 @@ def run_analyze(args) -> int:
         export = (CsvExport(args.csv, {n: t.type for n, t in bag.topics.items()})
                   if args.csv else None)
         with export or nullcontext():
-            rec = analysis.read_recording(bag, _progress_bar(), export)
-        result = analysis.analyze(rec, args.score_from)
-        problems = completeness.check(bag).problems + analysis.recording_problems(rec)
+            rec = read_recording(bag, _progress_bar(), export)
+        result = recorded_run.analyze(rec, args.score_from)
+        problems = completeness.check(bag).problems + recorded_run.recording_problems(rec)
         result['recording'] = {'complete': not problems, 'problems': problems}
         if args.plot and len(rec.stamp_ns):
             from rip_analysis.plots import write_figures
             result['figures'] = [str(p) for p in write_figures(
-                analysis.series(rec), args.plot, bag.paths.directory.name, analysis.events(rec))]
+                recorded_run.series(rec), args.plot, bag.paths.directory.name,
+                recorded_run.events(rec))]
         if export is not None:
             result['csv'] = [str(p) for p in export.paths]
     if args.json:
@@ -147,7 +150,7 @@ def rerun_overrides(items: list[str] | None) -> dict[str, object]:
 
 def run_rerun(args) -> int:
     from rip_analysis.metrics import finite_or_none
-    from rip_bag.analysis import read_recording
+    from rip_bag.loop_topics import read_recording
     from rip_bag.reader import BagReader
     from rip_bag.rerun import rerun
     from rip_controller.errors import GainError

@@ -88,7 +88,7 @@ def render(states: list[tuple[float, float, float, float | None, str | None]], p
 
 def states_from_bag(bag_path: str, times: list[float]):
     """(t, q1, q2, q_d, mode) at the samples nearest `times` (s after the first sample)."""
-    from rip_bag.analysis import read_recording
+    from rip_bag.loop_topics import read_recording
     from rip_bag.reader import BagReader
     with BagReader(bag_path) as bag:
         rec = read_recording(bag)
