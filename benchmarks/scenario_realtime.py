@@ -13,8 +13,8 @@ import statistics
 import time
 from dataclasses import replace
 
-from rip_bringup.scenarios import SCENARIOS
 from rip_controller.closed_loop import run_closed_loop
+from rip_scenarios.catalogue import SCENARIOS
 from rip_sim.jit import COMPILED
 
 

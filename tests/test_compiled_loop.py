@@ -11,10 +11,10 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from rip_bringup.scenarios import SCENARIOS
 from rip_controller.closed_loop import SERIES_FIELDS, run_closed_loop, synchronized
 from rip_controller.reference import evaluate
 from rip_controller.supervisor import Controller
+from rip_scenarios.catalogue import SCENARIOS
 from rip_sim.jit import COMPILED
 from rip_sim.plant import PlantSimulator
 

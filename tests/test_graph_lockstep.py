@@ -2,7 +2,7 @@
 numbers. How fast it runs is printed, not asserted: speed depends on the machine's load and
 is a benchmark's business (benchmarks/graph_latency.py).
 
-The set-up is the headless scenario paper-case1 (rip_bringup.scenarios), handed to the nodes
+The set-up is the headless scenario paper-case1 (rip_scenarios.catalogue), handed to the nodes
 as `rip launch sim --lockstep --set ...` overrides; once with the nodes as processes, once
 composed in one process (--compose), which must give the same samples. Expected agreement: exact. The nodes run
 the same core code in the same order as rip_controller.closed_loop (sample k -> command ->
@@ -33,13 +33,13 @@ from std_msgs.msg import String
 
 from graph_helpers import DEEP, RIP, no_traceback, rip, states
 from rip_analysis.metrics import run_metrics
-from rip_bringup.scenarios import SCENARIOS
 from rip_controller.closed_loop import run_closed_loop
 from rip_controller.reference import ReferenceGenerator
 from rip_controller.supervisor import Mode
 from rip_msgs import names
 from rip_msgs.names import MODES
 from rip_msgs.qos import LATCHED_QOS
+from rip_scenarios.catalogue import SCENARIOS
 from rosgraph import NodeProcess, Probe
 
 SCENARIO = SCENARIOS['paper-case1']

@@ -6,8 +6,8 @@ import math
 import numpy as np
 import pytest
 
-from rip_bringup.scenarios import SCENARIOS, apply_overrides, evaluate
 from rip_controller.online_model import OnlineModel, triangle_weights
+from rip_scenarios.catalogue import SCENARIOS, apply_overrides, evaluate
 from rip_sim.integrate import rk4_step
 from rip_sim.params import PlantParams
 from rip_sim.regressor import NAMES

@@ -10,7 +10,6 @@ import numpy as np
 import pytest
 
 from rip_analysis.metrics import run_metrics
-from rip_bringup.scenarios import SCENARIOS, apply_overrides, evaluate
 from rip_controller.errors import GainError
 from rip_controller.gains import ControllerParams
 from rip_controller.laws import AdaptiveNeuralLaw, lqr_design
@@ -21,6 +20,7 @@ from rip_controller.closed_loop import run_closed_loop
 from rip_controller.supervisor import BRAKE_RELEASE_HOLD, Controller, Mode
 from rip_controller.swingup import SwingUp
 from rip_controller.tracking import wrap_angle
+from rip_scenarios.catalogue import SCENARIOS, apply_overrides, evaluate
 from rip_sim.integrate import rk4_step
 from rip_sim.params import PlantParams
 

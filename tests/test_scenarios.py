@@ -6,8 +6,8 @@ import sys
 
 import pytest
 
-from rip_bringup.scenarios import SCENARIOS, apply_overrides, evaluate
-from rip_bringup.errors import UsageError
+from rip_scenarios.catalogue import SCENARIOS, apply_overrides, evaluate
+from rip_scenarios.errors import OverrideError
 
 
 @pytest.mark.parametrize('name', ['paper-case1', 'paper-case2', 'rig-100hz', 'swing-up',
@@ -38,9 +38,9 @@ def test_overrides_route_to_the_right_parameters():
     assert setup.plant.P5 == 0.6 and setup.controller.model.P5 == 0.55
     assert setup.controller.k3 == 20.0 and setup.reference.amplitude == 0.3
     assert setup.sensors.angle_noise_std == 0.001
-    with pytest.raises(UsageError, match='unknown parameter'):
+    with pytest.raises(OverrideError, match='unknown parameter'):
         apply_overrides(setup, {'bogus': 1})
-    with pytest.raises(UsageError, match='condition \\(18\\)'):
+    with pytest.raises(OverrideError, match='condition \\(18\\)'):
         apply_overrides(setup, {'k2': 0.1})
 
 

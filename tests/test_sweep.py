@@ -13,9 +13,9 @@ from rip_analysis.sweep import (AXES, Condition, condition_grid, condition_label
                                 percentile,
                                 premise_violation, sensor_seed, summarize, uncertain_plants)
 from rip_bringup.cli import build_parser, main
-from rip_bringup.scenarios import SCENARIOS, UNCERTAINTY_RANGE
-from rip_bringup.sweep import (Progress, condition_setup, execute,
-                               plan_sweep)
+from rip_bringup.sweep import Progress, execute, plan_sweep
+from rip_scenarios.catalogue import SCENARIOS, UNCERTAINTY_RANGE
+from rip_scenarios.sweep import condition_setup
 from rip_sim.params import PlantParams
 
 NOMINAL = PlantParams()

@@ -15,6 +15,7 @@
   <exec_depend>rip_bag</exec_depend>
   <exec_depend>rip_live</exec_depend>
   <exec_depend>rip_ident</exec_depend>
+  <exec_depend>rip_scenarios</exec_depend>
   <exec_depend>rclpy</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
   <exec_depend>python3-matplotlib</exec_depend>

@@ -1,8 +1,9 @@
 """
 Robustness sweep core: seeded plant draws, the grid of conditions, per-condition statistics.
 
-Numbers in, numbers out; no ROS and no controller in here (rip_bringup.sweep turns a
-condition and a draw into a closed-loop run and calls `summarize` on the results).
+Numbers in, numbers out; no ROS and no controller in here (rip_scenarios.sweep turns a
+condition and a draw into a closed-loop run; rip_bringup.sweep calls `summarize` on the
+results).
 
 Plant draws. Draw i of a sweep with seed S has its own generator, numpy's
 default_rng([S, i]); each attempt takes seven uniforms u_k in [0, 1) and scales the nominal

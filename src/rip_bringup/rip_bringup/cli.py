@@ -12,6 +12,7 @@ import importlib
 import sys
 
 from rip_bringup.errors import RipToolError
+from rip_scenarios.errors import RipScenarioError
 
 # Each command's module, with add_parser(subparsers) adding that command; imported only to
 # build the parser, so a module must not import rclpy at import time. `rip COMMAND ...`
@@ -20,7 +21,7 @@ from rip_bringup.errors import RipToolError
 # unknown command build the whole parser.
 COMMAND_MODULES = {
     'simulate': 'rip_bringup.simulate',
-    'scenario': 'rip_bringup.scenarios',
+    'scenario': 'rip_bringup.scenario',
     'bag': 'rip_bringup.bag',
     'launch': 'rip_bringup.launch',
     'param': 'rip_bringup.param',
@@ -61,7 +62,7 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     try:
         return int(args.run(args) or 0)
-    except RipToolError as exc:
+    except (RipToolError, RipScenarioError) as exc:   # e.g. a refused --set of a scenario
         print(f'rip {args.command}: error: {exc}', file=sys.stderr)
         return 2
     except KeyboardInterrupt:

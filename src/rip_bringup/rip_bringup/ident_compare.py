@@ -2,7 +2,7 @@
 `rip ident compare`: the identified P against the paper's nominal P in the controller.
 
 Every run is the swing-up scenario under the rig's conditions as the robustness sweep sets
-them (rip_bringup.sweep): start hanging, 4000-count encoders with velocities differenced
+them (rip_scenarios.sweep): start hanging, 4000-count encoders with velocities differenced
 from the counts (30 Hz low-pass from 250 Hz on, unfiltered below), control at `rate_hz` with
 `delay_samples` of delay, u_max 1 N m, then q_d = 0.5 sin(0.5 t); 30 s, scored for
 t >= 10 s (the swing-up and the catch must be done by then and the pendulum held after).
@@ -30,10 +30,10 @@ import numpy as np
 
 from rip_analysis.metrics import BALANCE, run_metrics
 from rip_analysis.sweep import draw_plant, sensor_seed
-from rip_bringup.scenarios import SCENARIOS, apply_overrides
-from rip_bringup.sweep import FILTER_CUTOFF_HZ, FILTER_FROM_HZ
 from rip_controller.closed_loop import run_closed_loop
 from rip_controller.gains import ControllerParams
+from rip_scenarios.catalogue import SCENARIOS, apply_overrides
+from rip_scenarios.sweep import FILTER_CUTOFF_HZ, FILTER_FROM_HZ
 from rip_sim.params import PlantParams
 
 DURATION_S = 30.0

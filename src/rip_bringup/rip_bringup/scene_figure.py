@@ -9,7 +9,7 @@ samples of a real recording.
 
 draws one panel per time (seconds after the first sample) with the q1, q2, reference q_d
 and controller mode of that sample: from a bag, or from a headless scenario run
-(rip_bringup.scenarios, the same run as `rip scenario run NAME`).
+(rip_scenarios.catalogue, the same run as `rip scenario run NAME`).
 """
 
 from __future__ import annotations
@@ -109,7 +109,7 @@ def states_from_bag(bag_path: str, times: list[float]):
 
 def states_from_scenario(name: str, times: list[float]):
     """(t, q1, q2, q_d, mode) of a headless scenario run at the samples nearest `times`."""
-    from rip_bringup.scenarios import SCENARIOS
+    from rip_scenarios.catalogue import SCENARIOS
     from rip_controller.closed_loop import run_closed_loop
     from rip_msgs.names import MODES
     series = run_closed_loop(SCENARIOS[name].setup).series

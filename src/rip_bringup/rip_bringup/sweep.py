@@ -39,27 +39,22 @@ import sys
 import time
 from dataclasses import dataclass, replace
 
-import numpy as np
-
 from rip_analysis.errors import SweepError
-from rip_analysis.metrics import BALANCE, finite_or_none, run_metrics
+from rip_analysis.metrics import finite_or_none
 from rip_analysis.sweep import (AXES, Condition, condition_grid, condition_labels, draw_plant,
                                 sensor_seed, summarize, varying_axes)
 from rip_bringup.assignments import parse_assignments
 from rip_bringup.errors import UsageError
-from rip_bringup.scenarios import SCENARIOS, apply_overrides
-from rip_controller.closed_loop import ClosedLoopSetup, run_closed_loop
 from rip_controller.errors import RipControllerError
 from rip_controller.reference import REFERENCE_TYPES
+from rip_scenarios.catalogue import SCENARIOS, apply_overrides
+from rip_scenarios.sweep import SweepTask, condition_setup, run_chunk
 from rip_sim.errors import RipSimError
-from rip_sim.integrate import substeps_per_period
 
 DEFAULT_SCENARIO = 'swing-up'
 DEFAULT_DRAWS = 20
 DEFAULT_SPREAD = 0.2
 DEFAULT_SEED = 2024
-FILTER_FROM_HZ = 250.0       # differenced velocities are low-passed from this rate on
-FILTER_CUTOFF_HZ = 30.0
 BLAS_THREAD_VARIABLES = ('OPENBLAS_NUM_THREADS', 'OMP_NUM_THREADS', 'MKL_NUM_THREADS')
 MAX_CHUNK = 8                # runs per task sent to a worker
 CHUNKS_PER_SLOT = 4          # load balance: at least this many chunks per worker
@@ -94,15 +89,6 @@ AXIS_OPTIONS = {
 }
 
 
-@dataclass(frozen=True)
-class SweepTask:
-    task_id: int
-    condition: int        # index into the condition list
-    draw: int             # draw index
-    setup: ClosedLoopSetup
-    score_from: float
-
-
 @dataclass
 class SweepPlan:
     scenario: str
@@ -114,32 +100,6 @@ class SweepPlan:
     seed: int
     duration: float
     score_from: float
-
-
-# --- the work of one worker (module-level: pickled by reference) ---------------------------
-
-def run_task(task: SweepTask) -> dict:
-    """One closed-loop run and its metrics."""
-    run = run_closed_loop(task.setup)
-    metrics = run_metrics(run.series, task.score_from, task.setup.controller.u_max)
-    q1 = np.asarray(run.series['q1'])
-    return {
-        'task_id': task.task_id,
-        'condition': task.condition,
-        'draw': task.draw,
-        'balanced': metrics['balanced'],
-        'caught': bool(np.any(np.asarray(run.series['mode']) == BALANCE)),
-        'swing_up_time_s': metrics['swing_up_time_s'],
-        'rms_e1_rad': metrics['rms_e1_rad'],
-        'saturation_fraction': metrics['saturation_fraction'],
-        'max_abs_q1_rad': float(np.max(np.abs(q1))) if len(q1) else None,
-        'sim_time_s': metrics['sim_time_s'],
-        'wall_time_s': run.wall_time_s,
-    }
-
-
-def run_chunk(tasks: list[SweepTask]) -> list[dict]:
-    return [run_task(t) for t in tasks]
 
 
 def _quiet_interrupt() -> None:
@@ -188,25 +148,6 @@ def _scalar(text: str | None, flag: str, kind=float, minimum=None):
         bound = '> 0' if minimum is None else f'>= {minimum}'
         raise UsageError(f'{flag} must be {bound}, got {text}')
     return value
-
-
-def condition_setup(base: ClosedLoopSetup, cond: Condition,
-                    user_keys: set[str]) -> ClosedLoopSetup:
-    """Return the set-up of `cond` (nominal plant; the draws replace it)."""
-    sensors = replace(base.sensors, sample_rate=cond.rate_hz, delay_samples=cond.delay_samples,
-                      angle_noise_std=cond.noise_std_rad, counts_per_rev=cond.counts_per_rev)
-    if 'velocity_from_angles' not in user_keys and cond.counts_per_rev > 0:
-        sensors = replace(sensors, velocity_from_angles=True)
-    if 'velocity_cutoff_hz' not in user_keys and sensors.velocity_from_angles:
-        sensors = replace(sensors, velocity_cutoff_hz=(
-            FILTER_CUTOFF_HZ if cond.rate_hz >= FILTER_FROM_HZ else 0.0))
-    changes = {'u_max': cond.u_max_Nm, 'swing_u_max': min(base.controller.swing_u_max,
-                                                          cond.u_max_Nm), 'law': cond.law,
-               'control_rate': float(cond.rate_hz), 'delay_samples': cond.delay_samples}
-    controller = base.controller.with_values(**changes)
-    substeps_per_period(sensors.sample_period, base.plant_dt)
-    return replace(base, sensors=sensors, controller=controller,
-                   reference=replace(base.reference, type=cond.reference))
 
 
 def describe(cond: Condition) -> str:

@@ -1,32 +1,30 @@
 """
-`rip scenario list|run`: headless closed-loop scenarios that reproduce the paper.
+The headless closed-loop scenarios that reproduce the paper, and how one is run and judged.
 
-The plant runs with RK4 at 1 kHz; the controller runs at its own rate through the sensor
-model (rip_controller.closed_loop). `--set KEY=VALUE` takes the ROS parameter names of the
-nodes: plant P1..P7 and sensor parameters (plant node), reference parameters (reference
-node), controller parameters including the nominal model as model.P1..model.P7
-(controller node). Metrics are defined in rip_analysis.metrics.
+A Scenario is a set-up (rip_controller.closed_loop.ClosedLoopSetup: plant, sensor profile,
+reference, controller, initial state, pushes), a scoring window and floors on the metrics of
+rip_analysis.metrics. apply_overrides routes KEY=VALUE under the nodes' ROS parameter names
+(plant P1..P7 and sensor parameters, reference parameters, controller parameters with the
+nominal model as model.P1..model.P7) to the part of the set-up that takes it; evaluate runs a
+set-up (RK4 at 1 kHz, the controller at its own rate through the sensor model) and checks
+the floors. `rip scenario list|run` (rip_bringup.scenario) is the command-line front.
 """
 
 from __future__ import annotations
 
-import argparse
-import json
 import math
-import sys
 from dataclasses import dataclass, fields, replace
 
 import numpy as np
 
 from rip_analysis.metrics import finite_or_none, run_metrics
 from rip_analysis.sweep import uncertain_plants
-from rip_bringup.inputs import scenario_run_inputs
-from rip_bringup.errors import UsageError
 from rip_controller.closed_loop import (ClosedLoopSetup, PendulumPush, run_closed_loop,
                                         synchronized)
 from rip_controller.errors import RipControllerError
 from rip_controller.gains import ControllerParams
 from rip_controller.reference import ReferenceParams
+from rip_scenarios.errors import OverrideError
 from rip_sim.errors import RipSimError
 from rip_sim.params import PlantParams
 from rip_sim.sensors import SensorParams
@@ -119,8 +117,8 @@ def apply_overrides(setup: ClosedLoopSetup, overrides: dict[str, object]) -> Clo
         if not targets and key.startswith('model.'):
             targets = ['controller']
         if not targets:
-            raise UsageError(f'unknown parameter {key!r}: not a plant, sensor, reference or '
-                             'controller parameter')
+            raise OverrideError(f'unknown parameter {key!r}: not a plant, sensor, reference or '
+                                'controller parameter')
         for target in targets:   # delay_samples: the plant's delay and the controller's
             groups[target][key] = value
     try:
@@ -129,7 +127,7 @@ def apply_overrides(setup: ClosedLoopSetup, overrides: dict[str, object]) -> Clo
         reference = replace(setup.reference, **groups['reference'])
         controller = setup.controller.with_values(**groups['controller'])
     except (RipSimError, RipControllerError, TypeError, ValueError) as exc:
-        raise UsageError(f'--set: {exc}') from None
+        raise OverrideError(f'--set: {exc}') from None
     return synchronized(replace(setup, plant=plant, sensors=sensors, reference=reference,
                                 controller=controller))
 
@@ -184,76 +182,3 @@ def evaluate(scenario: Scenario, setup: ClosedLoopSetup, plot_dir: str | None = 
     result['floors'] = {str(f): f.check(result) for f in scenario.floors}
     result['passed'] = all(result['floors'].values())
     return finite_or_none(result)
-
-
-def add_parser(subparsers) -> None:
-    p = subparsers.add_parser('scenario', help='headless closed-loop scenarios (paper cases, rig, '
-                                               'swing-up, uncertainty)',
-                              description=__doc__,
-                              formatter_class=argparse.RawDescriptionHelpFormatter)
-    sub = p.add_subparsers(dest='action', metavar='ACTION')
-    sub.required = True
-    lst = sub.add_parser('list',
-                         help='list the scenarios, their set-up, scoring window and floors')
-    lst.set_defaults(run=run_list)
-    r = sub.add_parser('run', help='run one scenario and print its metrics')
-    r.add_argument('name', help='scenario name (see `rip scenario list`)')
-    r.add_argument('--json', action='store_true', help='print one JSON object')
-    r.add_argument('--plot', metavar='DIR', help='write tracking.png and adaptation.png to DIR')
-    r.add_argument('--duration', type=float, metavar='S', help='simulated time [s]')
-    r.add_argument('--set', action='append', metavar='KEY=VALUE',
-                   help='parameter override under its ROS name, e.g. --set k3=20 '
-                        '--set amplitude=0.3 --set P5=0.6 --set model.P5=0.5')
-    r.set_defaults(run=run_scenario)
-    from rip_bringup.sweep import add_parser as add_sweep_parser   # rip scenario sweep
-    add_sweep_parser(sub)
-
-
-def run_list(args) -> int:
-    for s in SCENARIOS.values():
-        floors = ', '.join(str(f) for f in s.floors)
-        print(f'{s.name:12s} {s.description}')
-        print(f'{"":12s} {s.setup.duration:g} s, scored for t >= {s.score_from:g} s; '
-              f'floors: {floors}')
-    return 0
-
-
-def run_scenario(args) -> int:
-    scenario = SCENARIOS.get(args.name)
-    if scenario is None:
-        raise UsageError(f'unknown scenario {args.name!r}; known: {", ".join(SCENARIOS)}')
-    setup = apply_overrides(scenario.setup, scenario_run_inputs(args))
-    if args.duration is not None:
-        if not (math.isfinite(args.duration) and args.duration > 0):
-            raise UsageError(f'--duration must be > 0 s, got {args.duration}')
-        setup = replace(setup, duration=args.duration)
-    result = evaluate(scenario, setup, args.plot)
-    if args.json:
-        json.dump(result, sys.stdout)
-        sys.stdout.write('\n')
-    else:
-        print_table(result)
-    return 0 if result['passed'] else 1   # a floor not met fails, for scripts and CI
-
-
-def print_table(result: dict) -> None:
-    def fmt(v):
-        if v is None:
-            return '-'
-        if isinstance(v, float):
-            return f'{v:.4g}'
-        return str(v)
-    keys = ('balanced', 'swing_up_time_s', 'rms_e1_rad', 'max_abs_q2_rad', 'max_abs_u_Nm',
-            'rms_u_Nm', 'saturation_fraction', 'weight_convergence_time_s', 'sim_time_s',
-            'wall_time_s')
-    print(f'scenario {result["scenario"]}  (scored for t >= {result["score_from_s"]:g} s)')
-    for k in keys:
-        if k in result:
-            print(f'  {k:28s} {fmt(result[k])}')
-    if 'worst_rms_e1_rad' in result:
-        print(f'  {"balanced draws":28s} {result["balanced_draws"]}/{len(result["draws"])}'
-              f'  (redrawn: {result["rejected_draws"]})')
-    for floor, ok in result['floors'].items():
-        print(f'  floor {floor:40s} {"ok" if ok else "NOT MET"}')
-    for path in result.get('figures', []):
-        print(f'  figure {path}')

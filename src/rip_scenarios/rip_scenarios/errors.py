@@ -1,0 +1,9 @@
+"""Exceptions of rip_scenarios: one root, specific subclasses."""
+
+
+class RipScenarioError(Exception):
+    """Root of every error raised by rip_scenarios."""
+
+
+class OverrideError(RipScenarioError, ValueError):
+    """A KEY=VALUE override names no parameter of a set-up, or its value is refused."""
