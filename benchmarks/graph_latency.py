@@ -54,7 +54,8 @@ import yaml
 
 from rip_bringup.launch import COMPOSE_MODULE
 from rip_controller.reference_node import REAL_TIME_RATE
-from rip_msgs import names, transport
+from rip_core import transport
+from rip_msgs import names
 from rip_msgs.qos import CONTROL_PUB_QOS, CONTROL_SUB_QOS
 
 NODES = (('plant', 'rip_sim.plant_node'), ('reference', 'rip_controller.reference_node'),

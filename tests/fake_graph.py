@@ -43,7 +43,8 @@ from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64, String
 from trajectory_msgs.msg import JointTrajectoryPoint
 
-from rip_msgs import convert, names, qos, transport
+from rip_core import transport
+from rip_msgs import convert, names, qos
 
 
 def main() -> int:

@@ -10,7 +10,7 @@ import sys
 
 from node_processes import ros_env
 
-from rip_msgs import transport
+from rip_core import transport
 from rip_msgs.convert import joint_state_from_cdr, joint_state_to_tuple
 
 RIP = [sys.executable, '-m', 'rip_bringup.cli']

@@ -18,7 +18,7 @@ from pathlib import Path
 import rclpy
 from rclpy.executors import SingleThreadedExecutor
 
-from rip_msgs import transport
+from rip_core import transport
 
 
 def ros_env(**extra: str) -> dict[str, str]:

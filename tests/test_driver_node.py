@@ -39,7 +39,8 @@ COMMANDER = '''
 import sys, rclpy
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64
-from rip_msgs import names, qos, transport
+from rip_core import transport
+from rip_msgs import names, qos
 transport.init()
 node = rclpy.create_node('commander', namespace=names.NAMESPACE)
 pub = node.create_publisher(Float64, names.TORQUE_CMD, qos.CONTROL_PUB_QOS)
@@ -255,7 +256,7 @@ def test_bad_parameters_are_rejected_with_a_reason(probe, driver):
 
 def test_display_copy_is_the_first_sample_of_each_period_and_follows_its_parameter(probe,
                                                                                    driver):
-    """The live view's copy of joint_states (rip_msgs.display): at 20 Hz one sample per 50 ms
+    """The live view's copy of joint_states (rip_core.display): at 20 Hz one sample per 50 ms
     of stamps (the rig's clock, with its jitter), each the same sample as on joint_states and
     the first of its period; set to 0 live, no more copies."""
     period = 50_000_000

@@ -13,7 +13,7 @@ from rip_bringup.param import nest, parse_value, to_yaml
 from rip_controller.controller_node import SPECS as CONTROLLER_SPECS
 from rip_controller.gains import ControllerParams
 from rip_controller.reference_node import SPECS as REFERENCE_SPECS
-from rip_msgs.params import ParamSpec, _widen_integers
+from rip_core.params import ParamSpec, _widen_integers
 from rip_sim.plant_node import SPECS as PLANT_SPECS
 
 

@@ -20,7 +20,7 @@ from rip_live.scene import (MODE_COLOURS, Geometry, default_geometry,
                             scene_primitives)
 from rip_live.tuning import split_name
 from rip_msgs import names
-from rip_msgs.display import DISPLAY_COPY_RATE, DisplayDecimator
+from rip_core.display import DISPLAY_COPY_RATE, DisplayDecimator
 from rip_sim.dynamics import mass_matrix
 from rip_sim.params import PlantParams
 

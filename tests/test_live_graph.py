@@ -12,7 +12,7 @@ every update must lie within one display period of a recorded sample. The graph 
 lock-step, so the run is the same however loaded the machine is. Lengths are the ones the
 paper's P imply (checked against the model in test_live_core).
 
-The view reads the plant's display copy, not the 1 kHz joint_states (rip_msgs.display): the
+The view reads the plant's display copy, not the 1 kHz joint_states (rip_core.display): the
 first sample of each 1/60 s of sample time, so in lock-step (stamps k ms from 0) every
 update's stamp lies within one sample after a multiple of the copy's period; a live change
 of the plant's display_copy_rate moves the copies onto the new period's grid. A bag played
@@ -40,7 +40,7 @@ from graph_helpers import DEEP, RIP, ParameterServices, no_traceback, rip, state
 from node_processes import NodeProcess, Probe, ros_env, wait_until
 from rip_live.scene import MODE_COLOURS, default_geometry
 from rip_msgs import names
-from rip_msgs.display import DISPLAY_COPY_RATE, PARAMETER
+from rip_core.display import DISPLAY_COPY_RATE, PARAMETER
 from rip_msgs.qos import LATCHED_QOS
 
 SCENE = names.qualified(names.LIVE_SCENE)

@@ -1,6 +1,6 @@
 """The parameter tables: one description per parameter, on the dataclass fields.
 
-Every node's table comes from `param` fields (rip_msgs.params.specs); the README's tables
+Every node's table comes from `param` fields (rip_core.params.specs); the README's tables
 are what rip_bringup.param_tables writes from them (the test fails when they are not
 current); the framework and the cores that describe their fields import no rclpy.
 """
@@ -17,7 +17,7 @@ import pytest
 
 from rip_bringup import param_tables
 from rip_controller.gains import ControllerParams
-from rip_msgs.params import param, specs
+from rip_core.params import param, specs
 from rip_sim.params import PlantParams
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -105,10 +105,10 @@ def test_the_framework_and_the_described_cores_import_no_rclpy():
     blocked = ('rclpy', 'rcl_interfaces')
     code = ('import sys\n'
             + ''.join(f'sys.modules[{m!r}] = None\n' for m in blocked)
-            + 'import rip_msgs.params, rip_sim.params, rip_sim.sensors, rip_controller.gains\n'
+            + 'import rip_core.params, rip_sim.params, rip_sim.sensors, rip_controller.gains\n'
             'import rip_controller.reference, rip_driver.motor, rip_driver.safety\n'
             'import rip_ident.experiment\n'
-            'from rip_msgs.params import specs, markdown_table\n'
+            'from rip_core.params import specs, markdown_table\n'
             'from rip_controller.gains import ControllerParams\n'
             'print(len(markdown_table(specs(ControllerParams))) > 0)\n')
     result = subprocess.run([sys.executable, '-c', code], capture_output=True, text=True,

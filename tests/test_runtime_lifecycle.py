@@ -1,4 +1,4 @@
-"""The one node runtime (rip_msgs.runtime.spin_node): build, start, spin, finish, destroy.
+"""The one node runtime (rip_core.runtime.spin_node): build, start, spin, finish, destroy.
 
 Each case runs a small node in a child process (the runtime installs signal handlers and
 owns rclpy's default context) that prints each hook as it runs; the test checks their
@@ -18,7 +18,7 @@ CHILD = '''
 import sys
 from rclpy.node import Node
 from rclpy.task import Future
-from rip_msgs.runtime import spin_node
+from rip_core.runtime import spin_node
 
 case = sys.argv[1]
 

@@ -1,4 +1,4 @@
-"""Optional real-time scheduling and CPU affinity of a node (rip_msgs.runtime.apply_scheduling).
+"""Optional real-time scheduling and CPU affinity of a node (rip_core.runtime.apply_scheduling).
 
 Each case runs in a child process, so the test process keeps its own scheduling. Where the
 system permits SCHED_FIFO (CAP_SYS_NICE or RLIMIT_RTPRIO) it must be in force afterwards;
@@ -12,7 +12,7 @@ import sys
 
 CHILD = '''
 import json, os, sys
-from rip_msgs.runtime import apply_scheduling
+from rip_core.runtime import apply_scheduling
 refused = apply_scheduling('node', json.loads(sys.argv[1]))
 print(json.dumps({'refused': refused, 'fifo': os.sched_getscheduler(0) == os.SCHED_FIFO,
                   'cpus': sorted(os.sched_getaffinity(0))}))

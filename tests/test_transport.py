@@ -1,4 +1,4 @@
-"""The stack's DDS transport: loopback UDP only, no shared memory (rip_msgs.transport).
+"""The stack's DDS transport: loopback UDP only, no shared memory (rip_core.transport).
 
 The rule on plain dicts, the profile's content, and real processes: a node started with
 LOCALHOST discovery maps no Fast DDS shared-memory port, binds every UDP socket to
@@ -13,7 +13,7 @@ import xml.etree.ElementTree as ET
 
 import pytest
 
-from rip_msgs import transport
+from rip_core import transport
 from node_processes import NodeProcess, ros_env, wait_until
 
 XMLNS = {'d': 'http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles'}
@@ -27,7 +27,7 @@ LOCALHOST = {'ROS_AUTOMATIC_DISCOVERY_RANGE': 'LOCALHOST'}
 ])
 def test_localhost_discovery_gets_the_loopback_profile(env):
     assert transport.loopback_profile_applies(env)
-    assert transport.describe(env) == 'LOCALHOST, loopback UDPv4 only (rip_msgs.transport)'
+    assert transport.describe(env) == 'LOCALHOST, loopback UDPv4 only (rip_core.transport)'
 
 
 @pytest.mark.parametrize('env', [

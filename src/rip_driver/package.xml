@@ -7,6 +7,7 @@
   <maintainer email="maintainers@rip-stack.invalid">RIP stack maintainers</maintainer>
   <license>Apache-2.0</license>
 
+  <exec_depend>rip_core</exec_depend>
   <exec_depend>rip_msgs</exec_depend>
   <exec_depend>rip_sim</exec_depend>
   <exec_depend>rclpy</exec_depend>

@@ -12,7 +12,7 @@ first + (now - t0) * rate; a /clock recorded in the bag is then not replayed.
 --loop plays the selection again and again; SIGINT/SIGTERM stop it between two messages.
 Display copy: when joint_states is played and the bag does not hold the display copy
 (names.DISPLAY_JOINT_STATES, hidden, so a recorder of every topic leaves it out), the player
-publishes one as the plant does (rip_msgs.display, at the default display_copy_rate, by the
+publishes one as the plant does (rip_core.display, at the default display_copy_rate, by the
 recorded stamps, each copy right after its sample): what the live view reads
 (`rip bag play BAG --live`).
 Before the first message the player may wait (up to `wait_s`) until every topic has a
@@ -33,8 +33,9 @@ from rip_bag import qos
 from rip_bag.errors import BagError, UnknownTypeError
 from rip_bag.msgdef import message_class
 from rip_bag.reader import BagReader
-from rip_msgs import cdr, convert, names, transport
-from rip_msgs.display import DISPLAY_COPY_RATE, DisplayCopy
+from rip_core import transport
+from rip_msgs import cdr, convert, names
+from rip_core.display import DISPLAY_COPY_RATE, DisplayCopy
 
 ACK_TIMEOUT_S = 3.0
 MATCH_SETTLE_S = 0.3

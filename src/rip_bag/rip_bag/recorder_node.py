@@ -8,7 +8,7 @@ What is recorded and how: rip_bag.recorder (topics, lock-step start and pacing, 
 the bag's records), rip_bag.topic_stats (per-message times, losses, lateness). At the end
 the per-topic table of rip_bag.recording_result goes to stdout.
 
-Threads: the node runs in rip_msgs.runtime like every node. Its start() opens the bag and
+Threads: the node runs in rip_core.runtime like every node. Its start() opens the bag and
 starts the capture thread, which runs the recorder's loop (the capture's wait set, graph
 scans, flushes); the runtime's executor in the main thread serves the node's own services
 and the parameter clients' replies. The capture thread ends at --duration (the node's
@@ -37,7 +37,7 @@ from rip_bag.recorder import FLUSH_PERIOD_S, Recorder
 from rip_bag.recording_result import RecordingResult
 from rip_bag.writer import BagWriter
 from rip_msgs import names
-from rip_msgs.runtime import spin_node
+from rip_core.runtime import spin_node
 
 
 class RecorderNode(Node):
@@ -50,7 +50,7 @@ class RecorderNode(Node):
         self.paths = paths
         self._options = (topics, late_ms, subscribe_last, require)
         self._duration_s = duration_s
-        self.done = Future()      # the capture thread ended (rip_msgs.runtime)
+        self.done = Future()      # the capture thread ended (rip_core.runtime)
         self.result: RecordingResult | None = None   # set by finish() for a finished bag
         self._stop = threading.Event()
         self._bag: BagWriter | None = None
@@ -111,7 +111,7 @@ def record(output: str | None = None, topics: list[str] | None = None,
     Record until SIGINT/SIGTERM or duration_s (module doc).
 
     BagError if the output cannot be created or a write fails; None if the node refused its
-    configuration (said on stderr by rip_msgs.runtime).
+    configuration (said on stderr by rip_core.runtime).
     """
     paths = layout.new_bag(output)
     made: list[RecorderNode] = []

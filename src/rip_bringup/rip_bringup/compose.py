@@ -6,7 +6,7 @@ Several nodes of a set in one process and one executor: `rip launch sim --compos
 Each MODULE (rip_sim.plant_node, rip_controller.reference_node, ...) names its node class
 and the exceptions by which the node refuses its configuration (NODE, CONFIG_ERRORS). The
 nodes keep their names, topics, services and parameters; one executor spins them in one
-thread (rip_msgs.runtime.spin_nodes), so their callbacks never run at the same time, as in
+thread (rip_core.runtime.spin_nodes), so their callbacks never run at the same time, as in
 the headless loop. Their messages still go through DDS, which delivers between the
 participant's own endpoints in the process (no transport, no context switch between
 processes). Per-node parameters come from params files (sections by node name): a `-p` on
@@ -18,7 +18,7 @@ from __future__ import annotations
 import importlib
 import sys
 
-from rip_msgs.runtime import spin_nodes
+from rip_core.runtime import spin_nodes
 
 PROCESS = 'compose'
 

@@ -36,7 +36,7 @@ class GraphProbe:
         import rclpy
         from rclpy.signals import SignalHandlerOptions
 
-        from rip_msgs import transport
+        from rip_core import transport
 
         self._rclpy = rclpy
         self._joined = time.monotonic()

@@ -10,7 +10,7 @@ Every node runs as `python -m MODULE --ros-args --params-file FILE -p NAME:=VALU
 its own process group; its stdout and stderr come out here line by line, prefixed with the
 node's name. DDS stays on this machine unless ROS_AUTOMATIC_DISCOVERY_RANGE is already set
 (e.g. to SUBNET, for multi-host use): LOCALHOST discovery, over loopback UDP only
-(rip_msgs.transport), the launch's own graph probe included.
+(rip_core.transport), the launch's own graph probe included.
 
 --lockstep (sim only): the plant advances one sample per command and publishes /clock, the
 other nodes run with use_sim_time:=true; the graph is deterministic and runs as fast as it
@@ -74,7 +74,7 @@ from rip_bringup.paramcheck import (CORE_CHECKS, SPEC_TABLES, check_parameter,
 from rip_bringup.processes import POLL_S, ProcessSet
 from rip_driver.daq import BACKENDS
 from rip_msgs import names as rip_names
-from rip_msgs import transport
+from rip_core import transport
 
 
 class NodeSetError(RipToolError):

@@ -87,7 +87,7 @@ class _Session:
         from rclpy.parameter_client import AsyncParameterClient
         from rclpy.signals import SignalHandlerOptions
 
-        from rip_msgs import transport
+        from rip_core import transport
 
         self.target, self.timeout = target, timeout
         self.context = rclpy.Context()

@@ -1,5 +1,5 @@
 """
-The README's parameter tables, written from the nodes' own tables (rip_msgs.params).
+The README's parameter tables, written from the nodes' own tables (rip_core.params).
 
     python -m rip_bringup.param_tables [README.md]           # rewrite the tables in place
     python -m rip_bringup.param_tables --check [README.md]   # exit 1 if they are not current
@@ -19,7 +19,7 @@ from pathlib import Path
 from rip_bringup.errors import InputFileError
 from rip_bringup.paramcheck import SPEC_TABLES
 from rip_msgs import names
-from rip_msgs.params import markdown_table
+from rip_core.params import markdown_table
 
 BEGIN = '<!-- parameter tables: python -m rip_bringup.param_tables -->'
 END = '<!-- end of parameter tables -->'

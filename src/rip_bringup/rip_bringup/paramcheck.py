@@ -50,7 +50,7 @@ class ParameterCheckError(UsageError):
 
 def node_specs(node: str) -> dict:
     """{name: ParamSpec} of one of the stack's nodes (short name), builtins included."""
-    from rip_msgs.params import ParamSpec
+    from rip_core.params import ParamSpec
     module = SPEC_TABLES[node]
     table = dict(importlib.import_module(module).SPECS) if module else {}
     return {**{k: ParamSpec(v, 'rclpy') for k, v in BUILTIN.items()}, **table}

@@ -2,7 +2,7 @@
 Controller parameters: the paper's gains, the adaptive networks, swing-up and supervision.
 
 Names are the ROS parameter names of the controller node; each field's `param` carries its
-meaning, unit and range (rip_msgs.params).
+meaning, unit and range (rip_core.params).
 
 Sign conventions of the adaptive networks (README, slip 5): the update laws are written as
     W_f' = K_f y phi_f - |K_f| k_wf |y| (W_f - W_f0)           (41) + leakage
@@ -28,7 +28,7 @@ from dataclasses import asdict, dataclass, fields, replace
 
 from rip_controller.errors import GainError
 from rip_controller.tracking import check_gain_condition
-from rip_msgs.params import param
+from rip_core.params import param
 from rip_sim.params import PlantParams
 
 BALANCE_LAWS = ('adaptive', 'exact', 'lqr')

@@ -31,7 +31,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from rip_controller.errors import TrajectoryError
-from rip_msgs.params import param
+from rip_core.params import param
 from rip_sim.jit import njit
 
 REFERENCE_TYPES = ('constant', 'sine', 'step', 'square')

@@ -11,7 +11,7 @@ Topics and services (namespace /rip, names from rip_msgs.names):
                                                the sample N m, 0], stamp = sample time
     pub  _display/joint_states                 the same message for the first sample of each
                                                period of 1 / display_copy_rate, for the live
-                                               view (rip_msgs.display)
+                                               view (rip_core.display)
     pub  driver/voltage std_msgs/Float64       mean DAQ output voltage over the period that
                                                ended at the sample [V], after each joint_states
     pub  driver/fault   std_msgs/String        latched; '' when driving, else why output is 0 V
@@ -35,7 +35,7 @@ hardware timing is unavailable the driver runs software-timed and logs why. Late
 stale commands and late writes (rip_driver.driver_loop) are logged, published on
 driver/timing and in the summary at exit.
 
-Threads: the node runs in rip_msgs.runtime like every node (its start() and finish()
+Threads: the node runs in rip_core.runtime like every node (its start() and finish()
 hooks). start() opens the DAQ and starts the cycle in its own thread on the sample clock, at
 SCHED_FIFO `realtime_priority` where the OS permits it (rip_driver.realtime); the main
 thread spins the runtime's executor for torque_cmd, the reset service and the parameter
@@ -53,12 +53,12 @@ reason, output at 0 V); 2 refused to start (one line `driver: configuration refu
 e.g. no NI-DAQmx driver, a bad parameter).
 
 Parameters: SPECS below, from the fields of DriverParams, MotorParams and SafetyLimits
-(rip_msgs.params; units in each description). The channel, timing, encoder and motor-model
+(rip_core.params; units in each description). The channel, timing, encoder and motor-model
 parameters are read-only (changing them under a running loop is unsafe); torque_limit,
 voltage_limit, arm_soft_limit and watchdog_timeout can be changed at run time: the on-set
 callback validates them and rejects bad values with a reason (e.g. a watchdog shorter than
 one sample period), the post-set callback applies them; so can display_copy_rate
-(rip_msgs.display: the rate of the live view's copy of joint_states).
+(rip_core.display: the rate of the live view's copy of joint_states).
 """
 
 from __future__ import annotations
@@ -86,9 +86,9 @@ from rip_driver.realtime import make_current_thread_realtime
 from rip_driver.safety import MAX_WATCHDOG_TIMEOUT, SafetyLayer, SafetyLimits
 from rip_msgs import names, qos
 from rip_msgs.convert import make_float, make_joint_state, make_string
-from rip_msgs.display import PARAMETER as DISPLAY_PARAMETER, DisplayCopy, DisplayCopyParams
-from rip_msgs.params import accept, declare, names_of, param, reject, specs, values
-from rip_msgs.runtime import spin_node
+from rip_core.display import PARAMETER as DISPLAY_PARAMETER, DisplayCopy, DisplayCopyParams
+from rip_core.params import accept, declare, names_of, param, reject, specs, values
+from rip_core.runtime import spin_node
 from rip_sim.sensors import VelocityEstimator
 
 # The cycle thread waits at most this long for the GIL when another thread holds it
@@ -201,7 +201,7 @@ class DriverNode(Node):
         self._stop = threading.Event()
         self._thread: threading.Thread | None = None
         self._loop_error: BaseException | None = None
-        self.done = Future()   # completed by the cycle thread's end (rip_msgs.runtime)
+        self.done = Future()   # completed by the cycle thread's end (rip_core.runtime)
 
     # -- parameters ------------------------------------------------------------------------
 
@@ -260,7 +260,7 @@ class DriverNode(Node):
         """
         Open the DAQ (raises e.g. DaqDriverMissingError) and start the cycle thread.
 
-        Runs in the executor's thread (rip_msgs.runtime), which then goes to SCHED_FIFO one
+        Runs in the executor's thread (rip_core.runtime), which then goes to SCHED_FIFO one
         below the cycle thread: the executor's callbacks hold the GIL the cycle thread
         needs, and a holder at normal priority can be preempted by any other process while
         it holds it (priority inversion, stalls of tens of ms on a loaded machine).

@@ -36,7 +36,7 @@ import math
 from dataclasses import dataclass, fields
 
 from rip_driver.errors import DriverParameterError
-from rip_msgs.params import param
+from rip_core.params import param
 
 
 @dataclass(frozen=True)

@@ -1,14 +1,14 @@
 """
 Scheduling of the driver's cycle thread: real-time priority where the OS grants it.
 
-The request is rip_msgs.scheduling's (SCHED_FIFO at the given priority, a 1 ns timer slack);
+The request is rip_core.scheduling's (SCHED_FIFO at the given priority, a 1 ns timer slack);
 this module words the warning for the driver. Without the priority the loop still runs, with
 more period jitter under load (benchmarks/driver_timing.py).
 """
 
 from __future__ import annotations
 
-from rip_msgs.scheduling import request_fifo
+from rip_core.scheduling import request_fifo
 
 
 def make_current_thread_realtime(priority: int) -> str:

@@ -30,7 +30,7 @@ from dataclasses import dataclass, fields
 from rip_driver.errors import DriverParameterError
 from rip_driver.motor import MotorParams, torque_for_voltage, voltage_for_torque
 from rip_msgs.names import WATCHDOG_FAULT_PREFIX
-from rip_msgs.params import param
+from rip_core.params import param
 from rip_sim.command_guard import CommandGuard
 
 MAX_WATCHDOG_TIMEOUT = 0.05  # s; a longer silence from the controller is never tolerated

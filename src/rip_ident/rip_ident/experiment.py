@@ -39,7 +39,7 @@ import math
 from dataclasses import dataclass, fields
 
 from rip_ident.errors import IdentParameterError
-from rip_msgs.params import param
+from rip_core.params import param
 
 PHASES = ('settle', 'pump', 'free_swing', 'arm_excitation', 'damp', 'validation', 'stop',
           'done')

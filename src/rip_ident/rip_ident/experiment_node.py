@@ -30,9 +30,9 @@ from rip_ident.errors import IdentError
 from rip_ident.experiment import ExperimentConfig, IdentExperiment
 from rip_msgs import names
 from rip_msgs.convert import joint_state_to_tuple, make_float, make_string
-from rip_msgs.params import declare, specs
+from rip_core.params import declare, specs
 from rip_msgs.qos import CONTROL_PUB_QOS, CONTROL_SUB_QOS, EVENTS_LATCHED_QOS
-from rip_msgs.runtime import spin_node
+from rip_core.runtime import spin_node
 
 SPECS = specs(ExperimentConfig)
 
@@ -85,7 +85,7 @@ class ExperimentNode(Node):
             self._published_events += 1
 
     def finish(self) -> None:
-        """Publish zero torque (rip_msgs.runtime calls it before destroy_node)."""
+        """Publish zero torque (rip_core.runtime calls it before destroy_node)."""
         self._command.publish(make_float(0.0))
 
 

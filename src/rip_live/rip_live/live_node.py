@@ -4,7 +4,7 @@ The live node: the stack's topics served to the Foxglove app over its WebSocket 
 Node `live` in /rip (executable `live`, or `python -m rip_live.live_node`); started by
 `rip launch sim|rig --live` and `rip bag play BAG --live`, in its own process.
 
-  subscribes  _display/joint_states (the display copy of joint_states: rip_msgs.display),
+  subscribes  _display/joint_states (the display copy of joint_states: rip_core.display),
               reference, controller/mode, controller/<diagnostic> (best effort, newest only:
               rip_msgs.qos.VIEW_SUB_QOS; the mode latched), through its helper node
               live_sampler
@@ -69,9 +69,9 @@ from rip_live.scene import default_geometry, scene_primitives
 from rip_live.tuning import TUNABLE_NODES, group_by_node, split_name, view_name
 from rip_msgs import cdr, names
 from rip_msgs.convert import ConversionError, joint_fields_to_tuple, reference_fields_to_tuple
-from rip_msgs.params import declare, param, specs
+from rip_core.params import declare, param, specs
 from rip_msgs.qos import LATCHED_QOS, VIEW_SUB_QOS
-from rip_msgs.runtime import spin_node
+from rip_core.runtime import spin_node
 
 FRAME = 'world'
 MODE_REPEAT_S = 1.0          # the mode is sent again this often, for clients that join late

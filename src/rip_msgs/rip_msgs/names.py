@@ -14,7 +14,7 @@ resolves to /rip/joint_states. SI units and REP-103 throughout.
 | _display/         | sensor_msgs/JointState               | the display copy: the first          |
 |   joint_states    |                                      | joint_states sample of each display  |
 |                   |                                      | period, for the live view (hidden;   |
-|                   |                                      | rip_msgs.display)                    |
+|                   |                                      | rip_core.display)                    |
 | torque_cmd        | std_msgs/Float64                     | commanded arm torque, N m            |
 | reference         | trajectory_msgs/JointTrajectoryPoint | arm q_d, q_d', q_d'' (rad, rad/s,    |
 |                   |                                      | rad/s^2)                             |
@@ -61,7 +61,7 @@ JOINT_NAMES = (ARM_JOINT, PENDULUM_JOINT)
 
 JOINT_STATES = 'joint_states'
 # A copy of the first joint_states sample of each display period (plant, driver, bag player;
-# rip_msgs.display), what the live view reads instead of the loop's 1 kHz topic. Hidden (the
+# rip_core.display), what the live view reads instead of the loop's 1 kHz topic. Hidden (the
 # leading '_'): a recorder of every topic leaves it out.
 DISPLAY_JOINT_STATES = '_display/joint_states'
 TORQUE_CMD = 'torque_cmd'

@@ -50,7 +50,7 @@ VIEW_SUB_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
                           reliability=ReliabilityPolicy.BEST_EFFORT,
                           durability=DurabilityPolicy.VOLATILE)
 
-# The display copy of joint_states (rip_msgs.display): reliable so that any reader matches,
+# The display copy of joint_states (rip_core.display): reliable so that any reader matches,
 # newest only (a viewer wants the current sample; a slow reliable reader never holds a
 # sample back, KEEP_LAST overwrites it).
 DISPLAY_PUB_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,

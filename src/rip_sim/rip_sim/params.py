@@ -9,7 +9,7 @@ from the physical parameters of Table 1 through the mapping under eq. (1):
 
 with l_a = L_a the arm length (pivot to pendulum axis) and l_p = L_p / 2 the distance from
 the pendulum pivot to its centre of gravity. Each P's meaning, unit and range as a
-parameter are on its field (rip_msgs.params.param).
+parameter are on its field (rip_core.params.param).
 
 Note on the paper's numbers: P4 = 0.0131 < P2 = 0.0149, which maps back to a negative
 J_p = P4 - P2. The values still give a well-posed model (the mass matrix stays positive
@@ -22,7 +22,7 @@ from __future__ import annotations
 import math
 from dataclasses import asdict, dataclass, fields, replace
 
-from rip_msgs.params import param
+from rip_core.params import param
 from rip_sim.errors import ParameterError
 
 STANDARD_GRAVITY = 9.81  # m/s^2

@@ -7,7 +7,7 @@ Node `plant` in /rip (executable `plant`, or `python -m rip_sim.plant_node`).
                            time; effort[0] = the arm torque applied over the period that
                            ended at the sample [N m] (0 when the command watchdog tripped)
              _display/joint_states  the same bytes for the first sample of each period of
-                           1 / display_copy_rate, for the live view (rip_msgs.display)
+                           1 / display_copy_rate, for the live view (rip_core.display)
              /clock        lock-step only: the sample time, published before each sample
   subscribes torque_cmd    arm torque [N m] through rip_sim.command_guard.CommandGuard:
                            zero-order hold, clamp to +-torque_limit, zero when no command
@@ -71,10 +71,10 @@ from std_msgs.msg import Float64, Int64
 from rip_msgs import names
 from rip_msgs.cdr import pack_clock, pack_joint_state
 from rip_msgs.convert import ConversionError, float_from_cdr
-from rip_msgs.params import accept, declare, names_of, param, reject, specs, values
-from rip_msgs.display import PARAMETER as DISPLAY_PARAMETER, DisplayCopy, DisplayCopyParams
+from rip_core.params import accept, declare, names_of, param, reject, specs, values
+from rip_core.display import PARAMETER as DISPLAY_PARAMETER, DisplayCopy, DisplayCopyParams
 from rip_msgs.qos import CONTROL_PUB_QOS, CONTROL_SUB_QOS
-from rip_msgs.runtime import spin_node
+from rip_core.runtime import spin_node
 from rip_sim.command_guard import CommandGuard
 from rip_sim.errors import RipSimError
 from rip_sim.loop_timing import LoopTiming
@@ -200,7 +200,7 @@ class PlantNode(Node):
                 **self.timing.summary()}
 
     def finish(self) -> None:
-        """Log the loop timing and write `timing_report` (rip_msgs.runtime, before destroy)."""
+        """Log the loop timing and write `timing_report` (rip_core.runtime, before destroy)."""
         summary = self.timing_summary()
         lat = summary['latency_s']
         if lat['p50'] is not None:

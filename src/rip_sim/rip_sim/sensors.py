@@ -14,7 +14,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from rip_msgs.params import param
+from rip_core.params import param
 from rip_sim.errors import ParameterError
 from rip_sim.jit import njit
 

@@ -69,5 +69,5 @@ def init(**kwargs) -> None:
 def describe(env=os.environ) -> str:
     """Say what discovery and transport `env` gives a participant, for a log line."""
     if loopback_profile_applies(env):
-        return 'LOCALHOST, loopback UDPv4 only (rip_msgs.transport)'
+        return 'LOCALHOST, loopback UDPv4 only (rip_core.transport)'
     return env.get(RANGE_VARIABLE, 'unset')

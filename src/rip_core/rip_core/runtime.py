@@ -53,8 +53,8 @@ from rclpy.exceptions import ParameterException
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.signals import SignalHandlerOptions
 
-from rip_msgs import transport
-from rip_msgs.scheduling import request_fifo
+from rip_core import transport
+from rip_core.scheduling import request_fifo
 
 EXECUTORS = ('events', 'single')
 SPIN_SLICE_S = 0.1   # longest wait inside the executor before the stop flag is looked at [s]
