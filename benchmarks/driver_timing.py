@@ -62,6 +62,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1] / 'tests'))
 from node_processes import NodeProcess, Probe, wait_until  # noqa: E402
 from test_driver_nidaqmx import PCI_6221, StandInCard, backend  # noqa: E402
 
+from rip_core.velocity import VelocityEstimator  # noqa: E402
 from rip_driver.daq import DaqConfig  # noqa: E402
 from rip_driver.driver_loop import DriverLoop  # noqa: E402
 from rip_driver.encoders import EncoderChannel  # noqa: E402
@@ -72,7 +73,6 @@ from rip_driver.sample_clock import (  # noqa: E402
     WARMUP_EDGES, PeriodStatistics, SampleClock)
 from rip_msgs import names, qos  # noqa: E402
 from rip_msgs.convert import time_to_ns  # noqa: E402
-from rip_sim.sensors import VelocityEstimator  # noqa: E402
 from sensor_msgs.msg import JointState  # noqa: E402
 from std_msgs.msg import Float64  # noqa: E402
 

@@ -14,8 +14,8 @@ import time
 from dataclasses import replace
 
 from rip_controller.closed_loop import run_closed_loop
+from rip_core.jit import COMPILED
 from rip_scenarios.catalogue import SCENARIOS
-from rip_sim.jit import COMPILED
 
 
 def timed(setup) -> float:

@@ -20,7 +20,7 @@ import resource
 
 from rip_bringup.cli import build_parser
 from rip_bringup.sweep import Progress, default_workers, execute, plan_sweep
-from rip_sim.jit import COMPILED
+from rip_core.jit import COMPILED
 
 FLOOR = 2000.0
 

@@ -14,8 +14,8 @@ import pytest
 from rip_controller.closed_loop import SERIES_FIELDS, run_closed_loop, synchronized
 from rip_controller.reference import evaluate
 from rip_controller.supervisor import Controller
+from rip_core.jit import COMPILED
 from rip_scenarios.catalogue import SCENARIOS
-from rip_sim.jit import COMPILED
 from rip_sim.plant import PlantSimulator
 
 # swing-up, catch, LQR stage, blend and the adaptive law, with a delay and a noisy encoder

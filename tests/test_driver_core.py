@@ -7,6 +7,7 @@ import math
 
 import pytest
 
+from rip_core.velocity import VelocityEstimator
 from rip_driver.daq import DaqConfig, make_daq
 from rip_driver.driver_loop import DriverLoop
 from rip_driver.encoders import EncoderChannel
@@ -18,7 +19,7 @@ from rip_driver.sample_clock import (EmulatedCardClock, HardwareSampleClock, Per
 from rip_driver.sim_daq import SimOptions, SimulatedDaq
 from rip_sim.dynamics import accelerations
 from rip_sim.params import PlantParams
-from rip_sim.sensors import VelocityEstimator, angle_to_counts
+from rip_sim.sensors import angle_to_counts
 
 # --- encoders ---------------------------------------------------------------------------
 

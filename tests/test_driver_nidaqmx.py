@@ -14,6 +14,7 @@ import nidaqmx.constants as c
 import nidaqmx.errors
 import pytest
 
+from rip_core.velocity import VelocityEstimator
 from rip_driver.daq import DaqConfig, make_daq
 from rip_driver.driver_loop import DriverLoop
 from rip_driver.encoders import EncoderChannel
@@ -22,7 +23,6 @@ from rip_driver.motor import MotorParams, voltage_for_torque
 from rip_driver.nidaqmx_daq import NidaqmxDaq
 from rip_driver.safety import SafetyLayer, SafetyLimits
 from rip_driver.sample_clock import WARMUP_EDGES
-from rip_sim.sensors import VelocityEstimator
 
 HWTSP = c.AcquisitionType.HW_TIMED_SINGLE_POINT
 SOFTWARE = DaqConfig(timing='software')

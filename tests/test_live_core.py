@@ -11,6 +11,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from rip_core.display import DISPLAY_COPY_RATE, DisplayDecimator
 from rip_live import views
 from rip_live.bind import check_bind
 from rip_live.errors import BindRefused, UnknownParameterName
@@ -20,7 +21,6 @@ from rip_live.scene import (MODE_COLOURS, Geometry, default_geometry,
                             scene_primitives)
 from rip_live.tuning import split_name
 from rip_msgs import names
-from rip_core.display import DISPLAY_COPY_RATE, DisplayDecimator
 from rip_sim.dynamics import mass_matrix
 from rip_sim.params import PlantParams
 

@@ -38,9 +38,9 @@ from std_msgs.msg import String
 from foxglove_ws import FoxgloveClient, decode, descriptors, message_data
 from graph_helpers import DEEP, RIP, ParameterServices, no_traceback, rip, states, wrap
 from node_processes import NodeProcess, Probe, ros_env, wait_until
+from rip_core.display import DISPLAY_COPY_RATE, PARAMETER
 from rip_live.scene import MODE_COLOURS, default_geometry
 from rip_msgs import names
-from rip_core.display import DISPLAY_COPY_RATE, PARAMETER
 from rip_msgs.qos import LATCHED_QOS
 
 SCENE = names.qualified(names.LIVE_SCENE)

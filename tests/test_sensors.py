@@ -4,9 +4,10 @@ import math
 
 import pytest
 
+from rip_core.errors import GuardParameterError
+from rip_core.velocity import VelocityEstimator
 from rip_sim.errors import ParameterError
-from rip_sim.sensors import (SensorModel, SensorParams, VelocityEstimator, angle_to_counts,
-                             counts_to_angle)
+from rip_sim.sensors import SensorModel, SensorParams, angle_to_counts, counts_to_angle
 
 
 def test_counts_angle_round_trip():
@@ -32,7 +33,7 @@ def test_velocity_estimator_difference_and_filter():
     alpha = 0.01 / (0.01 + 1 / (2 * math.pi * 10.0))
     filtered.update([0.0, 0.0])
     assert filtered.update([0.01, 0.0]) == pytest.approx([alpha * 1.0, 0.0])
-    with pytest.raises(ParameterError):
+    with pytest.raises(GuardParameterError):
         VelocityEstimator(0.0)
 
 

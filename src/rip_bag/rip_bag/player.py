@@ -34,8 +34,8 @@ from rip_bag.errors import BagError, UnknownTypeError
 from rip_bag.msgdef import message_class
 from rip_bag.reader import BagReader
 from rip_core import transport
-from rip_msgs import cdr, convert, names
 from rip_core.display import DISPLAY_COPY_RATE, DisplayCopy
+from rip_msgs import cdr, convert, names
 
 ACK_TIMEOUT_S = 3.0
 MATCH_SETTLE_S = 0.3

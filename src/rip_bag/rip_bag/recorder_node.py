@@ -36,8 +36,8 @@ from rip_bag.options import DEFAULT_LATE_MS, add_record_arguments
 from rip_bag.recorder import FLUSH_PERIOD_S, Recorder
 from rip_bag.recording_result import RecordingResult
 from rip_bag.writer import BagWriter
-from rip_msgs import names
 from rip_core.runtime import spin_node
+from rip_msgs import names
 
 
 class RecorderNode(Node):

@@ -65,16 +65,16 @@ from rip_bringup import compose
 from rip_bringup.assignments import parse_assignments
 from rip_bringup.compose import PROCESS as COMPOSE_PROCESS
 from rip_bringup.errors import InputFileError, RipToolError, UsageError
-from rip_bringup.live import LIVE_MODULE, LIVE_NODE, add_live_arguments, live_parameters
 from rip_bringup.graphcheck import DomainInUseError, DomainLock, GraphProbe
 from rip_bringup.inputs import (MAX_SIM_DURATION_S, MAX_WALL_DURATION_S, check_duration,
                                 number, writable_dir)
+from rip_bringup.live import LIVE_MODULE, LIVE_NODE, add_live_arguments, live_parameters
 from rip_bringup.paramcheck import (CORE_CHECKS, SPEC_TABLES, check_parameter,
                                     load_params_file)
 from rip_bringup.processes import POLL_S, ProcessSet
+from rip_core import transport
 from rip_driver.daq import BACKENDS
 from rip_msgs import names as rip_names
-from rip_core import transport
 
 
 class NodeSetError(RipToolError):

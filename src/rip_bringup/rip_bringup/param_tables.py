@@ -18,8 +18,8 @@ from pathlib import Path
 
 from rip_bringup.errors import InputFileError
 from rip_bringup.paramcheck import SPEC_TABLES
-from rip_msgs import names
 from rip_core.params import markdown_table
+from rip_msgs import names
 
 BEGIN = '<!-- parameter tables: python -m rip_bringup.param_tables -->'
 END = '<!-- end of parameter tables -->'

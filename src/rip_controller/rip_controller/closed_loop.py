@@ -23,9 +23,9 @@ from rip_controller.gains import ControllerParams
 from rip_controller.reference import ReferenceParams, trajectory_table
 from rip_controller.supervisor import (EVENT_COLUMNS, EVENTS, STEP_EVENT_ROWS, Controller,
                                        Transition, controller_step)
+from rip_core.jit import njit
 from rip_msgs.names import DIAGNOSTICS
 from rip_sim.dynamics import rk4_kernel
-from rip_sim.jit import njit
 from rip_sim.params import PlantParams
 from rip_sim.plant import PlantSimulator
 from rip_sim.sensors import SensorParams, sample_kernel

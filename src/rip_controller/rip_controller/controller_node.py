@@ -64,15 +64,15 @@ from trajectory_msgs.msg import JointTrajectoryPoint
 from rip_controller.errors import GainError, RipControllerError
 from rip_controller.gains import ControllerParams
 from rip_controller.supervisor import Controller, Mode, warm_up
+from rip_core.params import accept, declare, names_of, param, reject, specs, values
+from rip_core.runtime import spin_node
 from rip_msgs import names
 from rip_msgs.carry import carry_reference
 from rip_msgs.cdr import pack_float64
 from rip_msgs.convert import (ConversionError, joint_state_from_cdr, make_string,
                               reference_from_cdr)
-from rip_core.params import accept, declare, names_of, param, reject, specs, values
 from rip_msgs.qos import (CONTROL_PUB_QOS, CONTROL_SUB_QOS, DIAGNOSTIC_QOS, LATCHED_QOS,
                           PAIRED_SUB_QOS)
-from rip_core.runtime import spin_node
 
 STALE_CHECK_S = 0.005       # how often staleness is checked [s, wall]
 ZERO_REFERENCE = (0.0, 0.0, 0.0)

@@ -2,7 +2,7 @@
 Compiled inner loop of the adaptive neural law (eq. 31 with update laws 41, 42).
 
 Written as plain numeric Python over arrays and compiled with numba when it is installed
-(rip_sim.jit); without numba the very same function runs interpreted, only slower.
+(rip_core.jit); without numba the very same function runs interpreted, only slower.
 `laws.AdaptiveNeuralLaw` is the documented interface; this module is its hot path: one call
 per control step does the features, the law, the Euler update of the weights,
 the e-modification and the projection of Remark 2.
@@ -20,7 +20,7 @@ buffer that holds [phi_f, phi_g] after the call.
 
 import math
 
-from rip_sim.jit import njit
+from rip_core.jit import njit
 
 
 @njit

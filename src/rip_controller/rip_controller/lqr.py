@@ -23,7 +23,7 @@ The catch test (`holds`): x' P x alone says nothing about the torque limit. Whet
 saturated, sampled LQR brings a state home is decided by a rollout: the nominal nonlinear
 model (RK4), the LQR sampled and held at the control period and clipped to +-u_max, from
 that state for a horizon; the state counts as caught when |q2| stayed below the fall angle
-and the cost-to-go at the end is below the hand-over level. Compiled (rip_sim.jit): a 1 s
+and the cost-to-go at the end is below the hand-over level. Compiled (rip_core.jit): a 1 s
 rollout costs tens of microseconds.
 """
 
@@ -37,8 +37,8 @@ import math
 import numpy as np
 
 from rip_controller.errors import GainError
+from rip_core.jit import njit
 from rip_sim.dynamics import linearize, rk4_kernel
-from rip_sim.jit import njit
 from rip_sim.params import PlantParams
 
 UPRIGHT = (0.0, 0.0, 0.0, 0.0)

@@ -54,7 +54,7 @@ import math
 
 import numpy as np
 
-from rip_sim.jit import njit
+from rip_core.jit import njit
 from rip_sim.params import PlantParams
 from rip_sim.regressor import regressor_into
 

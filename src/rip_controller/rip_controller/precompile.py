@@ -4,13 +4,13 @@ Compile the numeric kernels into numba's disk cache before anything needs them.
 A node compiles what it has not found in the cache when it starts: on a fresh install that
 is about 20 s of a controller that is not yet listening. `python -m
 rip_controller.precompile` (scripts/bootstrap runs it) fills the cache once per version of
-the kernels' source (rip_sim.jit names the cache after it) and returns at once after that.
+the kernels' source (rip_core.jit names the cache after it) and returns at once after that.
 """
 
 import sys
 from pathlib import Path
 
-from rip_sim.jit import COMPILED, cache_dir
+from rip_core.jit import COMPILED, cache_dir
 
 MARKER = 'precompiled'
 

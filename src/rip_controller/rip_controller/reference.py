@@ -31,8 +31,8 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from rip_controller.errors import TrajectoryError
+from rip_core.jit import njit
 from rip_core.params import param
-from rip_sim.jit import njit
 
 REFERENCE_TYPES = ('constant', 'sine', 'step', 'square')
 TWO_PI = 2.0 * math.pi

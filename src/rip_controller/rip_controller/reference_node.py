@@ -38,12 +38,12 @@ from trajectory_msgs.msg import JointTrajectoryPoint
 
 from rip_controller.errors import RipControllerError, TrajectoryError
 from rip_controller.reference import ReferenceGenerator, ReferenceParams
+from rip_core.params import accept, declare, names_of, param, reject, specs, values
+from rip_core.runtime import spin_node
 from rip_msgs import names
 from rip_msgs.cdr import pack_reference
 from rip_msgs.convert import time_to_ns
-from rip_core.params import accept, declare, names_of, param, reject, specs, values
 from rip_msgs.qos import CONTROL_PUB_QOS, PAIRED_SUB_QOS
-from rip_core.runtime import spin_node
 
 # Real time: points per second. The controller carries the latest point forward to each of
 # its samples along the point's own derivatives (rip_msgs.carry.carry_reference), which is

@@ -54,7 +54,7 @@ again only shakes the arm towards its limit.
 
 q2 is wrapped to (-pi, pi] for all angle tests. Torque in IDLE is exactly 0.
 
-Implementation: one step is `controller_step`, compiled (rip_sim.jit) and working on the
+Implementation: one step is `controller_step`, compiled (rip_core.jit) and working on the
 state arrays of the parts (the law's weights, the swing-up's energy scale, the online
 model, the predictor's commands) and of the supervisor itself (`state`, indices below).
 `Controller` holds those arrays, turns the step's events into Transitions with their
@@ -80,9 +80,9 @@ from rip_controller.online_model import OnlineModel, model_gap, model_observe, m
 from rip_controller.predictor import StatePredictor, predict_state, record_command
 from rip_controller.swingup import SwingUp, reset_swing_up, swing_up_torque
 from rip_controller.tracking import wrap_angle
+from rip_core.jit import njit
 from rip_msgs.names import MODES
 from rip_sim.dynamics import affine_kernel
-from rip_sim.jit import njit
 
 DT_MAX_PERIODS = 2.0          # dt of one step is at most this many control periods
 STALL_PERIODS = 5.0           # a gap of more than this many periods is a stall

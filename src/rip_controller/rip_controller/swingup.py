@@ -50,7 +50,7 @@ import numpy as np
 
 from rip_controller.gains import ControllerParams
 from rip_controller.tracking import wrap_angle
-from rip_sim.jit import njit
+from rip_core.jit import njit
 from rip_sim.params import PlantParams
 
 # A pendulum slower than RESTING_SPEED [rad/s] with normalised energy below RESTING_ENERGY

@@ -16,7 +16,7 @@ import math
 import numpy as np
 from dataclasses import dataclass
 
-from rip_sim.jit import njit
+from rip_core.jit import njit
 from rip_sim.params import PlantParams
 
 

@@ -30,8 +30,8 @@ from dataclasses import dataclass
 
 from sensor_msgs.msg import JointState
 
-from rip_msgs import names
 from rip_core.params import param, specs
+from rip_msgs import names
 from rip_msgs.qos import DISPLAY_PUB_QOS
 
 

@@ -71,11 +71,11 @@ import time
 from dataclasses import dataclass
 from typing import Callable
 
+from rip_core.velocity import VelocityEstimator
 from rip_driver.daq import DaqBackend
 from rip_driver.encoders import EncoderChannel
 from rip_driver.safety import Output, SafetyLayer
 from rip_driver.sample_clock import PeriodStatistics, SampleTick
-from rip_sim.sensors import VelocityEstimator
 
 WRITE_GUARD_NS = 150_000  # a command is stale this close to the end of its cycle [ns]
 

@@ -77,6 +77,10 @@ from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64, String
 from std_srvs.srv import Trigger
 
+from rip_core.display import PARAMETER as DISPLAY_PARAMETER, DisplayCopy, DisplayCopyParams
+from rip_core.params import accept, declare, names_of, param, reject, specs, values
+from rip_core.runtime import spin_node
+from rip_core.velocity import VelocityEstimator
 from rip_driver.daq import BACKENDS, DaqConfig, make_daq
 from rip_driver.driver_loop import DriverLoop
 from rip_driver.encoders import EncoderChannel
@@ -86,10 +90,6 @@ from rip_driver.realtime import make_current_thread_realtime
 from rip_driver.safety import MAX_WATCHDOG_TIMEOUT, SafetyLayer, SafetyLimits
 from rip_msgs import names, qos
 from rip_msgs.convert import make_float, make_joint_state, make_string
-from rip_core.display import PARAMETER as DISPLAY_PARAMETER, DisplayCopy, DisplayCopyParams
-from rip_core.params import accept, declare, names_of, param, reject, specs, values
-from rip_core.runtime import spin_node
-from rip_sim.sensors import VelocityEstimator
 
 # The cycle thread waits at most this long for the GIL when another thread holds it
 # (Python's default is 5 ms, half a sample period at 100 Hz).

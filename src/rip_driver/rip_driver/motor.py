@@ -35,8 +35,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, fields
 
-from rip_driver.errors import DriverParameterError
 from rip_core.params import param
+from rip_driver.errors import DriverParameterError
 
 
 @dataclass(frozen=True)

@@ -6,7 +6,7 @@ Each cycle `SafetyLayer.output` decides, in this order of precedence:
 1. a latched fault (arm soft limit) -> 0 V until `reset` is called with the arm back inside;
 2. |q1| > arm_soft_limit -> latch the fault, 0 V;
 3. the last command was not finite -> 0 V until the next finite command;
-4. watchdog: no command within `watchdog_timeout` -> 0 V (rip_sim.command_guard.CommandGuard,
+4. watchdog: no command within `watchdog_timeout` -> 0 V (rip_core.command_guard.CommandGuard,
    the same guard the simulated plant uses);
 5. otherwise the command clamped to +-torque_limit, turned into a voltage through the motor
    model (rip_driver.motor), clamped to +-voltage_limit, times `motor_polarity`.
@@ -27,11 +27,11 @@ import math
 import threading
 from dataclasses import dataclass, fields
 
+from rip_core.command_guard import CommandGuard
+from rip_core.params import param
 from rip_driver.errors import DriverParameterError
 from rip_driver.motor import MotorParams, torque_for_voltage, voltage_for_torque
 from rip_msgs.names import WATCHDOG_FAULT_PREFIX
-from rip_core.params import param
-from rip_sim.command_guard import CommandGuard
 
 MAX_WATCHDOG_TIMEOUT = 0.05  # s; a longer silence from the controller is never tolerated
 

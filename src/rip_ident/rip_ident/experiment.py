@@ -38,8 +38,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, fields
 
-from rip_ident.errors import IdentParameterError
 from rip_core.params import param
+from rip_ident.errors import IdentParameterError
 
 PHASES = ('settle', 'pump', 'free_swing', 'arm_excitation', 'damp', 'validation', 'stop',
           'done')

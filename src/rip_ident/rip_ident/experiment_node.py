@@ -25,14 +25,14 @@ from rclpy.task import Future
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64, String
 
+from rip_core.params import declare, specs
+from rip_core.runtime import spin_node
 from rip_ident.bagio import format_phase
 from rip_ident.errors import IdentError
 from rip_ident.experiment import ExperimentConfig, IdentExperiment
 from rip_msgs import names
 from rip_msgs.convert import joint_state_to_tuple, make_float, make_string
-from rip_core.params import declare, specs
 from rip_msgs.qos import CONTROL_PUB_QOS, CONTROL_SUB_QOS, EVENTS_LATCHED_QOS
-from rip_core.runtime import spin_node
 
 SPECS = specs(ExperimentConfig)
 

@@ -62,6 +62,8 @@ from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64, String
 from trajectory_msgs.msg import JointTrajectoryPoint
 
+from rip_core.params import declare, param, specs
+from rip_core.runtime import spin_node
 from rip_live import views
 from rip_live.bind import DEFAULT_ADDRESS, DEFAULT_PORT, check_bind
 from rip_live.errors import CdrError, LiveViewError, ServeError, UnknownParameterName
@@ -69,9 +71,7 @@ from rip_live.scene import default_geometry, scene_primitives
 from rip_live.tuning import TUNABLE_NODES, group_by_node, split_name, view_name
 from rip_msgs import cdr, names
 from rip_msgs.convert import ConversionError, joint_fields_to_tuple, reference_fields_to_tuple
-from rip_core.params import declare, param, specs
 from rip_msgs.qos import LATCHED_QOS, VIEW_SUB_QOS
-from rip_core.runtime import spin_node
 
 FRAME = 'world'
 MODE_REPEAT_S = 1.0          # the mode is sent again this often, for clients that join late

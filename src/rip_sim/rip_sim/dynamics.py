@@ -34,7 +34,7 @@ import math
 
 import numpy as np
 
-from rip_sim.jit import njit
+from rip_core.jit import njit
 from rip_sim.params import PlantParams
 
 State = tuple[float, float, float, float]
@@ -101,7 +101,7 @@ def accelerations(p: PlantParams, state: State, torque: float,
     """
     Return the joint accelerations q1'', q2'' [rad/s^2] for arm torque u, pendulum torque d.
 
-    Scalar closed form of M^-1 ([u, d] - C q' - g - f_v), compiled (rip_sim.jit) because it
+    Scalar closed form of M^-1 ([u, d] - C q' - g - f_v), compiled (rip_core.jit) because it
     is the hot path of every simulation. Tests tie it to the matrix functions above.
     """
     return _accelerations(p.P1, p.P2, p.P3, p.P4, p.P5, p.P6, p.P7, float(state[1]),

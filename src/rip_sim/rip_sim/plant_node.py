@@ -9,7 +9,7 @@ Node `plant` in /rip (executable `plant`, or `python -m rip_sim.plant_node`).
              _display/joint_states  the same bytes for the first sample of each period of
                            1 / display_copy_rate, for the live view (rip_core.display)
              /clock        lock-step only: the sample time, published before each sample
-  subscribes torque_cmd    arm torque [N m] through rip_sim.command_guard.CommandGuard:
+  subscribes torque_cmd    arm torque [N m] through rip_core.command_guard.CommandGuard:
                            zero-order hold, clamp to +-torque_limit, zero when no command
                            came for command_timeout (the watchdog the rig driver shares)
              disturbance   torque on the pendulum joint [N m] (positive accelerates q2
@@ -68,14 +68,15 @@ from rosgraph_msgs.msg import Clock as ClockMsg
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64, Int64
 
+from rip_core.command_guard import CommandGuard
+from rip_core.display import PARAMETER as DISPLAY_PARAMETER, DisplayCopy, DisplayCopyParams
+from rip_core.errors import RipCoreError
+from rip_core.params import accept, declare, names_of, param, reject, specs, values
+from rip_core.runtime import spin_node
 from rip_msgs import names
 from rip_msgs.cdr import pack_clock, pack_joint_state
 from rip_msgs.convert import ConversionError, float_from_cdr
-from rip_core.params import accept, declare, names_of, param, reject, specs, values
-from rip_core.display import PARAMETER as DISPLAY_PARAMETER, DisplayCopy, DisplayCopyParams
 from rip_msgs.qos import CONTROL_PUB_QOS, CONTROL_SUB_QOS
-from rip_core.runtime import spin_node
-from rip_sim.command_guard import CommandGuard
 from rip_sim.errors import RipSimError
 from rip_sim.loop_timing import LoopTiming
 from rip_sim.params import PlantParams
@@ -159,7 +160,7 @@ class PlantNode(Node):
     def _validate_parameters(self, parameters):
         try:
             _live_settings({**values(self.get_parameters(_LIVE)), **values(parameters)})
-        except RipSimError as exc:
+        except (RipSimError, RipCoreError) as exc:
             return reject(exc)
         return accept()
 
@@ -357,14 +358,14 @@ class LockStep:
 
 
 def _live_settings(p: dict) -> tuple[PlantParams, tuple[float, float]]:
-    """Return the model and the guard's (timeout, limit) of parameter values, or RipSimError."""
+    """Return the model and the guard's (timeout, limit) of parameter values; raise if invalid."""
     limits = (p['command_timeout'], p['torque_limit'])
     CommandGuard(*limits)  # validates them
     return PlantParams(**{k: p[k] for k in names_of(PlantParams)}), limits
 
 
 # what `rip launch sim --compose` (rip_bringup.compose) builds in its one process
-NODE, CONFIG_ERRORS = PlantNode, (RipSimError,)
+NODE, CONFIG_ERRORS = PlantNode, (RipSimError, RipCoreError)
 
 
 def main() -> int:

@@ -25,7 +25,7 @@ import math
 
 import numpy as np
 
-from rip_sim.jit import njit
+from rip_core.jit import njit
 
 NAMES = ('P1', 'P2', 'P3', 'P4', 'P5', 'P6', 'P7')
 

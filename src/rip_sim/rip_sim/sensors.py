@@ -1,10 +1,11 @@
 """
-Sensor model: quadrature encoders, noise, sampling, delay, and the velocity estimator.
+Sensor model: quadrature encoders, noise, sampling, delay, and the velocity estimate.
 
 The rig measures both joints with 1000-pulse quadrature encoders decoded X4 (4000 counts per
 revolution) and sampled at 100 Hz; velocities are not measured but estimated from the
-counts. `VelocityEstimator` is that estimator: the DAQ driver uses this very class on the
-real counts, so simulation and rig differ only in where the counts come from.
+counts, here with the arithmetic of rip_core.velocity (estimate_velocity), whose
+VelocityEstimator the DAQ driver runs on the real counts: simulation and rig differ only in
+where the counts come from.
 """
 
 from __future__ import annotations
@@ -14,9 +15,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from rip_core.jit import njit
 from rip_core.params import param
+from rip_core.velocity import estimate_velocity, velocity_filter_alpha
 from rip_sim.errors import ParameterError
-from rip_sim.jit import njit
 
 TWO_PI = 2.0 * math.pi
 
@@ -33,61 +35,6 @@ def angle_to_counts(angle: float, counts_per_rev: int, offset: float = 0.0) -> i
     Floor: the last edge passed.
     """
     return math.floor((angle - offset) * counts_per_rev / TWO_PI + 1e-9)
-
-
-class VelocityEstimator:
-    """
-    Backward difference of sampled angles, optionally through a first-order low-pass.
-
-    v_raw[k] = (angle[k] - angle[k-1]) / T
-    v[k]     = v[k-1] + alpha (v_raw[k] - v[k-1]),  alpha = T / (T + 1 / (2 pi f_c))
-
-    cutoff_hz = 0 disables the filter (alpha = 1). Works on any number of joints at once.
-    The arithmetic is `estimate_velocity`, the sensor kernel's own.
-    """
-
-    def __init__(self, sample_period: float, cutoff_hz: float = 0.0, joints: int = 2) -> None:
-        if not sample_period > 0.0:
-            raise ParameterError(f'sample_period must be > 0 s, got {sample_period!r}')
-        if not cutoff_hz >= 0.0:
-            raise ParameterError(f'cutoff_hz must be >= 0 Hz, got {cutoff_hz!r}')
-        self.sample_period = sample_period
-        self.alpha = velocity_filter_alpha(sample_period, cutoff_hz)
-        self._last = np.zeros(joints)
-        self._velocity = np.zeros(joints)
-        self._primed = False
-
-    def reset(self, angles=None) -> None:
-        """Forget the history; the next update returns zero velocity unless `angles` seeds it."""
-        self._velocity[:] = 0.0
-        self._primed = angles is not None
-        if self._primed:
-            self._last[:] = [float(a) for a in angles]
-
-    def update(self, angles) -> list[float]:
-        """Feed one sample of angles [rad]; returns the velocity estimates [rad/s]."""
-        if not self._primed:
-            self._last[:] = [float(a) for a in angles]
-            self._primed = True
-            return self._velocity.tolist()
-        for i, a in enumerate(angles):
-            self._velocity[i] = estimate_velocity(self._last, self._velocity, i, float(a),
-                                                  self.alpha, 1.0 / self.sample_period)
-        return self._velocity.tolist()
-
-
-def velocity_filter_alpha(sample_period: float, cutoff_hz: float) -> float:
-    """Return alpha of VelocityEstimator [1]: 1 without a filter (cutoff_hz = 0)."""
-    return 1.0 if cutoff_hz == 0.0 else sample_period / (sample_period
-                                                         + 1.0 / (TWO_PI * cutoff_hz))
-
-
-@njit
-def estimate_velocity(last, velocity, joint, angle, alpha, inverse_period):
-    """One VelocityEstimator step of `joint`: updates last[joint], returns v[k] [rad/s]."""
-    raw = (angle - last[joint]) * inverse_period
-    last[joint] = angle
-    return velocity[joint] + alpha * (raw - velocity[joint])
 
 
 @njit

@@ -17,7 +17,7 @@ import importlib.util
 import os
 from pathlib import Path
 
-KERNEL_PACKAGES = ('rip_sim', 'rip_controller')
+KERNEL_PACKAGES = ('rip_core', 'rip_sim', 'rip_controller')
 
 
 def _source_digest() -> str:

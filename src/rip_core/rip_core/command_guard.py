@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import math
 
-from rip_sim.errors import ParameterError
+from rip_core.errors import GuardParameterError
 
 
 class CommandGuard:
@@ -25,9 +25,9 @@ class CommandGuard:
 
     def set_limits(self, timeout_s: float, torque_limit: float) -> None:
         if not (math.isfinite(timeout_s) and timeout_s > 0.0):
-            raise ParameterError(f'command timeout must be > 0 s, got {timeout_s!r}')
+            raise GuardParameterError(f'command timeout must be > 0 s, got {timeout_s!r}')
         if not (math.isfinite(torque_limit) and torque_limit > 0.0):
-            raise ParameterError(f'torque limit must be > 0 N m, got {torque_limit!r}')
+            raise GuardParameterError(f'torque limit must be > 0 N m, got {torque_limit!r}')
         self.timeout_s = timeout_s
         self.torque_limit = torque_limit
 

@@ -1,0 +1,9 @@
+"""Exceptions of rip_core: one root, specific subclasses."""
+
+
+class RipCoreError(Exception):
+    """Root of every error raised by rip_core."""
+
+
+class GuardParameterError(RipCoreError, ValueError):
+    """A command guard's or velocity estimator's setting is out of its valid range."""
