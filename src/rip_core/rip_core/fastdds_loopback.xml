@@ -1,6 +1,6 @@
 <?xml version="1.0" encoding="UTF-8" ?>
 <!--
-  The stack's Fast DDS participant profile (rip_msgs.transport): UDPv4 on the loopback
+  The stack's Fast DDS participant profile (rip_core.transport): UDPv4 on the loopback
   interface only, discovery by unicast to 127.0.0.1, no shared-memory transport.
 -->
 <dds xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
