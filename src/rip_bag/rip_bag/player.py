@@ -10,6 +10,9 @@ and durability as offered, latched topics latched.
 Clock (--clock HZ): rosgraph_msgs/Clock on /clock at HZ with the bag time
 first + (now - t0) * rate; a /clock recorded in the bag is then not replayed.
 --loop plays the selection again and again; SIGINT/SIGTERM stop it between two messages.
+Node: PlayerNode (names.PLAYER_NODE in /rip) runs in rip_core.runtime like every node of the
+stack; its start() plays in a thread of its own, its `done` completes when the playing ends
+(with the error, if any), its finish() stops the thread.
 Display copy: when joint_states is played and the bag does not hold the display copy
 (names.DISPLAY_JOINT_STATES, hidden, so a recorder of every topic leaves it out), the player
 publishes one as the plant does (rip_core.display, at the default display_copy_rate, by the
@@ -22,19 +25,20 @@ subscribers acknowledged everything.
 
 from __future__ import annotations
 
+import threading
 import time
 
-import rclpy
 from rclpy.duration import Duration
-from rclpy.executors import ExternalShutdownException
+from rclpy.node import Node
+from rclpy.task import Future
 from rosgraph_msgs.msg import Clock
 
 from rip_bag import qos
 from rip_bag.errors import BagError, UnknownTypeError
 from rip_bag.msgdef import message_class
 from rip_bag.reader import BagReader
-from rip_core import transport
 from rip_core.display import DISPLAY_COPY_RATE, DisplayCopy
+from rip_core.runtime import spin_node
 from rip_msgs import cdr, convert, names
 
 ACK_TIMEOUT_S = 3.0
@@ -43,7 +47,7 @@ _MAX_SLEEP_S = 0.05   # longest single sleep, so a shutdown is seen quickly
 
 
 class Stopped(Exception):
-    """The ROS context was shut down (SIGINT/SIGTERM) while playing."""
+    """The player was asked to stop (SIGINT/SIGTERM) while playing."""
 
 
 class Player:
@@ -51,10 +55,11 @@ class Player:
 
     def __init__(self, node, bag: BagReader, topics: list[str] | None = None,
                  rate: float = 1.0, start_s: float = 0.0, loop: bool = False,
-                 clock_hz: float | None = None) -> None:
+                 clock_hz: float | None = None, stop: threading.Event | None = None) -> None:
         if not rate > 0:
             raise ValueError(f'rate must be > 0, got {rate}')
         self.node = node
+        self.stop = stop or threading.Event()   # set: stop between two messages
         self.bag = bag
         self.rate = rate
         self.start_ns = bag.start_ns + int(start_s * 1e9)
@@ -95,7 +100,7 @@ class Player:
         """
         deadline = time.monotonic() + timeout_s
         while any(p.get_subscription_count() == 0 for p in self.publishers.values()):
-            if time.monotonic() > deadline or not self.node.context.ok():
+            if time.monotonic() > deadline or self.stop.is_set():
                 return False
             time.sleep(0.01)
         time.sleep(MATCH_SETTLE_S)
@@ -141,7 +146,7 @@ class Player:
         """Sleep until log_time is due (see the module doc), publishing /clock meanwhile."""
         due = t0 + int((log_time - first) / self.rate)
         while True:
-            if not self.node.context.ok():
+            if self.stop.is_set():
                 raise Stopped()
             now = time.monotonic_ns()
             if self.clock is not None and now >= self._next_clock:
@@ -154,29 +159,57 @@ class Player:
             time.sleep(min((wake - now) / 1e9, _MAX_SLEEP_S))
 
 
+class PlayerNode(Node):
+    """The player as a node: plays an open bag in its own thread (see the module doc)."""
+
+    def __init__(self, bag: BagReader, topics: list[str] | None, rate: float, start_s: float,
+                 loop: bool, clock_hz: float | None, wait_s: float | None) -> None:
+        super().__init__(names.PLAYER_NODE, namespace=names.NAMESPACE)
+        self._stop = threading.Event()
+        self.player = Player(self, bag, topics, rate, start_s, loop, clock_hz, self._stop)
+        self.wait_s = wait_s
+        self.done = Future()
+        self._thread: threading.Thread | None = None
+
+    def start(self) -> None:
+        """Start playing (rip_core.runtime, once the node spins)."""
+        self._thread = threading.Thread(target=self._play, name='player', daemon=True)
+        self._thread.start()
+
+    def _play(self) -> None:
+        try:
+            player = self.player
+            if self.wait_s is not None and not player.wait_for_subscribers(self.wait_s):
+                if not self._stop.is_set():
+                    raise BagError(f'not every topic had a subscriber after {self.wait_s:g} s')
+            else:
+                player.run()
+        except Exception as exc:   # the runtime raises it after the teardown
+            self.done.set_exception(exc)
+        else:
+            self.done.set_result(player.published)
+
+    def finish(self) -> None:
+        """Stop playing between two messages and wait for the thread (rip_core.runtime)."""
+        self._stop.set()
+        if self._thread is not None:
+            self._thread.join()
+
+
 def play(path: str, topics: list[str] | None = None, rate: float = 1.0, start_s: float = 0.0,
          loop: bool = False, clock_hz: float | None = None, wait_s: float | None = None,
          ros_args: list[str] | None = None) -> int:
     """
-    Open the bag, play it through a node names.PLAYER_NODE in /rip; messages published.
+    Open the bag, play it through a PlayerNode; return the messages published.
 
     BagError if the bag cannot be read or lacks a topic, or no subscriber came in wait_s.
     """
+    made: list[PlayerNode] = []
+
+    def make_node() -> PlayerNode:
+        made.append(PlayerNode(bag, topics, rate, start_s, loop, clock_hz, wait_s))
+        return made[-1]
+
     with BagReader(path) as bag:
-        transport.init(args=ros_args)
-        node = None
-        try:
-            node = rclpy.create_node(names.PLAYER_NODE, namespace=names.NAMESPACE)
-            player = Player(node, bag, topics, rate, start_s, loop, clock_hz)
-            if wait_s is not None and not player.wait_for_subscribers(wait_s):
-                if not node.context.ok():
-                    return 0
-                raise BagError(f'not every topic had a subscriber after {wait_s:g} s')
-            try:
-                return player.run()
-            except (KeyboardInterrupt, ExternalShutdownException):
-                return player.published
-        finally:
-            if node is not None:
-                node.destroy_node()
-            rclpy.try_shutdown()
+        spin_node(names.PLAYER_NODE, make_node, args=ros_args)
+    return made[0].player.published if made else 0
