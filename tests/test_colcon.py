@@ -48,6 +48,8 @@ def test_colcon_build_installs_executables_launch_and_parameter_files(tmp_path):
         installed = share('rip_bringup') / name
         assert installed.read_bytes() == (ROOT / 'src' / 'rip_bringup' / name).read_bytes()
     assert (share('rip_live') / 'layouts' / 'rip.json').is_file()
+    # the DDS transport's profile goes with its module (rip_core.transport.PROFILE)
+    assert list(install.glob('rip_core/lib/python*/site-packages/rip_core/fastdds_loopback.xml'))
     # each installed launch file finds its executables and parameter files in the install
     for set_name in NODE_SETS:
         for package, exe, _, _, params in launched_nodes(

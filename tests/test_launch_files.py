@@ -8,6 +8,7 @@ files use ($(var NAME) from the <arg> defaults, $(find-pkg-share PKG)) as launch
 """
 
 import argparse
+import configparser
 import re
 import xml.etree.ElementTree as ET
 from importlib.metadata import entry_points
@@ -31,7 +32,7 @@ def launch_args(set_name: str) -> argparse.Namespace:
 
 def executables() -> dict[str, tuple[str, str]]:
     """{node module: (package, executable)} from the console scripts the packages install
-    (setup.py entry_points; colcon puts them at lib/<package>/<executable>)."""
+    (setup.cfg entry_points; colcon puts them at lib/<package>/<executable>)."""
     out = {}
     for ep in entry_points(group='console_scripts'):
         module, _, function = ep.value.partition(':')
@@ -93,5 +94,6 @@ def test_each_launch_file_starts_the_nodes_of_rip_launch(set_name):
 def test_every_launch_file_is_a_node_set_and_is_installed():
     assert sorted(p.name for p in LAUNCH_DIR.glob('*.launch.xml')) == \
         sorted(f'{name}.launch.xml' for name in NODE_SETS)
-    setup = (LAUNCH_DIR.parent / 'setup.py').read_text()
-    assert "('share/' + PACKAGE + '/launch', glob('launch/*.launch.xml'))" in setup
+    setup = configparser.ConfigParser()
+    setup.read(LAUNCH_DIR.parent / 'setup.cfg')
+    assert setup['options.data_files']['share/rip_bringup/launch'] == 'launch/*.launch.xml'
