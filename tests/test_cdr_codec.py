@@ -15,7 +15,7 @@ import pytest
 from rclpy.serialization import deserialize_message, serialize_message
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
-from std_msgs.msg import Float64
+from std_msgs.msg import Float64, Float64MultiArray, MultiArrayDimension
 from trajectory_msgs.msg import JointTrajectoryPoint
 
 from rip_msgs import carry, cdr, convert, names
@@ -35,6 +35,8 @@ def same(a, b) -> bool:
 
 def same_message(a, b) -> bool:
     """Field by field (serialized bytes may differ in their padding), NaN equal to NaN."""
+    if isinstance(a, list) and a and hasattr(a[0], 'get_fields_and_field_types'):
+        return len(a) == len(b) and all(same_message(x, y) for x, y in zip(a, b))
     if not hasattr(a, 'get_fields_and_field_types'):
         if isinstance(a, (str, int)) or (isinstance(a, list) and a and isinstance(a[0], str)):
             return a == b
@@ -152,6 +154,46 @@ def test_damaged_bytes_are_refused_not_read_at_the_fixed_places():
         convert.joint_state_from_cdr(raw[:40])
     with pytest.raises(ConversionError):
         convert.float_from_cdr(b'\x00\x01\x00\x00\x00')
+
+
+def _diagnostics_message(stamp_s: float, values, label: str = cdr.DISPLAY_DIAGNOSTICS_LABEL):
+    """The display copy as its doc describes it, built from rclpy's message classes."""
+    msg = Float64MultiArray(data=[stamp_s, *values])
+    msg.layout.dim = [MultiArrayDimension(label=label, size=len(msg.data),
+                                          stride=len(msg.data))]
+    return msg
+
+
+@pytest.mark.parametrize('stamp, state, applied, t', CASES + EDGES)
+def test_the_display_copy_of_the_diagnostics_is_a_labelled_float64_multi_array(
+        stamp, state, applied, t):
+    assert cdr.DISPLAY_DIAGNOSTICS_LABEL == ','.join(('stamp', *names.DIAGNOSTICS))
+    values = (*state, applied, t, -t)               # seven, in names.DIAGNOSTICS order
+    packed = cdr.pack_display_diagnostics(stamp, values)
+    made = _diagnostics_message(stamp / 1e9, values)
+    assert len(packed) == len(serialize_message(made))
+    assert same_message(deserialize_message(packed, Float64MultiArray), made)
+    for raw in (packed, serialize_message(made)):
+        got_stamp, got = cdr.display_diagnostics(raw)
+        assert same(got, values) and len(got) == len(names.DIAGNOSTICS)
+        # to the nanosecond for a lock-step run's stamps, within 0.2 us for wall-clock ones
+        assert abs(got_stamp - stamp) <= (0 if stamp < 10 * 86_400 * 10**9 else 200)
+    assert cdr.display_diagnostics(cdr.pack_display_diagnostics(17_000_000, values))[0] \
+        == 17_000_000
+
+
+def test_another_array_is_not_read_as_the_display_copy_of_the_diagnostics():
+    values = tuple(float(i) for i in range(len(names.DIAGNOSTICS)))
+    swapped = ','.join(('stamp', *names.DIAGNOSTICS[::-1]))     # same length, other order
+    others = [serialize_message(_diagnostics_message(1.0, values, swapped)),
+              serialize_message(_diagnostics_message(1.0, values[:-1])),          # one less
+              serialize_message(Float64MultiArray(data=[1.0, *values])),          # no layout
+              serialize_message(Float64(data=1.0))]
+    big_endian = bytearray(cdr.pack_display_diagnostics(10**9, values))
+    big_endian[1] = 0
+    for raw in (*others, bytes(big_endian)):
+        with pytest.raises(ConversionError, match='not a Float64MultiArray labelled'):
+            cdr.display_diagnostics(raw)
 
 
 def test_a_carried_reference_point_is_the_trajectory_to_third_order():

@@ -1,6 +1,6 @@
 """The live view's core without a graph: forward kinematics against the model and the
-README's conventions, the decimator, the loopback rule, the parameter names, and the
-shipped Foxglove layout against the names in rip_msgs."""
+README's conventions, the decimator, the bag player's sets of diagnostics, the loopback rule,
+the parameter names, and the shipped Foxglove layout against the names in rip_msgs."""
 
 import json
 import math
@@ -122,6 +122,26 @@ def test_the_display_copy_is_the_first_sample_of_each_display_period():
     assert copied(d, stamps[1000:3000]) == [1_000_000_000 + k * 100_000_000 for k in range(20)]
     d.set_rate(0.0)
     assert copied(d, stamps[3000:]) == []
+
+
+def test_the_player_gathers_the_seven_diagnostics_of_a_step_into_one_set():
+    from rip_bag.player import DIAGNOSTIC_INDEX, DiagnosticSets
+    n = len(names.DIAGNOSTICS)
+    assert sorted(DIAGNOSTIC_INDEX.values()) == list(range(n))
+    assert all(t == names.qualified(names.diagnostic_topic(names.DIAGNOSTICS[i]))
+               for t, i in DIAGNOSTIC_INDEX.items())
+    sets = DiagnosticSets()
+    # the controller's order, step after step: one set per step, completed by its last one
+    out = [sets.add(i, 10.0 * step + i) for step in range(3) for i in range(n)]
+    done = [o for o in out if o is not None]
+    assert [k for k, o in enumerate(out) if o is not None] == [n - 1, 2 * n - 1, 3 * n - 1]
+    assert done == [tuple(10.0 * step + i for i in range(n)) for step in range(3)]
+    # logged out of order, or one lost: the set holds the newest of each, complete once
+    # every diagnostic has had a message since the last set
+    assert sets.add(0, 40.0) is None and sets.add(0, 50.0) is None
+    assert [sets.add(i, 50.0 + i) for i in range(n - 1, 0, -1)][-1] == tuple(
+        50.0 + i for i in range(n))
+    assert sets.add(3, 1.0) is None
 
 
 def test_loopback_only_unless_allowed():

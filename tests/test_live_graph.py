@@ -17,6 +17,12 @@ first sample of each 1/60 s of sample time, so in lock-step (stamps k ms from 0)
 update's stamp lies within one sample after a multiple of the copy's period; a live change
 of the plant's display_copy_rate moves the copies onto the new period's grid. A bag played
 with --live gets its copy from the player (the recorder leaves the hidden topic out).
+
+The diagnostics likewise: the view's seven controller/<d> channels carry the controller's
+display copy of them, one message of one control step per 1/60 s of sample time, not the
+100 Hz topics - each tick's seven values are those of one copy the probe holds, and with the
+controller's display_copy_rate set to 0 the view sends no diagnostic while the 100 Hz
+topics go on. Played from a bag, the values are recorded ones.
 """
 
 from __future__ import annotations
@@ -33,19 +39,20 @@ import time
 import numpy as np
 import pytest
 from sensor_msgs.msg import JointState
-from std_msgs.msg import String
+from std_msgs.msg import Float64, Float64MultiArray, String
 
 from foxglove_ws import FoxgloveClient, decode, descriptors, message_data
 from graph_helpers import DEEP, RIP, ParameterServices, no_traceback, rip, states, wrap
 from node_processes import NodeProcess, Probe, ros_env, wait_until
 from rip_live.scene import MODE_COLOURS, default_geometry
-from rip_msgs import names
+from rip_msgs import cdr, names
 from rip_msgs.display import DISPLAY_COPY_RATE, PARAMETER
 from rip_msgs.qos import LATCHED_QOS
 
 SCENE = names.qualified(names.LIVE_SCENE)
 JS = names.qualified(names.JOINT_STATES)
 MODE = names.qualified(names.MODE)
+DIAGNOSTIC_CHANNELS = tuple(names.qualified(names.diagnostic_topic(d)) for d in names.DIAGNOSTICS)
 DISPLAY_RATE = 30.0   # the live node's default display_rate [Hz]
 PERIOD_NS = int(1e9 / DISPLAY_RATE)
 COPY_PERIOD_NS = round(1e9 / DISPLAY_COPY_RATE.default)   # the plant's display copy
@@ -157,6 +164,28 @@ def check_pose(entity: dict, q1: float, q2: float, g, tol: float) -> None:
     assert rotation(pose['orientation'][0]) @ [0, 0, 1] == pytest.approx(axis, abs=tol)
 
 
+def diagnostic_ticks(frames, subs, channels) -> list[tuple]:
+    """The diagnostic values the view sent, one tuple per tick (names.DIAGNOSTICS order)."""
+    index = {channels[t]['id']: i for i, t in enumerate(DIAGNOSTIC_CHANNELS)}
+    ticks, current = [], {}
+    for f in frames:
+        md = message_data(f) if isinstance(f, bytes) else None
+        if md is None or subs.get(md[0]) not in index:
+            continue
+        i = index[subs[md[0]]]
+        if i in current:   # a tick sends each once, in order: a repeat starts the next tick
+            ticks.append(current)
+            current = {}
+        current[i] = json.loads(md[2])['data']
+    ticks.append(current)
+    return [tuple(t.get(i) for i in range(len(DIAGNOSTIC_CHANNELS))) for t in ticks if t]
+
+
+def as_sent(values) -> tuple:
+    """The values as the view's JSON carries them (a non-finite one as null)."""
+    return tuple(v if math.isfinite(v) else None for v in values)
+
+
 def colour(primitive: dict) -> tuple:
     c = primitive['color'][0]
     return tuple(round(first(c, k), 5) for k in 'rgba')
@@ -173,6 +202,10 @@ def test_scene_follows_the_simulated_angles_and_the_view_is_read_only(tmp_path):
     try:
         js = probe.subscribe(JointState, names.JOINT_STATES, DEEP)
         copies = probe.subscribe(JointState, names.DISPLAY_JOINT_STATES, DEEP)
+        diagnostic_copies = probe.subscribe(Float64MultiArray, names.DISPLAY_DIAGNOSTICS, DEEP,
+                                            raw=True)
+        last_diagnostic = probe.subscribe(Float64, names.diagnostic_topic(names.DIAGNOSTICS[-1]),
+                                          DEEP)
         mode = probe.subscribe(String, names.MODE, LATCHED_QOS)
         port = wait_for_port(launch)
         # the controller is driving the plant (start-up is slow on a loaded machine)
@@ -182,11 +215,18 @@ def test_scene_follows_the_simulated_angles_and_the_view_is_read_only(tmp_path):
         # read-only by default: no parameters, no client publishing, no services
         assert not {'parameters', 'parametersSubscribe', 'clientPublish', 'services'} & set(
             info['capabilities']), info
-        assert {SCENE, JS, MODE} <= set(channels)
+        assert {SCENE, JS, MODE, *DIAGNOSTIC_CHANNELS} <= set(channels)
         assert channels[SCENE]['schemaName'] == 'foxglove.SceneUpdate'
         schema = descriptors(base64.b64decode(channels[SCENE]['schema']))
-        subs = client.subscribe([channels[t]['id'] for t in (SCENE, JS, MODE)])
+        subs = client.subscribe([channels[t]['id'] for t in (SCENE, JS, MODE,
+                                                             *DIAGNOSTIC_CHANNELS)])
         frames = client.collect(6.0)
+        # no display copy of the diagnostics: the view sends none, the 100 Hz topics go on
+        assert params.set('/rip/controller', PARAMETER, 0.0).successful
+        client.collect(0.5)   # a copy taken before the change may still go out
+        n_diagnostic = len(probe.snapshot(last_diagnostic))
+        quiet = client.collect(2.0)
+        n_diagnostic = len(probe.snapshot(last_diagnostic)) - n_diagnostic
         client.send({'op': 'setParameters', 'id': 'ro',
                      'parameters': [{'name': 'controller.k3', 'value': 30.0}]})
         client.collect(1.0)
@@ -203,8 +243,26 @@ def test_scene_follows_the_simulated_angles_and_the_view_is_read_only(tmp_path):
         params.close()
         recorded = {stamp: x for _, stamp, x, _ in states(probe.snapshot(js))}
         copied = [s for _, s, _, _ in states(probe.snapshot(copies)[:n_set])]
+        diagnostics_copied = [cdr.display_diagnostics(raw)
+                              for _, raw in probe.snapshot(diagnostic_copies)]
         probe.close()
     assert no_traceback(logs(launch))
+    # the diagnostics' display copy: the first control step of each 1/60 s, all seven of it,
+    # and what the view sends, tick by tick
+    assert len(diagnostics_copied) > 30
+    diagnostic_stamps = [s for s, _ in diagnostics_copied]
+    assert all(on_copy_grid(s) for s in diagnostic_stamps)
+    assert np.all(np.diff(diagnostic_stamps) >= 16 * SAMPLE_NS)
+    assert sum(s in recorded for s in diagnostic_stamps) >= 0.8 * len(diagnostic_stamps)
+    sent = diagnostic_ticks(frames, subs, channels)
+    assert len(sent) > 30 and all(len(t) == len(names.DIAGNOSTICS) for t in sent)
+    assert len(sent) <= 1.1 * 7.0 * DISPLAY_RATE
+    copied_values = {as_sent(values) for _, values in diagnostics_copied}
+    assert sum(t in copied_values for t in sent) >= 0.8 * len(sent), (sent[:5], len(sent))
+    # ... and only that: with the copy off, nothing, while the 100 Hz diagnostics went on
+    assert n_diagnostic >= 10
+    assert diagnostic_ticks(quiet, subs, channels) == []
+    assert scene_frames(quiet, subs, channels, schema)   # the scene went on
     entities = scene_frames(frames, subs, channels, schema)
     assert len(entities) > 30, len(entities)
     stamps = np.array([e['stamp_ns'] for e in entities])
@@ -348,7 +406,7 @@ def test_a_bag_played_with_live_shows_its_samples_in_the_same_scene(tmp_path):
     try:
         client, _, channels = open_view(wait_for_port(play))
         schema = descriptors(base64.b64decode(channels[SCENE]['schema']))
-        subs = client.subscribe([channels[SCENE]['id']])
+        subs = client.subscribe([channels[t]['id'] for t in (SCENE, *DIAGNOSTIC_CHANNELS)])
         frames = client.collect(40.0)   # ends when the play ends and the view stops
         client.close()
         assert play.wait(30) == 0, play.stderr[-2000:]
@@ -366,3 +424,11 @@ def test_a_bag_played_with_live_shows_its_samples_in_the_same_scene(tmp_path):
         assert on_copy_grid(e['stamp_ns'])   # ... of the player's display copy
     shown = np.array([recorded[e['stamp_ns']][:2] for e in entities])
     assert np.ptp(shown, axis=0).max() > 0.2   # the scene moved with the recording
+    # the diagnostics, from the player's display copy of the recorded ones (the view reads
+    # no other): recorded values, seven of a set per tick, balancing ones among them
+    sent = diagnostic_ticks(frames, subs, channels)
+    assert 10 <= len(sent) <= 1.1 * (span + 1.0) * DISPLAY_RATE, (len(sent), span)
+    for i, d in enumerate(names.DIAGNOSTICS):
+        values = set(as_sent(rec.diagnostics[d][1]))
+        assert all(t[i] in values for t in sent), d
+    assert any(t[0] is not None for t in sent)   # y: the recording reaches BALANCE

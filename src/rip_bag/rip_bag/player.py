@@ -10,11 +10,19 @@ and durability as offered, latched topics latched.
 Clock (--clock HZ): rosgraph_msgs/Clock on /clock at HZ with the bag time
 first + (now - t0) * rate; a /clock recorded in the bag is then not replayed.
 --loop plays the selection again and again; SIGINT/SIGTERM stop it between two messages.
-Display copy: when joint_states is played and the bag does not hold the display copy
+Display copies: when joint_states is played and the bag does not hold the display copy
 (names.DISPLAY_JOINT_STATES, hidden, so a recorder of every topic leaves it out), the player
 publishes one as the plant does (rip_msgs.display, at the default display_copy_rate, by the
 recorded stamps, each copy right after its sample): what the live view reads
-(`rip bag play BAG --live`).
+(`rip bag play BAG --live`). Likewise the copy of the diagnostics
+(names.DISPLAY_DIAGNOSTICS), when joint_states and the seven controller/<d> are played and
+the bag lacks it: the played diagnostics gathered into sets (DiagnosticSets: a set is
+complete when each of the seven has had a message since the last set, and holds the newest
+of each, as the bag analysis pairs them by log time), each set stamped with the last
+joint_states sample played before it and published, right after the message that completes
+it, when that stamp is due (rip_msgs.display.DisplayDecimator). The stamp is the sample of
+the control step or a later one, as the recorder's receive times ordered them: the
+diagnostics of step k follow its torque, and in lock-step sample k + 1 may be logged first.
 Before the first message the player may wait (up to `wait_s`) until every topic has a
 subscriber, and after the last one it waits (up to ACK_TIMEOUT_S) until reliable
 subscribers acknowledged everything.
@@ -22,12 +30,14 @@ subscribers acknowledged everything.
 
 from __future__ import annotations
 
+import math
 import time
 
 import rclpy
 from rclpy.duration import Duration
 from rclpy.executors import ExternalShutdownException
 from rosgraph_msgs.msg import Clock
+from std_msgs.msg import Float64MultiArray
 
 from rip_bag import qos
 from rip_bag.errors import BagError, UnknownTypeError
@@ -35,14 +45,36 @@ from rip_bag.msgdef import message_class
 from rip_bag.reader import BagReader
 from rip_msgs import cdr, convert, names, transport
 from rip_msgs.display import DISPLAY_COPY_RATE, DisplayCopy
+from rip_msgs.errors import ConversionError
 
 ACK_TIMEOUT_S = 3.0
 MATCH_SETTLE_S = 0.3
 _MAX_SLEEP_S = 0.05   # longest single sleep, so a shutdown is seen quickly
+# the recorded diagnostics: topic -> its place in names.DIAGNOSTICS
+DIAGNOSTIC_INDEX = {names.qualified(names.diagnostic_topic(d)): i
+                    for i, d in enumerate(names.DIAGNOSTICS)}
 
 
 class Stopped(Exception):
     """The ROS context was shut down (SIGINT/SIGTERM) while playing."""
+
+
+class DiagnosticSets:
+    """The played diagnostics, gathered into sets of the seven (see the module doc)."""
+
+    def __init__(self) -> None:
+        self.values = [math.nan] * len(names.DIAGNOSTICS)
+        self._all = (1 << len(self.values)) - 1
+        self._seen = 0   # bit i: DIAGNOSTICS[i] has had a message since the last set
+
+    def add(self, index: int, value: float) -> tuple[float, ...] | None:
+        """Take the value of DIAGNOSTICS[index]; return the set it completes, else None."""
+        self.values[index] = value
+        self._seen |= 1 << index
+        if self._seen != self._all:
+            return None
+        self._seen = 0
+        return tuple(self.values)
 
 
 class Player:
@@ -76,11 +108,19 @@ class Player:
             self.publishers[name] = node.create_publisher(cls, name,
                                                           qos.play_qos(topic.offered_qos))
         self.clock = node.create_publisher(Clock, names.CLOCK, 10) if clock_hz else None
-        joint_states = names.qualified(names.JOINT_STATES)
-        self.copied = (joint_states if joint_states in self.publishers
-                       and names.qualified(names.DISPLAY_JOINT_STATES) not in bag.topics
-                       else None)
-        self.display = DisplayCopy(node, DISPLAY_COPY_RATE.default) if self.copied else None
+        rate = DISPLAY_COPY_RATE.default
+        played = names.qualified(names.JOINT_STATES) in self.publishers
+        self.display = (DisplayCopy(node, rate) if played and names.qualified(
+            names.DISPLAY_JOINT_STATES) not in bag.topics else None)
+        self.diagnostics = (DisplayCopy(node, rate, Float64MultiArray, names.DISPLAY_DIAGNOSTICS)
+                            if played and set(DIAGNOSTIC_INDEX) <= set(self.publishers)
+                            and names.qualified(names.DISPLAY_DIAGNOSTICS) not in bag.topics
+                            else None)
+        # the joint_states topic when a copy needs its samples
+        self.sampled = (names.qualified(names.JOINT_STATES)
+                        if self.display or self.diagnostics else None)
+        self._sets = DiagnosticSets()
+        self._sample_ns: int | None = None   # the stamp of the last joint_states played
         self.clock_period_ns = int(1e9 / clock_hz) if clock_hz else 0
         self._next_clock = 0
         self.published = 0
@@ -117,6 +157,7 @@ class Player:
     def _play_once(self) -> None:
         t0 = time.monotonic_ns()
         self._next_clock = t0
+        self._sets, self._sample_ns = DiagnosticSets(), None
         first = None
         for msg in self.bag.raw(list(self.publishers), self.start_ns):
             if first is None:
@@ -124,17 +165,33 @@ class Player:
             self._wait_until(t0, first, msg.log_time)
             self.publishers[msg.topic].publish(msg.data)
             self.published += 1
-            if msg.topic == self.copied:
-                self._copy(msg.data)
+            if msg.topic == self.sampled:
+                self._sample(msg.data)
+            elif self.diagnostics is not None and msg.topic in DIAGNOSTIC_INDEX:
+                self._diagnostic(DIAGNOSTIC_INDEX[msg.topic], msg.data)
 
-    def _copy(self, data: bytes) -> None:
+    def _sample(self, data: bytes) -> None:
         try:
             stamp_ns = cdr.header_stamp(data)
         except cdr.CdrError as exc:
             self.log.warning(f'no display copy of a joint_states message: {exc}',
                              throttle_duration_sec=5.0)
             return
-        self.display.offer(stamp_ns, data)
+        self._sample_ns = stamp_ns
+        if self.display is not None:
+            self.display.offer(stamp_ns, data)
+
+    def _diagnostic(self, index: int, data: bytes) -> None:
+        try:
+            value = convert.float_from_cdr(data)
+        except ConversionError as exc:
+            self.log.warning(f'a diagnostic left out of the display copy: {exc}',
+                             throttle_duration_sec=5.0)
+            return
+        values = self._sets.add(index, value)
+        if (values is not None and self._sample_ns is not None
+                and self.diagnostics.due(self._sample_ns)):
+            self.diagnostics.publish(cdr.pack_display_diagnostics(self._sample_ns, values))
 
     def _wait_until(self, t0: int, first: int, log_time: int) -> None:
         """Sleep until log_time is due (see the module doc), publishing /clock meanwhile."""

@@ -18,6 +18,9 @@ Node `controller` in /rip (executable `controller`, or `python -m rip_controller
              controller/<d>   the diagnostics of rip_msgs.names.DIAGNOSTICS at
                               diagnostics_rate (decimated by sample time); y, e1, e2, F_hat,
                               G_hat are NaN outside BALANCE
+             _display/diagnostics  the same seven of the first control step of each period
+                              of 1 / display_copy_rate in one message (stamp first), for the
+                              live view (rip_msgs.display, rip_msgs.cdr.DISPLAY_DIAGNOSTICS)
   services   controller/reset (std_srvs/Trigger) weights back to W0, mode IDLE from any mode
                               (SAFE included); with autostart the next sample starts swing-up
              controller/start (std_srvs/Trigger) IDLE -> SWING_UP when autostart is off
@@ -40,10 +43,11 @@ was descheduled has been delivered), puts the supervisor in SAFE through
 fault() (torque 0; re-arm with controller/reset), with the reason in the transition.
 
 Parameters: every field of ControllerParams under its own name (the nominal model as
-model.P1 ... model.P7), plus ControllerNodeParams. The on-set callback builds the candidate
-ControllerParams with `with_values` and refuses it with the GainError reason (non-finite,
-out of range, condition (18), wrong type); the post-set callback hands an accepted set to
-the supervisor, where it takes effect at the next control step. Read-only (fixed at start,
+model.P1 ... model.P7), plus ControllerNodeParams and display_copy_rate (rip_msgs.display,
+live). The on-set callback builds the candidate ControllerParams with `with_values` and
+refuses it with the GainError reason (non-finite, out of range, condition (18), wrong
+type); the post-set callback hands an accepted set to the supervisor, where it takes effect
+at the next control step. Read-only (fixed at start,
 since changing them re-initialises or refits the networks mid-run, a stall of tens of
 milliseconds): hidden_neurons, nn_seed, weight_init, law and the model.
 """
@@ -57,7 +61,7 @@ from dataclasses import dataclass
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from sensor_msgs.msg import JointState
-from std_msgs.msg import Float64, String
+from std_msgs.msg import Float64, Float64MultiArray, String
 from std_srvs.srv import Trigger
 from trajectory_msgs.msg import JointTrajectoryPoint
 
@@ -66,9 +70,10 @@ from rip_controller.gains import ControllerParams
 from rip_controller.supervisor import Controller, Mode, warm_up
 from rip_msgs import names
 from rip_msgs.carry import carry_reference
-from rip_msgs.cdr import pack_float64
+from rip_msgs.cdr import pack_display_diagnostics, pack_float64
 from rip_msgs.convert import (ConversionError, joint_state_from_cdr, make_string,
                               reference_from_cdr)
+from rip_msgs.display import PARAMETER as DISPLAY_PARAMETER, DisplayCopy, DisplayCopyParams
 from rip_msgs.params import accept, declare, names_of, param, reject, specs, values
 from rip_msgs.qos import (CONTROL_PUB_QOS, CONTROL_SUB_QOS, DIAGNOSTIC_QOS, LATCHED_QOS,
                           PAIRED_SUB_QOS)
@@ -92,9 +97,10 @@ class ControllerNodeParams:
     autostart: bool = param(True, 'start swing-up on the first sample and after a reset')
 
 
-SPECS = {**specs(ControllerParams), **specs(ControllerNodeParams)}
+_GAINS = tuple(specs(ControllerParams))
+SPECS = {**specs(ControllerParams), **specs(ControllerNodeParams), **specs(DisplayCopyParams)}
 _NODE = names_of(ControllerNodeParams)
-_GAINS = tuple(name for name in SPECS if name not in _NODE)
+_NO_LAW = (math.nan,) * 5   # y, e1, e2, F_hat, G_hat outside BALANCE
 
 
 class ControllerNode(Node):
@@ -126,6 +132,8 @@ class ControllerNode(Node):
         self._mode_pub = self.create_publisher(String, names.MODE, LATCHED_QOS)
         self._diag_pubs = {d: self.create_publisher(Float64, names.diagnostic_topic(d),
                                                     DIAGNOSTIC_QOS) for d in names.DIAGNOSTICS}
+        self.display = DisplayCopy(self, p[DISPLAY_PARAMETER], Float64MultiArray,
+                                   names.DISPLAY_DIAGNOSTICS)
         self.create_subscription(JointState, names.JOINT_STATES, self._on_state, CONTROL_SUB_QOS,
                                  raw=True)
         self.create_subscription(String, names.DRIVER_FAULT, self._on_driver_fault, LATCHED_QOS)
@@ -210,13 +218,19 @@ class ControllerNode(Node):
         out = self.controller.step(stamp / 1e9, state, reference, dt, applied)
         self._torque_pub.publish(pack_float64(out.torque))
         self._report(out.transitions)
-        if stamp >= self._next_diagnostics:
+        diagnostics = stamp >= self._next_diagnostics
+        display = self.display.due(stamp)
+        if not (diagnostics or display):
+            return
+        law = out.law
+        values = (*((law.y, law.e1, law.e2, law.F_hat, law.G_hat) if law is not None
+                    else _NO_LAW), *out.weight_norms)
+        if diagnostics:
             self._next_diagnostics = stamp + self.diagnostics_period_ns
-            law = out.law
-            values = ((law.y, law.e1, law.e2, law.F_hat, law.G_hat) if law is not None
-                      else (math.nan,) * 5)
-            for name, value in zip(names.DIAGNOSTICS, (*values, *out.weight_norms), strict=True):
+            for name, value in zip(names.DIAGNOSTICS, values, strict=True):
                 self._diag_pubs[name].publish(pack_float64(value))
+        if display:
+            self.display.publish(pack_display_diagnostics(stamp, values))
 
     def _check_rate(self, dt: float) -> None:
         """Warn (once per mismatch) when samples arrive at another rate than control_rate."""

@@ -4,8 +4,9 @@ The live node: the stack's topics served to the Foxglove app over its WebSocket 
 Node `live` in /rip (executable `live`, or `python -m rip_live.live_node`); started by
 `rip launch sim|rig --live` and `rip bag play BAG --live`, in its own process.
 
-  subscribes  _display/joint_states (the display copy of joint_states: rip_msgs.display),
-              reference, controller/mode, controller/<diagnostic> (best effort, newest only:
+  subscribes  _display/joint_states, _display/diagnostics (the display copies of
+              joint_states and of the controller's diagnostics: rip_msgs.display),
+              reference, controller/mode (best effort, newest only:
               rip_msgs.qos.VIEW_SUB_QOS; the mode latched), through its helper node
               live_sampler
   serves      ws://ADDRESS:PORT (foxglove-sdk, subprotocol foxglove.sdk.v1) with channels
@@ -25,7 +26,11 @@ publish at their display_copy_rate (60 Hz by default: every 30 Hz tick has a sam
 17 ms old), and goes out on the view's /rip/joint_states channel as the sample it is; and
 torque_cmd is not taken: the torque the view shows is the applied one, joint_states' effort,
 of the sample the scene is posed from (the layout's commanded line is drawn from a bag
-opened in Foxglove). A taken message stays serialized: the
+opened in Foxglove). Nor are the seven 100 Hz controller/<d> topics: the controller (or the
+bag player) publishes all seven of one control step in one display copy at its own
+display_copy_rate, and the view sends them on, each on the channel of its own topic
+(/rip/controller/y ...), as the Float64 that topic carries. A taken message stays
+serialized: the
 few numbers the view sends on are read from its bytes (rip_msgs.cdr), which costs a tenth
 of rclpy building the message object. The scene and joint_states go out
 together from the same sample, the entity's timestamp being the sample's stamp; the mode
@@ -59,7 +64,7 @@ from rclpy.parameter import Parameter as RosParameter
 from rclpy.parameter import parameter_value_to_python
 from rclpy.parameter_client import AsyncParameterClient
 from sensor_msgs.msg import JointState
-from std_msgs.msg import Float64, String
+from std_msgs.msg import Float64MultiArray, String
 from trajectory_msgs.msg import JointTrajectoryPoint
 
 from rip_live import views
@@ -164,13 +169,15 @@ class LiveView(Node):
         self.sampler = Node(names.LIVE_SAMPLER_NODE, namespace=names.NAMESPACE,
                             context=self.context)
         types = {names.DISPLAY_JOINT_STATES: JointState, names.REFERENCE: JointTrajectoryPoint,
-                 names.MODE: String}
-        types.update({names.diagnostic_topic(d): Float64 for d in names.DIAGNOSTICS})
+                 names.MODE: String, names.DISPLAY_DIAGNOSTICS: Float64MultiArray}
         self.samplers = {
             topic: self.sampler.create_subscription(
                 msg_type, topic, lambda msg: None,
                 LATCHED_QOS if topic == names.MODE else VIEW_SUB_QOS)
             for topic, msg_type in types.items()}
+        # the view's channel of each value of the diagnostics' display copy, in its order
+        self._diagnostic_channels = tuple(names.qualified(names.diagnostic_topic(d))
+                                          for d in names.DIAGNOSTICS)
         self._ticks_per_mode = max(1, round(rate * MODE_REPEAT_S))
         self._tick = 0
         self.create_timer(1.0 / rate, self._on_tick, clock=Clock(clock_type=ClockType.STEADY_TIME))
@@ -228,11 +235,14 @@ class LiveView(Node):
                 if self.scene.has_sinks():
                     self.scene.log(scene_update(stamp, scene_primitives(
                         x[0], x[1], self.reference, self.mode, self.geometry)))
-        for topic, raw in fresh.items():
+        if names.DISPLAY_DIAGNOSTICS in fresh:
             try:
-                self._log(q(topic), views.scalar(decoded(cdr.float64, raw)))
+                _, values = decoded(cdr.display_diagnostics, fresh.pop(names.DISPLAY_DIAGNOSTICS))
             except CdrError as exc:
-                self._ignored(topic, exc)
+                self._ignored(names.DISPLAY_DIAGNOSTICS, exc)
+            else:
+                for channel, value in zip(self._diagnostic_channels, values, strict=True):
+                    self._log(channel, views.scalar(value))
 
     def _ignored(self, topic: str, exc: Exception) -> None:
         self.get_logger().warning(f'{topic} ignored: {exc}', throttle_duration_sec=5.0)

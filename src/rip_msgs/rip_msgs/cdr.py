@@ -1,9 +1,9 @@
 """
 The CDR layouts of the graph's messages, read and written without rclpy.
 
-sensor_msgs/JointState, std_msgs/Float64, std_msgs/String and
-trajectory_msgs/JointTrajectoryPoint as OMG CDR (XCDR1) serializes them - what rmw_fastrtps
-and rclpy write, and what rclpy.serialization reads: a 4-byte encapsulation header (byte 0
+sensor_msgs/JointState, std_msgs/Float64, std_msgs/String, trajectory_msgs/JointTrajectoryPoint
+and std_msgs/Float64MultiArray as OMG CDR (XCDR1) serializes them - what rmw_fastrtps and
+rclpy write, and what rclpy.serialization reads: a 4-byte encapsulation header (byte 0
 is 0, byte 1 is 1 for little-endian and 0 for big-endian; rclpy writes 00 01 00 00), then
 every primitive aligned to its own size counted from the end of that header (`padding`); a
 string is a uint32 length (its NUL included), its bytes and the NUL; a sequence is a uint32
@@ -41,6 +41,11 @@ padding prebuilt, one struct.Struct over the whole message, the length rclpy's
 serialize_message gives); unpack checks what decode checks, as one masked integer compare,
 and returns the field values, or None when the bytes do not have the layout - the node then
 hands them to the general decoder (rip_msgs.convert).
+
+DISPLAY_DIAGNOSTICS, pack_display_diagnostics() and display_diagnostics() - the display copy
+of the controller's diagnostics (names.DISPLAY_DIAGNOSTICS), which only the controller and the
+bag player write and only the live view reads: through its fixed layout both ways, one
+struct call each; bytes of any other layout are refused (CdrError), not decoded otherwise.
 """
 
 from __future__ import annotations
@@ -50,7 +55,7 @@ import struct
 import numpy as np
 
 from rip_msgs.errors import CdrError
-from rip_msgs.names import JOINT_NAMES
+from rip_msgs.names import DIAGNOSTICS, JOINT_NAMES
 
 HEADER = 4                            # bytes of the encapsulation header
 CDR_LE_HEADER = b'\x00\x01\x00\x00'   # encapsulation: plain CDR, little endian, no options
@@ -322,9 +327,14 @@ def field_value(name: str, dtype: str) -> list[tuple]:
     return [(name, np.dtype(dtype), None)]
 
 
+def fixed_uint32(value: int) -> list[tuple]:
+    """Return a uint32 that the message must hold."""
+    return [(None, _UINT32, np.array(value, _UINT32).tobytes())]
+
+
 def fixed_count(n: int) -> list[tuple]:
     """Return a sequence length, uint32, that the message must hold."""
-    return [(None, _UINT32, np.array(n, _UINT32).tobytes())]
+    return fixed_uint32(n)
 
 
 def fixed_string(text: str) -> list[tuple]:
@@ -363,6 +373,17 @@ FLOAT64 = FixedLayout('std_msgs/msg/Float64', [field_value('data', '<f8')])
 CLOCK = FixedLayout('rosgraph_msgs/msg/Clock', [field_value('sec', '<i4'),
                                                 field_value('nanosec', '<u4')])
 STRING = StringLayout('std_msgs/msg/String')
+# The display copy of the controller's diagnostics (names.DISPLAY_DIAGNOSTICS): a
+# std_msgs/Float64MultiArray of one dimension whose label names its elements in order - the
+# sample time [s] of the control step, then names.DIAGNOSTICS - with no data_offset.
+DISPLAY_DIAGNOSTICS_FIELDS = ('stamp', *DIAGNOSTICS)
+DISPLAY_DIAGNOSTICS_LABEL = ','.join(DISPLAY_DIAGNOSTICS_FIELDS)
+_N_DISPLAY = len(DISPLAY_DIAGNOSTICS_FIELDS)
+DISPLAY_DIAGNOSTICS = FixedLayout('std_msgs/msg/Float64MultiArray', [
+    fixed_count(1), fixed_string(DISPLAY_DIAGNOSTICS_LABEL),          # layout.dim[0]: label,
+    fixed_uint32(_N_DISPLAY), fixed_uint32(_N_DISPLAY),               # size, stride
+    fixed_uint32(0),                                                  # layout.data_offset
+    fixed_count(_N_DISPLAY), *[field_value(f, '<f8') for f in DISPLAY_DIAGNOSTICS_FIELDS]])
 
 
 # Encoders of the graph's messages as rip_msgs.convert makes them (the same bytes as rclpy's
@@ -389,3 +410,23 @@ def pack_float64(value: float) -> bytes:
 def pack_clock(ns: int) -> bytes:
     """Return the serialized make_clock(ns)."""
     return CLOCK.pack(*divmod(ns, 1_000_000_000))
+
+
+def pack_display_diagnostics(stamp_ns: int, diagnostics) -> bytes:
+    """Return the display copy of one control step's diagnostics (names.DIAGNOSTICS order)."""
+    return DISPLAY_DIAGNOSTICS.pack(stamp_ns / 1e9, *diagnostics)
+
+
+def display_diagnostics(raw: bytes) -> tuple[int, tuple[float, ...]]:
+    """
+    Read the display copy of the diagnostics: (stamp ns, values in names.DIAGNOSTICS order).
+
+    The stamp comes back to the nanosecond for sample times below 10 days, within
+    0.2 us for wall-clock stamps (a double of seconds). Bytes of another layout (another
+    label or size, big-endian) raise CdrError.
+    """
+    fields = DISPLAY_DIAGNOSTICS.unpack(raw)
+    if fields is None:
+        raise CdrError(f'not a Float64MultiArray labelled {DISPLAY_DIAGNOSTICS_LABEL!r} '
+                       f'({len(raw)} bytes)')
+    return round(fields[0] * 1e9), fields[1:]

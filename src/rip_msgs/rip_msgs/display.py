@@ -1,5 +1,5 @@
 """
-The display copy of joint_states: one sample per display period, for viewers.
+The display copies: one message per display period, for viewers.
 
 The plant (rip_sim.plant_node), the driver (rip_driver.driver_node) and the bag player
 (rip_bag.player) publish every joint_states sample at the loop's rate for the controller and,
@@ -12,8 +12,17 @@ one more publish per display period, after the sample has gone out and with no r
 the loop topic added; a DDS content filter on joint_states would have cost an evaluation
 per sample inside the loop's publish (Fast DDS evaluates filters in the writer).
 
-The topic is hidden (a name token starting with '_'): a recorder of every topic leaves it
-out (it holds nothing joint_states does not), `ros2 topic list` shows it with
+The controller (rip_controller.controller_node) does the same for its diagnostics: besides
+the seven controller/<d> topics at diagnostics_rate, one message per display period on
+names.DISPLAY_DIAGNOSTICS with all seven of the first control step of the period
+(rip_msgs.cdr.DISPLAY_DIAGNOSTICS: a std_msgs/Float64MultiArray labelled with the fields),
+published after the step's torque; the live view reads that one topic instead of the seven,
+so the controller's thread has no reader more on those for the view, and the view's
+process is handed 60 messages a second instead of 700. The bag player makes it from the
+recorded diagnostics.
+
+The topics are hidden (a name token starting with '_'): a recorder of every topic leaves
+them out (they hold nothing the recorded topics do not), `ros2 topic list` shows them with
 --include-hidden-topics. Publisher QoS DISPLAY_PUB_QOS (reliable, newest only).
 
 Decimation on the sample stamps (DisplayDecimator, no rclpy): a sample is copied when its
@@ -37,11 +46,12 @@ from rip_msgs.qos import DISPLAY_PUB_QOS
 
 @dataclass(frozen=True)
 class DisplayCopyParams:
-    """The display copy's parameter, a parameter of the plant and of the driver alike."""
+    """The display copy's parameter, of the plant, the driver and the controller alike."""
 
     display_copy_rate: float = param(
-        60.0, 'rate of the display copy of joint_states for the live view, one sample per '
-        f'period on {names.DISPLAY_JOINT_STATES}; 0 = none', 'Hz', 0.0, 1000.0)
+        60.0, 'rate of the display copy for the live view, one per period of sample time '
+        f'(plant, driver: {names.DISPLAY_JOINT_STATES}; controller: '
+        f'{names.DISPLAY_DIAGNOSTICS}); 0 = none', 'Hz', 0.0, 1000.0)
 
 
 PARAMETER = 'display_copy_rate'
@@ -73,17 +83,25 @@ class DisplayDecimator:
 
 
 class DisplayCopy:
-    """The display copy's publisher on a node, following its display_copy_rate parameter."""
+    """A display copy's publisher on a node, following its display_copy_rate parameter."""
 
-    def __init__(self, node, rate_hz: float) -> None:
+    def __init__(self, node, rate_hz: float, msg_type=JointState,
+                 topic: str = names.DISPLAY_JOINT_STATES) -> None:
         self.decimator = DisplayDecimator(rate_hz)
-        self.publisher = node.create_publisher(JointState, names.DISPLAY_JOINT_STATES,
-                                               DISPLAY_PUB_QOS)
+        self.publisher = node.create_publisher(msg_type, topic, DISPLAY_PUB_QOS)
         # after a successful set: the descriptor's range has been checked by then
         node.add_post_set_parameters_callback(self._on_set)
 
+    def due(self, stamp_ns: int) -> bool:
+        """Return whether the message of the sample stamped stamp_ns [ns] is to be published."""
+        return self.decimator.due(stamp_ns)
+
+    def publish(self, message) -> None:
+        """Publish the copy (bytes or a message of the topic's type)."""
+        self.publisher.publish(message)
+
     def offer(self, stamp_ns: int, message) -> None:
-        """Publish the joint_states `message` (bytes or JointState) when it is due."""
+        """Publish `message` (bytes or a message) when the sample stamped stamp_ns is due."""
         if self.decimator.due(stamp_ns):
             self.publisher.publish(message)
 

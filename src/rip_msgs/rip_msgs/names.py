@@ -22,6 +22,11 @@ resolves to /rip/joint_states. SI units and REP-103 throughout.
 |                   |                                      | only)                                |
 | controller/mode   | std_msgs/String (latched)            | IDLE, SWING_UP, BALANCE, SAFE        |
 | controller/<d>    | std_msgs/Float64                     | diagnostics, see DIAGNOSTICS         |
+| _display/         | std_msgs/Float64MultiArray           | the display copy of the diagnostics: |
+|   diagnostics     |                                      | stamp [s] and DIAGNOSTICS of the     |
+|                   |                                      | first control step of each display   |
+|                   |                                      | period, for the live view (hidden;   |
+|                   |                                      | rip_msgs.cdr.DISPLAY_DIAGNOSTICS)    |
 | driver/fault      | std_msgs/String (latched)            | '' when healthy, else the fault      |
 |                   |                                      | reason                               |
 | driver/timing     | std_msgs/String (latched)            | the driver's timing and late-cycle   |
@@ -64,6 +69,10 @@ JOINT_STATES = 'joint_states'
 # rip_msgs.display), what the live view reads instead of the loop's 1 kHz topic. Hidden (the
 # leading '_'): a recorder of every topic leaves it out.
 DISPLAY_JOINT_STATES = '_display/joint_states'
+# The same for the controller's diagnostics: one message per display period holding all of
+# DIAGNOSTICS of one control step (rip_msgs.cdr.DISPLAY_DIAGNOSTICS), from the controller and
+# the bag player, what the live view reads instead of the seven controller/<d> topics.
+DISPLAY_DIAGNOSTICS = '_display/diagnostics'
 TORQUE_CMD = 'torque_cmd'
 REFERENCE = 'reference'
 # A reference point pairs with the joint_states sample whose stamp is within this of the
