@@ -5,7 +5,9 @@ Each channel has the ROS topic's absolute name and the ROS message's field names
 Foxglove message path such as `/rip/joint_states.position[1]` or `/rip/controller/y.data`
 means the same in the live view and in a bag opened directly: one layout serves both
 (layouts/rip.json); the /rip/joint_states channel is fed from the display copy of
-joint_states (rip_msgs.display), whose every message is a joint_states sample as published.
+joint_states (rip_msgs.display), whose every message is a joint_states sample as published,
+and the seven /rip/controller/<d> channels from the display copy of the diagnostics, each
+value as the Float64 of its own topic.
 Schemas are JSON Schema, named after the ROS type they mirror. Not mirrored: torque_cmd
 (rip_live.live_node says why); the layout's commanded torque comes from a bag, the applied
 one from joint_states' effort in both.
