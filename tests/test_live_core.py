@@ -2,6 +2,7 @@
 README's conventions, the decimator, the bag player's sets of diagnostics, the loopback rule,
 the parameter names, and the shipped Foxglove layout against the names in rip_msgs."""
 
+import configparser
 import json
 import math
 import re
@@ -212,8 +213,9 @@ def test_the_shipped_layout_names_only_topics_of_rip_msgs():
     # every diagnostic, both angles, the torque, the mode and the scene are shown
     assert used == ros_topics | {scene}
     assert LAYOUT.read_text() == layout_text(), 'regenerate: python -m rip_live.layout'
-    setup = (LAYOUT.parent.parent / 'setup.py').read_text()
-    assert "glob('layouts/*.json')" in setup and "'share/' + PACKAGE + '/layouts'" in setup
+    setup = configparser.ConfigParser()
+    setup.read(LAYOUT.parent.parent / 'setup.cfg')
+    assert setup['options.data_files']['share/rip_live/layouts'] == 'layouts/*.json'
 
 
 def _launch_args(**kw):

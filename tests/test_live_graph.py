@@ -44,9 +44,10 @@ from std_msgs.msg import Float64, Float64MultiArray, String
 from foxglove_ws import FoxgloveClient, decode, descriptors, message_data
 from graph_helpers import DEEP, RIP, ParameterServices, no_traceback, rip, states, wrap
 from node_processes import NodeProcess, Probe, ros_env, wait_until
+from rip_bag.loop_topics import read_recording
+from rip_bag.reader import BagReader
 from rip_core.display import DISPLAY_COPY_RATE, PARAMETER
 from rip_live.scene import MODE_COLOURS, default_geometry
-from rip_core.display import DISPLAY_COPY_RATE, PARAMETER
 from rip_msgs import cdr, names
 from rip_msgs.qos import LATCHED_QOS
 
@@ -197,9 +198,12 @@ def test_scene_follows_the_simulated_angles_and_the_view_is_read_only(tmp_path):
     probe = Probe('live_probe')
     params = ParameterServices(timeout=40.0)
     # lock-step: the same swing-up however loaded the machine is (real time would go SAFE
-    # on stale samples when starved); the view samples it at its wall-clock tick
+    # on stale samples when starved); the view samples it at its wall-clock tick. Recorded:
+    # the pacing recorder holds every sample, which the test's Python probe beside the fast
+    # lock-step loop does not
+    bag = tmp_path / 'run'
     launch = NodeProcess([*RIP, 'launch', 'sim', '--lockstep', '--live', '--live-port', '0',
-                          '--duration', '120'], tmp_path, 'launch')
+                          '--duration', '120', '--record', str(bag)], tmp_path, 'launch')
     try:
         js = probe.subscribe(JointState, names.JOINT_STATES, DEEP)
         copies = probe.subscribe(JointState, names.DISPLAY_JOINT_STATES, DEEP)
@@ -240,14 +244,21 @@ def test_scene_follows_the_simulated_angles_and_the_view_is_read_only(tmp_path):
         assert wait_until(lambda: len(probe.snapshot(copies)) >= n_set + 8, 30.0)
         slow = [s for _, s, _, _ in states(probe.snapshot(copies)[-5:])]
     finally:
+        launch.send(signal.SIGINT)   # the set stops and the recorder finishes the bag
+        try:
+            launch.wait(60)
+        except subprocess.TimeoutExpired:
+            pass
         launch.stop()
         params.close()
-        recorded = {stamp: x for _, stamp, x, _ in states(probe.snapshot(js))}
         copied = [s for _, s, _, _ in states(probe.snapshot(copies)[:n_set])]
         diagnostics_copied = [cdr.display_diagnostics(raw)
                               for _, raw in probe.snapshot(diagnostic_copies)]
         probe.close()
     assert no_traceback(logs(launch))
+    with BagReader(str(bag)) as reader:
+        rec = read_recording(reader)
+    recorded = {int(stamp): x for stamp, x in zip(rec.stamp_ns, rec.state)}
     # the diagnostics' display copy: the first control step of each 1/60 s, all seven of it,
     # and what the view sends, tick by tick
     assert len(diagnostics_copied) > 30
@@ -275,7 +286,7 @@ def test_scene_follows_the_simulated_angles_and_the_view_is_read_only(tmp_path):
     # ... from the display copy: samples of the plant, the first of each 1/60 s
     assert len(copied) > 30 and sum(s in recorded for s in copied) >= 0.8 * len(copied)
     assert all(on_copy_grid(s) for s in copied) and np.all(np.diff(copied) >= 16 * SAMPLE_NS)
-    assert all(on_copy_grid(int(s)) for s in stamps), [int(s) for s in stamps if not on_copy_grid(int(s))]
+    assert all(on_copy_grid(int(s)) for s in stamps), [s for s in stamps if not on_copy_grid(int(s))]
     assert all(on_copy_grid(s, 100_000_000) for s in slow), slow   # after the change to 10 Hz
     recorded_stamps = np.array(sorted(recorded))
     exact = near = 0
@@ -286,7 +297,7 @@ def test_scene_follows_the_simulated_angles_and_the_view_is_read_only(tmp_path):
             check_pose(e, q1, q2, g, 1e-9)
             exact += 1
             near += 1
-        else:   # the probe lost that sample (a Python subscriber beside a 1 kHz loop)
+        else:   # not in the bag (the recording ends at the stop)
             i = np.searchsorted(recorded_stamps, stamp)
             gap = min(abs(int(recorded_stamps[j]) - stamp) for j in (i - 1, i)
                       if 0 <= j < len(recorded_stamps))
@@ -392,8 +403,6 @@ def test_binding_beyond_loopback_without_the_option_is_refused_with_one_line(tmp
 
 
 def test_a_bag_played_with_live_shows_its_samples_in_the_same_scene(tmp_path):
-    from rip_bag.loop_topics import read_recording
-    from rip_bag.reader import BagReader
     bag = tmp_path / 'run'
     # lock-step: the recording holds the swing-up from t = 0 however loaded the machine is
     r = rip('launch', 'sim', '--lockstep', '--duration', '4', '--record', str(bag), timeout=240)

@@ -14,8 +14,9 @@ counters of rip_bag.topic_stats.
 Lock-step start (--subscribe-last T --require R ...): T is left unsubscribed until every
 topic of R is subscribed and its subscription has matched at least one publisher (the
 matched count, not the graph, which shows an endpoint before it has matched), and the
-parameters of every node seen so far are fetched (a node busy starting, e.g. compiling its
-kernels, answers late; the rerun needs the controller's values). The plant
+parameters of every node seen so far (hidden ones aside) are fetched (a node busy
+starting, e.g. compiling its kernels, answers late; the rerun needs the controller's
+values). The plant
 publishes sample 0 only when joint_states has as many matched readers as the launch
 started, so with T = joint_states the recorder holds every loop topic from t = 0.
 
@@ -181,7 +182,9 @@ class Recorder:
         own = f'{self.node.get_namespace()}/{self.node.get_name()}'
         for name, namespace in self.node.get_node_names_and_namespaces():
             full = f'{namespace.rstrip("/")}/{name}'
-            if namespace == names.NAMESPACE and full != own and full not in self.nodes_seen:
+            # a hidden node ('_' name, e.g. the live view's sampler) has no parameters to keep
+            if (namespace == names.NAMESPACE and full != own and not name.startswith('_')
+                    and full not in self.nodes_seen):
                 self.nodes_seen.add(full)
                 self.params.request(full)
 

@@ -8,7 +8,7 @@ Node `live` in /rip (executable `live`, or `python -m rip_live.live_node`); star
               joint_states and of the controller's diagnostics: rip_core.display),
               reference, controller/mode (best effort, newest only:
               rip_msgs.qos.VIEW_SUB_QOS; the mode latched), through its helper node
-              live_sampler
+              _live_sampler
   serves      ws://ADDRESS:PORT (foxglove-sdk, subprotocol foxglove.sdk.v1) with channels
               /rip/live/scene                 foxglove.SceneUpdate: the rig in 3D (rip_live.scene)
               /rip/joint_states, /rip/reference, /rip/controller/mode,
@@ -16,7 +16,7 @@ Node `live` in /rip (executable `live`, or `python -m rip_live.live_node`); star
                                               JSON mirrors of the ROS messages (rip_live.views)
 
 Display rate: the subscriptions (best effort, KEEP_LAST 1) belong to a second node,
-`live_sampler`, that no executor spins; a steady-clock timer at `display_rate` takes the
+`_live_sampler` (hidden), that no executor spins; a steady-clock timer at `display_rate` takes the
 newest message of each topic that arrived since the last tick and sends it. The messages in
 between are overwritten inside DDS and cost no Python. No 1 kHz topic is taken: one costs
 the process about 2-3 % of a core just for DDS delivering every sample (the unspun
@@ -165,9 +165,11 @@ class LiveView(Node):
             self.bridge.server = self.server
         # The subscriptions belong to a second node that no executor spins: DDS keeps the
         # newest message of each topic (KEEP_LAST 1) and the display tick takes it, so a
-        # message that is never shown costs no Python at all.
+        # message that is never shown costs no Python at all. It has no parameters and
+        # offers no parameter services: unspun, it could not answer them (a recorder asking
+        # for every node's parameters waited a minute for it, holding a lock-step start).
         self.sampler = Node(names.LIVE_SAMPLER_NODE, namespace=names.NAMESPACE,
-                            context=self.context)
+                            context=self.context, start_parameter_services=False)
         types = {names.DISPLAY_JOINT_STATES: JointState, names.REFERENCE: JointTrajectoryPoint,
                  names.MODE: String, names.DISPLAY_DIAGNOSTICS: Float64MultiArray}
         self.samplers = {

@@ -55,7 +55,7 @@ CONTROLLER_NODE = 'controller'   # rip_controller/controller
 RECORDER_NODE = 'recorder'       # rip_bag/recorder
 PLAYER_NODE = 'player'           # rip bag play
 LIVE_NODE = 'live'               # rip_live/live (the Foxglove live view)
-LIVE_SAMPLER_NODE = 'live_sampler'   # its subscriptions, taken at the display rate
+LIVE_SAMPLER_NODE = '_live_sampler'  # its subscriptions at the display rate; hidden ('_')
 
 # Controller modes as published on controller/mode; recorded series store the index.
 MODES = ('IDLE', 'SWING_UP', 'BALANCE', 'SAFE')
