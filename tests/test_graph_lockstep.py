@@ -9,15 +9,14 @@ the same core code in the same order as rip_controller.closed_loop (sample k -> 
 RK4 to k + 1, reference q_d(t_k) paired by stamp), so every state sample must equal the
 headless one to 1e-12 (round-off in t_k = k T computed two ways is the only difference
 allowed), and the metrics over ROS must equal the headless run's over the same samples to
-1e-9 relative. The test's probe is a Python subscriber beside a loop running at a few kHz
-(it takes the serialized bytes, decoded afterwards, in rclpy's EventsExecutor, to keep up):
-it loses samples to DDS when it falls further behind than the publishers keep (0 to 3 %
-measured with other suites running), so up to MAX_PROBE_LOSS of the samples may be missing
-from its record; and the last sample's torque is not observable (effort shows the torque
-applied before a sample). A sample the plant published again because its answer was slow
-to come (sample 0 under load) reaches the probe more than once, identical. Against `rip
-scenario run paper-case1 --json`, which scores all 20000 samples, the metrics must
-therefore agree to 1e-2 relative. q_d is the headless generator's at t_k: the states
+1e-9 relative. The observer is the recorder (`--record`): in lock-step it paces the plant,
+so the bag holds every sample of the run, which a Python probe subscribed beside a loop
+running at a few kHz did not (it lost 0-30 % to DDS under load). The last sample's torque
+is not observable (effort shows the torque applied before a sample); a sample the plant
+published again because its answer was slow to come is in the bag once (rip_bag drops a
+stamp not newer than one before). Against `rip scenario run paper-case1 --json`, which
+scores all 20000 samples, the metrics must agree to 1e-2 relative (the last sample's
+torque is in it, not here). q_d is the headless generator's at t_k: the states
 agreeing to 1e-12 is the proof that the controller used it.
 """
 
@@ -27,26 +26,22 @@ from dataclasses import asdict
 
 import numpy as np
 import pytest
-from rclpy.experimental import EventsExecutor
-from sensor_msgs.msg import JointState
-from std_msgs.msg import String
 
-from graph_helpers import DEEP, RIP, no_traceback, rip, states
-from node_processes import NodeProcess, Probe
+from graph_helpers import RIP, no_traceback, rip
+from node_processes import NodeProcess
 from rip_analysis.metrics import run_metrics
+from rip_bag.loop_topics import read_recording
+from rip_bag.reader import BagReader
 from rip_controller.closed_loop import run_closed_loop
 from rip_controller.reference import ReferenceGenerator
 from rip_controller.supervisor import Mode
-from rip_msgs import names
 from rip_msgs.names import MODES
-from rip_msgs.qos import LATCHED_QOS
 from rip_scenarios.catalogue import SCENARIOS
 
 SCENARIO = SCENARIOS['paper-case1']
 STATE_TOLERANCE = 1e-12          # rad, rad/s, N m
 METRIC_TOLERANCE = 1e-9          # relative, against the headless run on the same samples
 SCENARIO_TOLERANCE = 1e-2        # relative, against `rip scenario run --json` (all samples)
-MAX_PROBE_LOSS = 0.05
 
 
 def scenario_overrides(setup) -> list[str]:
@@ -69,27 +64,24 @@ def scenario_overrides(setup) -> list[str]:
 def test_lockstep_run_equals_the_headless_run(tmp_path, compose):
     setup = SCENARIO.setup
     assert setup.duration == 20.0 and not setup.pushes
-    probe = Probe('lockstep_probe', EventsExecutor)
+    bag = tmp_path / 'run'
+    started = time.monotonic()
+    launch = NodeProcess([*RIP, 'launch', 'sim', '--lockstep', '--duration', '20',
+                          *scenario_overrides(setup), '--record', str(bag),
+                          *(['--compose'] if compose else [])],
+                         tmp_path, 'launch')
     try:
-        js = probe.subscribe(JointState, names.JOINT_STATES, DEEP, raw=True)
-        mode = probe.subscribe(String, names.MODE, LATCHED_QOS)
-        started = time.monotonic()
-        launch = NodeProcess([*RIP, 'launch', 'sim', '--lockstep', '--duration', '20',
-                              *scenario_overrides(setup), '--set', 'plant.lockstep_subscribers=2',
-                              *(['--compose'] if compose else [])],
-                             tmp_path, 'launch')
-        try:
-            code = launch.wait(90)
-            wall = time.monotonic() - started
-            out, err = launch.stdout, launch.stderr
-        finally:
-            launch.stop()
-        assert code == 0, err[-3000:]
-        time.sleep(0.5)
-        samples = states(probe.snapshot(js))
-        modes = [m.data for _, m in probe.snapshot(mode)]
+        code = launch.wait(180)
+        wall = time.monotonic() - started
+        out, err = launch.stdout, launch.stderr
     finally:
-        probe.close()
+        launch.stop()
+    assert code == 0, err[-3000:]
+    with BagReader(str(bag)) as reader:
+        rec = read_recording(reader)
+    samples = [(int(t), int(stamp), tuple(x), float(e))
+               for t, stamp, x, e in zip(rec.sample_log_ns, rec.stamp_ns, rec.state, rec.effort)]
+    modes = rec.mode
     assert no_traceback(out, err)
 
     period_ns = round(1e9 / setup.sensors.sample_rate)
@@ -98,10 +90,10 @@ def test_lockstep_run_equals_the_headless_run(tmp_path, compose):
     assert set(index) <= set(range(ticks)), 'stamps on the sample grid of the run'
     # a sample left unanswered is published again unchanged (rip_sim.plant_node, RESEND_S)
     assert all(s[1:] == index[s[1] // period_ns][1:] for s in samples), 'a resend differs'
-    assert len(index) >= (1.0 - MAX_PROBE_LOSS) * ticks, f'probe got {len(index)} of {ticks}'
-    span = samples[-1][0] - samples[0][0]
+    assert len(index) == ticks, f'the bag holds {len(index)} of {ticks} samples'
+    span = (samples[-1][0] - samples[0][0]) / 1e9
     print(f'lock-step: {setup.duration:g} s simulated in {span:.2f} s of loop, '
-          f'{wall:.2f} s wall including start-up; probe got {len(index)} of {ticks} samples')
+          f'{wall:.2f} s wall including start-up')
 
     headless = run_closed_loop(setup).series
     got = sorted(index)
