@@ -58,6 +58,8 @@ from rip_core import transport
 from rip_msgs import names
 from rip_msgs.qos import CONTROL_PUB_QOS, CONTROL_SUB_QOS
 
+# what the nodes run with: the caller's discovery range, else LOCALHOST
+DISCOVERY = os.environ.get('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
 NODES = (('plant', 'rip_sim.plant_node'), ('reference', 'rip_controller.reference_node'),
          ('controller', 'rip_controller.controller_node'))
 RECORDER = ('recorder', 'rip_bag.recorder_node')
@@ -132,8 +134,7 @@ def run_config(rate: float, executor: str, duration: float, domain: int,
     with tempfile.TemporaryDirectory() as tmp:
         report = Path(tmp) / 'timing.json'
         env = dict(os.environ, RIP_EXECUTOR=executor, ROS_DOMAIN_ID=str(domain),
-                   ROS_AUTOMATIC_DISCOVERY_RANGE=os.environ.get('ROS_AUTOMATIC_DISCOVERY_RANGE',
-                                                                'LOCALHOST'))
+                   ROS_AUTOMATIC_DISCOVERY_RANGE=DISCOVERY)
         params = {'plant': [f'sample_rate:={rate}', f'timing_report:={report}'],
                   'reference': [f'rate:={reference_rate or rate}'], 'controller': []}
         params['live'] = ['port:=0']
@@ -247,7 +248,7 @@ def main() -> None:
     print(f'QoS: joint_states/torque_cmd/reference publishers {CONTROL_PUB_QOS.reliability.name} '
           f'KEEP_LAST {CONTROL_PUB_QOS.depth}, subscribers {CONTROL_SUB_QOS.reliability.name} '
           f'KEEP_LAST {CONTROL_SUB_QOS.depth}; DDS: '
-          f'{transport.describe(dict(os.environ, ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST"))} '
+          f'{transport.describe({**os.environ, "ROS_AUTOMATIC_DISCOVERY_RANGE": DISCOVERY})} '
           f'(RIP_TRANSPORT=shm: rmw_fastrtps\'s shared memory and UDP)')
     header = (f'{"rate Hz":>8} {"executor":>8} {"samples":>8} {"p50 ms":>8} {"p99 ms":>8} '
               f'{"max ms":>8} {"misses %":>9} {"extra":>6} {"tick p99":>9} {"overruns":>8}  '
