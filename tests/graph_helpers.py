@@ -99,6 +99,15 @@ class ParameterServices:
         request = SetParameters.Request(parameters=[Parameter(name, value=value).to_parameter_msg()])
         return self._call(SetParameters, f'{node}/set_parameters', request).results[0]
 
+    def set_atomically(self, node: str, **values):
+        """The SetParametersResult of setting `values` in one atomic call."""
+        from rcl_interfaces.srv import SetParametersAtomically
+        from rclpy.parameter import Parameter
+        request = SetParametersAtomically.Request(
+            parameters=[Parameter(n, value=v).to_parameter_msg() for n, v in values.items()])
+        return self._call(SetParametersAtomically, f'{node}/set_parameters_atomically',
+                          request).result
+
     def get(self, node: str, name: str):
         from rcl_interfaces.srv import GetParameters
         from rclpy.parameter import parameter_value_to_python

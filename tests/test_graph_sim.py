@@ -139,6 +139,14 @@ def test_a_whole_number_for_a_float_gain_is_accepted(sim):
     assert isinstance(sim.services.get(CONTROLLER, 'k3'), float)
 
 
+def test_one_atomic_set_of_a_gain_and_a_node_parameter_is_accepted(sim):
+    # the gains are validated together, the node's own parameters beside them
+    result = sim.services.set_atomically(CONTROLLER, k3=19.0, stale_timeout=0.06)
+    assert result.successful, result.reason
+    assert sim.services.get(CONTROLLER, 'k3') == 19.0
+    assert sim.services.get(CONTROLLER, 'stale_timeout') == 0.06
+
+
 def test_rip_param_against_the_running_set(sim, tmp_path):
     r = rip('param', 'set', 'controller', 'k3', '19.5')
     assert r.returncode == 0, r.stderr

@@ -294,8 +294,8 @@ class ControllerNode(Node):
 
     # -- parameters -------------------------------------------------------------------
     def _validate_parameters(self, parameters):
-        changes = values(parameters)
-        if any(name in _GAINS for name in changes):
+        changes = {k: v for k, v in values(parameters).items() if k in _GAINS}
+        if changes:
             try:
                 self._gains(changes)
             except GainError as exc:
