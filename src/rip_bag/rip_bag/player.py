@@ -114,13 +114,15 @@ class Player:
             self.publishers[name] = node.create_publisher(cls, name,
                                                           qos.play_qos(topic.offered_qos))
         self.clock = node.create_publisher(Clock, names.CLOCK, 10) if clock_hz else None
-        rate = DISPLAY_COPY_RATE.default
+        copy_rate = DISPLAY_COPY_RATE.default
         played = names.qualified(names.JOINT_STATES) in self.publishers
-        self.display = (DisplayCopy(node, rate) if played and names.qualified(
-            names.DISPLAY_JOINT_STATES) not in bag.topics else None)
-        self.diagnostics = (DisplayCopy(node, rate, Float64MultiArray, names.DISPLAY_DIAGNOSTICS)
+        # a copy is made unless the bag's own copy is among the topics played
+        self.display = (DisplayCopy(node, copy_rate) if played and names.qualified(
+            names.DISPLAY_JOINT_STATES) not in self.publishers else None)
+        self.diagnostics = (DisplayCopy(node, copy_rate, Float64MultiArray,
+                                        names.DISPLAY_DIAGNOSTICS)
                             if played and set(DIAGNOSTIC_INDEX) <= set(self.publishers)
-                            and names.qualified(names.DISPLAY_DIAGNOSTICS) not in bag.topics
+                            and names.qualified(names.DISPLAY_DIAGNOSTICS) not in self.publishers
                             else None)
         # the joint_states topic when a copy needs its samples
         self.sampled = (names.qualified(names.JOINT_STATES)
