@@ -228,7 +228,11 @@ class FixedLayout:
                 pack_format.append(f'{offset - end}s')
                 unpack_format.append(f'{offset - end}x')
                 arguments.append(data[end:offset])
-            pack_format.append(dtype.char)      # numpy's type codes are struct's
+            # numpy's type code is struct's for the little-endian i4, u4, f8 the layouts use;
+            # not for every dtype (numpy's 'l' is 8 bytes, struct's '<l' 4): refuse the others
+            if struct.calcsize('<' + dtype.char) != dtype.itemsize:
+                raise ValueError(f'{name}: {dtype} has no struct code of its size')
+            pack_format.append(dtype.char)
             unpack_format.append(dtype.char)
             argument_of[name] = len(arguments)
             arguments.append(None)
