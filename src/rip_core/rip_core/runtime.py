@@ -126,12 +126,12 @@ def spin_nodes(name: str, makers, config_errors: tuple[type[Exception], ...] = (
     faulthandler.enable()   # a crash in rclpy or DDS leaves its Python stack on stderr
     for line in apply_scheduling(name):
         print(line, file=sys.stderr)
-    transport.init(args=sys.argv if args is None else args,
-                   signal_handler_options=SignalHandlerOptions.NO)
     nodes = []
+    done = []
     executor = None
-    failure = None
     try:
+        transport.init(args=sys.argv if args is None else args,
+                       signal_handler_options=SignalHandlerOptions.NO)
         try:
             for make_node in makers:
                 nodes.append(make_node())
@@ -148,11 +148,13 @@ def spin_nodes(name: str, makers, config_errors: tuple[type[Exception], ...] = (
         done = [node.done for node in nodes if getattr(node, 'done', None) is not None]
         while not stop and not any(future.done() for future in done):
             executor.spin_once(timeout_sec=SPIN_SLICE_S)
-        failure = next((f.exception() for f in done if f.exception() is not None), None)
     finally:
         _teardown(executor, nodes)
         for sig, handler in previous.items():
             signal.signal(sig, handler)
+    # after the teardown: a `done` may also fail while finish() stops the node's thread
+    failure = next((f.exception() for f in done if f.done() and f.exception() is not None),
+                   None)
     if failure is not None:
         raise failure
     return 0
