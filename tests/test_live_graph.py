@@ -79,9 +79,10 @@ def wait_for_port(proc: NodeProcess, timeout: float = 40.0) -> int:
     return found[0]
 
 
-def swinging(probe: Probe, js: list) -> bool:
+def swinging(probe: Probe, samples: list) -> bool:
     """The controller is driving the plant: the pendulum has left hanging by 0.1 rad."""
-    return any(abs(wrap(x[1] - math.pi)) > 0.1 for _, _, x, _ in states(probe.snapshot(js)[-50:]))
+    return any(abs(wrap(x[1] - math.pi)) > 0.1
+               for _, _, x, _ in states(probe.snapshot(samples)[-50:]))
 
 
 def logs(proc: NodeProcess) -> str:
@@ -205,7 +206,8 @@ def test_scene_follows_the_simulated_angles_and_the_view_is_read_only(tmp_path):
     launch = NodeProcess([*RIP, 'launch', 'sim', '--lockstep', '--live', '--live-port', '0',
                           '--duration', '120', '--record', str(bag)], tmp_path, 'launch')
     try:
-        js = probe.subscribe(JointState, names.JOINT_STATES, DEEP)
+        # not joint_states itself: a reader of it would count in the lock-step plant's start
+        # gate in the recorder's place (the recorder would then join late and hold the run)
         copies = probe.subscribe(JointState, names.DISPLAY_JOINT_STATES, DEEP)
         diagnostic_copies = probe.subscribe(Float64MultiArray, names.DISPLAY_DIAGNOSTICS, DEEP,
                                             raw=True)
@@ -214,7 +216,7 @@ def test_scene_follows_the_simulated_angles_and_the_view_is_read_only(tmp_path):
         mode = probe.subscribe(String, names.MODE, LATCHED_QOS)
         port = wait_for_port(launch)
         # the controller is driving the plant (start-up is slow on a loaded machine)
-        assert wait_until(lambda: probe.snapshot(mode) and swinging(probe, js), 90.0, 0.2), \
+        assert wait_until(lambda: probe.snapshot(mode) and swinging(probe, copies), 90.0, 0.2), \
             logs(launch)[-2000:]
         client, info, channels = open_view(port)
         # read-only by default: no parameters, no client publishing, no services
