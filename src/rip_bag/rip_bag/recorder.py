@@ -255,7 +255,6 @@ class Recorder:
 
         Call it after run() has returned.
         """
-        for node, values, error in self.params.close():
-            self.bag.add_metadata(PARAMS_RECORD, params_record(node, values, error))
+        self._store_params(self.params.close())
         self.bag.add_metadata(RECORDING_RECORD, self.recording_record())
         self.capture.close()
