@@ -241,8 +241,10 @@ def test_scene_follows_the_simulated_angles_and_the_view_is_read_only(tmp_path):
         client.close()
         # the plant's display copy is live-tunable: 10 Hz puts it on a 100 ms grid
         assert not params.set('/rip/plant', PARAMETER, -1.0).successful   # out of range
-        assert params.set('/rip/plant', PARAMETER, 10.0).successful
+        # counted before the set: the first sample after it is copied wherever its stamp
+        # lies (the new periods count from it), and may arrive before the set's answer
         n_set = len(probe.snapshot(copies))
+        assert params.set('/rip/plant', PARAMETER, 10.0).successful
         assert wait_until(lambda: len(probe.snapshot(copies)) >= n_set + 8, 30.0)
         slow = [s for _, s, _, _ in states(probe.snapshot(copies)[-5:])]
     finally:
