@@ -55,6 +55,7 @@ import yaml
 from rip_bringup.launch import COMPOSE_MODULE
 from rip_controller.reference_node import REAL_TIME_RATE
 from rip_core import transport
+from rip_core.runtime import PRIORITY_ENV
 from rip_msgs import names
 from rip_msgs.qos import CONTROL_PUB_QOS, CONTROL_SUB_QOS
 
@@ -169,6 +170,8 @@ def run_config(rate: float, executor: str, duration: float, domain: int,
         if profile is not None:
             for name in set(procs) & set(dict(NODES)):
                 procs[name].send_signal(signal.SIGUSR1)
+        fifo = sorted(n for n, p in procs.items()
+                      if os.sched_getscheduler(p.pid) == os.SCHED_FIFO)   # as granted
         cpu0 = {n: cpu_seconds(p.pid) for n, p in procs.items()}
         main0 = {n: cpu_seconds(p.pid, p.pid) for n, p in procs.items()}
         received0 = viewer.received if viewer else 0
@@ -187,6 +190,7 @@ def run_config(rate: float, executor: str, duration: float, domain: int,
         summary = json.loads(report.read_text())
     summary['cpu'] = cpu
     summary['cpu_main_thread'] = main_thread
+    summary['sched_fifo'] = fifo
     summary['load'] = (load0, os.getloadavg()[0])
     summary['viewer_messages_per_s'] = received / duration
     return summary
@@ -232,7 +236,14 @@ def main() -> None:
                         help='run the recorder too (every topic, into a temporary bag)')
     parser.add_argument('--profile', type=Path, metavar='DIR',
                         help='run the nodes under cProfile, stats into DIR')
+    parser.add_argument('--rt-priority', type=int, metavar='N',
+                        help='run the loop\'s processes under SCHED_FIFO at priority N '
+                             '(RIP_RT_PRIORITY; the recorder and the live view keep the '
+                             'default scheduler); default: RIP_RT_PRIORITY as set, else none')
     args = parser.parse_args()
+    if args.rt_priority is not None:
+        os.environ[PRIORITY_ENV] = str(args.rt_priority)
+    priority = os.environ.get(PRIORITY_ENV, '')
     if args.profile is not None:
         args.profile.mkdir(parents=True, exist_ok=True)
     if args.live:
@@ -243,6 +254,9 @@ def main() -> None:
         configs += [(args.rates[0], e, False) for e in args.executors[1:]]
     print(f'closed loop over ROS, real time, {args.duration:g} s per configuration, '
           f'{os.cpu_count()} CPUs, load average {os.getloadavg()[0]:.2f} at start')
+    print(f'scheduling: the loop\'s processes SCHED_FIFO at priority {priority} '
+          f'({PRIORITY_ENV}), the recorder and the live view the default' if priority
+          else f'scheduling: the default for every process ({PRIORITY_ENV} not set)')
     print(f'reference node at {args.reference_rate:g} Hz' if args.reference_rate
           else 'reference node at the loop\'s rate')
     print(f'QoS: joint_states/torque_cmd/reference publishers {CONTROL_PUB_QOS.reliability.name} '
@@ -276,7 +290,8 @@ def main() -> None:
         print(f'{rate:8.0f} {executor:>8} {s["samples"]:8d} {ms(lat["p50"]):>8} '
               f'{ms(lat["p99"]):>8} {ms(lat["max"]):>8} {s["miss_fraction"] * 100:9.3f} '
               f'{s["extra_commands"]:6d} {ms(tick["p99"]):>9} {s["overruns"]:8d}  {cpu}'
-              + (' live' if live else '') + extra, flush=True)
+              + (' live' if live else '') + extra
+              + (f'  FIFO: {",".join(s["sched_fifo"])}' if s['sched_fifo'] else ''), flush=True)
         results.append({'rate': rate, 'reference_rate': args.reference_rate or rate,
                         'executor': executor, 'live': live,
                         'p50_ms': lat['p50'] * 1e3, 'p99_ms': lat['p99'] * 1e3,
@@ -284,12 +299,14 @@ def main() -> None:
                         'samples': s['samples'], 'cpu_us_per_sample': per_sample,
                         'cpu': s['cpu'], 'cpu_main_thread': s['cpu_main_thread'],
                         'cpu_loop_nodes': sum(s['cpu'][n] for n in loop),
+                        'sched_fifo': s['sched_fifo'],
                         'record': args.record, 'compose': args.compose, 'load': s['load'],
                         'viewer_messages_per_s': s['viewer_messages_per_s']})
     if args.profile is not None:
         print_profiles(args.profile)
     print(f'load average {os.getloadavg()[0]:.2f} at the end')
-    print(json.dumps({'duration_s': args.duration, 'cpus': os.cpu_count(), 'runs': results}))
+    print(json.dumps({'duration_s': args.duration, 'cpus': os.cpu_count(),
+                      'rt_priority': int(priority) if priority else None, 'runs': results}))
 
 
 if __name__ == '__main__':

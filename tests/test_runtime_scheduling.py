@@ -3,6 +3,7 @@
 Each case runs in a child process, so the test process keeps its own scheduling. Where the
 system permits SCHED_FIFO (CAP_SYS_NICE or RLIMIT_RTPRIO) it must be in force afterwards;
 where not, the refusal is one line naming the variable, and the process runs on unchanged.
+A process outside the loop (the recorder, the live view) never takes SCHED_FIFO.
 """
 
 import json
@@ -13,14 +14,14 @@ import sys
 CHILD = '''
 import json, os, sys
 from rip_core.runtime import apply_scheduling
-refused = apply_scheduling('node', json.loads(sys.argv[1]))
+refused = apply_scheduling('node', json.loads(sys.argv[1]), loop=sys.argv[2] == 'loop')
 print(json.dumps({'refused': refused, 'fifo': os.sched_getscheduler(0) == os.SCHED_FIFO,
                   'cpus': sorted(os.sched_getaffinity(0))}))
 '''
 
 
-def scheduled(environ: dict) -> dict:
-    out = subprocess.run([sys.executable, '-c', CHILD, json.dumps(environ)], check=True,
+def scheduled(environ: dict, role: str = 'loop') -> dict:
+    out = subprocess.run([sys.executable, '-c', CHILD, json.dumps(environ), role], check=True,
                          capture_output=True, text=True).stdout
     return json.loads(out)
 
@@ -47,3 +48,9 @@ def test_values_the_system_refuses_are_reported_and_change_nothing():
     assert [line.split(' not applied')[0] for line in got['refused']] == [
         'node: RIP_RT_PRIORITY=high (SCHED_FIFO)', 'node: RIP_CPUS=4096']
     assert all('\n' not in line for line in got['refused'])
+
+
+def test_a_process_outside_the_loop_keeps_the_default_scheduler():
+    cpu = min(os.sched_getaffinity(0))
+    got = scheduled({'RIP_RT_PRIORITY': '1', 'RIP_CPUS': str(cpu)}, role='recorder')
+    assert got == {'refused': [], 'fifo': False, 'cpus': [cpu]}

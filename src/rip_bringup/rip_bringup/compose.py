@@ -31,7 +31,7 @@ def main(argv: list[str] | None = None) -> int:
         return 2
     loaded = [importlib.import_module(module) for module in modules]
     errors = tuple(dict.fromkeys(e for module in loaded for e in module.CONFIG_ERRORS))
-    return spin_nodes(PROCESS, [module.NODE for module in loaded], errors)
+    return spin_nodes(PROCESS, [module.NODE for module in loaded], errors, loop=True)
 
 
 if __name__ == '__main__':

@@ -70,7 +70,7 @@ from rip_controller.gains import ControllerParams
 from rip_controller.supervisor import Controller, Mode, warm_up
 from rip_core.display import PARAMETER as DISPLAY_PARAMETER, DisplayCopy, DisplayCopyParams
 from rip_core.params import accept, declare, names_of, param, reject, specs, values
-from rip_core.runtime import spin_node
+from rip_core.runtime import after_queued, spin_node
 from rip_msgs import names
 from rip_msgs.carry import carry_reference
 from rip_msgs.cdr import pack_display_diagnostics, pack_float64
@@ -222,11 +222,17 @@ class ControllerNode(Node):
         display = self.display.due(stamp)
         if not (diagnostics or display):
             return
+        if diagnostics:
+            self._next_diagnostics = stamp + self.diagnostics_period_ns
         law = out.law
         values = (*((law.y, law.e1, law.e2, law.F_hat, law.G_hat) if law is not None
                     else _NO_LAW), *out.weight_norms)
+        # after the torque's arrival at a composed plant: eight publishes would delay it
+        after_queued(self, self._publish_diagnostics, stamp, values, diagnostics, display)
+
+    def _publish_diagnostics(self, stamp: int, values: tuple, diagnostics: bool,
+                             display: bool) -> None:
         if diagnostics:
-            self._next_diagnostics = stamp + self.diagnostics_period_ns
             for name, value in zip(names.DIAGNOSTICS, values, strict=True):
                 self._diag_pubs[name].publish(pack_float64(value))
         if display:
@@ -322,7 +328,7 @@ NODE, CONFIG_ERRORS = ControllerNode, (RipControllerError,)
 
 
 def main() -> int:
-    return spin_node(names.CONTROLLER_NODE, NODE, CONFIG_ERRORS)
+    return spin_node(names.CONTROLLER_NODE, NODE, CONFIG_ERRORS, loop=True)
 
 
 if __name__ == '__main__':

@@ -127,7 +127,7 @@ NODE, CONFIG_ERRORS = ReferenceNode, (RipControllerError,)
 
 
 def main() -> int:
-    return spin_node(names.REFERENCE_NODE, NODE, CONFIG_ERRORS)
+    return spin_node(names.REFERENCE_NODE, NODE, CONFIG_ERRORS, loop=True)
 
 
 if __name__ == '__main__':

@@ -36,7 +36,11 @@ of every thread on stderr first (faulthandler), which the launch shows under the
 name.
 
 Scheduling (optional, before rclpy starts its threads, which inherit it): RIP_RT_PRIORITY=N
-runs the process under SCHED_FIFO at priority N (1-99), RIP_CPUS=0,1 pins it to those CPUs.
+runs a process of the loop (spin_node(..., loop=True): the simulated plant, the reference,
+the controller, the identification experiment, the composed set) under SCHED_FIFO at
+priority N (1-99); the others (recorder, live view, player) keep the default scheduler, so
+that they never take a CPU from the loop, and the driver schedules its own threads by its
+realtime_priority parameter. RIP_CPUS=0,1 pins every process to those CPUs.
 Where the system does not permit it (no CAP_SYS_NICE or RLIMIT_RTPRIO, a CPU not in the
 allowed set) the node says so in one line on stderr and runs on unchanged.
 """
@@ -74,10 +78,14 @@ PRIORITY_ENV = 'RIP_RT_PRIORITY'
 CPUS_ENV = 'RIP_CPUS'
 
 
-def apply_scheduling(name: str, environ=os.environ) -> list[str]:
-    """Apply RIP_RT_PRIORITY and RIP_CPUS to this process; return what was refused, a line each."""
+def apply_scheduling(name: str, environ=os.environ, loop: bool = True) -> list[str]:
+    """
+    Apply RIP_CPUS and, to a process of the loop, RIP_RT_PRIORITY; return what was refused.
+
+    One line per refusal, naming the variable.
+    """
     refused = []
-    priority, cpus = environ.get(PRIORITY_ENV, ''), environ.get(CPUS_ENV, '')
+    priority, cpus = environ.get(PRIORITY_ENV, '') if loop else '', environ.get(CPUS_ENV, '')
     if priority:
         try:
             value = int(priority)
@@ -99,19 +107,36 @@ def apply_scheduling(name: str, environ=os.environ) -> list[str]:
     return refused
 
 
+def after_queued(node, callback, *args) -> None:
+    """
+    Run callback(*args) after the events already queued in the node's executor.
+
+    For output that is not the loop's (diagnostics, display copies), sent after a command:
+    in the composed set, where a node's callbacks share a thread with its peers', the
+    command's arrival at the plant (queued when it was published) is taken first. Run at
+    once when the node is in no executor.
+    """
+    executor = node.executor
+    if executor is None:
+        callback(*args)
+    else:
+        executor.create_task(callback, *args)
+
+
 def spin_node(name: str, make_node, config_errors: tuple[type[Exception], ...] = (),
-              args: list[str] | None = None) -> int:
+              args: list[str] | None = None, loop: bool = False) -> int:
     """
     Build node `name` with `make_node()`, run it as the module doc says; return the exit code.
 
     `config_errors` are the exceptions by which the node refuses its configuration; `args`
-    the command line for rclpy (default sys.argv).
+    the command line for rclpy (default sys.argv); `loop`: whether the process is one of
+    the loop's, which RIP_RT_PRIORITY applies to.
     """
-    return spin_nodes(name, [make_node], config_errors, args)
+    return spin_nodes(name, [make_node], config_errors, args, loop)
 
 
 def spin_nodes(name: str, makers, config_errors: tuple[type[Exception], ...] = (),
-               args: list[str] | None = None) -> int:
+               args: list[str] | None = None, loop: bool = False) -> int:
     """
     Run the nodes `maker()` for each of makers in one executor, as spin_node runs one.
 
@@ -124,7 +149,7 @@ def spin_nodes(name: str, makers, config_errors: tuple[type[Exception], ...] = (
 
     previous = {sig: signal.signal(sig, on_signal) for sig in (signal.SIGINT, signal.SIGTERM)}
     faulthandler.enable()   # a crash in rclpy or DDS leaves its Python stack on stderr
-    for line in apply_scheduling(name):
+    for line in apply_scheduling(name, loop=loop):
         print(line, file=sys.stderr)
     nodes = []
     done = []

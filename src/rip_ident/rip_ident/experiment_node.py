@@ -90,7 +90,7 @@ class ExperimentNode(Node):
 
 
 def main() -> int:
-    return spin_node(names.IDENT_EXPERIMENT_NODE, ExperimentNode, (IdentError,))
+    return spin_node(names.IDENT_EXPERIMENT_NODE, ExperimentNode, (IdentError,), loop=True)
 
 
 if __name__ == '__main__':

@@ -7,7 +7,11 @@ Node `plant` in /rip (executable `plant`, or `python -m rip_sim.plant_node`).
                            time; effort[0] = the arm torque applied over the period that
                            ended at the sample [N m] (0 when the command watchdog tripped)
              _display/joint_states  the same bytes for the first sample of each period of
-                           1 / display_copy_rate, for the live view (rip_core.display)
+                           1 / display_copy_rate, for the live view (rip_core.display),
+                           published once the sample's answer has arrived (or with the
+                           next sample when none came): in the composed set the plant's
+                           callbacks share a thread with the controller's, and a copy sent
+                           before the answer would delay it
              /clock        lock-step only: the sample time, published before each sample
   subscribes torque_cmd    arm torque [N m] through rip_core.command_guard.CommandGuard:
                            zero-order hold, clamp to +-torque_limit, zero when no command
@@ -143,6 +147,7 @@ class PlantNode(Node):
 
         self.state_pub = self.create_publisher(JointState, names.JOINT_STATES, CONTROL_PUB_QOS)
         self.display = DisplayCopy(self, p[DISPLAY_PARAMETER])
+        self._display_due: bytes | None = None   # the display copy waiting for its answer
         self.command_sub = self.create_subscription(Float64, names.TORQUE_CMD,
                                                     self._on_command, CONTROL_SUB_QOS, raw=True)
         self.create_subscription(Float64, names.DISTURBANCE, self._on_disturbance,
@@ -183,6 +188,7 @@ class PlantNode(Node):
             self.get_logger().warning(f'ignored torque_cmd: {exc}', throttle_duration_sec=1.0)
             return
         self.timing.command(now)
+        self._publish_display_copy()
         self.mode.command(torque, now)
 
     # -- sampling ---------------------------------------------------------------------
@@ -192,8 +198,15 @@ class PlantNode(Node):
         sent_at = self.mode.sending(stamp_ns)
         self.timing.published(sent_at)
         self.published += 1
+        self._publish_display_copy()   # the previous sample's, when its answer never came
         self.state_pub.publish(self.message)
-        self.display.offer(stamp_ns, self.message)
+        if self.display.due(stamp_ns):
+            self._display_due = self.message
+
+    def _publish_display_copy(self) -> None:
+        if self._display_due is not None:
+            self.display.publish(self._display_due)
+            self._display_due = None
 
     # -- shutdown ---------------------------------------------------------------------
     def timing_summary(self) -> dict:
@@ -369,7 +382,7 @@ NODE, CONFIG_ERRORS = PlantNode, (RipSimError, RipCoreError)
 
 
 def main() -> int:
-    return spin_node(names.PLANT_NODE, NODE, CONFIG_ERRORS)
+    return spin_node(names.PLANT_NODE, NODE, CONFIG_ERRORS, loop=True)
 
 
 if __name__ == '__main__':
