@@ -2,16 +2,55 @@
 
 import math
 
+import numpy as np
 import pytest
 
 from rip_controller.closed_loop import ClosedLoopSetup, run_closed_loop
 from rip_controller.reference import ReferenceGenerator
 from rip_controller.supervisor import Controller
 from rip_sim.errors import ParameterError
-from rip_sim.loop_timing import LoopTiming
+from rip_sim.loop_timing import LoopTiming, TickGrid
 from rip_sim.params import PlantParams
 from rip_sim.plant import PlantSimulator
 from rip_sim.sensors import SensorParams
+
+
+def plant_ticks(dispatch: np.ndarray, period: float) -> tuple[int, int]:
+    """Samples published and overruns of the real-time plant's tick rule, as plant_node runs it."""
+    grid, ticks, samples, overruns = TickGrid(period, dispatch[0]), 0, 1, 0
+    for now in dispatch[1:]:
+        behind = grid.slot(now) - ticks
+        if behind <= 0:
+            continue
+        overruns += behind > 1
+        ticks += behind
+        samples += 1
+    return samples, overruns
+
+
+def test_timer_jitter_below_half_a_period_never_skips_a_sample():
+    # ticks due every T, each dispatched 0..0.45 T after its due time; the first one late
+    # (0.45 T): a grid started there would put the sooner ones a period back
+    rng = np.random.default_rng(7)
+    period, n = 1e-3, 20000
+    delay = rng.uniform(0.0, 0.45 * period, n)
+    delay[0] = 0.45 * period
+    samples, overruns = plant_ticks(np.arange(n) * period + delay, period)
+    assert (samples, overruns) == (n, 0)
+
+
+def test_a_tick_late_by_more_than_half_a_period_is_one_overrun_and_time_catches_up():
+    period = 1e-3
+    due = np.arange(100) * period
+    dispatch = due + 0.1 * period
+    dispatch[50] += 2.3 * period        # a stall: tick 50 comes after tick 52 was due
+    dispatch[51:53] = dispatch[50]      # the timer's missed ticks fire at once behind it
+    samples, overruns = plant_ticks(dispatch, period)
+    assert overruns == 1 and samples == 100 - 2   # periods 50-52 integrated in one tick
+    grid = TickGrid(period, dispatch[0])
+    assert [grid.slot(t) for t in dispatch[:50]] == list(range(50))
+    assert grid.slot(dispatch[50]) == 52
+    assert grid.lateness(50, dispatch[50]) == pytest.approx(2.3 * period)
 
 
 def test_latency_is_publication_to_first_command_and_misses_are_counted():

@@ -9,6 +9,12 @@ windows that got more than one command, the bound on how often that can have hap
 Counting starts `warmup` seconds after the first command: samples before any controller was
 there are not misses of the loop, and the first second of a joining controller is start-up.
 Times are seconds of one monotonic clock.
+
+TickGrid places the real-time plant's timer ticks on sample periods: a tick belongs to the
+period whose start is nearest to it, on a grid that starts at the earliest dispatch seen
+(the first tick may come late: a grid started there would put every tick dispatched sooner
+after its due time one period back, and the plant would skip a sample and then integrate
+two for the next, an "overrun" that was the timer's jitter, not a late tick).
 """
 
 from __future__ import annotations
@@ -74,3 +80,24 @@ class LoopTiming:
                 'miss_fraction': (closed - lat.size) / closed if closed else None,
                 'latency_s': stats(lat), 'extra_commands': self.extra_commands,
                 'tick_lateness_s': stats(late), 'overruns': self.overruns}
+
+
+class TickGrid:
+    """The sample period [s] each timer tick belongs to, counted from the first tick."""
+
+    def __init__(self, period: float, first_tick: float) -> None:
+        self.period = period
+        self.origin = first_tick   # the start of period 0, moved earlier as ticks show it
+
+    def slot(self, now: float) -> int:
+        """Return the index of the period that starts nearest to `now` (and learn from it)."""
+        elapsed = now - self.origin
+        index = round(elapsed / self.period)
+        early = elapsed - index * self.period
+        if early < 0.0:   # dispatched sooner after its due time than any tick before
+            self.origin += early
+        return index
+
+    def lateness(self, index: int, now: float) -> float:
+        """Return how long after the start of period `index` the time `now` is [s]."""
+        return now - (self.origin + index * self.period)

@@ -22,7 +22,8 @@ Node `plant` in /rip (executable `plant`, or `python -m rip_sim.plant_node`).
 
 Real time (default, class RealTime): a timer at sample_rate. A tick integrates the model
 over the periods that elapsed since the last one (several when a tick came late, so model
-time stays locked to the wall clock; a late tick is an "overrun") with the guard's output,
+time stays locked to the wall clock; a tick more than half a period late is an "overrun";
+the periods are placed by rip_sim.loop_timing.TickGrid) with the guard's output,
 then samples and publishes. The command received during a period acts over the whole of it
 (the headless loop's zero-order hold); the few hundred microseconds of transport inside a
 period are not modelled. Stamps are the start time plus k T.
@@ -82,7 +83,7 @@ from rip_msgs.cdr import pack_clock, pack_joint_state
 from rip_msgs.convert import ConversionError, float_from_cdr
 from rip_msgs.qos import CONTROL_PUB_QOS, CONTROL_SUB_QOS
 from rip_sim.errors import RipSimError
-from rip_sim.loop_timing import LoopTiming
+from rip_sim.loop_timing import LoopTiming, TickGrid
 from rip_sim.params import PlantParams
 from rip_sim.plant import PlantSimulator
 from rip_sim.sensors import SensorParams
@@ -235,7 +236,7 @@ class RealTime:
 
     def __init__(self, node: PlantNode) -> None:
         self.node = node
-        self._origin: float | None = None
+        self._grid: TickGrid | None = None
         self._origin_ns = 0
         node.create_timer(node.sim.period, self._on_tick,
                           clock=Clock(clock_type=ClockType.STEADY_TIME))
@@ -255,16 +256,15 @@ class RealTime:
     def _on_tick(self) -> None:
         node, sim = self.node, self.node.sim
         now = time.monotonic()
-        if self._origin is None:
-            self._origin = now
+        if self._grid is None:
+            self._grid = TickGrid(sim.period, now)
             self._origin_ns = node.get_clock().now().nanoseconds
             node.publish_sample(self._origin_ns)
             return
-        due = int((now - self._origin) / sim.period)
-        behind = due - sim.ticks
+        behind = self._grid.slot(now) - sim.ticks
         if behind <= 0:
             return
-        node.timing.tick(now - (self._origin + (sim.ticks + 1) * sim.period), behind - 1)
+        node.timing.tick(self._grid.lateness(sim.ticks + 1, now), behind - 1)
         node.applied = node.guard.output(now)
         for _ in range(behind):
             sim.advance(node.applied, node.disturbance)
