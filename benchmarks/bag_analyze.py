@@ -1,25 +1,32 @@
-"""`rip bag analyze` on a long 1 kHz bag against reading the same bag with `rosbags` alone.
+"""`rip bag analyze` on short and long 1 kHz bags against reading the same bags with `rosbags`.
 
-    python benchmarks/bag_analyze.py [--duration S]      (default 600 s: 10 minutes)
+    python benchmarks/bag_analyze.py [--duration S ...] [--repeat N]
+                                     (default: 30 and 600 s, best of 5)
 
-Makes the bag without running ROS for S seconds: a headless closed-loop run of the sim
+Makes each bag without running ROS for S seconds: a headless closed-loop run of the sim
 set-up (rip_controller.closed_loop, ClosedLoopSetup(duration=S)) written with rip_bag's
 BagWriter as the lock-step graph would record it - joint_states (effort = the torque applied
 before the sample), torque_cmd and reference per sample, controller/mode on change, the seven
 diagnostics at 100 Hz, rip_params of the controller - CDR from rclpy.serialization and
-rip_msgs.convert. Then times, in the same run, `--repeat` times each, alternating:
+rip_msgs.convert. Then times, per bag, `--repeat` times each, alternating:
 `rip bag analyze BAG --json` as a user runs it (wall and CPU time of the process, messages
 per second over the bag's messages), and rosbags' AnyReader with deserialize of every
 message (in this process, rosbags imported before the first). The figures are the best of
 the repeats (the least disturbed by other load on the machine; the median is shown too),
-and the speedup is rosbags' best over analyze's best, in wall and in CPU time.
+and the speedup is rosbags' best over analyze's best, in wall and in CPU time. The floor
+(3x in wall time) holds for every bag: on a short one the analyze process's own start-up
+is most of its time, on a long one the reading.
 
-The analyze process runs as on an installed system, with its bytecode cached: where
-PYTHONDONTWRITEBYTECODE is set (as in some sandboxes) every run would compile rip's modules
-from source, about a third of its CPU time on a 30 s bag; here the bytecode goes to a
-temporary PYTHONPYCACHEPREFIX, written by one untimed run first (which also reads the bag
-into the page cache for both readers). Prints measured figures only, and the same as a
-final JSON line.
+The analyze process runs as on an installed system started from a shell: with its bytecode
+cached - where PYTHONDONTWRITEBYTECODE is set (as in some sandboxes) every run would
+compile rip's modules from source, about a third of its CPU time on a 30 s bag; here the
+bytecode goes to a temporary PYTHONPYCACHEPREFIX, written by one untimed run per bag first
+(which also reads the bag into the page cache for both readers) - and without the ROS
+wheels' re-exec guard this process inherited, so that it starts the interpreter twice as a
+shell's `rip` does (the ros_wheels_bootstrapper .pth sets LD_LIBRARY_PATH and re-executes
+Python: about 20 ms). Prints measured figures only; the final JSON line holds each bag's
+figures under "bags" (in --duration order), the first bag's also at the top level, and
+"floor_met" for all of them.
 """
 
 from __future__ import annotations
@@ -51,6 +58,7 @@ from rip_msgs.convert import make_float, make_joint_state, make_reference, make_
 START_NS = 1_800_000_000 * 10**9   # stamps and log times start here [ns since the epoch]
 LATENCY_NS = 200_000               # receive time - stamp [ns]
 DIAGNOSTICS_EVERY = 10             # samples between two diagnostics (100 Hz)
+FLOOR = 3.0                        # analyze's speedup over rosbags, wall time [1]
 
 
 def write_bag(directory: Path, duration: float) -> tuple[int, float]:
@@ -135,61 +143,68 @@ def rosbags_read(directory: Path) -> tuple[int, int]:
     return n, refused
 
 
+def measure(bag: Path, duration: float, repeat: int, env: dict) -> dict:
+    """Make a bag of `duration` s at `bag`, time both readers on it; print, return the figures."""
+    started = time.perf_counter()
+    count, sim_wall = write_bag(bag, duration)
+    made = time.perf_counter() - started
+    size = (bag / f'{bag.name}_0.mcap').stat().st_size
+    print(f'bag: {duration:g} s at 1 kHz, {count} messages, {size / 2**20:.1f} MiB, '
+          f'made in {made:.1f} s (headless simulation {sim_wall:.1f} s)')
+    analyze_run(bag, env)                               # bytecode and page cache
+    analyze, plain = [], []
+    for _ in range(repeat):
+        analyze.append(analyze_run(bag, env))
+        plain.append(rosbags_run(bag))
+    metrics = analyze[-1][2]
+    read, refused = plain[-1][2:]
+    best = {'analyze_s': min(r[0] for r in analyze),
+            'analyze_cpu_s': min(r[1] for r in analyze),
+            'rosbags_s': min(r[0] for r in plain), 'rosbags_cpu_s': min(r[1] for r in plain)}
+    median = {'analyze_s': statistics.median(r[0] for r in analyze),
+              'rosbags_s': statistics.median(r[0] for r in plain)}
+    speedup = best['rosbags_s'] / best['analyze_s']
+    cpu_speedup = best['rosbags_cpu_s'] / best['analyze_cpu_s']
+    print(f'  rip bag analyze: {best["analyze_s"]:.3f} s wall '
+          f'(median {median["analyze_s"]:.3f}), '
+          f'{best["analyze_cpu_s"]:.3f} s CPU, {count / best["analyze_s"]:,.0f} messages/s '
+          f'(samples {metrics["loop_timing"]["samples"]}, rms_e1 '
+          f'{metrics["rms_e1_rad"]:.4f} rad)')
+    print(f'  rosbags AnyReader + deserialize: {best["rosbags_s"]:.3f} s wall (median '
+          f'{median["rosbags_s"]:.3f}), {best["rosbags_cpu_s"]:.3f} s CPU, '
+          f'{read / best["rosbags_s"]:,.0f} messages/s ({read} messages, {refused} refused '
+          f'for trailing padding)')
+    print(f'  best of {repeat}: rip bag analyze {speedup:.1f}x faster in wall time, '
+          f'{cpu_speedup:.1f}x in CPU time (floor 3x); load average '
+          f'{os.getloadavg()[0]:.2f}')
+    return {'duration_s': duration, 'messages': count, 'bag_mib': size / 2**20,
+            'made_s': made, 'repeat': repeat, **best,
+            'analyze_median_s': median['analyze_s'], 'rosbags_median_s': median['rosbags_s'],
+            'analyze_messages_per_s': count / best['analyze_s'],
+            'rosbags_messages_per_s': read / best['rosbags_s'],
+            'rosbags_refused': refused, 'speedup': speedup, 'cpu_speedup': cpu_speedup,
+            'floor_met': speedup >= FLOOR, 'samples': metrics['loop_timing']['samples'],
+            'rms_e1_rad': metrics['rms_e1_rad'], 'load_average': os.getloadavg()[0]}
+
+
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument('--duration', type=float, default=600.0, help='simulated seconds')
-    parser.add_argument('--repeat', type=int, default=3, help='timed runs of each reader')
+    parser.add_argument('--duration', type=float, nargs='+', default=[30.0, 600.0],
+                        metavar='S', help='simulated seconds of each bag')
+    parser.add_argument('--repeat', type=int, default=5, help='timed runs of each reader')
     args = parser.parse_args()
     from rosbags.highlevel import AnyReader  # noqa: F401  imported before the first timing
     with tempfile.TemporaryDirectory() as tmp:
-        bag = Path(tmp) / 'long'
-        started = time.perf_counter()
-        count, sim_wall = write_bag(bag, args.duration)
-        made = time.perf_counter() - started
-        size = (bag / 'long_0.mcap').stat().st_size
-        print(f'bag: {args.duration:g} s at 1 kHz, {count} messages, {size / 2**20:.1f} MiB, '
-              f'made in {made:.1f} s (headless simulation {sim_wall:.1f} s)')
-        env = {k: v for k, v in os.environ.items() if k != 'PYTHONDONTWRITEBYTECODE'}
+        env = {k: v for k, v in os.environ.items()
+               if k not in ('PYTHONDONTWRITEBYTECODE', '_ROS_WHEELS_BOOTSTRAP_COMPLETE')}
         env['PYTHONPYCACHEPREFIX'] = str(Path(tmp) / 'pycache')
-        analyze_run(bag, env)                               # bytecode and page cache
-        analyze, plain = [], []
-        for _ in range(args.repeat):
-            analyze.append(analyze_run(bag, env))
-            plain.append(rosbags_run(bag))
-        metrics = analyze[-1][2]
-        read, refused = plain[-1][2:]
-        best = {'analyze_s': min(r[0] for r in analyze),
-                'analyze_cpu_s': min(r[1] for r in analyze),
-                'rosbags_s': min(r[0] for r in plain), 'rosbags_cpu_s': min(r[1] for r in plain)}
-        median = {'analyze_s': statistics.median(r[0] for r in analyze),
-                  'rosbags_s': statistics.median(r[0] for r in plain)}
-        speedup = best['rosbags_s'] / best['analyze_s']
-        cpu_speedup = best['rosbags_cpu_s'] / best['analyze_cpu_s']
-        print(f'rip bag analyze: {best["analyze_s"]:.2f} s wall '
-              f'(median {median["analyze_s"]:.2f}), '
-              f'{best["analyze_cpu_s"]:.2f} s CPU, {count / best["analyze_s"]:,.0f} messages/s '
-              f'(samples {metrics["loop_timing"]["samples"]}, rms_e1 '
-              f'{metrics["rms_e1_rad"]:.4f} rad)')
-        print(f'rosbags AnyReader + deserialize: {best["rosbags_s"]:.2f} s wall (median '
-              f'{median["rosbags_s"]:.2f}), {best["rosbags_cpu_s"]:.2f} s CPU, '
-              f'{read / best["rosbags_s"]:,.0f} messages/s ({read} messages, {refused} refused '
-              f'for trailing padding)')
-        print(f'best of {args.repeat}: rip bag analyze {speedup:.1f}x faster in wall time, '
-              f'{cpu_speedup:.1f}x in CPU time (floor 3x); load average '
-              f'{os.getloadavg()[0]:.2f}')
-        print(json.dumps({'benchmark': 'bag_analyze', 'duration_s': args.duration,
-                          'messages': count, 'bag_mib': size / 2**20, 'made_s': made,
-                          'repeat': args.repeat, **best,
-                          'analyze_median_s': median['analyze_s'],
-                          'rosbags_median_s': median['rosbags_s'],
-                          'analyze_messages_per_s': count / best['analyze_s'],
-                          'rosbags_messages_per_s': read / best['rosbags_s'],
-                          'rosbags_refused': refused, 'speedup': speedup,
-                          'cpu_speedup': cpu_speedup, 'floor_met': speedup >= 3.0,
-                          'samples': metrics['loop_timing']['samples'],
-                          'rms_e1_rad': metrics['rms_e1_rad'],
-                          'load_average': os.getloadavg()[0]}))
+        bags = [measure(Path(tmp) / f'bag{k}', duration, args.repeat, env)
+                for k, duration in enumerate(args.duration)]
+        print(f'floor {FLOOR:g}x met on {sum(b["floor_met"] for b in bags)} of {len(bags)} '
+              'bags')
+        print(json.dumps({'benchmark': 'bag_analyze', **bags[0], 'bags': bags,
+                          'floor_met': all(b['floor_met'] for b in bags)}))
     return 0
 
 
