@@ -1,6 +1,8 @@
 """`rip bag info` and `rip bag recover` as a user runs them: real subprocesses, real files."""
 
 import shutil
+import subprocess
+import sys
 
 import pytest
 
@@ -18,6 +20,17 @@ def test_info_lists_duration_topics_counts_rates_and_qos():
     assert lines['/rip/controller/mode'][-2:] == ['reliable', 'transient_local']
     assert lines['/rip/torque_cmd'][-2:] == ['reliable', 'volatile']
     assert 'KiB' in out and 'recorded:   on ' in out
+
+
+def test_the_bag_parser_imports_no_numpy():
+    # rip bag analyze has numpy's OpenBLAS start one thread, which holds only when numpy is
+    # imported after the parser is built (rip_bringup.bag._one_blas_thread)
+    code = ('import sys; from rip_bringup.cli import build_parser; build_parser("bag"); '
+            'print(sorted(m for m in ("numpy", "rclpy") if m in sys.modules))')
+    done = subprocess.run([sys.executable, '-c', code], capture_output=True, text=True,
+                          timeout=60)
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.strip() == '[]'
 
 
 def _one_line_error(result):

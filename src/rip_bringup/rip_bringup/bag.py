@@ -22,16 +22,15 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import sys
 from contextlib import contextmanager, nullcontext
 
 from rip_bag.errors import BagError
 from rip_bag.options import add_play_arguments, add_record_arguments
-from rip_bringup.assignments import parse_assignments
 from rip_bringup.errors import InputFileError, UsageError
 from rip_bringup.live import add_live_arguments, live_view
 from rip_bringup.inputs import non_negative_time, writable_dir
-from rip_bringup.paramcheck import check_parameter
 from rip_msgs import names
 
 PROGRESS_MIN_MESSAGES = 50_000   # a progress bar on stderr for selections this large (or a TTY)
@@ -109,6 +108,7 @@ def run_recover(args) -> int:
 
 
 def run_analyze(args) -> int:
+    _one_blas_thread()
     from rip_analysis import recorded_run
     from rip_analysis.metrics import finite_or_none
     from rip_bag import completeness
@@ -144,8 +144,23 @@ def run_analyze(args) -> int:
     return 0
 
 
+def _one_blas_thread() -> None:
+    """
+    Have numpy's OpenBLAS start one thread, unless OPENBLAS_NUM_THREADS says otherwise.
+
+    OpenBLAS starts a worker per core when numpy is imported, and they spin for work: about
+    80 ms of CPU, near a third of `rip bag analyze` on a 30 s bag (benchmarks/bag_analyze.py),
+    whose analysis is element-wise, reductions and sorting: no BLAS call. Effective as
+    long as numpy is imported after it: the `rip bag` parser imports no numpy
+    (tests/test_bag_cli.py).
+    """
+    os.environ.setdefault('OPENBLAS_NUM_THREADS', '1')
+
+
 def rerun_overrides(items: list[str] | None) -> dict[str, object]:
     """Return the checked `rip bag rerun --set KEY=VALUE` values: the controller's parameters."""
+    from rip_bringup.assignments import parse_assignments
+    from rip_bringup.paramcheck import check_parameter
     return {key: check_parameter(names.CONTROLLER_NODE, key, value, f'--set {key}')
             for key, value in parse_assignments(items).items()}
 

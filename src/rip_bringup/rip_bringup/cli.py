@@ -3,6 +3,13 @@ The `rip` command: one entry point, one subcommand per tool.
 
 Errors a user can fix (bad input, missing files, rejected values) are printed as one line
 `rip <command>: error: ...` with exit code 2; no traceback.
+
+Start-up: `rip COMMAND ...` imports only COMMAND's module (COMMAND_MODULES below). That
+module, and the helpers its parser uses (rip_bringup.inputs, rip_bag.options), import at
+their top what building the parser needs; what an action runs with is imported inside the
+function that runs it (rip_bringup.bag.run_analyze, rip_bringup.inputs._probe, ...), so
+that a short run does not pay for the other actions: `rip bag analyze` of a 30 s bag is
+mostly the process's start-up (benchmarks/bag_analyze.py).
 """
 
 from __future__ import annotations

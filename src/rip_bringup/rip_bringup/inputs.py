@@ -17,7 +17,6 @@ from __future__ import annotations
 import argparse
 import math
 import os
-import tempfile
 from pathlib import Path
 
 from rip_bringup.errors import UsageError
@@ -59,6 +58,7 @@ def check_duration(value: float | None, bound: float, option: str = '--duration'
 
 
 def _probe(directory: Path, option: str, path) -> None:
+    import tempfile   # a run's import, not the parser's (rip_bringup.cli: start-up)
     try:
         with tempfile.TemporaryFile(dir=directory):
             pass
