@@ -64,7 +64,7 @@ def add_parser(subparsers) -> None:
     analyze.add_argument('--csv', metavar='DIR', help='write one CSV per topic into DIR')
     analyze.add_argument('--score-from', type=non_negative_time, default=0.0, metavar='S',
                          help='scoring window starts at S seconds after the first sample')
-    analyze.set_defaults(run=run_analyze)
+    analyze.set_defaults(run=run_analyze, exit_at_once=True)   # rip_bringup.cli
     rerun = actions.add_parser('rerun', help='re-run the recorded controller, compare commands')
     rerun.add_argument('bag', metavar='BAG', help='bag directory or its .mcap file')
     rerun.add_argument('--set', action='append', default=[], metavar='KEY=VALUE',

@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import argparse
 import importlib
+import os
 import sys
 
 from rip_bringup.errors import RipToolError
@@ -64,16 +65,39 @@ def build_parser(command: str | None = None) -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> int:
+    """Run `rip ARGV` (the process's own arguments if None) and return its exit code."""
+    own_process = argv is None
     argv = sys.argv[1:] if argv is None else argv
     parser = build_parser(argv[0] if argv else None)
     args = parser.parse_args(argv)
     try:
-        return int(args.run(args) or 0)
+        code = int(args.run(args) or 0)
     except (RipToolError, RipScenarioError) as exc:   # e.g. a refused --set of a scenario
         print(f'rip {args.command}: error: {exc}', file=sys.stderr)
-        return 2
+        code = 2
     except KeyboardInterrupt:
         return 130
+    if own_process and getattr(args, 'exit_at_once', False):
+        exit_at_once(code)
+    return code
+
+
+def exit_at_once(code: int) -> None:
+    """
+    End the process with `code` and its output flushed, without Python's teardown.
+
+    For an action that opts in with set_defaults(exit_at_once=True) because it leaves nothing
+    to finalize - its files closed, no thread, no atexit work: freeing every module and
+    object at exit is then pure cost (about 17 ms after `rip bag analyze`, near a tenth of
+    its run on a 30 s bag). Only when main() runs the process's own command line, never
+    for a caller in the same process.
+    """
+    try:
+        sys.stdout.flush()
+        sys.stderr.flush()
+    except OSError:   # e.g. a closed pipe: Python's own exit says 120 then
+        os._exit(120)
+    os._exit(code)
 
 
 if __name__ == '__main__':
