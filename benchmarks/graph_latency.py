@@ -30,6 +30,9 @@ Python thread (DIR/<node>-<rate>.prof; slower, so its timing figures are not the
 and the top functions by own CPU time are printed.
 CPU is also split by thread: the node's Python thread (its callbacks and rclpy) against the
 middleware's threads (DDS transport and events), from /proc/<pid>/task.
+Scheduling as `rip launch` in real time: the loop's processes under SCHED_FIFO where the
+system permits it (--rt-priority N sets the priority, 0 the default scheduler); the
+recorder and the live view keep the default; each row names the processes that got it.
 The last line is JSON.
 Floors (with --record, 60 s): at 1 kHz misses <= 0.1 %, p99 <= 0.5 ms, plant + reference +
 controller <= 60 % of one core; at 500 Hz misses <= 0.05 %. Timing figures are only
@@ -55,7 +58,8 @@ import yaml
 from rip_bringup.launch import COMPOSE_MODULE
 from rip_controller.reference_node import REAL_TIME_RATE
 from rip_core import transport
-from rip_core.runtime import PRIORITY_ENV
+from rip_bringup.launch import loop_scheduling
+from rip_core.scheduling import PRIORITY_ENV
 from rip_msgs import names
 from rip_msgs.qos import CONTROL_PUB_QOS, CONTROL_SUB_QOS
 
@@ -237,13 +241,15 @@ def main() -> None:
     parser.add_argument('--profile', type=Path, metavar='DIR',
                         help='run the nodes under cProfile, stats into DIR')
     parser.add_argument('--rt-priority', type=int, metavar='N',
-                        help='run the loop\'s processes under SCHED_FIFO at priority N '
-                             '(RIP_RT_PRIORITY; the recorder and the live view keep the '
-                             'default scheduler); default: RIP_RT_PRIORITY as set, else none')
+                        help='run the loop\'s processes under SCHED_FIFO at priority N, 0 = '
+                             'the default scheduler (RIP_RT_PRIORITY; the recorder and the '
+                             'live view keep the default scheduler); default: as `rip launch` '
+                             'in real time')
     args = parser.parse_args()
     if args.rt_priority is not None:
         os.environ[PRIORITY_ENV] = str(args.rt_priority)
-    priority = os.environ.get(PRIORITY_ENV, '')
+    scheduling = loop_scheduling(os.environ, lockstep=False)
+    priority = int(os.environ.get(PRIORITY_ENV, '0'))
     if args.profile is not None:
         args.profile.mkdir(parents=True, exist_ok=True)
     if args.live:
@@ -254,9 +260,7 @@ def main() -> None:
         configs += [(args.rates[0], e, False) for e in args.executors[1:]]
     print(f'closed loop over ROS, real time, {args.duration:g} s per configuration, '
           f'{os.cpu_count()} CPUs, load average {os.getloadavg()[0]:.2f} at start')
-    print(f'scheduling: the loop\'s processes SCHED_FIFO at priority {priority} '
-          f'({PRIORITY_ENV}), the recorder and the live view the default' if priority
-          else f'scheduling: the default for every process ({PRIORITY_ENV} not set)')
+    print(f'scheduling: {scheduling}; the recorder and the live view the default')
     print(f'reference node at {args.reference_rate:g} Hz' if args.reference_rate
           else 'reference node at the loop\'s rate')
     print(f'QoS: joint_states/torque_cmd/reference publishers {CONTROL_PUB_QOS.reliability.name} '
@@ -306,7 +310,7 @@ def main() -> None:
         print_profiles(args.profile)
     print(f'load average {os.getloadavg()[0]:.2f} at the end')
     print(json.dumps({'duration_s': args.duration, 'cpus': os.cpu_count(),
-                      'rt_priority': int(priority) if priority else None, 'runs': results}))
+                      'rt_priority': priority or None, 'runs': results}))
 
 
 if __name__ == '__main__':

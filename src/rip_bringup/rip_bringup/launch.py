@@ -12,6 +12,14 @@ node's name. DDS stays on this machine unless ROS_AUTOMATIC_DISCOVERY_RANGE is a
 (e.g. to SUBNET, for multi-host use): LOCALHOST discovery, over loopback UDP only
 (rip_core.transport), the launch's own graph probe included.
 
+Scheduling: in real time the loop's processes (plant or experiment, reference, controller,
+the composed set) run under SCHED_FIFO at rip_core.scheduling.LOOP_PRIORITY where the system
+permits it (the launch tries in a forked child first and says which it is, in one line), so
+that the recorder, the live view and everything else on the machine wait for the loop and
+not the other way round; the driver's cycle thread has its own realtime_priority parameter.
+RIP_RT_PRIORITY=N sets the priority, 0 the default scheduler (rip_core.runtime). Lock-step
+has no deadline: its processes keep the default scheduler, RIP_RT_PRIORITY is not passed on.
+
 --lockstep (sim only): the plant advances one sample per command and publishes /clock, the
 other nodes run with use_sim_time:=true; the graph is deterministic and runs as fast as it
 can. --duration S is set time: wall seconds in real time, simulated seconds in lock-step
@@ -73,6 +81,7 @@ from rip_bringup.paramcheck import (CORE_CHECKS, SPEC_TABLES, check_parameter,
                                     load_params_file)
 from rip_bringup.processes import POLL_S, ProcessSet
 from rip_core import transport
+from rip_core.scheduling import LOOP_PRIORITY, PRIORITY_ENV, fifo_refused
 from rip_driver.daq import BACKENDS
 from rip_msgs import names as rip_names
 
@@ -299,9 +308,30 @@ def say(text: str) -> None:
     print(f'[launch] {text}', flush=True)
 
 
+def loop_scheduling(env: dict, lockstep: bool) -> str:
+    """Set RIP_RT_PRIORITY in `env` as the module doc says; return what the loop runs with."""
+    if lockstep:
+        dropped = env.pop(PRIORITY_ENV, None)
+        return ('lock-step: the default scheduler' + (f' ({PRIORITY_ENV}={dropped} not passed '
+                                                      'on: lock-step has no deadline)'
+                                                      if dropped else ''))
+    if env.get(PRIORITY_ENV, '').strip() == '0':
+        return f'the default scheduler ({PRIORITY_ENV}=0)'
+    if PRIORITY_ENV in env:
+        return f'the loop\'s processes at {PRIORITY_ENV}={env[PRIORITY_ENV]} (as set)'
+    refused = fifo_refused(LOOP_PRIORITY)
+    if refused is not None:
+        return (f'the loop runs with the default scheduler: SCHED_FIFO not permitted '
+                f'({refused}; needs CAP_SYS_NICE or an RLIMIT_RTPRIO)')
+    env[PRIORITY_ENV] = str(LOOP_PRIORITY)
+    return (f'the loop\'s processes under SCHED_FIFO at priority {LOOP_PRIORITY} '
+            f'({PRIORITY_ENV}=0: the default scheduler)')
+
+
 def run(args) -> int:
     os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
     env = dict(os.environ)
+    scheduling = loop_scheduling(env, args.lockstep)   # forks: before any DDS thread starts
     domain = env.get('ROS_DOMAIN_ID', '0')
     node_set = NODE_SETS[args.set]
     full_names = [f'{rip_names.NAMESPACE}/{spec.name}' for spec in node_set.nodes
@@ -323,12 +353,12 @@ def run(args) -> int:
         if taken:
             raise NodeSetError(f'{", ".join(taken)} already running on ROS_DOMAIN_ID={domain} '
                                f'(discovery {transport.describe(env)}): {advice}')
-        return _run_set(args, nodes, params_file, parameters, node_args, env)
+        return _run_set(args, nodes, params_file, parameters, node_args, env, scheduling)
     finally:
         lock.release()
 
 
-def _run_set(args, nodes, params_file, parameters, node_args, env) -> int:
+def _run_set(args, nodes, params_file, parameters, node_args, env, scheduling) -> int:
     env['PYTHONUNBUFFERED'] = '1'
     interrupts: list[int] = []
 
@@ -354,7 +384,7 @@ def _run_set(args, nodes, params_file, parameters, node_args, env) -> int:
             say(f'started {spec.name} (pid {child.proc.pid}): python -m {spec.module}')
         say(f'{args.set} set, {"lock-step" if args.lockstep else "real time"}, params '
             f'{params_file}, ROS_DOMAIN_ID={env.get("ROS_DOMAIN_ID", "0")}, discovery '
-            f'{transport.describe(env)}')
+            f'{transport.describe(env)}; {scheduling}')
         wall_limit = (time.monotonic() + args.duration
                       if args.duration and not args.lockstep else None)
         exited = None

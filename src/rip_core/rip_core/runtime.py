@@ -38,9 +38,11 @@ name.
 Scheduling (optional, before rclpy starts its threads, which inherit it): RIP_RT_PRIORITY=N
 runs a process of the loop (spin_node(..., loop=True): the simulated plant, the reference,
 the controller, the identification experiment, the composed set) under SCHED_FIFO at
-priority N (1-99); the others (recorder, live view, player) keep the default scheduler, so
-that they never take a CPU from the loop, and the driver schedules its own threads by its
-realtime_priority parameter. RIP_CPUS=0,1 pins every process to those CPUs.
+priority N (1-99; 0 = the default scheduler); `rip launch` in real time sets it to
+rip_core.scheduling.LOOP_PRIORITY where the system permits and it is not set. The others
+(recorder, live view, player) keep the default scheduler, so that they never take a CPU
+from the loop, and the driver schedules its own threads by its realtime_priority
+parameter. RIP_CPUS=0,1 pins every process to those CPUs.
 Where the system does not permit it (no CAP_SYS_NICE or RLIMIT_RTPRIO, a CPU not in the
 allowed set) the node says so in one line on stderr and runs on unchanged.
 """
@@ -58,7 +60,7 @@ from rclpy.executors import SingleThreadedExecutor
 from rclpy.signals import SignalHandlerOptions
 
 from rip_core import transport
-from rip_core.scheduling import request_fifo
+from rip_core.scheduling import CPUS_ENV, PRIORITY_ENV, request_fifo
 
 EXECUTORS = ('events', 'single')
 SPIN_SLICE_S = 0.1   # longest wait inside the executor before the stop flag is looked at [s]
@@ -74,11 +76,7 @@ def make_executor():
     raise SystemExit(f'RIP_EXECUTOR must be one of {", ".join(EXECUTORS)}, got {kind!r}')
 
 
-PRIORITY_ENV = 'RIP_RT_PRIORITY'
-CPUS_ENV = 'RIP_CPUS'
-
-
-def apply_scheduling(name: str, environ=os.environ, loop: bool = True) -> list[str]:
+def apply_scheduling(name: str, environ=os.environ, loop: bool = False) -> list[str]:
     """
     Apply RIP_CPUS and, to a process of the loop, RIP_RT_PRIORITY; return what was refused.
 
@@ -89,7 +87,7 @@ def apply_scheduling(name: str, environ=os.environ, loop: bool = True) -> list[s
     if priority:
         try:
             value = int(priority)
-            reason = (request_fifo(value) if 1 <= value <= 99
+            reason = (request_fifo(value) if 1 <= value <= 99 else None if value == 0
                       else f'{value} is not a priority')
         except ValueError as exc:
             reason = str(exc)

@@ -15,6 +15,9 @@ import os
 import sys
 
 PR_SET_TIMERSLACK = 29  # linux/prctl.h
+LOOP_PRIORITY = 50   # SCHED_FIFO priority of the real-time loop's processes by default
+PRIORITY_ENV = 'RIP_RT_PRIORITY'   # the loop's processes' priority (rip_core.runtime)
+CPUS_ENV = 'RIP_CPUS'              # every process's CPUs (rip_core.runtime)
 
 
 def request_fifo(priority: int) -> str | None:
@@ -34,3 +37,29 @@ def request_fifo(priority: int) -> str | None:
     except OSError as exc:
         return exc.strerror or str(exc)
     return None
+
+
+def fifo_refused(priority: int) -> str | None:
+    """
+    Return why SCHED_FIFO at `priority` would be refused to this process, None if granted.
+
+    Tried in a forked child, so that the caller's own scheduling stays as it is.
+    """
+    if not sys.platform.startswith('linux'):
+        return f'real-time scheduling is only implemented on Linux, not on {sys.platform}'
+    read, write = os.pipe()
+    pid = os.fork()
+    if pid == 0:   # the child: try, report, leave without running any cleanup of the parent
+        code = 0
+        try:
+            os.sched_setscheduler(0, os.SCHED_FIFO, os.sched_param(priority))
+        except OSError as exc:
+            os.write(write, (exc.strerror or str(exc)).encode())
+            code = 1
+        finally:
+            os._exit(code)
+    os.close(write)
+    with os.fdopen(read) as reader:
+        reason = reader.read()
+    _, status = os.waitpid(pid, 0)
+    return None if os.waitstatus_to_exitcode(status) == 0 else (reason or 'refused')
