@@ -58,6 +58,7 @@ import rclpy
 from rclpy.exceptions import ParameterException
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.signals import SignalHandlerOptions
+from rclpy.task import Future
 
 from rip_core import transport
 from rip_core.scheduling import CPUS_ENV, PRIORITY_ENV, request_fifo
@@ -169,8 +170,13 @@ def spin_nodes(name: str, makers, config_errors: tuple[type[Exception], ...] = (
             print(f'{name}: configuration refused: {exc}', file=sys.stderr)
             return 2
         done = [node.done for node in nodes if getattr(node, 'done', None) is not None]
-        while not stop and not any(future.done() for future in done):
-            executor.spin_once(timeout_sec=SPIN_SLICE_S)
+        # the executor runs callbacks in its own loop until the first `done` or for at most
+        # SPIN_SLICE_S (then the stop flag is looked at), not one event per call from here
+        ended = Future()
+        for future in done:
+            future.add_done_callback(lambda _: ended.done() or ended.set_result(None))
+        while not stop and not ended.done():
+            executor.spin_until_future_complete(ended, timeout_sec=SPIN_SLICE_S)
     finally:
         _teardown(executor, nodes)
         for sig, handler in previous.items():
