@@ -2,9 +2,10 @@
 
 Where the system permits it (tried in a forked child, as the launcher does), the plant,
 reference and controller of a real `rip launch sim --record` run under SCHED_FIFO at
-rip_core.scheduling.LOOP_PRIORITY and the recorder under the default scheduler; where
-not, the launch says so in its one set line and every node runs with the default. Lock-step
-passes no priority on; RIP_RT_PRIORITY=0 and a value of the user's own are kept.
+rip_core.scheduling.LOOP_PRIORITY on the last CPU, and the recorder under the default
+scheduler on every CPU; where not, the launch says so in its one set line and every node
+runs with the default. Lock-step passes no priority on; RIP_RT_PRIORITY=0 and a value of
+the user's own are kept.
 """
 
 import os
@@ -48,6 +49,7 @@ def test_a_real_time_launch_schedules_the_loop_and_not_the_recorder(tmp_path):
         pids = launched_pids(launch.stdout)
         policy = {name: os.sched_getscheduler(pid) for name, pid in pids.items()}
         priority = {name: os.sched_getparam(pid).sched_priority for name, pid in pids.items()}
+        cpus = {name: os.sched_getaffinity(pid) for name, pid in pids.items()}
     finally:
         launch.send(signal.SIGINT)
         code = launch.wait(60)
@@ -55,8 +57,11 @@ def test_a_real_time_launch_schedules_the_loop_and_not_the_recorder(tmp_path):
         launch.stop()
     assert code == 0, err
     assert policy['recorder'] == os.SCHED_OTHER
+    assert cpus['recorder'] == os.sched_getaffinity(0)
     if permitted:
         assert all(policy[n] == os.SCHED_FIFO and priority[n] == LOOP_PRIORITY for n in LOOP)
+        last = {max(os.sched_getaffinity(0))}
+        assert all(cpus[n] == last for n in LOOP) or len(os.sched_getaffinity(0)) == 1
         assert f'SCHED_FIFO at priority {LOOP_PRIORITY}' in out
     else:
         assert all(policy[n] == os.SCHED_OTHER for n in LOOP)

@@ -54,3 +54,10 @@ def test_a_process_outside_the_loop_keeps_the_default_scheduler():
     cpu = min(os.sched_getaffinity(0))
     got = scheduled({'RIP_RT_PRIORITY': '1', 'RIP_CPUS': str(cpu)}, role='recorder')
     assert got == {'refused': [], 'fifo': False, 'cpus': [cpu]}
+
+
+def test_the_loops_own_cpus_take_the_place_of_rip_cpus_for_the_loop_only():
+    first, last = min(os.sched_getaffinity(0)), max(os.sched_getaffinity(0))
+    environ = {'RIP_CPUS': str(first), 'RIP_LOOP_CPUS': str(last)}
+    assert scheduled(environ)['cpus'] == [last]
+    assert scheduled(environ, role='recorder')['cpus'] == [first]

@@ -17,6 +17,10 @@ the composed set) run under SCHED_FIFO at rip_core.scheduling.LOOP_PRIORITY wher
 permits it (the launch tries in a forked child first and says which it is, in one line), so
 that the recorder, the live view and everything else on the machine wait for the loop and
 not the other way round; the driver's cycle thread has its own realtime_priority parameter.
+They are pinned to the last CPU (RIP_LOOP_CPUS), unless RIP_CPUS or RIP_LOOP_CPUS says
+otherwise: measured on a 2-core virtual machine (benchmarks/graph_latency.py, 1 kHz, with
+the recorder), a third less CPU for the same loop and fewer late answers, the threads of
+the loop waking each other on one CPU.
 RIP_RT_PRIORITY=N sets the priority, 0 the default scheduler (rip_core.runtime). Lock-step
 has no deadline: its processes keep the default scheduler, RIP_RT_PRIORITY is not passed on.
 
@@ -81,7 +85,8 @@ from rip_bringup.paramcheck import (CORE_CHECKS, SPEC_TABLES, check_parameter,
                                     load_params_file)
 from rip_bringup.processes import POLL_S, ProcessSet
 from rip_core import transport
-from rip_core.scheduling import LOOP_PRIORITY, PRIORITY_ENV, fifo_refused
+from rip_core.scheduling import (CPUS_ENV, LOOP_CPUS_ENV, LOOP_PRIORITY, PRIORITY_ENV,
+                                 fifo_refused)
 from rip_driver.daq import BACKENDS
 from rip_msgs import names as rip_names
 
@@ -311,8 +316,8 @@ def say(text: str) -> None:
 def loop_scheduling(env: dict, lockstep: bool) -> str:
     """Set RIP_RT_PRIORITY in `env` as the module doc says; return what the loop runs with."""
     if lockstep:
-        dropped = env.pop(PRIORITY_ENV, None)
-        return ('lock-step: the default scheduler' + (f' ({PRIORITY_ENV}={dropped} not passed '
+        dropped = [f'{k}={env.pop(k)}' for k in (PRIORITY_ENV, LOOP_CPUS_ENV) if k in env]
+        return ('lock-step: the default scheduler' + (f' ({", ".join(dropped)} not passed '
                                                       'on: lock-step has no deadline)'
                                                       if dropped else ''))
     if env.get(PRIORITY_ENV, '').strip() == '0':
@@ -324,7 +329,11 @@ def loop_scheduling(env: dict, lockstep: bool) -> str:
         return (f'the loop runs with the default scheduler: SCHED_FIFO not permitted '
                 f'({refused}; needs CAP_SYS_NICE or an RLIMIT_RTPRIO)')
     env[PRIORITY_ENV] = str(LOOP_PRIORITY)
-    return (f'the loop\'s processes under SCHED_FIFO at priority {LOOP_PRIORITY} '
+    cpus = sorted(os.sched_getaffinity(0))
+    if len(cpus) > 1 and not env.get(LOOP_CPUS_ENV) and not env.get(CPUS_ENV):
+        env[LOOP_CPUS_ENV] = str(cpus[-1])
+    where = f' on CPU {env[LOOP_CPUS_ENV]}' if env.get(LOOP_CPUS_ENV) else ''
+    return (f'the loop\'s processes under SCHED_FIFO at priority {LOOP_PRIORITY}{where} '
             f'({PRIORITY_ENV}=0: the default scheduler)')
 
 

@@ -42,7 +42,10 @@ priority N (1-99; 0 = the default scheduler); `rip launch` in real time sets it 
 rip_core.scheduling.LOOP_PRIORITY where the system permits and it is not set. The others
 (recorder, live view, player) keep the default scheduler, so that they never take a CPU
 from the loop, and the driver schedules its own threads by its realtime_priority
-parameter. RIP_CPUS=0,1 pins every process to those CPUs.
+parameter. RIP_CPUS=0,1 pins every process to those CPUs, RIP_LOOP_CPUS=1 the loop's
+processes (in place of RIP_CPUS); `rip launch` sets it to the last CPU with the priority.
+On one CPU the loop's threads wake each other without an interprocessor interrupt, which
+costs a virtual machine most (rip_bringup.launch).
 Where the system does not permit it (no CAP_SYS_NICE or RLIMIT_RTPRIO, a CPU not in the
 allowed set) the node says so in one line on stderr and runs on unchanged.
 """
@@ -61,7 +64,7 @@ from rclpy.signals import SignalHandlerOptions
 from rclpy.task import Future
 
 from rip_core import transport
-from rip_core.scheduling import CPUS_ENV, PRIORITY_ENV, request_fifo
+from rip_core.scheduling import CPUS_ENV, LOOP_CPUS_ENV, PRIORITY_ENV, request_fifo
 
 EXECUTORS = ('events', 'single')
 SPIN_SLICE_S = 0.1   # longest wait inside the executor before the stop flag is looked at [s]
@@ -79,12 +82,14 @@ def make_executor():
 
 def apply_scheduling(name: str, environ=os.environ, loop: bool = False) -> list[str]:
     """
-    Apply RIP_CPUS and, to a process of the loop, RIP_RT_PRIORITY; return what was refused.
+    Apply RIP_CPUS and, to a process of the loop, RIP_LOOP_CPUS and RIP_RT_PRIORITY.
 
-    One line per refusal, naming the variable.
+    Return what was refused, one line each, naming the variable.
     """
     refused = []
-    priority, cpus = environ.get(PRIORITY_ENV, '') if loop else '', environ.get(CPUS_ENV, '')
+    priority = environ.get(PRIORITY_ENV, '') if loop else ''
+    cpus_env = LOOP_CPUS_ENV if loop and environ.get(LOOP_CPUS_ENV, '') else CPUS_ENV
+    cpus = environ.get(cpus_env, '')
     if priority:
         try:
             value = int(priority)
@@ -100,7 +105,7 @@ def apply_scheduling(name: str, environ=os.environ, loop: bool = False) -> list[
         try:
             os.sched_setaffinity(0, {int(c) for c in cpus.split(',')})
         except (ValueError, OSError) as exc:
-            refused.append(f'{name}: {CPUS_ENV}={cpus} not applied: '
+            refused.append(f'{name}: {cpus_env}={cpus} not applied: '
                            f'{getattr(exc, "strerror", None) or exc}; running on every CPU '
                            f'allowed ({sorted(os.sched_getaffinity(0))})')
     return refused

@@ -18,6 +18,7 @@ PR_SET_TIMERSLACK = 29  # linux/prctl.h
 LOOP_PRIORITY = 50   # SCHED_FIFO priority of the real-time loop's processes by default
 PRIORITY_ENV = 'RIP_RT_PRIORITY'   # the loop's processes' priority (rip_core.runtime)
 CPUS_ENV = 'RIP_CPUS'              # every process's CPUs (rip_core.runtime)
+LOOP_CPUS_ENV = 'RIP_LOOP_CPUS'    # the loop's processes' CPUs, in place of RIP_CPUS
 
 
 def request_fifo(priority: int) -> str | None:
