@@ -3,7 +3,7 @@
 Each case runs a small node in a child process (the runtime installs signal handlers and
 owns rclpy's default context) that prints each hook as it runs; the test checks their
 order, that finish() runs with the context still up on every exit path, and the exit code:
-0 after a completed `done` or SIGTERM, 2 and one stderr line for a refused configuration,
+0 after a completed `done` or SIGTERM (also while callbacks keep coming), 2 and one stderr line for a refused configuration,
 a failed `done` raised to the caller after the teardown.
 """
 
@@ -18,6 +18,7 @@ CHILD = '''
 import sys
 from rclpy.node import Node
 from rclpy.task import Future
+from std_msgs.msg import Empty
 from rip_core.runtime import spin_node
 
 case = sys.argv[1]
@@ -37,7 +38,12 @@ class Hooked(Node):
         print('start', flush=True)
         if case == 'refuse':
             raise Refused('bad value')
-        if case != 'signal':
+        if case == 'busy':   # a queue that never empties, as in a composed lock-step set
+            self.pub = self.create_publisher(Empty, 'busy', 10)
+            self.create_subscription(Empty, 'busy', lambda m: self.pub.publish(m), 10)
+            for _ in range(3):
+                self.pub.publish(Empty())
+        elif case != 'signal':
             self.create_timer(0.05, self._end)
 
     def _end(self):
@@ -95,6 +101,15 @@ def test_a_stop_signal_ends_the_process_the_same_way():
     code, lines, err = run('signal', signal.SIGTERM)
     assert (code, lines) == (0, ['build', 'start', *TEARDOWN, 'exit 0']), err
     assert 'Traceback' not in err
+
+
+def test_a_stop_signal_ends_a_node_whose_executor_is_never_idle():
+    # the executor's spin returns at the end of a slice only with an empty queue: the stop
+    # flag must be seen while callbacks keep coming (the launcher kills a node after 8 s)
+    started = time.monotonic()
+    code, lines, err = run('busy', signal.SIGINT)
+    assert (code, lines) == (0, ['build', 'start', *TEARDOWN, 'exit 0']), err
+    assert time.monotonic() - started < 5.0
 
 
 def test_a_refused_start_is_one_line_and_code_2_and_the_node_is_still_finished():

@@ -58,6 +58,7 @@ import signal
 import sys
 
 import rclpy
+from rclpy.clock import Clock, ClockType
 from rclpy.exceptions import ParameterException
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.signals import SignalHandlerOptions
@@ -175,13 +176,7 @@ def spin_nodes(name: str, makers, config_errors: tuple[type[Exception], ...] = (
             print(f'{name}: configuration refused: {exc}', file=sys.stderr)
             return 2
         done = [node.done for node in nodes if getattr(node, 'done', None) is not None]
-        # the executor runs callbacks in its own loop until the first `done` or for at most
-        # SPIN_SLICE_S (then the stop flag is looked at), not one event per call from here
-        ended = Future()
-        for future in done:
-            future.add_done_callback(lambda _: ended.done() or ended.set_result(None))
-        while not stop and not ended.done():
-            executor.spin_until_future_complete(ended, timeout_sec=SPIN_SLICE_S)
+        _spin(executor, nodes[0], done, stop)
     finally:
         _teardown(executor, nodes)
         for sig, handler in previous.items():
@@ -192,6 +187,39 @@ def spin_nodes(name: str, makers, config_errors: tuple[type[Exception], ...] = (
     if failure is not None:
         raise failure
     return 0
+
+
+def _spin(executor, node, done: list, stop: list) -> None:
+    """
+    Step 3 of the module doc: spin until a `done` completes or `stop` holds a signal.
+
+    The EventsExecutor runs its callbacks in its own loop (spin_until_future_complete), not
+    one event per call from here: about a tenth less CPU in the 1 kHz loop. It returns at
+    the slice's end only when its queue is empty, which a composed lock-step set never
+    lets it be, so a steady timer on `node` looks at the stop flag every SPIN_SLICE_S (a
+    signal handler only sets the flag: a Future's lock is not re-entrant). The
+    SingleThreadedExecutor keeps one event per call: it would add a callback to the
+    future at every call and every callback, for the whole run.
+    """
+    if isinstance(executor, SingleThreadedExecutor):
+        while not stop and not any(future.done() for future in done):
+            executor.spin_once(timeout_sec=SPIN_SLICE_S)
+        return
+    ended = Future()
+
+    def end(_=None) -> None:
+        if not ended.done():
+            ended.set_result(None)
+
+    for future in done:
+        future.add_done_callback(end)
+    watch = node.create_timer(SPIN_SLICE_S, lambda: end() if stop else None,
+                              clock=Clock(clock_type=ClockType.STEADY_TIME))
+    try:
+        while not stop and not ended.done():
+            executor.spin_until_future_complete(ended, timeout_sec=SPIN_SLICE_S)
+    finally:
+        node.destroy_timer(watch)
 
 
 def _teardown(executor, nodes) -> None:
