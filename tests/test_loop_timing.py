@@ -15,42 +15,57 @@ from rip_sim.plant import PlantSimulator
 from rip_sim.sensors import SensorParams
 
 
-def plant_ticks(dispatch: np.ndarray, period: float) -> tuple[int, int]:
-    """Samples published and overruns of the real-time plant's tick rule, as plant_node runs it."""
-    grid, ticks, samples, overruns = TickGrid(period, dispatch[0]), 0, 1, 0
-    for now in dispatch[1:]:
-        behind = grid.slot(now) - ticks
+def plant_ticks(dispatch: np.ndarray, period: float, rng) -> tuple[list[int], int]:
+    """
+    Return the period integrated to at each published sample, and the overruns.
+
+    The real-time plant's tick rule as plant_node runs it, for ticks dispatched at
+    `dispatch`: the timer's next due time is the first period start after the dispatch (as
+    rcl's timers skip the periods a late call missed), read with up to 0.1 T of error (the
+    clock read apart from the timer's own).
+    """
+    noise = rng.uniform(-0.1, 0.1, len(dispatch)) * period
+    next_due = (np.floor(dispatch / period) + 1) * period + noise
+    grid, ticks, published, overruns = TickGrid(period, next_due[0]), 0, [0], 0
+    for due in next_due[1:]:
+        behind = grid.slot(due) - ticks
         if behind <= 0:
             continue
         overruns += behind > 1
         ticks += behind
-        samples += 1
-    return samples, overruns
+        published.append(ticks)
+    return published, overruns
 
 
-def test_timer_jitter_below_half_a_period_never_skips_a_sample():
-    # ticks due every T, each dispatched 0..0.45 T after its due time; the first one late
-    # (0.45 T): a grid started there would put the sooner ones a period back
+def test_timer_jitter_never_skips_a_sample():
+    # ticks due every T, dispatched 0..0.95 T after their due times, the first one 0.9 T
+    # late: placed by their dispatch times, the sooner ones would count a period back
     rng = np.random.default_rng(7)
     period, n = 1e-3, 20000
-    delay = rng.uniform(0.0, 0.45 * period, n)
-    delay[0] = 0.45 * period
-    samples, overruns = plant_ticks(np.arange(n) * period + delay, period)
-    assert (samples, overruns) == (n, 0)
+    delay = rng.uniform(0.0, 0.95 * period, n)
+    delay[0] = 0.9 * period
+    published, overruns = plant_ticks(np.arange(n) * period + delay, period, rng)
+    assert (published, overruns) == (list(range(n)), 0)
 
 
-def test_a_tick_late_by_more_than_half_a_period_is_one_overrun_and_time_catches_up():
-    period = 1e-3
-    due = np.arange(100) * period
-    dispatch = due + 0.1 * period
-    dispatch[50] += 2.3 * period        # a stall: tick 50 comes after tick 52 was due
-    dispatch[51:53] = dispatch[50]      # the timer's missed ticks fire at once behind it
-    samples, overruns = plant_ticks(dispatch, period)
-    assert overruns == 1 and samples == 100 - 2   # periods 50-52 integrated in one tick
-    grid = TickGrid(period, dispatch[0])
-    assert [grid.slot(t) for t in dispatch[:50]] == list(range(50))
-    assert grid.slot(dispatch[50]) == 52
-    assert grid.lateness(50, dispatch[50]) == pytest.approx(2.3 * period)
+@pytest.mark.parametrize('stall', [1.3, 2.3, 2.6])
+def test_a_stall_is_one_overrun_and_the_grid_stays_with_the_timer(stall):
+    # tick 50 held up by `stall` periods, the periods it covered dispatched at once behind
+    # it; after it every sample is again the one of its own period (model time = wall time)
+    rng = np.random.default_rng(3)
+    period, n = 1e-3, 400
+    due = np.arange(n) * period
+    dispatch = due + rng.uniform(0.0, 0.45 * period, n)
+    dispatch[50] = due[50] + stall * period
+    covered = int(stall)   # the ticks due during the stall
+    dispatch[51:51 + covered] = dispatch[50]
+    published, overruns = plant_ticks(dispatch, period, rng)
+    assert overruns == 1
+    assert published[:50] == list(range(50))
+    assert published[50] == 50 + covered   # the stalled tick integrates to its own period
+    assert published[51:] == list(range(51 + covered, n))
+    grid = TickGrid(period, due[1])
+    assert grid.lateness(50, dispatch[50]) == pytest.approx(stall * period)
 
 
 def test_latency_is_publication_to_first_command_and_misses_are_counted():

@@ -10,11 +10,13 @@ Counting starts `warmup` seconds after the first command: samples before any con
 there are not misses of the loop, and the first second of a joining controller is start-up.
 Times are seconds of one monotonic clock.
 
-TickGrid places the real-time plant's timer ticks on sample periods: a tick belongs to the
-period whose start is nearest to it, on a grid that starts at the earliest dispatch seen
-(the first tick may come late: a grid started there would put every tick dispatched sooner
-after its due time one period back, and the plant would skip a sample and then integrate
-two for the next, an "overrun" that was the timer's jitter, not a late tick).
+TickGrid places the real-time plant's timer ticks on sample periods by the timer's own
+grid: read in the tick, the timer's next due time lies on it however late the tick was
+dispatched, and the tick belongs to the period before that one (after a stall, the last
+period that has started). Placing ticks by their dispatch times instead went wrong both
+ways: from a late first tick, every tick dispatched sooner after its due time counted a
+period back (the plant skipped a sample, then integrated two: an "overrun" that was the
+timer's jitter); and a stall misread as an early tick shifted the grid for good.
 """
 
 from __future__ import annotations
@@ -83,20 +85,15 @@ class LoopTiming:
 
 
 class TickGrid:
-    """The sample period [s] each timer tick belongs to, counted from the first tick."""
+    """The sample period [s] each timer tick belongs to, from the timer's next due time [s]."""
 
-    def __init__(self, period: float, first_tick: float) -> None:
+    def __init__(self, period: float, next_due: float) -> None:
         self.period = period
-        self.origin = first_tick   # the start of period 0, moved earlier as ticks show it
+        self.origin = next_due - period   # the start of period 0: the first tick's
 
-    def slot(self, now: float) -> int:
-        """Return the index of the period that starts nearest to `now` (and learn from it)."""
-        elapsed = now - self.origin
-        index = round(elapsed / self.period)
-        early = elapsed - index * self.period
-        if early < 0.0:   # dispatched sooner after its due time than any tick before
-            self.origin += early
-        return index
+    def slot(self, next_due: float) -> int:
+        """Return the period of a tick read when the timer's next due time is `next_due`."""
+        return round((next_due - self.origin) / self.period) - 1
 
     def lateness(self, index: int, now: float) -> float:
         """Return how long after the start of period `index` the time `now` is [s]."""

@@ -22,8 +22,9 @@ Node `plant` in /rip (executable `plant`, or `python -m rip_sim.plant_node`).
 
 Real time (default, class RealTime): a timer at sample_rate. A tick integrates the model
 over the periods that elapsed since the last one (several when a tick came late, so model
-time stays locked to the wall clock; a tick more than half a period late is an "overrun";
-the periods are placed by rip_sim.loop_timing.TickGrid) with the guard's output,
+time stays locked to the wall clock; a tick more than a period late is an "overrun"; the
+periods are those of the timer's own grid, rip_sim.loop_timing.TickGrid) with the guard's
+output,
 then samples and publishes. The command received during a period acts over the whole of it
 (the headless loop's zero-order hold); the few hundred microseconds of transport inside a
 period are not modelled. Stamps are the start time plus k T.
@@ -238,8 +239,8 @@ class RealTime:
         self.node = node
         self._grid: TickGrid | None = None
         self._origin_ns = 0
-        node.create_timer(node.sim.period, self._on_tick,
-                          clock=Clock(clock_type=ClockType.STEADY_TIME))
+        self._timer = node.create_timer(node.sim.period, self._on_tick,
+                                        clock=Clock(clock_type=ClockType.STEADY_TIME))
 
     def command(self, torque: float, now: float) -> None:
         self.node.guard.command(torque, now)
@@ -255,13 +256,14 @@ class RealTime:
 
     def _on_tick(self) -> None:
         node, sim = self.node, self.node.sim
-        now = time.monotonic()
+        now = time.monotonic()   # the steady clock of the timer
+        next_due = now + self._timer.time_until_next_call() * 1e-9
         if self._grid is None:
-            self._grid = TickGrid(sim.period, now)
+            self._grid = TickGrid(sim.period, next_due)
             self._origin_ns = node.get_clock().now().nanoseconds
             node.publish_sample(self._origin_ns)
             return
-        behind = self._grid.slot(now) - sim.ticks
+        behind = self._grid.slot(next_due) - sim.ticks
         if behind <= 0:
             return
         node.timing.tick(self._grid.lateness(sim.ticks + 1, now), behind - 1)
