@@ -55,10 +55,9 @@ from pathlib import Path
 
 import yaml
 
-from rip_bringup.launch import COMPOSE_MODULE
+from rip_bringup.launch import COMPOSE_MODULE, loop_scheduling
 from rip_controller.reference_node import REAL_TIME_RATE
 from rip_core import transport
-from rip_bringup.launch import loop_scheduling
 from rip_core.scheduling import PRIORITY_ENV
 from rip_msgs import names
 from rip_msgs.qos import CONTROL_PUB_QOS, CONTROL_SUB_QOS
@@ -249,7 +248,8 @@ def main() -> None:
     if args.rt_priority is not None:
         os.environ[PRIORITY_ENV] = str(args.rt_priority)
     scheduling = loop_scheduling(os.environ, lockstep=False)
-    priority = int(os.environ.get(PRIORITY_ENV, '0'))
+    asked = os.environ.get(PRIORITY_ENV, '').strip()
+    priority = int(asked) if asked.isdigit() else None   # asked for; FIFO lists the granted
     if args.profile is not None:
         args.profile.mkdir(parents=True, exist_ok=True)
     if args.live:

@@ -15,7 +15,8 @@ from graph_helpers import RIP, launched_pids
 from node_processes import NodeProcess, ros_env, wait_until
 
 from rip_bringup.launch import loop_scheduling
-from rip_core.scheduling import LOOP_PRIORITY, PRIORITY_ENV, fifo_refused
+from rip_core.scheduling import (CPUS_ENV, LOOP_CPUS_ENV, LOOP_PRIORITY, PRIORITY_ENV,
+                                 fifo_refused)
 
 LOOP = ('plant', 'reference', 'controller')
 
@@ -28,6 +29,16 @@ def test_lockstep_passes_no_priority_and_a_users_own_is_kept():
     assert env == {PRIORITY_ENV: '0'}
     env = {PRIORITY_ENV: '70'}
     assert '70 (as set)' in loop_scheduling(env, lockstep=False) and env[PRIORITY_ENV] == '70'
+    cpus = sorted(os.sched_getaffinity(0))
+    if len(cpus) > 1:   # pinned as with the launch's own priority, unless CPUs are given
+        assert env[LOOP_CPUS_ENV] == str(cpus[-1])
+        env = {PRIORITY_ENV: '70', CPUS_ENV: str(cpus[0])}
+        loop_scheduling(env, lockstep=False)
+        assert LOOP_CPUS_ENV not in env
+    env = {PRIORITY_ENV: ' '}   # blank: as if unset
+    said = loop_scheduling(env, lockstep=False)
+    assert 'as set' not in said and env.get(PRIORITY_ENV, str(LOOP_PRIORITY)) == str(
+        LOOP_PRIORITY)
 
 
 def test_the_permission_check_leaves_the_caller_as_it_was():

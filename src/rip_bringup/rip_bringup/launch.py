@@ -320,21 +320,24 @@ def loop_scheduling(env: dict, lockstep: bool) -> str:
         return ('lock-step: the default scheduler' + (f' ({", ".join(dropped)} not passed '
                                                       'on: lock-step has no deadline)'
                                                       if dropped else ''))
-    if env.get(PRIORITY_ENV, '').strip() == '0':
+    asked = env.get(PRIORITY_ENV, '').strip()
+    if asked == '0':
         return f'the default scheduler ({PRIORITY_ENV}=0)'
-    if PRIORITY_ENV in env:
-        return f'the loop\'s processes at {PRIORITY_ENV}={env[PRIORITY_ENV]} (as set)'
-    refused = fifo_refused(LOOP_PRIORITY)
-    if refused is not None:
-        return (f'the loop runs with the default scheduler: SCHED_FIFO not permitted '
-                f'({refused}; needs CAP_SYS_NICE or an RLIMIT_RTPRIO)')
-    env[PRIORITY_ENV] = str(LOOP_PRIORITY)
+    if asked:   # the user's own: each node reports it if refused
+        said = f'the loop\'s processes at {PRIORITY_ENV}={asked} (as set)'
+    else:
+        env.pop(PRIORITY_ENV, None)
+        refused = fifo_refused(LOOP_PRIORITY)
+        if refused is not None:
+            return (f'the loop runs with the default scheduler: SCHED_FIFO not permitted '
+                    f'({refused}; needs CAP_SYS_NICE or an RLIMIT_RTPRIO)')
+        env[PRIORITY_ENV] = str(LOOP_PRIORITY)
+        said = (f'the loop\'s processes under SCHED_FIFO at priority {LOOP_PRIORITY} '
+                f'({PRIORITY_ENV}=0: the default scheduler)')
     cpus = sorted(os.sched_getaffinity(0))
     if len(cpus) > 1 and not env.get(LOOP_CPUS_ENV) and not env.get(CPUS_ENV):
         env[LOOP_CPUS_ENV] = str(cpus[-1])
-    where = f' on CPU {env[LOOP_CPUS_ENV]}' if env.get(LOOP_CPUS_ENV) else ''
-    return (f'the loop\'s processes under SCHED_FIFO at priority {LOOP_PRIORITY}{where} '
-            f'({PRIORITY_ENV}=0: the default scheduler)')
+    return said + (f', on CPU {env[LOOP_CPUS_ENV]}' if env.get(LOOP_CPUS_ENV) else '')
 
 
 def run(args) -> int:

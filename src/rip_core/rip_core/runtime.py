@@ -118,8 +118,11 @@ def after_queued(node, callback, *args) -> None:
 
     For output that is not the loop's (diagnostics, display copies), sent after a command:
     in the composed set, where a node's callbacks share a thread with its peers', the
-    command's arrival at the plant (queued when it was published) is taken first. Run at
-    once when the node is in no executor.
+    command's arrival at the plant (queued when it was published) is taken first by the
+    EventsExecutor; the SingleThreadedExecutor runs tasks before its next wait, so there it
+    only moves the publishes out of the callback. Run at once when the node is in no
+    executor; a task still queued when the process stops is dropped (one control step's
+    diagnostics at most).
     """
     executor = node.executor
     if executor is None:

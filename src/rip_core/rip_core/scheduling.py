@@ -51,12 +51,12 @@ def fifo_refused(priority: int) -> str | None:
     read, write = os.pipe()
     pid = os.fork()
     if pid == 0:   # the child: try, report, leave without running any cleanup of the parent
-        code = 0
+        code = 1
         try:
             os.sched_setscheduler(0, os.SCHED_FIFO, os.sched_param(priority))
-        except OSError as exc:
-            os.write(write, (exc.strerror or str(exc)).encode())
-            code = 1
+            code = 0
+        except (OSError, OverflowError, ValueError) as exc:
+            os.write(write, (getattr(exc, 'strerror', None) or str(exc)).encode())
         finally:
             os._exit(code)
     os.close(write)
