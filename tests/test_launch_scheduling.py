@@ -1,6 +1,6 @@
 """The loop first: `rip launch` in real time runs the loop's processes under SCHED_FIFO.
 
-Where the system permits it (tried in a forked child, as the launcher does), the plant,
+Where the system permits it (tried in a thread of its own, as the launcher does), the plant,
 reference and controller of a real `rip launch sim --record` run under SCHED_FIFO at
 rip_core.scheduling.LOOP_PRIORITY on the last CPU, and the recorder under the default
 scheduler on every CPU; where not, the launch says so in its one set line and every node

@@ -14,7 +14,7 @@ node's name. DDS stays on this machine unless ROS_AUTOMATIC_DISCOVERY_RANGE is a
 
 Scheduling: in real time the loop's processes (plant or experiment, reference, controller,
 the composed set) run under SCHED_FIFO at rip_core.scheduling.LOOP_PRIORITY where the system
-permits it (the launch tries in a forked child first and says which it is, in one line), so
+permits it (the launch tries in a thread of its own first and says which it is, in one line), so
 that the recorder, the live view and everything else on the machine wait for the loop and
 not the other way round; the driver's cycle thread has its own realtime_priority parameter.
 They are pinned to the last CPU (RIP_LOOP_CPUS), unless RIP_CPUS or RIP_LOOP_CPUS says
@@ -343,7 +343,7 @@ def loop_scheduling(env: dict, lockstep: bool) -> str:
 def run(args) -> int:
     os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
     env = dict(os.environ)
-    scheduling = loop_scheduling(env, args.lockstep)   # forks: before any DDS thread starts
+    scheduling = loop_scheduling(env, args.lockstep)
     domain = env.get('ROS_DOMAIN_ID', '0')
     node_set = NODE_SETS[args.set]
     full_names = [f'{rip_names.NAMESPACE}/{spec.name}' for spec in node_set.nodes

@@ -13,6 +13,7 @@ import ctypes
 import ctypes.util
 import os
 import sys
+import threading
 
 PR_SET_TIMERSLACK = 29  # linux/prctl.h
 LOOP_PRIORITY = 50   # SCHED_FIFO priority of the real-time loop's processes by default
@@ -35,8 +36,8 @@ def request_fifo(priority: int) -> str | None:
         return None
     try:
         os.sched_setscheduler(0, os.SCHED_FIFO, os.sched_param(priority))
-    except OSError as exc:
-        return exc.strerror or str(exc)
+    except (OSError, OverflowError) as exc:
+        return getattr(exc, 'strerror', None) or str(exc)
     return None
 
 
@@ -44,23 +45,15 @@ def fifo_refused(priority: int) -> str | None:
     """
     Return why SCHED_FIFO at `priority` would be refused to this process, None if granted.
 
-    Tried in a forked child, so that the caller's own scheduling stays as it is.
+    Asked by request_fifo in a thread of its own that ends at once: on Linux scheduling
+    belongs to the calling thread, so the caller's own stays as it is.
     """
-    if not sys.platform.startswith('linux'):
-        return f'real-time scheduling is only implemented on Linux, not on {sys.platform}'
-    read, write = os.pipe()
-    pid = os.fork()
-    if pid == 0:   # the child: try, report, leave without running any cleanup of the parent
-        code = 1
-        try:
-            os.sched_setscheduler(0, os.SCHED_FIFO, os.sched_param(priority))
-            code = 0
-        except (OSError, OverflowError, ValueError) as exc:
-            os.write(write, (getattr(exc, 'strerror', None) or str(exc)).encode())
-        finally:
-            os._exit(code)
-    os.close(write)
-    with os.fdopen(read) as reader:
-        reason = reader.read()
-    _, status = os.waitpid(pid, 0)
-    return None if os.waitstatus_to_exitcode(status) == 0 else (reason or 'refused')
+    result = ['refused']
+
+    def attempt() -> None:
+        result[0] = request_fifo(priority)
+
+    thread = threading.Thread(target=attempt, name='fifo-check')
+    thread.start()
+    thread.join()
+    return result[0]
