@@ -31,8 +31,9 @@ and the top functions by own CPU time are printed.
 CPU is also split by thread: the node's Python thread (its callbacks and rclpy) against the
 middleware's threads (DDS transport and events), from /proc/<pid>/task.
 Scheduling as `rip launch` in real time: the loop's processes under SCHED_FIFO where the
-system permits it (--rt-priority N sets the priority, 0 the default scheduler); the
-recorder and the live view keep the default; each row names the processes that got it.
+system permits it (--rt-priority N sets the priority, 0 the default scheduler) and holding
+a CPU wake-up latency request of 0 us (idle CPUs poll; --cpu-latency-us N or off); the
+recorder and the live view neither; each row names the processes that got each.
 The last line is JSON.
 Floors (with --record, 60 s): at 1 kHz misses <= 0.1 %, p99 <= 0.5 ms, plant + reference +
 controller <= 60 % of one core; at 500 Hz misses <= 0.05 %. Timing figures are only
@@ -58,7 +59,7 @@ import yaml
 from rip_bringup.launch import COMPOSE_MODULE, loop_scheduling
 from rip_controller.reference_node import REAL_TIME_RATE
 from rip_core import transport
-from rip_core.scheduling import PRIORITY_ENV
+from rip_core.scheduling import CPU_LATENCY_DEVICE, CPU_LATENCY_ENV, PRIORITY_ENV
 from rip_msgs import names
 from rip_msgs.qos import CONTROL_PUB_QOS, CONTROL_SUB_QOS
 
@@ -90,6 +91,18 @@ def cpu_seconds(pid: int, tid: int | None = None) -> float:
     with open(path) as f:
         fields = f.read().rsplit(')', 1)[1].split()
     return (int(fields[11]) + int(fields[12])) / os.sysconf('SC_CLK_TCK')
+
+
+def holds_cpu_latency(pid: int) -> bool:
+    """Whether process `pid` holds a CPU latency request (an open CPU_LATENCY_DEVICE)."""
+    fds = f'/proc/{pid}/fd'
+    links = []
+    for fd in os.listdir(fds):
+        try:
+            links.append(os.readlink(f'{fds}/{fd}'))
+        except FileNotFoundError:   # closed meanwhile
+            pass
+    return CPU_LATENCY_DEVICE in links
 
 
 LIVE = ('live', 'rip_live.live_node')
@@ -175,6 +188,7 @@ def run_config(rate: float, executor: str, duration: float, domain: int,
                 procs[name].send_signal(signal.SIGUSR1)
         fifo = sorted(n for n, p in procs.items()
                       if os.sched_getscheduler(p.pid) == os.SCHED_FIFO)   # as granted
+        latency = sorted(n for n, p in procs.items() if holds_cpu_latency(p.pid))
         cpu0 = {n: cpu_seconds(p.pid) for n, p in procs.items()}
         main0 = {n: cpu_seconds(p.pid, p.pid) for n, p in procs.items()}
         received0 = viewer.received if viewer else 0
@@ -194,6 +208,7 @@ def run_config(rate: float, executor: str, duration: float, domain: int,
     summary['cpu'] = cpu
     summary['cpu_main_thread'] = main_thread
     summary['sched_fifo'] = fifo
+    summary['cpu_latency_held'] = latency
     summary['load'] = (load0, os.getloadavg()[0])
     summary['viewer_messages_per_s'] = received / duration
     return summary
@@ -244,9 +259,15 @@ def main() -> None:
                              'the default scheduler (RIP_RT_PRIORITY; the recorder and the '
                              'live view keep the default scheduler); default: as `rip launch` '
                              'in real time')
+    parser.add_argument('--cpu-latency-us', metavar='N',
+                        help='the CPU wake-up latency the loop\'s processes hold (us; off: no '
+                             'request; RIP_CPU_LATENCY_US); default: as `rip launch` in real '
+                             'time')
     args = parser.parse_args()
     if args.rt_priority is not None:
         os.environ[PRIORITY_ENV] = str(args.rt_priority)
+    if args.cpu_latency_us is not None:
+        os.environ[CPU_LATENCY_ENV] = args.cpu_latency_us
     scheduling = loop_scheduling(os.environ, lockstep=False)
     asked = os.environ.get(PRIORITY_ENV, '').strip()
     priority = int(asked) if asked.isdigit() else None   # asked for; FIFO lists the granted
@@ -295,7 +316,9 @@ def main() -> None:
               f'{ms(lat["p99"]):>8} {ms(lat["max"]):>8} {s["miss_fraction"] * 100:9.3f} '
               f'{s["extra_commands"]:6d} {ms(tick["p99"]):>9} {s["overruns"]:8d}  {cpu}'
               + (' live' if live else '') + extra
-              + (f'  FIFO: {",".join(s["sched_fifo"])}' if s['sched_fifo'] else ''), flush=True)
+              + (f'  FIFO: {",".join(s["sched_fifo"])}' if s['sched_fifo'] else '')
+              + (f'  latency: {",".join(s["cpu_latency_held"])}' if s['cpu_latency_held']
+                 else ''), flush=True)
         results.append({'rate': rate, 'reference_rate': args.reference_rate or rate,
                         'executor': executor, 'live': live,
                         'p50_ms': lat['p50'] * 1e3, 'p99_ms': lat['p99'] * 1e3,
@@ -304,13 +327,16 @@ def main() -> None:
                         'cpu': s['cpu'], 'cpu_main_thread': s['cpu_main_thread'],
                         'cpu_loop_nodes': sum(s['cpu'][n] for n in loop),
                         'sched_fifo': s['sched_fifo'],
+                        'cpu_latency_held': s['cpu_latency_held'],
                         'record': args.record, 'compose': args.compose, 'load': s['load'],
                         'viewer_messages_per_s': s['viewer_messages_per_s']})
     if args.profile is not None:
         print_profiles(args.profile)
     print(f'load average {os.getloadavg()[0]:.2f} at the end')
     print(json.dumps({'duration_s': args.duration, 'cpus': os.cpu_count(),
-                      'rt_priority': priority or None, 'runs': results}))
+                      'rt_priority': priority or None,
+                      'cpu_latency_us': os.environ.get(CPU_LATENCY_ENV) or None,
+                      'runs': results}))
 
 
 if __name__ == '__main__':

@@ -21,8 +21,13 @@ They are pinned to the last CPU (RIP_LOOP_CPUS), unless RIP_CPUS or RIP_LOOP_CPU
 otherwise: measured on a 2-core virtual machine (benchmarks/graph_latency.py, 1 kHz, with
 the recorder), a third less CPU for the same loop and fewer late answers, the threads of
 the loop waking each other on one CPU.
-RIP_RT_PRIORITY=N sets the priority, 0 the default scheduler (rip_core.runtime). Lock-step
-has no deadline: its processes keep the default scheduler, RIP_RT_PRIORITY is not passed on.
+RIP_RT_PRIORITY=N sets the priority, 0 the default scheduler (rip_core.runtime). The loop's
+processes also hold a CPU wake-up latency request of 0 us where the system permits it
+(RIP_CPU_LATENCY_US, rip_core.scheduling.hold_cpu_latency): idle CPUs poll instead of
+halting while the set runs; measured the same way, a third less CPU for the loop and a p99
+a third lower; RIP_CPU_LATENCY_US=off makes no request. Lock-step has no deadline: its
+processes keep the default scheduler and make no request, RIP_RT_PRIORITY, RIP_LOOP_CPUS
+and RIP_CPU_LATENCY_US are not passed on.
 
 --lockstep (sim only): the plant advances one sample per command and publishes /clock, the
 other nodes run with use_sim_time:=true; the graph is deterministic and runs as fast as it
@@ -85,8 +90,9 @@ from rip_bringup.paramcheck import (CORE_CHECKS, SPEC_TABLES, check_parameter,
                                     load_params_file)
 from rip_bringup.processes import POLL_S, ProcessSet
 from rip_core import transport
-from rip_core.scheduling import (CPUS_ENV, LOOP_CPUS_ENV, LOOP_PRIORITY, PRIORITY_ENV,
-                                 fifo_refused)
+from rip_core.scheduling import (CPU_LATENCY_ENV, CPUS_ENV, LOOP_CPU_LATENCY_US,
+                                 LOOP_CPUS_ENV, LOOP_PRIORITY, PRIORITY_ENV,
+                                 cpu_latency_refused, fifo_refused)
 from rip_driver.daq import BACKENDS
 from rip_msgs import names as rip_names
 
@@ -314,12 +320,34 @@ def say(text: str) -> None:
 
 
 def loop_scheduling(env: dict, lockstep: bool) -> str:
-    """Set RIP_RT_PRIORITY in `env` as the module doc says; return what the loop runs with."""
+    """Set the loop's variables in `env` as the module doc says; return what the loop runs with."""
     if lockstep:
-        dropped = [f'{k}={env.pop(k)}' for k in (PRIORITY_ENV, LOOP_CPUS_ENV) if k in env]
+        dropped = [f'{k}={env.pop(k)}' for k in (PRIORITY_ENV, LOOP_CPUS_ENV, CPU_LATENCY_ENV)
+                   if k in env]
         return ('lock-step: the default scheduler' + (f' ({", ".join(dropped)} not passed '
                                                       'on: lock-step has no deadline)'
                                                       if dropped else ''))
+    return f'{_loop_priority(env)}; {_loop_cpu_latency(env)}'
+
+
+def _loop_cpu_latency(env: dict) -> str:
+    """Set RIP_CPU_LATENCY_US in `env` unless the user did; say what the loop holds."""
+    asked = env.get(CPU_LATENCY_ENV, '').strip()
+    if asked == 'off':
+        return f'idle CPUs may halt ({CPU_LATENCY_ENV}=off)'
+    if asked:   # the user's own: each node reports it if refused
+        return f'CPU wake-up latency {CPU_LATENCY_ENV}={asked} us (as set)'
+    env.pop(CPU_LATENCY_ENV, None)
+    refused = cpu_latency_refused()
+    if refused is not None:
+        return f'idle CPUs may halt: no CPU latency request permitted ({refused})'
+    env[CPU_LATENCY_ENV] = str(LOOP_CPU_LATENCY_US)
+    return (f'idle CPUs poll instead of halting while the loop runs ({CPU_LATENCY_ENV}='
+            f'{LOOP_CPU_LATENCY_US}; off: let them halt)')
+
+
+def _loop_priority(env: dict) -> str:
+    """Set RIP_RT_PRIORITY and RIP_LOOP_CPUS in `env` unless the user did; say which apply."""
     asked = env.get(PRIORITY_ENV, '').strip()
     if asked == '0':
         return f'the default scheduler ({PRIORITY_ENV}=0)'

@@ -45,7 +45,10 @@ from the loop, and the driver schedules its own threads by its realtime_priority
 parameter. RIP_CPUS=0,1 pins every process to those CPUs, RIP_LOOP_CPUS=1 the loop's
 processes (in place of RIP_CPUS); `rip launch` sets it to the last CPU with the priority.
 On one CPU the loop's threads wake each other without an interprocessor interrupt, which
-costs a virtual machine most (rip_bringup.launch).
+costs a virtual machine most (rip_bringup.launch). RIP_CPU_LATENCY_US=N makes a process of
+the loop hold a CPU wake-up latency request of N us for its life (0: idle CPUs poll instead
+of halting; off: none; rip_core.scheduling.hold_cpu_latency); `rip launch` sets it to 0 in
+real time where permitted.
 Where the system does not permit it (no CAP_SYS_NICE or RLIMIT_RTPRIO, a CPU not in the
 allowed set) the node says so in one line on stderr and runs on unchanged.
 """
@@ -65,7 +68,8 @@ from rclpy.signals import SignalHandlerOptions
 from rclpy.task import Future
 
 from rip_core import transport
-from rip_core.scheduling import CPUS_ENV, LOOP_CPUS_ENV, PRIORITY_ENV, request_fifo
+from rip_core.scheduling import (CPU_LATENCY_DEVICE, CPU_LATENCY_ENV, CPUS_ENV, LOOP_CPUS_ENV,
+                                 PRIORITY_ENV, hold_cpu_latency, request_fifo)
 
 EXECUTORS = ('events', 'single')
 SPIN_SLICE_S = 0.1   # longest wait inside the executor before the stop flag is looked at [s]
@@ -83,7 +87,9 @@ def make_executor():
 
 def apply_scheduling(name: str, environ=os.environ, loop: bool = False) -> list[str]:
     """
-    Apply RIP_CPUS and, to a process of the loop, RIP_LOOP_CPUS and RIP_RT_PRIORITY.
+    Apply RIP_CPUS and, to a process of the loop, RIP_LOOP_CPUS and its two requests.
+
+    The requests: RIP_RT_PRIORITY (SCHED_FIFO) and RIP_CPU_LATENCY_US (the CPUs' wake-up).
 
     Return what was refused, one line each, naming the variable.
     """
@@ -102,6 +108,16 @@ def apply_scheduling(name: str, environ=os.environ, loop: bool = False) -> list[
             refused.append(f'{name}: {PRIORITY_ENV}={priority} (SCHED_FIFO) not applied: '
                            f'{reason}; running with the default scheduler (needs '
                            'CAP_SYS_NICE or an RLIMIT_RTPRIO, and 1-99)')
+    latency = environ.get(CPU_LATENCY_ENV, '').strip() if loop else ''
+    if latency and latency != 'off':
+        try:
+            reason = hold_cpu_latency(int(latency))
+        except ValueError:
+            reason = f'{latency!r} is not a number of microseconds'
+        if reason is not None:
+            refused.append(f'{name}: {CPU_LATENCY_ENV}={latency} (CPU wake-up latency) not '
+                           f'applied: {reason}; idle CPUs may halt (needs write access to '
+                           f'{CPU_LATENCY_DEVICE}; off: no request)')
     if cpus:
         try:
             os.sched_setaffinity(0, {int(c) for c in cpus.split(',')})
