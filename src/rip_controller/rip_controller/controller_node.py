@@ -55,6 +55,7 @@ milliseconds): hidden_neurons, nn_seed, weight_init, law and the model.
 from __future__ import annotations
 
 import math
+import time
 from collections import deque
 from dataclasses import dataclass
 
@@ -115,6 +116,9 @@ class ControllerNode(Node):
         self.stale_timeout_ns = round(p['stale_timeout'] * 1e9)
         self.diagnostics_period_ns = round(1e9 / p['diagnostics_rate'])
         self.sim_time = bool(self.get_parameter('use_sim_time').value)
+        # ROS time [ns], read per sample: the simulated clock under use_sim_time, else the
+        # system clock rclpy's ROS clock reads too, without building its Time objects
+        self._now_ns = self._ros_now_ns if self.sim_time else time.time_ns
         self._next_params: ControllerParams | None = None   # applied at the next step
         self._references: deque[tuple[int, tuple]] = deque(maxlen=REFERENCE_BUFFER)
         self._latest: tuple[int, tuple] | None = None   # real time: (arrival ns, point)
@@ -159,7 +163,7 @@ class ControllerNode(Node):
         newest = self._pending[0] if self._pending is not None else self._last_stamp
         if newest is not None and stamp <= newest:
             return  # already seen (a lock-step resend) or out of order
-        self._last_received_ns = self.get_clock().now().nanoseconds
+        self._last_received_ns = self._now_ns()
         reference = self._reference_for(stamp)
         if reference is None:
             self._pending = (stamp, state, applied)
@@ -173,7 +177,7 @@ class ControllerNode(Node):
             self.get_logger().warning(f'ignored reference: {exc}', throttle_duration_sec=1.0)
             return
         if not self.sim_time:
-            self._latest = (self.get_clock().now().nanoseconds, point[1])
+            self._latest = (self._now_ns(), point[1])
             return
         self._references.append(point)
         if self._pending is not None:
@@ -263,13 +267,16 @@ class ControllerNode(Node):
         if transitions:
             self._mode_pub.publish(make_string(self.controller.mode.value))
 
+    def _ros_now_ns(self) -> int:
+        return self.get_clock().now().nanoseconds
+
     def _now_s(self) -> float:
         return (self._last_stamp or 0) / 1e9
 
     def _check_stale(self) -> None:
         if self._last_received_ns is None or self.controller.mode is Mode.SAFE:
             return
-        age = self.get_clock().now().nanoseconds - self._last_received_ns
+        age = self._now_ns() - self._last_received_ns
         if age <= self.stale_timeout_ns:
             self._stale_suspect = False
             return

@@ -19,6 +19,7 @@ def carry_reference(reference, elapsed_ns):
     clipped to [0, names.REFERENCE_CARRY_MAX_NS]; numbers or numpy arrays (the bag analysis).
     """
     q, v, a = reference
-    dt = (min(max(elapsed_ns, 0), REFERENCE_CARRY_MAX_NS) if np.ndim(elapsed_ns) == 0
+    dt = (min(max(elapsed_ns, 0), REFERENCE_CARRY_MAX_NS)
+          if isinstance(elapsed_ns, (int, float)) or np.ndim(elapsed_ns) == 0
           else np.clip(elapsed_ns, 0, REFERENCE_CARRY_MAX_NS)) * 1e-9
     return q + (v + 0.5 * a * dt) * dt, v + a * dt, a
