@@ -97,7 +97,11 @@ def holds_cpu_latency(pid: int) -> bool:
     """Whether process `pid` holds a CPU latency request (an open CPU_LATENCY_DEVICE)."""
     fds = f'/proc/{pid}/fd'
     links = []
-    for fd in os.listdir(fds):
+    try:
+        listed = os.listdir(fds)
+    except FileNotFoundError:   # the process has ended
+        return False
+    for fd in listed:
         try:
             links.append(os.readlink(f'{fds}/{fd}'))
         except FileNotFoundError:   # closed meanwhile
@@ -335,7 +339,9 @@ def main() -> None:
     print(f'load average {os.getloadavg()[0]:.2f} at the end')
     print(json.dumps({'duration_s': args.duration, 'cpus': os.cpu_count(),
                       'rt_priority': priority or None,
-                      'cpu_latency_us': os.environ.get(CPU_LATENCY_ENV) or None,
+                      'cpu_latency_us': (int(os.environ[CPU_LATENCY_ENV])
+                                         if os.environ.get(CPU_LATENCY_ENV, '').isdigit()
+                                         else None),
                       'runs': results}))
 
 

@@ -46,6 +46,11 @@ def test_lockstep_passes_no_priority_and_a_users_own_is_kept():
     assert env[CPU_LATENCY_ENV] == 'off'
     env = {PRIORITY_ENV: '0', CPU_LATENCY_ENV: '20'}
     assert f'{CPU_LATENCY_ENV}=20 us (as set)' in loop_scheduling(env, lockstep=False)
+    assert env[CPU_LATENCY_ENV] == '20'
+    env = {PRIORITY_ENV: '0', CPU_LATENCY_ENV: 'fast'}   # said once here, not by each node
+    assert 'fast is neither a number of microseconds nor off, not passed on' in loop_scheduling(
+        env, lockstep=False)
+    assert CPU_LATENCY_ENV not in env
     env = {PRIORITY_ENV: '0'}
     said = loop_scheduling(env, lockstep=False)
     if cpu_latency_refused() is None:
@@ -103,9 +108,12 @@ def test_a_real_time_launch_schedules_the_loop_and_not_the_recorder(tmp_path):
 
 
 def holds(pid: int, path: str) -> bool:
-    """Whether process `pid` has `path` open."""
+    """Whether process `pid` (which must be running) has `path` open."""
     fds = f'/proc/{pid}/fd'
-    try:
-        return any(os.readlink(f'{fds}/{fd}') == path for fd in os.listdir(fds))
-    except FileNotFoundError:   # a descriptor closed meanwhile
-        return holds(pid, path)
+    links = []
+    for fd in os.listdir(fds):
+        try:
+            links.append(os.readlink(f'{fds}/{fd}'))
+        except FileNotFoundError:   # a descriptor closed meanwhile
+            pass
+    return path in links

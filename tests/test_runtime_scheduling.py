@@ -14,6 +14,8 @@ import os
 import subprocess
 import sys
 
+import pytest
+
 from rip_core.scheduling import CPU_LATENCY_DEVICE, cpu_latency_refused, hold_cpu_latency
 
 CHILD = '''
@@ -88,8 +90,10 @@ def test_a_loop_process_holds_the_cpu_latency_request_for_its_life_or_says_why_n
 
 def test_the_kernel_sees_the_request_while_the_process_lives_and_not_after():
     if cpu_latency_refused() is not None or not os.access(CPU_LATENCY_DEVICE, os.R_OK):
-        return   # nothing to read back here; the test above covers the refusal
+        pytest.skip(f'{CPU_LATENCY_DEVICE} not writable and readable here (the refusal: above)')
     before = aggregate_latency_us()
+    if before <= 7:
+        pytest.skip(f'another process holds a request of {before} us: 7 would not show')
     holder = subprocess.Popen(
         [sys.executable, '-c', 'import sys; from rip_core.scheduling import hold_cpu_latency; '
          'print(hold_cpu_latency(7), flush=True); sys.stdin.read()'],
@@ -106,6 +110,19 @@ def aggregate_latency_us() -> int:
     """The kernel's CPU latency bound now: the least of every request held [us]."""
     with open(CPU_LATENCY_DEVICE, 'rb') as device:
         return int.from_bytes(device.read(4), sys.byteorder, signed=True)
+
+
+def test_the_request_is_the_value_in_the_kernels_four_bytes_and_a_failed_write_holds_none(
+        tmp_path):
+    device = tmp_path / 'cpu_dma_latency'
+    device.touch()
+    out = subprocess.run(
+        [sys.executable, '-c', 'import os, sys; from rip_core import scheduling as s; '
+         'print(s.hold_cpu_latency(7, sys.argv[1]), len(s._held)); '
+         'print(s.hold_cpu_latency(7, "/dev/full"), len(s._held))', str(device)],
+        check=True, capture_output=True, text=True).stdout.splitlines()
+    assert out == ['None 1', '/dev/full: No space left on device 1']
+    assert device.read_bytes() == (7).to_bytes(4, sys.byteorder, signed=True)
 
 
 def test_bad_latency_values_and_devices_are_reported_without_a_request():

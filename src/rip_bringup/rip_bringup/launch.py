@@ -333,10 +333,14 @@ def loop_scheduling(env: dict, lockstep: bool) -> str:
 def _loop_cpu_latency(env: dict) -> str:
     """Set RIP_CPU_LATENCY_US in `env` unless the user did; say what the loop holds."""
     asked = env.get(CPU_LATENCY_ENV, '').strip()
-    if asked == 'off':
-        return f'idle CPUs may halt ({CPU_LATENCY_ENV}=off)'
-    if asked:   # the user's own: each node reports it if refused
+    if asked.lower() == 'off':
+        return f'idle CPUs may halt ({CPU_LATENCY_ENV}={asked})'
+    if asked.isdigit():   # the user's own: each node reports it if refused
         return f'CPU wake-up latency {CPU_LATENCY_ENV}={asked} us (as set)'
+    if asked:
+        env.pop(CPU_LATENCY_ENV)
+        return (f'idle CPUs may halt: {CPU_LATENCY_ENV}={asked} is neither a number of '
+                'microseconds nor off, not passed on')
     env.pop(CPU_LATENCY_ENV, None)
     refused = cpu_latency_refused()
     if refused is not None:

@@ -36,8 +36,9 @@ own, below the loop's; a zero reference until the first point arrives). Sim time
 point for its own stamp has arrived - so sample k meets q_d(t_k) exactly as in the headless
 loop, whichever of the two messages comes first.
 
-Staleness: no new joint_states for stale_timeout (ROS time: wall time, or simulated time
-under use_sim_time, where the graph simply pauses together), seen by two checks in a row
+Staleness: no new joint_states for stale_timeout (the steady clock in real time, immune to
+steps of the system clock; simulated time under use_sim_time, where the graph simply pauses
+together), seen by two checks in a row
 STALE_CHECK_S apart (the second after anything that queued up while this process itself
 was descheduled has been delivered), puts the supervisor in SAFE through
 fault() (torque 0; re-arm with controller/reset), with the reason in the transition.
@@ -116,9 +117,10 @@ class ControllerNode(Node):
         self.stale_timeout_ns = round(p['stale_timeout'] * 1e9)
         self.diagnostics_period_ns = round(1e9 / p['diagnostics_rate'])
         self.sim_time = bool(self.get_parameter('use_sim_time').value)
-        # ROS time [ns], read per sample: the simulated clock under use_sim_time, else the
-        # system clock rclpy's ROS clock reads too, without building its Time objects
-        self._now_ns = self._ros_now_ns if self.sim_time else time.time_ns
+        # arrival times [ns] of samples and reference points, compared only with each other
+        # (staleness, the reference carry): the node's simulated clock under use_sim_time,
+        # else the steady clock, read per sample without building rclpy Time objects
+        self._now_ns = self._ros_now_ns if self.sim_time else time.monotonic_ns
         self._next_params: ControllerParams | None = None   # applied at the next step
         self._references: deque[tuple[int, tuple]] = deque(maxlen=REFERENCE_BUFFER)
         self._latest: tuple[int, tuple] | None = None   # real time: (arrival ns, point)

@@ -50,7 +50,8 @@ the loop hold a CPU wake-up latency request of N us for its life (0: idle CPUs p
 of halting; off: none; rip_core.scheduling.hold_cpu_latency); `rip launch` sets it to 0 in
 real time where permitted.
 Where the system does not permit it (no CAP_SYS_NICE or RLIMIT_RTPRIO, a CPU not in the
-allowed set) the node says so in one line on stderr and runs on unchanged.
+allowed set, no write access to /dev/cpu_dma_latency) the node says so in one line on
+stderr and runs on unchanged.
 """
 
 from __future__ import annotations
@@ -109,7 +110,7 @@ def apply_scheduling(name: str, environ=os.environ, loop: bool = False) -> list[
                            f'{reason}; running with the default scheduler (needs '
                            'CAP_SYS_NICE or an RLIMIT_RTPRIO, and 1-99)')
     latency = environ.get(CPU_LATENCY_ENV, '').strip() if loop else ''
-    if latency and latency != 'off':
+    if latency and latency.lower() != 'off':
         try:
             reason = hold_cpu_latency(int(latency))
         except ValueError:

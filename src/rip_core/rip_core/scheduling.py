@@ -1,20 +1,20 @@
 """
-Real-time scheduling of the calling thread, without rclpy (the nodes and the driver's loop).
+Real-time scheduling, without rclpy (the nodes and the driver's loop).
 
 On Linux a thread asks for SCHED_FIFO at a priority (needs CAP_SYS_NICE or an rtprio limit,
 e.g. `@realtime - rtprio 98` in /etc/security/limits.conf) and, always, for a timer slack of
 1 ns instead of the default 50 us, so that sleeps end on time. Only the calling thread (and
 threads it starts afterwards) is affected.
 
-A process may also hold a CPU latency request (the kernel's PM QoS, /dev/cpu_dma_latency):
-while it holds 0 us, an idle CPU polls instead of halting, so a thread woken by a timer or
-a message starts at once and on warm caches. Measured on a 2-core virtual machine
-(benchmarks/graph_latency.py, the 1 kHz composed set with the recorder): a halted virtual
-CPU came back to code running two to three times slower, and the loop took a third less
-CPU with the request held. The price is power, and on a virtual machine host CPU time that
-the guest counts as idle, on every CPU for as long as the request is held. The kernel drops
-the request when the process ends, however it ends. The same request real-time test tools
-such as cyclictest make by default.
+A process may also hold a CPU latency request (the kernel's PM QoS, /dev/cpu_dma_latency),
+which is the whole machine's: while any process holds 0 us, an idle CPU polls instead of
+halting, so a thread woken by a timer or a message starts at once and on warm caches.
+Measured on a 2-core virtual machine (benchmarks/graph_latency.py, the 1 kHz composed set
+with the recorder): a halted virtual CPU came back to code running two to three times
+slower, and the loop took a third less CPU with the request held. The price is power, and
+on a virtual machine host CPU time that the guest counts as idle, on every CPU for as long
+as the request is held. The kernel drops the request when the process ends, however it
+ends. The same request real-time test tools such as cyclictest make by default.
 """
 
 from __future__ import annotations
