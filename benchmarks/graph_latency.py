@@ -59,7 +59,7 @@ import yaml
 from rip_bringup.launch import COMPOSE_MODULE, loop_scheduling
 from rip_controller.reference_node import REAL_TIME_RATE
 from rip_core import transport
-from rip_core.scheduling import CPU_LATENCY_DEVICE, CPU_LATENCY_ENV, PRIORITY_ENV
+from rip_core.scheduling import CPU_LATENCY_ENV, PRIORITY_ENV, holds_cpu_latency
 from rip_msgs import names
 from rip_msgs.qos import CONTROL_PUB_QOS, CONTROL_SUB_QOS
 
@@ -91,22 +91,6 @@ def cpu_seconds(pid: int, tid: int | None = None) -> float:
     with open(path) as f:
         fields = f.read().rsplit(')', 1)[1].split()
     return (int(fields[11]) + int(fields[12])) / os.sysconf('SC_CLK_TCK')
-
-
-def holds_cpu_latency(pid: int) -> bool:
-    """Whether process `pid` holds a CPU latency request (an open CPU_LATENCY_DEVICE)."""
-    fds = f'/proc/{pid}/fd'
-    links = []
-    try:
-        listed = os.listdir(fds)
-    except FileNotFoundError:   # the process has ended
-        return False
-    for fd in listed:
-        try:
-            links.append(os.readlink(f'{fds}/{fd}'))
-        except FileNotFoundError:   # closed meanwhile
-            pass
-    return CPU_LATENCY_DEVICE in links
 
 
 LIVE = ('live', 'rip_live.live_node')

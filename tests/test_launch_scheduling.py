@@ -16,9 +16,9 @@ from graph_helpers import RIP, launched_pids
 from node_processes import NodeProcess, ros_env, wait_until
 
 from rip_bringup.launch import loop_scheduling
-from rip_core.scheduling import (CPU_LATENCY_DEVICE, CPU_LATENCY_ENV, CPUS_ENV,
-                                 LOOP_CPUS_ENV, LOOP_PRIORITY, PRIORITY_ENV,
-                                 cpu_latency_refused, fifo_refused)
+from rip_core.scheduling import (CPU_LATENCY_ENV, CPUS_ENV, LOOP_CPUS_ENV, LOOP_PRIORITY,
+                                 PRIORITY_ENV, cpu_latency_refused, fifo_refused,
+                                 holds_cpu_latency)
 
 LOOP = ('plant', 'reference', 'controller')
 
@@ -84,7 +84,7 @@ def test_a_real_time_launch_schedules_the_loop_and_not_the_recorder(tmp_path):
         policy = {name: os.sched_getscheduler(pid) for name, pid in pids.items()}
         priority = {name: os.sched_getparam(pid).sched_priority for name, pid in pids.items()}
         cpus = {name: os.sched_getaffinity(pid) for name, pid in pids.items()}
-        held = {name: holds(pid, CPU_LATENCY_DEVICE) for name, pid in pids.items()}
+        held = {name: holds_cpu_latency(pid) for name, pid in pids.items()}
     finally:
         launch.send(signal.SIGINT)
         code = launch.wait(60)
@@ -105,15 +105,3 @@ def test_a_real_time_launch_schedules_the_loop_and_not_the_recorder(tmp_path):
         assert all(policy[n] == os.SCHED_OTHER for n in LOOP)
         assert 'the loop runs with the default scheduler: SCHED_FIFO not permitted' in out
         assert 'not applied' not in err   # the launch said it once, not each node
-
-
-def holds(pid: int, path: str) -> bool:
-    """Whether process `pid` (which must be running) has `path` open."""
-    fds = f'/proc/{pid}/fd'
-    links = []
-    for fd in os.listdir(fds):
-        try:
-            links.append(os.readlink(f'{fds}/{fd}'))
-        except FileNotFoundError:   # a descriptor closed meanwhile
-            pass
-    return path in links

@@ -21,13 +21,11 @@ from rip_core.scheduling import CPU_LATENCY_DEVICE, cpu_latency_refused, hold_cp
 CHILD = '''
 import json, os, sys
 from rip_core.runtime import apply_scheduling
-from rip_core.scheduling import CPU_LATENCY_DEVICE
+from rip_core.scheduling import holds_cpu_latency
 refused = apply_scheduling('node', json.loads(sys.argv[1]), loop=sys.argv[2] == 'loop')
-fds = [os.readlink(f'/proc/self/fd/{fd}') for fd in os.listdir('/proc/self/fd')
-       if os.path.exists(f'/proc/self/fd/{fd}')]
 print(json.dumps({'refused': refused, 'fifo': os.sched_getscheduler(0) == os.SCHED_FIFO,
                   'cpus': sorted(os.sched_getaffinity(0)),
-                  'latency_held': CPU_LATENCY_DEVICE in fds}))
+                  'latency_held': holds_cpu_latency()}))
 '''
 
 

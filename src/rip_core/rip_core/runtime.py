@@ -155,7 +155,7 @@ def spin_node(name: str, make_node, config_errors: tuple[type[Exception], ...] =
 
     `config_errors` are the exceptions by which the node refuses its configuration; `args`
     the command line for rclpy (default sys.argv); `loop`: whether the process is one of
-    the loop's, which RIP_RT_PRIORITY applies to.
+    the loop's, which RIP_RT_PRIORITY, RIP_LOOP_CPUS and RIP_CPU_LATENCY_US apply to.
     """
     return spin_nodes(name, [make_node], config_errors, args, loop)
 

@@ -95,6 +95,22 @@ def hold_cpu_latency(microseconds: int, device: str = CPU_LATENCY_DEVICE) -> str
     return None
 
 
+def holds_cpu_latency(pid: int | str = 'self', device: str = CPU_LATENCY_DEVICE) -> bool:
+    """Say whether process `pid` holds a CPU latency request (has `device` open); False if gone."""
+    fds = f'/proc/{pid}/fd'
+    try:
+        listed = os.listdir(fds)
+    except FileNotFoundError:   # the process has ended
+        return False
+    for fd in listed:
+        try:
+            if os.readlink(f'{fds}/{fd}') == device:
+                return True
+        except FileNotFoundError:   # closed meanwhile
+            pass
+    return False
+
+
 def cpu_latency_refused(device: str = CPU_LATENCY_DEVICE) -> str | None:
     """Return why a CPU latency request would be refused to this process, None if granted."""
     try:
