@@ -37,6 +37,7 @@ import math
 import numpy as np
 
 from rip_controller.errors import GainError
+from rip_core import linalg
 from rip_core.jit import njit
 from rip_sim.dynamics import linearize, rk4_kernel
 from rip_sim.params import PlantParams
@@ -55,10 +56,10 @@ def expm(m: np.ndarray) -> np.ndarray:
     term = np.eye(len(m))
     out = term.copy()
     for i in range(1, 21):
-        term = term @ a / i
+        term = linalg.matmul(term, a) / i
         out = out + term
     for _ in range(squarings):
-        out = out @ out
+        out = linalg.matmul(out, out)
     return out
 
 
@@ -82,14 +83,14 @@ def solve_dare(a: np.ndarray, b: np.ndarray, q: np.ndarray, r: np.ndarray) -> np
         H_k+1 = H_k + A_k' H_k W^-1 A_k,   from A_0 = A, G_0 = B R^-1 B', H_0 = Q;  H_k -> P.
     """
     n = len(a)
-    a_k, g_k, h_k = a.copy(), b @ np.linalg.solve(r, b.T), q.copy()
+    a_k, g_k, h_k = a.copy(), linalg.matmul(b, linalg.solve(r, b.T)), q.copy()
     for _ in range(RICCATI_MAX_ITERATIONS):
-        w = np.eye(n) + g_k @ h_k
-        w_a = np.linalg.solve(w, a_k)
-        w_g = np.linalg.solve(w, g_k)
-        h_next = h_k + a_k.T @ h_k @ w_a
-        g_k = g_k + a_k @ w_g @ a_k.T
-        a_k = a_k @ w_a
+        w = np.eye(n) + linalg.matmul(g_k, h_k)
+        w_a = linalg.solve(w, a_k)
+        w_g = linalg.solve(w, g_k)
+        h_next = h_k + linalg.matmul(linalg.matmul(a_k.T, h_k), w_a)
+        g_k = g_k + linalg.matmul(linalg.matmul(a_k, w_g), a_k.T)
+        a_k = linalg.matmul(a_k, w_a)
         h_next = 0.5 * (h_next + h_next.T)
         if np.max(np.abs(h_next - h_k)) <= RICCATI_TOLERANCE * max(1.0, np.max(np.abs(h_next))):
             return h_next
@@ -128,8 +129,9 @@ def design(model: PlantParams, period: float, weights: tuple[float, float, float
     a_d, b_d = discretize(a, b, period)
     q = np.diag(weights)
     p = solve_dare(a_d, b_d, q, np.array([[r]]))
-    k = np.linalg.solve(np.array([[r]]) + b_d.T @ p @ b_d, b_d.T @ p @ a_d)
-    poles = np.linalg.eigvals(a_d - b_d @ k)
+    bp = linalg.matmul(b_d.T, p)
+    k = linalg.solve(np.array([[r]]) + linalg.matmul(bp, b_d), linalg.matmul(bp, a_d))
+    poles = np.linalg.eigvals(a_d - linalg.matmul(b_d, k))  # reported only: LAPACK's
     # arm acceleration per unit torque at upright rest: q1'' = B[2] u (linear model)
     out = LqrDesign(k.reshape(4).copy(), p, 1.0 / float(b[2, 0]), poles, period)
     for array in (out.gain, out.cost, out.closed_loop_poles):

@@ -25,6 +25,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from rip_core import libm, linalg
 from rip_sim.dynamics import lumped_drift_and_gain
 from rip_sim.params import PlantParams
 
@@ -43,11 +44,11 @@ def input_weights(hidden: int, seed: int) -> tuple[np.ndarray, np.ndarray]:
 
 
 def f_features(v_f: np.ndarray, x: np.ndarray) -> np.ndarray:
-    return np.tanh(x @ v_f)
+    return libm.tanh(linalg.matmul(x, v_f))
 
 
 def g_features(v_g: np.ndarray, x: np.ndarray) -> np.ndarray:
-    return 1.0 / (1.0 + np.exp(-(x @ v_g)))
+    return libm.logistic(linalg.matmul(x, v_g))
 
 
 def network_inputs(states: np.ndarray) -> np.ndarray:
@@ -79,7 +80,7 @@ def fit_nominal_weights(model: PlantParams, v_f: np.ndarray, v_g: np.ndarray,
     x = network_inputs(states)
 
     def ridge(phi: np.ndarray, target: np.ndarray) -> np.ndarray:
-        a = phi.T @ phi + FIT_RIDGE * len(phi) * np.eye(phi.shape[1])
-        return np.linalg.solve(a, phi.T @ target)
+        a = linalg.matmul(phi.T, phi) + FIT_RIDGE * len(phi) * np.eye(phi.shape[1])
+        return linalg.solve(a, linalg.matmul(phi.T, target))
 
     return ridge(f_features(v_f, x), targets[:, 0]), ridge(g_features(v_g, x), targets[:, 1])

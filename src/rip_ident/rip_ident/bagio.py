@@ -26,6 +26,7 @@ from pathlib import Path
 
 import numpy as np
 
+from rip_core import linalg
 from rip_ident.errors import RecordingError
 from rip_ident.recording import Recording
 from rip_msgs import names
@@ -132,7 +133,7 @@ def on_sample_grid(t: np.ndarray) -> tuple[np.ndarray, float, float, np.ndarray]
     k -= k.min()
     offset = 0.0
     if on_time.sum() >= 2:
-        period, offset = np.polyfit(k[on_time], t[on_time], 1)
+        period, offset = linalg.polyfit(k[on_time], t[on_time], 1)
     keep = np.flatnonzero(np.diff(k, prepend=-1) > 0)
     return k[keep], float(period), float(offset), keep
 

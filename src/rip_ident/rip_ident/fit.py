@@ -42,6 +42,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from rip_core import linalg
 from rip_ident import smoothing
 from rip_ident.errors import ExcitationError, FitError, RecordingError
 from rip_ident.experiment import FIT_PHASES, HELD_OUT_PHASE, wrap_hanging
@@ -239,7 +240,7 @@ def _rows(rec: Recording, cutoff_hz: float) -> _Rows:
     keep = np.flatnonzero(mask & valid)[::step]
     _, sq2, sdq1, sdq2, _, _ = strong
     j = regressor_jacobian(sq2[keep], sdq1[keep], sdq2[keep])
-    noise = derivative_noise(rec, period, np.convolve(taps, light), valid)
+    noise = derivative_noise(rec, period, linalg.convolve(taps, light), valid)
     return _Rows(yf[keep, 0, :], uf[keep], yf[keep, 1, :], j[:, 0], j[:, 1], noise, step,
                  max(1, int(math.ceil(len(taps) / step))))
 
@@ -261,7 +262,7 @@ def angle_noise(rec: Recording, period: float, valid: np.ndarray) -> tuple[float
     for q in (np.asarray(rec.q1, dtype=float), np.unwrap(rec.q2)):
         if settle.sum() >= 50:
             t = rec.t[settle]
-            resid = q[settle] - np.polyval(np.polyfit(t - t[0], q[settle], 2), t - t[0])
+            resid = q[settle] - np.polyval(linalg.polyfit(t - t[0], q[settle], 2), t - t[0])
             values = np.unique(np.round(q, 12))
             spacing = np.diff(values)
             step = float(np.min(spacing[spacing > 1e-9])) if np.any(spacing > 1e-9) else 0.0
@@ -289,8 +290,8 @@ def derivative_noise(rec: Recording, period: float, taps: np.ndarray,
     uncorrelated. (The regressor's noise is then J L(n), with J varying slowly against the
     filter.)
     """
-    h1 = np.convolve(taps, smoothing.D1 / period)
-    h2 = np.convolve(taps, smoothing.D2 / period ** 2)
+    h1 = linalg.convolve(taps, smoothing.D1 / period)
+    h2 = linalg.convolve(taps, smoothing.D2 / period ** 2)
     s1, s2 = angle_noise(rec, period, valid)
     return np.array([s1 * np.sum(h1 ** 2), s2 * np.sum(h1 ** 2),
                      s1 * np.sum(h2 ** 2), s2 * np.sum(h2 ** 2)])
@@ -304,9 +305,9 @@ def _robust_scale(r: np.ndarray) -> float:
 def _hac_meat(x: np.ndarray, r: np.ndarray, lag: int) -> np.ndarray:
     """Sum over lags |k| <= lag of Bartlett-weighted g_t g_{t+k}^T, g_t = x_t r_t."""
     g = x * r[:, None]
-    s = g.T @ g
+    s = linalg.matmul(g.T, g)
     for k in range(1, min(lag, len(g) - 1) + 1):
-        c = g[k:].T @ g[:-k]
+        c = linalg.matmul(g[k:].T, g[:-k])
         s += (1.0 - k / (lag + 1.0)) * (c + c.T)
     return s
 
@@ -322,19 +323,20 @@ def _solve(classes, weights, inliers, scale, correct: bool = True) -> np.ndarray
     b = np.zeros(7)
     for c, w, k in zip(classes, weights, inliers):
         x, y, wk = c[0][k], c[1][k], w[k]
-        a += (x * (wk ** 2)[:, None]).T @ x
+        xw = (x * (wk ** 2)[:, None]).T
+        a += linalg.matmul(xw, x)
         noise += c[4] * float(np.sum(wk ** 2))
-        b += (x * (wk ** 2)[:, None]).T @ y
+        b += linalg.matmul(xw, y)
     d = np.outer(scale, scale)
     a, noise = a / d, noise / d
     # The correction must stay well inside the information: where it would take more than
     # MAX_CORRECTION of a direction's curvature (weak excitation, or "noise" that is really
     # signal above the cut-off) it is scaled down.
-    ew, ev = np.linalg.eigh(a)
-    root = ev @ np.diag(1.0 / np.sqrt(np.maximum(ew, 1e-300))) @ ev.T
-    worst = float(np.max(np.linalg.eigvalsh(root @ noise @ root)))
+    ew, ev = linalg.eigh(a)
+    root = linalg.matmul(ev * (1.0 / np.sqrt(np.maximum(ew, 1e-300))), ev.T)
+    worst = float(np.max(linalg.eigvalsh(linalg.matmul(linalg.matmul(root, noise), root))))
     alpha = 0.0 if not correct else 1.0 if worst <= MAX_CORRECTION else MAX_CORRECTION / worst
-    return np.linalg.solve(a - alpha * noise, b / scale) / scale
+    return linalg.solve(a - alpha * noise, b / scale) / scale
 
 
 def least_squares(blocks: list[_Rows]):
@@ -363,7 +365,7 @@ def least_squares(blocks: list[_Rows]):
         p = _solve(classes, weights, inliers, scale)
         changed = False
         for i, c in enumerate(classes):
-            r = c[1] - c[0] @ p
+            r = c[1] - linalg.matmul(c[0], p)
             sigma = _robust_scale(r[inliers[i]])
             if first:
                 weights[i] = np.full(len(r), 1.0 / sigma)
@@ -376,18 +378,20 @@ def least_squares(blocks: list[_Rows]):
             break
     shift = p - _solve(classes, weights, inliers, scale, correct=False)
     xs = [c[0][k] * w[k, None] for c, w, k in zip(classes, weights, inliers)]
-    rs = [(c[1][k] - c[0][k] @ p) * w[k] for c, w, k in zip(classes, weights, inliers)]
-    bread = sum(x.T @ x for x in xs)
+    rs = [(c[1][k] - linalg.matmul(c[0][k], p)) * w[k]
+          for c, w, k in zip(classes, weights, inliers)]
+    bread = sum(linalg.matmul(x.T, x) for x in xs)
     try:
-        bread_inv = np.linalg.inv(bread / np.outer(scale, scale)) / np.outer(scale, scale)
-    except np.linalg.LinAlgError as exc:
+        bread_inv = linalg.inv(bread / np.outer(scale, scale)) / np.outer(scale, scale)
+    except linalg.SingularMatrixError as exc:
         raise ExcitationError('the regressor is rank deficient: the recordings cannot tell '
                               'the parameters apart') from exc
     meat = sum(_hac_meat(x, r, c[2]) for x, r, c in zip(xs, rs, classes))
-    cov = bread_inv @ meat @ bread_inv
+    cov = linalg.matmul(linalg.matmul(bread_inv, meat), bread_inv)
     resid = {}
     for kind in ('arm', 'pendulum'):
-        rr = [c[1][k] - c[0][k] @ p for c, k in zip(classes, inliers) if c[3] == kind]
+        rr = [c[1][k] - linalg.matmul(c[0][k], p)
+              for c, k in zip(classes, inliers) if c[3] == kind]
         resid[kind] = float(np.sqrt(np.mean(np.concatenate(rr) ** 2)))
     kept = int(sum(k.sum() for k in inliers))
     return p, cov, resid, kept, int(sum((~k).sum() for k in inliers)), shift
@@ -430,7 +434,7 @@ def initial_state(plant: PlantParams, guess, torques, recorded: np.ndarray, peri
             dx[i] = steps[i]
             moved = simulate(plant, x + dx, torques[:n], period)[:, :2].ravel()
             jac[:, i] = (moved - base) / steps[i]
-        delta, *_ = np.linalg.lstsq(jac, target - base, rcond=None)
+        delta = linalg.lstsq(jac, target - base)
         x = x + delta
     return tuple(x)
 

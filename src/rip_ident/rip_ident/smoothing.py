@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from rip_core import libm, linalg
 from rip_ident.errors import IdentParameterError
 
 # The fit's low-pass. It passes the excitation (chirp <= 3 Hz at gain 0.79, pendulum ~1-2 Hz
@@ -38,15 +39,19 @@ def lowpass_taps(sample_period: float, cutoff_hz: float = DEFAULT_CUTOFF_HZ,
         raise IdentParameterError(f'smoothing cut-off must be in (0, {nyquist:g}) Hz at this '
                                   f'sampling rate, got {cutoff_hz:g}')
     half = max(2, int(round(0.5 * span_s / sample_period)))
-    k = np.arange(-half, half + 1)
+    k = np.arange(-half, half + 1, dtype=float)
     wc = 2.0 * cutoff_hz * sample_period          # cut-off as a fraction of Nyquist
-    taps = wc * np.sinc(wc * k) * np.blackman(2 * half + 1)
+    x = np.pi * wc * k
+    sinc = np.ones_like(x)                         # sin(x) / x, 1 at x = 0
+    sinc[x != 0.0] = libm.sin(x[x != 0.0]) / x[x != 0.0]
+    blackman = 0.42 + 0.5 * libm.cos(np.pi * k / half) + 0.08 * libm.cos(2.0 * np.pi * k / half)
+    taps = wc * sinc * blackman
     return taps / taps.sum()
 
 
 def lowpass(x, taps: np.ndarray) -> np.ndarray:
     """Zero-phase filtered copy of x (same length; the ends are not trustworthy)."""
-    return np.convolve(np.asarray(x, dtype=float), taps, mode='same')
+    return linalg.convolve(x, taps, mode='same')
 
 
 D1 = np.array([-1.0, 8.0, 0.0, -8.0, 1.0]) / 12.0          # x' T, convolution order
@@ -64,8 +69,8 @@ def derivatives(x, sample_period: float, taps: np.ndarray) -> tuple[np.ndarray, 
     xf = lowpass(x, taps)
     d1 = np.zeros_like(xf)
     d2 = np.zeros_like(xf)
-    d1[2:-2] = np.convolve(xf, D1, mode='valid') / sample_period
-    d2[2:-2] = np.convolve(xf, D2, mode='valid') / sample_period ** 2
+    d1[2:-2] = linalg.convolve(xf, D1, mode='valid') / sample_period
+    d2[2:-2] = linalg.convolve(xf, D2, mode='valid') / sample_period ** 2
     return xf, d1, d2
 
 

@@ -34,6 +34,7 @@ import math
 
 import numpy as np
 
+from rip_core import linalg
 from rip_core.jit import njit
 from rip_sim.params import PlantParams
 
@@ -140,7 +141,7 @@ def total_energy(p: PlantParams, state: State) -> float:
     _, q2, dq1, dq2 = state
     m = mass_matrix(p, q2)
     v = np.array([dq1, dq2])
-    return 0.5 * float(v @ m @ v) + p.P5 * math.cos(q2)
+    return 0.5 * float(linalg.matmul(linalg.matmul(v, m), v)) + p.P5 * math.cos(q2)
 
 
 def pendulum_energy(p: PlantParams, pendulum_angle: float, pendulum_velocity: float) -> float:

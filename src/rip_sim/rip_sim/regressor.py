@@ -25,6 +25,7 @@ import math
 
 import numpy as np
 
+from rip_core import libm, linalg
 from rip_core.jit import njit
 
 NAMES = ('P1', 'P2', 'P3', 'P4', 'P5', 'P6', 'P7')
@@ -63,7 +64,7 @@ def regressor_into(y, q2, dq1, dq2, ddq1, ddq2):
 
 def generalized_forces(p, q2, dq1, dq2, ddq1, ddq2) -> np.ndarray:
     """Y(q, q', q'') P: the (n, 2) joint torques [u, d] [N m] that produce these motions."""
-    return regressor(q2, dq1, dq2, ddq1, ddq2) @ np.asarray(p, dtype=float)
+    return linalg.matmul(regressor(q2, dq1, dq2, ddq1, ddq2), np.asarray(p, dtype=float))
 
 
 def regressor_jacobian(q2, dq1, dq2) -> np.ndarray:
@@ -76,7 +77,7 @@ def regressor_jacobian(q2, dq1, dq2) -> np.ndarray:
     is zero, so noise in Y pulls every P towards zero).
     """
     q2, dq1, dq2 = (np.asarray(v, dtype=float) for v in (q2, dq1, dq2))
-    s, c = np.sin(q2), np.cos(q2)
+    s, c = libm.sin(q2), libm.cos(q2)
     j = np.zeros(q2.shape + (2, 4, 7))
     j[..., 0, 0, 1] = 2.0 * s * c * dq2      # arm row, d/d q1'
     j[..., 0, 0, 5] = 1.0
