@@ -5,6 +5,11 @@ Input CSV: header `time,torque` (s, N m), one row per input period, uniform time
 Output CSV: `time,arm_angle,pendulum_angle,arm_velocity,pendulum_velocity`, one row per input
 row: the state at that row's time, before its torque is applied. Floats are written in
 shortest round-trip form, so the file holds exactly the numbers the integrator computed.
+
+Every RK4 step is checked against two steps of half its length (rip_sim.integrate,
+step doubling); where they differ by more than 1 % of the state scale, or the state is not
+finite, RK4 cannot follow that torque at that --dt: the command then writes nothing, says
+at which time and by how much (exit code 2), and a smaller --dt or torque is needed.
 """
 
 from __future__ import annotations
@@ -20,7 +25,7 @@ from rip_bringup.errors import InputFileError, RipToolError, UsageError
 from rip_bringup.inputs import number, writable_file
 from rip_bringup.paramcheck import check_parameter, suggestion
 from rip_msgs.names import PLANT_NODE
-from rip_sim.errors import RipSimError
+from rip_sim.errors import IntegrationDivergedError, RipSimError
 from rip_sim.integrate import simulate_open_loop, substeps_per_period
 from rip_sim.params import PlantParams
 
@@ -28,7 +33,7 @@ MAX_RK4_STEPS = 20_000_000   # about a minute of integration here
 
 
 class SimulationDivergedError(RipToolError):
-    """The integrated state became NaN or infinite."""
+    """RK4 could not follow the torques at the step given: a step failed its check, or NaN/inf."""
 
 
 OUTPUT_COLUMNS = ('time', 'arm_angle', 'pendulum_angle', 'arm_velocity', 'pendulum_velocity')
@@ -107,7 +112,12 @@ def plant_params(overrides: dict[str, object]) -> PlantParams:
 
 
 def run_simulation(params: PlantParams, x0, times, torques, dt: float):
-    """Return the states; UsageError when the run would be too long or its result is not finite."""
+    """
+    Return the states (rad, rad/s) for torques [N m] at `times` [s] in RK4 steps of dt [s].
+
+    UsageError when the run would be too long; SimulationDivergedError, naming the time and
+    the step-doubling difference, when RK4 cannot follow the torques at that step.
+    """
     period = times[1] - times[0]
     try:
         steps = len(torques) * substeps_per_period(period, dt)
@@ -118,16 +128,14 @@ def run_simulation(params: PlantParams, x0, times, torques, dt: float):
                          f'{steps:.3g} steps, more than {MAX_RK4_STEPS:.0e}: use a coarser '
                          '--dt or a shorter CSV')
     try:
-        states = simulate_open_loop(params, x0, torques, period, dt)
+        return simulate_open_loop(params, x0, torques, period, dt, check=True)
+    except IntegrationDivergedError as exc:
+        raise SimulationDivergedError(
+            f'the simulation diverged: {exc.what} at t = {times[exc.sample]:g} s (row '
+            f'{exc.sample + 2}): {exc.detail} - use a smaller --dt or a smaller torque'
+        ) from None
     except RipSimError as exc:
         raise UsageError(str(exc)) from None
-    for k, x in enumerate(states):
-        if not all(math.isfinite(v) for v in x):
-            raise SimulationDivergedError(
-                f'the simulation diverged: non-finite state at t = {times[k]:g} s (row '
-                f'{k + 2}); largest |torque| before it {max(map(abs, torques[:k]), default=0):g} '
-                'N m - check the torques, the time step and the parameters')
-    return states
 
 
 def add_parser(subparsers) -> None:
