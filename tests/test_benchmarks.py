@@ -54,3 +54,12 @@ def test_driver_timing_against_the_stand_ins_briefly():
         assert r['answers'] == (r['written_in_cycle'] + r['stale'] + r['written_in_next_cycle']
                                 + r['written_after_cycle'])
     assert set(figures['floors']['hardware_commands_within_their_cycle']) == {'250'}
+
+
+def test_soak_one_short_run_beside_one_hog():
+    figures = final_json('soak.py', '--runs', '1', '--duration', '8', '--hogs', '1')
+    assert figures['benchmark'] == 'soak' and figures['totals']['runs'] == 1
+    run, = figures['runs']   # counted, not judged: the floor needs a quiet machine and FIFO
+    assert run['launch_code'] == 0 and run['samples'] > 0 and run['miss_percent'] is not None
+    assert isinstance(run['falls'], int) and isinstance(run['safe'], int)
+    assert figures['floor_met'] == run['floor_met']

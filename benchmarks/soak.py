@@ -1,0 +1,233 @@
+"""
+Soak of the real-time set beside CPU hogs: falls, SAFE and deadline misses, run after run.
+
+    python benchmarks/soak.py [--runs 10] [--duration 60] [--hogs N] [--keep DIR] [--domain N]
+
+Each run is `rip launch sim --duration S --record BAG --set plant.timing_report=FILE`: the
+real-time set as a user starts it, with the launch's own scheduling (the loop's processes
+under SCHED_FIFO on the last CPU where the system permits it, rip_bringup.launch), beside
+--hogs busy-loop Python processes (default: one per CPU, os.cpu_count()) started just before
+the launch and stopped right after it (rip_bringup.processes.ProcessSet: each in a session
+of its own, dying with this process even on SIGKILL; stopped on Ctrl-C, SIGTERM or an
+error too). Before each run, before the hogs, numba's cache is filled if it is not
+(rip_controller.precompile, as scripts/bootstrap does; an edit of a kernel package starts a
+fresh cache, rip_core.jit): from a cold cache the controller compiles for about 20 s under
+SCHED_FIFO on the loop's CPU, the plant records no sample meanwhile and the set has to be
+killed at its end. Per run, after the hogs are gone:
+  falls   from the bag's own samples (rip_bag.loop_topics.read_recording,
+          rip_analysis.recorded_run.series: stamps, states, the mode after each sample):
+          catches (the mode entering BALANCE) after which |wrap(q2)| exceeded the
+          controller's recorded fall_angle before the next catch
+  SAFE    entries into SAFE on the recorded controller/mode topic
+  misses  the plant's own count, as benchmarks/graph_latency.py reports it
+          (rip_sim.loop_timing via the plant's timing_report): the share of samples
+          without a torque_cmd before the next sample, from 1 s after the first command
+  load    the 1-minute load average at the start and the end of the run
+Floor, in each run: the launch ended cleanly (exit 0), the pendulum was caught (a run
+that never balances has no falls to count), 0 falls, 0 SAFE, misses <= 0.1 %.
+One line per run; the last line is JSON with the per-run figures, the totals and
+"floor_met". DDS stays on this machine: LOCALHOST discovery unless the environment says
+otherwise, ROS_DOMAIN_ID from --domain, else the environment's (scripts/bootstrap sets one
+of the shell's own), else one of 40-89. Inside a private network namespace (`unshare -rn`,
+as scripts/test) SCHED_FIFO is not permitted and the loop runs on the default scheduler.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import signal
+import subprocess
+import sys
+import tempfile
+from pathlib import Path
+
+import numpy as np
+
+from rip_analysis.metrics import BALANCE, finite_or_none, run_metrics, wrap
+from rip_analysis.recorded_run import CONTROLLER, Recording, loop_timing, series, u_max
+from rip_bag.errors import BagError
+from rip_bag.loop_topics import read_recording
+from rip_bag.reader import BagReader
+from rip_bringup.launch import loop_scheduling
+from rip_bringup.processes import STOP_STAGES, ProcessSet
+from rip_controller.gains import ControllerParams
+
+RIP = [sys.executable, '-m', 'rip_bringup.cli']
+PRECOMPILE = 'rip_controller.precompile'   # fills numba's cache; at once when it is full
+# A hog: one core's worth of Python busy loop; SIGINT ends it at once, without a traceback.
+HOG = 'import signal\nsignal.signal(signal.SIGINT, signal.SIG_DFL)\nwhile True:\n    pass\n'
+LAUNCH_ALLOWANCE_S = 120.0   # start-up and stop beyond --duration before the launch is stopped
+MISS_FLOOR_PERCENT = 0.1
+
+
+def fall_angle(rec: Recording) -> float:
+    """Return the recorded controller's fall_angle [rad], its default without its parameters."""
+    return float(rec.params.get(CONTROLLER, (0, {}))[1].get('fall_angle',
+                                                            ControllerParams().fall_angle))
+
+
+def falls(s: dict[str, np.ndarray], angle: float) -> int:
+    """Catches after which |wrap(q2)| exceeded `angle` before the next catch (module doc)."""
+    balance = s['mode'] == BALANCE
+    catches = np.flatnonzero(balance & ~np.append(False, balance[:-1]))
+    outside = np.abs(wrap(s['q2'])) > angle
+    exits = np.flatnonzero(outside & ~np.append(False, outside[:-1]))
+    if not len(exits):
+        return 0
+    first_exit = np.searchsorted(exits, catches, side='right')   # the first exit after each
+    next_catch = np.append(catches[1:], len(balance))
+    fell = (first_exit < len(exits)) & (exits[np.minimum(first_exit, len(exits) - 1)]
+                                        < next_catch)
+    return int(fell.sum())
+
+
+def safe_entries(modes: list[str]) -> int:
+    """Return how often the recorded mode sequence entered SAFE."""
+    return sum(m == 'SAFE' and before != 'SAFE' for before, m in zip(['IDLE', *modes], modes))
+
+
+def bag_figures(bag: Path) -> dict:
+    """Falls, SAFE entries, the catch and the sample gaps of one recorded run (module doc)."""
+    with BagReader(bag) as reader:
+        rec = read_recording(reader)
+    if not len(rec.stamp_ns):
+        return {'samples': 0, 'safe': safe_entries(rec.mode), 'error': 'no samples in the bag'}
+    s = series(rec)
+    metrics = run_metrics(s, 0.0, u_max(rec))
+    return {'caught': metrics['time_in_mode_s']['BALANCE'] > 0.0,
+            'swing_up_time_s': metrics['swing_up_time_s'], 'falls': falls(s, fall_angle(rec)),
+            'safe': safe_entries(rec.mode), 'samples': len(rec.stamp_ns),
+            'gaps': loop_timing(rec).get('gaps')}
+
+
+def launch(argv: list[str], env: dict[str, str], log: Path, timeout: float) -> int | None:
+    """
+    Run `rip launch` to its end, its output into `log`; its exit code, None past `timeout`.
+
+    In a session of its own: a Ctrl-C here reaches it only through this function, which
+    then stops it as its own Ctrl-C would (SIGINT: it stops its nodes), SIGKILL when it
+    does not end within its own STOP_STAGES.
+    """
+    with open(log, 'w') as out:
+        proc = subprocess.Popen(argv, env=env, stdin=subprocess.DEVNULL, stdout=out,
+                                stderr=subprocess.STDOUT, start_new_session=True)
+    try:
+        return proc.wait(timeout)
+    except subprocess.TimeoutExpired:
+        return None
+    finally:
+        if proc.poll() is None:
+            os.killpg(proc.pid, signal.SIGINT)
+            try:
+                proc.wait(sum(wait for _, wait in STOP_STAGES) + 5.0)
+            except subprocess.TimeoutExpired:
+                os.killpg(proc.pid, signal.SIGKILL)
+                proc.wait()
+
+
+def one_run(k: int, args, env: dict[str, str], where: Path) -> dict:
+    """Launch, record and judge run `k` beside args.hogs hogs."""
+    bag, report = where / f'run{k:02d}', where / f'timing{k:02d}.json'
+    log = where / f'launch{k:02d}.log'
+    argv = [*RIP, 'launch', 'sim', '--duration', str(args.duration), '--record', str(bag),
+            '--set', f'plant.timing_report={report}']
+    subprocess.run([sys.executable, '-m', PRECOMPILE], env=env, check=True, timeout=600)
+    load_start = os.getloadavg()[0]
+    hogs = ProcessSet(dict(os.environ))
+    try:
+        for i in range(args.hogs):
+            hogs.start(f'hog{i}', [sys.executable, '-c', HOG])
+        code = launch(argv, env, log, args.duration + LAUNCH_ALLOWANCE_S)
+    finally:
+        hogs.stop([])
+    run = {'run': k + 1, 'launch_code': code,
+           'load': [round(load_start, 2), round(os.getloadavg()[0], 2)]}
+    try:
+        run.update(bag_figures(bag))
+    except (BagError, OSError) as exc:
+        run['error'] = f'bag: {exc}'
+    timing = json.loads(report.read_text()) if report.is_file() else {}
+    miss = timing.get('miss_fraction')
+    p99 = timing.get('latency_s', {}).get('p99')
+    run.update(miss_percent=None if miss is None else miss * 100,
+               p99_ms=None if p99 is None else p99 * 1e3, overruns=timing.get('overruns'))
+    run['floor_met'] = (code == 0 and run.get('caught', False) and run.get('falls') == 0
+                        and run.get('safe') == 0 and miss is not None
+                        and run['miss_percent'] <= MISS_FLOOR_PERCENT)
+    if code != 0:
+        run['launch_tail'] = log.read_text()[-2000:]
+    return run
+
+
+def describe(run: dict) -> str:
+    """Return the one line of a run."""
+    def number(key: str, form: str) -> str:
+        return '-' if run.get(key) is None else format(run[key], form)
+    return (f'run {run["run"]:2d}: launch exit {run["launch_code"]}, swing-up '
+            f'{number("swing_up_time_s", ".2f")} s, falls {number("falls", "d")}, SAFE '
+            f'{number("safe", "d")}, misses {number("miss_percent", ".3f")} % (p99 '
+            f'{number("p99_ms", ".3f")} ms, {number("overruns", "d")} overruns), '
+            f'{number("samples", "d")} samples in the bag, {number("gaps", "d")} gaps, '
+            f'load {run["load"][0]:.2f} -> {run["load"][1]:.2f}: '
+            + ('floor met' if run['floor_met'] else 'floor NOT met')
+            + (f' ({run["error"]})' if 'error' in run else ''))
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__,
+                                     formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument('--runs', type=int, default=10)
+    parser.add_argument('--duration', type=float, default=60.0,
+                        help='seconds per run (the launch\'s --duration, start-up included)')
+    parser.add_argument('--hogs', type=int, default=os.cpu_count() or 1,
+                        help='busy-loop processes beside each run (default: one per CPU)')
+    parser.add_argument('--keep', type=Path, metavar='DIR',
+                        help='keep the bags, timing reports and launch logs in DIR')
+    parser.add_argument('--domain', type=int, help='ROS_DOMAIN_ID of the runs (default: the '
+                        'environment\'s, else one of 40-89)')
+    args = parser.parse_args()
+    for stop in (signal.SIGINT, signal.SIGTERM):   # KeyboardInterrupt: cleaned up, even when
+        signal.signal(stop, signal.default_int_handler)   # started with SIGINT ignored
+    domain = (args.domain if args.domain is not None
+              else int(os.environ.get('ROS_DOMAIN_ID') or 40 + os.getpid() % 50))
+    env = dict(os.environ, ROS_DOMAIN_ID=str(domain))
+    env.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
+    scheduling = loop_scheduling(dict(env), lockstep=False)   # what the launch will say
+    print(f'soak: {args.runs} runs of `rip launch sim --record` for {args.duration:g} s, '
+          f'{args.hogs} hogs, {os.cpu_count()} CPUs, ROS_DOMAIN_ID={domain}, discovery '
+          f'{env["ROS_AUTOMATIC_DISCOVERY_RANGE"]}, load average {os.getloadavg()[0]:.2f} '
+          f'at start\nscheduling: {scheduling}', flush=True)
+    runs, interrupted = [], False
+    with tempfile.TemporaryDirectory(prefix='soak_') as scratch:
+        where = args.keep or Path(scratch)
+        where.mkdir(parents=True, exist_ok=True)
+        try:
+            for k in range(args.runs):
+                runs.append(one_run(k, args, env, where))
+                print(describe(runs[-1]), flush=True)
+                if 'launch_tail' in runs[-1]:
+                    print(runs[-1]['launch_tail'], flush=True)
+        except KeyboardInterrupt:
+            interrupted = True
+            print(f'interrupted during run {len(runs) + 1}; hogs and launch stopped', flush=True)
+    totals = {key: sum(r.get(key) or 0 for r in runs) for key in ('falls', 'safe')}
+    misses = [r['miss_percent'] for r in runs if r['miss_percent'] is not None]
+    print(f'{sum(r["floor_met"] for r in runs)} of {len(runs)} runs met the floor; load '
+          f'average {os.getloadavg()[0]:.2f} at the end')
+    figures = {'benchmark': 'soak', 'duration_s': args.duration, 'hogs': args.hogs,
+               'cpus': os.cpu_count(), 'domain': domain, 'scheduling': scheduling,
+               'runs': runs,
+               'totals': {**totals, 'runs': len(runs),
+                          'runs_floor_met': sum(r['floor_met'] for r in runs),
+                          'worst_miss_percent': max(misses, default=None)},
+               'floor': {'falls': 0, 'safe': 0, 'miss_percent_max': MISS_FLOOR_PERCENT},
+               'floor_met': bool(runs) and not interrupted and all(r['floor_met'] for r in runs),
+               'interrupted': interrupted, 'kept': str(args.keep) if args.keep else None}
+    print(json.dumps(finite_or_none(figures)))
+    return 130 if interrupted else 0
+
+
+if __name__ == '__main__':
+    raise SystemExit(main())
