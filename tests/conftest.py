@@ -1,5 +1,64 @@
+"""
+The suite's lanes: every test module is in exactly one, named here (LANES).
+
+- unit: the pure core, in this process (and short CLI processes): the edit loop's lane,
+  `scripts/test -m unit` (the README's fast lane);
+- lockstep: node graphs in simulated time (separate processes, deterministic);
+- realtime: node graphs on the wall clock, the scheduling and the teardown;
+- slow: long headless comparisons and the whole-tree checks (lint, colcon, bootstrap,
+  the benchmarks' smoke runs, the BLAS kernels' identity).
+
+`scripts/test` runs all four (CI). A new module must be placed here: collection fails
+otherwise, so no test falls outside every lane.
+"""
+
 import sys
 from pathlib import Path
 
+import pytest
+
 # tests/node_processes.py is imported as a plain helper module by the graph tests.
 sys.path.insert(0, str(Path(__file__).parent))
+
+LANES = {
+    'unit': (
+        'test_assignments', 'test_bad_inputs', 'test_bag_analysis', 'test_bag_columns',
+        'test_bag_faults', 'test_bag_format', 'test_bag_write_errors', 'test_cdr_codec',
+        'test_compiled_loop', 'test_control_laws', 'test_driver_core', 'test_driver_nidaqmx',
+        'test_driver_rig_check', 'test_ident_core', 'test_ident_motor', 'test_launch_plan',
+        'test_linalg', 'test_live_core', 'test_loop_timing', 'test_online_model',
+        'test_package_graph', 'test_param_tables', 'test_plant_model', 'test_reference',
+        'test_rig_control', 'test_scenarios', 'test_sensors', 'test_simulate_cli',
+        'test_supervisor', 'test_sweep',
+    ),
+    'lockstep': (
+        'test_bag_cli', 'test_bag_graph', 'test_graph_lockstep', 'test_ident_graph',
+        'test_launch_files',
+    ),
+    'realtime': (
+        'test_driver_node', 'test_graph_rig', 'test_graph_sim', 'test_graph_watchdog',
+        'test_launch_faults', 'test_launch_isolation', 'test_launch_scheduling',
+        'test_live_graph', 'test_runtime_lifecycle', 'test_runtime_scheduling',
+        'test_transport',
+    ),
+    'slow': (
+        'test_benchmarks', 'test_bootstrap', 'test_colcon', 'test_ident_compare',
+        'test_kernel_identity', 'test_lint',
+    ),
+}
+LANE_OF = {module: lane for lane, modules in LANES.items() for module in modules}
+
+
+def pytest_configure(config):
+    for lane in LANES:
+        config.addinivalue_line('markers', f'{lane}: the {lane} lane (tests/conftest.py)')
+
+
+def pytest_collection_modifyitems(config, items):
+    unplaced = sorted({item.module.__name__ for item in items
+                       if item.module.__name__ not in LANE_OF})
+    if unplaced:
+        raise pytest.UsageError(f'test modules in no lane: {", ".join(unplaced)}; add each to '
+                                'LANES in tests/conftest.py')
+    for item in items:
+        item.add_marker(getattr(pytest.mark, LANE_OF[item.module.__name__]))
