@@ -7,9 +7,11 @@ the recorder and `rip bag play` run as separate processes, as a user starts them
 
 import json
 import signal
+import statistics
 import time
 from collections import defaultdict
 
+import numpy as np
 import pytest
 import yaml
 from mcap.reader import make_reader
@@ -164,10 +166,11 @@ def test_play_selected_topics_from_an_offset_faster_with_clock(live):
     finally:
         probe.close()
     assert len(got) == len(expected), f'{len(got)} of {len(expected)} samples arrived'
-    wall = got[-1][0] - got[0][0]
-    assert wall == pytest.approx((expected[-1] - expected[0]) / 2e9, rel=0.3, abs=0.1)
+    # --rate 2 judged on the player's own clock: its ticks (50 a second of wall time) step
+    # through the bag's times 2 x 20 ms at a time (the median: a stalled tick is no rate)
     bag_times = [t.clock.sec * 10**9 + t.clock.nanosec for _, t in ticks]
     assert len(bag_times) >= 5 and bag_times == sorted(bag_times)
+    assert statistics.median(np.diff(bag_times)) == pytest.approx(2 * 1e9 / 50, rel=0.25)
     assert expected[0] <= bag_times[0] and bag_times[-1] <= expected[-1] + 100_000_000
 
 

@@ -30,6 +30,7 @@ from trajectory_msgs.msg import JointTrajectoryPoint
 from graph_helpers import (DEEP, RIP, ParameterServices, alive, launched_pids, no_traceback,
                            rip, states, wrap)
 from node_processes import NodeProcess, Probe, wait_until
+from rip_controller.gains import ControllerParams
 from rip_msgs import names
 from rip_msgs.convert import reference_time_ns, reference_to_tuple
 from rip_msgs.qos import LATCHED_QOS
@@ -37,6 +38,8 @@ from rip_msgs.qos import LATCHED_QOS
 CONTROLLER = '/rip/controller'
 LOAD_TOLERANT = ('--set', 'controller.stale_timeout=0.5', '--set', 'plant.command_timeout=0.2')
 REFERENCE = '/rip/reference'
+CATCH_ANGLE = ControllerParams().catch_angle    # rad
+SWING_UP_FLOOR_NS = 10_000_000_000              # the swing-up scenario's floor, 10 s
 
 
 @pytest.fixture(scope='module')
@@ -49,7 +52,7 @@ def sim(tmp_path_factory):
     launch = NodeProcess([*RIP, 'launch', 'sim', *LOAD_TOLERANT, '--set',
                           'controller.autostart=false'], tmp_path_factory.mktemp('sim'), 'launch')
     services = ParameterServices()
-    yield SimpleNamespace(probe=probe, rec=rec, launch=launch, started=time.monotonic(),
+    yield SimpleNamespace(probe=probe, rec=rec, launch=launch,
                           services=services)
     services.close()
     launch.stop()
@@ -60,35 +63,48 @@ def modes(sim):
     return [(t, m.data) for t, m in sim.probe.snapshot(sim.rec.mode)]
 
 
-def test_swings_up_from_hanging_balances_and_tracks_within_15_s(sim):
-    assert wait_until(lambda: sim.rec.states and modes(sim), 10.0), 'no joint_states / mode'
+def test_swings_up_from_hanging_balances_and_tracks(sim):
+    """Judged on the plant's own stamps; the waits are liveness bounds for a loaded machine."""
+    assert wait_until(lambda: sim.rec.states and modes(sim), 30.0), 'no joint_states / mode'
     assert modes(sim)[-1][1] == 'IDLE'
     hanging = states(sim.probe.snapshot(sim.rec.states))
     assert all(abs(s[2][1] - math.pi) < 1e-6 and abs(s[2][0]) < 1e-6 and s[3] == 0.0
                for s in hanging), 'hanging at rest with zero torque before the start'
     answer = sim.services.call_trigger('/rip/' + names.CONTROLLER_START)
     assert answer.success, answer.message
-    assert wait_until(lambda: any(m == 'BALANCE' for _, m in modes(sim)), 15.0), \
+    assert wait_until(lambda: any(m == 'BALANCE' for _, m in modes(sim)), 60.0), \
         f'no BALANCE: modes {modes(sim)}\n{sim.launch.stderr[-3000:]}'
-    caught = next(t for t, m in modes(sim) if m == 'BALANCE')
-    assert caught - sim.started < 15.0
+    caught_arrival = next(t for t, m in modes(sim) if m == 'BALANCE')
     assert [m for _, m in modes(sim)] == ['IDLE', 'SWING_UP', 'BALANCE']
-    time.sleep(max(0.0, caught + 6.5 - time.monotonic()))
+    samples = states(sim.probe.snapshot(sim.rec.states))
+    pushed = next(s[1] for s in samples if s[3] != 0.0)          # the swing-up's first torque
+    caught = next(s[1] for s in samples if s[1] > pushed and abs(wrap(s[2][1])) < CATCH_ANGLE)
+    assert caught - pushed < SWING_UP_FLOOR_NS, 'the swing-up took longer than its floor'
+    assert wait_until(lambda: states(sim.probe.snapshot(sim.rec.states))[-1][1]
+                      >= caught + 6_500_000_000, 60.0), 'the plant stopped publishing'
 
     # a repeated BALANCE is a hand-back to the LQR: still balancing
-    assert {m for t, m in modes(sim) if t >= caught} == {'BALANCE'}, 'balance was not held'
-    window = [s for s in states(sim.probe.snapshot(sim.rec.states)) if s[0] >= caught + 3.0]
-    # 3.5 s at 1 kHz; a starved plant publishes fewer (a late tick integrates the periods it
-    # missed and sends one sample), so the count says the loop ran, not how fast the machine is
-    assert len(window) > 1750, 'joint_states should arrive at about 1 kHz'
+    assert {m for t, m in modes(sim) if t >= caught_arrival} == {'BALANCE'}, 'balance was not held'
+    window = [s for s in states(sim.probe.snapshot(sim.rec.states))
+              if caught + 3_000_000_000 <= s[1] <= caught + 6_500_000_000]
+    # the loop ran at 1 kHz in the plant's time: samples 1 ms apart (a starved plant
+    # integrates the periods it missed and sends one sample, a busy probe may miss some; the
+    # median spacing says the loop's rate, not how fast the machine is)
+    assert np.median(np.diff([s[1] for s in window])) == pytest.approx(1e6, rel=1e-3)
     q2 = np.array([wrap(s[2][1]) for s in window])
     assert np.max(np.abs(q2)) < 0.1
-    refs = sim.probe.snapshot(sim.rec.reference)
-    ref_times = [t for t, _ in refs]
+    # q_d in force at each sample's own time: the reference counts t from its node's start,
+    # so both clocks are put on the probe's by their smallest receive-minus-own time (the
+    # offset to within the quickest delivery, well under a millisecond here)
+    refs = sorted((reference_time_ns(m) / 1e9, reference_to_tuple(m)[0], t)
+                  for t, m in sim.probe.snapshot(sim.rec.reference))
+    ref_offset = min(t - own for own, _, t in refs)
+    state_offset = min(t - stamp / 1e9 for t, stamp, _, _ in samples)
+    ref_times = [own for own, _, _ in refs]
     errors, arm = [], []
-    for t, _, x, _ in window:  # q_d in force when the sample arrived
-        i = bisect.bisect_right(ref_times, t) - 1
-        errors.append(reference_to_tuple(refs[i][1])[0] - x[0])
+    for _, stamp, x, _ in window:
+        i = bisect.bisect_right(ref_times, stamp / 1e9 + state_offset - ref_offset) - 1
+        errors.append(refs[i][1] - x[0])
         arm.append(x[0])
     assert float(np.sqrt(np.mean(np.square(errors)))) < 0.1, 'arm does not follow q_d'
     assert np.ptp(arm) > 0.4, 'the arm should swing with the 0.5 rad sine'

@@ -156,16 +156,21 @@ WEAK_PLANT = {'P1': 0.0684, 'P2': 0.0123, 'P3': 0.0164, 'P4': 0.0155, 'P5': 0.65
               'P7': 0.00052}
 
 
-def test_an_arm_limit_with_the_pendulum_swinging_ends_with_the_arm_at_rest():
-    # a weak-coupling plant whose balance law lost it at 100 Hz with a sample of delay: the
-    # arm limit caught the fall; the brake must not let go while the pendulum still swings
+@pytest.mark.parametrize('plant', [{}, WEAK_PLANT], ids=['paper', 'weak-coupling'])
+@pytest.mark.parametrize('rate', [100.0, 1000.0])
+def test_an_arm_limit_with_the_pendulum_swinging_ends_with_the_arm_at_rest(plant, rate):
+    # the brake must not let go while the pendulum still swings. An arm limit of 1 rad is
+    # crossed for certain by the swing-up's first pumps (the arm passes 1.6-1.9 rad), with the
+    # pendulum swinging at 1.7-8 rad/s: SAFE then, not by which side a lost balance lands on
     scenario = SCENARIOS['swing-up']
-    setup = apply_overrides(scenario.setup, dict(WEAK_PLANT, sample_rate=100.0, delay_samples=1,
-                                                 velocity_cutoff_hz=0.0, handback_level=0.0,
-                                                 frequency=0.5))
+    setup = apply_overrides(scenario.setup, dict(plant, sample_rate=rate, delay_samples=1,
+                                                 velocity_cutoff_hz=0.0, frequency=0.5,
+                                                 arm_limit=1.0))
     run = run_closed_loop(setup)
-    assert any(tr.target is Mode.SAFE for tr in run.transitions)
-    assert np.max(np.abs(run.series['q1'])) < 4.0
+    safe = next(tr.time for tr in run.transitions if tr.target is Mode.SAFE)
+    k = int(np.searchsorted(run.series['time'], safe))
+    assert abs(run.series['dq2'][k]) > 1.0, 'the pendulum should swing when SAFE brakes'
+    assert np.max(np.abs(run.series['q1'])) < 2.5
     assert abs(run.series['dq1'][-1]) < 0.1
 
 
@@ -318,6 +323,10 @@ def test_the_lqr_takes_back_over_when_the_balance_law_loses_the_pendulum():
                      frequency=0.5)
     result = evaluate(scenario, apply_overrides(scenario.setup, overrides))
     assert result['balanced'], result['transitions']
-    assert [t['to'] for t in result['transitions']] == ['SWING_UP', 'BALANCE', 'BALANCE']
-    assert result['transitions'][2]['reason'].startswith('handed back to the LQR')
+    # how often the law hands back is a marginal count; that it does, and only that, is not
+    modes = [t['to'] for t in result['transitions']]
+    assert modes[:2] == ['SWING_UP', 'BALANCE'] and len(modes) > 2
+    assert set(modes[2:]) == {'BALANCE'}
+    assert all(t['reason'].startswith('handed back to the LQR')
+               for t in result['transitions'][2:])
     assert result['rms_e1_rad'] < 0.1
