@@ -157,6 +157,7 @@ def main() -> int:
             print(json.dumps({'core': openblas_core(), 'outputs': outputs}))
         return 0
     settings = list(args.kernels) + (['other-cpu', *EXEMPT] if args.other_cpu else [])
+    load_start = os.getloadavg()[0]
     results: dict[str, dict] = {}
     cores: dict[str, str] = {}
     for start in range(0, len(settings), max(1, args.parallel)):
@@ -191,6 +192,7 @@ def main() -> int:
     print(json.dumps({'benchmark': 'kernel_identity', 'settings': settings,
                       'identical': not differing, 'differing': differing,
                       'openblas_cores': cores,
+                      'load_average': [round(load_start, 2), round(os.getloadavg()[0], 2)],
                       'digests': table, 'rig_100hz_rms_e1_rad': figures}))
     return 0
 

@@ -63,3 +63,19 @@ def test_soak_one_short_run_beside_one_hog():
     assert run['launch_code'] == 0 and run['samples'] > 0 and run['miss_percent'] is not None
     assert isinstance(run['falls'], int) and isinstance(run['safe'], int)
     assert figures['floor_met'] == run['floor_met']
+
+
+def test_results_page_is_made_from_the_json_lines(tmp_path):
+    folder = tmp_path / '2026-01-02'
+    folder.mkdir()
+    (folder / 'soak.json').write_text('progress line\n' + json.dumps(
+        {'benchmark': 'soak', 'floor_met': True, 'runs': [{'run': 1, 'falls': 0},
+                                                          {'run': 2, 'falls': 0}]}))
+    (folder / 'soak.cmd').write_text('python benchmarks/soak.py --runs 2\n')
+    (folder / 'kernels.json').write_text(json.dumps(
+        {'benchmark': 'kernel_identity', 'digests': {'scenario a': {'x': 'ab', 'y': 'ab'}}}))
+    assert final_json('results_page.py', str(folder))['sections'] == ['kernels', 'soak']
+    page = (tmp_path / '2026-01-02.md').read_text()
+    assert '| digests | x | y |' in page and '| scenario a | ab | ab |' in page
+    assert '| run | falls |' in page and '| 2 | 0 |' in page
+    assert 'python benchmarks/soak.py --runs 2' in page and '| floor_met | True |' in page
