@@ -4,8 +4,13 @@ Runs a real `bash -i`, as a user's terminal does; the venv exists already (scrip
 made it), so sourcing only checks the install stamp.
 """
 
+import os
+import shutil
 import subprocess
+import sys
 from pathlib import Path
+
+from rip_core import kernel_cache
 
 ROOT = Path(__file__).resolve().parent.parent
 
@@ -44,3 +49,24 @@ def test_a_failed_installation_returns_instead_of_closing_the_shell(tmp_path):
     assert result.returncode == 0
     assert result.stdout.splitlines() == ['status=1', 'alive', str(ROOT)]
     assert 'installation failed' in result.stderr
+
+
+def test_rip_launch_fills_an_empty_kernel_cache_before_it_starts_the_nodes(tmp_path):
+    """An edit of a kernel package starts a new, empty cache (rip_core.kernel_cache): the
+    launch compiles first, in its own process, so no node compiles while the loop runs
+    (in real time under SCHED_FIFO that was a set recording nothing for 20 s)."""
+    # the cache's compiled functions without the marker: precompile loads them instead of
+    # compiling (seconds, not half a minute) and still says so and leaves the marker
+    cache = tmp_path / 'numba'
+    shutil.copytree(kernel_cache.cache_dir(), cache)
+    (cache / kernel_cache.FILLED_MARKER).unlink()
+    env = {**os.environ, 'NUMBA_CACHE_DIR': str(cache),
+           'ROS_AUTOMATIC_DISCOVERY_RANGE': 'LOCALHOST'}
+    run = subprocess.run([sys.executable, '-m', 'rip_bringup.cli', 'launch', 'sim',
+                          '--lockstep', '--compose', '--duration', '1'], env=env,
+                         capture_output=True, text=True, timeout=300)
+    assert run.returncode == 0, run.stdout[-2000:] + run.stderr[-2000:]
+    assert f'[precompile] compiling the controller and simulation kernels into {cache}' in (
+        run.stderr)
+    assert (cache / kernel_cache.FILLED_MARKER).exists()
+    assert 'started plant' in run.stdout or 'in one process' in run.stdout

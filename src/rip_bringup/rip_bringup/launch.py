@@ -71,6 +71,7 @@ import argparse
 import importlib.util
 import os
 import signal
+import subprocess
 import sys
 import tempfile
 import time
@@ -89,7 +90,7 @@ from rip_bringup.live import LIVE_MODULE, LIVE_NODE, add_live_arguments, live_pa
 from rip_bringup.paramcheck import (CORE_CHECKS, SPEC_TABLES, check_parameter,
                                     load_params_file)
 from rip_bringup.processes import POLL_S, ProcessSet
-from rip_core import transport
+from rip_core import kernel_cache, transport
 from rip_core.scheduling import (CPU_LATENCY_ENV, CPUS_ENV, LOOP_CPU_LATENCY_US,
                                  LOOP_CPUS_ENV, LOOP_PRIORITY, PRIORITY_ENV,
                                  cpu_latency_refused, fifo_refused)
@@ -122,6 +123,7 @@ class NodeSet:
 
 RECORDER = NodeSpec(rip_names.RECORDER_NODE, 'rip_bag.recorder_node')
 COMPOSE_MODULE = compose.__name__
+PRECOMPILE_MODULE = 'rip_controller.precompile'
 LIVE = NodeSpec(LIVE_NODE, LIVE_MODULE)
 _REFERENCE = NodeSpec(rip_names.REFERENCE_NODE, 'rip_controller.reference_node',
                       publishes=(rip_names.REFERENCE,))
@@ -389,6 +391,8 @@ def run(args) -> int:
         raise NodeSetError(f'ROS_DOMAIN_ID={domain} is in use by {exc}: {advice}') from None
     try:
         nodes, params_file, parameters, node_args = plan(args)   # bad input: nothing joins DDS
+        if not kernel_cache.filled():   # an edited kernel: compile now, not in the loop's nodes
+            subprocess.run([sys.executable, '-m', PRECOMPILE_MODULE], env=env, check=False)
         probe = GraphProbe()
         try:
             taken = probe.taken(full_names)
