@@ -1,0 +1,1 @@
+python benchmarks/kernel_identity.py --other-cpu --ident-bag
