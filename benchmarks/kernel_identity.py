@@ -4,7 +4,8 @@
                                          [--other-cpu]
 
 For each setting of OPENBLAS_CORETYPE (`inherited` is this shell's own, `unset` none, any
-other name is OpenBLAS's, e.g. Prescott, Sandybridge, Haswell, Zen, SkylakeX) one child
+other name is OpenBLAS's, e.g. Prescott, Nehalem, Sandybridge, Haswell, Zen, SkylakeX; the
+JSON says which kernel OpenBLAS really ran: this build runs Zen with Haswell's) one child
 process runs, as a user types them, and each in its own subprocess:
 
 - `rip scenario run NAME --json` for paper-case1, rig-100hz and swing-up;
@@ -17,7 +18,7 @@ process runs, as a user types them, and each in its own subprocess:
 
 Wall-clock fields (wall_time_s, sim_s_per_wall_s, the sweep's engine) and the bag's file
 facts are dropped; everything else must be equal to the last bit across the settings.
---quick runs the three scenarios and the lock-step recording only (what the suite runs).
+--quick leaves out the sweep (what the suite runs).
 --other-cpu adds two settings that stand for another CPU on this one: numpy without its
 AVX-512 code (NPY_DISABLE_CPU_FEATURES), numba compiling for a generic x86-64 (NUMBA_CPU_NAME,
 a cache of its own) and OpenBLAS's Prescott kernel; and the same with the C library's libm
@@ -38,9 +39,11 @@ import sys
 import tempfile
 from pathlib import Path
 
+from rip_core import kernel_cache
+
 RIP = [sys.executable, '-m', 'rip_bringup.cli']
 SCENARIOS = ('paper-case1', 'rig-100hz', 'swing-up')
-DEFAULT_KERNELS = ('unset', 'Prescott', 'Sandybridge', 'Haswell', 'Zen')
+DEFAULT_KERNELS = ('unset', 'Prescott', 'Nehalem', 'Sandybridge', 'Haswell', 'Zen')
 VOLATILE_KEYS = frozenset({'wall_time_s', 'sim_s_per_wall_s', 'engine', 'recording', 'bags'})
 OTHER_CPU = {'NPY_DISABLE_CPU_FEATURES': 'X86_V4 AVX512_ICL AVX512_SPR',
              'NUMBA_CPU_NAME': 'generic', 'OPENBLAS_CORETYPE': 'Prescott'}
@@ -81,11 +84,11 @@ def child_outputs(workdir: Path, quick: bool, ident_bag: bool) -> dict[str, obje
     rip_quiet('launch', 'sim', '--lockstep', '--compose', '--duration', '5', '--record',
               str(bag))
     out['lockstep bag analyze'] = rip_json('bag', 'analyze', str(bag), '--json')
+    out['ident compare'] = rip_json('ident', 'compare', '--class', 'paper-30', '--draws', '1',
+                                    '--workers', '1', '--json')
     if not quick:
         out['sweep'] = rip_json('scenario', 'sweep', '--draws', '2', '--workers', '1',
                                 '--json')
-        out['ident compare'] = rip_json('ident', 'compare', '--class', 'paper-30', '--draws',
-                                        '1', '--workers', '1', '--json')
     if ident_bag:
         experiment = workdir / 'ident'
         rip_quiet('launch', 'sim', '--experiment', 'ident', '--lockstep', '--record',
@@ -125,9 +128,11 @@ def setting_env(name: str, index: int) -> dict[str, str]:
     elif name != 'inherited':
         env['OPENBLAS_CORETYPE'] = name
     if 'NUMBA_CPU_NAME' in env and env.get('NUMBA_CPU_NAME') != os.environ.get('NUMBA_CPU_NAME'):
-        # numba's cache keys on the CPU it compiled for; a directory of its own keeps the
+        # numba's cache keys on the CPU it compiled for; a directory of its own (per user and
+        # version of the kernels' source, as rip_core.kernel_cache names the user's) keeps the
         # user's cache as it is
-        env['NUMBA_CACHE_DIR'] = str(Path(tempfile.gettempdir()) / 'rip-numba-generic')
+        generic = Path(tempfile.gettempdir()) / f'rip-numba-generic-{os.getuid()}'
+        env['NUMBA_CACHE_DIR'] = str(generic / kernel_cache.source_digest())
     return env
 
 

@@ -89,7 +89,7 @@ def main() -> int:
         command = path.with_suffix('.cmd')
         lines += section(path.stem, figures,
                          command.read_text().strip() if command.exists() else None)
-    page = folder.with_suffix('.md')
+    page = folder.parent / f'{folder.name}.md'
     page.write_text('\n'.join(lines).rstrip() + '\n')
     print(json.dumps({'benchmark': 'results_page', 'page': str(page),
                       'sections': [p.stem for p in files]}))

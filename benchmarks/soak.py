@@ -10,10 +10,9 @@ under SCHED_FIFO on the last CPU where the system permits it, rip_bringup.launch
 the launch and stopped right after it (rip_bringup.processes.ProcessSet: each in a session
 of its own, dying with this process even on SIGKILL; stopped on Ctrl-C, SIGTERM or an
 error too). Before each run, before the hogs, numba's cache is filled if it is not
-(rip_controller.precompile, as scripts/bootstrap does; an edit of a kernel package starts a
-fresh cache, rip_core.jit): from a cold cache the controller compiles for about 20 s under
-SCHED_FIFO on the loop's CPU, the plant records no sample meanwhile and the set has to be
-killed at its end. Per run, after the hogs are gone:
+(rip_controller.precompile, as scripts/bootstrap does and `rip launch` would, but beside
+the hogs; an edit of a kernel package starts a fresh cache, rip_core.kernel_cache). Per
+run, after the hogs are gone:
   falls   from the bag's own samples (rip_bag.loop_topics.read_recording,
           rip_analysis.recorded_run.series: stamps, states, the mode after each sample):
           catches (the mode entering BALANCE) after which |wrap(q2)| exceeded the

@@ -48,7 +48,11 @@ def main() -> int:
     parser.add_argument('--env', nargs='*', default=[], metavar='NAME=VALUE')
     args = parser.parse_args()
     env = dict(os.environ)
-    env.update(item.split('=', 1) for item in args.env)
+    for item in args.env:
+        name, equals, value = item.partition('=')
+        if not equals or not name:
+            parser.error(f'--env {item!r}: expected NAME=VALUE')
+        env[name] = value
     hogs = [subprocess.Popen([sys.executable, '-c', HOG]) for _ in range(args.hogs)]
     try:
         lanes = []

@@ -62,7 +62,9 @@ def test_soak_one_short_run_beside_one_hog():
     run, = figures['runs']   # counted, not judged: the floor needs a quiet machine and FIFO
     assert run['launch_code'] == 0 and run['samples'] > 0 and run['miss_percent'] is not None
     assert isinstance(run['falls'], int) and isinstance(run['safe'], int)
-    assert figures['floor_met'] == run['floor_met']
+    assert run['floor_met'] == (run['caught'] and run['falls'] == run['safe'] == 0
+                                and run['miss_percent'] <= figures['floor']['miss_percent_max'])
+    assert figures['floor_met'] == run['floor_met']   # one run: the run's verdict is the floor's
 
 
 def test_results_page_is_made_from_the_json_lines(tmp_path):

@@ -52,11 +52,16 @@ def test_a_failed_installation_returns_instead_of_closing_the_shell(tmp_path):
 
 
 def test_rip_launch_fills_an_empty_kernel_cache_before_it_starts_the_nodes(tmp_path):
-    """An edit of a kernel package starts a new, empty cache (rip_core.kernel_cache): the
-    launch compiles first, in its own process, so no node compiles while the loop runs
-    (in real time under SCHED_FIFO that was a set recording nothing for 20 s)."""
+    """
+    An edit of a kernel package starts a new, empty cache (rip_core.kernel_cache).
+
+    The launch compiles first, in a process of its own and before it starts a node (it waits
+    for it), so no node compiles while the loop runs (in real time under SCHED_FIFO that was
+    a set recording nothing for 20 s).
+    """
     # the cache's compiled functions without the marker: precompile loads them instead of
     # compiling (seconds, not half a minute) and still says so and leaves the marker
+    subprocess.run([sys.executable, '-m', 'rip_controller.precompile'], check=True, timeout=300)
     cache = tmp_path / 'numba'
     shutil.copytree(kernel_cache.cache_dir(), cache)
     (cache / kernel_cache.FILLED_MARKER).unlink()
@@ -69,4 +74,4 @@ def test_rip_launch_fills_an_empty_kernel_cache_before_it_starts_the_nodes(tmp_p
     assert f'[precompile] compiling the controller and simulation kernels into {cache}' in (
         run.stderr)
     assert (cache / kernel_cache.FILLED_MARKER).exists()
-    assert 'started plant' in run.stdout or 'in one process' in run.stdout
+    assert 'in one process' in run.stdout and 'all nodes stopped cleanly' in run.stdout

@@ -30,16 +30,16 @@ from trajectory_msgs.msg import JointTrajectoryPoint
 from graph_helpers import (DEEP, RIP, ParameterServices, alive, launched_pids, no_traceback,
                            rip, states, wrap)
 from node_processes import NodeProcess, Probe, wait_until
-from rip_controller.gains import ControllerParams
 from rip_msgs import names
 from rip_msgs.convert import reference_time_ns, reference_to_tuple
 from rip_msgs.qos import LATCHED_QOS
+from rip_scenarios.catalogue import SCENARIOS
 
 CONTROLLER = '/rip/controller'
 LOAD_TOLERANT = ('--set', 'controller.stale_timeout=0.5', '--set', 'plant.command_timeout=0.2')
 REFERENCE = '/rip/reference'
-CATCH_ANGLE = ControllerParams().catch_angle    # rad
-SWING_UP_FLOOR_NS = 10_000_000_000              # the swing-up scenario's floor, 10 s
+SWING_UP_FLOOR_NS = int(next(f.value for f in SCENARIOS['swing-up'].floors
+                             if f.metric == 'swing_up_time_s') * 1e9)   # the scenario's floor
 
 
 @pytest.fixture(scope='module')
@@ -76,17 +76,23 @@ def test_swings_up_from_hanging_balances_and_tracks(sim):
         f'no BALANCE: modes {modes(sim)}\n{sim.launch.stderr[-3000:]}'
     caught_arrival = next(t for t, m in modes(sim) if m == 'BALANCE')
     assert [m for _, m in modes(sim)] == ['IDLE', 'SWING_UP', 'BALANCE']
+    # the plant's clock on the probe's: their smallest receive-minus-stamp time (the
+    # quickest delivery, well under a millisecond here); the catch at the latest when its
+    # mode message arrived, in plant time
     samples = states(sim.probe.snapshot(sim.rec.states))
-    pushed = next(s[1] for s in samples if s[3] != 0.0)          # the swing-up's first torque
-    caught = next(s[1] for s in samples if s[1] > pushed and abs(wrap(s[2][1])) < CATCH_ANGLE)
+    state_offset = min(t - stamp / 1e9 for t, stamp, _, _ in samples)
+    caught = int((caught_arrival - state_offset) * 1e9)
+    pushed = next((s[1] for s in samples if s[3] != 0.0), None)   # the swing-up's first torque
+    assert pushed is not None and pushed < caught, 'no torque before the catch'
     assert caught - pushed < SWING_UP_FLOOR_NS, 'the swing-up took longer than its floor'
     assert wait_until(lambda: states(sim.probe.snapshot(sim.rec.states))[-1][1]
                       >= caught + 6_500_000_000, 60.0), 'the plant stopped publishing'
+    samples = states(sim.probe.snapshot(sim.rec.states))
+    state_offset = min(t - stamp / 1e9 for t, stamp, _, _ in samples)
 
     # a repeated BALANCE is a hand-back to the LQR: still balancing
     assert {m for t, m in modes(sim) if t >= caught_arrival} == {'BALANCE'}, 'balance was not held'
-    window = [s for s in states(sim.probe.snapshot(sim.rec.states))
-              if caught + 3_000_000_000 <= s[1] <= caught + 6_500_000_000]
+    window = [s for s in samples if caught + 3_000_000_000 <= s[1] <= caught + 6_500_000_000]
     # the loop ran at 1 kHz in the plant's time: samples 1 ms apart (a starved plant
     # integrates the periods it missed and sends one sample, a busy probe may miss some; the
     # median spacing says the loop's rate, not how fast the machine is)
@@ -94,16 +100,15 @@ def test_swings_up_from_hanging_balances_and_tracks(sim):
     q2 = np.array([wrap(s[2][1]) for s in window])
     assert np.max(np.abs(q2)) < 0.1
     # q_d in force at each sample's own time: the reference counts t from its node's start,
-    # so both clocks are put on the probe's by their smallest receive-minus-own time (the
-    # offset to within the quickest delivery, well under a millisecond here)
+    # so its clock too is put on the probe's by its smallest receive-minus-own time
     refs = sorted((reference_time_ns(m) / 1e9, reference_to_tuple(m)[0], t)
                   for t, m in sim.probe.snapshot(sim.rec.reference))
     ref_offset = min(t - own for own, _, t in refs)
-    state_offset = min(t - stamp / 1e9 for t, stamp, _, _ in samples)
     ref_times = [own for own, _, _ in refs]
     errors, arm = [], []
     for _, stamp, x, _ in window:
         i = bisect.bisect_right(ref_times, stamp / 1e9 + state_offset - ref_offset) - 1
+        assert i >= 0, 'a sample before the first reference point'
         errors.append(refs[i][1] - x[0])
         arm.append(x[0])
     assert float(np.sqrt(np.mean(np.square(errors)))) < 0.1, 'arm does not follow q_d'

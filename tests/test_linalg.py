@@ -1,6 +1,7 @@
 """rip_core.linalg and rip_core.libm: correct against what can be derived (residuals,
 reconstructions, numpy to rounding), and compiled to exactly the bits of the same code run
-as Python, which is what makes them independent of the CPU numba compiles for."""
+as Python: no reordering or fused multiply-add that would depend on the CPU numba compiles
+for (libm's own results are the C library's)."""
 
 import math
 import os
@@ -107,3 +108,26 @@ def test_compiled_kernels_give_the_bits_of_the_same_code_run_as_python():
     compiled = probe()
     assert compiled == probe(NUMBA_DISABLE_JIT='1')
     assert len(compiled.split()) == 30 * 20 + 12 * 3 + 144 + 12 + 144 + 5 + 3 + 400 + 4 * 400
+
+
+def test_a_numerically_rank_deficient_problem_is_refused_not_solved():
+    x = RNG.normal(size=30)
+    collinear = np.column_stack([x, 3.0 * x / 7.0 * 7.0 / 3.0, np.ones(30)])
+    with pytest.raises(linalg.SingularMatrixError, match='rank'):
+        linalg.lstsq(collinear, RNG.normal(size=30))
+    with pytest.raises(linalg.SingularMatrixError):
+        linalg.polyfit(np.full(10, 2.0), RNG.normal(size=10), 1)
+
+
+def test_eigh_of_tiny_huge_and_non_finite_matrices():
+    assert np.allclose(linalg.eigvalsh([[0.0, 1e-170], [1e-170, 0.0]]), [-1e-170, 1e-170],
+                       rtol=1e-12, atol=0.0)
+    assert np.allclose(linalg.eigvalsh([[1e160, 1e160], [1e160, 1e160]]), [0.0, 2e160],
+                       rtol=1e-12, atol=1e145)
+    with pytest.raises(linalg.ConvergenceError, match='non-finite'):
+        linalg.eigh([[1.0, np.nan], [np.nan, 1.0]])
+
+
+def test_numbers_keep_their_shape():
+    assert libm.sin(0.5).shape == () and float(libm.sin(0.5)) == math.sin(0.5)
+    assert linalg.solve(A.T, B).flags.c_contiguous     # a transposed input is copied to C

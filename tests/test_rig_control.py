@@ -167,8 +167,9 @@ def test_an_arm_limit_with_the_pendulum_swinging_ends_with_the_arm_at_rest(plant
                                                  velocity_cutoff_hz=0.0, frequency=0.5,
                                                  arm_limit=1.0))
     run = run_closed_loop(setup)
-    safe = next(tr.time for tr in run.transitions if tr.target is Mode.SAFE)
-    k = int(np.searchsorted(run.series['time'], safe))
+    safe = next((tr.time for tr in run.transitions if tr.target is Mode.SAFE), None)
+    assert safe is not None, run.transitions
+    k = min(int(np.searchsorted(run.series['time'], safe)), len(run.series['time']) - 1)
     assert abs(run.series['dq2'][k]) > 1.0, 'the pendulum should swing when SAFE brakes'
     assert np.max(np.abs(run.series['q1'])) < 2.5
     assert abs(run.series['dq1'][-1]) < 0.1

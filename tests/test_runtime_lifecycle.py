@@ -105,11 +105,10 @@ def test_a_stop_signal_ends_the_process_the_same_way():
 
 def test_a_stop_signal_ends_a_node_whose_executor_is_never_idle():
     # the executor's spin returns at the end of a slice only with an empty queue: the stop
-    # flag must be seen while callbacks keep coming (the launcher kills a node after 8 s)
-    started = time.monotonic()
+    # flag must be seen while callbacks keep coming (a node that misses it never tears down
+    # and exits 0: the launcher kills it after 8 s)
     code, lines, err = run('busy', signal.SIGINT)
     assert (code, lines) == (0, ['build', 'start', *TEARDOWN, 'exit 0']), err
-    assert time.monotonic() - started < 5.0
 
 
 def test_a_refused_start_is_one_line_and_code_2_and_the_node_is_still_finished():

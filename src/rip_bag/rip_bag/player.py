@@ -215,7 +215,7 @@ class Player:
             if now >= due:
                 return
             wake = min(due, self._next_clock) if self.clock is not None else due
-            time.sleep(min((wake - now) / 1e9, _MAX_SLEEP_S))
+            time.sleep(min(max(0.0, (wake - now) / 1e9), _MAX_SLEEP_S))   # a late tick: 0
 
 
 class PlayerNode(Node):

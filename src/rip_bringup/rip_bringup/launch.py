@@ -391,8 +391,10 @@ def run(args) -> int:
         raise NodeSetError(f'ROS_DOMAIN_ID={domain} is in use by {exc}: {advice}') from None
     try:
         nodes, params_file, parameters, node_args = plan(args)   # bad input: nothing joins DDS
-        if not kernel_cache.filled():   # an edited kernel: compile now, not in the loop's nodes
-            subprocess.run([sys.executable, '-m', PRECOMPILE_MODULE], env=env, check=False)
+        if kernel_cache.needs_filling():   # an edited kernel: compile now, not in the nodes
+            if subprocess.run([sys.executable, '-m', PRECOMPILE_MODULE], env=env).returncode:
+                say(f'python -m {PRECOMPILE_MODULE} failed: the nodes compile the kernels '
+                    'themselves as they start')
         probe = GraphProbe()
         try:
             taken = probe.taken(full_names)

@@ -28,11 +28,14 @@ def main() -> int:
     from rip_controller.closed_loop import ClosedLoopSetup, run_closed_loop
     from rip_controller.gains import ControllerParams
     from rip_controller.supervisor import warm_up
+    from rip_sim.integrate import simulate_open_loop
+    from rip_sim.params import PlantParams
     warm_up(ControllerParams())
     run_closed_loop(ClosedLoopSetup(duration=0.01))
     square = np.eye(2)     # the identification's fixed-order algebra (rip_core.linalg)
     linalg.eigh(square), linalg.lstsq(square, np.ones(2)), linalg.inv(square)
     linalg.convolve(np.ones(3), np.ones(2), 'same'), libm.sin(np.ones(2))
+    simulate_open_loop(PlantParams(), (0.0, 0.0, 0.0, 0.0), [0.0], 0.001, 0.001, check=True)
     marker.touch()
     return 0
 

@@ -2,7 +2,9 @@
 Optional compilation of numeric hot paths.
 
 `njit` is numba's `njit(cache=True)` when numba is installed; otherwise it returns the function
-unchanged, so the same source runs interpreted (correct, only slower). Functions decorated
+unchanged, so the same source runs interpreted (correct, and the same bits, but slower: the
+loop by two orders of magnitude, the identification's fits by minutes, so numba is in
+requirements.txt). Functions decorated
 with it take and return plain floats, numpy arrays and tuples of them. Where the disk cache
 lives: rip_core.kernel_cache.
 """

@@ -19,7 +19,8 @@ KERNEL_PACKAGES = ('rip_core', 'rip_sim', 'rip_controller')
 FILLED_MARKER = 'precompiled'
 
 
-def _source_digest() -> str:
+def source_digest() -> str:
+    """Return a digest of every source file of KERNEL_PACKAGES (16 hex digits)."""
     digest = hashlib.sha1()
     for package in KERNEL_PACKAGES:
         spec = importlib.util.find_spec(package)
@@ -35,9 +36,14 @@ def cache_dir() -> str:
     if os.environ.get('NUMBA_CACHE_DIR'):
         return os.environ['NUMBA_CACHE_DIR']
     base = Path(os.environ.get('XDG_CACHE_HOME') or Path.home() / '.cache')
-    return str(base / 'rip' / 'numba' / _source_digest())
+    return str(base / 'rip' / 'numba' / source_digest())
 
 
 def filled() -> bool:
     """Whether the precompile step has filled the cache of this version of the kernels."""
     return (Path(cache_dir()) / FILLED_MARKER).exists()
+
+
+def needs_filling() -> bool:
+    """Whether numba is installed (the kernels compile) and the cache is not filled."""
+    return importlib.util.find_spec('numba') is not None and not filled()

@@ -38,10 +38,12 @@ def _map_kernel(function, x, out):
 
 
 def _apply(function: int, x) -> np.ndarray:
-    x = np.ascontiguousarray(x, dtype=np.float64)
-    out = np.empty_like(x)
-    _map_kernel(function, x.reshape(-1), out.reshape(-1))
-    return out
+    """Map `x`'s elements, keeping `x`'s shape (a 0-d array for a number)."""
+    x = np.asarray(x, dtype=np.float64)
+    flat = np.ascontiguousarray(x.reshape(-1))
+    out = np.empty_like(flat)
+    _map_kernel(function, flat, out)
+    return out.reshape(x.shape)
 
 
 def sin(x) -> np.ndarray:

@@ -1,5 +1,5 @@
 """
-Linear algebra in a fixed order of operations: the same bits with every BLAS and CPU.
+Linear algebra in a fixed order of operations: the same bits with every BLAS kernel.
 
 numpy's matrix products (`@`, `np.dot`), `np.convolve` and `np.linalg` call BLAS and LAPACK,
 whose kernels OpenBLAS picks for the CPU at run time (or as `OPENBLAS_CORETYPE` says). The
@@ -23,20 +23,27 @@ squares.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from rip_core.errors import RipCoreError
 from rip_core.jit import njit
 
 JACOBI_SWEEPS = 60        # cyclic Jacobi sweeps at most (quadratic convergence: ~10 needed)
+RANK_TOLERANCE = np.finfo(np.float64).eps   # of lstsq's R, per row or column (as LAPACK's)
 
 
 class SingularMatrixError(RipCoreError, np.linalg.LinAlgError):
     """A singular matrix to solve with or invert, or a rank-deficient least squares problem."""
 
 
+class ConvergenceError(RipCoreError, np.linalg.LinAlgError):
+    """An iteration (the Jacobi sweeps) did not converge, or its matrix is not finite."""
+
+
 def _matrix(x) -> np.ndarray:
-    return np.ascontiguousarray(x, dtype=np.float64)
+    return np.array(x, dtype=np.float64, order='C')
 
 
 @njit
@@ -61,12 +68,12 @@ def matmul(a, b) -> np.ndarray:
     from the result; an `a` of more than two dimensions is a stack of matrices, each
     multiplied by the 1-D or 2-D `b`.
     """
-    a, b = _matrix(a), _matrix(b)
+    a, b = np.asarray(a, dtype=np.float64), np.asarray(b, dtype=np.float64)
     if a.ndim < 1 or b.ndim not in (1, 2):
         raise ValueError(f'matmul takes an a of 1-D or more and a 1-D or 2-D b, got {a.ndim}-D '
                          f'and {b.ndim}-D')
-    a2 = a.reshape(1, -1) if a.ndim == 1 else a.reshape(-1, a.shape[-1])
-    b2 = b.reshape(-1, 1) if b.ndim == 1 else b
+    a2 = np.ascontiguousarray(a.reshape(1, -1) if a.ndim == 1 else a.reshape(-1, a.shape[-1]))
+    b2 = np.ascontiguousarray(b.reshape(-1, 1) if b.ndim == 1 else b)
     if a2.shape[1] != b2.shape[0]:
         raise ValueError(f'matmul: shapes {a.shape} and {b.shape} do not align')
     out = _matmul_kernel(a2, b2)
@@ -120,7 +127,7 @@ def solve(a, b) -> np.ndarray:
 
     Raises SingularMatrixError where the elimination meets a zero pivot.
     """
-    a, b = np.array(a, dtype=np.float64), np.array(b, dtype=np.float64)
+    a, b = _matrix(a), _matrix(b)
     if a.ndim != 2 or a.shape[0] != a.shape[1]:
         raise ValueError(f'solve needs a square matrix, got shape {a.shape}')
     rhs = b.reshape(-1, 1) if b.ndim == 1 else b
@@ -189,12 +196,17 @@ def eigh(a) -> tuple[np.ndarray, np.ndarray]:
     a = _matrix(a)
     if a.ndim != 2 or a.shape[0] != a.shape[1]:
         raise ValueError(f'eigh needs a square matrix, got shape {a.shape}')
-    work = 0.5 * (a + a.T)
+    if not np.all(np.isfinite(a)):
+        raise ConvergenceError('eigh of a matrix with non-finite entries')
+    # scaled by its largest entry (a power of two: exact), so that the sums of squares of
+    # the convergence test neither overflow nor underflow
+    scale = math.ldexp(1.0, math.frexp(float(np.max(np.abs(a))))[1]) if np.any(a) else 1.0
+    work = 0.5 * (a + a.T) / scale
     v = np.eye(a.shape[0])
     if not _jacobi_kernel(work, v, JACOBI_SWEEPS):
-        raise SingularMatrixError(f'the Jacobi iteration did not converge in {JACOBI_SWEEPS} '
-                                  'sweeps (a matrix with non-finite entries?)')
-    w = np.diag(work).copy()
+        raise ConvergenceError(f'the Jacobi iteration did not converge in {JACOBI_SWEEPS} '
+                               'sweeps')
+    w = np.diag(work) * scale
     order = np.argsort(w, kind='stable')
     return w[order], np.ascontiguousarray(v[:, order])
 
@@ -220,7 +232,8 @@ def _lstsq_kernel(a, b):
     """
     Overwrite b's first n rows with x of min |a x - b| (Householder QR of a, m x n, m >= n).
 
-    False where a column has no component left (rank deficient).
+    False where R has a diagonal entry at most RANK_TOLERANCE * max(m, n) times its largest
+    (rank deficient to working precision).
     """
     m, n = a.shape
     k_rhs = b.shape[1]
@@ -241,6 +254,12 @@ def _lstsq_kernel(a, b):
         for j in range(k_rhs):
             _reflect(a, c, vv, b, j)
         a[c, c] = alpha         # R's diagonal; above it R, below it the reflector's tail
+    largest = 0.0
+    for c in range(n):
+        largest = max(largest, abs(a[c, c]))
+    for c in range(n):
+        if abs(a[c, c]) <= RANK_TOLERANCE * max(m, n) * largest:
+            return False
     _back_substitute(a, b, n)
     return True
 
@@ -249,9 +268,11 @@ def lstsq(a, b) -> np.ndarray:
     """
     Return x minimising |a x - b| (Householder QR).
 
-    `a` has at least as many rows as columns; SingularMatrixError where it is rank deficient.
+    `a` has at least as many rows as columns. SingularMatrixError where it is rank deficient
+    to working precision (a diagonal entry of R at most RANK_TOLERANCE * max(m, n) times the
+    largest): where numpy's lstsq returns the least-norm solution, this refuses.
     """
-    a, b = np.array(a, dtype=np.float64), np.array(b, dtype=np.float64)
+    a, b = _matrix(a), _matrix(b)
     if a.ndim != 2 or a.shape[0] < a.shape[1]:
         raise ValueError(f'lstsq needs a tall or square matrix, got shape {a.shape}')
     rhs = np.ascontiguousarray(b.reshape(-1, 1) if b.ndim == 1 else b)
@@ -271,8 +292,9 @@ def polyfit(x, y, degree: int) -> np.ndarray:
     The order of np.polyfit and np.polyval; the Vandermonde columns are scaled to unit norm.
     """
     x = np.asarray(x, dtype=np.float64)
-    powers = np.arange(degree, -1, -1)
-    vander = x[:, None] ** powers[None, :]
+    vander = np.ones((len(x), degree + 1))
+    for column in range(degree - 1, -1, -1):   # x^k by repeated products (no pow ufunc)
+        vander[:, column] = vander[:, column + 1] * x
     scale = np.sqrt(np.sum(vander * vander, axis=0))
     scale[scale == 0.0] = 1.0
     return lstsq(vander / scale, y) / scale
@@ -297,6 +319,8 @@ def convolve(a, v, mode: str = 'full') -> np.ndarray:
     np.convolve's modes: 'full' (length n + m - 1), 'same' (length max(n, m), centred as
     numpy centres it) and 'valid' (length max(n, m) - min(n, m) + 1).
     """
+    if mode not in ('full', 'same', 'valid'):
+        raise ValueError(f"convolve mode must be 'full', 'same' or 'valid', got {mode!r}")
     a = _matrix(a)
     v = _matrix(v)
     if a.ndim != 1 or v.ndim != 1 or not len(a) or not len(v):
@@ -308,6 +332,4 @@ def convolve(a, v, mode: str = 'full') -> np.ndarray:
     if mode == 'same':
         start = (short - 1) // 2
         return full[start:start + long]
-    if mode == 'valid':
-        return full[short - 1:long]
-    raise ValueError(f"convolve mode must be 'full', 'same' or 'valid', got {mode!r}")
+    return full[short - 1:long]     # valid

@@ -434,7 +434,10 @@ def initial_state(plant: PlantParams, guess, torques, recorded: np.ndarray, peri
             dx[i] = steps[i]
             moved = simulate(plant, x + dx, torques[:n], period)[:, :2].ravel()
             jac[:, i] = (moved - base) / steps[i]
-        delta = linalg.lstsq(jac, target - base)
+        try:
+            delta = linalg.lstsq(jac, target - base)
+        except linalg.SingularMatrixError:
+            break   # the angles cannot tell the state's components apart: keep the estimate
         x = x + delta
     return tuple(x)
 

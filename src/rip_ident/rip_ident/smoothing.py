@@ -43,7 +43,8 @@ def lowpass_taps(sample_period: float, cutoff_hz: float = DEFAULT_CUTOFF_HZ,
     wc = 2.0 * cutoff_hz * sample_period          # cut-off as a fraction of Nyquist
     x = np.pi * wc * k
     sinc = np.ones_like(x)                         # sin(x) / x, 1 at x = 0
-    sinc[x != 0.0] = libm.sin(x[x != 0.0]) / x[x != 0.0]
+    off_centre = x != 0.0
+    sinc[off_centre] = libm.sin(x[off_centre]) / x[off_centre]
     blackman = 0.42 + 0.5 * libm.cos(np.pi * k / half) + 0.08 * libm.cos(2.0 * np.pi * k / half)
     taps = wc * sinc * blackman
     return taps / taps.sum()
