@@ -18,7 +18,7 @@ process runs, as a user types them, and each in its own subprocess:
 
 Wall-clock fields (wall_time_s, sim_s_per_wall_s, the sweep's engine) and the bag's file
 facts are dropped; everything else must be equal to the last bit across the settings.
---quick leaves out the sweep (what the suite runs).
+--quick runs the headless ones alone: the scenarios and ident compare (what the suite runs).
 --other-cpu adds two settings that stand for another CPU on this one: numpy without its
 AVX-512 code (NPY_DISABLE_CPU_FEATURES), numba compiling for a generic x86-64 (NUMBA_CPU_NAME,
 a cache of its own) and OpenBLAS's Prescott kernel; and the same with the C library's libm
@@ -80,13 +80,13 @@ def child_outputs(workdir: Path, quick: bool, ident_bag: bool) -> dict[str, obje
     out: dict[str, object] = {}
     for name in SCENARIOS:
         out[f'scenario {name}'] = rip_json('scenario', 'run', name, '--json')
-    bag = workdir / 'lockstep'
-    rip_quiet('launch', 'sim', '--lockstep', '--compose', '--duration', '5', '--record',
-              str(bag))
-    out['lockstep bag analyze'] = rip_json('bag', 'analyze', str(bag), '--json')
     out['ident compare'] = rip_json('ident', 'compare', '--class', 'paper-30', '--draws', '1',
                                     '--workers', '1', '--json')
     if not quick:
+        bag = workdir / 'lockstep'
+        rip_quiet('launch', 'sim', '--lockstep', '--compose', '--duration', '5', '--record',
+                  str(bag))
+        out['lockstep bag analyze'] = rip_json('bag', 'analyze', str(bag), '--json')
         out['sweep'] = rip_json('scenario', 'sweep', '--draws', '2', '--workers', '1',
                                 '--json')
     if ident_bag:

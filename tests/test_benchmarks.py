@@ -5,13 +5,17 @@ here with tiny durations and their last line of output is parsed.
 """
 
 import ast
+import importlib.util
 import json
 import os
 import subprocess
 import sys
 from pathlib import Path
 
+import numpy as np
 import pytest
+
+from rip_analysis.metrics import MODES
 
 BENCHMARKS = Path(__file__).resolve().parent.parent / 'benchmarks'
 
@@ -56,15 +60,26 @@ def test_driver_timing_against_the_stand_ins_briefly():
     assert set(figures['floors']['hardware_commands_within_their_cycle']) == {'250'}
 
 
-def test_soak_one_short_run_beside_one_hog():
-    figures = final_json('soak.py', '--runs', '1', '--duration', '8', '--hogs', '1')
-    assert figures['benchmark'] == 'soak' and figures['totals']['runs'] == 1
-    run, = figures['runs']   # counted, not judged: the floor needs a quiet machine and FIFO
-    assert run['launch_code'] == 0 and run['samples'] > 0 and run['miss_percent'] is not None
-    assert isinstance(run['falls'], int) and isinstance(run['safe'], int)
-    assert run['floor_met'] == (run['caught'] and run['falls'] == run['safe'] == 0
-                                and run['miss_percent'] <= figures['floor']['miss_percent_max'])
-    assert figures['floor_met'] == run['floor_met']   # one run: the run's verdict is the floor's
+def soak_module():
+    spec = importlib.util.spec_from_file_location('soak', BENCHMARKS / 'soak.py')
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def test_soak_counts_falls_after_catches_and_entries_into_safe():
+    """The soak's judges on a series built by hand (a real run is the benchmark's business:
+    its floor needs SCHED_FIFO, which the suite's namespace does not grant)."""
+    soak = soak_module()
+    balance, swing = soak.BALANCE, MODES.index('SWING_UP')
+    # caught at 1, out at 3 (a fall); caught at 5, out at 7 (a fall); caught at 9, held
+    mode = np.array([swing, balance, balance, balance, swing, balance, balance, balance,
+                     swing, balance, balance])
+    q2 = np.array([3.0, 0.1, 0.2, 0.9, 2.0, 0.1, 0.2, 0.8, 1.5, 0.1, 0.05])
+    assert soak.falls({'mode': mode, 'q2': q2}, 0.7) == 2
+    assert soak.falls({'mode': mode, 'q2': np.minimum(q2, 0.5)}, 0.7) == 0
+    assert soak.safe_entries(['SWING_UP', 'BALANCE', 'SAFE', 'SAFE', 'IDLE', 'SAFE']) == 2
+    assert soak.safe_entries(['SWING_UP', 'BALANCE']) == 0
 
 
 def test_results_page_is_made_from_the_json_lines(tmp_path):

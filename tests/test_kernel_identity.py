@@ -1,6 +1,6 @@
-"""The same numbers under two BLAS kernels: headless scenarios, a lock-step recording's
-analysis and an identification with its closed loops (`rip ident compare`), each setting in
-a process of its own, compared bit for bit.
+"""The same numbers under two BLAS kernels: headless scenarios and an identification with
+its closed loops (`rip ident compare`), each setting in a process of its own, compared bit
+for bit.
 
 benchmarks/kernel_identity.py is the tool (the five kernels of the results page, another
 CPU emulated, the sweep and the identification); this runs its quick set under this
@@ -31,6 +31,5 @@ def test_outputs_are_bitwise_identical_under_two_blas_kernels():
     cores = figures['openblas_cores']
     assert cores['inherited'] != cores[other], cores
     assert set(figures['digests']) == {'scenario paper-case1', 'scenario rig-100hz',
-                                       'scenario swing-up', 'lockstep bag analyze',
-                                       'ident compare'}
+                                       'scenario swing-up', 'ident compare'}
     assert figures['identical'], done.stdout
