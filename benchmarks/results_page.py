@@ -46,7 +46,8 @@ def is_object_of_objects(value) -> bool:
 
 
 def section(name: str, figures: dict, command: str | None) -> list[str]:
-    lines = [f'## {figures.get("benchmark", name)}', '']
+    benchmark = figures.get('benchmark', name)
+    lines = [f'## {name}' + ('' if benchmark == name else f' ({benchmark})'), '']
     if command:
         lines += ['```', command, '```', '']
     scalars = [[k, v] for k, v in figures.items()
