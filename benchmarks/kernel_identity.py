@@ -60,19 +60,18 @@ def without_volatile(value):
     return value
 
 
-def rip_json(*args: str) -> dict:
-    done = subprocess.run([*RIP, *args], capture_output=True, text=True, timeout=900)
-    if done.returncode != 0:
-        raise RuntimeError(f'rip {" ".join(args)} exited {done.returncode}: '
-                           f'{done.stderr[-1500:]}')
-    return json.loads(done.stdout.strip().splitlines()[-1])
-
-
-def rip_quiet(*args: str) -> None:
+def rip(*args: str) -> str:
+    """Run `rip ARGS` to its end; its stdout, or RuntimeError with its output's tail."""
     done = subprocess.run([*RIP, *args], capture_output=True, text=True, timeout=900)
     if done.returncode != 0:
         raise RuntimeError(f'rip {" ".join(args)} exited {done.returncode}: '
                            f'{done.stdout[-1500:]}{done.stderr[-1500:]}')
+    return done.stdout
+
+
+def rip_json(*args: str) -> dict:
+    """The JSON line `rip ARGS` ends its output with."""
+    return json.loads(rip(*args).strip().splitlines()[-1])
 
 
 def child_outputs(workdir: Path, quick: bool, ident_bag: bool) -> dict[str, object]:
@@ -84,14 +83,14 @@ def child_outputs(workdir: Path, quick: bool, ident_bag: bool) -> dict[str, obje
                                     '--workers', '1', '--json')
     if not quick:
         bag = workdir / 'lockstep'
-        rip_quiet('launch', 'sim', '--lockstep', '--compose', '--duration', '5', '--record',
+        rip('launch', 'sim', '--lockstep', '--compose', '--duration', '5', '--record',
                   str(bag))
         out['lockstep bag analyze'] = rip_json('bag', 'analyze', str(bag), '--json')
         out['sweep'] = rip_json('scenario', 'sweep', '--draws', '2', '--workers', '1',
                                 '--json')
     if ident_bag:
         experiment = workdir / 'ident'
-        rip_quiet('launch', 'sim', '--experiment', 'ident', '--lockstep', '--record',
+        rip('launch', 'sim', '--experiment', 'ident', '--lockstep', '--record',
                   str(experiment), '--set', 'plant.sample_rate=250.0')
         out['ident fit'] = rip_json('ident', 'fit', str(experiment), '--json')
     return {k: without_volatile(v) for k, v in out.items()}
