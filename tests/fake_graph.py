@@ -20,7 +20,7 @@ on stdout, one JSON object per line:
     {"event": "published", "end_ns": ...}                 after the last sample
     {"event": "done", "counts": {topic: n}, "start_ns": ..., "end_ns": ...}
 Names, QoS and message construction come from rip_msgs. The loop publishers keep what
-rip_msgs.qos.CONTROL_PUB_QOS keeps (1000 samples, 1 s at 1 kHz), the diagnostics what
+rip_msgs.qos.CONTROL_PUB_QOS keeps (200 samples, 0.2 s at 1 kHz), the diagnostics what
 DIAGNOSTIC_QOS keeps (100): a subscriber stalled longer than that - e.g. on a loaded machine -
 loses samples; --depth D sets another depth for both.
 """

@@ -84,6 +84,13 @@ def test_qos_profiles_in_rosbag2_v9_form_and_adapted_for_recording_and_play():
         qos.load('- [unclosed')
 
 
+def test_loop_writers_keep_twice_the_lock_step_pacing_window():
+    # a paced recorder may be PACE_WINDOW samples behind; what its socket lost must still be
+    # in the writers' history (rip_msgs.qos says why the history is not deeper)
+    from rip_sim.plant_node import PACE_WINDOW
+    assert rip_qos.CONTROL_PUB_QOS.depth >= 2 * PACE_WINDOW
+
+
 def _write_bag(path, n=50):
     """A bag written through BagWriter: n Float64 and n JointState at 1 kHz."""
     profile = qos.profile_to_dict(rip_qos.CONTROL_PUB_QOS)

@@ -6,6 +6,7 @@ LOCALHOST discovery maps no Fast DDS shared-memory port, binds every UDP socket 
 (rmw_fastrtps's own LOCALHOST set-up, as a user's `ros2` tools have it).
 """
 
+import json
 import os
 import subprocess
 import sys
@@ -114,3 +115,36 @@ def test_a_node_maps_no_shared_memory_port_listens_on_loopback_and_talks_to_plai
     assert all(s.startswith('127.0.0.1:') for s in sockets), sockets
     assert environ[b'ROS_AUTOMATIC_DISCOVERY_RANGE'] == b'LOCALHOST'
     assert plain.returncode == 0 and plain.stdout.strip() == '5', plain.stderr
+
+
+THREAD_POLICIES = '''
+import json, os
+os.sched_setscheduler(0, os.SCHED_BATCH, os.sched_param(0))   # inherited, as SCHED_FIFO is
+from rip_core import transport
+transport.init()
+import rclpy
+node = rclpy.create_node('thread_policies')
+policies = {}
+for tid in os.listdir('/proc/self/task'):
+    with open(f'/proc/self/task/{tid}/comm') as f:
+        name = f.read().strip()
+    if name.startswith('dds.'):
+        policies[name] = os.sched_getscheduler(int(tid))
+print(json.dumps(policies), flush=True)
+'''
+
+
+def test_dds_housekeeping_threads_leave_the_process_scheduling_the_receivers_keep_it():
+    """The profile's thread settings reach Fast DDS: in a process under a policy its threads
+    inherit (SCHED_BATCH here, as a loop process's SCHED_FIFO, which the suite's namespace
+    does not permit), the timed-events and asynchronous-sender threads run SCHED_OTHER and
+    the threads that receive data keep the process's policy."""
+    run = subprocess.run([sys.executable, '-c', THREAD_POLICIES], env=ros_env(),
+                         capture_output=True, text=True, timeout=60)
+    assert run.returncode == 0, run.stderr
+    policies = json.loads(run.stdout)
+    housekeeping = {n: p for n, p in policies.items() if n.startswith(('dds.ev.', 'dds.asyn.'))}
+    receivers = {n: p for n, p in policies.items() if n.startswith('dds.udp.')}
+    assert housekeeping and receivers, policies
+    assert set(housekeeping.values()) == {os.SCHED_OTHER}, policies
+    assert set(receivers.values()) == {os.SCHED_BATCH}, policies

@@ -2,6 +2,11 @@
 <!--
   The stack's Fast DDS participant profile (rip_core.transport): UDPv4 on the loopback
   interface only, discovery by unicast to 127.0.0.1, no shared-memory transport.
+  The participant's housekeeping threads (timed events: announcements, heartbeats,
+  retransmissions; the sender of asynchronous writers) run under the default scheduler,
+  also in a process of the loop under SCHED_FIFO, whose other threads inherit it: they never
+  take the loop's CPU from the plant's tick or the controller's answer. The threads that
+  receive data keep the process's scheduling (rip_core.runtime).
 -->
 <dds xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
   <profiles>
@@ -38,6 +43,14 @@
           <transport_id>rip_loopback_udpv4</transport_id>
         </userTransports>
         <useBuiltinTransports>false</useBuiltinTransports>
+        <timed_events_thread>
+          <scheduling_policy>0</scheduling_policy>
+          <priority>0</priority>
+        </timed_events_thread>
+        <builtin_controllers_sender_thread>
+          <scheduling_policy>0</scheduling_policy>
+          <priority>0</priority>
+        </builtin_controllers_sender_thread>
       </rtps>
     </participant>
   </profiles>

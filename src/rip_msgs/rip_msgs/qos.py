@@ -4,12 +4,15 @@ QoS profiles for the control loop, the latched status topics and the recorder.
 Control loop (joint_states, torque_cmd, reference, disturbance):
   RELIABLE - over loopback/shared memory a retransmission costs microseconds, and lock-step
   simulation must never lose the command that releases the next plant step.
-  Publishers keep the last 1000 samples (1 s at 1 kHz) so a recorder stalled for a
-  moment still gets every sample - with 10, a 10 ms stall lost samples unannounced, and
-  with 100 a lock-step run (faster than real time) on a busy machine lost a few hundred
-  ms; loop subscribers keep only the newest one, because a controller must act on the
-  current state and a plant on the current command, never work through a queue of stale
-  ones. VOLATILE: a late joiner gets no old sample.
+  Publishers keep the last 200 samples (0.2 s at 1 kHz, twice the lock-step plant's pacing
+  window, rip_sim.plant_node.PACE_WINDOW), so that a recorder whose socket overflowed for a
+  moment gets the lost samples again. Not more: when an ACKNACK arrives, a volatile writer
+  drops every sample all its readers acknowledged, in one go, in the receiving DDS thread,
+  which runs on the loop's CPU; the time that takes grows with the depth, and the plant's
+  tick and the controller's answer wait behind it (docs/realtime.md). Loop subscribers keep
+  only the newest one: a controller must act on the current state and a plant on the
+  current command, never work through a queue of stale ones. VOLATILE: a late joiner gets
+  no old sample.
 
 Status (controller/mode, driver/fault): RELIABLE + TRANSIENT_LOCAL depth 1 ("latched"), so a
 node or tool that starts later learns the current mode/fault at once.
@@ -17,7 +20,7 @@ node or tool that starts later learns the current mode/fault at once.
 
 from rclpy.qos import (DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy)
 
-CONTROL_PUB_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1000,
+CONTROL_PUB_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=200,
                              reliability=ReliabilityPolicy.RELIABLE,
                              durability=DurabilityPolicy.VOLATILE)
 
