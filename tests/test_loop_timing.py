@@ -97,6 +97,23 @@ def test_warmup_leaves_out_the_first_seconds_after_the_first_command():
     assert s['tick_lateness_s']['max'] == pytest.approx(0.004)
 
 
+def test_close_ends_the_count_the_samples_after_it_are_not_misses():
+    t = LoopTiming()
+    t.command(0.0)
+    for k in range(1, 4):     # three answered samples
+        t.published(float(k))
+        t.command(k + 0.1)
+    t.published(4.0)          # out when the stop came: left out, as the open sample is
+    t.close()
+    t.command(4.1)
+    for k in range(5, 9):     # the peers stopped: no answers, and a late tick
+        t.published(float(k))
+        t.tick(0.5, 1)
+    s = t.summary()
+    assert (s['samples'], s['answered'], s['miss_fraction'], s['overruns']) == (3, 3, 0.0, 0)
+    assert s['tick_lateness_s']['max'] is None
+
+
 def test_plant_simulator_reproduces_the_headless_loop():
     setup = ClosedLoopSetup(duration=0.5, plant_dt=0.0005)
     expected = run_closed_loop(setup).series

@@ -3,7 +3,8 @@
 Each case runs a small node in a child process (the runtime installs signal handlers and
 owns rclpy's default context) that prints each hook as it runs; the test checks their
 order, that finish() runs with the context still up on every exit path, and the exit code:
-0 after a completed `done` or SIGTERM (also while callbacks keep coming), 2 and one stderr line for a refused configuration,
+0 after a completed `done` or SIGTERM (also while callbacks keep coming; the signal calls
+stopping() first), 2 and one stderr line for a refused configuration,
 a failed `done` raised to the caller after the teardown.
 """
 
@@ -54,6 +55,9 @@ class Hooked(Node):
         else:
             self.done.set_result(None)
 
+    def stopping(self):
+        print('stopping', flush=True)
+
     def finish(self):
         print('finish', self.context.ok(), flush=True)
 
@@ -99,7 +103,7 @@ def test_a_completed_done_ends_the_process_with_code_0_after_finish_and_destroy(
 
 def test_a_stop_signal_ends_the_process_the_same_way():
     code, lines, err = run('signal', signal.SIGTERM)
-    assert (code, lines) == (0, ['build', 'start', *TEARDOWN, 'exit 0']), err
+    assert (code, lines) == (0, ['build', 'start', 'stopping', *TEARDOWN, 'exit 0']), err
     assert 'Traceback' not in err
 
 
@@ -108,7 +112,7 @@ def test_a_stop_signal_ends_a_node_whose_executor_is_never_idle():
     # flag must be seen while callbacks keep coming (a node that misses it never tears down
     # and exits 0: the launcher kills it after 8 s)
     code, lines, err = run('busy', signal.SIGINT)
-    assert (code, lines) == (0, ['build', 'start', *TEARDOWN, 'exit 0']), err
+    assert (code, lines) == (0, ['build', 'start', 'stopping', *TEARDOWN, 'exit 0']), err
 
 
 def test_a_refused_start_is_one_line_and_code_2_and_the_node_is_still_finished():

@@ -21,7 +21,10 @@ Life of a node, the same for every node of the stack (hooks optional, looked up 
                a recorder's --duration, the driver's cycle thread ending). A `done` that
                ends with an exception (the driver's cycle failed, the recorder's disk is
                full) is raised from spin_node after the teardown, for the node's main() to
-               report with its own exit code.
+               report with its own exit code. The signal itself calls node.stopping() at
+               once (in the signal handler: it may only set flags), before the spin ends:
+               a launch stops every node together, and what a node measures of the loop
+               (the plant's misses) must end before its peers do.
   4. teardown  the executor lets go of the nodes (remove_node, shutdown), then node.finish()
                (stop the node's threads, zero an output, close a file, write a report: the
                context is still up, so it may log and publish), then destroy_node(), each in
@@ -168,15 +171,18 @@ def spin_nodes(name: str, makers, config_errors: tuple[type[Exception], ...] = (
     The process `name` ends when any node's `done` future completes (or on a stop signal).
     """
     stop = []
+    nodes = []
 
     def on_signal(signum, frame):
         stop.append(signum)
+        for node in nodes:
+            if hasattr(node, 'stopping'):
+                node.stopping()
 
     previous = {sig: signal.signal(sig, on_signal) for sig in (signal.SIGINT, signal.SIGTERM)}
     faulthandler.enable()   # a crash in rclpy or DDS leaves its Python stack on stderr
     for line in apply_scheduling(name, loop=loop):
         print(line, file=sys.stderr)
-    nodes = []
     done = []
     executor = None
     try:

@@ -8,6 +8,8 @@ command is a miss. torque_cmd carries no stamp, so a command that answers sample
 windows that got more than one command, the bound on how often that can have happened.
 Counting starts `warmup` seconds after the first command: samples before any controller was
 there are not misses of the loop, and the first second of a joining controller is start-up.
+It ends at close() (the plant's stop signal): samples sent while the peers stop are not
+misses of the loop either.
 Times are seconds of one monotonic clock.
 
 TickGrid places the real-time plant's timer ticks on sample periods by the timer's own
@@ -31,6 +33,7 @@ class LoopTiming:
         self._sample_time: float | None = None
         self._answered = True
         self._started = False
+        self._closed = False
         self.samples = 0
         self.latencies: list[float] = []
         self.extra_commands = 0
@@ -39,6 +42,8 @@ class LoopTiming:
 
     def published(self, now: float) -> None:
         """Note that a sample left the plant at `now`."""
+        if self._closed:
+            return
         self._sample_time = now
         if self._first_command is not None and now >= self._first_command + self.warmup:
             self._started = True
@@ -50,7 +55,7 @@ class LoopTiming:
         """Note that a torque command arrived at `now`."""
         if self._first_command is None:
             self._first_command = now
-        if not self._started:
+        if not self._started or self._closed:
             return
         if self._answered:
             self.extra_commands += 1
@@ -60,11 +65,15 @@ class LoopTiming:
 
     def tick(self, lateness: float, skipped: int) -> None:
         """Note that a sampling tick ran `lateness` s late, `skipped` periods behind."""
-        if not self._started:
+        if not self._started or self._closed:
             return
         self.tick_lateness.append(lateness)
         if skipped:
             self.overruns += 1
+
+    def close(self) -> None:
+        """Stop counting; the figures so far are the summary's."""
+        self._closed = True
 
     def summary(self) -> dict:
         """Figures in seconds and fractions; the sample still waiting for its answer left out."""

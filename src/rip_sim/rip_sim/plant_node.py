@@ -57,7 +57,8 @@ were most of the node's Python time besides the middleware's own).
 
 Timing (both modes): per sample, the latency from publication to the first torque_cmd
 after it and before the next sample, the misses, and the tick lateness
-(rip_sim.loop_timing); logged at shutdown and written as JSON to `timing_report` if set.
+(rip_sim.loop_timing), from timing_warmup s after the first command to the stop signal;
+logged at shutdown and written as JSON to `timing_report` if set.
 """
 
 from __future__ import annotations
@@ -211,6 +212,10 @@ class PlantNode(Node):
             self._display_due = None
 
     # -- shutdown ---------------------------------------------------------------------
+    def stopping(self) -> None:
+        """The stop signal (rip_core.runtime): the loop's timing ends here."""
+        self.timing.close()
+
     def timing_summary(self) -> dict:
         return {'mode': self.mode.KIND, 'sample_rate_hz': 1.0 / self.sim.period,
                 **self.timing.summary()}
