@@ -22,6 +22,9 @@ run, after the hogs are gone:
           (rip_sim.loop_timing via the plant's timing_report): the share of samples
           without a torque_cmd before the next sample, from 1 s after the first command
   load    the 1-minute load average at the start and the end of the run
+  steal   the time the hypervisor took from the loop's CPUs during the run [ms], from
+          /proc/stat (0 on a machine without one; resolution 1/CLK_TCK s): a stalled vCPU
+          stops the whole loop, one or two misses a stall (docs/realtime.md)
 Floor, in each run: the launch ended cleanly (exit 0), the pendulum was caught (a run
 that never balances has no falls to count), 0 falls, 0 SAFE, misses <= 0.1 %.
 One line per run; the last line is JSON with the per-run figures, the totals and
@@ -52,6 +55,7 @@ from rip_bag.reader import BagReader
 from rip_bringup.launch import loop_scheduling
 from rip_bringup.processes import STOP_STAGES, ProcessSet
 from rip_controller.gains import ControllerParams
+from rip_core.scheduling import CPUS_ENV, LOOP_CPUS_ENV
 
 RIP = [sys.executable, '-m', 'rip_bringup.cli']
 PRECOMPILE = 'rip_controller.precompile'   # fills numba's cache; at once when it is full
@@ -101,6 +105,31 @@ def bag_figures(bag: Path) -> dict:
             'gaps': loop_timing(rec).get('gaps')}
 
 
+def stolen_ms(cpus: set[int]) -> float:
+    """Return the steal time of `cpus` so far [ms] (/proc/stat; 0 where it has none)."""
+    total = 0
+    try:
+        with open('/proc/stat') as stat:
+            for line in stat:
+                name, *fields = line.split()
+                if name.startswith('cpu') and name[3:].isdigit() and int(name[3:]) in cpus:
+                    total += int(fields[7]) if len(fields) > 7 else 0
+    except OSError:
+        return 0.0
+    return total * 1000.0 / os.sysconf('SC_CLK_TCK')
+
+
+def loop_cpus(env: dict[str, str]) -> set[int]:
+    """The CPUs the launch puts the loop on (rip_bringup.launch), every allowed one if none."""
+    chosen = dict(env)
+    loop_scheduling(chosen, lockstep=False)
+    named = chosen.get(LOOP_CPUS_ENV) or chosen.get(CPUS_ENV) or ''
+    try:
+        return {int(c) for c in named.split(',')} if named else os.sched_getaffinity(0)
+    except ValueError:
+        return os.sched_getaffinity(0)
+
+
 def launch(argv: list[str], env: dict[str, str], log: Path, timeout: float) -> int | None:
     """
     Run `rip launch` to its end, its output into `log`; its exit code, None past `timeout`.
@@ -134,6 +163,8 @@ def one_run(k: int, args, env: dict[str, str], where: Path) -> dict:
             '--set', f'plant.timing_report={report}']
     subprocess.run([sys.executable, '-m', PRECOMPILE], env=env, check=True, timeout=600)
     load_start = os.getloadavg()[0]
+    cpus = loop_cpus(env)
+    steal_start = stolen_ms(cpus)
     hogs = ProcessSet(dict(os.environ))
     try:
         for i in range(args.hogs):
@@ -142,7 +173,8 @@ def one_run(k: int, args, env: dict[str, str], where: Path) -> dict:
     finally:
         hogs.stop([])
     run = {'run': k + 1, 'launch_code': code,
-           'load': [round(load_start, 2), round(os.getloadavg()[0], 2)]}
+           'load': [round(load_start, 2), round(os.getloadavg()[0], 2)],
+           'steal_ms': round(stolen_ms(cpus) - steal_start, 1)}
     try:
         run.update(bag_figures(bag))
     except (BagError, OSError) as exc:
@@ -169,7 +201,7 @@ def describe(run: dict) -> str:
             f'{number("safe", "d")}, misses {number("miss_percent", ".3f")} % (p99 '
             f'{number("p99_ms", ".3f")} ms, {number("overruns", "d")} overruns), '
             f'{number("samples", "d")} samples in the bag, {number("gaps", "d")} gaps, '
-            f'load {run["load"][0]:.2f} -> {run["load"][1]:.2f}: '
+            f'load {run["load"][0]:.2f} -> {run["load"][1]:.2f}, steal {run["steal_ms"]:g} ms: '
             + ('floor met' if run['floor_met'] else 'floor NOT met')
             + (f' ({run["error"]})' if 'error' in run else ''))
 
