@@ -213,7 +213,7 @@ class PlantNode(Node):
 
     # -- shutdown ---------------------------------------------------------------------
     def stopping(self) -> None:
-        """The stop signal (rip_core.runtime): the loop's timing ends here."""
+        """End the loop's timing: the stop signal came (rip_core.runtime)."""
         self.timing.close()
 
     def timing_summary(self) -> dict:
