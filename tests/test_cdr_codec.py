@@ -1,8 +1,8 @@
 """The control loop's serialized messages (rip_msgs.cdr pack/unpack, rip_msgs.convert *_from_cdr).
 
 Against rclpy.serialization, both ways: what the nodes publish (cdr.pack_*) deserializes to
-the message rip_msgs.convert makes from the same values, with the length serialize_message
-gives; what rclpy serializes reads back (convert.*_from_cdr) to the tuples of the
+the message rip_msgs.convert makes from the same values (its length is the wire's,
+test_cdr_wire.py); what rclpy serializes reads back (convert.*_from_cdr) to the tuples of the
 message-object conversions, through the fixed layout for the graph's own messages and
 through the general reader for every other message of the type - another joint order,
 other lengths, a frame_id, big-endian - which unpack must refuse.
@@ -54,7 +54,6 @@ def test_what_the_nodes_publish_is_what_rclpy_would_have_sent(stamp, state, appl
              JointTrajectoryPoint),
             (cdr.pack_float64(applied), convert.make_float(applied), Float64),
             (cdr.pack_clock(stamp), convert.make_clock(stamp), Clock)):
-        assert len(packed) == len(serialize_message(made)), type_
         assert same_message(deserialize_message(packed, type_), made), type_
 
 
@@ -171,7 +170,6 @@ def test_the_display_copy_of_the_diagnostics_is_a_labelled_float64_multi_array(
     values = (*state, applied, t, -t)               # seven, in names.DIAGNOSTICS order
     packed = cdr.pack_display_diagnostics(stamp, values)
     made = _diagnostics_message(stamp / 1e9, values)
-    assert len(packed) == len(serialize_message(made))
     assert same_message(deserialize_message(packed, Float64MultiArray), made)
     for raw in (packed, serialize_message(made)):
         got_stamp, got = cdr.display_diagnostics(raw)

@@ -17,7 +17,8 @@ published again because its answer was slow to come is in the bag once (rip_bag 
 stamp not newer than one before). Against `rip scenario run paper-case1 --json`, which
 scores all 20000 samples, the metrics must agree to 1e-2 relative (the last sample's
 torque is in it, not here). q_d is the headless generator's at t_k: the states
-agreeing to 1e-12 is the proof that the controller used it.
+agreeing to 1e-12 is the proof that the controller used it. Every message of the bag
+decodes with three independent readers (mcap, mcap_ros2, rosbags), with the same counts.
 """
 
 import json
@@ -27,6 +28,7 @@ from dataclasses import asdict
 import numpy as np
 import pytest
 
+from bag_checks import three_reader_counts
 from graph_helpers import RIP, no_traceback, rip
 from node_processes import NodeProcess
 from rip_analysis.metrics import run_metrics
@@ -35,6 +37,7 @@ from rip_bag.reader import BagReader
 from rip_controller.closed_loop import run_closed_loop
 from rip_controller.reference import ReferenceGenerator
 from rip_controller.supervisor import Mode
+from rip_msgs import names
 from rip_msgs.names import MODES
 from rip_scenarios.catalogue import SCENARIOS
 
@@ -77,6 +80,9 @@ def test_lockstep_run_equals_the_headless_run(tmp_path, compose):
     finally:
         launch.stop()
     assert code == 0, err[-3000:]
+    # every message of every topic decodes with each independent reader, rosbags included
+    counts = three_reader_counts(bag, next(bag.glob('*.mcap')))
+    assert counts[0] == counts[1] == counts[2] and counts[0][names.JOINT_STATES] > 0, counts
     with BagReader(str(bag)) as reader:
         rec = read_recording(reader)
     samples = [(int(t), int(stamp), tuple(x), float(e))

@@ -37,10 +37,13 @@ control loop, which publish and take the serialized bytes (rclpy's publish of by
 subscriptions) instead of message objects: rclpy's conversion of a message object to and
 from its C struct costs tens of microseconds per message and per field list, a struct pack
 of the fixed places about one. pack writes the layout's bytes (the constants and zero
-padding prebuilt, one struct.Struct over the whole message, the length rclpy's
-serialize_message gives); unpack checks what decode checks, as one masked integer compare,
-and returns the field values, or None when the bytes do not have the layout - the node then
-hands them to the general decoder (rip_msgs.convert).
+padding prebuilt, one struct.Struct over the whole message, no padding after the last
+field: the length rmw_fastrtps puts on the wire when rclpy publishes the message object,
+which rosbag2 records and rosbags reads; rclpy's serialize_message pads the body to 8
+bytes, which rosbags refuses for more than 3 bytes of padding); unpack checks what decode
+checks, as one masked integer compare, and returns the field values, or None when the
+bytes do not have the layout - the node then hands them to the general decoder
+(rip_msgs.convert).
 
 DISPLAY_DIAGNOSTICS, pack_display_diagnostics() and display_diagnostics() - the display copy
 of the controller's diagnostics (names.DISPLAY_DIAGNOSTICS), which only the controller and the
@@ -237,9 +240,9 @@ class FixedLayout:
             argument_of[name] = len(arguments)
             arguments.append(None)
             end = offset + dtype.itemsize
-        if self.padded_size > end:
-            pack_format.append(f'{self.padded_size - end}s')
-            arguments.append(data[end:].ljust(self.padded_size - end, b'\0'))
+        if self.size > end:
+            pack_format.append(f'{self.size - end}s')
+            arguments.append(data[end:])
         self._arguments = arguments          # the constants, and a place for each field
         self._slots = [argument_of[name] for name in self.fields]
         self._packer = struct.Struct(''.join(pack_format))
