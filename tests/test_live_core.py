@@ -172,6 +172,44 @@ def test_view_channels_mirror_the_ros_fields():
     assert set(views.SCHEMAS) == set(views.view_topics().values())
 
 
+JSON_TYPES = {'object': dict, 'array': list, 'string': str, 'null': type(None),
+              'integer': int, 'number': (int, float)}
+
+
+def schema_errors(value, schema: dict, path: str = '$') -> list[str]:
+    """Where `value` breaks `schema` (the JSON Schema keywords the view uses: type,
+    properties, items), as a client validating the channel's schema would see it."""
+    kinds = schema.get('type')
+    kinds = [kinds] if isinstance(kinds, str) else kinds or []
+    if kinds and not any(isinstance(value, JSON_TYPES[k]) and not (
+            k in ('integer', 'number') and isinstance(value, bool)) for k in kinds):
+        return [f'{path}: {value!r} is not {"/".join(kinds)}']
+    errors = []
+    for key, sub in schema.get('properties', {}).items():
+        if isinstance(value, dict) and key in value:
+            errors += schema_errors(value[key], sub, f'{path}.{key}')
+    if 'items' in schema and isinstance(value, list):
+        for i, item in enumerate(value):
+            errors += schema_errors(item, schema['items'], f'{path}[{i}]')
+    return errors
+
+
+@pytest.mark.parametrize('x', [0.25, -0.0, float('nan'), float('inf'), -float('inf')])
+def test_every_message_the_view_sends_is_valid_json_of_its_schema(x):
+    """Non-finite floats (the diagnostics outside BALANCE are NaN) go out as null, which the
+    schema admits; the text is strict JSON (no NaN token)."""
+    sent = {views.JOINT_STATE_TYPE: views.joint_state(7, (x, 1.0, x, 2.0), x),
+            views.REFERENCE_TYPE: views.reference(7, x, x, 0.5),
+            views.FLOAT64_TYPE: views.scalar(x),
+            views.STRING_TYPE: views.text('BALANCE')}
+    for ros_type, message in sent.items():
+        text = json.dumps(message, allow_nan=False)
+        schema = json.loads(views.schema_bytes(ros_type))
+        assert schema_errors(json.loads(text), schema) == [], (ros_type, message)
+    assert views.scalar(x)['data'] == (x if math.isfinite(x) else None)
+    assert schema_errors({'data': 'x'}, json.loads(views.schema_bytes(views.FLOAT64_TYPE)))
+
+
 def _message_paths(node) -> list[str]:
     """Every string (value or key) in the layout that is a Foxglove message path on /rip."""
     out = []
@@ -251,6 +289,18 @@ def test_launch_plan_refuses_a_remote_address_without_the_option():
         plan(_launch_args(live_params=True))
     with pytest.raises(UsageError, match='0..65535'):
         plan(_launch_args(live=True, live_port=70000))
+
+
+def test_a_replay_refuses_live_params_with_one_line_before_anything_starts():
+    import subprocess
+    import sys
+    run = subprocess.run([sys.executable, '-m', 'rip_bringup.cli', 'bag', 'play',
+                          str(Path(__file__).parent / 'fixtures' / 'small_run'),
+                          '--live', '--live-params'], capture_output=True, text=True, timeout=60)
+    assert run.returncode == 2 and run.stdout == ''
+    assert run.stderr.strip().splitlines() == [
+        'rip bag: error: --live-params: a replay has no controller or reference to tune '
+        '(the view of a bag is read-only; drop --live-params)']
 
 
 # The view reads the serialized messages itself (rip_msgs.cdr): against rclpy's own

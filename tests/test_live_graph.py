@@ -376,11 +376,33 @@ def test_tuning_through_the_view_uses_the_nodes_own_validation(tmp_path):
         _, status = ask({'op': 'setParameters',
                          'parameters': [{'name': 'plant.torque_limit', 'value': 50.0}]}, 'tl')
         assert params.get('/rip/plant', 'torque_limit') == 1.0
+
+        # a change made from ROS reaches a client subscribed to that parameter, not another
+        client.send({'op': 'subscribeParameterUpdates', 'parameterNames': ['controller.k3']})
+        time.sleep(0.5)   # the subscription is the server's once it has read the frame
+        set_at = time.monotonic()
+        assert params.set('/rip/controller', 'k3', 30.0).successful
+        assert params.set('/rip/controller', 'k1', 1.5).successful   # not subscribed
+        pushed = client.collect(10.0, until=lambda m: isinstance(m, dict)
+                                and m.get('op') == 'parameterValues' and 'id' not in m)
+        updates = [m for m in pushed if isinstance(m, dict) and m.get('op') == 'parameterValues'
+                   and 'id' not in m]
+        assert updates, 'no parameterValues pushed for a change made from ROS'
+        print(f'ROS-side change pushed to the view after {time.monotonic() - set_at:.3f} s')
+        values = {p['name']: p.get('value') for m in updates for p in m['parameters']}
+        assert values == {'controller.k3': 30.0}, values
+
+        # requests still in flight when the set stops end without an exception in the view
+        for k in range(5):
+            client.send({'op': 'getParameters', 'parameterNames': [], 'id': f'last{k}'})
+        launch.send(signal.SIGINT)
+        launch.wait(20)
         client.close()
     finally:
         launch.stop()
         params.close()
     assert no_traceback(logs(launch))
+    assert 'Callback failed' not in logs(launch) and 'borrowed' not in logs(launch)
 
 
 def test_binding_beyond_loopback_without_the_option_is_refused_with_one_line(tmp_path):

@@ -6,6 +6,7 @@ The Foxglove live view as one more node (rip_live.live_node, node `live`, its ow
   --live               add the live view (ws://127.0.0.1:8765, read-only)
   --live-port N        its WebSocket port (0 = any free one; the node logs the one it took)
   --live-params        let the view's parameter panel set controller and reference parameters
+                       (`rip launch` only: a replay has nothing to tune)
   --live-bind ADDR     listen on ADDR instead of loopback: reachable from other machines,
                        logged as a warning. Without it a non-loopback address (e.g. from
                        --set live.address=...) is refused with one line.
@@ -82,6 +83,9 @@ def live_view(args):
     The live node as a child process (its log prefixed [live]) for the duration of the block,
     started START_S before it; stopped like a launched node set (SIGINT, SIGTERM, SIGKILL).
     """
+    if args.live and args.live_params:
+        raise UsageError('--live-params: a replay has no controller or reference to tune '
+                         '(the view of a bag is read-only; drop --live-params)')
     parameters = live_parameters(args)
     if parameters is None:
         yield

@@ -42,7 +42,13 @@ Tuning (`params:=true`, `rip launch --live-params`): the view's parameter panel 
 controller's and the reference's parameters as NODE.PARAM and sets them through the nodes'
 own set_parameters services (rclpy AsyncParameterClient); the node's range and on-set
 callback decide. A refused value is answered with the value the node kept and a warning
-status carrying the node's reason. Without it the Parameters capability is not advertised.
+status carrying the node's reason. A change made anywhere else (`rip param set`, `ros2
+param set`, another client) reaches the clients subscribed to that parameter from the
+nodes' /parameter_events. A request for a node that is not running is answered at once
+with a status that says so. Without `params` the Parameters capability is not advertised
+(`rip bag play` refuses --live-params: a replay has nothing to tune). On the stop signal
+the bridge answers no more requests, and a request still waiting for a node returns at
+once without touching the server, which is then stopped.
 
 Binding: `address` must be loopback unless `allow_remote` is true (rip_live.bind); a refused
 address is one line on stderr and exit code 2.
@@ -51,6 +57,7 @@ address is one line on stderr and exit code 2.
 from __future__ import annotations
 
 import threading
+import time
 from dataclasses import dataclass
 
 import foxglove
@@ -58,6 +65,7 @@ from foxglove.channels import SceneUpdateChannel
 from foxglove.messages import (Color, CubePrimitive, CylinderPrimitive, Pose, Quaternion,
                                SceneEntity, SceneUpdate, Timestamp, Vector3)
 from foxglove.websocket import Capability, ServerListener, StatusLevel
+from rcl_interfaces.msg import ParameterEvent
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from rclpy.parameter import Parameter as RosParameter
@@ -249,7 +257,14 @@ class LiveView(Node):
     def _ignored(self, topic: str, exc: Exception) -> None:
         self.get_logger().warning(f'{topic} ignored: {exc}', throttle_duration_sec=5.0)
 
+    def stopping(self) -> None:
+        """Answer no more parameter requests: the stop signal came (rip_core.runtime)."""
+        if self.bridge:
+            self.bridge.close()
+
     def destroy_node(self) -> None:
+        if self.bridge:
+            self.bridge.close()
         self.server.stop()
         self.sampler.destroy_node()
         super().destroy_node()
@@ -271,23 +286,45 @@ class ParameterBridge(ServerListener):
     The view's parameter requests as calls of the nodes' parameter services.
 
     The SDK calls these methods on its own thread; each service call is started there and
-    its future, completed by the node's executor, is waited for with a timeout.
+    its future, completed by the node's executor, is waited for with a timeout. The server is
+    touched under a lock that close() takes too, so nothing reaches it once it stops.
     """
 
     def __init__(self, node: Node) -> None:
         self.node = node
         self.server = None
         self.clients = {n: AsyncParameterClient(node, n) for n in TUNABLE_NODES}
+        self._closed = threading.Event()
+        self._server_lock = threading.Lock()
+        self._subscribed: set[str] = set()   # view names some client follows
+        self._full_names = {f'{names.NAMESPACE}/{n}': n for n in TUNABLE_NODES}
+        node.create_subscription(ParameterEvent, names.PARAMETER_EVENTS, self._on_event, 100)
+
+    def close(self) -> None:
+        """Answer no more requests; a waiting one returns at once. Idempotent."""
+        with self._server_lock:
+            self._closed.set()
+            self.server = None
 
     def _wait(self, future):
         done = threading.Event()
         future.add_done_callback(lambda _: done.set())
-        if not done.wait(SERVICE_TIMEOUT_S) or future.exception() is not None:
-            return None
-        return future.result()
+        deadline = time.monotonic() + SERVICE_TIMEOUT_S
+        while not done.wait(0.05):
+            if self._closed.is_set() or time.monotonic() > deadline:
+                return None
+        return None if future.exception() is not None else future.result()
+
+    def _running(self, node: str) -> bool:
+        return (node, names.NAMESPACE) in self.node.get_node_names_and_namespaces()
 
     def _values(self, node: str, params: list[str] | None) -> dict[str, object]:
         """{param: value} of one node (every parameter when `params` is None)."""
+        if self._closed.is_set():
+            return {}
+        if not self._running(node):
+            self._status(f'{node} is not running: nothing of it to show or set')
+            return {}
         client = self.clients[node]
         if not client.wait_for_services(SERVICE_TIMEOUT_S):
             self._status(f'{node}: its parameter services did not answer within '
@@ -325,8 +362,31 @@ class ParameterBridge(ServerListener):
         return [_to_view(view_name(n, p), v) for n, params in touched.items()
                 for p, v in self._values(n, params).items()]
 
+    def on_parameters_subscribe(self, param_names):
+        self._subscribed.update(param_names)
+
+    def on_parameters_unsubscribe(self, param_names):
+        self._subscribed.difference_update(param_names)
+
+    def _on_event(self, event: ParameterEvent) -> None:
+        """Push a tunable node's changed parameters to the clients subscribed to them."""
+        node = self._full_names.get(event.node)
+        if node is None or not self._subscribed:
+            return
+        changed = [_to_view(view_name(node, p.name), parameter_value_to_python(p.value))
+                   for p in (*event.new_parameters, *event.changed_parameters)
+                   if view_name(node, p.name) in self._subscribed]
+        if changed:
+            with self._server_lock:
+                if self.server is not None:
+                    self.server.publish_parameter_values(changed)
+
     def _set(self, node: str, param: str, value) -> str | None:
         """None when the node took the value, else its reason."""
+        if self._closed.is_set():
+            return 'the live view is stopping'
+        if not self._running(node):
+            return f'{node} is not running'
         try:
             ros = RosParameter(param, value=value)
         except (TypeError, ValueError) as exc:
@@ -338,8 +398,10 @@ class ParameterBridge(ServerListener):
         return None if result.successful else (result.reason or 'refused by the node')
 
     def _status(self, text: str) -> None:
-        self.node.get_logger().warning(text)
-        if self.server is not None:
+        with self._server_lock:
+            if self.server is None:
+                return
+            self.node.get_logger().warning(text)
             self.server.publish_status(text, StatusLevel.Warning)
 
 

@@ -8,7 +8,8 @@ means the same in the live view and in a bag opened directly: one layout serves 
 joint_states (rip_core.display), whose every message is a joint_states sample as published,
 and the seven /rip/controller/<d> channels from the display copy of the diagnostics, each
 value as the Float64 of its own topic.
-Schemas are JSON Schema, named after the ROS type they mirror. Not mirrored: torque_cmd
+Schemas are JSON Schema, named after the ROS type they mirror; a float is a number or null
+(NaN and the infinities, which JSON has not). Not mirrored: torque_cmd
 (rip_live.live_node says why); the layout's commanded torque comes from a bag, the applied
 one from joint_states' effort in both.
 """
@@ -26,7 +27,10 @@ REFERENCE_TYPE = 'trajectory_msgs/msg/JointTrajectoryPoint'
 
 _TIME = {'type': 'object', 'properties': {'sec': {'type': 'integer'},
                                           'nanosec': {'type': 'integer'}}}
-_NUMBERS = {'type': 'array', 'items': {'type': 'number'}}
+# a float64 of ROS may be NaN or infinite, which JSON cannot carry: it goes out as null
+# (the controller's y, e1, e2, F_hat and G_hat are NaN outside BALANCE)
+_NUMBER = {'type': ['number', 'null']}
+_NUMBERS = {'type': 'array', 'items': _NUMBER}
 
 SCHEMAS = {
     JOINT_STATE_TYPE: {'type': 'object', 'properties': {
@@ -34,7 +38,7 @@ SCHEMAS = {
                                                     'frame_id': {'type': 'string'}}},
         'name': {'type': 'array', 'items': {'type': 'string'}},
         'position': _NUMBERS, 'velocity': _NUMBERS, 'effort': _NUMBERS}},
-    FLOAT64_TYPE: {'type': 'object', 'properties': {'data': {'type': 'number'}}},
+    FLOAT64_TYPE: {'type': 'object', 'properties': {'data': _NUMBER}},
     STRING_TYPE: {'type': 'object', 'properties': {'data': {'type': 'string'}}},
     REFERENCE_TYPE: {'type': 'object', 'properties': {
         'positions': _NUMBERS, 'velocities': _NUMBERS, 'accelerations': _NUMBERS,
@@ -60,23 +64,27 @@ def _time(ns: int) -> dict:
     return {'sec': ns // 1_000_000_000, 'nanosec': ns % 1_000_000_000}
 
 
+def finite(value: float) -> float | None:
+    """Return the value as the view's JSON carries it: None for NaN and the infinities."""
+    value = float(value)
+    return value if value == value and abs(value) != float('inf') else None
+
+
 def joint_state(stamp_ns: int, state, effort: float) -> dict:
     return {'header': {'stamp': _time(stamp_ns), 'frame_id': ''},
             'name': list(names.JOINT_NAMES),
-            'position': [float(state[0]), float(state[1])],
-            'velocity': [float(state[2]), float(state[3])],
-            'effort': [float(effort), 0.0]}
+            'position': [finite(state[0]), finite(state[1])],
+            'velocity': [finite(state[2]), finite(state[3])],
+            'effort': [finite(effort), 0.0]}
 
 
 def reference(time_ns: int, position: float, velocity: float, acceleration: float) -> dict:
-    return {'positions': [float(position)], 'velocities': [float(velocity)],
-            'accelerations': [float(acceleration)], 'time_from_start': _time(time_ns)}
+    return {'positions': [finite(position)], 'velocities': [finite(velocity)],
+            'accelerations': [finite(acceleration)], 'time_from_start': _time(time_ns)}
 
 
 def scalar(value: float) -> dict:
-    # JSON has no NaN: a non-finite diagnostic goes out as null
-    value = float(value)
-    return {'data': value if value == value and abs(value) != float('inf') else None}
+    return {'data': finite(value)}
 
 
 def text(value: str) -> dict:
