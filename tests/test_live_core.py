@@ -155,6 +155,19 @@ def test_loopback_only_unless_allowed():
         assert 'other machines' in check_bind(address, True)
 
 
+def test_tuning_beyond_loopback_needs_a_second_consent_and_says_the_safe_way():
+    assert check_bind('127.0.0.1', False, tuning=True) is None   # loopback: tuning as asked
+    for address in ('0.0.0.0', '192.0.2.7'):
+        with pytest.raises(BindRefused) as info:
+            check_bind(address, True, tuning=True)
+        text = str(info.value)
+        assert '\n' not in text and 'ssh -L 8765:127.0.0.1:8765' in text
+        assert '--live-params-remote' in text
+        warning = check_bind(address, True, tuning=True, tuning_remote=True)
+        assert 'change' in warning and "client's id" in warning
+        assert 'change' not in check_bind(address, True)   # viewing only: as it was
+
+
 def test_parameter_names_are_node_dot_param_of_tunable_nodes_only():
     assert split_name('controller.k3') == ('controller', 'k3')
     assert split_name('controller.model.P5') == ('controller', 'model.P5')
@@ -260,7 +273,7 @@ def _launch_args(**kw):
     import argparse
     base = dict(set='sim', params=None, duration=None, lockstep=False, assignments=None,
                 record=None, backend=None, live=False, live_port=None, live_params=False,
-                live_bind=None)
+                live_bind=None, live_params_remote=False)
     base.update(kw)
     return argparse.Namespace(**base)
 
@@ -273,9 +286,10 @@ def test_launch_plan_with_live_adds_the_node_read_only_on_loopback():
     assert parameters['live'] == {}          # node defaults: 127.0.0.1:8765, params off
     assert parameters['controller']['use_sim_time'] is True
     nodes, _, parameters, _ = plan(_launch_args(live=True, live_port=9001, live_params=True,
-                                                live_bind='0.0.0.0', set='rig'))
-    assert parameters['live'] == {'port': 9001, 'params': True, 'address': '0.0.0.0',
-                                  'allow_remote': True}
+                                                live_bind='0.0.0.0', live_params_remote=True,
+                                                set='rig'))
+    assert parameters['live'] == {'port': 9001, 'params': True, 'params_remote': True,
+                                  'address': '0.0.0.0', 'allow_remote': True}
     nodes, _, _, _ = plan(_launch_args())
     assert 'live' not in [n.name for n in nodes]
 
@@ -289,6 +303,16 @@ def test_launch_plan_refuses_a_remote_address_without_the_option():
         plan(_launch_args(live_params=True))
     with pytest.raises(UsageError, match='0..65535'):
         plan(_launch_args(live=True, live_port=70000))
+    with pytest.raises(UsageError, match='ssh -L'):
+        plan(_launch_args(live=True, live_params=True, live_bind='0.0.0.0'))
+    with pytest.raises(UsageError, match='ssh -L'):
+        plan(_launch_args(live=True, live_params=True,
+                          assignments=['live.address=0.0.0.0', 'live.allow_remote=true']))
+    with pytest.raises(UsageError, match='--live-params-remote needs --live-params'):
+        plan(_launch_args(live=True, live_params_remote=True, live_bind='0.0.0.0'))
+    _, _, parameters, _ = plan(_launch_args(live=True, live_params=True, live_bind='0.0.0.0',
+                                            live_params_remote=True))
+    assert parameters['live']['params_remote'] is True
 
 
 def test_a_replay_refuses_live_params_with_one_line_before_anything_starts():

@@ -64,7 +64,7 @@ SAMPLE_NS = 1_000_000   # the simulated plant's 1 kHz
 def on_copy_grid(stamp_ns: int, period_ns: int = COPY_PERIOD_NS) -> bool:
     """Whether a lock-step sample (stamps k ms from 0) is the first of its copy period."""
     return stamp_ns % period_ns < SAMPLE_NS
-SERVING = re.compile(r'serving the live view on ws://127\.0\.0\.1:(\d+)')
+SERVING = re.compile(r'serving the live view on ws://(?:127\.0\.0\.1|0\.0\.0\.0):(\d+)')
 
 
 def wait_for_port(proc: NodeProcess, timeout: float = 40.0) -> int:
@@ -426,6 +426,41 @@ def test_binding_beyond_loopback_without_the_option_is_refused_with_one_line(tmp
         assert 'WARN' in allowed.stderr and 'other machines' in allowed.stderr
     finally:
         allowed.stop()
+
+
+def test_tuning_beyond_loopback_is_refused_unless_asked_twice_and_then_logged(tmp_path):
+    # only lo exists in the suite's network namespace: 0.0.0.0 reaches nothing else
+    r = rip('launch', 'sim', '--live', '--live-bind', '0.0.0.0', '--live-params',
+            '--duration', '5')
+    assert r.returncode == 2 and '[launch] started' not in r.stdout
+    assert r.stderr.strip().count('\n') == 0, r.stderr
+    assert 'ssh -L 8765:127.0.0.1:8765' in r.stderr and '--live-params-remote' in r.stderr
+    params = ParameterServices(timeout=40.0)
+    launch = NodeProcess([*RIP, 'launch', 'sim', '--live', '--live-port', '0', '--live-bind',
+                          '0.0.0.0', '--live-params', '--live-params-remote',
+                          '--duration', '40'], tmp_path, 'launch')
+    try:
+        port = wait_for_port(launch)
+        assert params.get('/rip/controller', 'k3') == 18.0   # the controller is up
+        assert 'anyone can also change' in logs(launch)
+        client, info, _ = open_view(port)
+        assert 'parameters' in info['capabilities']
+        client.send({'op': 'setParameters', 'id': 'k3',
+                     'parameters': [{'name': 'controller.k3', 'value': 25.0}]})
+        client.collect(8.0, until=lambda m: isinstance(m, dict) and m.get('id') == 'k3')
+        assert params.get('/rip/controller', 'k3') == 25.0
+        client.send({'op': 'setParameters', 'id': 'k2',
+                     'parameters': [{'name': 'controller.k2', 'value': 0.5}]})   # refused
+        client.collect(8.0, until=lambda m: isinstance(m, dict) and m.get('id') == 'k2')
+        assert wait_until(lambda: 'controller.k2 = 0.5 from view client' in logs(launch), 10)
+        client.close()
+    finally:
+        launch.stop()
+        params.close()
+    text = logs(launch)
+    assert re.search(r'controller\.k3 = 25\.0 set by view client \d+', text), text[-2000:]
+    assert re.search(r'controller\.k2 = 0\.5 from view client \d+ refused', text)
+    assert no_traceback(text)
 
 
 def test_a_bag_played_with_live_shows_its_samples_in_the_same_scene(tmp_path):

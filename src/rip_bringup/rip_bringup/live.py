@@ -10,6 +10,9 @@ The Foxglove live view as one more node (rip_live.live_node, node `live`, its ow
   --live-bind ADDR     listen on ADDR instead of loopback: reachable from other machines,
                        logged as a warning. Without it a non-loopback address (e.g. from
                        --set live.address=...) is refused with one line.
+  --live-params-remote with --live-params and a non-loopback --live-bind: accept that anyone
+                       who reaches the port may tune (without it that is refused, with the
+                       safe way: a view on loopback and `ssh -L 8765:127.0.0.1:8765`)
 No rclpy here.
 """
 
@@ -38,6 +41,11 @@ def add_live_arguments(parser) -> None:
     parser.add_argument('--live-bind', metavar='ADDR',
                         help='live view: listen on ADDR instead of 127.0.0.1 (reachable from '
                              'other machines; logged as a warning)')
+    parser.add_argument('--live-params-remote', action='store_true',
+                        help='live view: permit --live-params on a non-loopback --live-bind '
+                             '(anyone who reaches the port may tune; each change is logged '
+                             'with its client). Safer: keep the view on loopback and forward '
+                             'the port, ssh -L 8765:127.0.0.1:8765 user@rig-pc')
 
 
 def live_parameters(args, overrides: dict[str, object] | None = None) -> dict[str, object] | None:
@@ -49,11 +57,14 @@ def live_parameters(args, overrides: dict[str, object] | None = None) -> dict[st
     from rip_live.bind import check_bind
     from rip_live.errors import BindRefused
     given = [f'--{n}' for n, v in (('live-port', args.live_port), ('live-bind', args.live_bind))
-             if v is not None] + (['--live-params'] if args.live_params else [])
+             if v is not None] + (['--live-params'] if args.live_params else []) + (
+        ['--live-params-remote'] if args.live_params_remote else [])
     if not args.live:
         if given:
             raise UsageError(f'{given[0]} needs --live')
         return None
+    if args.live_params_remote and not args.live_params:
+        raise UsageError('--live-params-remote needs --live-params')
     if args.live_port is not None and not 0 <= args.live_port <= 65535:
         raise UsageError(f'--live-port must be 0..65535, got {args.live_port}')
     out: dict[str, object] = {}
@@ -61,11 +72,14 @@ def live_parameters(args, overrides: dict[str, object] | None = None) -> dict[st
         out['port'] = args.live_port
     if args.live_params:
         out['params'] = True
+    if args.live_params_remote:
+        out['params_remote'] = True
     if args.live_bind is not None:
         out.update(address=args.live_bind, allow_remote=True)
     out.update(overrides or {})
     try:
-        check_bind(str(out.get('address', '127.0.0.1')), bool(out.get('allow_remote', False)))
+        check_bind(str(out.get('address', '127.0.0.1')), bool(out.get('allow_remote', False)),
+                   bool(out.get('params', False)), bool(out.get('params_remote', False)))
     except BindRefused as exc:
         raise UsageError(str(exc)) from None
     return out

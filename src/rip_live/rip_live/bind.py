@@ -19,11 +19,15 @@ def is_loopback(address: str) -> bool:
         return False
 
 
-def check_bind(address: str, allow_remote: bool) -> str | None:
+def check_bind(address: str, allow_remote: bool, tuning: bool = False,
+               tuning_remote: bool = False) -> str | None:
     """
     Check a listening address: None for a loopback one.
 
     The warning to log for another one when allowed; BindRefused (one line) otherwise.
+    Tuning (`tuning`) on an address other machines reach needs its own second consent
+    (`tuning_remote`): the protocol has no authentication, and a gain inside its range can
+    still make the arm swing hard.
     """
     if is_loopback(address):
         return None
@@ -31,5 +35,14 @@ def check_bind(address: str, allow_remote: bool) -> str | None:
         raise BindRefused(f'the live view binds to loopback only; {address!r} is not loopback. '
                           'To serve other machines say so explicitly: rip launch ... --live '
                           f'--live-bind {address} (parameter allow_remote:=true)')
+    if tuning and not tuning_remote:
+        raise BindRefused(f'live tuning on {address} would let anyone who can reach the port '
+                          'change the gains (no authentication). Keep the view on loopback and '
+                          f'forward the port: ssh -L {DEFAULT_PORT}:127.0.0.1:{DEFAULT_PORT} '
+                          f'user@rig-pc, then connect to ws://localhost:{DEFAULT_PORT}; or '
+                          'accept the risk with --live-params-remote (parameter '
+                          'params_remote:=true)')
     return (f'live view listening on {address}, reachable from other machines: anyone who '
-            'can connect sees the run (no authentication)')
+            'can connect sees the run (no authentication)'
+            + ('; anyone can also change the controller\'s and the reference\'s parameters, '
+               'each change is logged with the client\'s id' if tuning else ''))

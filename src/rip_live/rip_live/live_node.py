@@ -50,8 +50,11 @@ with a status that says so. Without `params` the Parameters capability is not ad
 the bridge answers no more requests, and a request still waiting for a node returns at
 once without touching the server, which is then stopped.
 
-Binding: `address` must be loopback unless `allow_remote` is true (rip_live.bind); a refused
-address is one line on stderr and exit code 2.
+Binding: `address` must be loopback unless `allow_remote` is true (rip_live.bind); tuning
+(`params`) on such an address needs `params_remote` too: the protocol has no authentication.
+The safe way to tune from another machine is an SSH tunnel to a loopback view. A refused
+address is one line on stderr and exit code 2. Every change set through the view is logged
+with the id of the client that made it (the server knows a client by that id only).
 """
 
 from __future__ import annotations
@@ -103,6 +106,9 @@ class LiveParams:
                                read_only=True)
     params: bool = param(False, 'offer the controller and reference parameters to the view for '
                          'live tuning (rip launch --live-params)', read_only=True)
+    params_remote: bool = param(False, 'permit params on a non-loopback address: anyone who can '
+                                'reach it may tune (rip launch --live-params-remote)',
+                                read_only=True)
     display_rate: float = param(30.0, 'rate of the scene and the plots sent to the view', 'Hz',
                                 1.0, 60.0, read_only=True)
 
@@ -152,7 +158,8 @@ class LiveView(Node):
     def __init__(self) -> None:
         super().__init__(names.LIVE_NODE, namespace=names.NAMESPACE)
         cfg = declare(self, SPECS)
-        warning = check_bind(cfg['address'], cfg['allow_remote'])
+        warning = check_bind(cfg['address'], cfg['allow_remote'], cfg['params'],
+                             cfg['params_remote'])
         if warning:
             self.get_logger().warning(warning)
         self.geometry = default_geometry()
@@ -356,9 +363,15 @@ class ParameterBridge(ServerListener):
                 self._status(str(exc))
                 continue
             touched.setdefault(node, []).append(param)
-            reason = self._set(node, param, parameter.get_value())
-            if reason is not None:
-                self._status(f'{parameter.name} = {parameter.get_value()!r} refused: {reason}')
+            value = parameter.get_value()
+            reason = self._set(node, param, value)
+            # the server knows a client by a number it gave it on connecting, nothing more
+            who = f'view client {client.id}'
+            if reason is None:
+                self.node.get_logger().info(f'{parameter.name} = {value!r} set by {who}')
+            else:
+                self.node.get_logger().info(f'{parameter.name} = {value!r} from {who} refused')
+                self._status(f'{parameter.name} = {value!r} refused: {reason}')
         return [_to_view(view_name(n, p), v) for n, params in touched.items()
                 for p, v in self._values(n, params).items()]
 
