@@ -2,7 +2,8 @@
 
 One node set, two frontends: each file must start the nodes of its set in
 rip_bringup.launch.NODE_SETS (package, executable, node name, namespace) with the parameter
-file that `rip launch SET` passes and no parameter of its own. ROS's `launch` is not
+file that `rip launch SET` passes and no parameter of its own, and end the launch when any of
+them ends (on_exit="shutdown"), as `rip launch` stops its set. ROS's `launch` is not
 installable here, so the XML is read with xml.etree, resolving the two substitutions the
 files use ($(var NAME) from the <arg> defaults, $(find-pkg-share PKG)) as launch_xml would.
 """
@@ -74,6 +75,9 @@ def launched_nodes(path: Path, share=source_share) -> list[tuple[str, str, str, 
             assert all(p.tag == 'param' for p in element), f'{path.name}: only <param> compared'
             params = tuple(Path(resolve(p.get('from'), variables, share)) if p.get('from')
                            else (p.get('name'), p.get('value')) for p in element)
+            assert element.get('on_exit') == 'shutdown', (
+                f'{path.name}: {element.get("name")} must end the launch when it ends, as in '
+                '`rip launch`')
             nodes.append((element.get('pkg'), element.get('exec'), element.get('name'),
                           element.get('namespace'), params))
         else:
