@@ -82,7 +82,8 @@ def test_lockstep_run_equals_the_headless_run(tmp_path, compose):
     assert code == 0, err[-3000:]
     # every message of every topic decodes with each independent reader, rosbags included
     counts = three_reader_counts(bag, next(bag.glob('*.mcap')))
-    assert counts[0] == counts[1] == counts[2] and counts[0][names.JOINT_STATES] > 0, counts
+    assert counts[0] == counts[1] == counts[2], counts
+    assert counts[0][names.qualified(names.JOINT_STATES)] > 0, counts
     with BagReader(str(bag)) as reader:
         rec = read_recording(reader)
     samples = [(int(t), int(stamp), tuple(x), float(e))
