@@ -34,6 +34,10 @@ class Hooked(Node):
         super().__init__('hooked')
         print('build', flush=True)
         self.done = Future()
+        if case == 'slow':   # as a first build that compiles its kernels
+            import time
+            time.sleep(1.5)
+            print('built', flush=True)
 
     def start(self):
         print('start', flush=True)
@@ -104,6 +108,19 @@ def test_a_completed_done_ends_the_process_with_code_0_after_finish_and_destroy(
 def test_a_stop_signal_ends_the_process_the_same_way():
     code, lines, err = run('signal', signal.SIGTERM)
     assert (code, lines) == (0, ['build', 'start', 'stopping', *TEARDOWN, 'exit 0']), err
+    assert 'Traceback' not in err
+
+
+def test_a_stop_signal_while_building_ends_after_the_build_without_a_start():
+    proc = subprocess.Popen([sys.executable, '-c', CHILD, 'slow'], env=ros_env(),
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        assert proc.stdout.readline() == 'build\n'
+        proc.send_signal(signal.SIGINT)
+        out, err = proc.communicate(timeout=20)
+    finally:
+        proc.kill()
+    assert (proc.returncode, out.splitlines()) == (0, ['built', *TEARDOWN, 'exit 0']), err
     assert 'Traceback' not in err
 
 

@@ -21,10 +21,14 @@ Life of a node, the same for every node of the stack (hooks optional, looked up 
                a recorder's --duration, the driver's cycle thread ending). A `done` that
                ends with an exception (the driver's cycle failed, the recorder's disk is
                full) is raised from spin_node after the teardown, for the node's main() to
-               report with its own exit code. The signal itself calls node.stopping() at
-               once (in the signal handler: it may only set flags), before the spin ends:
-               a launch stops every node together, and what a node measures of the loop
-               (the plant's misses) must end before its peers do.
+               report with its own exit code. A stop signal while a node is built ends
+               the process once that node is built, before the next build and the start;
+               the signal is not raised into the build, which may be compiling a kernel
+               (an exception raised inside numba's compiler breaks it). The signal itself
+               calls node.stopping() at once (in the signal handler: it may only set
+               flags), before the spin ends: a launch stops every node together, and what
+               a node measures of the loop (the plant's misses) must end before its peers
+               do.
   4. teardown  the executor lets go of the nodes (remove_node, shutdown), then node.finish()
                (stop the node's threads, zero an output, close a file, write a report: the
                context is still up, so it may log and publish), then destroy_node(), each in
@@ -191,6 +195,8 @@ def spin_nodes(name: str, makers, config_errors: tuple[type[Exception], ...] = (
         try:
             for make_node in makers:
                 nodes.append(make_node())
+                if stop:   # asked to stop while building (a first build compiles for seconds)
+                    return 0
             executor = make_executor()
             for node in nodes:
                 executor.add_node(node)
