@@ -136,6 +136,7 @@ def main() -> int:
                         'environment\'s, else one of 40-89)')
     args = parser.parse_args()
     node = client_ready()
+    load_start = os.getloadavg()[0]
     domain = (args.domain if args.domain is not None
               else int(os.environ.get('ROS_DOMAIN_ID') or 40 + os.getpid() % 50))
     os.environ['ROS_DOMAIN_ID'] = str(domain)   # the launch's and this process's node's
@@ -167,6 +168,7 @@ def main() -> int:
     old_refused = not old_connected and any(e['event'] in ('error', 'close') for e in old)
     figures = {
         'benchmark': 'foxglove_client', 'duration_s': args.duration, 'domain': domain,
+        'load': [round(load_start, 2), round(os.getloadavg()[0], 2)],
         'client': '@foxglove/ws-protocol FoxgloveClient (package-lock.json)',
         'server_info': next((e for e in got if e['event'] == 'serverInfo'), None),
         'messages': summary.get('messages'), 'decode_errors': summary.get('decode_errors'),
