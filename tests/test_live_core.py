@@ -163,6 +163,8 @@ def test_tuning_beyond_loopback_needs_a_second_consent_and_says_the_safe_way():
         text = str(info.value)
         assert '\n' not in text and 'ssh -L 8765:127.0.0.1:8765' in text
         assert '--live-params-remote' in text
+        with pytest.raises(BindRefused, match='ssh -L 9000:127.0.0.1:9000 '):
+            check_bind(address, True, tuning=True, port=9000)
         warning = check_bind(address, True, tuning=True, tuning_remote=True)
         assert 'change' in warning and "client's id" in warning
         assert 'change' not in check_bind(address, True)   # viewing only: as it was

@@ -379,10 +379,10 @@ def test_tuning_through_the_view_uses_the_nodes_own_validation(tmp_path):
 
         # a change made from ROS reaches a client subscribed to that parameter, not another
         client.send({'op': 'subscribeParameterUpdates', 'parameterNames': ['controller.k3']})
-        time.sleep(0.5)   # the subscription is the server's once it has read the frame
+        ask({'op': 'getParameters', 'parameterNames': ['controller.k3']}, 'after')   # in order
+        assert params.set('/rip/controller', 'k1', 1.5).successful   # not subscribed: first
         set_at = time.monotonic()
         assert params.set('/rip/controller', 'k3', 30.0).successful
-        assert params.set('/rip/controller', 'k1', 1.5).successful   # not subscribed
         pushed = client.collect(10.0, until=lambda m: isinstance(m, dict)
                                 and m.get('op') == 'parameterValues' and 'id' not in m)
         updates = [m for m in pushed if isinstance(m, dict) and m.get('op') == 'parameterValues'
@@ -396,7 +396,7 @@ def test_tuning_through_the_view_uses_the_nodes_own_validation(tmp_path):
         for k in range(5):
             client.send({'op': 'getParameters', 'parameterNames': [], 'id': f'last{k}'})
         launch.send(signal.SIGINT)
-        launch.wait(20)
+        assert launch.wait(20) == 0
         client.close()
     finally:
         launch.stop()

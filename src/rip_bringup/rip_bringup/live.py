@@ -79,7 +79,8 @@ def live_parameters(args, overrides: dict[str, object] | None = None) -> dict[st
     out.update(overrides or {})
     try:
         check_bind(str(out.get('address', '127.0.0.1')), bool(out.get('allow_remote', False)),
-                   bool(out.get('params', False)), bool(out.get('params_remote', False)))
+                   bool(out.get('params', False)), bool(out.get('params_remote', False)),
+                   int(out.get('port', 0)))
     except BindRefused as exc:
         raise UsageError(str(exc)) from None
     return out

@@ -6,7 +6,9 @@
   retransmissions; the sender of asynchronous writers) run under the default scheduler,
   also in a process of the loop under SCHED_FIFO, whose other threads inherit it: they never
   take the loop's CPU from the plant's tick or the controller's answer. The threads that
-  receive data keep the process's scheduling (rip_core.runtime).
+  receive data keep the process's scheduling (rip_core.runtime). No priority is given:
+  under the default scheduler Fast DDS would apply it as the thread's nice value, which a
+  process started under `nice` without privileges may not lower.
 -->
 <dds xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
   <profiles>
@@ -45,11 +47,9 @@
         <useBuiltinTransports>false</useBuiltinTransports>
         <timed_events_thread>
           <scheduling_policy>0</scheduling_policy>
-          <priority>0</priority>
         </timed_events_thread>
         <builtin_controllers_sender_thread>
           <scheduling_policy>0</scheduling_policy>
-          <priority>0</priority>
         </builtin_controllers_sender_thread>
       </rtps>
     </participant>

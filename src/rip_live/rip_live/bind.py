@@ -20,15 +20,17 @@ def is_loopback(address: str) -> bool:
 
 
 def check_bind(address: str, allow_remote: bool, tuning: bool = False,
-               tuning_remote: bool = False) -> str | None:
+               tuning_remote: bool = False, port: int = DEFAULT_PORT) -> str | None:
     """
     Check a listening address: None for a loopback one.
 
     The warning to log for another one when allowed; BindRefused (one line) otherwise.
     Tuning (`tuning`) on an address other machines reach needs its own second consent
     (`tuning_remote`): the protocol has no authentication, and a gain inside its range can
-    still make the arm swing hard.
+    still make the arm swing hard. `port` is the one the refusal's SSH line forwards (0, any
+    free port: the default's place).
     """
+    port = port or DEFAULT_PORT
     if is_loopback(address):
         return None
     if not allow_remote:
@@ -38,8 +40,8 @@ def check_bind(address: str, allow_remote: bool, tuning: bool = False,
     if tuning and not tuning_remote:
         raise BindRefused(f'live tuning on {address} would let anyone who can reach the port '
                           'change the gains (no authentication). Keep the view on loopback and '
-                          f'forward the port: ssh -L {DEFAULT_PORT}:127.0.0.1:{DEFAULT_PORT} '
-                          f'user@rig-pc, then connect to ws://localhost:{DEFAULT_PORT}; or '
+                          f'forward the port: ssh -L {port}:127.0.0.1:{port} '
+                          f'user@rig-pc, then connect to ws://localhost:{port}; or '
                           'accept the risk with --live-params-remote (parameter '
                           'params_remote:=true)')
     return (f'live view listening on {address}, reachable from other machines: anyone who '

@@ -159,7 +159,7 @@ class LiveView(Node):
         super().__init__(names.LIVE_NODE, namespace=names.NAMESPACE)
         cfg = declare(self, SPECS)
         warning = check_bind(cfg['address'], cfg['allow_remote'], cfg['params'],
-                             cfg['params_remote'])
+                             cfg['params_remote'], cfg['port'])
         if warning:
             self.get_logger().warning(warning)
         self.geometry = default_geometry()
@@ -267,7 +267,7 @@ class LiveView(Node):
     def stopping(self) -> None:
         """Answer no more parameter requests: the stop signal came (rip_core.runtime)."""
         if self.bridge:
-            self.bridge.close()
+            self.bridge.closing = True   # a flag only: this runs in the signal handler
 
     def destroy_node(self) -> None:
         if self.bridge:
@@ -293,32 +293,67 @@ class ParameterBridge(ServerListener):
     The view's parameter requests as calls of the nodes' parameter services.
 
     The SDK calls these methods on its own thread; each service call is started there and
-    its future, completed by the node's executor, is waited for with a timeout. The server is
-    touched under a lock that close() takes too, so nothing reaches it once it stops.
+    its future, completed by the node's executor, is waited for with a timeout, or not at all
+    once `closing` is set. close() waits for the requests in flight and then drops the
+    server under the lock every use of it takes, so nothing reaches it once it stops.
     """
 
     def __init__(self, node: Node) -> None:
         self.node = node
         self.server = None
         self.clients = {n: AsyncParameterClient(node, n) for n in TUNABLE_NODES}
-        self._closed = threading.Event()
+        self.closing = False   # set by the stop signal: no request waits any more
         self._server_lock = threading.Lock()
+        self._in_flight = 0
+        self._idle = threading.Condition()
         self._subscribed: set[str] = set()   # view names some client follows
         self._full_names = {f'{names.NAMESPACE}/{n}': n for n in TUNABLE_NODES}
         node.create_subscription(ParameterEvent, names.PARAMETER_EVENTS, self._on_event, 100)
 
     def close(self) -> None:
-        """Answer no more requests; a waiting one returns at once. Idempotent."""
+        """
+        Answer no more requests and let go of the server (not from a signal handler).
+
+        Waits, within SERVICE_TIMEOUT_S, for the requests the SDK's thread is still running,
+        which then return at once: none uses the node once it is being destroyed.
+        """
+        self.closing = True
+        with self._idle:
+            self._idle.wait_for(lambda: self._in_flight == 0, SERVICE_TIMEOUT_S)
         with self._server_lock:
-            self._closed.set()
             self.server = None
 
+    def _request(self, answer, *args):
+        """Run answer(*args) for the SDK's thread, counted as in flight; [] once closing."""
+        with self._idle:
+            if self.closing:
+                return []
+            self._in_flight += 1
+        try:
+            return answer(*args)
+        finally:
+            with self._idle:
+                self._in_flight -= 1
+                self._idle.notify_all()
+
+    def _wait_until(self, ready) -> bool:
+        """Poll ready() for up to SERVICE_TIMEOUT_S; False at once when closing."""
+        deadline = time.monotonic() + SERVICE_TIMEOUT_S
+        while not self.closing:
+            if ready():
+                return True
+            if time.monotonic() > deadline:
+                return False
+            time.sleep(0.05)
+        return False
+
     def _wait(self, future):
+        """Return the future's result; None past SERVICE_TIMEOUT_S, on its failure or closing."""
         done = threading.Event()
         future.add_done_callback(lambda _: done.set())
         deadline = time.monotonic() + SERVICE_TIMEOUT_S
         while not done.wait(0.05):
-            if self._closed.is_set() or time.monotonic() > deadline:
+            if self.closing or time.monotonic() > deadline:
                 return None
         return None if future.exception() is not None else future.result()
 
@@ -327,13 +362,13 @@ class ParameterBridge(ServerListener):
 
     def _values(self, node: str, params: list[str] | None) -> dict[str, object]:
         """{param: value} of one node (every parameter when `params` is None)."""
-        if self._closed.is_set():
+        if self.closing:
             return {}
         if not self._running(node):
             self._status(f'{node} is not running: nothing of it to show or set')
             return {}
         client = self.clients[node]
-        if not client.wait_for_services(SERVICE_TIMEOUT_S):
+        if not self._wait_until(client.services_are_ready):
             self._status(f'{node}: its parameter services did not answer within '
                          f'{SERVICE_TIMEOUT_S:g} s')
             return {}
@@ -349,12 +384,18 @@ class ParameterBridge(ServerListener):
                 if v.type != 0}   # type 0: PARAMETER_NOT_SET
 
     def on_get_parameters(self, client, param_names, request_id=None):
+        return self._request(self._get, param_names)
+
+    def _get(self, param_names):
         wanted = ({n: None for n in TUNABLE_NODES} if not param_names
                   else group_by_node(list(param_names)))
         return [_to_view(view_name(n, p), v) for n, params in wanted.items()
                 for p, v in self._values(n, params).items()]
 
     def on_set_parameters(self, client, parameters, request_id=None):
+        return self._request(self._set_all, client, parameters)
+
+    def _set_all(self, client, parameters):
         touched: dict[str, list[str]] = {}
         for parameter in parameters:
             try:
@@ -396,7 +437,7 @@ class ParameterBridge(ServerListener):
 
     def _set(self, node: str, param: str, value) -> str | None:
         """None when the node took the value, else its reason."""
-        if self._closed.is_set():
+        if self.closing:
             return 'the live view is stopping'
         if not self._running(node):
             return f'{node} is not running'
