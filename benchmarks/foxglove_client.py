@@ -15,8 +15,9 @@ second, as `rip param set` or `ros2 param set` do) and measures the time from ea
 to the client's parameterValues carrying the value (one wall clock: both on this
 machine). Then once more with the older subprotocol name alone (foxglove.websocket.v1, the
 library's default), which the server refuses.
-Floors: 0 decode errors, 0 schema mismatches, every ROS-side change pushed within 1 s, the
-old subprotocol refused. The last line is JSON.
+Floors: JSON messages checked, some of them with a null (the diagnostics before the catch),
+0 decode errors, 0 schema mismatches, every ROS-side change pushed within 1 s, the old
+subprotocol refused. The last line is JSON.
 """
 
 from __future__ import annotations
@@ -178,8 +179,11 @@ def main() -> int:
         'old_subprotocol_events': [{k: v for k, v in e.items() if k != 't'} for e in old
                                    if e['event'] != 'summary'],
     }
-    figures['floor_met'] = bool(summary.get('messages')) and (
-        summary.get('decode_errors') == 0 and summary.get('schema_mismatches') == 0
+    figures.update(json_messages=summary.get('json_messages'),
+                   with_null=summary.get('with_null'))
+    figures['floor_met'] = (
+        bool(summary.get('json_messages')) and bool(summary.get('with_null'))
+        and summary.get('decode_errors') == 0 and summary.get('schema_mismatches') == 0
         and all(d is not None and d <= PUSH_FLOOR_S for d in delays) and old_refused)
     print(f'{sum((summary.get("messages") or {}).values())} messages, '
           f'{summary.get("decode_errors")} decode errors, {summary.get("schema_mismatches")} '

@@ -24,7 +24,7 @@ run, after the hogs are gone:
   load    the 1-minute load average at the start and the end of the run
   steal   the time the hypervisor took from the loop's CPUs during the run [ms], from
           /proc/stat (0 on a machine without one; resolution 1/CLK_TCK s): a stalled vCPU
-          stops the whole loop, one or two misses a stall (docs/realtime.md)
+          stops the whole loop (docs/realtime.md)
 Floor, in each run: the launch ended cleanly (exit 0), the pendulum was caught (a run
 that never balances has no falls to count), 0 falls, 0 SAFE, misses <= 0.1 %.
 One line per run; the last line is JSON with the per-run figures, the totals and

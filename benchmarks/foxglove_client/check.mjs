@@ -46,6 +46,9 @@ const counts = {};
 const mismatches = []; // the first few, as examples
 let mismatchCount = 0;
 let decodeErrors = 0;
+let jsonMessages = 0;
+let nulls = 0; // messages with a null (a float that was not finite), checked like the rest
+const hasNull = (v) => v === null || (typeof v === "object" && Object.values(v).some(hasNull));
 const ws = new WebSocket(`ws://127.0.0.1:${port}`, [subprotocol]);
 const client = new FoxgloveClient({ ws });
 const decoder = new TextDecoder();
@@ -80,6 +83,8 @@ client.on("message", ({ subscriptionId, data }) => {
     decodeErrors += 1;
     return;
   }
+  jsonMessages += 1;
+  if (hasNull(message)) nulls += 1;
   if (channel.schema) {
     for (const error of schemaErrors(message, channel.schema)) {
       mismatchCount += 1;
@@ -90,7 +95,8 @@ client.on("message", ({ subscriptionId, data }) => {
 
 setTimeout(() => {
   say("summary", {
-    subprotocol, messages: counts, decode_errors: decodeErrors,
+    subprotocol, messages: counts, json_messages: jsonMessages, with_null: nulls,
+    decode_errors: decodeErrors,
     schema_mismatches: mismatchCount, mismatch_examples: mismatches,
   });
   client.close();
