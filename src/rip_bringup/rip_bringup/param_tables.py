@@ -24,12 +24,9 @@ from rip_msgs import names
 BEGIN = '<!-- parameter tables: python -m rip_bringup.param_tables -->'
 END = '<!-- end of parameter tables -->'
 # node -> module with its SPECS, in the README's order
-NODES = {names.CONTROLLER_NODE: SPEC_TABLES[names.CONTROLLER_NODE],
-         names.REFERENCE_NODE: SPEC_TABLES[names.REFERENCE_NODE],
-         names.PLANT_NODE: SPEC_TABLES[names.PLANT_NODE],
-         names.DRIVER_NODE: SPEC_TABLES[names.DRIVER_NODE],
-         names.LIVE_NODE: 'rip_live.live_node',
-         names.IDENT_EXPERIMENT_NODE: 'rip_ident.experiment_node'}
+NODES = {node: SPEC_TABLES[node] for node in (
+    names.CONTROLLER_NODE, names.REFERENCE_NODE, names.PLANT_NODE, names.DRIVER_NODE,
+    names.LIVE_NODE, names.IDENT_EXPERIMENT_NODE)}
 
 
 def tables() -> str:

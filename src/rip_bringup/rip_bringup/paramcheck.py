@@ -36,6 +36,8 @@ SPEC_TABLES = {
     names.REFERENCE_NODE: 'rip_controller.reference_node',
     names.CONTROLLER_NODE: 'rip_controller.controller_node',
     names.DRIVER_NODE: 'rip_driver.driver_node',
+    names.LIVE_NODE: 'rip_live.live_node',
+    names.IDENT_EXPERIMENT_NODE: 'rip_ident.experiment_node',
     names.RECORDER_NODE: None,
 }
 # Declared by rclpy on every node.
