@@ -43,7 +43,7 @@ LANES = {
     ),
     'slow': (
         'test_benchmarks', 'test_bootstrap', 'test_colcon', 'test_ident_compare',
-        'test_kernel_identity', 'test_lint',
+        'test_kernel_identity', 'test_lint', 'test_sweep_cluster',
     ),
 }
 LANE_OF = {module: lane for lane, modules in LANES.items() for module in modules}

@@ -230,6 +230,51 @@ def test_progress_bar_on_a_terminal():
     assert text.startswith('\r[') and '100.0% 4/4 runs' in text and text.endswith('\n')
 
 
+# --- figures ------------------------------------------------------------------------------
+
+# rms e1 ranges [rad] whose log axis the default ticks labelled with overlapping 2x10^-2 ...
+RMS_RANGES = [(0.0147, 0.73), (0.0316, 0.0474), (6.8e-5, 3.4e-4), (1e-5, 3.0), (0.04, 0.0404)]
+
+
+@pytest.mark.parametrize('lo, hi', RMS_RANGES + [(0.0068, 0.034), (0.002, 0.0098)])
+def test_log_ticks_are_in_the_range_and_apart(lo, hi):
+    from rip_analysis.sweep_plots import MAX_LOG_TICKS, log_ticks
+    ticks = log_ticks(lo, hi)
+    assert len(ticks) >= 2 and all(lo <= t <= hi for t in ticks)
+    assert np.min(np.diff(np.log10(ticks))) >= np.log10(hi / lo) / MAX_LOG_TICKS
+
+
+def test_log_ticks_take_the_densest_series_that_fits():
+    from rip_analysis.sweep_plots import log_ticks
+    assert log_ticks(0.0147, 0.73) == pytest.approx([0.02, 0.05, 0.1, 0.2, 0.5])
+    assert log_ticks(1e-5, 3.0) == pytest.approx([1e-5, 1e-4, 1e-3, 1e-2, 0.1, 1.0])
+    assert log_ticks(2e-9, 3e3) == pytest.approx([1e-8, 1e-5, 1e-2, 10.0])  # n-th
+    assert log_ticks(0.0316, 0.0474) == pytest.approx([0.032, 0.036, 0.04, 0.044])  # even
+
+
+@pytest.mark.parametrize('lo, hi', RMS_RANGES)
+def test_rms_histogram_labels_are_plain_numbers_apart(lo, hi, tmp_path, monkeypatch):
+    """rms_e1.png as written: its x tick labels, rendered, do not overlap."""
+    import matplotlib.pyplot as plt
+    from rip_analysis.sweep_plots import write_sweep_figures
+    close, figures = plt.close, []
+    monkeypatch.setattr(plt, 'close', figures.append)       # keep the figures to look at
+    runs = [run_result(i, True, True, 1.0, float(v), 0.0)
+            for i, v in enumerate(np.geomspace(lo, hi, 10))]
+    paths = write_sweep_figures([summarize(runs)], [runs], ['a'], tmp_path)
+    assert paths[2].name == 'rms_e1.png'
+    fig = figures[2]
+    renderer = fig.canvas.get_renderer()
+    labels = [t for t in fig.axes[0].get_xticklabels(which='both') if t.get_text()]
+    boxes = sorted((t.get_window_extent(renderer) for t in labels), key=lambda b: b.x0)
+    for f in figures:
+        close(f)
+    assert len(boxes) >= 2
+    assert all(a.x1 < b.x0 for a, b in zip(boxes, boxes[1:])), [t.get_text() for t in labels]
+    for t in labels:                     # 0.02, 1e-05: no 2x10^-2
+        float(t.get_text().replace('\N{MINUS SIGN}', '-'))
+
+
 def test_same_seeds_same_results_on_every_engine():
     """In-process, a local process pool and a Dask LocalCluster give identical results."""
     distributed = pytest.importorskip('distributed')

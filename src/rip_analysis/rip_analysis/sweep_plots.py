@@ -4,7 +4,8 @@ Figures of a robustness sweep (rip_analysis.sweep), written as PNG files.
 balanced_fraction.png   balanced fraction per condition (bars, with the draws' count)
 swing_up_time.png       histogram of the swing-up time per condition (draws that never caught
                         are counted in the legend, not drawn)
-rms_e1.png              histogram of the rms arm tracking error per condition (log bins)
+rms_e1.png              histogram of the rms arm tracking error per condition (log bins; its
+                        ticks labelled as plain numbers, spaced so as not to overlap: log_ticks)
 """
 
 from __future__ import annotations
@@ -18,8 +19,35 @@ import matplotlib
 matplotlib.use(os.environ.get('MPLBACKEND', 'Agg'))
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
+from matplotlib.ticker import FixedLocator, MaxNLocator, NullFormatter  # noqa: E402
 
 MAX_LEGEND = 12
+MAX_LOG_TICKS = 6       # a log axis's labelled ticks: at least 1/MAX_LOG_TICKS of it apart
+# mantissas of those ticks per decade, sparsest first (log_ticks takes the densest that fits)
+LOG_SERIES = ((1,), (1, 3), (1, 2, 5), (1, 2, 3, 5), (1, 2, 3, 4, 5, 6, 7, 8, 9))
+
+
+def log_ticks(lo: float, hi: float) -> list[float]:
+    """
+    Return the labelled ticks of a log axis over [lo, hi] (0 < lo < hi).
+
+    Ticks are at least 1/MAX_LOG_TICKS of the range apart, on a log scale, so that their
+    labels do not overlap: the densest series of LOG_SERIES so spaced (every n-th decade
+    when the decades are closer), or evenly spaced ticks (MaxNLocator) when the range is too
+    narrow for two of a series.
+    """
+    closest = math.log10(hi / lo) / MAX_LOG_TICKS
+    decades = range(math.floor(math.log10(lo)), math.ceil(math.log10(hi)) + 1)
+    ticks = [10.0 ** d for d in decades if lo <= 10.0 ** d <= hi][::math.ceil(closest)]
+    for series in LOG_SERIES[1:]:
+        denser = [m * 10.0 ** d for d in decades for m in series if lo <= m * 10.0 ** d <= hi]
+        if np.min(np.diff(np.log10(denser)), initial=math.inf) < closest:
+            break
+        ticks = denser
+    if len(ticks) < 2:
+        ticks = [float(t) for t in MaxNLocator(MAX_LOG_TICKS - 1).tick_values(lo, hi)
+                 if lo <= t <= hi]
+    return ticks
 
 
 def _histograms(ax, per_condition, labels, key, log: bool) -> None:
@@ -34,6 +62,9 @@ def _histograms(ax, per_condition, labels, key, log: bool) -> None:
         lo = max(lo, 1e-6)
         bins = np.geomspace(lo, max(hi, lo * 1.01), 30)
         ax.set_xscale('log')
+        ax.xaxis.set_major_locator(FixedLocator(log_ticks(bins[0], bins[-1])))
+        ax.xaxis.set_major_formatter('{x:g}')
+        ax.xaxis.set_minor_formatter(NullFormatter())
     else:
         bins = np.linspace(lo, hi if hi > lo else lo + 1.0, 30)
     for s, label, runs in zip(series, labels, per_condition):

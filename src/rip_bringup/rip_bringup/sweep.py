@@ -24,27 +24,34 @@ The torque-limit axis sets u_max and caps swing_u_max at it.
 
 Runs go to a process pool on all cores (--workers N), or with --cluster ADDRESS to a Dask
 distributed scheduler whose workers have the rip packages installed; each run is a pure
-function of its set-up, so identical seeds give identical results on either engine.
+function of its set-up, so identical seeds give identical results on either engine. On a
+cluster the runs go in small chunks, and the scheduler forgets each chunk once its results
+arrived: a worker's death costs only its unfinished chunks, which the other workers run
+again. A lost scheduler, or no worker for as long as --cluster's help states, ends the
+sweep with one line (how many runs had finished) and exit code 2.
 Exit code 1 when --require-balanced F is given and a condition balances less than F.
 """
 
 from __future__ import annotations
 
 import argparse
+import asyncio
 import json
+import logging
 import math
 import os
 import signal
 import sys
 import time
 from dataclasses import dataclass, replace
+from typing import NoReturn
 
 from rip_analysis.errors import SweepError
 from rip_analysis.metrics import finite_or_none
 from rip_analysis.sweep import (AXES, Condition, condition_grid, condition_labels, draw_plant,
                                 sensor_seed, summarize, varying_axes)
 from rip_bringup.assignments import parse_assignments
-from rip_bringup.errors import UsageError
+from rip_bringup.errors import RipToolError, UsageError
 from rip_controller.errors import RipControllerError
 from rip_controller.reference import REFERENCE_TYPES
 from rip_scenarios.catalogue import SCENARIOS, apply_overrides
@@ -57,9 +64,12 @@ DEFAULT_SPREAD = 0.2
 DEFAULT_SEED = 2024
 BLAS_THREAD_VARIABLES = ('OPENBLAS_NUM_THREADS', 'OMP_NUM_THREADS', 'MKL_NUM_THREADS')
 MAX_CHUNK = 8                # runs per task sent to a worker
+CLUSTER_MAX_CHUNK = 2        # on a cluster: a worker's death loses at most this many per thread
 CHUNKS_PER_SLOT = 4          # load balance: at least this many chunks per worker
 CONNECT_TIMEOUT_S = 10.0
-WORKER_WAIT_S = 60.0
+WORKER_WAIT_S = 60.0         # the longest wait for a worker [s], at the start or when none is left
+POLL_S = 1.0                 # the workers are looked at after this long without a result [s]
+LOST_SCHEDULER = 'lost the connection to the scheduler'
 # Parameters the axes own; a --set of one of them is refused (use the axis option).
 AXIS_KEYS = {'sample_rate': '--rates', 'delay_samples': '--delays',
              'angle_noise_std': '--noise', 'counts_per_rev': '--counts', 'u_max': '--u-max',
@@ -87,6 +97,10 @@ AXIS_OPTIONS = {
                             f'one of {", ".join(REFERENCE_TYPES)}'),
     'law': AxisOption('--law', str, lambda v: True, 'a balance law'),
 }
+
+
+class ClusterError(RipToolError):
+    """The Dask cluster stopped a sweep: the scheduler lost, no worker left, workers killed."""
 
 
 @dataclass
@@ -216,8 +230,9 @@ def plan_sweep(args) -> SweepPlan:
 
 # --- engines -------------------------------------------------------------------------------
 
-def chunked(tasks: list[SweepTask], slots: int) -> list[list[SweepTask]]:
-    size = max(1, min(MAX_CHUNK, math.ceil(len(tasks) / (max(1, slots) * CHUNKS_PER_SLOT))))
+def chunked(tasks: list[SweepTask], slots: int,
+            max_chunk: int = MAX_CHUNK) -> list[list[SweepTask]]:
+    size = max(1, min(max_chunk, math.ceil(len(tasks) / (max(1, slots) * CHUNKS_PER_SLOT))))
     return [tasks[i:i + size] for i in range(0, len(tasks), size)]
 
 
@@ -260,32 +275,114 @@ def run_local(tasks, workers: int, progress) -> list[dict]:
 
 
 def run_dask(tasks, address: str, progress) -> list[dict]:
-    """On the Dask distributed scheduler at `address`; its workers need the rip packages."""
+    """
+    On the Dask distributed scheduler at `address`; its workers need the rip packages.
+
+    ClusterError when the scheduler is lost, or no worker is connected for WORKER_WAIT_S s.
+    """
     try:
         from distributed import Client
-        from distributed import as_completed as dask_completed
     except ImportError:
         raise UsageError(
             '--cluster needs the dask distributed package (requirements.txt)') from None
+    # the sweep reports the cluster's failures itself, in one line: distributed's client
+    # logs them too, as warnings and tracebacks (a result lost with its worker, the
+    # reconnection cancelled when the client closes)
+    client_log = logging.getLogger('distributed.client')
+    level = client_log.level
+    client_log.setLevel(logging.CRITICAL)
     try:
-        client = Client(address, timeout=CONNECT_TIMEOUT_S)
+        return asyncio.run(_on_cluster(Client, tasks, address, progress))
+    finally:
+        client_log.setLevel(level)
+
+
+async def _on_cluster(client_type, tasks, address: str, progress) -> list[dict]:
+    """run_dask's work, with a client of `client_type` (distributed.Client)."""
+    try:
+        client = await client_type(address, asynchronous=True, timeout=CONNECT_TIMEOUT_S)
     except (OSError, TimeoutError, ValueError) as exc:
         raise UsageError(f'--cluster {address}: cannot reach a Dask scheduler ({exc})') from None
-    with client:
-        try:
-            client.wait_for_workers(1, timeout=WORKER_WAIT_S)
-        except TimeoutError:
-            raise UsageError(f'--cluster {address}: no worker joined within '
-                             f'{WORKER_WAIT_S:g} s') from None
-        slots = sum(client.nthreads().values())
-        chunks = chunked(tasks, slots)
-        futures = [client.submit(run_chunk, chunk, pure=False) for chunk in chunks]
-        sizes = {f.key: len(c) for f, c in zip(futures, chunks)}
-        results = []
-        for future in dask_completed(futures):
-            results.extend(future.result())
-            progress.advance(sizes[future.key])
+    async with client:
+        await _wait_for_worker(client, address, progress)
+        slots = sum((await client.nthreads()).values())
+        return await _collect(client, chunked(tasks, slots, CLUSTER_MAX_CHUNK), address,
+                              progress)
+
+
+async def _collect(client, chunks, address: str, progress) -> list[dict]:
+    """
+    Run `chunks` on the cluster; return their runs' results in the order they arrive.
+
+    A chunk's future is released once its result is read (_fetch), so that the scheduler
+    forgets it: a worker's death costs only the chunks whose results had not arrived. After
+    POLL_S s without a result, the workers are looked at (_wait_for_worker).
+    """
+    fetches = {asyncio.ensure_future(_fetch(client.submit(run_chunk, chunk, pure=False)))
+               for chunk in chunks}
+    results = []
+    while fetches:
+        done, fetches = await asyncio.wait(fetches, timeout=POLL_S,
+                                           return_when=asyncio.FIRST_COMPLETED)
+        if not done:
+            await _wait_for_worker(client, address, progress)
+        for fetch in done:
+            runs = fetch.result()
+            if isinstance(runs, Exception):
+                _reraise(runs, address, progress)
+            results.extend(runs)
+            progress.advance(len(runs))
     return results
+
+
+async def _fetch(future) -> list[dict] | Exception:
+    """
+    Return a chunk's results, or the exception reading them raised; release its future.
+
+    Returned, not raised: _collect raises the first it reads (_reraise), and a task's
+    exception nobody reads, as the other fetches' when the sweep stops, would be logged.
+    """
+    try:
+        return await future
+    except Exception as exc:
+        return exc
+    finally:
+        future.release()
+
+
+def _reraise(exc: Exception, address: str, progress) -> NoReturn:
+    """Raise what reading a chunk's result raised: a ClusterError if the cluster failed."""
+    from distributed import KilledWorker
+    from distributed.client import FutureCancelledError
+    if isinstance(exc, FutureCancelledError):
+        what = (LOST_SCHEDULER if exc.reason == 'scheduler-connection-lost'
+                else f'the runs were cancelled ({exc.reason})')
+    elif isinstance(exc, KilledWorker):
+        what = ('each worker that ran a chunk of runs died (the scheduler\'s allowed-failures: '
+                f'{exc.allowed_failures})')
+    elif isinstance(exc, OSError):
+        what = LOST_SCHEDULER
+    else:
+        raise exc
+    raise _stopped(address, progress, what) from None
+
+
+async def _wait_for_worker(client, address: str, progress) -> None:
+    """Return once a worker is connected; ClusterError after WORKER_WAIT_S s without one."""
+    if client.status != 'running':
+        raise _stopped(address, progress, LOST_SCHEDULER)
+    try:
+        await client.wait_for_workers(1, timeout=WORKER_WAIT_S)
+    except TimeoutError:
+        raise _stopped(address, progress, f'no worker for {WORKER_WAIT_S:g} s') from None
+    except OSError:
+        raise _stopped(address, progress, LOST_SCHEDULER) from None
+
+
+def _stopped(address: str, progress, what: str) -> ClusterError:
+    """Return the error that ends a sweep on the cluster: `what`, after how many runs."""
+    return ClusterError(f'--cluster {address}: {what}; {progress.done} of {progress.total} '
+                        'runs had finished')
 
 
 class Progress:
@@ -437,7 +534,9 @@ def add_parser(subparsers) -> None:
                    help=f'seed of the draws (default {DEFAULT_SEED}, the uncertainty scenario\'s)')
     p.add_argument('--workers', metavar='N', help='worker processes (default: all cores)')
     p.add_argument('--cluster', metavar='ADDRESS',
-                   help='run on the Dask distributed scheduler at ADDRESS (tcp://host:port)')
+                   help='run on the Dask distributed scheduler at ADDRESS (tcp://host:port); '
+                        'a lost scheduler, or no worker for '
+                        f'{WORKER_WAIT_S:g} s, ends the sweep with exit code 2')
     p.add_argument('--require-balanced', metavar='F',
                    help='exit code 1 if a condition balances in less than this fraction')
     p.add_argument('--json', action='store_true', help='print one JSON object')
