@@ -1,1 +1,1 @@
-python benchmarks/soak.py
+git checkout 580edfd && python benchmarks/soak.py

@@ -1,0 +1,1 @@
+python benchmarks/foxglove_client.py

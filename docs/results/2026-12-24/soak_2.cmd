@@ -1,0 +1,1 @@
+python benchmarks/soak.py --runs 10 --keep /tmp/soak4
