@@ -1,6 +1,7 @@
 """Mode supervisor transitions and the swing-up law."""
 
 import math
+from dataclasses import replace
 
 import pytest
 
@@ -35,6 +36,16 @@ def test_autostart_swing_up_catch_and_fall():
     assert out.law is not None
     out = c.step(2.0, (0.0, 0.9, 0.0, 0.0), REF, 1e-3)
     assert out.mode is Mode.SWING_UP and 'fell' in out.transitions[0].reason
+    assert out.transitions[0].fell
+    assert not any(tr.fell for tr in c.transitions[:-1])   # start and catch are not falls
+
+
+def test_the_last_fall_allowed_goes_safe_and_is_a_fall():
+    c = Controller(replace(ControllerParams(), max_falls=1))
+    c.step(0.0, HANGING, REF, 1e-3)
+    c.step(1.0, UPRIGHT, REF, 1e-3)
+    out = c.step(2.0, (0.0, 0.9, 0.0, 0.0), REF, 1e-3)
+    assert out.mode is Mode.SAFE and out.transitions[0].fell
 
 
 def test_no_catch_when_the_pendulum_is_too_fast():

@@ -32,6 +32,7 @@ from rip_analysis.metrics import BALANCE, run_metrics
 from rip_analysis.sweep import draw_plant, sensor_seed
 from rip_controller.closed_loop import run_closed_loop
 from rip_controller.gains import ControllerParams
+from rip_controller.supervisor import Mode
 from rip_scenarios.catalogue import SCENARIOS, apply_overrides
 from rip_scenarios.sweep import FILTER_CUTOFF_HZ, FILTER_FROM_HZ
 from rip_sim.params import PlantParams
@@ -140,8 +141,8 @@ def run_one(run: Run) -> dict:
             'max_abs_q1_rad': float(np.max(np.abs(closed.series['q1']))),
             'max_abs_q2_rad': m['max_abs_q2_rad'],
             'saturation_fraction': m['saturation_fraction'],
-            'falls': sum(tr.reason.startswith('fell') for tr in closed.transitions),
-            'safe': any(tr.target.value == 'safe' for tr in closed.transitions),
+            'falls': sum(tr.fell for tr in closed.transitions),
+            'safe': any(tr.target is Mode.SAFE for tr in closed.transitions),
             'fall_angle_rad': setup.controller.fall_angle,
             'wall_time_s': time.perf_counter() - start}
 

@@ -155,6 +155,7 @@ class Transition:
     source: Mode
     target: Mode
     reason: str
+    fell: bool = False   # the pendulum passed fall_angle in BALANCE (to SWING_UP, or SAFE)
 
 
 @dataclass
@@ -335,7 +336,8 @@ class Controller:
         events = self.events if events is None else events
         count = int(self.state[EVENTS])
         out = [Transition(float(row[0]), MODE_LIST[int(row[1])], MODE_LIST[int(row[2])],
-                          self._reason(row)) for row in events[:count]]
+                          self._reason(row), int(row[3]) in (EVENT_FELL, EVENT_FELL_SAFE))
+               for row in events[:count]]
         self.state[EVENTS] = 0.0
         self.transitions.extend(out)
         return out
