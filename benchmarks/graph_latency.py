@@ -59,7 +59,8 @@ import yaml
 from rip_bringup.launch import COMPOSE_MODULE, loop_scheduling
 from rip_controller.reference_node import REAL_TIME_RATE
 from rip_core import transport
-from rip_core.scheduling import CPU_LATENCY_ENV, PRIORITY_ENV, holds_cpu_latency
+from rip_core.scheduling import (CPU_LATENCY_ENV, OVERRIDE_OF, PRIORITY_ENV, holds_cpu_latency,
+                                 scheduling_from)
 from rip_msgs import names
 from rip_msgs.qos import CONTROL_PUB_QOS, CONTROL_SUB_QOS
 
@@ -256,9 +257,10 @@ def main() -> None:
         os.environ[PRIORITY_ENV] = str(args.rt_priority)
     if args.cpu_latency_us is not None:
         os.environ[CPU_LATENCY_ENV] = args.cpu_latency_us
-    scheduling = loop_scheduling(os.environ, lockstep=False)
-    asked = os.environ.get(PRIORITY_ENV, '').strip()
-    priority = int(asked) if asked.isdigit() else None   # asked for; FIFO lists the granted
+    scheduling, passed = loop_scheduling(os.environ, lockstep=False)
+    for name, value in passed.items():   # what the launch passes as parameters, as overrides
+        os.environ[OVERRIDE_OF[name]] = str(value)
+    wanted, _ = scheduling_from({}, os.environ)   # asked for; FIFO lists the granted
     if args.profile is not None:
         args.profile.mkdir(parents=True, exist_ok=True)
     if args.live:
@@ -322,9 +324,8 @@ def main() -> None:
         print_profiles(args.profile)
     print(f'load average {os.getloadavg()[0]:.2f} at the end')
     print(json.dumps({'duration_s': args.duration, 'cpus': os.cpu_count(),
-                      'rt_priority': priority or None,
-                      'cpu_latency_us': (int(os.environ[CPU_LATENCY_ENV])
-                                         if os.environ.get(CPU_LATENCY_ENV, '').isdigit()
+                      'rt_priority': wanted.realtime_priority or None,
+                      'cpu_latency_us': (wanted.cpu_latency_us if wanted.cpu_latency_us >= 0
                                          else None),
                       'runs': results}))
 

@@ -2,10 +2,11 @@
 Soak of the real-time set beside CPU hogs: falls, SAFE and deadline misses, run after run.
 
     python benchmarks/soak.py [--runs 10] [--duration 60] [--hogs N] [--keep DIR] [--domain N]
+                              [--launcher rip|ros2]
 
 Each run is `rip launch sim --duration S --record BAG --set plant.timing_report=FILE`: the
-real-time set as a user starts it, with the launch's own scheduling (the loop's processes
-under SCHED_FIFO on the last CPU where the system permits it, rip_bringup.launch), beside
+real-time set as a user starts it, with its own scheduling (the loop's processes under
+SCHED_FIFO on the last CPU where the system permits it, rip_core.scheduling), beside
 --hogs busy-loop Python processes (default: one per CPU, os.cpu_count()) started just before
 the launch and stopped right after it (rip_bringup.processes.ProcessSet: each in a session
 of its own, dying with this process even on SIGKILL; stopped on Ctrl-C, SIGTERM or an
@@ -25,6 +26,11 @@ run, after the hogs are gone:
   steal   the time the hypervisor took from the loop's CPUs during the run [ms], from
           /proc/stat (0 on a machine without one; resolution 1/CLK_TCK s): a stalled vCPU
           stops the whole loop (docs/realtime.md)
+--launcher ros2: each run is the ROS user's way instead, in a shell where `ros2` and the
+colcon-built workspace are sourced: `ros2 run rip_bag recorder -o BAG`, then `ros2 launch
+rip_bringup sim.launch.xml params_file:=FILE` (FILE: rip_bringup's sim.yaml with the plant's
+timing_report), both stopped with SIGINT after S seconds (a ROS launch has no duration);
+the loop's nodes schedule themselves by the launch file's defaults.
 Floor, in each run: the launch ended cleanly (exit 0), the pendulum was caught (a run
 that never balances has no falls to count), 0 falls, 0 SAFE, misses <= 0.1 %.
 One line per run; the last line is JSON with the per-run figures, the totals and
@@ -39,6 +45,7 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import shutil
 import signal
 import subprocess
 import sys
@@ -46,16 +53,18 @@ import tempfile
 from pathlib import Path
 
 import numpy as np
+import yaml
 
 from rip_analysis.metrics import BALANCE, finite_or_none, run_metrics, wrap
 from rip_analysis.recorded_run import CONTROLLER, Recording, loop_timing, series, u_max
 from rip_bag.errors import BagError
 from rip_bag.loop_topics import read_recording
 from rip_bag.reader import BagReader
-from rip_bringup.launch import loop_scheduling
+from rip_bringup.launch import NODE_SETS, loop_scheduling, params_dir
 from rip_bringup.processes import STOP_STAGES, ProcessSet
 from rip_controller.gains import ControllerParams
-from rip_core.scheduling import CPUS_ENV, LOOP_CPUS_ENV
+from rip_core.scheduling import cpu_set, fifo_refused, scheduling_from
+from rip_msgs.names import NAMESPACE, PLANT_NODE
 
 RIP = [sys.executable, '-m', 'rip_bringup.cli']
 PRECOMPILE = 'rip_controller.precompile'   # fills numba's cache; at once when it is full
@@ -120,23 +129,23 @@ def stolen_ms(cpus: set[int]) -> float:
 
 
 def loop_cpus(env: dict[str, str]) -> set[int]:
-    """The CPUs the launch puts the loop on (rip_bringup.launch), every allowed one if none."""
+    """The CPUs the launch puts the loop on (rip_bringup.launch, rip_core.runtime)."""
     chosen = dict(env)
-    loop_scheduling(chosen, lockstep=False)
-    named = chosen.get(LOOP_CPUS_ENV) or chosen.get(CPUS_ENV) or ''
-    try:
-        return {int(c) for c in named.split(',')} if named else os.sched_getaffinity(0)
-    except ValueError:
-        return os.sched_getaffinity(0)
+    _, passed = loop_scheduling(chosen, lockstep=False)
+    wanted, _ = scheduling_from(passed, chosen)
+    fifo = wanted.realtime_priority > 0 and fifo_refused(wanted.realtime_priority) is None
+    return cpu_set(wanted.cpus, os.sched_getaffinity(0), fifo) or os.sched_getaffinity(0)
 
 
-def launch(argv: list[str], env: dict[str, str], log: Path, timeout: float) -> int | None:
+def launch(argv: list[str], env: dict[str, str], log: Path, timeout: float,
+           stop_at_timeout: bool = False) -> int | None:
     """
-    Run `rip launch` to its end, its output into `log`; its exit code, None past `timeout`.
+    Run a launch to its end, its output into `log`; its exit code, None past `timeout`.
 
     In a session of its own: a Ctrl-C here reaches it only through this function, which
     then stops it as its own Ctrl-C would (SIGINT: it stops its nodes), SIGKILL when it
-    does not end within its own STOP_STAGES.
+    does not end within its own STOP_STAGES. `stop_at_timeout`: the timeout is the run's
+    end (a ROS launch has no duration), and the exit code is the one after that SIGINT.
     """
     with open(log, 'w') as out:
         proc = subprocess.Popen(argv, env=env, stdin=subprocess.DEVNULL, stdout=out,
@@ -144,33 +153,62 @@ def launch(argv: list[str], env: dict[str, str], log: Path, timeout: float) -> i
     try:
         return proc.wait(timeout)
     except subprocess.TimeoutExpired:
-        return None
+        return stop(proc) if stop_at_timeout else None
     finally:
         if proc.poll() is None:
-            os.killpg(proc.pid, signal.SIGINT)
-            try:
-                proc.wait(sum(wait for _, wait in STOP_STAGES) + 5.0)
-            except subprocess.TimeoutExpired:
-                os.killpg(proc.pid, signal.SIGKILL)
-                proc.wait()
+            stop(proc)
+
+
+def stop(proc: subprocess.Popen) -> int:
+    """SIGINT to the session of `proc`, SIGKILL after STOP_STAGES; return its exit code."""
+    os.killpg(proc.pid, signal.SIGINT)
+    try:
+        return proc.wait(sum(wait for _, wait in STOP_STAGES) + 5.0)
+    except subprocess.TimeoutExpired:
+        os.killpg(proc.pid, signal.SIGKILL)
+        return proc.wait()
+
+
+def ros2_params(report: Path, where: Path) -> Path:
+    """Return a copy of rip_bringup's sim.yaml with the plant's timing_report set."""
+    document = yaml.safe_load((params_dir() / NODE_SETS['sim'].params_file).read_text())
+    document[f'{NAMESPACE}/{PLANT_NODE}']['ros__parameters']['timing_report'] = str(report)
+    path = where / f'{report.stem}.yaml'
+    path.write_text(yaml.safe_dump(document))
+    return path
 
 
 def one_run(k: int, args, env: dict[str, str], where: Path) -> dict:
     """Launch, record and judge run `k` beside args.hogs hogs."""
     bag, report = where / f'run{k:02d}', where / f'timing{k:02d}.json'
     log = where / f'launch{k:02d}.log'
-    argv = [*RIP, 'launch', 'sim', '--duration', str(args.duration), '--record', str(bag),
-            '--set', f'plant.timing_report={report}']
+    if args.launcher == 'ros2':
+        argv = ['ros2', 'launch', 'rip_bringup', 'sim.launch.xml',
+                f'params_file:={ros2_params(report, where)}']
+    else:
+        argv = [*RIP, 'launch', 'sim', '--duration', str(args.duration), '--record', str(bag),
+                '--set', f'plant.timing_report={report}']
     subprocess.run([sys.executable, '-m', PRECOMPILE], env=env, check=True, timeout=600)
     load_start = os.getloadavg()[0]
     cpus = loop_cpus(env)
     steal_start = stolen_ms(cpus)
     hogs = ProcessSet(dict(os.environ))
+    recorder = None
     try:
         for i in range(args.hogs):
             hogs.start(f'hog{i}', [sys.executable, '-c', HOG])
-        code = launch(argv, env, log, args.duration + LAUNCH_ALLOWANCE_S)
+        if args.launcher == 'ros2':
+            with open(where / f'recorder{k:02d}.log', 'w') as out:
+                recorder = subprocess.Popen(['ros2', 'run', 'rip_bag', 'recorder', '-o', str(bag)],
+                                            env=env, stdin=subprocess.DEVNULL, stdout=out,
+                                            stderr=subprocess.STDOUT, start_new_session=True)
+            code = launch(argv, env, log, args.duration, stop_at_timeout=True)
+        else:
+            code = launch(argv, env, log, args.duration + LAUNCH_ALLOWANCE_S)
     finally:
+        if recorder is not None:
+            recorder_code = stop(recorder)
+            code = code if recorder_code == 0 else f'{code} (recorder {recorder_code})'
         hogs.stop([])
     run = {'run': k + 1, 'launch_code': code,
            'load': [round(load_start, 2), round(os.getloadavg()[0], 2)],
@@ -218,15 +256,26 @@ def main() -> int:
                         help='keep the bags, timing reports and launch logs in DIR')
     parser.add_argument('--domain', type=int, help='ROS_DOMAIN_ID of the runs (default: the '
                         'environment\'s, else one of 40-89)')
+    parser.add_argument('--launcher', choices=('rip', 'ros2'), default='rip',
+                        help='rip launch (default), or ros2 launch and ros2 run (needs ros2 '
+                             'and the colcon-built workspace sourced)')
     args = parser.parse_args()
+    if args.launcher == 'ros2' and shutil.which('ros2') is None:
+        parser.error('--launcher ros2 needs `ros2` on PATH: source your ROS 2 installation and '
+                     'the workspace built with colcon first')
     for stop in (signal.SIGINT, signal.SIGTERM):   # KeyboardInterrupt: cleaned up, even when
         signal.signal(stop, signal.default_int_handler)   # started with SIGINT ignored
     domain = (args.domain if args.domain is not None
               else int(os.environ.get('ROS_DOMAIN_ID') or 40 + os.getpid() % 50))
     env = dict(os.environ, ROS_DOMAIN_ID=str(domain))
     env.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
-    scheduling = loop_scheduling(dict(env), lockstep=False)   # what the launch will say
-    print(f'soak: {args.runs} runs of `rip launch sim --record` for {args.duration:g} s, '
+    scheduling, _ = loop_scheduling(dict(env), lockstep=False)   # what the launch will say
+    if args.launcher == 'ros2':
+        scheduling = ('each loop node by its LoopScheduling parameters, the launch file\'s '
+                      'defaults (rip_core.scheduling)')
+    started = ('`ros2 launch rip_bringup sim.launch.xml` with `ros2 run rip_bag recorder`'
+               if args.launcher == 'ros2' else '`rip launch sim --record`')
+    print(f'soak: {args.runs} runs of {started} for {args.duration:g} s, '
           f'{args.hogs} hogs, {os.cpu_count()} CPUs, ROS_DOMAIN_ID={domain}, discovery '
           f'{env["ROS_AUTOMATIC_DISCOVERY_RANGE"]}, load average {os.getloadavg()[0]:.2f} '
           f'at start\nscheduling: {scheduling}', flush=True)
@@ -247,7 +296,8 @@ def main() -> int:
     misses = [r['miss_percent'] for r in runs if r['miss_percent'] is not None]
     print(f'{sum(r["floor_met"] for r in runs)} of {len(runs)} runs met the floor; load '
           f'average {os.getloadavg()[0]:.2f} at the end')
-    figures = {'benchmark': 'soak', 'duration_s': args.duration, 'hogs': args.hogs,
+    figures = {'benchmark': 'soak', 'launcher': args.launcher, 'duration_s': args.duration,
+               'hogs': args.hogs,
                'cpus': os.cpu_count(), 'domain': domain, 'scheduling': scheduling,
                'runs': runs,
                'totals': {**totals, 'runs': len(runs),

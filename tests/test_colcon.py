@@ -55,7 +55,8 @@ def test_colcon_build_installs_executables_launch_and_parameter_files(tmp_path):
         for package, exe, _, _, params in launched_nodes(
                 share('rip_bringup') / 'launch' / f'{set_name}.launch.xml', share):
             assert (install / package / 'lib' / package / exe).is_file()
-            assert params and all(p.is_file() and install in p.parents for p in params)
+            files = [p for p in params if isinstance(p, Path)]   # not the (name, value) ones
+            assert files and all(p.is_file() and install in p.parents for p in files)
 
     # a ROS user's shell: source the install, then the stack's Python imports from it and
     # `rip launch` takes its parameter files from share/rip_bringup/params

@@ -2,8 +2,10 @@
 
 One node set, two frontends: each file must start the nodes of its set in
 rip_bringup.launch.NODE_SETS (package, executable, node name, namespace) with the parameter
-file that `rip launch SET` passes and no parameter of its own, and end the launch when any of
-them ends (on_exit="shutdown"), as `rip launch` stops its set. ROS's `launch` is not
+file that `rip launch SET` passes, no parameter of its own but the loop's scheduling (its
+arguments default to rip_core.scheduling.LoopScheduling's, what a real-time `rip launch`
+leaves the loop nodes to apply), and end the launch when any of them ends
+(on_exit="shutdown"), as `rip launch` stops its set. ROS's `launch` is not
 installable here, so the XML is read with xml.etree, resolving the two substitutions the
 files use ($(var NAME) from the <arg> defaults, $(find-pkg-share PKG)) as launch_xml would.
 """
@@ -18,6 +20,7 @@ from pathlib import Path
 import pytest
 
 from rip_bringup.launch import NODE_SETS, plan
+from rip_core.scheduling import LoopScheduling
 from rip_msgs import names
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -74,7 +77,8 @@ def launched_nodes(path: Path, share=source_share) -> list[tuple[str, str, str, 
         elif element.tag == 'node':
             assert all(p.tag == 'param' for p in element), f'{path.name}: only <param> compared'
             params = tuple(Path(resolve(p.get('from'), variables, share)) if p.get('from')
-                           else (p.get('name'), p.get('value')) for p in element)
+                           else (p.get('name'), resolve(p.get('value'), variables, share))
+                           for p in element)
             assert element.get('on_exit') == 'shutdown', (
                 f'{path.name}: {element.get("name")} must end the launch when it ends, as in '
                 '`rip launch`')
@@ -90,8 +94,9 @@ def test_each_launch_file_starts_the_nodes_of_rip_launch(set_name):
     nodes, params_file, parameters, node_args = plan(launch_args(set_name))
     assert not any(parameters.values()) and not node_args   # nothing beyond the file
     scripts = executables()
-    expected = [(*scripts[spec.module], spec.name, names.NAMESPACE, (params_file,))
-                for spec in nodes]
+    scheduling = tuple((k, str(v)) for k, v in LoopScheduling().as_parameters().items())
+    expected = [(*scripts[spec.module], spec.name, names.NAMESPACE,
+                 (params_file, *(scheduling if spec.loop else ()))) for spec in nodes]
     assert launched_nodes(LAUNCH_DIR / f'{set_name}.launch.xml') == expected
 
 

@@ -3,10 +3,11 @@
 Where the system permits it (tried in a thread of its own, as the launcher does), the plant,
 reference and controller of a real `rip launch sim --record` run under SCHED_FIFO at
 rip_core.scheduling.LOOP_PRIORITY on the last CPU, and the recorder under the default
-scheduler on every CPU; where not, the launch says so in its one set line and every node
-runs with the default. The loop's processes, and only they, hold the CPU latency request
-(an open /dev/cpu_dma_latency) where it is permitted. Lock-step passes neither on;
-RIP_RT_PRIORITY=0, RIP_CPU_LATENCY_US=off and values of the user's own are kept.
+scheduler on every CPU; where not, the launch says so in its one set line, passes the
+default scheduler on as the loop's realtime_priority parameter, and every node runs with
+it. The loop's processes, and only they, hold the CPU latency request (an open
+/dev/cpu_dma_latency) where it is permitted. Lock-step passes the default scheduler and no
+request; the RIP_* overrides of the user's own are kept in real time.
 """
 
 import os
@@ -16,51 +17,33 @@ from graph_helpers import RIP, launched_pids
 from node_processes import NodeProcess, ros_env, wait_until
 
 from rip_bringup.launch import loop_scheduling
-from rip_core.scheduling import (CPU_LATENCY_ENV, CPUS_ENV, LOOP_CPUS_ENV, LOOP_PRIORITY,
-                                 PRIORITY_ENV, cpu_latency_refused, fifo_refused,
+from rip_core.scheduling import (CPU_LATENCY_ENV, LOOP_PRIORITY, PRIORITY_ENV, SCHEDULING_ENVS,
+                                 LoopScheduling, cpu_latency_refused, fifo_refused,
                                  holds_cpu_latency)
 
 LOOP = ('plant', 'reference', 'controller')
 
 
-def test_lockstep_passes_no_priority_and_a_users_own_is_kept():
-    env = {PRIORITY_ENV: '70'}
-    assert 'not passed on' in loop_scheduling(env, lockstep=True) and env == {}
-    env = {PRIORITY_ENV: '0'}
-    assert loop_scheduling(env, lockstep=False).startswith(
-        f'the default scheduler ({PRIORITY_ENV}=0); ')
-    assert env[PRIORITY_ENV] == '0'
-    env = {PRIORITY_ENV: '70'}
-    assert '70 (as set)' in loop_scheduling(env, lockstep=False) and env[PRIORITY_ENV] == '70'
-    cpus = sorted(os.sched_getaffinity(0))
-    if len(cpus) > 1:   # pinned as with the launch's own priority, unless CPUs are given
-        assert env[LOOP_CPUS_ENV] == str(cpus[-1])
-        env = {PRIORITY_ENV: '70', CPUS_ENV: str(cpus[0])}
-        loop_scheduling(env, lockstep=False)
-        assert LOOP_CPUS_ENV not in env
-    env = {PRIORITY_ENV: '0', CPU_LATENCY_ENV: '0'}
-    assert 'not passed on' in loop_scheduling(env, lockstep=True) and env == {}
-    env = {PRIORITY_ENV: '0', CPU_LATENCY_ENV: 'off'}
-    assert loop_scheduling(env, lockstep=False).endswith(f'idle CPUs may halt ({CPU_LATENCY_ENV}'
-                                                         '=off)')
-    assert env[CPU_LATENCY_ENV] == 'off'
-    env = {PRIORITY_ENV: '0', CPU_LATENCY_ENV: '20'}
-    assert f'{CPU_LATENCY_ENV}=20 us (as set)' in loop_scheduling(env, lockstep=False)
-    assert env[CPU_LATENCY_ENV] == '20'
-    env = {PRIORITY_ENV: '0', CPU_LATENCY_ENV: 'fast'}   # said once here, not by each node
-    assert 'fast is neither a number of microseconds nor off, not passed on' in loop_scheduling(
-        env, lockstep=False)
-    assert CPU_LATENCY_ENV not in env
-    env = {PRIORITY_ENV: '0'}
-    said = loop_scheduling(env, lockstep=False)
-    if cpu_latency_refused() is None:
-        assert env[CPU_LATENCY_ENV] == '0' and 'idle CPUs poll instead of halting' in said
+def test_lockstep_passes_the_default_scheduler_and_a_users_own_is_kept():
+    env = {PRIORITY_ENV: '70', CPU_LATENCY_ENV: '0'}
+    said, passed = loop_scheduling(env, lockstep=True)
+    assert 'not passed on' in said and env == {}
+    assert passed == {'realtime_priority': 0, 'cpus': 'all', 'cpu_latency_us': -1}
+    env = {PRIORITY_ENV: '70', CPU_LATENCY_ENV: 'off'}
+    said, passed = loop_scheduling(env, lockstep=False)
+    assert f'{PRIORITY_ENV}=70 (as set)' in said and f'{CPU_LATENCY_ENV}=off (as set)' in said
+    assert passed == {} and env == {PRIORITY_ENV: '70', CPU_LATENCY_ENV: 'off'}
+    said, passed = loop_scheduling({}, lockstep=False)
+    if fifo_refused(LOOP_PRIORITY) is None:
+        assert f'SCHED_FIFO at priority {LOOP_PRIORITY} on the last CPU' in said
+        assert 'realtime_priority' not in passed
     else:
-        assert CPU_LATENCY_ENV not in env and 'no CPU latency request permitted' in said
-    env = {PRIORITY_ENV: ' '}   # blank: as if unset
-    said = loop_scheduling(env, lockstep=False)
-    assert 'as set' not in said and env.get(PRIORITY_ENV, str(LOOP_PRIORITY)) == str(
-        LOOP_PRIORITY)
+        assert 'SCHED_FIFO not permitted' in said and passed['realtime_priority'] == 0
+    if cpu_latency_refused() is None:
+        assert 'idle CPUs poll instead of halting' in said and 'cpu_latency_us' not in passed
+    else:
+        assert 'no CPU latency request permitted' in said and passed['cpu_latency_us'] == -1
+    LoopScheduling.of(passed)   # what is passed on is a valid value
 
 
 def test_the_permission_check_leaves_the_caller_as_it_was():
@@ -73,7 +56,7 @@ def test_the_permission_check_leaves_the_caller_as_it_was():
 def test_a_real_time_launch_schedules_the_loop_and_not_the_recorder(tmp_path):
     permitted = fifo_refused(LOOP_PRIORITY) is None
     latency = cpu_latency_refused() is None
-    env = {k: v for k, v in ros_env().items() if k not in (PRIORITY_ENV, CPU_LATENCY_ENV)}
+    env = {k: v for k, v in ros_env().items() if k not in SCHEDULING_ENVS}
     launch = NodeProcess([*RIP, 'launch', 'sim', '--record', str(tmp_path / 'bag')], tmp_path,
                          'launch', env=env)
     try:
@@ -104,4 +87,5 @@ def test_a_real_time_launch_schedules_the_loop_and_not_the_recorder(tmp_path):
     else:
         assert all(policy[n] == os.SCHED_OTHER for n in LOOP)
         assert 'the loop runs with the default scheduler: SCHED_FIFO not permitted' in out
-        assert 'not applied' not in err   # the launch said it once, not each node
+        assert 'refused' not in err   # the launch said it once, not each node
+    assert all(f'[{n}] ' in out + err and 'scheduling: ' in out + err for n in LOOP)

@@ -5,20 +5,39 @@
      `rip launch sim` (rip_bringup.launch.NODE_SETS).
      Any node that ends (a refused configuration: exit 2; no card; a crash) ends the launch
      (on_exit="shutdown"), and the others stop with zero torque, as `rip launch` does.
-     ros2 launch rip_bringup sim.launch.xml [params_file:=/path/to/your.yaml] -->
+     The loop's processes schedule themselves by the three arguments below, as `rip launch`
+     does (rip_core.scheduling.LoopScheduling): where the system refuses one, each node says
+     so in one line and runs on without it.
+     ros2 launch rip_bringup sim.launch.xml [params_file:=/path/to/your.yaml]
+       [realtime_priority:=0] [cpus:=all] [cpu_latency_us:=-1] -->
 <launch>
   <arg name="params_file" default="$(find-pkg-share rip_bringup)/params/sim.yaml"
        description="ros__parameters YAML for the plant, reference and controller"/>
+  <arg name="realtime_priority" default="50"
+       description="SCHED_FIFO priority of the loop's processes, 0: the default scheduler"/>
+  <arg name="cpus" default="auto"
+       description="CPUs of the loop's processes: auto (the last under SCHED_FIFO), all, or e.g. 1 or 0,1"/>
+  <arg name="cpu_latency_us" default="0"
+       description="CPU wake-up latency request of the loop's processes [us], -1: none"/>
   <node pkg="rip_sim" exec="plant" name="plant" namespace="/rip" output="screen"
         on_exit="shutdown">
     <param from="$(var params_file)"/>
+    <param name="realtime_priority" value="$(var realtime_priority)"/>
+    <param name="cpus" value="$(var cpus)"/>
+    <param name="cpu_latency_us" value="$(var cpu_latency_us)"/>
   </node>
   <node pkg="rip_controller" exec="reference" name="reference" namespace="/rip" output="screen"
         on_exit="shutdown">
     <param from="$(var params_file)"/>
+    <param name="realtime_priority" value="$(var realtime_priority)"/>
+    <param name="cpus" value="$(var cpus)"/>
+    <param name="cpu_latency_us" value="$(var cpu_latency_us)"/>
   </node>
   <node pkg="rip_controller" exec="controller" name="controller" namespace="/rip" output="screen"
         on_exit="shutdown">
     <param from="$(var params_file)"/>
+    <param name="realtime_priority" value="$(var realtime_priority)"/>
+    <param name="cpus" value="$(var cpus)"/>
+    <param name="cpu_latency_us" value="$(var cpu_latency_us)"/>
   </node>
 </launch>

@@ -3,8 +3,10 @@ Several nodes of a set in one process and one executor: `rip launch sim --compos
 
     python -m rip_bringup.compose MODULE [MODULE ...] --ros-args --params-file FILE ...
 
-Each MODULE (rip_sim.plant_node, rip_controller.reference_node, ...) names its node class
-and the exceptions by which the node refuses its configuration (NODE, CONFIG_ERRORS). The
+Each MODULE (rip_sim.plant_node, rip_controller.reference_node, ...) names its node class,
+its node's name and the exceptions by which the node refuses its configuration (NODE, NAME,
+CONFIG_ERRORS). The process is one of the loop's, scheduled by the first node's
+LoopScheduling parameters (rip_core.runtime). The
 nodes keep their names, topics, services and parameters; one executor spins them in one
 thread (rip_core.runtime.spin_nodes), so their callbacks never run at the same time, as in
 the headless loop. Their messages still go through DDS, which delivers between the
@@ -31,7 +33,8 @@ def main(argv: list[str] | None = None) -> int:
         return 2
     loaded = [importlib.import_module(module) for module in modules]
     errors = tuple(dict.fromkeys(e for module in loaded for e in module.CONFIG_ERRORS))
-    return spin_nodes(PROCESS, [module.NODE for module in loaded], errors, loop=True)
+    return spin_nodes(PROCESS, [module.NODE for module in loaded], errors,
+                      scheduled_by=loaded[0].NAME)
 
 
 if __name__ == '__main__':

@@ -12,22 +12,21 @@ node's name. DDS stays on this machine unless ROS_AUTOMATIC_DISCOVERY_RANGE is a
 (e.g. to SUBNET, for multi-host use): LOCALHOST discovery, over loopback UDP only
 (rip_core.transport), the launch's own graph probe included.
 
-Scheduling: in real time the loop's processes (plant or experiment, reference, controller,
-the composed set) run under SCHED_FIFO at rip_core.scheduling.LOOP_PRIORITY where the system
-permits it (the launch tries in a thread of its own first and says which it is, in one line), so
-that the recorder, the live view and everything else on the machine wait for the loop and
-not the other way round; the driver's cycle thread has its own realtime_priority parameter.
-They are pinned to the last CPU (RIP_LOOP_CPUS), unless RIP_CPUS or RIP_LOOP_CPUS says
-otherwise: measured on a 2-core virtual machine (benchmarks/graph_latency.py, 1 kHz, with
-the recorder), a third less CPU for the same loop and fewer late answers, the threads of
-the loop waking each other on one CPU.
-RIP_RT_PRIORITY=N sets the priority, 0 the default scheduler (rip_core.runtime). The loop's
-processes also hold a CPU wake-up latency request of 0 us where the system permits it
-(RIP_CPU_LATENCY_US, rip_core.scheduling.hold_cpu_latency): idle CPUs poll instead of
-halting while the set runs; measured the same way, a third less CPU for the loop and a p99
-a third lower; RIP_CPU_LATENCY_US=off makes no request. Lock-step has no deadline: its
-processes keep the default scheduler and make no request, RIP_RT_PRIORITY, RIP_LOOP_CPUS
-and RIP_CPU_LATENCY_US are not passed on.
+Scheduling: the loop's processes (plant or experiment, reference, controller, the composed
+set) schedule themselves by their LoopScheduling parameters (rip_core.scheduling,
+rip_core.runtime): by default SCHED_FIFO at rip_core.scheduling.LOOP_PRIORITY on the last
+CPU, holding a CPU wake-up latency request of 0 us, so that the recorder, the live view and
+everything else on the machine wait for the loop and not the other way round, and the
+loop's threads wake each other on one CPU. Measured on a 2-core virtual machine
+(benchmarks/graph_latency.py; docs/realtime.md), both cut the loop's CPU and its late answers.
+The launch tries the priority and the request first, in a thread of its own, and says in
+one line what the loop runs with; what the system does not permit it passes on as not asked
+for (realtime_priority 0, cpu_latency_us -1), so that it is said once and not by each node.
+Set them per node with --set plant.realtime_priority=0 or in the params file, for every
+loop process at once with RIP_RT_PRIORITY, RIP_LOOP_CPUS and RIP_CPU_LATENCY_US (off = -1).
+The driver's cycle thread has its own realtime_priority parameter. Lock-step has no
+deadline: its processes get the default scheduler and make no request, and the RIP_*
+overrides are not passed on.
 
 --lockstep (sim only): the plant advances one sample per command and publishes /clock, the
 other nodes run with use_sim_time:=true; the graph is deterministic and runs as fast as it
@@ -87,13 +86,13 @@ from rip_bringup.graphcheck import DomainInUseError, DomainLock, GraphProbe
 from rip_bringup.inputs import (MAX_SIM_DURATION_S, MAX_WALL_DURATION_S, check_duration,
                                 number, writable_dir)
 from rip_bringup.live import LIVE_MODULE, LIVE_NODE, add_live_arguments, live_parameters
-from rip_bringup.paramcheck import (CORE_CHECKS, SPEC_TABLES, check_parameter,
-                                    load_params_file)
+from rip_bringup.paramcheck import (CORE_CHECKS, SPEC_TABLES, check_loop_scheduling,
+                                    check_parameter, load_params_file)
 from rip_bringup.processes import POLL_S, ProcessSet
 from rip_core import kernel_cache, transport
-from rip_core.scheduling import (CPU_LATENCY_ENV, CPUS_ENV, LOOP_CPU_LATENCY_US,
-                                 LOOP_CPUS_ENV, LOOP_PRIORITY, PRIORITY_ENV,
-                                 cpu_latency_refused, fifo_refused)
+from rip_core.scheduling import (CPU_LATENCY_ENV, LOOP_CPU_LATENCY_US, LOOP_CPUS_ENV,
+                                 LOOP_PRIORITY, NO_LATENCY_REQUEST, PRIORITY_ENV,
+                                 LoopScheduling, cpu_latency_refused, fifo_refused)
 from rip_driver.daq import BACKENDS
 from rip_msgs import names as rip_names
 
@@ -109,6 +108,7 @@ class NodeSpec:
     name: str
     module: str
     clock_source: bool = False   # the node that owns time (publishes /clock in lock-step)
+    loop: bool = False           # a process of the loop, with LoopScheduling parameters
     publishes: tuple[str, ...] = ()   # its topics a lock-step recording must not miss
 
 
@@ -125,14 +125,15 @@ RECORDER = NodeSpec(rip_names.RECORDER_NODE, 'rip_bag.recorder_node')
 COMPOSE_MODULE = compose.__name__
 PRECOMPILE_MODULE = 'rip_controller.precompile'
 LIVE = NodeSpec(LIVE_NODE, LIVE_MODULE)
-_REFERENCE = NodeSpec(rip_names.REFERENCE_NODE, 'rip_controller.reference_node',
+_REFERENCE = NodeSpec(rip_names.REFERENCE_NODE, 'rip_controller.reference_node', loop=True,
                       publishes=(rip_names.REFERENCE,))
-_CONTROLLER = NodeSpec(rip_names.CONTROLLER_NODE, 'rip_controller.controller_node',
+_CONTROLLER = NodeSpec(rip_names.CONTROLLER_NODE, 'rip_controller.controller_node', loop=True,
                        publishes=(rip_names.TORQUE_CMD, rip_names.MODE,
                                   *(rip_names.diagnostic_topic(d) for d in rip_names.DIAGNOSTICS)))
 
 # --experiment NAME: these nodes replace everything but the set's first node (plant/driver).
 EXPERIMENTS = {'ident': (NodeSpec(rip_names.IDENT_EXPERIMENT_NODE, 'rip_ident.experiment_node',
+                                  loop=True,
                                   publishes=(rip_names.TORQUE_CMD, rip_names.IDENT_PHASE)),)}
 
 
@@ -149,7 +150,8 @@ def lockstep_recording(nodes: tuple[NodeSpec, ...]) -> tuple[str, ...]:
 
 
 NODE_SETS = {
-    'sim': NodeSet((NodeSpec(rip_names.PLANT_NODE, 'rip_sim.plant_node', clock_source=True),
+    'sim': NodeSet((NodeSpec(rip_names.PLANT_NODE, 'rip_sim.plant_node', clock_source=True,
+                             loop=True),
                     _REFERENCE, _CONTROLLER), 'sim.yaml', lockstep=True, composable=True),
     'rig': NodeSet((NodeSpec(rip_names.DRIVER_NODE, 'rip_driver.driver_node'),
                     _REFERENCE, _CONTROLLER),
@@ -224,13 +226,13 @@ def node_command(spec: NodeSpec, params_file: Path, parameters: dict[str, object
     return argv
 
 
-def plan(args) -> tuple[tuple[NodeSpec, ...], Path, dict[str, dict[str, object]],
-                        dict[str, tuple[str, ...]]]:
+def plan(args, loop_parameters: dict[str, object] | None = None) -> tuple[
+        tuple[NodeSpec, ...], Path, dict[str, dict[str, object]], dict[str, tuple[str, ...]]]:
     """
     Plan the set for the parsed arguments.
 
     Returns the nodes, the params file, each node's -p parameters and its own command-line
-    arguments.
+    arguments. `loop_parameters` go to every node of the loop (before the --set values).
     """
     node_set = NODE_SETS[args.set]
     base = node_set.nodes
@@ -262,7 +264,8 @@ def plan(args) -> tuple[tuple[NodeSpec, ...], Path, dict[str, dict[str, object]]
         if importlib.util.find_spec(spec.module) is None:
             raise UsageError(f'{spec.name} needs {spec.module}, which is not installed')
     names = [s.name for s in nodes]
-    parameters: dict[str, dict[str, object]] = {n: {} for n in names}
+    parameters: dict[str, dict[str, object]] = {
+        spec.name: dict(loop_parameters or {}) if spec.loop else {} for spec in nodes}
     if args.lockstep:
         for spec in nodes:
             if spec.clock_source:
@@ -286,6 +289,10 @@ def plan(args) -> tuple[tuple[NodeSpec, ...], Path, dict[str, dict[str, object]]
     for node, check in CORE_CHECKS.items():
         if node in names:
             check({**from_file.get(node, {}), **parameters[node]}, f'{params_file} with --set')
+    for spec in nodes:
+        if spec.loop:
+            check_loop_scheduling({**from_file.get(spec.name, {}), **parameters[spec.name]},
+                                  f'{spec.name} in {params_file} with --set')
     return nodes, params_file, parameters, node_args
 
 
@@ -321,63 +328,51 @@ def say(text: str) -> None:
     print(f'[launch] {text}', flush=True)
 
 
-def loop_scheduling(env: dict, lockstep: bool) -> str:
-    """Set the loop's variables in `env` as the module doc says; return what the loop runs with."""
+def loop_scheduling(env: dict, lockstep: bool) -> tuple[str, dict[str, object]]:
+    """
+    Return what the loop runs with, in words, and the LoopScheduling parameters to pass on.
+
+    Lock-step drops the RIP_* overrides from `env` and passes the default scheduler; in real
+    time each loop node applies its own parameters, and what the system does not permit
+    (tried here first) is passed as not asked for, so that it is said once here and not by
+    each node; a user's override is kept.
+    """
     if lockstep:
         dropped = [f'{k}={env.pop(k)}' for k in (PRIORITY_ENV, LOOP_CPUS_ENV, CPU_LATENCY_ENV)
                    if k in env]
         return ('lock-step: the default scheduler' + (f' ({", ".join(dropped)} not passed '
                                                       'on: lock-step has no deadline)'
-                                                      if dropped else ''))
-    return f'{_loop_priority(env)}; {_loop_cpu_latency(env)}'
-
-
-def _loop_cpu_latency(env: dict) -> str:
-    """Set RIP_CPU_LATENCY_US in `env` unless the user did; say what the loop holds."""
-    asked = env.get(CPU_LATENCY_ENV, '').strip()
-    if asked.lower() == 'off':
-        return f'idle CPUs may halt ({CPU_LATENCY_ENV}={asked})'
-    if asked.isdigit():   # the user's own: each node reports it if refused
-        return f'CPU wake-up latency {CPU_LATENCY_ENV}={asked} us (as set)'
-    if asked:
-        env.pop(CPU_LATENCY_ENV)
-        return (f'idle CPUs may halt: {CPU_LATENCY_ENV}={asked} is neither a number of '
-                'microseconds nor off, not passed on')
-    env.pop(CPU_LATENCY_ENV, None)
-    refused = cpu_latency_refused()
-    if refused is not None:
-        return f'idle CPUs may halt: no CPU latency request permitted ({refused})'
-    env[CPU_LATENCY_ENV] = str(LOOP_CPU_LATENCY_US)
-    return (f'idle CPUs poll instead of halting while the loop runs ({CPU_LATENCY_ENV}='
-            f'{LOOP_CPU_LATENCY_US}; off: let them halt)')
-
-
-def _loop_priority(env: dict) -> str:
-    """Set RIP_RT_PRIORITY and RIP_LOOP_CPUS in `env` unless the user did; say which apply."""
-    asked = env.get(PRIORITY_ENV, '').strip()
-    if asked == '0':
-        return f'the default scheduler ({PRIORITY_ENV}=0)'
-    if asked:   # the user's own: each node reports it if refused
-        said = f'the loop\'s processes at {PRIORITY_ENV}={asked} (as set)'
+                                                      if dropped else ''),
+                LoopScheduling.default_scheduler().as_parameters())
+    passed: dict[str, object] = {}
+    if env.get(PRIORITY_ENV, '').strip():
+        priority = f'the loop\'s processes at {PRIORITY_ENV}={env[PRIORITY_ENV].strip()} (as set)'
     else:
-        env.pop(PRIORITY_ENV, None)
         refused = fifo_refused(LOOP_PRIORITY)
-        if refused is not None:
-            return (f'the loop runs with the default scheduler: SCHED_FIFO not permitted '
-                    f'({refused}; needs CAP_SYS_NICE or an RLIMIT_RTPRIO)')
-        env[PRIORITY_ENV] = str(LOOP_PRIORITY)
-        said = (f'the loop\'s processes under SCHED_FIFO at priority {LOOP_PRIORITY} '
-                f'({PRIORITY_ENV}=0: the default scheduler)')
-    cpus = sorted(os.sched_getaffinity(0))
-    if len(cpus) > 1 and not env.get(LOOP_CPUS_ENV) and not env.get(CPUS_ENV):
-        env[LOOP_CPUS_ENV] = str(cpus[-1])
-    return said + (f', on CPU {env[LOOP_CPUS_ENV]}' if env.get(LOOP_CPUS_ENV) else '')
+        if refused is None:
+            priority = (f'the loop\'s processes under SCHED_FIFO at priority {LOOP_PRIORITY} on '
+                        'the last CPU (their realtime_priority and cpus parameters)')
+        else:
+            passed.update(realtime_priority=0)
+            priority = (f'the loop runs with the default scheduler: SCHED_FIFO not permitted '
+                        f'({refused}; needs CAP_SYS_NICE or an RLIMIT_RTPRIO)')
+    if env.get(CPU_LATENCY_ENV, '').strip():
+        latency = f'CPU wake-up latency {CPU_LATENCY_ENV}={env[CPU_LATENCY_ENV].strip()} (as set)'
+    else:
+        refused = cpu_latency_refused()
+        if refused is None:
+            latency = (f'idle CPUs poll instead of halting while the loop runs (cpu_latency_us '
+                       f'{LOOP_CPU_LATENCY_US}; -1: let them halt)')
+        else:
+            passed.update(cpu_latency_us=NO_LATENCY_REQUEST)
+            latency = f'idle CPUs may halt: no CPU latency request permitted ({refused})'
+    return f'{priority}; {latency}', passed
 
 
 def run(args) -> int:
     os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
     env = dict(os.environ)
-    scheduling = loop_scheduling(env, args.lockstep)
+    scheduling, loop_parameters = loop_scheduling(env, args.lockstep)
     domain = env.get('ROS_DOMAIN_ID', '0')
     node_set = NODE_SETS[args.set]
     full_names = [f'{rip_names.NAMESPACE}/{spec.name}' for spec in node_set.nodes
@@ -390,7 +385,8 @@ def run(args) -> int:
     except DomainInUseError as exc:
         raise NodeSetError(f'ROS_DOMAIN_ID={domain} is in use by {exc}: {advice}') from None
     try:
-        nodes, params_file, parameters, node_args = plan(args)   # bad input: nothing joins DDS
+        # bad input: nothing joins DDS
+        nodes, params_file, parameters, node_args = plan(args, loop_parameters)
         if kernel_cache.needs_filling():   # an edited kernel: compile now, not in the nodes
             if subprocess.run([sys.executable, '-m', PRECOMPILE_MODULE], env=env).returncode:
                 say(f'python -m {PRECOMPILE_MODULE} failed: the nodes compile the kernels '

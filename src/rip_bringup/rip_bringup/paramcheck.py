@@ -28,6 +28,7 @@ import re
 import yaml
 
 from rip_bringup.errors import InputFileError, UsageError
+from rip_core.ros_args import flatten
 from rip_msgs import names
 
 # node name -> the module whose SPECS is its {name: ParamSpec} table (None: no parameters)
@@ -117,6 +118,8 @@ def check_value(spec, value):
             raise ValueError(f'{number!r} is out of range {_range(spec)}')
         return float(number) if isinstance(default, float) else number
     if isinstance(default, str):
+        if isinstance(value, int) and not isinstance(value, bool):
+            return str(value)   # as the node widens it (rip_core.params)
         if not isinstance(value, str):
             raise ValueError(f'{value!r} is not {_kind(default)}')
         return value
@@ -155,16 +158,6 @@ def check_parameter(node: str, name: str, value, where: str):
         return check_value(specs[name], value)
     except ValueError as exc:
         raise ParameterCheckError(f'{where}: {exc}') from None
-
-
-def flatten(body: dict, prefix: str = '') -> dict[str, object]:
-    out = {}
-    for key, value in body.items():
-        if isinstance(value, dict):
-            out.update(flatten(value, f'{prefix}{key}.'))
-        else:
-            out[f'{prefix}{key}'] = value
-    return out
 
 
 def load_params_file(path, nodes: list[str]) -> dict[str, dict[str, object]]:
@@ -291,6 +284,19 @@ def check_reference(values: dict[str, object], where: str) -> None:
         ReferenceParams(**{k: v for k, v in values.items() if k in trajectory})
     except TrajectoryError as exc:
         raise ParameterCheckError(f'{where}: reference parameters rejected: {exc}') from None
+
+
+def check_loop_scheduling(values: dict[str, object], where: str) -> None:
+    """Check a loop node's LoopScheduling values (its cpus), as its process does at start."""
+    from rip_core.errors import SchedulingError
+    from rip_core.params import specs
+    from rip_core.scheduling import LoopScheduling
+    table = specs(LoopScheduling)
+    try:
+        LoopScheduling.of({k: check_value(table[k], v) for k, v in values.items()
+                           if k in table})
+    except (SchedulingError, ValueError) as exc:
+        raise ParameterCheckError(f'{where}: scheduling parameters rejected: {exc}') from None
 
 
 # node -> the core check of its whole set of values, as the node makes it at start

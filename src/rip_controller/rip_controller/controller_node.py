@@ -73,6 +73,7 @@ from rip_controller.supervisor import Controller, Mode, warm_up
 from rip_core.display import PARAMETER as DISPLAY_PARAMETER, DisplayCopy, DisplayCopyParams
 from rip_core.params import accept, declare, names_of, param, reject, specs, values
 from rip_core.runtime import after_queued, spin_node
+from rip_core.scheduling import LoopScheduling
 from rip_msgs import names
 from rip_msgs.carry import carry_reference
 from rip_msgs.cdr import pack_display_diagnostics, pack_float64
@@ -100,7 +101,8 @@ class ControllerNodeParams:
 
 
 _GAINS = tuple(specs(ControllerParams))
-SPECS = {**specs(ControllerParams), **specs(ControllerNodeParams), **specs(DisplayCopyParams)}
+SPECS = {**specs(ControllerParams), **specs(ControllerNodeParams), **specs(DisplayCopyParams),
+         **specs(LoopScheduling)}
 _NODE = names_of(ControllerNodeParams)
 _NO_LAW = (math.nan,) * 5   # y, e1, e2, F_hat, G_hat outside BALANCE
 
@@ -333,7 +335,7 @@ class ControllerNode(Node):
 
 
 # what `rip launch sim --compose` (rip_bringup.compose) builds in its one process
-NODE, CONFIG_ERRORS = ControllerNode, (RipControllerError,)
+NODE, NAME, CONFIG_ERRORS = ControllerNode, names.CONTROLLER_NODE, (RipControllerError,)
 
 
 def main() -> int:

@@ -40,6 +40,7 @@ from rip_controller.errors import RipControllerError, TrajectoryError
 from rip_controller.reference import ReferenceGenerator, ReferenceParams
 from rip_core.params import accept, declare, names_of, param, reject, specs, values
 from rip_core.runtime import spin_node
+from rip_core.scheduling import LoopScheduling
 from rip_msgs import names
 from rip_msgs.cdr import pack_reference
 from rip_msgs.convert import time_to_ns
@@ -62,7 +63,7 @@ class ReferenceNodeParams:
                         '/clock message', 'Hz', 1.0, 100000.0, read_only=True)
 
 
-SPECS = {**specs(ReferenceParams), **specs(ReferenceNodeParams)}
+SPECS = {**specs(ReferenceParams), **specs(ReferenceNodeParams), **specs(LoopScheduling)}
 _TRAJECTORY = names_of(ReferenceParams)
 
 
@@ -123,7 +124,7 @@ class ReferenceNode(Node):
 
 
 # what `rip launch sim --compose` (rip_bringup.compose) builds in its one process
-NODE, CONFIG_ERRORS = ReferenceNode, (RipControllerError,)
+NODE, NAME, CONFIG_ERRORS = ReferenceNode, names.REFERENCE_NODE, (RipControllerError,)
 
 
 def main() -> int:

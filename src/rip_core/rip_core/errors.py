@@ -7,3 +7,11 @@ class RipCoreError(Exception):
 
 class GuardParameterError(RipCoreError, ValueError):
     """A command guard's or velocity estimator's setting is out of its valid range."""
+
+
+class RosArgsError(RipCoreError):
+    """A params file named on the command line cannot be read as rcl would read it."""
+
+
+class SchedulingError(RipCoreError, ValueError):
+    """A LoopScheduling parameter has a value it cannot take."""

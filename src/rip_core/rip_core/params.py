@@ -18,8 +18,9 @@ code enforces.
 
 Typing: parameters are statically typed by their default. A whole number given for a float
 parameter (`k3: 20` in a params file, `-p k3:=20`, `ros2 param set /rip/controller k3 20`:
-YAML reads `20` as an integer) is widened to a double instead of being refused for its type;
-anything else of the wrong type is refused by rclpy with its "Wrong parameter type" reason.
+YAML reads `20` as an integer) is widened to a double instead of being refused for its type,
+and one given for a text parameter (`cpus: 1`) to its digits; anything else of the wrong
+type is refused by rclpy with its "Wrong parameter type" reason.
 
 Values a node receives at run time are checked twice: the descriptor range (rclpy refuses a
 value out of range, NaN included), then the node's on-set callback, which only validates -
@@ -165,7 +166,7 @@ def declare(node, table: Mapping[str, ParamSpec]) -> dict[str, object]:
     Declare every parameter of `table`.
 
     Returns {name: value} after the overrides of --params-file and -p. Tuples come back as
-    tuples. A whole-number override of a float parameter is declared as its double: rclpy
+    tuples. A whole-number override of a float or text parameter is declared widened: rclpy
     has no public way to read the overrides before declaring, so they are read from the
     node's `_parameter_overrides` (read only, never changed) and the widened value is
     declared with ignore_override; every other parameter takes its override the usual way.
@@ -212,8 +213,10 @@ def _widen_integers(table: Mapping[str, ParamSpec], parameters: list) -> list:
     out = []
     for p in parameters:
         spec = table.get(p.name)
-        if (spec is not None and isinstance(spec.default, float)
-                and p.type_ is Parameter.Type.INTEGER):
-            p = Parameter(p.name, Parameter.Type.DOUBLE, float(p.value))
+        if spec is not None and p.type_ is Parameter.Type.INTEGER:
+            if isinstance(spec.default, float):
+                p = Parameter(p.name, Parameter.Type.DOUBLE, float(p.value))
+            elif isinstance(spec.default, str):   # `cpus: 1`: YAML reads a number
+                p = Parameter(p.name, Parameter.Type.STRING, str(p.value))
         out.append(p)
     return out

@@ -42,23 +42,19 @@ A fatal signal inside rclpy or the DDS library (SIGSEGV, SIGABRT) prints the Pyt
 of every thread on stderr first (faulthandler), which the launch shows under the node's
 name.
 
-Scheduling (optional, before rclpy starts its threads, which inherit it): RIP_RT_PRIORITY=N
-runs a process of the loop (spin_node(..., loop=True): the simulated plant, the reference,
-the controller, the identification experiment, the composed set) under SCHED_FIFO at
-priority N (1-99; 0 = the default scheduler); `rip launch` in real time sets it to
-rip_core.scheduling.LOOP_PRIORITY where the system permits and it is not set. The others
-(recorder, live view, player) keep the default scheduler, so that they never take a CPU
-from the loop, and the driver schedules its own threads by its realtime_priority
-parameter. RIP_CPUS=0,1 pins every process to those CPUs, RIP_LOOP_CPUS=1 the loop's
-processes (in place of RIP_CPUS); `rip launch` sets it to the last CPU with the priority.
-On one CPU the loop's threads wake each other without an interprocessor interrupt, which
-costs a virtual machine most (rip_bringup.launch). RIP_CPU_LATENCY_US=N makes a process of
-the loop hold a CPU wake-up latency request of N us for its life (0: idle CPUs poll instead
-of halting; off: none; rip_core.scheduling.hold_cpu_latency); `rip launch` sets it to 0 in
-real time where permitted.
-Where the system does not permit it (no CAP_SYS_NICE or RLIMIT_RTPRIO, a CPU not in the
-allowed set, no write access to /dev/cpu_dma_latency) the node says so in one line on
-stderr and runs on unchanged.
+Scheduling, before rclpy starts its threads (which inherit it): a process of the loop
+(spin_node(..., loop=True): the simulated plant, the reference, the controller, the
+identification experiment; the composed set by its first node's) reads its LoopScheduling
+parameters (rip_core.scheduling: realtime_priority, cpus, cpu_latency_us) from its command
+line as rcl will give them to the node (rip_core.ros_args), with the RIP_* overrides, and
+applies them: by default SCHED_FIFO at LOOP_PRIORITY, the last CPU, and a CPU wake-up
+latency request of 0 us, so `ros2 run` and `ros2 launch` get what `rip launch` gets. Once the
+node is built it logs one line saying what applied and what the system refused (no
+CAP_SYS_NICE or RLIMIT_RTPRIO, a CPU not allowed, no write access to /dev/cpu_dma_latency),
+and the process runs on without it. The others (recorder, live view, player) keep the
+default scheduler, so that they never take a CPU from the loop; RIP_CPUS=0,1 pins them (and
+the loop's, unless RIP_LOOP_CPUS or its cpus parameter says otherwise). The driver schedules
+its own threads by its realtime_priority parameter.
 """
 
 from __future__ import annotations
@@ -76,8 +72,12 @@ from rclpy.signals import SignalHandlerOptions
 from rclpy.task import Future
 
 from rip_core import transport
-from rip_core.scheduling import (CPU_LATENCY_DEVICE, CPU_LATENCY_ENV, CPUS_ENV, LOOP_CPUS_ENV,
-                                 PRIORITY_ENV, hold_cpu_latency, request_fifo)
+from rip_core.errors import RosArgsError, SchedulingError
+from rip_core.params import values
+from rip_core.ros_args import node_name, parameter_values
+from rip_core.scheduling import (CPU_LATENCY_DEVICE, CPUS_ENV, SCHEDULING_ENVS, LoopScheduling,
+                                 cpu_set, hold_cpu_latency, request_fifo, scheduling_from)
+from rip_msgs.names import NAMESPACE
 
 EXECUTORS = ('events', 'single')
 SPIN_SLICE_S = 0.1   # longest wait inside the executor before the stop flag is looked at [s]
@@ -93,47 +93,102 @@ def make_executor():
     raise SystemExit(f'RIP_EXECUTOR must be one of {", ".join(EXECUTORS)}, got {kind!r}')
 
 
-def apply_scheduling(name: str, environ=os.environ, loop: bool = False) -> list[str]:
-    """
-    Apply RIP_CPUS and, to a process of the loop, RIP_LOOP_CPUS and its two requests.
+def apply_scheduling(name: str, environ=os.environ) -> list[str]:
+    """Apply RIP_CPUS to a process outside the loop; return what was refused, one line each."""
+    cpus = environ.get(CPUS_ENV, '').strip()
+    if not cpus:
+        return []
+    chosen = cpu_set(cpus, os.sched_getaffinity(0))
+    reason = _set_cpus(chosen) if chosen is not None else 'not a list of CPUs'
+    if reason is None:
+        return []
+    return [f'{name}: {CPUS_ENV}={cpus} not applied: {reason}; running on every CPU allowed '
+            f'({_cpu_text(os.sched_getaffinity(0))})']
 
-    The requests: RIP_RT_PRIORITY (SCHED_FIFO) and RIP_CPU_LATENCY_US (the CPUs' wake-up).
 
-    Return what was refused, one line each, naming the variable.
+def apply_loop_scheduling(wanted: LoopScheduling) -> tuple[str, bool]:
     """
-    refused = []
-    priority = environ.get(PRIORITY_ENV, '') if loop else ''
-    cpus_env = LOOP_CPUS_ENV if loop and environ.get(LOOP_CPUS_ENV, '') else CPUS_ENV
-    cpus = environ.get(cpus_env, '')
-    if priority:
-        try:
-            value = int(priority)
-            reason = (request_fifo(value) if 1 <= value <= 99 else None if value == 0
-                      else f'{value} is not a priority')
-        except ValueError as exc:
-            reason = str(exc)
-        if reason is not None:
-            refused.append(f'{name}: {PRIORITY_ENV}={priority} (SCHED_FIFO) not applied: '
-                           f'{reason}; running with the default scheduler (needs '
-                           'CAP_SYS_NICE or an RLIMIT_RTPRIO, and 1-99)')
-    latency = environ.get(CPU_LATENCY_ENV, '').strip() if loop else ''
-    if latency and latency.lower() != 'off':
-        try:
-            reason = hold_cpu_latency(int(latency))
-        except ValueError:
-            reason = f'{latency!r} is not a number of microseconds'
-        if reason is not None:
-            refused.append(f'{name}: {CPU_LATENCY_ENV}={latency} (CPU wake-up latency) not '
-                           f'applied: {reason}; idle CPUs may halt (needs write access to '
-                           f'{CPU_LATENCY_DEVICE}; off: no request)')
-    if cpus:
-        try:
-            os.sched_setaffinity(0, {int(c) for c in cpus.split(',')})
-        except (ValueError, OSError) as exc:
-            refused.append(f'{name}: {cpus_env}={cpus} not applied: '
-                           f'{getattr(exc, "strerror", None) or exc}; running on every CPU '
-                           f'allowed ({sorted(os.sched_getaffinity(0))})')
-    return refused
+    Apply `wanted` to this thread (and the threads it starts) and this process.
+
+    Returns the one line that says what applied, and whether the system refused anything.
+    """
+    refused = False
+    fifo = wanted.realtime_priority > 0
+    reason = request_fifo(wanted.realtime_priority)   # also the 1 ns timer slack
+    if reason is None:
+        said = (f'SCHED_FIFO priority {wanted.realtime_priority}' if fifo
+                else 'the default scheduler (realtime_priority 0)')
+    else:
+        refused, fifo = True, False
+        said = (f'the default scheduler: SCHED_FIFO {wanted.realtime_priority} refused '
+                f'({reason}; needs CAP_SYS_NICE or an RLIMIT_RTPRIO)')
+    allowed = os.sched_getaffinity(0)
+    chosen = cpu_set(wanted.cpus, allowed, fifo)
+    cpu_reason = _set_cpus(chosen) if chosen != allowed else None
+    if cpu_reason is None:
+        said += f', {_cpu_text(os.sched_getaffinity(0))}'
+    else:
+        refused = True
+        said += (f', {_cpu_text(allowed)}: cpus {wanted.cpus!r} refused ({cpu_reason})')
+    if wanted.cpu_latency_us < 0:
+        said += ', no CPU latency request'
+    else:
+        latency_reason = hold_cpu_latency(wanted.cpu_latency_us)
+        if latency_reason is None:
+            said += f', CPU wake-up latency {wanted.cpu_latency_us} us held'
+        else:
+            refused = True
+            said += (f', idle CPUs may halt: CPU latency request {wanted.cpu_latency_us} us '
+                     f'refused ({latency_reason}; needs write access to {CPU_LATENCY_DEVICE})')
+    return said, refused
+
+
+def _set_cpus(cpus: set[int]) -> str | None:
+    """Pin this process to `cpus`; return why not (a phrase), None when done."""
+    try:
+        os.sched_setaffinity(0, cpus)
+    except (ValueError, OSError) as exc:
+        return getattr(exc, 'strerror', None) or str(exc)
+    return None
+
+
+def _cpu_text(cpus) -> str:
+    """Return 'CPU 1' or 'CPUs 0,1'."""
+    listed = ','.join(str(c) for c in sorted(cpus))
+    return f'CPU {listed}' if len(cpus) == 1 else f'CPUs {listed}'
+
+
+def wanted_scheduling(argv: list[str], node: str,
+                      environ=os.environ) -> tuple[LoopScheduling, list[str]]:
+    """
+    Return the LoopScheduling that argv and the RIP_* overrides give node `node` (in /rip).
+
+    With the lines that say which overrides were bad; a params file that cannot be read
+    leaves the defaults (the node refuses the file when it is built).
+    """
+    fqn = node_name(argv, node, NAMESPACE)
+    try:
+        values = parameter_values(argv, fqn)
+    except RosArgsError:
+        values = {}
+    return scheduling_from(values, environ)
+
+
+def _overridden(environ=os.environ) -> bool:
+    """Say whether a RIP_* variable overrides a LoopScheduling parameter in this process."""
+    return any(environ.get(env, '').strip() for env in SCHEDULING_ENVS)
+
+
+def _check_declared(nodes, applied: LoopScheduling, overridden: bool) -> None:
+    """Warn when a built node's own LoopScheduling parameters differ from what applied."""
+    if overridden:
+        return
+    for node in nodes:
+        for key, value in applied.as_parameters().items():
+            if node.has_parameter(key) and node.get_parameter(key).value != value:
+                node.get_logger().warning(
+                    f'{key} is {node.get_parameter(key).value!r} here, but the process was '
+                    f'scheduled with {value!r} (the first node\'s parameters)')
 
 
 def after_queued(node, callback, *args) -> None:
@@ -162,17 +217,19 @@ def spin_node(name: str, make_node, config_errors: tuple[type[Exception], ...] =
 
     `config_errors` are the exceptions by which the node refuses its configuration; `args`
     the command line for rclpy (default sys.argv); `loop`: whether the process is one of
-    the loop's, which RIP_RT_PRIORITY, RIP_LOOP_CPUS and RIP_CPU_LATENCY_US apply to.
+    the loop's, scheduled by the node's LoopScheduling parameters.
     """
-    return spin_nodes(name, [make_node], config_errors, args, loop)
+    return spin_nodes(name, [make_node], config_errors, args, name if loop else None)
 
 
 def spin_nodes(name: str, makers, config_errors: tuple[type[Exception], ...] = (),
-               args: list[str] | None = None, loop: bool = False) -> int:
+               args: list[str] | None = None, scheduled_by: str | None = None) -> int:
     """
     Run the nodes `maker()` for each of makers in one executor, as spin_node runs one.
 
     The process `name` ends when any node's `done` future completes (or on a stop signal).
+    `scheduled_by`: the node (in /rip) whose LoopScheduling parameters schedule the process
+    as one of the loop's; None for a process outside the loop.
     """
     stop = []
     nodes = []
@@ -185,18 +242,31 @@ def spin_nodes(name: str, makers, config_errors: tuple[type[Exception], ...] = (
 
     previous = {sig: signal.signal(sig, on_signal) for sig in (signal.SIGINT, signal.SIGTERM)}
     faulthandler.enable()   # a crash in rclpy or DDS leaves its Python stack on stderr
-    for line in apply_scheduling(name, loop=loop):
-        print(line, file=sys.stderr)
+    argv = sys.argv if args is None else args
+    if scheduled_by is None:
+        for line in apply_scheduling(name):
+            print(line, file=sys.stderr)
+    else:
+        wanted, bad = wanted_scheduling(argv, scheduled_by)
+        said, refused = apply_loop_scheduling(wanted)
     done = []
     executor = None
     try:
-        transport.init(args=sys.argv if args is None else args,
-                       signal_handler_options=SignalHandlerOptions.NO)
+        transport.init(args=argv, signal_handler_options=SignalHandlerOptions.NO)
         try:
             for make_node in makers:
                 nodes.append(make_node())
                 if stop:   # asked to stop while building (a first build compiles for seconds)
                     return 0
+            if scheduled_by is not None:
+                for node in nodes:   # a bad cpus: refused here, as a range by the descriptor
+                    LoopScheduling.of(values(node.get_parameters(
+                        [n for n in LoopScheduling.names() if node.has_parameter(n)])))
+                logger = nodes[0].get_logger()
+                for line in bad:
+                    logger.warning(line)
+                (logger.warning if refused or bad else logger.info)(f'scheduling: {said}')
+                _check_declared(nodes, wanted, overridden=bool(bad) or _overridden())
             executor = make_executor()
             for node in nodes:
                 executor.add_node(node)
@@ -204,7 +274,7 @@ def spin_nodes(name: str, makers, config_errors: tuple[type[Exception], ...] = (
             for node in nodes:
                 if hasattr(node, 'start'):
                     node.start()
-        except (ParameterException, *config_errors) as exc:
+        except (ParameterException, SchedulingError, *config_errors) as exc:
             print(f'{name}: configuration refused: {exc}', file=sys.stderr)
             return 2
         done = [node.done for node in nodes if getattr(node, 'done', None) is not None]

@@ -15,6 +15,11 @@ slower, and the loop took a third less CPU with the request held. The price is p
 on a virtual machine host CPU time that the guest counts as idle, on every CPU for as long
 as the request is held. The kernel drops the request when the process ends, however it
 ends. The same request real-time test tools such as cyclictest make by default.
+
+What a process of the loop asks for is LoopScheduling: three read-only parameters of every
+node of the loop (the simulated plant, reference, controller, identification experiment),
+applied by rip_core.runtime before rclpy starts its threads, so that the middleware's threads
+inherit them. The RIP_* variables below override them for every process of the loop at once.
 """
 
 from __future__ import annotations
@@ -24,16 +29,130 @@ import ctypes.util
 import os
 import sys
 import threading
+from dataclasses import dataclass, fields, replace
+
+from rip_core.errors import SchedulingError
+from rip_core.params import param
 
 PR_SET_TIMERSLACK = 29  # linux/prctl.h
 LOOP_PRIORITY = 50   # SCHED_FIFO priority of the real-time loop's processes by default
-PRIORITY_ENV = 'RIP_RT_PRIORITY'   # the loop's processes' priority (rip_core.runtime)
-CPUS_ENV = 'RIP_CPUS'              # every process's CPUs (rip_core.runtime)
+PRIORITY_ENV = 'RIP_RT_PRIORITY'   # overrides realtime_priority of the loop's processes
+CPUS_ENV = 'RIP_CPUS'              # every process's CPUs; overrides cpus of the loop's
 LOOP_CPUS_ENV = 'RIP_LOOP_CPUS'    # the loop's processes' CPUs, in place of RIP_CPUS
-CPU_LATENCY_ENV = 'RIP_CPU_LATENCY_US'   # the loop's processes' CPU latency request [us]
-LOOP_CPU_LATENCY_US = 0    # what `rip launch` asks for in real time: idle CPUs poll
+CPU_LATENCY_ENV = 'RIP_CPU_LATENCY_US'   # overrides cpu_latency_us ('off' = -1)
+SCHEDULING_ENVS = (PRIORITY_ENV, CPUS_ENV, LOOP_CPUS_ENV, CPU_LATENCY_ENV)
+OVERRIDE_OF = {'realtime_priority': PRIORITY_ENV, 'cpus': LOOP_CPUS_ENV,
+               'cpu_latency_us': CPU_LATENCY_ENV}   # LoopScheduling name -> its override
+LOOP_CPU_LATENCY_US = 0    # the loop's request by default: idle CPUs poll
+NO_LATENCY_REQUEST = -1    # cpu_latency_us of a process that makes no request
+CPUS_AUTO = 'auto'         # cpus: the last CPU under SCHED_FIFO, else every CPU allowed
+CPUS_ALL = 'all'           # cpus: every CPU allowed
 CPU_LATENCY_DEVICE = '/dev/cpu_dma_latency'
 _held: list[int] = []      # the open requests: each lasts while its descriptor is open
+
+
+@dataclass(frozen=True)
+class LoopScheduling:
+    """
+    How a process of the loop is scheduled: read-only parameters, applied once at its start.
+
+    Where the system refuses one (no CAP_SYS_NICE or RLIMIT_RTPRIO, a CPU not allowed, no
+    write access to /dev/cpu_dma_latency) the process runs on without it and says so.
+    """
+
+    realtime_priority: int = param(
+        LOOP_PRIORITY, 'SCHED_FIFO priority of every thread of the process, applied at start '
+        '(0: the default scheduler; env RIP_RT_PRIORITY overrides)', '', 0, 99, read_only=True)
+    cpus: str = param(
+        CPUS_AUTO, "CPUs of the process, applied at start: 'auto' (the last CPU it may use "
+        "when under SCHED_FIFO, else all), 'all', or a list such as '1' or '0,1' (env "
+        'RIP_LOOP_CPUS, else RIP_CPUS, overrides)', read_only=True)
+    cpu_latency_us: int = param(
+        LOOP_CPU_LATENCY_US, 'CPU wake-up latency request held while the process runs (0: '
+        'idle CPUs poll instead of halting; -1: no request; env RIP_CPU_LATENCY_US overrides, '
+        'off = -1)', 'us', NO_LATENCY_REQUEST, 2**31 - 1, read_only=True)
+
+    def __post_init__(self):
+        if not isinstance(self.cpus, str) or cpu_set(self.cpus, {0}) is None:
+            raise SchedulingError(f"cpus {self.cpus!r} is not 'auto', 'all' or a list of CPU "
+                                  "numbers such as '1' or '0,1'")
+
+    @classmethod
+    def of(cls, values: dict) -> LoopScheduling:
+        """Return the LoopScheduling of a node's parameter values; SchedulingError if bad."""
+        return cls(**{name: values[name] for name in cls.names() if name in values})
+
+    @classmethod
+    def names(cls) -> tuple[str, ...]:
+        """Return the parameter names, in order."""
+        return tuple(f.name for f in fields(cls))
+
+    @classmethod
+    def default_scheduler(cls) -> LoopScheduling:
+        """Return the settings of a process with no deadline: nothing asked of the system."""
+        return cls(0, CPUS_ALL, NO_LATENCY_REQUEST)
+
+    def as_parameters(self) -> dict[str, object]:
+        """Return {parameter name: value}."""
+        return {name: getattr(self, name) for name in self.names()}
+
+
+def scheduling_from(values: dict, environ=os.environ) -> tuple[LoopScheduling, list[str]]:
+    """
+    Return the LoopScheduling of parameter `values` (others default) with the RIP_* overrides.
+
+    A value of the wrong type or out of range is left at its default here (the node refuses
+    it when it declares its parameters); a bad override is named in the list returned and
+    left out.
+    """
+    wanted = LoopScheduling()
+    for name, value in values.items():
+        if name == 'cpus' and isinstance(value, int) and not isinstance(value, bool):
+            value = str(value)   # `cpus: 1` in YAML, as the node widens it
+        if name in LoopScheduling.names() and _valid(name, value):
+            wanted = replace(wanted, **{name: value})
+    refused = []
+    overrides = [(CPUS_ENV, 'cpus'), *((env, name) for name, env in OVERRIDE_OF.items())]
+    for env, name in overrides:   # RIP_LOOP_CPUS after (over) RIP_CPUS
+        text = environ.get(env, '').strip()
+        if not text:
+            continue
+        value: object = text
+        if name != 'cpus':
+            value = (NO_LATENCY_REQUEST if env == CPU_LATENCY_ENV and text.lower() == 'off'
+                     else int(text) if text.lstrip('-').isdigit() else None)
+        if value is None or not _valid(name, value):
+            refused.append(f'{env}={text} is not a value of {name}, not applied')
+            continue
+        wanted = replace(wanted, **{name: value})
+    return wanted, refused
+
+
+def _valid(name: str, value) -> bool:
+    """Say whether `value` is a value parameter `name` of LoopScheduling may take."""
+    if name == 'cpus':
+        return isinstance(value, str) and cpu_set(value, {0}) is not None
+    low, high = (0, 99) if name == 'realtime_priority' else (NO_LATENCY_REQUEST, 2**31 - 1)
+    return isinstance(value, int) and not isinstance(value, bool) and low <= value <= high
+
+
+def cpu_set(spec: str, allowed: set[int], fifo: bool = True) -> set[int] | None:
+    """
+    Return the CPUs `spec` names among `allowed` (auto: the last under SCHED_FIFO, else all).
+
+    A list may name CPUs outside `allowed` (the system refuses them when applied); None when
+    `spec` is not a value of `cpus`.
+    """
+    text = spec.strip().lower()
+    if text == CPUS_ALL or (text == CPUS_AUTO and not fifo):
+        return set(allowed)
+    if text == CPUS_AUTO:
+        return {max(allowed)}
+    try:
+        listed = {int(c) for c in text.split(',')}
+    except ValueError:
+        return None
+    return listed if listed and min(listed) >= 0 else None
 
 
 def request_fifo(priority: int) -> str | None:

@@ -25,8 +25,9 @@ from rclpy.task import Future
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64, String
 
-from rip_core.params import declare, specs
+from rip_core.params import declare, names_of, specs
 from rip_core.runtime import spin_node
+from rip_core.scheduling import LoopScheduling
 from rip_ident.bagio import format_phase
 from rip_ident.errors import IdentError
 from rip_ident.experiment import ExperimentConfig, IdentExperiment
@@ -34,14 +35,15 @@ from rip_msgs import names
 from rip_msgs.convert import joint_state_to_tuple, make_float, make_string
 from rip_msgs.qos import CONTROL_PUB_QOS, CONTROL_SUB_QOS, EVENTS_LATCHED_QOS
 
-SPECS = specs(ExperimentConfig)
+SPECS = {**specs(ExperimentConfig), **specs(LoopScheduling)}
 
 
 class ExperimentNode(Node):
     def __init__(self) -> None:
         super().__init__(names.IDENT_EXPERIMENT_NODE, namespace=names.NAMESPACE)
         p = declare(self, SPECS)
-        self.experiment = IdentExperiment(ExperimentConfig(**p))
+        self.experiment = IdentExperiment(
+            ExperimentConfig(**{k: p[k] for k in names_of(ExperimentConfig)}))
         self.done = Future()
         self._origin: int | None = None
         self._last_stamp: int | None = None

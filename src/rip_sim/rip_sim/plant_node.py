@@ -80,6 +80,7 @@ from rip_core.display import PARAMETER as DISPLAY_PARAMETER, DisplayCopy, Displa
 from rip_core.errors import RipCoreError
 from rip_core.params import accept, declare, names_of, param, reject, specs, values
 from rip_core.runtime import spin_node
+from rip_core.scheduling import LoopScheduling
 from rip_msgs import names
 from rip_msgs.cdr import pack_clock, pack_joint_state
 from rip_msgs.convert import ConversionError, float_from_cdr
@@ -124,7 +125,7 @@ class PlantNodeParams:
 
 
 SPECS = {**specs(PlantParams), **specs(SensorParams), **specs(PlantNodeParams),
-         **specs(DisplayCopyParams)}
+         **specs(DisplayCopyParams), **specs(LoopScheduling)}
 _LIVE = tuple(name for name, spec in SPECS.items() if not spec.read_only)
 
 
@@ -385,7 +386,7 @@ def _live_settings(p: dict) -> tuple[PlantParams, tuple[float, float]]:
 
 
 # what `rip launch sim --compose` (rip_bringup.compose) builds in its one process
-NODE, CONFIG_ERRORS = PlantNode, (RipSimError, RipCoreError)
+NODE, NAME, CONFIG_ERRORS = PlantNode, names.PLANT_NODE, (RipSimError, RipCoreError)
 
 
 def main() -> int:
