@@ -45,10 +45,12 @@ callback decide. A refused value is answered with the value the node kept and a 
 status carrying the node's reason. A change made anywhere else (`rip param set`, `ros2
 param set`, another client) reaches the clients subscribed to that parameter from the
 nodes' /parameter_events. A request for a node that is not running is answered at once
-with a status that says so. Without `params` the Parameters capability is not advertised
-(`rip bag play` refuses --live-params: a replay has nothing to tune). On the stop signal
-the bridge answers no more requests, and a request still waiting for a node returns at
-once without touching the server, which is then stopped.
+with a status that says so, except in the view's first DISCOVERY_S, while the graph is
+still being discovered: then the request waits for the node until that time. Without
+`params` the Parameters capability is not advertised (`rip bag play` refuses
+--live-params: a replay has nothing to tune). On the stop signal the bridge answers no more
+requests, and a request still waiting for a node returns at once without touching the
+server, which is then stopped.
 
 Binding: `address` must be loopback unless `allow_remote` is true (rip_live.bind); tuning
 (`params`) on such an address needs `params_remote` too: the protocol has no authentication.
@@ -92,6 +94,7 @@ from rip_msgs.qos import LATCHED_QOS, VIEW_SUB_QOS
 FRAME = 'world'
 MODE_REPEAT_S = 1.0          # the mode is sent again this often, for clients that join late
 SERVICE_TIMEOUT_S = 2.0      # a parameter service call from the view waits this long
+DISCOVERY_S = 3.0            # after its start, the view waits this long for a tunable node
 
 
 @dataclass(frozen=True)
@@ -303,6 +306,7 @@ class ParameterBridge(ServerListener):
         self.server = None
         self.clients = {n: AsyncParameterClient(node, n) for n in TUNABLE_NODES}
         self.closing = False   # set by the stop signal: no request waits any more
+        self._started = time.monotonic()   # the graph is discovered from here (DISCOVERY_S)
         self._server_lock = threading.Lock()
         self._in_flight = 0
         self._idle = threading.Condition()
@@ -358,7 +362,14 @@ class ParameterBridge(ServerListener):
         return None if future.exception() is not None else future.result()
 
     def _running(self, node: str) -> bool:
-        return (node, names.NAMESPACE) in self.node.get_node_names_and_namespaces()
+        """Whether `node` is in the graph; in the view's first DISCOVERY_S, once discovered."""
+        def seen() -> bool:
+            return (node, names.NAMESPACE) in self.node.get_node_names_and_namespaces()
+        while not seen():
+            if self.closing or time.monotonic() > self._started + DISCOVERY_S:
+                return False
+            time.sleep(0.05)
+        return True
 
     def _values(self, node: str, params: list[str] | None) -> dict[str, object]:
         """{param: value} of one node (every parameter when `params` is None)."""
@@ -445,6 +456,8 @@ class ParameterBridge(ServerListener):
             ros = RosParameter(param, value=value)
         except (TypeError, ValueError) as exc:
             return f'not a ROS parameter value ({exc})'
+        if not self._wait_until(self.clients[node].services_are_ready):
+            return f'{node}: its parameter services did not answer within {SERVICE_TIMEOUT_S:g} s'
         answer = self._wait(self.clients[node].set_parameters([ros]))
         if answer is None:
             return f'{node} did not answer within {SERVICE_TIMEOUT_S:g} s'
