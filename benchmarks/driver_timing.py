@@ -122,9 +122,10 @@ def standin_run(timing: str, rate: float, duration: float, priority: int, answer
         card.t0_ns = time.monotonic_ns()      # no clock task starts it: the counters still count
     daq, tasks = backend([], DaqConfig(sample_rate=rate, timing=timing), devices=(PCI_6221,),
                          card=card)
-    motor = MotorParams()
+    safety = SafetyLayer(SafetyLimits(), MotorParams())
+    safety.enable()   # the driver active
     loop = DriverLoop(daq, EncoderChannel(), EncoderChannel(initial_angle=math.pi),
-                      VelocityEstimator(1.0 / rate), SafetyLayer(SafetyLimits(), motor),
+                      VelocityEstimator(1.0 / rate), safety,
                       stamp_ns=time.monotonic_ns, monotonic_s=time.monotonic)
     samples: queue.Queue = queue.Queue()
     answers = []    # (cycle number, tick, stale before, stale after)

@@ -32,7 +32,8 @@ rip_bringup sim.launch.xml params_file:=FILE` (FILE: rip_bringup's sim.yaml with
 timing_report), both stopped with SIGINT after S seconds (a ROS launch has no duration);
 the loop's nodes schedule themselves by the launch file's defaults.
 Floor, in each run: the launch ended cleanly (exit 0), the pendulum was caught (a run
-that never balances has no falls to count), 0 falls, 0 SAFE, misses <= 0.1 %.
+that never balances has no falls to count), 0 falls, 0 SAFE, misses <= 0.1 %, and the
+plant's p99 command latency <= 0.5 ms.
 One line per run; the last line is JSON with the per-run figures, the totals and
 "floor_met". DDS stays on this machine: LOCALHOST discovery unless the environment says
 otherwise, ROS_DOMAIN_ID from --domain, else the environment's (scripts/bootstrap sets one
@@ -72,6 +73,7 @@ PRECOMPILE = 'rip_controller.precompile'   # fills numba's cache; at once when i
 HOG = 'import signal\nsignal.signal(signal.SIGINT, signal.SIG_DFL)\nwhile True:\n    pass\n'
 LAUNCH_ALLOWANCE_S = 120.0   # start-up and stop beyond --duration before the launch is stopped
 MISS_FLOOR_PERCENT = 0.1
+P99_FLOOR_MS = 0.5   # the plant's command latency, 99th percentile
 
 
 def fall_angle(rec: Recording) -> float:
@@ -188,7 +190,8 @@ def one_run(k: int, args, env: dict[str, str], where: Path) -> dict:
     else:
         argv = [*RIP, 'launch', 'sim', '--duration', str(args.duration), '--record', str(bag),
                 '--set', f'plant.timing_report={report}']
-    subprocess.run([sys.executable, '-m', PRECOMPILE], env=env, check=True, timeout=600)
+    python = 'python3' if args.launcher == 'ros2' else sys.executable   # the nodes' Python
+    subprocess.run([python, '-m', PRECOMPILE], env=env, check=True, timeout=600)
     load_start = os.getloadavg()[0]
     cpus = loop_cpus(env)
     steal_start = stolen_ms(cpus)
@@ -224,7 +227,8 @@ def one_run(k: int, args, env: dict[str, str], where: Path) -> dict:
                p99_ms=None if p99 is None else p99 * 1e3, overruns=timing.get('overruns'))
     run['floor_met'] = (code == 0 and run.get('caught', False) and run.get('falls') == 0
                         and run.get('safe') == 0 and miss is not None
-                        and run['miss_percent'] <= MISS_FLOOR_PERCENT)
+                        and run['miss_percent'] <= MISS_FLOOR_PERCENT
+                        and p99 is not None and run['p99_ms'] <= P99_FLOOR_MS)
     if code != 0:
         run['launch_tail'] = log.read_text()[-2000:]
     return run
@@ -303,7 +307,8 @@ def main() -> int:
                'totals': {**totals, 'runs': len(runs),
                           'runs_floor_met': sum(r['floor_met'] for r in runs),
                           'worst_miss_percent': max(misses, default=None)},
-               'floor': {'falls': 0, 'safe': 0, 'miss_percent_max': MISS_FLOOR_PERCENT},
+               'floor': {'falls': 0, 'safe': 0, 'miss_percent_max': MISS_FLOOR_PERCENT,
+                         'p99_ms_max': P99_FLOOR_MS},
                'floor_met': bool(runs) and not interrupted and all(r['floor_met'] for r in runs),
                'interrupted': interrupted, 'kept': str(args.keep) if args.keep else None}
     print(json.dumps(finite_or_none(figures)))

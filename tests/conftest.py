@@ -36,7 +36,8 @@ LANES = {
         'test_launch_files',
     ),
     'realtime': (
-        'test_driver_node', 'test_graph_rig', 'test_graph_sim', 'test_graph_watchdog',
+        'test_driver_lifecycle', 'test_driver_node', 'test_graph_rig', 'test_graph_sim',
+        'test_graph_watchdog',
         'test_launch_faults', 'test_launch_isolation', 'test_launch_scheduling',
         'test_live_graph', 'test_runtime_lifecycle', 'test_runtime_scheduling',
         'test_transport', 'test_cdr_wire', 'test_ros_args',

@@ -13,7 +13,8 @@ from rip_driver.driver_loop import DriverLoop
 from rip_driver.encoders import EncoderChannel
 from rip_driver.errors import DaqIOError, DriverParameterError, SimulatedDaqFault
 from rip_driver.motor import MotorParams, torque_for_voltage, voltage_for_torque
-from rip_driver.safety import SafetyLayer, SafetyLimits
+from rip_driver.safety import (BRAKING_FAULT, DISABLED_FAULT, REST_SPEED, Output, SafetyLayer,
+                               SafetyLimits)
 from rip_driver.sample_clock import (EmulatedCardClock, HardwareSampleClock, PeriodStatistics,
                                      SampleClock)
 from rip_driver.sim_daq import SimOptions, SimulatedDaq
@@ -100,8 +101,11 @@ STALL_GAIN = MOTOR.gear_ratio * MOTOR.torque_constant * MOTOR.amplifier_gain \
     / MOTOR.armature_resistance   # N m per DAQ volt at standstill: 0.0982
 
 
-def layer(**limits):
-    return SafetyLayer(SafetyLimits(**limits), MOTOR)
+def layer(motor_polarity: int = 1, **limits):
+    """A safety layer that lets commands through (the driver active)."""
+    s = SafetyLayer(SafetyLimits(**limits), MOTOR, motor_polarity)
+    s.enable()
+    return s
 
 
 def test_command_is_applied_through_the_motor_model():
@@ -125,8 +129,36 @@ def test_torque_limit_then_voltage_limit():
     assert s.output(0.002, 0.0, 0.0).torque == 0.3
 
 
+def test_torque_flows_only_while_enabled_and_a_disable_brakes_the_arm_to_rest():
+    s = SafetyLayer(SafetyLimits(brake_damping=0.2, brake_timeout=1.0, torque_limit=0.5), MOTOR)
+    assert s.command(0.3, 0.0) == ''                    # not enabled: ignored
+    assert s.output(0.001, 0.0, 2.0) == Output(0.0, 0.0, DISABLED_FAULT)
+    s.disable(0.002)                                    # never enabled: nothing to brake
+    assert not s.braking and s.output(0.003, 0.0, 2.0).fault == DISABLED_FAULT
+    s.enable()
+    assert s.output(0.004, 0.0, 2.0).volts == 0.0       # the command before enable is gone
+    s.command(0.3, 0.005)
+    assert s.output(0.006, 0.0, 2.0).torque == 0.3
+    s.disable(1.0)
+    s.command(0.3, 1.001)                               # ignored while braking
+    out = s.output(1.002, 0.0, 2.0)                     # -0.2 * 2.0 N m against the motion
+    assert out.fault == BRAKING_FAULT and out.torque == pytest.approx(-0.4)
+    assert out.volts == pytest.approx(voltage_for_torque(MOTOR, -0.4, 2.0))
+    assert s.output(1.003, 0.0, -5.0).torque == 0.5     # clamped to the torque limit
+    assert s.output(1.004, 0.0, 0.5 * REST_SPEED) == Output(0.0, 0.0, DISABLED_FAULT)
+    assert not s.braking and s.output(1.005, 0.0, 3.0).torque == 0.0   # at rest: done
+    s.enable()
+    s.disable(2.0)
+    assert s.output(2.5, 0.0, 3.0).fault == BRAKING_FAULT
+    assert s.output(3.0, 0.0, 3.0).fault == DISABLED_FAULT   # brake_timeout ends it
+    s.enable()
+    s.disable(4.0)
+    assert s.output(4.001, 3.5, 3.0).torque == 0.0      # beyond the soft limit: latched, 0 V
+    assert s.latched_fault and not s.braking
+
+
 def test_motor_polarity_reverses_the_voltage_only():
-    s = SafetyLayer(SafetyLimits(), MOTOR, motor_polarity=-1)
+    s = layer(motor_polarity=-1)
     s.command(0.2, 0.0)
     out = s.output(0.001, 0.0, 0.0)
     assert out.volts == pytest.approx(-0.2 / STALL_GAIN)

@@ -259,6 +259,7 @@ def run_loop(daq, card, cycles, overrun=(), slow_answer=(), latency_ns=1_000_000
     answer comes 1.2 periods after the sample. Returns [(tick, u, card time of the answer)].
     """
     safety = SafetyLayer(SafetyLimits(watchdog_timeout=0.05), MOTOR)
+    safety.enable()
     loop = DriverLoop(daq, EncoderChannel(), EncoderChannel(initial_angle=math.pi),
                       VelocityEstimator(1.0 / RATE), safety, stamp_ns=lambda: card.now_ns,
                       monotonic_s=lambda: card.now_ns * 1e-9)

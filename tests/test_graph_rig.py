@@ -61,6 +61,9 @@ def test_rig_set_on_the_sim_backend_swings_up_balances_and_tracks(tmp_path):
     services = ParameterServices()
     try:
         assert wait_until(lambda: js and probe.snapshot(mode), 15.0), launch.stderr[-2000:]
+        # the launch walked the driver through its lifecycle: configured (encoders), active
+        assert wait_until(lambda: 'driver active: torque_cmd drives' in launch.stdout, 30.0)
+        assert 'driver configured: arm q1 = +0.000 rad, pendulum q2 = +3.142 rad' in launch.stdout
         first = states(probe.snapshot(js))[0]
         assert abs(first[2][1] - math.pi) < 0.01, 'the driver reads the hanging pendulum as pi'
         lost_before = lost_cycles([m.data for _, m in probe.snapshot(timing)])
@@ -105,6 +108,10 @@ def test_rig_set_on_the_sim_backend_swings_up_balances_and_tracks(tmp_path):
         launch.send(signal.SIGINT)
         assert launch.wait(30) == 0, launch.stderr[-2000:]
         assert no_traceback(launch.stdout, launch.stderr)
+        # the arm braked to rest by the driver's deactivate before the nodes stopped
+        said = launch.stdout
+        assert said.index('deactivating') < said.index('driver inactive: output 0 V') < said.index(
+            'all nodes stopped cleanly')
     finally:
         services.close()
         launch.stop()

@@ -92,6 +92,8 @@ def launched_nodes(path: Path, share=source_share) -> list[tuple[str, str, str, 
 @pytest.mark.parametrize('set_name', sorted(NODE_SETS))
 def test_each_launch_file_starts_the_nodes_of_rip_launch(set_name):
     nodes, params_file, parameters, node_args = plan(launch_args(set_name))
+    managed = NODE_SETS[set_name].managed   # walked by rip launch, by itself under ros2 launch
+    assert parameters.pop(managed, {}) == ({'autostart': False} if managed else {})
     assert not any(parameters.values()) and not node_args   # nothing beyond the file
     scripts = executables()
     scheduling = tuple((k, str(v)) for k, v in LoopScheduling().as_parameters().items())

@@ -82,7 +82,7 @@ def test_rig_backend_goes_to_the_driver():
     nodes, params_file, parameters, _ = plan(args(set='rig', backend='sim'))
     assert [n.name for n in nodes] == ['driver', 'reference', 'controller']
     assert params_file == params_dir() / 'rig.yaml'
-    assert parameters['driver'] == {'backend': 'sim'}
+    assert parameters['driver'] == {'backend': 'sim', 'autostart': False}   # walked by the launch
 
 
 @pytest.mark.parametrize('kw, message', [

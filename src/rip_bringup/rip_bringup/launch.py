@@ -28,6 +28,12 @@ The driver's cycle thread has its own realtime_priority parameter. Lock-step has
 deadline: its processes get the default scheduler and make no request, and the RIP_*
 overrides are not passed on.
 
+Rig: the driver is a managed (lifecycle) node. The launch starts it with autostart false
+and walks it through (rip_bringup.lifecycle_walk): configure (the card opens, the encoders
+are read, 0 V; the launch says what they read), then activate; when the set stops it
+deactivates the driver first, which brakes the arm to rest, and then stops the nodes. A
+transition the driver refuses (no card: its reason in its log) stops the set (exit 2).
+
 --lockstep (sim only): the plant advances one sample per command and publishes /clock, the
 other nodes run with use_sim_time:=true; the graph is deterministic and runs as fast as it
 can. --duration S is set time: wall seconds in real time, simulated seconds in lock-step
@@ -85,6 +91,7 @@ from rip_bringup.errors import InputFileError, RipToolError, UsageError
 from rip_bringup.graphcheck import DomainInUseError, DomainLock, GraphProbe
 from rip_bringup.inputs import (MAX_SIM_DURATION_S, MAX_WALL_DURATION_S, check_duration,
                                 number, writable_dir)
+from rip_bringup.lifecycle_walk import LifecycleWalk
 from rip_bringup.live import LIVE_MODULE, LIVE_NODE, add_live_arguments, live_parameters
 from rip_bringup.paramcheck import (CORE_CHECKS, SPEC_TABLES, check_loop_scheduling,
                                     check_parameter, load_params_file)
@@ -119,6 +126,7 @@ class NodeSet:
     lockstep: bool               # whether --lockstep is possible
     backend_node: str | None = None   # the node whose `backend` parameter --backend sets
     composable: bool = False     # whether --compose runs its nodes in one process
+    managed: str | None = None   # the lifecycle node the launch walks to active (lifecycle_walk)
 
 
 RECORDER = NodeSpec(rip_names.RECORDER_NODE, 'rip_bag.recorder_node')
@@ -155,7 +163,8 @@ NODE_SETS = {
                     _REFERENCE, _CONTROLLER), 'sim.yaml', lockstep=True, composable=True),
     'rig': NodeSet((NodeSpec(rip_names.DRIVER_NODE, 'rip_driver.driver_node'),
                     _REFERENCE, _CONTROLLER),
-                   'rig.yaml', lockstep=False, backend_node=rip_names.DRIVER_NODE),
+                   'rig.yaml', lockstep=False, backend_node=rip_names.DRIVER_NODE,
+                   managed=rip_names.DRIVER_NODE),
 }
 
 
@@ -276,6 +285,8 @@ def plan(args, loop_parameters: dict[str, object] | None = None) -> tuple[
                 parameters[spec.name]['use_sim_time'] = True
     if args.backend:
         parameters[node_set.backend_node]['backend'] = args.backend
+    if node_set.managed in parameters:   # walked through its lifecycle here (_run_set)
+        parameters[node_set.managed]['autostart'] = False
     from_file = load_params_file(params_file, names)   # shape, names, types, ranges
     for node, values in node_overrides(args.assignments, names).items():
         for k, v in values.items():   # checked; passed on as typed (the nodes widen ints)
@@ -413,6 +424,7 @@ def _run_set(args, nodes, params_file, parameters, node_args, env, scheduling) -
 
     previous = {s: signal.signal(s, on_signal) for s in (signal.SIGINT, signal.SIGTERM)}
     children = ProcessSet(env)
+    walk = None
     composed = NODE_SETS[args.set].nodes if getattr(args, 'compose', False) else ()
     scratch = tempfile.TemporaryDirectory(prefix='rip-compose-') if composed else None
     try:
@@ -431,10 +443,14 @@ def _run_set(args, nodes, params_file, parameters, node_args, env, scheduling) -
         say(f'{args.set} set, {"lock-step" if args.lockstep else "real time"}, params '
             f'{params_file}, ROS_DOMAIN_ID={env.get("ROS_DOMAIN_ID", "0")}, discovery '
             f'{transport.describe(env)}; {scheduling}')
+        managed = NODE_SETS[args.set].managed
+        if managed is not None and any(spec.name == managed for spec in nodes):
+            walk = LifecycleWalk(managed, say)
+            walk.start()
         wall_limit = (time.monotonic() + args.duration
                       if args.duration and not args.lockstep else None)
         exited = None
-        while not interrupts and exited is None:
+        while not interrupts and exited is None and (walk is None or walk.failure is None):
             if wall_limit is not None and time.monotonic() >= wall_limit:
                 say(f'duration of {args.duration:g} s reached')
                 break
@@ -444,7 +460,12 @@ def _run_set(args, nodes, params_file, parameters, node_args, env, scheduling) -
             say(f'{signal.Signals(interrupts[0]).name} received: stopping the set')
         elif exited is not None:
             say(f'{exited.name} exited with code {exited.proc.returncode}: stopping the set')
+        elif walk is not None and walk.failure is not None:
+            say(f'{walk.failure}: stopping the set')
     finally:
+        if walk is not None:   # the arm braked to rest before the nodes stop
+            walk.stop(deactivate=walk.failure is None and any(
+                c.name == managed and c.running() for c in children.children))
         killed = children.stop(interrupts)
         for s, handler in previous.items():
             signal.signal(s, handler)
@@ -457,6 +478,8 @@ def _run_set(args, nodes, params_file, parameters, node_args, env, scheduling) -
     if killed:
         raise NodeSetError('did not stop on SIGINT/SIGTERM and had to be killed: '
                            + ', '.join(c.name for c in killed))
+    if walk is not None and walk.failure is not None:
+        raise NodeSetError(walk.failure)
     if failed:
         raise NodeSetError(', '.join(f'{c.name} exited with code {c.proc.returncode}'
                                      for c in failed))

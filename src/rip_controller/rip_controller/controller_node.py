@@ -9,9 +9,10 @@ Node `controller` in /rip (executable `controller`, or `python -m rip_controller
              reference        the arm reference, see "Timing"
              driver/fault     a fault of the rig driver puts the controller in SAFE at once
                               (zero torque); torque flows again only after controller/reset,
-                              whatever the driver does meanwhile. The watchdog's own fault
-                              (names.WATCHDOG_FAULT_PREFIX: no torque_cmd for a while)
-                              clears itself when commands flow and is not acted on
+                              whatever the driver does meanwhile. The faults that clear
+                              themselves (names.SELF_CLEARING_FAULT_PREFIXES: the watchdog's
+                              when commands flow, the driver's lifecycle while it is not
+                              active) are not acted on
   publishes  torque_cmd       arm torque [N m] for each sample (0 in IDLE and SAFE)
              controller/mode  IDLE, SWING_UP, BALANCE, SAFE; latched, on change; every
                               transition is logged with its reason
@@ -211,7 +212,7 @@ class ControllerNode(Node):
 
     # -- control step -----------------------------------------------------------------
     def _on_driver_fault(self, msg: String) -> None:
-        if msg.data and not msg.data.startswith(names.WATCHDOG_FAULT_PREFIX):
+        if msg.data and not msg.data.startswith(names.SELF_CLEARING_FAULT_PREFIXES):
             transitions = self.controller.fault(self._now_s(), f'driver fault: {msg.data}')
             self._torque_pub.publish(pack_float64(0.0))
             self._report(transitions)

@@ -20,6 +20,20 @@ Topics and services (namespace /rip, names from rip_msgs.names):
                                                start, then at most once a second when a count
                                                changes)
     srv  driver/reset   std_srvs/Trigger       clear a latched fault (arm soft limit)
+    and the lifecycle's services and transition_event (driver/change_state, get_state, ...)
+
+Lifecycle (a managed node, as ROS hardware drivers are; `ros2 lifecycle set /rip/driver X`):
+    unconfigured  nothing open, nothing published
+    configure     opens the DAQ and starts the cycle: encoders read and published, 0 V
+    inactive      the cycle runs; torque_cmd is ignored, output 0 V
+    activate      torque_cmd drives the motor (only commands that arrive from now on)
+    deactivate    brakes the arm to rest (-brake_damping q1', at most brake_timeout), then
+                  holds 0 V (rip_driver.safety)
+    cleanup       stops the cycle and closes the DAQ (0 V); shutdown also ends the process
+A transition that fails (no card, a refused channel) goes through ErrorProcessing, which
+closes the DAQ (0 V), logs the reason and returns the node to unconfigured. With
+`autostart` (the default) the node walks itself to active at start, so `ros2 run` and `ros2
+launch` drive the rig at once, and a failed configure refuses the start (exit 2).
 
 Each cycle (rip_driver.driver_loop): wait for the sample instant, read both encoders, estimate
 the velocities, let the safety layer (rip_driver.safety) turn the latest torque_cmd into a
@@ -36,18 +50,18 @@ stale commands and late writes (rip_driver.driver_loop) are logged, published on
 driver/timing and in the summary at exit.
 
 Threads: the node runs in rip_core.runtime like every node (its start() and finish()
-hooks). start() opens the DAQ and starts the cycle in its own thread on the sample clock, at
+hooks). configure opens the DAQ and starts the cycle in its own thread on the sample clock, at
 SCHED_FIFO `realtime_priority` where the OS permits it (rip_driver.realtime); the main
 thread spins the runtime's executor for torque_cmd, the reset service and the parameter
 services, one priority below (a GIL holder at normal priority could be preempted while the
 cycle waits for it). The GIL switch interval is 0.2 ms instead of 5 ms, so a waiting cycle
-gets the GIL within a fraction of a period. The cycle thread's end completes the node's
-`done` future, which ends the process.
+gets the GIL within a fraction of a period. A failed cycle, or the shutdown transition,
+completes the node's `done` future, which ends the process.
 
 Zero output on every exit path: the cycle thread closes the DAQ (0 V) when it ends for any
-reason - stop request, exception inside the cycle - and finish() (after Ctrl-C, SIGTERM, a
-failed cycle, a refused start, any error) stops the thread and closes the DAQ again, which
-is a no-op when it is already closed; it then logs a timing summary.
+reason - stop request, cleanup, exception inside the cycle - and finish() (after Ctrl-C,
+SIGTERM, a failed cycle, a refused start, any error) stops the thread and closes the DAQ
+again, which is a no-op when it is already closed; it then logs a timing summary.
 Exit codes: 0 stopped by Ctrl-C or SIGTERM; 1 the cycle failed (one FATAL line with the
 reason, output at 0 V); 2 refused to start (one line `driver: configuration refused: ...`,
 e.g. no NI-DAQmx driver, a bad parameter).
@@ -71,7 +85,7 @@ from dataclasses import dataclass, replace
 
 import rclpy
 from rcl_interfaces.msg import SetParametersResult
-from rclpy.node import Node
+from rclpy.lifecycle import LifecycleNode, LifecycleState, TransitionCallbackReturn
 from rclpy.task import Future
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64, String
@@ -84,7 +98,8 @@ from rip_core.velocity import VelocityEstimator
 from rip_driver.daq import BACKENDS, DaqConfig, make_daq
 from rip_driver.driver_loop import DriverLoop
 from rip_driver.encoders import EncoderChannel
-from rip_driver.errors import DaqDriverMissingError, DriverParameterError, RipDriverError
+from rip_driver.errors import (DaqDriverMissingError, DriverParameterError, DriverStartError,
+                               RipDriverError)
 from rip_driver.motor import MotorParams
 from rip_driver.realtime import make_current_thread_realtime
 from rip_driver.safety import MAX_WATCHDOG_TIMEOUT, SafetyLayer, SafetyLimits
@@ -131,6 +146,9 @@ class DriverParams:
                                       'Hz', 0.0, 1000.0, read_only=True)
     realtime_priority: int = param(50, 'SCHED_FIFO priority of the cycle thread, 0 = normal '
                                    'scheduler', '1', 0, 99, read_only=True)
+    autostart: bool = param(True, 'walk the lifecycle to active at start (configure, '
+                            'activate); false: wait unconfigured for `ros2 lifecycle set`',
+                            read_only=True)
     sim_voltage_log: str = param('', "sim backend: file rewritten with each voltage written, "
                                  "'' = none (lets tests see the output after exit)",
                                  read_only=True)
@@ -143,7 +161,7 @@ SPECS = {**specs(DriverParams), **specs(MotorParams), **specs(SafetyLimits),
 LIMIT_PARAMETERS = names_of(SafetyLimits)
 
 
-class DriverNode(Node):
+class DriverNode(LifecycleNode):
     """Wires the DAQ, the encoders, the estimator and the safety layer to the topics."""
 
     def __init__(self) -> None:
@@ -158,30 +176,21 @@ class DriverNode(Node):
             raise DriverParameterError(
                 f"backend must be one of {', '.join(BACKENDS)}, got {p['backend']!r}")
         self.backend = p['backend']
-        config = DaqConfig(arm_counter=p['arm_counter'], pendulum_counter=p['pendulum_counter'],
-                           motor_output=p['motor_output'],
-                           pulses_per_rev=p['encoder_pulses_per_rev'],
-                           output_range=p['output_range'], sample_rate=p['sample_rate'],
-                           timing=p['timing'])
-        motor = MotorParams(torque_constant=p['torque_constant'],
-                            back_emf_constant=p['back_emf_constant'],
-                            armature_resistance=p['armature_resistance'],
-                            gear_ratio=p['gear_ratio'], amplifier_gain=p['amplifier_gain'])
-        self.config = config
-        self.safety = SafetyLayer(self._limits(p), motor, p['motor_polarity'])
-        sim_options = ({'motor': motor, 'voltage_log': p['sim_voltage_log']}
-                       if self.backend == 'sim' else {})
-        self.daq = make_daq(self.backend, config, **sim_options)
-        self.loop = DriverLoop(
-            self.daq,
-            EncoderChannel(config.pulses_per_rev, p['arm_initial_angle'],
-                           p['arm_encoder_direction']),
-            EncoderChannel(config.pulses_per_rev, p['pendulum_initial_angle'],
-                           p['pendulum_encoder_direction']),
-            VelocityEstimator(config.sample_period, p['velocity_cutoff_hz']),
-            self.safety,
-            stamp_ns=lambda: self.get_clock().now().nanoseconds)
+        self.config = DaqConfig(arm_counter=p['arm_counter'],
+                                pendulum_counter=p['pendulum_counter'],
+                                motor_output=p['motor_output'],
+                                pulses_per_rev=p['encoder_pulses_per_rev'],
+                                output_range=p['output_range'], sample_rate=p['sample_rate'],
+                                timing=p['timing'])
+        self.motor = MotorParams(torque_constant=p['torque_constant'],
+                                 back_emf_constant=p['back_emf_constant'],
+                                 armature_resistance=p['armature_resistance'],
+                                 gear_ratio=p['gear_ratio'], amplifier_gain=p['amplifier_gain'])
+        self.safety = SafetyLayer(self._limits(p), self.motor, p['motor_polarity'])
+        self._values = p
+        self._make_loop()
         self.realtime_priority = p['realtime_priority']
+        self.autostart = p['autostart']
 
         self.joint_states = self.create_publisher(JointState, names.JOINT_STATES,
                                                   qos.CONTROL_PUB_QOS)
@@ -201,7 +210,25 @@ class DriverNode(Node):
         self._stop = threading.Event()
         self._thread: threading.Thread | None = None
         self._loop_error: BaseException | None = None
-        self.done = Future()   # completed by the cycle thread's end (rip_core.runtime)
+        self._transition_error = ''        # why the last transition failed, for the log
+        self._starting = False             # inside start(): failures are raised, not logged
+        self.done = Future()   # completed by a failed cycle or the shutdown (rip_core.runtime)
+
+    def _make_loop(self) -> None:
+        """Build the DAQ (not opened) and the cycle: fresh encoders, estimator and counts."""
+        p, config = self._values, self.config
+        sim_options = ({'motor': self.motor, 'voltage_log': p['sim_voltage_log']}
+                       if self.backend == 'sim' else {})
+        self.daq = make_daq(self.backend, config, **sim_options)
+        self.loop = DriverLoop(
+            self.daq,
+            EncoderChannel(config.pulses_per_rev, p['arm_initial_angle'],
+                           p['arm_encoder_direction']),
+            EncoderChannel(config.pulses_per_rev, p['pendulum_initial_angle'],
+                           p['pendulum_encoder_direction']),
+            VelocityEstimator(config.sample_period, p['velocity_cutoff_hz']),
+            self.safety,
+            stamp_ns=lambda: self.get_clock().now().nanoseconds)
 
     # -- parameters ------------------------------------------------------------------------
 
@@ -254,28 +281,107 @@ class DriverNode(Node):
             self.get_logger().warning(f'reset refused: {response.message}')
         return response
 
-    # -- the cycle thread ------------------------------------------------------------------
+    # -- the lifecycle (module doc) ---------------------------------------------------------
 
     def start(self) -> None:
         """
-        Open the DAQ (raises e.g. DaqDriverMissingError) and start the cycle thread.
+        With autostart, walk the lifecycle to active; else wait, unconfigured.
 
-        Runs in the executor's thread (rip_core.runtime), which then goes to SCHED_FIFO one
-        below the cycle thread: the executor's callbacks hold the GIL the cycle thread
-        needs, and a holder at normal priority can be preempted by any other process while
-        it holds it (priority inversion, stalls of tens of ms on a loaded machine).
+        Runs in the executor's thread (rip_core.runtime). A configure that fails is raised
+        as DriverStartError with its reason: the process refuses its configuration (exit 2).
+        """
+        if not self.autostart:
+            self.get_logger().info('unconfigured, output 0 V: ros2 lifecycle set '
+                                   f'{self.get_fully_qualified_name()} configure, then activate')
+            return
+        self._starting = True
+        try:
+            for transition in (self.trigger_configure, self.trigger_activate):
+                if transition() != TransitionCallbackReturn.SUCCESS:
+                    raise DriverStartError(self._transition_error or 'refused by the lifecycle')
+        finally:
+            self._starting = False
+
+    def on_configure(self, state: LifecycleState) -> TransitionCallbackReturn:
+        """
+        Open the DAQ and start the cycle thread: encoders read and published, output 0 V.
+
+        The executor's thread then goes to SCHED_FIFO one below the cycle thread: the
+        executor's callbacks hold the GIL the cycle thread needs, and a holder at normal
+        priority can be preempted by any other process while it holds it (priority
+        inversion, stalls of tens of ms on a loaded machine).
         """
         try:
             self.daq.open()
         except DaqDriverMissingError as exc:
-            raise DaqDriverMissingError(f'{exc}; {SIM_HINT}') from None
+            return self._failed(f'{exc}; {SIM_HINT}')
+        except Exception as exc:   # rclpy would turn it into ERROR without a word
+            return self._failed(str(exc) or type(exc).__name__)
         if self.daq.timing_note:
             self.get_logger().warning(self.daq.timing_note)
         self.timing_status.publish(make_string(self.loop.timing_counts()))
+        self._stop.clear()
         self._thread = threading.Thread(target=self._run, name='driver_cycle', daemon=True)
         self._thread.start()
         if self.realtime_priority > 1:
             make_current_thread_realtime(self.realtime_priority - 1)
+        self.get_logger().info('configured: encoders read, output 0 V until activate')
+        return TransitionCallbackReturn.SUCCESS
+
+    def on_activate(self, state: LifecycleState) -> TransitionCallbackReturn:
+        """Let torque commands through to the motor."""
+        self.safety.enable()
+        self.get_logger().info('active: torque_cmd drives the motor')
+        return TransitionCallbackReturn.SUCCESS
+
+    def on_deactivate(self, state: LifecycleState) -> TransitionCallbackReturn:
+        """Brake the arm to rest (at most brake_timeout), then hold 0 V; commands ignored."""
+        self.safety.disable(time.monotonic())
+        deadline = time.monotonic() + self.safety.limits.brake_timeout + 0.5
+        while self.safety.braking and time.monotonic() < deadline and self._running():
+            time.sleep(0.01)
+        self.get_logger().info('inactive: arm braked, output 0 V until activate')
+        return TransitionCallbackReturn.SUCCESS
+
+    def on_cleanup(self, state: LifecycleState) -> TransitionCallbackReturn:
+        """Stop the cycle and close the DAQ (0 V); the next configure opens it afresh."""
+        self._halt()
+        self.get_logger().info('unconfigured: DAQ closed, output 0 V')
+        return TransitionCallbackReturn.SUCCESS
+
+    def on_shutdown(self, state: LifecycleState) -> TransitionCallbackReturn:
+        """Stop the cycle, close the DAQ (0 V) and end the process."""
+        self._halt()
+        self.get_logger().info('finalized: DAQ closed, output 0 V; the process ends')
+        if not self.done.done():
+            self.done.set_result(None)
+        return TransitionCallbackReturn.SUCCESS
+
+    def on_error(self, state: LifecycleState) -> TransitionCallbackReturn:
+        """ErrorProcessing: stop the cycle, close the DAQ (0 V), back to unconfigured."""
+        self._halt()
+        if not self._starting:   # at start the process refuses it in one line instead
+            self.get_logger().error(f'{self._transition_error}; output 0 V, unconfigured')
+        return TransitionCallbackReturn.SUCCESS
+
+    def _failed(self, reason: str) -> TransitionCallbackReturn:
+        """Keep why the transition failed; ErrorProcessing follows (on_error), which logs it."""
+        self._transition_error = reason
+        return TransitionCallbackReturn.ERROR
+
+    def _running(self) -> bool:
+        return self._thread is not None and self._thread.is_alive()
+
+    def _halt(self) -> None:
+        """Stop the cycle thread and close the DAQ (0 V); the next configure starts afresh."""
+        self.safety.disable(time.monotonic(), brake=False)
+        self._stop.set()
+        if self._thread is not None:
+            self._thread.join(timeout=2.0)
+            self.get_logger().info(self.loop.timing_summary())
+        self.loop.close()
+        self._thread = None
+        self._make_loop()
 
     def _run(self) -> None:
         try:
@@ -291,9 +397,7 @@ class DriverNode(Node):
             self._loop_error = exc
         finally:
             self.loop.close()
-            if self._loop_error is None:
-                self.done.set_result(None)
-            else:
+            if self._loop_error is not None and not self.done.done():
                 self.done.set_exception(self._loop_error)
 
     def _publish(self, result) -> None:
@@ -324,6 +428,7 @@ class DriverNode(Node):
 
     def finish(self) -> None:
         """Stop the cycle thread, make sure the output is at 0 V, log the timing summary."""
+        self.safety.disable(time.monotonic(), brake=False)
         self._stop.set()
         if self._thread is not None:
             self._thread.join(timeout=2.0)

@@ -19,6 +19,10 @@ class DaqDriverMissingError(RipDriverError):
     """The NI-DAQmx driver (or the nidaqmx Python package) is not installed on this machine."""
 
 
+class DriverStartError(RipDriverError):
+    """The driver's lifecycle did not reach active at start (autostart): why, in one line."""
+
+
 class DaqConfigurationError(RipDriverError):
     """The DAQ refused the configuration: unknown device or channel, range not supported."""
 

@@ -5,10 +5,14 @@ Each cycle `SafetyLayer.output` decides, in this order of precedence:
 
 1. a latched fault (arm soft limit) -> 0 V until `reset` is called with the arm back inside;
 2. |q1| > arm_soft_limit -> latch the fault, 0 V;
-3. the last command was not finite -> 0 V until the next finite command;
-4. watchdog: no command within `watchdog_timeout` -> 0 V (rip_core.command_guard.CommandGuard,
+3. torque not enabled (the driver's lifecycle state is not active): while braking after
+   `disable`, the torque -brake_damping q1' (clamped to +-torque_limit) until the arm is at
+   rest (|q1'| < REST_SPEED) or brake_timeout has passed, then 0 V; commands are ignored
+   until `enable`;
+4. the last command was not finite -> 0 V until the next finite command;
+5. watchdog: no command within `watchdog_timeout` -> 0 V (rip_core.command_guard.CommandGuard,
    the same guard the simulated plant uses);
-5. otherwise the command clamped to +-torque_limit, turned into a voltage through the motor
+6. otherwise the command clamped to +-torque_limit, turned into a voltage through the motor
    model (rip_driver.motor), clamped to +-voltage_limit, times `motor_polarity`.
 
 "0 V" is the output's safe state: the amplifier then drives nothing and the motor's back-EMF
@@ -31,9 +35,12 @@ from rip_core.command_guard import CommandGuard
 from rip_core.params import param
 from rip_driver.errors import DriverParameterError
 from rip_driver.motor import MotorParams, torque_for_voltage, voltage_for_torque
-from rip_msgs.names import WATCHDOG_FAULT_PREFIX
+from rip_msgs.names import INACTIVE_FAULT_PREFIX, WATCHDOG_FAULT_PREFIX
 
 MAX_WATCHDOG_TIMEOUT = 0.05  # s; a longer silence from the controller is never tolerated
+REST_SPEED = 0.05            # rad/s; braking ends once |q1'| is below
+DISABLED_FAULT = f'{INACTIVE_FAULT_PREFIX} torque not enabled (driver not active), output 0 V'
+BRAKING_FAULT = f'{INACTIVE_FAULT_PREFIX} braking the arm to rest (driver deactivating)'
 
 
 @dataclass(frozen=True)
@@ -49,6 +56,10 @@ class SafetyLimits:
     watchdog_timeout: float = param(0.02, 'no torque_cmd for longer -> output 0 V; default 2 '
                                     'sample periods, at least 1 period', 's', 0.0,
                                     MAX_WATCHDOG_TIMEOUT)
+    brake_damping: float = param(0.2, 'braking on deactivate: arm torque -brake_damping * q1\' '
+                                 '(clamped to torque_limit)', 'N m s/rad', 0.0, 100.0)
+    brake_timeout: float = param(2.0, 'braking on deactivate ends at rest or after this long',
+                                 's', 0.0, 30.0)
 
     def __post_init__(self) -> None:
         for f in fields(self):
@@ -67,7 +78,7 @@ class Output:
 
     volts: float    # DAQ output voltage to write, motor polarity included  [V]
     torque: float   # applied arm torque, 0 while the output is held at 0 V  [N m]
-    fault: str      # '' when driving normally, else why the output is at 0 V
+    fault: str      # '' when driving the command, else why not (0 V, or braking)
 
 
 class SafetyLayer:
@@ -83,10 +94,31 @@ class SafetyLayer:
         self._lock = threading.Lock()
         self._latched_fault = ''
         self._command_fault = ''
+        self._enabled = False
+        self._brake_until: float | None = None   # monotonic end of the braking [s]
 
     @property
     def latched_fault(self) -> str:
         return self._latched_fault
+
+    @property
+    def braking(self) -> bool:
+        """Whether the output still brakes the arm after `disable`."""
+        return self._brake_until is not None
+
+    def enable(self) -> None:
+        """Let torque commands through, from the next command on (none registered before)."""
+        with self._lock:
+            self._guard.clear()
+            self._command_fault = ''
+            self._enabled, self._brake_until = True, None
+
+    def disable(self, now_s: float, brake: bool = True) -> None:
+        """Stop taking commands at monotonic time `now_s` [s]; brake the arm to rest first."""
+        with self._lock:
+            was_enabled, self._enabled = self._enabled, False
+            self._brake_until = (now_s + self.limits.brake_timeout if brake and was_enabled
+                                 else None)
 
     def set_limits(self, limits: SafetyLimits) -> None:
         """Apply new limits from the next cycle on (a latched fault stays latched)."""
@@ -97,6 +129,8 @@ class SafetyLayer:
     def command(self, torque: float, now_s: float) -> str:
         """Register a torque command [N m] at monotonic time `now_s` [s]; '' or its fault."""
         with self._lock:
+            if not self._enabled:
+                return ''
             if self._guard.command(torque, now_s):
                 self._command_fault = ''
             else:
@@ -111,18 +145,37 @@ class SafetyLayer:
                 self._latched_fault = (
                     f'arm soft limit: q1 = {arm_angle:+.3f} rad is beyond '
                     f'+-{limits.arm_soft_limit:.3f} rad, output 0 V until reset')
-            fault = self._latched_fault or self._command_fault
+            if self._latched_fault:
+                self._brake_until = None
+                return Output(0.0, 0.0, self._latched_fault)
+            if not self._enabled:
+                return self._brake(now_s, arm_velocity)
+            fault = self._command_fault
             if not fault and self._guard.is_stale(now_s):
                 fault = (f'{WATCHDOG_FAULT_PREFIX} no torque command within '
                          f'{limits.watchdog_timeout * 1e3:.0f} ms, output 0 V')
             if fault:
                 return Output(0.0, 0.0, fault)
-            torque = self._guard.output(now_s)
-            volts = voltage_for_torque(self.motor, torque, arm_velocity)
-            if abs(volts) > limits.voltage_limit:
-                volts = math.copysign(limits.voltage_limit, volts)
-                torque = torque_for_voltage(self.motor, volts, arm_velocity)
-            return Output(self.motor_polarity * volts, torque, '')
+            return self._drive(self._guard.output(now_s), arm_velocity, '')
+
+    def _brake(self, now_s: float, arm_velocity: float) -> Output:
+        """Output 3 of the module doc (the lock held)."""
+        if self._brake_until is not None and (now_s >= self._brake_until
+                                              or abs(arm_velocity) < REST_SPEED):
+            self._brake_until = None
+        if self._brake_until is None:
+            return Output(0.0, 0.0, DISABLED_FAULT)
+        limit = self.limits.torque_limit
+        torque = min(max(-self.limits.brake_damping * arm_velocity, -limit), limit)
+        return self._drive(torque, arm_velocity, BRAKING_FAULT)
+
+    def _drive(self, torque: float, arm_velocity: float, fault: str) -> Output:
+        """Return the output for arm torque `torque` [N m] within the voltage limit (lock held)."""
+        volts = voltage_for_torque(self.motor, torque, arm_velocity)
+        if abs(volts) > self.limits.voltage_limit:
+            volts = math.copysign(self.limits.voltage_limit, volts)
+            torque = torque_for_voltage(self.motor, volts, arm_velocity)
+        return Output(self.motor_polarity * volts, torque, fault)
 
     def reset(self, arm_angle: float) -> tuple[bool, str]:
         """

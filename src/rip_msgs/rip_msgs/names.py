@@ -93,9 +93,13 @@ DRIVER_TIMING = 'driver/timing'  # rip_driver.driver_loop.DriverLoop.timing_coun
 # pairs each message with the joint_states published just before it (source timestamps).
 DRIVER_VOLTAGE = 'driver/voltage'
 DRIVER_RESET = 'driver/reset'    # service std_srvs/Trigger: clear the driver's latched fault
-# A driver/fault that starts with this clears itself when torque_cmd flows again (the
-# command watchdog); every other fault stops the controller (SAFE until controller/reset).
+# A driver/fault that starts with one of these clears itself: the command watchdog's when
+# torque_cmd flows again, the lifecycle's when the driver is activated (inactive: no torque,
+# or braking the arm on deactivate). Every other fault stops the controller (SAFE until
+# controller/reset).
 WATCHDOG_FAULT_PREFIX = 'watchdog:'
+INACTIVE_FAULT_PREFIX = 'inactive:'
+SELF_CLEARING_FAULT_PREFIXES = (WATCHDOG_FAULT_PREFIX, INACTIVE_FAULT_PREFIX)
 CLOCK = '/clock'
 # The live view's 3D scene (foxglove.SceneUpdate), served over the Foxglove WebSocket only:
 # never a ROS topic. Its other channels carry the ROS topics' own names and fields.
