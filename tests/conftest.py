@@ -2,7 +2,7 @@
 The suite's lanes: every test module is in exactly one, named here (LANES).
 
 - unit: the pure core, in this process (and short CLI processes): the edit loop's lane,
-  `scripts/test -m unit` (the README's fast lane);
+  `scripts/test -m unit` (the fast lane of CONTRIBUTING.md);
 - lockstep: node graphs in simulated time (separate processes, deterministic);
 - realtime: node graphs on the wall clock, the scheduling and the teardown;
 - slow: long headless comparisons and the whole-tree checks (lint, colcon, bootstrap,
@@ -43,7 +43,7 @@ LANES = {
         'test_transport', 'test_cdr_wire', 'test_ros_args',
     ),
     'slow': (
-        'test_benchmarks', 'test_bootstrap', 'test_colcon', 'test_ident_compare',
+        'test_benchmarks', 'test_bootstrap', 'test_colcon', 'test_docs', 'test_ident_compare',
         'test_kernel_identity', 'test_lint', 'test_sweep_cluster',
     ),
 }

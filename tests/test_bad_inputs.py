@@ -1,6 +1,6 @@
 """Every bad input from issue 10's list, as a user types it: one line on stderr naming the
 file / option, the key and the reason, no traceback, exit code 2, nothing started, nothing
-written. The README's table "Bad input" lists the same cases.
+written. docs/reference/bad-inputs.md lists the same cases.
 
 Each case runs the real `rip` command in a subprocess. None of them may reach ROS: the
 checks happen before any node or rclpy context starts (a launch that got through would

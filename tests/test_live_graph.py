@@ -6,7 +6,7 @@ bag played into the same scene.
 Scene against angles: every scene update carries the stamp of the joint_states sample it
 was posed from. A ROS probe records joint_states beside the view; for a scene update whose
 sample the probe holds, the poses must be the forward kinematics of that sample's angles
-(written out here from the README's conventions: q1 counter-clockwise about z, q2 = 0
+(written out here from the conventions (docs/concepts/architecture.md): q1 counter-clockwise about z, q2 = 0
 upright, positive q2 leaning along the arm tip's direction of motion) to 1e-9 m, and nearly
 every update must lie within one display period of a recorded sample. The graph runs in
 lock-step, so the run is the same however loaded the machine is. Lengths are the ones the
@@ -145,7 +145,7 @@ def scene_frames(frames, subs, channels, schema) -> list[dict]:
 
 
 def expected_pendulum(q1: float, q2: float, g) -> tuple[np.ndarray, np.ndarray]:
-    """(centre, axis) of the pendulum rod from the README's conventions."""
+    """(centre, axis) of the pendulum rod from the conventions (docs/concepts/architecture.md)."""
     pivot = np.array([g.arm_length * math.cos(q1), g.arm_length * math.sin(q1), g.base_height])
     axis = np.array([-math.sin(q2) * math.sin(q1), math.sin(q2) * math.cos(q1), math.cos(q2)])
     return pivot + 0.5 * g.pendulum_length * axis, axis

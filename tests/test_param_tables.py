@@ -1,6 +1,6 @@
 """The parameter tables: one description per parameter, on the dataclass fields.
 
-Every node's table comes from `param` fields (rip_core.params.specs); the README's tables
+Every node's table comes from `param` fields (rip_core.params.specs); the reference's tables
 are what rip_bringup.param_tables writes from them (the test fails when they are not
 current); the framework and the cores that describe their fields import no rclpy.
 """
@@ -21,18 +21,18 @@ from rip_core.params import param, specs
 from rip_sim.params import PlantParams
 
 ROOT = Path(__file__).resolve().parent.parent
-README = ROOT / 'README.md'
+PAGE = ROOT / param_tables.PAGE
 
 
 def test_the_readme_tables_are_what_the_generator_writes():
-    text = README.read_text(encoding='utf-8')
+    text = PAGE.read_text(encoding='utf-8')
     assert param_tables.rewrite(text) == text, (
-        'the README parameter tables are not current: run python -m rip_bringup.param_tables')
+        'the parameter reference tables are not current: run python -m rip_bringup.param_tables')
 
 
 def _readme_rows(node: str) -> dict[str, list[str]]:
-    """{name: cells} of one node's table in the README."""
-    block = README.read_text(encoding='utf-8').split(param_tables.BEGIN, 1)[1]
+    """{name: cells} of one node's table in the parameter reference."""
+    block = PAGE.read_text(encoding='utf-8').split(param_tables.BEGIN, 1)[1]
     block = block.split(param_tables.END, 1)[0]
     section = block.split(f'Node `{node}` ', 1)[1].split('\n\nNode `', 1)[0]
     rows = {}

@@ -3,7 +3,7 @@
 # The paper's rig sampled at 100 Hz; paper_rig.yaml has that experiment, and the catch (a
 # discrete LQR designed for the loop's period) works there too. This set runs at 250 Hz:
 # more samples for the velocities differenced from 4000-count encoders, so less noise in the
-# torque. Both rates are validated by `rip scenario sweep` (README, "Robustness sweep").
+# torque. Both rates are validated by `rip scenario sweep` (docs/how-to/robustness-sweep.md).
 # Keep control_rate equal to the driver's sample_rate; delay_samples 0 fits the driver's loop
 # (hardware- or software-timed), which writes each command on arrival, within the period it
 # answers.

@@ -1,12 +1,13 @@
 """
-The README's parameter tables, written from the nodes' own tables (rip_core.params).
+The parameter reference's tables, written from the nodes' own tables (rip_core.params).
 
-    python -m rip_bringup.param_tables [README.md]           # rewrite the tables in place
-    python -m rip_bringup.param_tables --check [README.md]   # exit 1 if they are not current
+    python -m rip_bringup.param_tables [PAGE]           # rewrite the tables in place
+    python -m rip_bringup.param_tables --check [PAGE]   # exit 1 if they are not current
 
-The tables stand between BEGIN and END in the README, one per node of NODES, each under a
-line naming the node and its module; everything outside the markers is left as it is.
-tests/test_param_tables.py fails when the README's tables differ from what this writes.
+PAGE defaults to docs/reference/parameters.md. The tables stand between BEGIN and END,
+one per node of NODES, each under a line naming the node and its module; everything
+outside the markers is left as it is. tests/test_param_tables.py fails when the page's
+tables differ from what this writes.
 """
 
 from __future__ import annotations
@@ -23,7 +24,8 @@ from rip_msgs import names
 
 BEGIN = '<!-- parameter tables: python -m rip_bringup.param_tables -->'
 END = '<!-- end of parameter tables -->'
-# node -> module with its SPECS, in the README's order
+PAGE = Path('docs') / 'reference' / 'parameters.md'   # from the source tree's root
+# node -> module with its SPECS, in the reference's order
 NODES = {node: SPEC_TABLES[node] for node in (
     names.CONTROLLER_NODE, names.REFERENCE_NODE, names.PLANT_NODE, names.DRIVER_NODE,
     names.LIVE_NODE, names.IDENT_EXPERIMENT_NODE)}
@@ -50,24 +52,24 @@ def rewrite(text: str) -> str:
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(prog='python -m rip_bringup.param_tables',
                                      description=__doc__.split('\n\n')[0].strip())
-    parser.add_argument('readme', nargs='?', default='README.md', type=Path)
+    parser.add_argument('page', nargs='?', default=PAGE, type=Path)
     parser.add_argument('--check', action='store_true',
                         help='only check that the tables are current (exit 1 if not)')
     args = parser.parse_args(argv)
     try:
-        text = args.readme.read_text(encoding='utf-8')
+        text = args.page.read_text(encoding='utf-8')
         new = rewrite(text)
     except (OSError, InputFileError) as exc:
-        print(f'{args.readme}: {exc}', file=sys.stderr)
+        print(f'{args.page}: {exc}', file=sys.stderr)
         return 2
     if args.check:
         if new != text:
-            print(f'{args.readme}: the parameter tables are not current; run '
+            print(f'{args.page}: the parameter tables are not current; run '
                   'python -m rip_bringup.param_tables', file=sys.stderr)
             return 1
         return 0
     if new != text:
-        args.readme.write_text(new, encoding='utf-8')
+        args.page.write_text(new, encoding='utf-8')
     return 0
 
 

@@ -12,7 +12,7 @@ parameter is read-only (fixed at start by a params file or -p) or live (may be s
 node runs). `specs(Cls)` turns the fields into the node's table {name: ParamSpec}, a nested
 parameter dataclass giving dotted names (model.P1); `declare` declares a table with
 ParameterDescriptors (description with the unit, range, read-only), so `ros2 param describe`,
-`rip param list`, the checks of rip_bringup.paramcheck and the README's tables
+`rip param list`, the checks of rip_bringup.paramcheck and the parameter reference
 (`python -m rip_bringup.param_tables`, from `markdown_table`) show the one description the
 code enforces.
 
@@ -28,7 +28,7 @@ it builds the core's parameter object from the node's values with the change and
 the core's reason on refusal (e.g. condition (18) of the controller). The node's post-set
 callback applies an accepted set, building the same objects from the values now held.
 
-The table and the README rows need no rclpy; only `declare`, `values`, `accept`, `reject`
+The table and the reference rows need no rclpy; only `declare`, `values`, `accept`, `reject`
 and the descriptors import it, so a core module can describe its fields with `param`.
 """
 
@@ -125,7 +125,7 @@ def names_of(cls) -> tuple[str, ...]:
 
 
 def markdown_table(table: Mapping[str, ParamSpec]) -> str:
-    """Return the README's Markdown table of one node's parameters (one row each)."""
+    """Return the parameter reference's Markdown table of one node's parameters (one row each)."""
     rows = ['| name | default | unit | range | at run time | meaning |',
             '|---|---|---|---|---|---|']
     for name, s in table.items():

@@ -1,1 +1,1 @@
-"""rip_ident: identify P1..P7 of your rig from recorded experiments (see README)."""
+"""rip_ident: identify P1..P7 of your rig from recorded experiments (docs/how-to/identify.md)."""

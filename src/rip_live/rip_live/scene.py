@@ -5,9 +5,9 @@ No rclpy and no Foxglove here; the live node turns the primitives into a foxglov
 and rip_bringup.scene_figure draws the same primitives with matplotlib.
 
 Frame `world`, REP-103: x forward, y left, z up, metres; the motor axis is the z axis and the
-arm turns in the plane z = base_height. Angles as everywhere in the stack (README,
-rip_sim.dynamics): q1 positive counter-clockwise seen from above (a right-handed turn about
-+z), q2 = 0 upright and +-pi hanging.
+arm turns in the plane z = base_height. Angles as everywhere in the stack
+(docs/concepts/architecture.md, rip_sim.dynamics): q1 positive counter-clockwise seen from
+above (a right-handed turn about +z), q2 = 0 upright and +-pi hanging.
 
 Forward kinematics. With the arm's radial unit vector e_r = (cos q1, sin q1, 0) and its
 tangential one e_t = (-sin q1, cos q1, 0) (the direction the arm tip moves for q1' > 0):
