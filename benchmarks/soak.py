@@ -25,7 +25,7 @@ run, after the hogs are gone:
   load    the 1-minute load average at the start and the end of the run
   steal   the time the hypervisor took from the loop's CPUs during the run [ms], from
           /proc/stat (0 on a machine without one; resolution 1/CLK_TCK s): a stalled vCPU
-          stops the whole loop (docs/realtime.md)
+          stops the whole loop (docs/concepts/realtime.md)
 --launcher ros2: each run is the ROS user's way instead, in a shell where `ros2` and the
 colcon-built workspace are sourced: `ros2 run rip_bag recorder -o BAG`, then `ros2 launch
 rip_bringup sim.launch.xml params_file:=FILE` (FILE: rip_bringup's sim.yaml with the plant's

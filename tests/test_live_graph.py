@@ -34,6 +34,7 @@ import re
 import signal
 import subprocess
 import sys
+import threading
 import time
 
 import numpy as np
@@ -503,3 +504,29 @@ def test_a_bag_played_with_live_shows_its_samples_in_the_same_scene(tmp_path):
         values = set(as_sent(rec.diagnostics[d][1]))
         assert all(t[i] in values for t in sent), d
     assert any(t[0] is not None for t in sent)   # y: the recording reaches BALANCE
+
+
+def test_a_gone_node_is_answered_at_once_and_an_undiscovered_one_waited_for(monkeypatch):
+    """The bridge's view of the graph (live_node.ParameterBridge._running), on a stand-in graph."""
+    from rip_live import live_node
+
+    class Graph:
+        nodes: list = []
+
+        def get_node_names_and_namespaces(self):
+            return list(self.nodes)
+
+    monkeypatch.setattr(live_node, 'DISCOVERY_S', 0.5)
+    bridge = object.__new__(live_node.ParameterBridge)
+    bridge.node, bridge.closing, bridge._discovered = Graph(), False, set()
+    Graph.nodes = [('controller', names.NAMESPACE)]
+    assert bridge._running('controller')
+    Graph.nodes = []
+    started = time.monotonic()
+    assert not bridge._running('controller')            # it was here: gone, at once
+    assert time.monotonic() - started < 0.2
+    started = time.monotonic()
+    assert not bridge._running('reference')             # never seen: waited for, then not
+    assert 0.45 < time.monotonic() - started < 2.0
+    threading.Timer(0.2, lambda: Graph.nodes.append(('reference', names.NAMESPACE))).start()
+    assert bridge._running('reference')                 # discovered while waited for

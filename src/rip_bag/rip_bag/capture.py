@@ -2,8 +2,8 @@
 Capture: raw subscriptions drained through one wait set - the recorder's hot path.
 
 Why not an executor: at 1 kHz per topic the per-message cost decides the recorder's CPU
-share. Measured here (rclpy 7.1.6, 3 topics at 1 kHz, no writing): SingleThreadedExecutor
-~160 us CPU per message; EventsExecutor ~45 us, but it fails (SystemError) on callbacks that
+share. The SingleThreadedExecutor costs several times the CPU per message of this loop
+(benchmarks/bag_record.py); the EventsExecutor fails (SystemError) on callbacks that
 take the message info - and the message info is what gives the receive and source
 timestamps and the publication sequence number (for loss detection). This loop waits on
 all subscriptions at once and, per wake-up, takes every message queued (up to MAX_BATCH) on
@@ -13,7 +13,7 @@ every ready subscription, as serialized bytes with their info:
             'publication_sequence_number': int, 'reception_sequence_number': int | None}
 
 Wake-ups are at least BATCH_NS apart, so messages arriving together are taken together
-(about a third less CPU than waking per message). Timestamps are the middleware's, so this
+(less CPU than waking per message). Timestamps are the middleware's, so this
 delay changes no recorded time; the subscriptions' queues (rip_bag.qos.RECORD_DEPTH) hold
 far more than BATCH_NS of messages.
 

@@ -88,9 +88,8 @@ def exit_at_once(code: int) -> None:
 
     For an action that opts in with set_defaults(exit_at_once=True) because it leaves nothing
     to finalize - its files closed, no thread, no atexit work: freeing every module and
-    object at exit is then pure cost (about 17 ms after `rip bag analyze`, near a tenth of
-    its run on a 30 s bag). Only when main() runs the process's own command line, never
-    for a caller in the same process.
+    object at exit is then pure cost (benchmarks/bag_analyze.py). Only when main() runs the
+    process's own command line, never for a caller in the same process.
     """
     try:
         sys.stdout.flush()

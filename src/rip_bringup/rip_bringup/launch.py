@@ -17,8 +17,8 @@ set) schedule themselves by their LoopScheduling parameters (rip_core.scheduling
 rip_core.runtime): by default SCHED_FIFO at rip_core.scheduling.LOOP_PRIORITY on the last
 CPU, holding a CPU wake-up latency request of 0 us, so that the recorder, the live view and
 everything else on the machine wait for the loop and not the other way round, and the
-loop's threads wake each other on one CPU. Measured on a 2-core virtual machine
-(benchmarks/graph_latency.py; docs/realtime.md), both cut the loop's CPU and its late answers.
+loop's threads wake each other on one CPU; both cut the loop's CPU and its late answers
+(benchmarks/graph_latency.py; docs/concepts/realtime.md).
 The launch tries the priority and the request first, in a thread of its own, and says in
 one line what the loop runs with; what the system does not permit it passes on as not asked
 for (realtime_priority 0, cpu_latency_us -1), so that it is said once and not by each node.

@@ -23,8 +23,8 @@ The catch test (`holds`): x' P x alone says nothing about the torque limit. Whet
 saturated, sampled LQR brings a state home is decided by a rollout: the nominal nonlinear
 model (RK4), the LQR sampled and held at the control period and clipped to +-u_max, from
 that state for a horizon; the state counts as caught when |q2| stayed below the fall angle
-and the cost-to-go at the end is below the hand-over level. Compiled (rip_core.jit): a 1 s
-rollout costs tens of microseconds.
+and the cost-to-go at the end is below the hand-over level. Compiled (rip_core.jit), so that a
+rollout fits in a control step.
 """
 
 from __future__ import annotations

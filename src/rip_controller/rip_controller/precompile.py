@@ -2,7 +2,7 @@
 Compile the numeric kernels into numba's disk cache before anything needs them.
 
 A node compiles what it has not found in the cache when it starts: on a fresh install that
-is about 20 s of a controller that is not yet listening (and in real time, under SCHED_FIFO
+is many seconds of a controller that is not yet listening (and in real time, under SCHED_FIFO
 on the loop's CPU, of a set that records nothing). `python -m rip_controller.precompile`
 (scripts/bootstrap runs it, and `rip launch` when an edit of the kernels' source has left
 the cache empty) fills the cache once per version of that source (rip_core.kernel_cache

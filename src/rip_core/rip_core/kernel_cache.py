@@ -4,10 +4,12 @@ Where numba's disk cache of the kernels lives, and whether it has been filled.
 Without importing numba, so that a launcher can ask cheaply before it starts real-time nodes.
 
 The cache lives in a directory named by a digest of every source file of the packages that
-hold kernels (KERNEL_PACKAGES): numba checks a cached function against its own source file
-only, not against the kernels it calls from other files, so any change starts a fresh
-cache. NUMBA_CACHE_DIR, when set, is used as it is. `python -m rip_controller.precompile`
-fills it and leaves FILLED_MARKER in it.
+hold kernels (KERNEL_PACKAGES) and of where they are: numba checks a cached function against
+its own source file only, not against the kernels it calls from other files, so any change
+starts a fresh cache; and numba keys its entries by the source file's path, so a second
+copy of the same source (a colcon install beside the source tree) has a cache of its own,
+which the precompile step fills for it. NUMBA_CACHE_DIR, when set, is used as it is.
+`python -m rip_controller.precompile` fills it and leaves FILLED_MARKER in it.
 """
 
 import hashlib
@@ -20,11 +22,12 @@ FILLED_MARKER = 'precompiled'
 
 
 def source_digest() -> str:
-    """Return a digest of every source file of KERNEL_PACKAGES (16 hex digits)."""
+    """Return a digest of every source file of KERNEL_PACKAGES and its place (16 hex digits)."""
     digest = hashlib.sha1()
     for package in KERNEL_PACKAGES:
         spec = importlib.util.find_spec(package)
         for root in (spec.submodule_search_locations or []) if spec else []:
+            digest.update(str(Path(root).resolve()).encode())
             for path in sorted(Path(root).glob('*.py')):
                 digest.update(path.name.encode())
                 digest.update(path.read_bytes())

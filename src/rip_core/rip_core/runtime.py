@@ -3,10 +3,9 @@ The main() of every node of the stack: init, spin, clean shutdown on Ctrl-C and 
 
 Executor: RIP_EXECUTOR=events (default) runs rclpy.experimental.EventsExecutor, the C++
 event queue of rclpy 7.1; RIP_EXECUTOR=single runs the classic SingleThreadedExecutor. All
-callbacks of a node run on one thread either way. Measured on this 2-core machine with the
-1 kHz simulated set (benchmarks/graph_latency.py prints the current figures): the three
-nodes use about 106 % of a core with EventsExecutor against 144 % with the
-SingleThreadedExecutor, and the loop misses several times fewer samples.
+callbacks of a node run on one thread either way. The EventsExecutor costs the loop's nodes
+less CPU and the loop fewer missed samples (benchmarks/graph_latency.py compares the two;
+its figures are on the results pages (docs/results/)).
 
 Life of a node, the same for every node of the stack (hooks optional, looked up by name):
   1. build     make_node(); a configuration error here (config_errors or rclpy's
@@ -36,7 +35,7 @@ Life of a node, the same for every node of the stack (hooks optional, looked up 
                node that was built, also after a refused start or a failure.
 The exit code is 0 after a signal or a `done` without an exception, without a traceback.
 rclpy's own signal handlers are not installed: EventsExecutor.spin() does not return on
-them (measured with rclpy 7.1.6: the process hangs on SIGINT and SIGTERM), and a
+them (with rclpy 7.1.6 the process hangs on SIGINT and SIGTERM), and a
 KeyboardInterrupt raised inside a callback is logged with its stack by the executor.
 A fatal signal inside rclpy or the DDS library (SIGSEGV, SIGABRT) prints the Python stack
 of every thread on stderr first (faulthandler), which the launch shows under the node's

@@ -9,9 +9,9 @@ threads it starts afterwards) is affected.
 A process may also hold a CPU latency request (the kernel's PM QoS, /dev/cpu_dma_latency),
 which is the whole machine's: while any process holds 0 us, an idle CPU polls instead of
 halting, so a thread woken by a timer or a message starts at once and on warm caches.
-Measured on a 2-core virtual machine (benchmarks/graph_latency.py, the 1 kHz composed set
-with the recorder): a halted virtual CPU came back to code running two to three times
-slower, and the loop took a third less CPU with the request held. The price is power, and
+On a virtual machine a halted virtual CPU comes back to colder caches and slower code, and
+the loop takes less CPU with the request held (benchmarks/graph_latency.py measures both
+ways; the figures are on the results pages, docs/results/). The price is power, and
 on a virtual machine host CPU time that the guest counts as idle, on every CPU for as long
 as the request is held. The kernel drops the request when the process ends, however it
 ends. The same request real-time test tools such as cyclictest make by default.

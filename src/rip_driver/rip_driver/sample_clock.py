@@ -115,8 +115,8 @@ class SampleClock(_Clock):
 
 # How fast the edge estimate may move later than predicted, per period: 200 ppm, four times
 # the accuracy of an M Series timebase (50 ppm), so the estimate follows a card slower than
-# the host. Measured (benchmarks/driver_timing.py, stand-in card at 1 kHz): the estimate lags
-# the edge by the smallest wake-up latency, 45-52 us p50 on a loaded 2-core machine.
+# the host. The estimate lags the edge by the smallest wake-up latency
+# (benchmarks/driver_timing.py measures it on the stand-in card).
 EDGE_DRIFT = 2e-4
 LATE_WAKE_SHARE = 0.25  # see HardwareSampleClock: the edge count of a late wait
 # Edges the card's clock is waited on before sample 0: the estimate of the first edge is the

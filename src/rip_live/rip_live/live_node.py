@@ -19,7 +19,7 @@ Display rate: the subscriptions (best effort, KEEP_LAST 1) belong to a second no
 `_live_sampler` (hidden), that no executor spins; a steady-clock timer at `display_rate` takes the
 newest message of each topic that arrived since the last tick and sends it. The messages in
 between are overwritten inside DDS and cost no Python. No 1 kHz topic is taken: one costs
-the process about 2-3 % of a core just for DDS delivering every sample (the unspun
+the process CPU just for DDS delivering every sample (the unspun
 subscription does not stop that) and its writer one more reader on the loop's critical
 path. So the state comes from the display copy the plant, the driver or the bag player
 publish at their display_copy_rate (60 Hz by default: every 30 Hz tick has a sample at most
@@ -44,9 +44,9 @@ own set_parameters services (rclpy AsyncParameterClient); the node's range and o
 callback decide. A refused value is answered with the value the node kept and a warning
 status carrying the node's reason. A change made anywhere else (`rip param set`, `ros2
 param set`, another client) reaches the clients subscribed to that parameter from the
-nodes' /parameter_events. A request for a node that is not running is answered at once
-with a status that says so, except in the view's first DISCOVERY_S, while the graph is
-still being discovered: then the request waits for the node until that time. Without
+nodes' /parameter_events. A request for a node that has gone is answered at once with a
+status that says so; one for a node the view has not yet discovered (its first seconds,
+on a loaded machine) waits for it up to DISCOVERY_S first. Without
 `params` the Parameters capability is not advertised (`rip bag play` refuses
 --live-params: a replay has nothing to tune). On the stop signal the bridge answers no more
 requests, and a request still waiting for a node returns at once without touching the
@@ -94,7 +94,7 @@ from rip_msgs.qos import LATCHED_QOS, VIEW_SUB_QOS
 FRAME = 'world'
 MODE_REPEAT_S = 1.0          # the mode is sent again this often, for clients that join late
 SERVICE_TIMEOUT_S = 2.0      # a parameter service call from the view waits this long
-DISCOVERY_S = 3.0            # after its start, the view waits this long for a tunable node
+DISCOVERY_S = 10.0           # a tunable node not yet discovered is waited for this long
 
 
 @dataclass(frozen=True)
@@ -306,7 +306,7 @@ class ParameterBridge(ServerListener):
         self.server = None
         self.clients = {n: AsyncParameterClient(node, n) for n in TUNABLE_NODES}
         self.closing = False   # set by the stop signal: no request waits any more
-        self._started = time.monotonic()   # the graph is discovered from here (DISCOVERY_S)
+        self._discovered: set[str] = set()   # tunable nodes seen in the graph once
         self._server_lock = threading.Lock()
         self._in_flight = 0
         self._idle = threading.Condition()
@@ -362,13 +362,13 @@ class ParameterBridge(ServerListener):
         return None if future.exception() is not None else future.result()
 
     def _running(self, node: str) -> bool:
-        """Whether `node` is in the graph; in the view's first DISCOVERY_S, once discovered."""
-        def seen() -> bool:
-            return (node, names.NAMESPACE) in self.node.get_node_names_and_namespaces()
-        while not seen():
-            if self.closing or time.monotonic() > self._started + DISCOVERY_S:
-                return False
+        """Whether `node` is in the graph: a node not yet discovered is waited for DISCOVERY_S."""
+        deadline = time.monotonic() + DISCOVERY_S
+        while (node, names.NAMESPACE) not in self.node.get_node_names_and_namespaces():
+            if node in self._discovered or self.closing or time.monotonic() > deadline:
+                return False   # gone (it was here), stopping, or not come
             time.sleep(0.05)
+        self._discovered.add(node)
         return True
 
     def _values(self, node: str, params: list[str] | None) -> dict[str, object]:

@@ -13,10 +13,9 @@ Two readers of the one layout:
 
 Reader and float64(), string(), joint_state(), reference_point() - one message at a time,
 either byte order, the fields the live view sends on (rip_live). rclpy's take of a message
-deserializes all of it into Python objects: measured, about 40 us for a JointState and
-10 us for a Float64, for every topic at every display tick; the view takes the serialized
-bytes instead (take_message raw) and reads the numbers it needs with struct, about 1-3 us
-each. Bytes that do not fit raise CdrError (rip_msgs.errors).
+deserializes all of it into Python objects, for every topic at every display tick; the
+view takes the serialized bytes instead (take_message raw) and reads the numbers it needs
+with struct, a fraction of that cost. Bytes that do not fit raise CdrError (rip_msgs.errors).
 
 FixedLayout and StringLayout - many little-endian messages at once, column-wise with numpy:
 the fast path of bag analysis (rip_bag). A message whose strings and sequence lengths are
@@ -35,9 +34,9 @@ never read at the fixed places; nothing is raised.
 FixedLayout.pack and FixedLayout.unpack - one message of the layout, for the nodes of the
 control loop, which publish and take the serialized bytes (rclpy's publish of bytes and raw
 subscriptions) instead of message objects: rclpy's conversion of a message object to and
-from its C struct costs tens of microseconds per message and per field list, a struct pack
-of the fixed places about one. pack writes the layout's bytes (the constants and zero
-padding prebuilt, one struct.Struct over the whole message, no padding after the last
+from its C struct costs far more per message than a struct pack of the fixed places.
+pack writes the layout's bytes (the constants and zero padding prebuilt, one struct.Struct
+over the whole message, no padding after the last
 field: the length rmw_fastrtps puts on the wire when rclpy publishes the message object,
 which rosbag2 records and rosbags reads; rclpy's serialize_message pads the body to 8
 bytes, which rosbags refuses for more than 3 bytes of padding); unpack checks what decode

@@ -9,10 +9,10 @@ Control loop (joint_states, torque_cmd, reference, disturbance):
   moment gets the lost samples again. Not more: when an ACKNACK arrives, a volatile writer
   drops every sample all its readers acknowledged, in one go, in the receiving DDS thread,
   which runs on the loop's CPU; the time that takes grows with the depth, and the plant's
-  tick and the controller's answer wait behind it (docs/realtime.md). Loop subscribers keep
-  only the newest one: a controller must act on the current state and a plant on the
-  current command, never work through a queue of stale ones. VOLATILE: a late joiner gets
-  no old sample.
+  tick and the controller's answer wait behind it (docs/concepts/realtime.md). Loop
+  subscribers keep only the newest one: a controller must act on the current state and a
+  plant on the current command, never work through a queue of stale ones. VOLATILE: a late
+  joiner gets no old sample.
 
 Status (controller/mode, driver/fault): RELIABLE + TRANSIENT_LOCAL depth 1 ("latched"), so a
 node or tool that starts later learns the current mode/fault at once.
