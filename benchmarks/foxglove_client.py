@@ -25,7 +25,6 @@ from __future__ import annotations
 import argparse
 import json
 import os
-import re
 import shutil
 import subprocess
 import sys
@@ -33,11 +32,11 @@ import tempfile
 import time
 from pathlib import Path
 
+from rip_live.live_node import SERVING
 from rip_msgs import names
 
 RIP = [sys.executable, '-m', 'rip_bringup.cli']
 CLIENT = Path(__file__).resolve().parent / 'foxglove_client'
-SERVING = re.compile(r'serving the live view on ws://127\.0\.0\.1:(\d+)')
 PUSH_FLOOR_S = 1.0
 START_TIMEOUT_S = 60.0
 K3_VALUES = (20.0, 22.0, 24.0, 26.0, 28.0, 30.0, 32.0, 34.0)
@@ -60,7 +59,7 @@ def wait_for_port(log: Path, launch: subprocess.Popen) -> int:
     while time.monotonic() < deadline and launch.poll() is None:
         found = SERVING.search(log.read_text())
         if found:
-            return int(found.group(1))
+            return int(found.group('port'))
         time.sleep(0.2)
     raise SystemExit(f'foxglove_client: the live view did not start:\n{log.read_text()[-2000:]}')
 

@@ -42,7 +42,8 @@ class Lifecycle:
         assert self.change.wait_for_service(timeout_sec=30.0), 'no lifecycle services'
 
     def state(self) -> str:
-        return call(self.probe, lambda: self.get.call_async(GetState.Request())).current_state.label
+        answer = call(self.probe, lambda: self.get.call_async(GetState.Request()))
+        return answer.current_state.label
 
     def set(self, transition: int, timeout: float = 10.0) -> bool:
         request = ChangeState.Request(transition=Transition(id=transition))

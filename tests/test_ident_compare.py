@@ -66,8 +66,8 @@ def test_a_model_the_controller_refuses_is_an_error_and_nothing_is_written(tmp_p
 # The floor on a class: seeded draws 0..5 (seed 2024) of the heavy-arm class (P1 x 2, then
 # each P x [0.8, 1.2]), each identified from the headless experiment; the rig's loop
 # (100 Hz, one sample of delay, 4000-count encoders) with the default controller (online
-# plant model on). The claim of the table in docs/how-to/identify.md: the identified P balance every draw the
-# nominal P balance, and more.
+# plant model on). The claim of the table in docs/how-to/identify.md: the identified P
+# balance every draw the nominal P balance, and more.
 @pytest.fixture(scope='module')
 def heavy_arm():
     return ic.compare_class(ic.PLANT_CLASSES['heavy-arm'], 6, 2024, ic.Condition(100.0, 1),

@@ -1,6 +1,7 @@
 """The live view's core without a graph: forward kinematics against the model and the
-conventions (docs/concepts/architecture.md), the decimator, the bag player's sets of diagnostics, the loopback rule,
-the parameter names, and the shipped Foxglove layout against the names in rip_msgs."""
+conventions (docs/concepts/architecture.md), the decimator, the bag player's sets of
+diagnostics, the loopback rule, the parameter names, and the shipped Foxglove layout
+against the names in rip_msgs."""
 
 import configparser
 import json

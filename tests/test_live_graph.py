@@ -6,8 +6,9 @@ bag played into the same scene.
 Scene against angles: every scene update carries the stamp of the joint_states sample it
 was posed from. A ROS probe records joint_states beside the view; for a scene update whose
 sample the probe holds, the poses must be the forward kinematics of that sample's angles
-(written out here from the conventions (docs/concepts/architecture.md): q1 counter-clockwise about z, q2 = 0
-upright, positive q2 leaning along the arm tip's direction of motion) to 1e-9 m, and nearly
+(written out here from the conventions of docs/concepts/architecture.md: q1
+counter-clockwise about z, q2 = 0 upright, positive q2 leaning along the arm tip's direction
+of motion) to 1e-9 m, and nearly
 every update must lie within one display period of a recorded sample. The graph runs in
 lock-step, so the run is the same however loaded the machine is. Lengths are the ones the
 paper's P imply (checked against the model in test_live_core).
@@ -48,6 +49,7 @@ from node_processes import NodeProcess, Probe, ros_env, wait_until
 from rip_bag.loop_topics import read_recording
 from rip_bag.reader import BagReader
 from rip_core.display import DISPLAY_COPY_RATE, PARAMETER
+from rip_live.live_node import SERVING
 from rip_live.scene import MODE_COLOURS, default_geometry
 from rip_msgs import cdr, names
 from rip_msgs.qos import LATCHED_QOS
@@ -65,7 +67,6 @@ SAMPLE_NS = 1_000_000   # the simulated plant's 1 kHz
 def on_copy_grid(stamp_ns: int, period_ns: int = COPY_PERIOD_NS) -> bool:
     """Whether a lock-step sample (stamps k ms from 0) is the first of its copy period."""
     return stamp_ns % period_ns < SAMPLE_NS
-SERVING = re.compile(r'serving the live view on ws://(?:127\.0\.0\.1|0\.0\.0\.0):(\d+)')
 
 
 def wait_for_port(proc: NodeProcess, timeout: float = 40.0) -> int:
@@ -74,7 +75,7 @@ def wait_for_port(proc: NodeProcess, timeout: float = 40.0) -> int:
     def serving():
         m = SERVING.search(proc.stdout + proc.stderr)
         if m:
-            found.append(int(m.group(1)))
+            found.append(int(m.group('port')))
         return bool(found) or proc.proc.poll() is not None
     assert wait_until(serving, timeout, 0.1) and found, (proc.stdout + proc.stderr)[-3000:]
     return found[0]

@@ -61,6 +61,7 @@ with the id of the client that made it (the server knows a client by that id onl
 
 from __future__ import annotations
 
+import re
 import threading
 import time
 from dataclasses import dataclass
@@ -93,6 +94,9 @@ from rip_msgs.qos import LATCHED_QOS, VIEW_SUB_QOS
 
 FRAME = 'world'
 MODE_REPEAT_S = 1.0          # the mode is sent again this often, for clients that join late
+# The line the node logs once it serves: its address and port, read by launchers and tests
+SERVING_PREFIX = 'serving the live view on ws://'
+SERVING = re.compile(re.escape(SERVING_PREFIX) + r'(?P<address>[0-9.]+):(?P<port>\d+)')
 SERVICE_TIMEOUT_S = 2.0      # a parameter service call from the view waits this long
 DISCOVERY_S = 10.0           # a tunable node not yet discovered is waited for this long
 
@@ -202,8 +206,8 @@ class LiveView(Node):
         self._tick = 0
         self.create_timer(1.0 / rate, self._on_tick, clock=Clock(clock_type=ClockType.STEADY_TIME))
         tuning = 'tunable (controller, reference)' if self.bridge else 'read-only'
-        self.get_logger().info(f'serving the live view on ws://{cfg["address"]}:'
-                               f'{self.server.port} at {rate:g} Hz; parameters {tuning}')
+        self.get_logger().info(f'{SERVING_PREFIX}{cfg["address"]}:{self.server.port} at '
+                               f'{rate:g} Hz; parameters {tuning}')
 
     def _take(self) -> dict[str, bytes]:
         """Return {topic: newest message, serialized} for topics with news since the last tick."""
