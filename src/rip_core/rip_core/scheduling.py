@@ -32,7 +32,7 @@ import threading
 from dataclasses import dataclass, fields, replace
 
 from rip_core.errors import SchedulingError
-from rip_core.params import param
+from rip_core.params import param, specs
 
 PR_SET_TIMERSLACK = 29  # linux/prctl.h
 LOOP_PRIORITY = 50   # SCHED_FIFO priority of the real-time loop's processes by default
@@ -132,8 +132,9 @@ def _valid(name: str, value) -> bool:
     """Say whether `value` is a value parameter `name` of LoopScheduling may take."""
     if name == 'cpus':
         return isinstance(value, str) and cpu_set(value, {0}) is not None
-    low, high = (0, 99) if name == 'realtime_priority' else (NO_LATENCY_REQUEST, 2**31 - 1)
-    return isinstance(value, int) and not isinstance(value, bool) and low <= value <= high
+    spec = specs(LoopScheduling)[name]   # the range the node's descriptor enforces
+    return (isinstance(value, int) and not isinstance(value, bool)
+            and spec.low <= value <= spec.high)
 
 
 def cpu_set(spec: str, allowed: set[int], fifo: bool = True) -> set[int] | None:

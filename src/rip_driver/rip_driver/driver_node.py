@@ -373,15 +373,20 @@ class DriverNode(LifecycleNode):
         return self._thread is not None and self._thread.is_alive()
 
     def _halt(self) -> None:
-        """Stop the cycle thread and close the DAQ (0 V); the next configure starts afresh."""
+        """Stop the cycle and close the DAQ (0 V); the next configure starts afresh."""
+        self._stop_cycle()
+        self._make_loop()
+
+    def _stop_cycle(self) -> None:
+        """Take the torque away, stop the cycle thread, close the DAQ (0 V), log the timing."""
         self.safety.disable(time.monotonic(), brake=False)
         self._stop.set()
         if self._thread is not None:
             self._thread.join(timeout=2.0)
-            self.get_logger().info(self.loop.timing_summary())
         self.loop.close()
+        if self._thread is not None:
+            self.get_logger().info(self.loop.timing_summary())
         self._thread = None
-        self._make_loop()
 
     def _run(self) -> None:
         try:
@@ -428,15 +433,9 @@ class DriverNode(LifecycleNode):
 
     def finish(self) -> None:
         """Stop the cycle thread, make sure the output is at 0 V, log the timing summary."""
-        self.safety.disable(time.monotonic(), brake=False)
-        self._stop.set()
-        if self._thread is not None:
-            self._thread.join(timeout=2.0)
-        self.loop.close()
+        self._stop_cycle()
         if self._loop_error is not None:
             self.fault.publish(make_string(f'driver stopped: {self._loop_error}'))
-        if self._thread is not None:
-            self.get_logger().info(self.loop.timing_summary())
 
 
 def _touches_limits(changed: dict) -> bool:
