@@ -80,7 +80,11 @@ def test_a_real_time_launch_schedules_the_loop_and_not_the_recorder(tmp_path):
     assert ('idle CPUs poll instead of halting' if latency
             else 'no CPU latency request permitted') in out
     if permitted:
-        assert all(policy[n] == os.SCHED_FIFO and priority[n] == LOOP_PRIORITY for n in LOOP)
+        assert all(policy[n] == os.SCHED_FIFO for n in LOOP)
+        # the command's way first: plant, then controller, then reference
+        assert priority == {'recorder': 0, 'plant': LOOP_PRIORITY,
+                            'controller': LOOP_PRIORITY - 1,
+                            'reference': LOOP_PRIORITY - 2}, priority
         last = {max(os.sched_getaffinity(0))}
         assert all(cpus[n] == last for n in LOOP) or len(os.sched_getaffinity(0)) == 1
         assert f'SCHED_FIFO at priority {LOOP_PRIORITY}' in out

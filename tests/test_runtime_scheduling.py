@@ -17,17 +17,19 @@ import sys
 
 import pytest
 
-from rip_core.scheduling import (CPU_LATENCY_DEVICE, LoopScheduling, cpu_latency_refused,
-                                 cpu_set, fifo_refused, hold_cpu_latency, scheduling_from)
+from rip_core.scheduling import (CPU_LATENCY_DEVICE, LoopScheduling, LoopStage,
+                                 cpu_latency_refused, cpu_set, fifo_refused, hold_cpu_latency,
+                                 scheduling_from)
 
 CHILD = '''
 import json, os, sys
 from rip_core.runtime import apply_loop_scheduling, apply_scheduling, wanted_scheduling
-from rip_core.scheduling import holds_cpu_latency
-environ, role, ros = json.loads(sys.argv[1]), sys.argv[2], json.loads(sys.argv[3])
+from rip_core.scheduling import LoopStage, holds_cpu_latency
+environ, ros = json.loads(sys.argv[1]), json.loads(sys.argv[3])
+role, _, stage = sys.argv[2].partition(':')
 if role == 'loop':
     wanted, bad = wanted_scheduling(['--ros-args', *ros], 'node', environ)
-    said, refused = apply_loop_scheduling(wanted)
+    said, refused = apply_loop_scheduling(wanted, LoopStage[stage or 'SAMPLE'])
     lines = bad + [said]
 else:
     lines, refused = apply_scheduling('node', environ), None
@@ -58,6 +60,24 @@ def test_a_loop_process_asks_for_fifo_the_last_cpu_and_the_latency_request_by_de
                            'the default scheduler: SCHED_FIFO 50 refused (')
     assert ('CPU wake-up latency 0 us held' if latency else 'CPU latency request 0 us refused'
             ) in line
+
+
+def test_each_stage_of_the_loop_runs_a_step_below_the_one_it_answers():
+    # the plant at realtime_priority, the controller one and the reference two steps below,
+    # never below 1; 0 is the default scheduler at every stage
+    assert [stage.priority(50) for stage in LoopStage] == [50, 49, 48]
+    assert [stage.priority(2) for stage in LoopStage] == [2, 1, 1]
+    assert [stage.priority(0) for stage in LoopStage] == [0, 0, 0]
+    fifo = fifo_refused(49) is None
+    for stage, priority in (('ANSWER', 49), ('FEED', 48)):
+        got = scheduled({}, f'loop:{stage}')
+        assert got['priority'] == (priority if fifo else 0)
+        note = f'(realtime_priority 50 less {50 - priority}: the {stage.lower()} stage)'
+        assert got['lines'][0].startswith(f'SCHED_FIFO priority {priority} {note}, ' if fifo
+                                          else f'the default scheduler: SCHED_FIFO {priority} '
+                                          f'{note} refused (')
+    got = scheduled({}, 'loop:FEED', ros=['-p', 'realtime_priority:=0'])
+    assert got['priority'] == 0 and 'less' not in got['lines'][0]
 
 
 def test_the_parameters_schedule_the_process_as_rcl_gives_them():

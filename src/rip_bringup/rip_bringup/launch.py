@@ -12,13 +12,14 @@ node's name. DDS stays on this machine unless ROS_AUTOMATIC_DISCOVERY_RANGE is a
 (e.g. to SUBNET, for multi-host use): LOCALHOST discovery, over loopback UDP only
 (rip_core.transport), the launch's own graph probe included.
 
-Scheduling: the loop's processes (plant or experiment, reference, controller, the composed
+Scheduling: the loop's processes (plant, controller or experiment, reference, the composed
 set) schedule themselves by their LoopScheduling parameters (rip_core.scheduling,
 rip_core.runtime): by default SCHED_FIFO at rip_core.scheduling.LOOP_PRIORITY on the last
-CPU, holding a CPU wake-up latency request of 0 us, so that the recorder, the live view and
-everything else on the machine wait for the loop and not the other way round, and the
-loop's threads wake each other on one CPU; both cut the loop's CPU and its late answers
-(benchmarks/graph_latency.py; docs/concepts/realtime.md).
+CPU, the controller one step and the reference two below it (a command preempts the
+controller's work after it), holding a CPU wake-up latency request of 0 us, so that the
+recorder, the live view and everything else on the machine wait for the loop and not the
+other way round, and the loop's threads wake each other on one CPU; both cut the loop's CPU
+and its late answers (benchmarks/graph_latency.py; docs/concepts/realtime.md).
 The launch tries the priority and the request first, in a thread of its own, and says in
 one line what the loop runs with; what the system does not permit it passes on as not asked
 for (realtime_priority 0, cpu_latency_us -1), so that it is said once and not by each node.
@@ -362,7 +363,8 @@ def loop_scheduling(env: dict, lockstep: bool) -> tuple[str, dict[str, object]]:
         refused = fifo_refused(LOOP_PRIORITY)
         if refused is None:
             priority = (f'the loop\'s processes under SCHED_FIFO at priority {LOOP_PRIORITY} on '
-                        'the last CPU (their realtime_priority and cpus parameters)')
+                        'the last CPU, the controller one and the reference two below '
+                        '(their realtime_priority and cpus parameters)')
         else:
             passed.update(realtime_priority=0)
             priority = (f'the loop runs with the default scheduler: SCHED_FIFO not permitted '

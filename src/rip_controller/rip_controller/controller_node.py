@@ -74,7 +74,7 @@ from rip_controller.supervisor import Controller, Mode, warm_up
 from rip_core.display import PARAMETER as DISPLAY_PARAMETER, DisplayCopy, DisplayCopyParams
 from rip_core.params import accept, declare, names_of, param, reject, specs, values
 from rip_core.runtime import after_queued, spin_node
-from rip_core.scheduling import LoopScheduling
+from rip_core.scheduling import LoopScheduling, LoopStage
 from rip_msgs import names
 from rip_msgs.carry import carry_reference
 from rip_msgs.cdr import pack_display_diagnostics, pack_float64
@@ -340,7 +340,7 @@ NODE, NAME, CONFIG_ERRORS = ControllerNode, names.CONTROLLER_NODE, (RipControlle
 
 
 def main() -> int:
-    return spin_node(names.CONTROLLER_NODE, NODE, CONFIG_ERRORS, loop=True)
+    return spin_node(names.CONTROLLER_NODE, NODE, CONFIG_ERRORS, stage=LoopStage.ANSWER)
 
 
 if __name__ == '__main__':

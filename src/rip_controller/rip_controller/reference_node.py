@@ -40,7 +40,7 @@ from rip_controller.errors import RipControllerError, TrajectoryError
 from rip_controller.reference import ReferenceGenerator, ReferenceParams
 from rip_core.params import accept, declare, names_of, param, reject, specs, values
 from rip_core.runtime import spin_node
-from rip_core.scheduling import LoopScheduling
+from rip_core.scheduling import LoopScheduling, LoopStage
 from rip_msgs import names
 from rip_msgs.cdr import pack_reference
 from rip_msgs.convert import time_to_ns
@@ -128,7 +128,7 @@ NODE, NAME, CONFIG_ERRORS = ReferenceNode, names.REFERENCE_NODE, (RipControllerE
 
 
 def main() -> int:
-    return spin_node(names.REFERENCE_NODE, NODE, CONFIG_ERRORS, loop=True)
+    return spin_node(names.REFERENCE_NODE, NODE, CONFIG_ERRORS, stage=LoopStage.FEED)
 
 
 if __name__ == '__main__':

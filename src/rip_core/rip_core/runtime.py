@@ -42,11 +42,12 @@ of every thread on stderr first (faulthandler), which the launch shows under the
 name.
 
 Scheduling, before rclpy starts its threads (which inherit it): a process of the loop
-(spin_node(..., loop=True): the simulated plant, the reference, the controller, the
+(spin_node(..., stage=LoopStage...): the simulated plant, the reference, the controller, the
 identification experiment; the composed set by its first node's) reads its LoopScheduling
 parameters (rip_core.scheduling: realtime_priority, cpus, cpu_latency_us) from its command
 line as rcl will give them to the node (rip_core.ros_args), with the RIP_* overrides, and
-applies them: by default SCHED_FIFO at LOOP_PRIORITY, the last CPU, and a CPU wake-up
+applies them: by default SCHED_FIFO at LOOP_PRIORITY less its stage (the plant at it, the
+controller one and the reference two below: rip_core.scheduling), the last CPU, and a CPU wake-up
 latency request of 0 us, so `ros2 run` and `ros2 launch` get what `rip launch` gets. Once the
 node is built it logs one line saying what applied and what the system refused (no
 CAP_SYS_NICE or RLIMIT_RTPRIO, a CPU not allowed, no write access to /dev/cpu_dma_latency),
@@ -75,7 +76,8 @@ from rip_core.errors import RosArgsError, SchedulingError
 from rip_core.params import values
 from rip_core.ros_args import node_name, parameter_values
 from rip_core.scheduling import (CPU_LATENCY_DEVICE, CPUS_ENV, SCHEDULING_ENVS, LoopScheduling,
-                                 cpu_set, hold_cpu_latency, request_fifo, scheduling_from)
+                                 LoopStage, cpu_set, hold_cpu_latency, request_fifo,
+                                 scheduling_from)
 from rip_msgs.names import NAMESPACE
 
 EXECUTORS = ('events', 'single')
@@ -105,21 +107,26 @@ def apply_scheduling(name: str, environ=os.environ) -> list[str]:
             f'({_cpu_text(os.sched_getaffinity(0))})']
 
 
-def apply_loop_scheduling(wanted: LoopScheduling) -> tuple[str, bool]:
+def apply_loop_scheduling(wanted: LoopScheduling,
+                          stage: LoopStage = LoopStage.SAMPLE) -> tuple[str, bool]:
     """
-    Apply `wanted` to this thread (and the threads it starts) and this process.
+    Apply `wanted` to this thread (and the threads it starts) and this process, at `stage`.
 
     Returns the one line that says what applied, and whether the system refused anything.
     """
     refused = False
-    fifo = wanted.realtime_priority > 0
-    reason = request_fifo(wanted.realtime_priority)   # also the 1 ns timer slack
+    priority = stage.priority(wanted.realtime_priority)
+    fifo = priority > 0
+    reason = request_fifo(priority)   # also the 1 ns timer slack
+    below = (f' (realtime_priority {wanted.realtime_priority} less '
+             f'{wanted.realtime_priority - priority}: the {stage.name.lower()} stage)'
+             if fifo and priority != wanted.realtime_priority else '')
     if reason is None:
-        said = (f'SCHED_FIFO priority {wanted.realtime_priority}' if fifo
+        said = (f'SCHED_FIFO priority {priority}{below}' if fifo
                 else 'the default scheduler (realtime_priority 0)')
     else:
         refused, fifo = True, False
-        said = (f'the default scheduler: SCHED_FIFO {wanted.realtime_priority} refused '
+        said = (f'the default scheduler: SCHED_FIFO {priority}{below} refused '
                 f'({reason}; needs CAP_SYS_NICE or an RLIMIT_RTPRIO)')
     allowed = os.sched_getaffinity(0)
     chosen = cpu_set(wanted.cpus, allowed, fifo)
@@ -210,25 +217,27 @@ def after_queued(node, callback, *args) -> None:
 
 
 def spin_node(name: str, make_node, config_errors: tuple[type[Exception], ...] = (),
-              args: list[str] | None = None, loop: bool = False) -> int:
+              args: list[str] | None = None, stage: LoopStage | None = None) -> int:
     """
     Build node `name` with `make_node()`, run it as the module doc says; return the exit code.
 
     `config_errors` are the exceptions by which the node refuses its configuration; `args`
-    the command line for rclpy (default sys.argv); `loop`: whether the process is one of
-    the loop's, scheduled by the node's LoopScheduling parameters.
+    the command line for rclpy (default sys.argv); `stage`: the process's place in the loop,
+    scheduled by the node's LoopScheduling parameters; None for a process outside the loop.
     """
-    return spin_nodes(name, [make_node], config_errors, args, name if loop else None)
+    return spin_nodes(name, [make_node], config_errors, args,
+                      None if stage is None else name, stage or LoopStage.SAMPLE)
 
 
 def spin_nodes(name: str, makers, config_errors: tuple[type[Exception], ...] = (),
-               args: list[str] | None = None, scheduled_by: str | None = None) -> int:
+               args: list[str] | None = None, scheduled_by: str | None = None,
+               stage: LoopStage = LoopStage.SAMPLE) -> int:
     """
     Run the nodes `maker()` for each of makers in one executor, as spin_node runs one.
 
     The process `name` ends when any node's `done` future completes (or on a stop signal).
     `scheduled_by`: the node (in /rip) whose LoopScheduling parameters schedule the process
-    as one of the loop's; None for a process outside the loop.
+    as one of the loop's, at `stage`; None for a process outside the loop.
     """
     stop = []
     nodes = []
@@ -247,7 +256,7 @@ def spin_nodes(name: str, makers, config_errors: tuple[type[Exception], ...] = (
             print(line, file=sys.stderr)
     else:
         wanted, bad = wanted_scheduling(argv, scheduled_by)
-        said, refused = apply_loop_scheduling(wanted)
+        said, refused = apply_loop_scheduling(wanted, stage)
     done = []
     executor = None
     try:

@@ -20,6 +20,12 @@ What a process of the loop asks for is LoopScheduling: three read-only parameter
 node of the loop (the simulated plant, reference, controller, identification experiment),
 applied by rip_core.runtime before rclpy starts its threads, so that the middleware's threads
 inherit them. The RIP_* variables below override them for every process of the loop at once.
+
+realtime_priority is the loop's priority; each process runs at it less the steps of its
+stage in the loop (LoopStage). Processes of one SCHED_FIFO priority on one CPU run in turn,
+each until it blocks: at one priority a command published by the controller would wait
+for the controller's own work after it (its diagnostics, its display copy) and for a
+reference point being sent. One step down per stage, the command's arrival preempts both.
 """
 
 from __future__ import annotations
@@ -30,6 +36,7 @@ import os
 import sys
 import threading
 from dataclasses import dataclass, fields, replace
+from enum import IntEnum
 
 from rip_core.errors import SchedulingError
 from rip_core.params import param, specs
@@ -51,6 +58,24 @@ CPU_LATENCY_DEVICE = '/dev/cpu_dma_latency'
 _held: list[int] = []      # the open requests: each lasts while its descriptor is open
 
 
+class LoopStage(IntEnum):
+    """
+    A process's place in the loop: how many SCHED_FIFO priority steps below realtime_priority.
+
+    SAMPLE  takes each sample and applies its command: the simulated plant, the composed set
+    ANSWER  answers each sample with a command: the controller, the identification experiment
+    FEED    feeds the answering process between samples: the reference
+    """
+
+    SAMPLE = 0
+    ANSWER = 1
+    FEED = 2
+
+    def priority(self, realtime_priority: int) -> int:
+        """Return the SCHED_FIFO priority at this stage (0: the default scheduler; >= 1)."""
+        return 0 if realtime_priority <= 0 else max(1, realtime_priority - self)
+
+
 @dataclass(frozen=True)
 class LoopScheduling:
     """
@@ -61,8 +86,9 @@ class LoopScheduling:
     """
 
     realtime_priority: int = param(
-        LOOP_PRIORITY, 'SCHED_FIFO priority of every thread of the process, applied at start '
-        '(0: the default scheduler; env RIP_RT_PRIORITY overrides)', '', 0, 99, read_only=True)
+        LOOP_PRIORITY, "the loop's SCHED_FIFO priority, applied at start to every thread of the "
+        'process less its stage (plant 0, controller 1, reference 2 steps below; 0: the '
+        'default scheduler; env RIP_RT_PRIORITY overrides)', '', 0, 99, read_only=True)
     cpus: str = param(
         CPUS_AUTO, "CPUs of the process, applied at start: 'auto' (the last CPU it may use "
         "when under SCHED_FIFO, else all), 'all', or a list such as '1' or '0,1' (env "

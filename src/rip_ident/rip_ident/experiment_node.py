@@ -27,7 +27,7 @@ from std_msgs.msg import Float64, String
 
 from rip_core.params import declare, names_of, specs
 from rip_core.runtime import spin_node
-from rip_core.scheduling import LoopScheduling
+from rip_core.scheduling import LoopScheduling, LoopStage
 from rip_ident.bagio import format_phase
 from rip_ident.errors import IdentError
 from rip_ident.experiment import ExperimentConfig, IdentExperiment
@@ -92,7 +92,8 @@ class ExperimentNode(Node):
 
 
 def main() -> int:
-    return spin_node(names.IDENT_EXPERIMENT_NODE, ExperimentNode, (IdentError,), loop=True)
+    return spin_node(names.IDENT_EXPERIMENT_NODE, ExperimentNode, (IdentError,),
+                     stage=LoopStage.ANSWER)
 
 
 if __name__ == '__main__':

@@ -80,7 +80,7 @@ from rip_core.display import PARAMETER as DISPLAY_PARAMETER, DisplayCopy, Displa
 from rip_core.errors import RipCoreError
 from rip_core.params import accept, declare, names_of, param, reject, specs, values
 from rip_core.runtime import spin_node
-from rip_core.scheduling import LoopScheduling
+from rip_core.scheduling import LoopScheduling, LoopStage
 from rip_msgs import names
 from rip_msgs.cdr import pack_clock, pack_joint_state
 from rip_msgs.convert import ConversionError, float_from_cdr
@@ -390,7 +390,7 @@ NODE, NAME, CONFIG_ERRORS = PlantNode, names.PLANT_NODE, (RipSimError, RipCoreEr
 
 
 def main() -> int:
-    return spin_node(names.PLANT_NODE, NODE, CONFIG_ERRORS, loop=True)
+    return spin_node(names.PLANT_NODE, NODE, CONFIG_ERRORS, stage=LoopStage.SAMPLE)
 
 
 if __name__ == '__main__':
