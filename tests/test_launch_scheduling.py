@@ -12,6 +12,7 @@ request; the RIP_* overrides of the user's own are kept in real time.
 
 import os
 import signal
+from pathlib import Path
 
 from graph_helpers import RIP, launched_pids
 from node_processes import NodeProcess, ros_env, wait_until
@@ -53,6 +54,17 @@ def test_the_permission_check_leaves_the_caller_as_it_was():
     assert fifo_refused(1000) is not None   # no such priority: refused, with the reason
 
 
+def housekeeping_threads(pid: int) -> dict[str, tuple[int, int]]:
+    """{name: (policy, priority)} of a process's Fast DDS timed-events and sender threads."""
+    out = {}
+    for tid in os.listdir(f'/proc/{pid}/task'):
+        name = Path(f'/proc/{pid}/task/{tid}/comm').read_text().strip()
+        if name.startswith(('dds.ev', 'dds.asyn')):
+            out[f'{name}/{tid}'] = (os.sched_getscheduler(int(tid)),
+                                    os.sched_getparam(int(tid)).sched_priority)
+    return out
+
+
 def test_a_real_time_launch_schedules_the_loop_and_not_the_recorder(tmp_path):
     permitted = fifo_refused(LOOP_PRIORITY) is None
     latency = cpu_latency_refused() is None
@@ -68,6 +80,7 @@ def test_a_real_time_launch_schedules_the_loop_and_not_the_recorder(tmp_path):
         priority = {name: os.sched_getparam(pid).sched_priority for name, pid in pids.items()}
         cpus = {name: os.sched_getaffinity(pid) for name, pid in pids.items()}
         held = {name: holds_cpu_latency(pid) for name, pid in pids.items()}
+        housekeeping = {name: housekeeping_threads(pid) for name, pid in pids.items()}
     finally:
         launch.send(signal.SIGINT)
         code = launch.wait(60)
@@ -75,6 +88,7 @@ def test_a_real_time_launch_schedules_the_loop_and_not_the_recorder(tmp_path):
         launch.stop()
     assert code == 0, err
     assert policy['recorder'] == os.SCHED_OTHER
+    assert set(housekeeping['recorder'].values()) == {(os.SCHED_OTHER, 0)}, housekeeping
     assert cpus['recorder'] == os.sched_getaffinity(0)
     assert held == {'recorder': False, **{n: latency for n in LOOP}}
     assert ('idle CPUs poll instead of halting' if latency
@@ -85,6 +99,9 @@ def test_a_real_time_launch_schedules_the_loop_and_not_the_recorder(tmp_path):
         assert priority == {'recorder': 0, 'plant': LOOP_PRIORITY,
                             'controller': LOOP_PRIORITY - 1,
                             'reference': LOOP_PRIORITY - 2}, priority
+        # Fast DDS's timed-events and sender threads: above every other job, below the loop
+        assert all(housekeeping[n] and set(housekeeping[n].values()) == {(os.SCHED_FIFO, 1)}
+                   for n in LOOP), housekeeping
         last = {max(os.sched_getaffinity(0))}
         assert all(cpus[n] == last for n in LOOP) or len(os.sched_getaffinity(0)) == 1
         assert f'SCHED_FIFO at priority {LOOP_PRIORITY}' in out

@@ -10,7 +10,9 @@ import json
 import os
 import subprocess
 import sys
+import tempfile
 import xml.etree.ElementTree as ET
+from pathlib import Path
 
 import pytest
 
@@ -25,6 +27,7 @@ LOCALHOST = {'ROS_AUTOMATIC_DISCOVERY_RANGE': 'LOCALHOST'}
     LOCALHOST,
     {**LOCALHOST, 'RMW_IMPLEMENTATION': 'rmw_fastrtps_cpp'},
     {**LOCALHOST, 'FASTRTPS_DEFAULT_PROFILES_FILE': str(transport.PROFILE)},  # inherited
+    {**LOCALHOST, 'FASTRTPS_DEFAULT_PROFILES_FILE': str(transport.realtime_profile())},
 ])
 def test_localhost_discovery_gets_the_loopback_profile(env):
     assert transport.loopback_profile_applies(env)
@@ -57,6 +60,33 @@ def test_the_profile_names_loopback_udp_only():
     participant = root.find('.//d:participant', XMLNS)
     assert participant.get('is_default_profile') == 'true'
     assert participant.find('d:rtps/d:useBuiltinTransports', XMLNS).text == 'false'
+
+
+def scheduling_of(path) -> dict:
+    """{thread element: (scheduling_policy, priority)} of a profile's participant."""
+    rtps = ET.parse(path).getroot().find('.//d:participant/d:rtps', XMLNS)
+    return {e.tag.split('}')[1]: (e.findtext('d:scheduling_policy', None, XMLNS),
+                                  e.findtext('d:priority', None, XMLNS))
+            for e in rtps if e.find('d:scheduling_policy', XMLNS) is not None}
+
+
+def test_the_realtime_copy_differs_in_the_housekeeping_threads_scheduling_only(tmp_path,
+                                                                                monkeypatch):
+    monkeypatch.setenv('XDG_CACHE_HOME', str(tmp_path))
+    path = transport.realtime_profile()
+    assert path.parent == tmp_path / 'rip' / 'fastdds' and transport.realtime_profile() == path
+    assert scheduling_of(transport.PROFILE) == dict.fromkeys(transport.HOUSEKEEPING_THREADS,
+                                                             ('0', None))
+    assert scheduling_of(path) == dict.fromkeys(transport.HOUSEKEEPING_THREADS,
+                                                (str(os.SCHED_FIFO), '1'))
+    strip = {'scheduling_policy', 'priority'}
+
+    def rest(p):   # every element but the scheduling ones, in document order
+        return [(e.tag, (e.text or '').strip()) for e in ET.parse(p).getroot().iter()
+                if e.tag.split('}')[1] not in strip]
+    assert rest(path) == rest(transport.PROFILE)
+    monkeypatch.setenv('XDG_CACHE_HOME', '/proc/no-such-dir')   # not writable: the temp dir
+    assert transport.realtime_profile().parent == Path(tempfile.gettempdir())
 
 
 def udp_sockets_of(pid: int) -> list[str]:

@@ -3,12 +3,13 @@
   The stack's Fast DDS participant profile (rip_core.transport): UDPv4 on the loopback
   interface only, discovery by unicast to 127.0.0.1, no shared-memory transport.
   The participant's housekeeping threads (timed events: announcements, heartbeats,
-  retransmissions; the sender of asynchronous writers) run under the default scheduler,
-  also in a process of the loop under SCHED_FIFO, whose other threads inherit it: they never
-  take the loop's CPU from the plant's tick or the controller's answer. The threads that
-  receive data keep the process's scheduling (rip_core.runtime). No priority is given:
-  under the default scheduler Fast DDS would apply it as the thread's nice value, which a
-  process started under `nice` without privileges may not lower.
+  retransmissions; the sender of asynchronous writers) run under the default scheduler. A
+  process of the loop under SCHED_FIFO reads a copy with SCHED_FIFO 1 for them instead
+  (rip_core.transport.realtime_profile): below the loop's threads, which inherit the
+  process's priority, and above everything else. The threads that receive data keep the
+  process's scheduling (rip_core.runtime). No priority is given here: under the default
+  scheduler Fast DDS would apply it as the thread's nice value, which a process started
+  under `nice` without privileges may not lower.
 -->
 <dds xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
   <profiles>

@@ -185,9 +185,13 @@ def _overridden(environ=os.environ) -> bool:
     return any(environ.get(env, '').strip() for env in SCHEDULING_ENVS)
 
 
-def _check_declared(nodes, applied: LoopScheduling, overridden: bool) -> None:
-    """Warn when a built node's own LoopScheduling parameters differ from what applied."""
-    if overridden:
+def _check_declared(nodes, applied: LoopScheduling) -> None:
+    """
+    Warn when a built node's own LoopScheduling parameters differ from what applied.
+
+    Not when a RIP_* variable overrides them (a bad one included): then they differ by intent.
+    """
+    if _overridden():
         return
     for node in nodes:
         for key, value in applied.as_parameters().items():
@@ -274,7 +278,7 @@ def spin_nodes(name: str, makers, config_errors: tuple[type[Exception], ...] = (
                 for line in bad:
                     logger.warning(line)
                 (logger.warning if refused or bad else logger.info)(f'scheduling: {said}')
-                _check_declared(nodes, wanted, overridden=bool(bad) or _overridden())
+                _check_declared(nodes, wanted)
             executor = make_executor()
             for node in nodes:
                 executor.add_node(node)

@@ -21,14 +21,32 @@ file, which Fast DDS reads when the first node makes the participant). The traff
 on the loopback interface, more strictly than with LOCALHOST itself. Any other range, RMW
 or profile file is left alone; RIP_TRANSPORT=shm keeps rmw_fastrtps's own LOCALHOST set-up
 (shared memory and UDP), to compare.
+
+The participant's housekeeping threads (timed events: heartbeats, announcements,
+retransmissions; the sender of asynchronous writers) run under the default scheduler. In a
+process under SCHED_FIFO (one of the loop's) they run at SCHED_FIFO 1 instead, from a copy
+of the profile that says so (realtime_profile, written once into ~/.cache/rip/fastdds): a
+housekeeping thread holds a writer's lock while it sends a heartbeat, and the loop's thread
+that publishes next waits for that lock. Under the default scheduler any other job on the
+CPU could preempt the lock's holder for a whole time slice, milliseconds, while the loop
+waited (a priority inversion); at SCHED_FIFO 1 nothing outside the loop preempts it, and it
+still runs below every thread of the loop.
 """
 
 from __future__ import annotations
 
+import hashlib
 import os
+import tempfile
 from pathlib import Path
 
 PROFILE = Path(__file__).with_name('fastdds_loopback.xml')
+HOUSEKEEPING_THREADS = ('timed_events_thread', 'builtin_controllers_sender_thread')
+HOUSEKEEPING_FIFO_PRIORITY = 1   # the lowest SCHED_FIFO priority: above all but the loop
+_DEFAULT_SCHEDULER = '<scheduling_policy>0</scheduling_policy>'
+_FIFO = (f'<scheduling_policy>{os.SCHED_FIFO}</scheduling_policy>\n'
+         f'          <priority>{HOUSEKEEPING_FIFO_PRIORITY}</priority>')
+_REALTIME_PREFIX = 'fastdds_loopback_fifo-'   # the realtime copies' file names
 TRANSPORTS = ('udp', 'shm')
 RANGE_VARIABLE = 'ROS_AUTOMATIC_DISCOVERY_RANGE'
 PROFILE_VARIABLES = ('FASTRTPS_DEFAULT_PROFILES_FILE', 'FASTDDS_DEFAULT_PROFILES_FILE')
@@ -44,7 +62,48 @@ def loopback_profile_applies(env=os.environ) -> bool:
     return (kind == 'udp' and PROFILE.is_file()
             and env.get(RANGE_VARIABLE) == 'LOCALHOST'
             and env.get('RMW_IMPLEMENTATION', '') in FASTDDS_RMW
-            and all(env.get(v, str(PROFILE)) == str(PROFILE) for v in PROFILE_VARIABLES))
+            and all(_ours(env.get(v, str(PROFILE))) for v in PROFILE_VARIABLES))
+
+
+def _ours(path: str) -> bool:
+    """Say whether `path` is the loopback profile or a realtime copy of it."""
+    return path == str(PROFILE) or Path(path).name.startswith(_REALTIME_PREFIX)
+
+
+def realtime_profile_text() -> str:
+    """Return the loopback profile with its housekeeping threads at SCHED_FIFO 1."""
+    text = PROFILE.read_text()
+    for thread in HOUSEKEEPING_THREADS:
+        head, sep, rest = text.partition(f'<{thread}>')
+        body, end, tail = rest.partition(f'</{thread}>')
+        if not (sep and end and _DEFAULT_SCHEDULER in body):
+            raise RuntimeError(f'{PROFILE} has no <{thread}> on the default scheduler')
+        text = head + sep + body.replace(_DEFAULT_SCHEDULER, _FIFO) + end + tail
+    return text
+
+
+def realtime_profile() -> Path:
+    """
+    Return the file of realtime_profile_text(), written once per content.
+
+    In ~/.cache/rip/fastdds (XDG_CACHE_HOME), else the temporary directory; atomically, so
+    that processes starting together each read a whole file.
+    """
+    text = realtime_profile_text()
+    name = f'{_REALTIME_PREFIX}{hashlib.sha256(text.encode()).hexdigest()[:16]}.xml'
+    base = Path(os.environ.get('XDG_CACHE_HOME') or Path.home() / '.cache') / 'rip' / 'fastdds'
+    for folder in (base, Path(tempfile.gettempdir())):
+        path = folder / name
+        try:
+            if not (path.is_file() and path.read_text() == text):
+                folder.mkdir(parents=True, exist_ok=True)
+                scratch = folder / f'.{name}.{os.getpid()}'
+                scratch.write_text(text)
+                os.replace(scratch, path)
+            return path
+        except OSError:
+            continue
+    raise OSError(f'no writable directory for {name} ({base}, {tempfile.gettempdir()})')
 
 
 def init(**kwargs) -> None:
@@ -58,7 +117,9 @@ def init(**kwargs) -> None:
     if not loopback_profile_applies():
         rclpy.init(**kwargs)
         return
-    os.environ['FASTRTPS_DEFAULT_PROFILES_FILE'] = str(PROFILE)
+    realtime = os.sched_getscheduler(0) == os.SCHED_FIFO
+    os.environ['FASTRTPS_DEFAULT_PROFILES_FILE'] = str(realtime_profile() if realtime
+                                                       else PROFILE)
     os.environ[RANGE_VARIABLE] = 'SYSTEM_DEFAULT'
     try:
         rclpy.init(**kwargs)
