@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 RIP stack maintainers
+# SPDX-License-Identifier: Apache-2.0
 """`rip bag analyze` on short and long 1 kHz bags against reading the same bags with `rosbags`.
 
     python benchmarks/bag_analyze.py [--duration S ...] [--repeat N]

@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 RIP stack maintainers
+# SPDX-License-Identifier: Apache-2.0
 """Recording at 1 kHz: messages lost (floor: none) and the recorder's CPU share.
 
     python benchmarks/bag_record.py [--duration S] [--rate HZ]     (default 10 s, 1000 Hz)

@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 RIP stack maintainers
+# SPDX-License-Identifier: Apache-2.0
 """Driver cycle timing, hardware-timed and software-timed, against the stand-ins and the sim.
 
     python benchmarks/driver_timing.py [--duration S] [--rates 100,250,500,1000]

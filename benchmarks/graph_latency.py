@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 RIP stack maintainers
+# SPDX-License-Identifier: Apache-2.0
 """Closed loop over ROS in real time: command latency and misses at 1000, 500 and 250 Hz.
 
 Runs plant, reference and controller as separate processes (real DDS, LOCALHOST discovery,

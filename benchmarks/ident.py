@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 RIP stack maintainers
+# SPDX-License-Identifier: Apache-2.0
 """Identification: experiment plus fit over ROS, and the floors on seeded perturbed plants.
 
 1. graph: `rip launch sim --experiment ident --lockstep --record` (plant, experiment node,

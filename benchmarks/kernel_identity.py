@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 RIP stack maintainers
+# SPDX-License-Identifier: Apache-2.0
 """The same numbers under every BLAS kernel: headless outputs compared bit for bit.
 
     python benchmarks/kernel_identity.py [--kernels K [K ...]] [--quick] [--ident-bag]

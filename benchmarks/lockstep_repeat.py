@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 RIP stack maintainers
+# SPDX-License-Identifier: Apache-2.0
 """N consecutive lock-step recordings: is every one complete and reproduced?
 
     python benchmarks/lockstep_repeat.py [--runs N] [--duration S] [--keep DIR]

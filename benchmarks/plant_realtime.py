@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 RIP stack maintainers
+# SPDX-License-Identifier: Apache-2.0
 """Real-time factor of open-loop plant stepping (RK4 at 1 kHz, 60 s simulated).
 
 Prints the best of five runs and the median, measured now on this machine, then the same

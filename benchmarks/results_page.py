@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 RIP stack maintainers
+# SPDX-License-Identifier: Apache-2.0
 """Write a dated results page from the JSON lines the benchmarks printed.
 
     python benchmarks/results_page.py DIR

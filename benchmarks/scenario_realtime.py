@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 RIP stack maintainers
+# SPDX-License-Identifier: Apache-2.0
 """Real-time factor of the headless closed loop (paper-case1, 20 s simulated, 1 kHz control).
 
 Prints, measured now on this machine:

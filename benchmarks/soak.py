@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 RIP stack maintainers
+# SPDX-License-Identifier: Apache-2.0
 """
 Soak of the real-time set beside CPU hogs: falls, SAFE and deadline misses, run after run.
 

@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 RIP stack maintainers
+# SPDX-License-Identifier: Apache-2.0
 """How long each lane of the test suite takes here, and whether it passes.
 
     python benchmarks/suite_lanes.py [--lanes unit lockstep realtime slow] [--hogs N]

@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 RIP stack maintainers
+# SPDX-License-Identifier: Apache-2.0
 """Throughput of `rip scenario sweep`: simulated closed-loop seconds per wall second.
 
 Runs the sweep of the robustness floors (swing-up, then tracking 0.5 sin(0.5 t); 100, 250

@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 RIP stack maintainers
+# SPDX-License-Identifier: Apache-2.0
 """Sphinx configuration of the docs tree (MyST Markdown pages; built by scripts/docs)."""
 
 import sys

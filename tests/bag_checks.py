@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 RIP stack maintainers
+# SPDX-License-Identifier: Apache-2.0
 """Helpers of the bag tests: three independent readers, and the recorder / fake graph processes.
 
 The readers share no code with rip_bag: the `mcap` reader (raw records), mcap-ros2-support's

@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 RIP stack maintainers
+# SPDX-License-Identifier: Apache-2.0
 """A stand-in for the running graph, for bag tests and the recording benchmark.
 
     python tests/fake_graph.py --count N [--rate HZ] [--all [--decimate D]] [--subscribers K]

@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 RIP stack maintainers
+# SPDX-License-Identifier: Apache-2.0
 """A plain Foxglove WebSocket client for the live-view tests, standard library only.
 
 RFC 6455 by hand (handshake with the `foxglove.sdk.v1` subprotocol, unmasked server frames,

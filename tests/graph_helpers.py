@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 RIP stack maintainers
+# SPDX-License-Identifier: Apache-2.0
 """Helpers shared by the node-graph tests (tests/test_graph_*.py)."""
 
 from __future__ import annotations

@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 RIP stack maintainers
+# SPDX-License-Identifier: Apache-2.0
 """Helpers for graph tests: node processes started like a user starts them, and a probe node.
 
 Nodes under test always run in their own processes; the probe is an rclpy node of the test

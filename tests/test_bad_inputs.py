@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 RIP stack maintainers
+# SPDX-License-Identifier: Apache-2.0
 """Every bad input from issue 10's list, as a user types it: one line on stderr naming the
 file / option, the key and the reason, no traceback, exit code 2, nothing started, nothing
 written. docs/reference/bad-inputs.md lists the same cases.

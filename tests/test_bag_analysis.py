@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 RIP stack maintainers
+# SPDX-License-Identifier: Apache-2.0
 """`rip bag analyze` and `rip bag rerun` on a recorded lock-step run and on the fixture.
 
 The run: `rip launch sim --lockstep --duration 8 --record DIR`, the sim set (paper gains,

@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 RIP stack maintainers
+# SPDX-License-Identifier: Apache-2.0
 """`rip bag info` and `rip bag recover` as a user runs them: real subprocesses, real files."""
 
 import shutil

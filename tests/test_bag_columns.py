@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 RIP stack maintainers
+# SPDX-License-Identifier: Apache-2.0
 """The column reader of bag analysis (rip_bag.columns, rip_msgs.cdr) on real MCAP files.
 
 The files are written by rip_bag's BagWriter (CDR from rclpy's serialize_message, which

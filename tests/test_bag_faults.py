@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 RIP stack maintainers
+# SPDX-License-Identifier: Apache-2.0
 """The recorder under faults: SIGKILL mid-run then `rip bag recover` (the bag opens in all
 three readers and holds every sample up to about one second before the kill), and a recorder
 frozen for a second (SIGSTOP), whose losses it must count exactly: what the publishers' short

@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 RIP stack maintainers
+# SPDX-License-Identifier: Apache-2.0
 """The bag format without a running graph: writer, message definitions, QoS, reader, scan and
 recovery, on files written here and on the checked-in fixture (tests/fixtures/README.md)."""
 

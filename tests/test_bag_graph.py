@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 RIP stack maintainers
+# SPDX-License-Identifier: Apache-2.0
 """Recording the running graph and replaying it: real processes over loopback.
 
 The graph is tests/fake_graph.py (joint_states, torque_cmd and reference at 1 kHz, the

@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 RIP stack maintainers
+# SPDX-License-Identifier: Apache-2.0
 """A full disk or a write error while recording, and recovery where there is no room.
 
 Fault injection: RLIMIT_FSIZE (the limit `ulimit -f` sets) on the recorder's or recover's

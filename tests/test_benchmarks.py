@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 RIP stack maintainers
+# SPDX-License-Identifier: Apache-2.0
 """Every benchmark ends its output with one JSON line of its figures, so runs can be compared.
 
 Each script's last print is print(json.dumps(...)) (read from its source); the cheap ones run

@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 RIP stack maintainers
+# SPDX-License-Identifier: Apache-2.0
 """scripts/bootstrap sourced in an interactive shell leaves that shell as it was.
 
 Runs a real `bash -i`, as a user's terminal does; the venv exists already (scripts/test

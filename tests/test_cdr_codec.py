@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 RIP stack maintainers
+# SPDX-License-Identifier: Apache-2.0
 """The control loop's serialized messages (rip_msgs.cdr pack/unpack, rip_msgs.convert *_from_cdr).
 
 Against rclpy.serialization, both ways: what the nodes publish (cdr.pack_*) deserializes to

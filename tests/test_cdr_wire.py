@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 RIP stack maintainers
+# SPDX-License-Identifier: Apache-2.0
 """What the loop's nodes publish as bytes is what rclpy's publish of the message puts on the wire.
 
 rosbag2 records the bytes a subscription takes, and other readers (rosbags) check their

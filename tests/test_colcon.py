@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 RIP stack maintainers
+# SPDX-License-Identifier: Apache-2.0
 """colcon builds the workspace as a ROS user builds it, and the install is usable.
 
 colcon comes from the package registry (colcon-common-extensions, pinned in

@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 RIP stack maintainers
+# SPDX-License-Identifier: Apache-2.0
 """The headless loop runs the controller's compiled step inside a compiled loop; the node
 runs the same step one sample at a time from Python; without numba the same source runs
 interpreted. All three must give the same numbers, to the bit."""

@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 RIP stack maintainers
+# SPDX-License-Identifier: Apache-2.0
 """Control laws against hand-derived facts: eq. (20), the Lyapunov function (32), Remark 2."""
 
 import math

@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 RIP stack maintainers
+# SPDX-License-Identifier: Apache-2.0
 """The docs tree builds with warnings as errors, and its reference names everything.
 
 scripts/docs's build (Sphinx + MyST, -W) into a temporary directory: a broken internal link,

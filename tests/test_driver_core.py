@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 RIP stack maintainers
+# SPDX-License-Identifier: Apache-2.0
 """rip_driver's pure core: encoders, motor model, safety layer, sample clock, sim backend.
 
 Expected values are computed by hand from the formulas in each module's docstring.

@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 RIP stack maintainers
+# SPDX-License-Identifier: Apache-2.0
 """The driver as a managed (lifecycle) node, in its own process on the sim backend.
 
 Walked through with the lifecycle's own services, as `ros2 lifecycle set` does: nothing is

@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 RIP stack maintainers
+# SPDX-License-Identifier: Apache-2.0
 """The nidaqmx backend against stand-ins for nidaqmx Task and System that record the calls.
 
 The constants and error classes are the real nidaqmx package's; without the NI-DAQmx driver

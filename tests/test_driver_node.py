@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 RIP stack maintainers
+# SPDX-License-Identifier: Apache-2.0
 """The driver node in its own process on the sim backend: watchdog, soft limit, exit paths,
 parameter validation, and the missing NI-DAQmx driver.
 

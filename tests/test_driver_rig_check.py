@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 RIP stack maintainers
+# SPDX-License-Identifier: Apache-2.0
 """`rip rig check`: the sign verdicts, and the command as a user runs it on the sim backend."""
 
 import subprocess

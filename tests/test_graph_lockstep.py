@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 RIP stack maintainers
+# SPDX-License-Identifier: Apache-2.0
 """Lock-step mode: a 20 s scenario over ROS is deterministic and gives the headless run's
 numbers. How fast it runs is printed, not asserted: speed depends on the machine's load and
 is a benchmark's business (benchmarks/graph_latency.py).

@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 RIP stack maintainers
+# SPDX-License-Identifier: Apache-2.0
 """The rig set on the simulated DAQ: `rip launch rig --backend sim` as a user runs it.
 
 Driver (sim backend), reference and controller as separate processes at the rig set's

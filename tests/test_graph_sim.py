@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 RIP stack maintainers
+# SPDX-License-Identifier: Apache-2.0
 """The simulated set as a user runs it: `rip launch sim`, real processes, real DDS (loopback).
 
 One set serves the module, in order: swing-up and tracking, live tuning through the standard

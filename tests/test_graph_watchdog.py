@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 RIP stack maintainers
+# SPDX-License-Identifier: Apache-2.0
 """Failures of the graph, with the default watchdogs: a killed controller, a killed plant,
 re-arming from SAFE, and SIGTERM to `rip launch`.
 

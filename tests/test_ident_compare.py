@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 RIP stack maintainers
+# SPDX-License-Identifier: Apache-2.0
 """The identified file in the controller: the params file the controller accepts, and the
 side by side of `rip ident compare` (the issue's floor: swing-up and tracking succeed with
 the identified P where the paper's nominal P do worse) on seeded plants of a class."""

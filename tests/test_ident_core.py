@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 RIP stack maintainers
+# SPDX-License-Identifier: Apache-2.0
 """rip_ident's pure core: the regressor against rip_sim.dynamics, smoothing, the experiment's
 safety, the fit's floors on seeded perturbed plants and its errors."""
 

@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 RIP stack maintainers
+# SPDX-License-Identifier: Apache-2.0
 """The identification end to end over ROS: `rip launch sim --experiment ident --lockstep
 --record` (plant, experiment node and recorder as processes), then `rip ident fit` on the bag;
 the same on the rig path, `rip launch rig --backend sim --experiment ident --record` (the

@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 RIP stack maintainers
+# SPDX-License-Identifier: Apache-2.0
 """The motor from the driver's volts (rip_ident.motor): what volts and angles can and cannot
 tell apart, the floors on seeded perturbed plants and motors with the driver in the loop, the
 pairing of driver/voltage with joint_states, the params file and the CLI's datasheet."""

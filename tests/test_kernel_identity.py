@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 RIP stack maintainers
+# SPDX-License-Identifier: Apache-2.0
 """The same numbers under two BLAS kernels: headless scenarios and an identification with
 its closed loops (`rip ident compare`), each setting in a process of its own, compared bit
 for bit.

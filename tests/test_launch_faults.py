@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 RIP stack maintainers
+# SPDX-License-Identifier: Apache-2.0
 """A node that dies during a lock-step recording: the set says which, stops, and the bag opens.
 
 Real `rip launch sim --lockstep --record` processes on the test run's domain; once the run

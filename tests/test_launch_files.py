@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 RIP stack maintainers
+# SPDX-License-Identifier: Apache-2.0
 """The ROS launch files (src/rip_bringup/launch/*.launch.xml) start what `rip launch` starts.
 
 One node set, two frontends: each file must start the nodes of its set in

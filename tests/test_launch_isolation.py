@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 RIP stack maintainers
+# SPDX-License-Identifier: Apache-2.0
 """Node sets that cannot cross-talk by accident, and leave nothing behind.
 
 Real `rip launch sim` processes (real time, the default set) on the test run's domain:

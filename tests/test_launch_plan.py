@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 RIP stack maintainers
+# SPDX-License-Identifier: Apache-2.0
 """`rip launch` and `rip param` without a graph: node sets, command lines, value parsing,
 and the parameter tables the nodes declare."""
 

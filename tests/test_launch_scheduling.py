@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 RIP stack maintainers
+# SPDX-License-Identifier: Apache-2.0
 """The loop first: `rip launch` in real time runs the loop's processes under SCHED_FIFO.
 
 Where the system permits it (tried in a thread of its own, as the launcher does), the plant,

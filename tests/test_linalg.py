@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 RIP stack maintainers
+# SPDX-License-Identifier: Apache-2.0
 """rip_core.linalg and rip_core.libm: correct against what can be derived (residuals,
 reconstructions, numpy to rounding), and compiled to exactly the bits of the same code run
 as Python: no reordering or fused multiply-add that would depend on the CPU numba compiles

@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 RIP stack maintainers
+# SPDX-License-Identifier: Apache-2.0
 """src/ passes ROS's linters with ROS's settings, as `colcon test` would run them.
 
 ament_flake8 with its own configuration (max-line-length 99, ROS's ignores) and ament_pep257
@@ -5,6 +7,9 @@ with its default 'ament' convention (docstring style wherever there is a docstri
 docstrings are not errors), both from the package registry, pinned in
 requirements-ros-tools.txt and installed by scripts/bootstrap in .venv/ros-tools. The
 failure lists every violation, file:line: code.
+
+Every source file carries the licence as an SPDX header (REUSE's form) in its first lines:
+after a shebang or an XML declaration, as a comment of its language.
 """
 
 import re
@@ -30,3 +35,36 @@ def test_src_passes_the_ros_linter(tool):
     assert result.returncode == 0 and not found, (
         f'{tool}: {len(found)} violations\n' + '\n'.join(found)
         + ('' if found else output[-3000:]))
+
+
+LICENSE_ID = 'SPDX-License-Identifier: Apache-2.0'
+COPYRIGHT = 'SPDX-FileCopyrightText: '
+SOURCE_DIRS = ('src', 'tests', 'benchmarks', 'scripts', '.ci')
+SKIP_PARTS = {'__pycache__', 'node_modules', '_build'}
+
+
+def source_files() -> list[Path]:
+    """The stack's code: Python, shell scripts, launch and profile XML, JavaScript."""
+    out = []
+    for top in SOURCE_DIRS:
+        for path in sorted((ROOT / top).rglob('*')):
+            parts = set(path.relative_to(ROOT).parts)
+            if (not path.is_file() or parts & SKIP_PARTS
+                    or any(p.endswith('.egg-info') for p in parts) or path.name == 'package.xml'):
+                continue
+            if (path.suffix in ('.py', '.sh', '.xml', '.mjs')
+                    or (top in ('scripts', '.ci') and not path.suffix)):
+                out.append(path)
+    return out
+
+
+def test_every_source_file_carries_the_spdx_header():
+    files = source_files()
+    assert len(files) > 200   # the walk found the tree
+    missing = [str(path.relative_to(ROOT)) for path in files
+               if not (LICENSE_ID in (head := '\n'.join(path.read_text().splitlines()[:4]))
+                       and COPYRIGHT in head)]
+    assert not missing, (f'{len(missing)} files without the licence header; add, after any '
+                         f'shebang, "# {COPYRIGHT}2026 RIP stack maintainers" and "# '
+                         f'{LICENSE_ID}" (or the same in an XML or // comment):\n'
+                         + '\n'.join(missing))

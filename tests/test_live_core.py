@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 RIP stack maintainers
+# SPDX-License-Identifier: Apache-2.0
 """The live view's core without a graph: forward kinematics against the model and the
 conventions (docs/concepts/architecture.md), the decimator, the bag player's sets of
 diagnostics, the loopback rule, the parameter names, and the shipped Foxglove layout

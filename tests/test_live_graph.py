@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 RIP stack maintainers
+# SPDX-License-Identifier: Apache-2.0
 """The live view in a running graph, seen by a plain WebSocket client (tests/foxglove_ws.py,
 subprotocol foxglove.sdk.v1): channels, scene poses against the simulated angles, tuning
 through the view (accepted and refused), the read-only default, the bind refusal, and a

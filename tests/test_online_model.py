@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 RIP stack maintainers
+# SPDX-License-Identifier: Apache-2.0
 """The controller's online plant model (rip_controller.online_model) and what it is for: a
 swing-up and a catch that hold on plants the nominal model describes badly."""
 

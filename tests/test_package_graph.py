@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 RIP stack maintainers
+# SPDX-License-Identifier: Apache-2.0
 """The packages' dependencies: what each imports is what its package.xml declares, the graph
 has no cycle (colcon refuses one), and the README's drawing shows exactly these arrows."""
 

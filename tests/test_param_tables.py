@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 RIP stack maintainers
+# SPDX-License-Identifier: Apache-2.0
 """The parameter tables: one description per parameter, on the dataclass fields.
 
 Every node's table comes from `param` fields (rip_core.params.specs); the reference's tables

@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 RIP stack maintainers
+# SPDX-License-Identifier: Apache-2.0
 """The plant model against what can be derived by hand: energy, equilibria, Remark 1, RK4 order."""
 
 import math

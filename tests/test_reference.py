@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 RIP stack maintainers
+# SPDX-License-Identifier: Apache-2.0
 """Reference generators: derivatives consistent with the positions, continuity across changes."""
 
 import math

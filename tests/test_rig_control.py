@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 RIP stack maintainers
+# SPDX-License-Identifier: Apache-2.0
 """Control on a real rig's terms: the sampled loop, delay, model error, torque limits, safety.
 
 Each scenario regression is a case a new user tried on the earlier controller and saw fail

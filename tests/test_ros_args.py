@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 RIP stack maintainers
+# SPDX-License-Identifier: Apache-2.0
 """A node's parameters read from its command line before rclpy starts (rip_core.ros_args).
 
 The reference is rclpy itself: for each command line, a real node built with it in a child

@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 RIP stack maintainers
+# SPDX-License-Identifier: Apache-2.0
 """The one node runtime (rip_core.runtime.spin_node): build, start, spin, finish, destroy.
 
 Each case runs a small node in a child process (the runtime installs signal handlers and

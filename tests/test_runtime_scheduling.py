@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 RIP stack maintainers
+# SPDX-License-Identifier: Apache-2.0
 """Real-time scheduling and CPU affinity of a node (rip_core.runtime, rip_core.scheduling).
 
 Each case runs in a child process, so the test process keeps its own scheduling. A process

@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 RIP stack maintainers
+# SPDX-License-Identifier: Apache-2.0
 """The paper's scenarios as tests: each must reach its floors (issue: controllers core)."""
 
 import json

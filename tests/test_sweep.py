@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 RIP stack maintainers
+# SPDX-License-Identifier: Apache-2.0
 """`rip scenario sweep` (issue 9, item 5): draws, conditions, statistics, engines, the CLI."""
 
 import io

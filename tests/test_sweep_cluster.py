@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 RIP stack maintainers
+# SPDX-License-Identifier: Apache-2.0
 """
 `rip scenario sweep --cluster` when the cluster fails: a Dask scheduler and workers of their own.
 

@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 RIP stack maintainers
+# SPDX-License-Identifier: Apache-2.0
 """The stack's DDS transport: loopback UDP only, no shared memory (rip_core.transport).
 
 The rule on plain dicts, the profile's content, and real processes: a node started with

@@ -1,3 +1,5 @@
+// SPDX-FileCopyrightText: 2026 RIP stack maintainers
+// SPDX-License-Identifier: Apache-2.0
 // A Foxglove-protocol client on the live view: FoxgloveClient of @foxglove/ws-protocol over
 // the subprotocol the view's server speaks. Run by ../foxglove_client.py, which says why.
 //

@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 RIP stack maintainers
+# SPDX-License-Identifier: Apache-2.0
 """
 Paper-style figures (Figs. 4-7) from a closed-loop series, written as PNG files.
 

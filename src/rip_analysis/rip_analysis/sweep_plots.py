@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 RIP stack maintainers
+# SPDX-License-Identifier: Apache-2.0
 """
 Figures of a robustness sweep (rip_analysis.sweep), written as PNG files.
 

@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 RIP stack maintainers
+# SPDX-License-Identifier: Apache-2.0
 """
 rip_bag: MCAP bags in the rosbag2 layout - record, replay, inspect, recover, read.
 

@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 RIP stack maintainers
+# SPDX-License-Identifier: Apache-2.0
 """
 rosbag2 bag metadata (metadata.yaml, version 9) and the per-topic facts it is made of.
 

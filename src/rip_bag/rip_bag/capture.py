@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 RIP stack maintainers
+# SPDX-License-Identifier: Apache-2.0
 """
 Capture: raw subscriptions drained through one wait set - the recorder's hot path.
 

@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 RIP stack maintainers
+# SPDX-License-Identifier: Apache-2.0
 """
 The messages of a bag's topics as numpy columns, read chunk by chunk (BagReader.columns).
 

@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 RIP stack maintainers
+# SPDX-License-Identifier: Apache-2.0
 """
 Per-topic CSV export: one file per topic, log_time_ns first, then the fields of its type.
 

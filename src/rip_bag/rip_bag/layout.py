@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 RIP stack maintainers
+# SPDX-License-Identifier: Apache-2.0
 """
 Where a bag's files are: the rosbag2 directory layout, and resolving what a user names.
 

@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 RIP stack maintainers
+# SPDX-License-Identifier: Apache-2.0
 """
 QoS in the rosbag2 `offered_qos_profiles` format, and the QoS rip records and plays with.
 

@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 RIP stack maintainers
+# SPDX-License-Identifier: Apache-2.0
 """
 Recorder: the graph's topics into a bag, driven by RecorderNode's capture thread.
 

@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 RIP stack maintainers
+# SPDX-License-Identifier: Apache-2.0
 """
 The recorder node (names.RECORDER_NODE in names.NAMESPACE): the graph's topics into a bag.
 

@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 RIP stack maintainers
+# SPDX-License-Identifier: Apache-2.0
 """RecordingResult: where a finished recording is, and its per-topic table for the terminal."""
 
 from __future__ import annotations

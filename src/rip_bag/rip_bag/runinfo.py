@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 RIP stack maintainers
+# SPDX-License-Identifier: Apache-2.0
 """
 Run facts a recording keeps (MCAP metadata records), so a bag explains itself later.
 

@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 RIP stack maintainers
+# SPDX-License-Identifier: Apache-2.0
 """
 TopicRecord: one recorded topic's channel and its loss, lateness and latency counters.
 

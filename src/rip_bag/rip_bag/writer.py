@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 RIP stack maintainers
+# SPDX-License-Identifier: Apache-2.0
 """
 BagWriter: one rosbag2-style bag (see rip_bag.layout) written through the `mcap` Writer.
 

@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 RIP stack maintainers
+# SPDX-License-Identifier: Apache-2.0
 """
 YAML of a bag (metadata.yaml, QoS profiles, parameter dumps).
 

@@ -1,4 +1,6 @@
 <?xml version="1.0"?>
+<!-- SPDX-FileCopyrightText: 2026 RIP stack maintainers
+     SPDX-License-Identifier: Apache-2.0 -->
 <!-- The rig set, as `rip launch rig` starts it: the DAQ driver (rip_driver) in place of the
      plant, reference and controller (rip_controller), all in /rip, each with the set's
      parameter file (250 Hz, backend nidaqmx: the NI card). For the simulated DAQ behind the

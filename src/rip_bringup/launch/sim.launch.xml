@@ -1,4 +1,6 @@
 <?xml version="1.0"?>
+<!-- SPDX-FileCopyrightText: 2026 RIP stack maintainers
+     SPDX-License-Identifier: Apache-2.0 -->
 <!-- The simulated set, as `rip launch sim` starts it (real time): plant (rip_sim),
      reference and controller (rip_controller), all in /rip, each with the set's parameter
      file. tests/test_launch_files.py checks these nodes and the file against the plan of

@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 RIP stack maintainers
+# SPDX-License-Identifier: Apache-2.0
 """
 `rip bag`: record, play, inspect and recover bags (rosbag2 directories with one MCAP file).
 

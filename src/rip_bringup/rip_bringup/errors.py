@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 RIP stack maintainers
+# SPDX-License-Identifier: Apache-2.0
 """Exceptions of rip_bringup: one root, specific subclasses. The CLI prints them as one line."""
 
 

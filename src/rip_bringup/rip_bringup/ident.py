@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 RIP stack maintainers
+# SPDX-License-Identifier: Apache-2.0
 """
 `rip ident fit` and `rip ident compare`: identify P from recordings, and compare in the loop.
 

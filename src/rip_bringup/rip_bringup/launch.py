@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 RIP stack maintainers
+# SPDX-License-Identifier: Apache-2.0
 """
 `rip launch SET`: start a node set as separate processes, stream their logs, stop it cleanly.
 

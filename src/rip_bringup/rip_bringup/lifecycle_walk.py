@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 RIP stack maintainers
+# SPDX-License-Identifier: Apache-2.0
 """
 `rip launch rig` walks the managed driver through its lifecycle, as a ROS lifecycle manager.
 

@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 RIP stack maintainers
+# SPDX-License-Identifier: Apache-2.0
 """
 `rip param list|get|set|dump NODE [NAME [VALUE]]`: a running node's parameters.
 

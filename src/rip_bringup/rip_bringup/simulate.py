@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 RIP stack maintainers
+# SPDX-License-Identifier: Apache-2.0
 """
 `rip simulate`: open-loop simulation of a torque sequence, to compare the model with the rig.
 

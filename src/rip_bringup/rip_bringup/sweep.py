@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 RIP stack maintainers
+# SPDX-License-Identifier: Apache-2.0
 """
 `rip scenario sweep`: a robustness study over seeded plant draws and a grid of conditions.
 

@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 RIP stack maintainers
+# SPDX-License-Identifier: Apache-2.0
 """
 Headless closed loop: the plant (RK4, fine step), the sensor model and the controller.
 

@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 RIP stack maintainers
+# SPDX-License-Identifier: Apache-2.0
 """
 The controller node: the supervisor (swing-up, adaptive or exact balance law, safety).
 

@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 RIP stack maintainers
+# SPDX-License-Identifier: Apache-2.0
 """
 Compiled inner loop of the adaptive neural law (eq. 31 with update laws 41, 42).
 

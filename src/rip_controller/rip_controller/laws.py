@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 RIP stack maintainers
+# SPDX-License-Identifier: Apache-2.0
 """
 Balance/tracking laws: the exact-model law (20), the adaptive neural law (31) and LQR.
 

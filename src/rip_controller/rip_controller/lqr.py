@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 RIP stack maintainers
+# SPDX-License-Identifier: Apache-2.0
 """
 Discrete LQR around upright, designed for the sampled loop (the catch and `law: lqr`).
 

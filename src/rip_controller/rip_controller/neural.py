@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 RIP stack maintainers
+# SPDX-License-Identifier: Apache-2.0
 """
 The two single-hidden-layer networks of eqs. (24)-(27) and their weight initialisation.
 

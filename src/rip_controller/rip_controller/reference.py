@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 RIP stack maintainers
+# SPDX-License-Identifier: Apache-2.0
 """
 Arm reference trajectories q_d(t) with their first two derivatives (Assumption 1, eq. 16).
 

@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 RIP stack maintainers
+# SPDX-License-Identifier: Apache-2.0
 """
 The reference node: the arm trajectory q_d, q_d', q_d'' for the controller.
 

@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 RIP stack maintainers
+# SPDX-License-Identifier: Apache-2.0
 """
 Mode supervisor and the complete controller: swing-up, catch, balance/tracking, safety.
 

@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 RIP stack maintainers
+# SPDX-License-Identifier: Apache-2.0
 """
 Energy-based swing-up from hanging: the energy of the pendulum on a free arm, pumped by torque.
 

@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 RIP stack maintainers
+# SPDX-License-Identifier: Apache-2.0
 """
 Tracking errors (eqs. 11-13), the filtered tracking error y (eq. 17) and condition (18).
 

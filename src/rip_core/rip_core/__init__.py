@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 RIP stack maintainers
+# SPDX-License-Identifier: Apache-2.0
 """
 rip_core: what every node of the RIP stack is built from, beside the contract (rip_msgs).
 

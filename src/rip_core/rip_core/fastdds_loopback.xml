@@ -1,4 +1,6 @@
 <?xml version="1.0" encoding="UTF-8" ?>
+<!-- SPDX-FileCopyrightText: 2026 RIP stack maintainers
+     SPDX-License-Identifier: Apache-2.0 -->
 <!--
   The stack's Fast DDS participant profile (rip_core.transport): UDPv4 on the loopback
   interface only, discovery by unicast to 127.0.0.1, no shared-memory transport.

@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 RIP stack maintainers
+# SPDX-License-Identifier: Apache-2.0
 """
 Linear algebra in a fixed order of operations: the same bits with every BLAS kernel.
 

@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 RIP stack maintainers
+# SPDX-License-Identifier: Apache-2.0
 """
 The main() of every node of the stack: init, spin, clean shutdown on Ctrl-C and SIGTERM.
 

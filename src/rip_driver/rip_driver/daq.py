@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 RIP stack maintainers
+# SPDX-License-Identifier: Apache-2.0
 """
 The DAQ backend interface: two encoder counters in, one motor voltage out, at a sample rate.
 

@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 RIP stack maintainers
+# SPDX-License-Identifier: Apache-2.0
 """
 The rig driver's loop without ROS: sample, convert, decide, write; and commands between.
 

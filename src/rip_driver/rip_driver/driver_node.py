@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 RIP stack maintainers
+# SPDX-License-Identifier: Apache-2.0
 """
 ROS 2 node `driver` (executable `daq_driver`): the rig, drop-in for the simulated plant.
 

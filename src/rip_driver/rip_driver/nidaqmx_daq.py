@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 RIP stack maintainers
+# SPDX-License-Identifier: Apache-2.0
 """
 The `nidaqmx` backend: the rig's NI card (PCI-6221) through the `nidaqmx` package.
 

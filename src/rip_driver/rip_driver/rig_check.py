@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 RIP stack maintainers
+# SPDX-License-Identifier: Apache-2.0
 """
 Bench bring-up checks on an opened DAQ backend: live encoder readings and a motor pulse.
 

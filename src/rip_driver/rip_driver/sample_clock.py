@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 RIP stack maintainers
+# SPDX-License-Identifier: Apache-2.0
 """
 Sample clocks of the driver loop (software and the card's), late cycles, period statistics.
 

@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 RIP stack maintainers
+# SPDX-License-Identifier: Apache-2.0
 """
 A recorded experiment bag -> Recording (joint_states, the driver's volts, the phases).
 

@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 RIP stack maintainers
+# SPDX-License-Identifier: Apache-2.0
 """Exceptions of rip_ident: one root, specific subclasses; the CLI prints them as one line."""
 
 

@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 RIP stack maintainers
+# SPDX-License-Identifier: Apache-2.0
 """Figures of a fit: the twin against the recording over the held-out part."""
 
 from __future__ import annotations

@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 RIP stack maintainers
+# SPDX-License-Identifier: Apache-2.0
 """What the fit reads from a recording: sample times, measured angles, applied torque, phases."""
 
 from __future__ import annotations

@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 RIP stack maintainers
+# SPDX-License-Identifier: Apache-2.0
 """Where the view may listen: loopback unless remote access is asked for explicitly."""
 
 from __future__ import annotations

@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 RIP stack maintainers
+# SPDX-License-Identifier: Apache-2.0
 """
 The Foxglove layout shipped with rip (layouts/rip.json, installed under share/rip_live/layouts).
 

@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 RIP stack maintainers
+# SPDX-License-Identifier: Apache-2.0
 """
 The live node: the stack's topics served to the Foxglove app over its WebSocket protocol.
 

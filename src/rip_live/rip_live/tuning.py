@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 RIP stack maintainers
+# SPDX-License-Identifier: Apache-2.0
 """
 Names of parameters in the view: NODE.PARAM, as `rip launch --set NODE.PARAM=VALUE`.
 

@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 RIP stack maintainers
+# SPDX-License-Identifier: Apache-2.0
 """
 What the view's channels carry besides the scene: JSON mirrors of the ROS messages.
 

@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 RIP stack maintainers
+# SPDX-License-Identifier: Apache-2.0
 """
 The headless closed-loop scenarios that reproduce the paper, and how one is run and judged.
 

@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 RIP stack maintainers
+# SPDX-License-Identifier: Apache-2.0
 """
 The work of a robustness sweep: one condition's set-up and the closed-loop runs of its draws.
 

@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 RIP stack maintainers
+# SPDX-License-Identifier: Apache-2.0
 """
 rip_sim: the Furuta pendulum plant model (pure core) and the simulated plant node.
 

@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 RIP stack maintainers
+# SPDX-License-Identifier: Apache-2.0
 """
 Equations of motion of the Furuta pendulum, eq. (1) of the paper, derived from the Lagrangian.
 

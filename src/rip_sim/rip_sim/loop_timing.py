@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 RIP stack maintainers
+# SPDX-License-Identifier: Apache-2.0
 """
 Timing of the closed loop as the plant sees it: command latency, misses, tick lateness.
 

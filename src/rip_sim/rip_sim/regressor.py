@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 RIP stack maintainers
+# SPDX-License-Identifier: Apache-2.0
 """
 The equations of motion of rip_sim.dynamics written linear in P = (P1, ..., P7).
 
