@@ -10,7 +10,6 @@ of rip_msgs.names.
 """
 
 import html
-import importlib
 import re
 import subprocess
 import sys
@@ -18,7 +17,8 @@ from pathlib import Path
 
 import pytest
 
-from rip_bringup import cli, param_tables
+from rip_bringup import cli
+from rip_bringup.registry import NODES
 from rip_msgs import names
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -51,10 +51,12 @@ def test_every_verb_node_parameter_topic_and_service_is_in_the_reference(built):
     cli_page = text_of(built / 'reference' / 'cli.html')
     assert [v for v in verbs if f'rip {v}' not in cli_page] == []
     parameters = text_of(built / 'reference' / 'parameters.html')
-    for node, module in param_tables.NODES.items():
-        assert f'Node {node} ' in parameters
-        missing = [p for p in importlib.import_module(module).SPECS if p not in parameters]
-        assert missing == [], (node, missing)
+    for entry in NODES.values():
+        if not entry.parameters:
+            continue
+        assert f'Node {entry.name} ' in parameters
+        missing = [p for p in entry.specs() if p not in parameters]
+        assert missing == [], (entry.name, missing)
     topics = text_of(built / 'reference' / 'topics.html')
     assert [t for t in (*TOPICS, *SERVICES) if t.lstrip('/') not in topics] == []
 

@@ -18,6 +18,7 @@ from pathlib import Path
 import pytest
 
 from rip_bringup import param_tables
+from rip_bringup.registry import NODES
 from rip_controller.gains import ControllerParams
 from rip_core.params import param, specs
 from rip_sim.params import PlantParams
@@ -45,9 +46,9 @@ def _readme_rows(node: str) -> dict[str, list[str]]:
     return rows
 
 
-@pytest.mark.parametrize('node', list(param_tables.NODES))
+@pytest.mark.parametrize('node', [e.name for e in NODES.values() if e.parameters])
 def test_every_declared_parameter_has_one_readme_row_with_its_flag_and_unit(node):
-    table = importlib.import_module(param_tables.NODES[node]).SPECS
+    table = NODES[node].specs()
     rows = _readme_rows(node)
     assert list(rows) == list(table)
     for name, spec in table.items():

@@ -7,8 +7,8 @@ Several nodes of a set in one process and one executor: `rip launch sim --compos
 
 Each MODULE (rip_sim.plant_node, rip_controller.reference_node, ...) names its node class,
 its node's name and the exceptions by which the node refuses its configuration (NODE, NAME,
-CONFIG_ERRORS). The process is one of the loop's, scheduled by the first node's
-LoopScheduling parameters (rip_core.runtime). The
+CONFIG_ERRORS) and its place in the loop (STAGE). The process is one of the loop's,
+scheduled by the first node's LoopScheduling parameters at its stage (rip_core.runtime). The
 nodes keep their names, topics, services and parameters; one executor spins them in one
 thread (rip_core.runtime.spin_nodes), so their callbacks never run at the same time, as in
 the headless loop. Their messages still go through DDS, which delivers between the
@@ -36,7 +36,7 @@ def main(argv: list[str] | None = None) -> int:
     loaded = [importlib.import_module(module) for module in modules]
     errors = tuple(dict.fromkeys(e for module in loaded for e in module.CONFIG_ERRORS))
     return spin_nodes(PROCESS, [module.NODE for module in loaded], errors,
-                      scheduled_by=loaded[0].NAME)
+                      scheduled_by=loaded[0].NAME, stage=loaded[0].STAGE)
 
 
 if __name__ == '__main__':

@@ -69,8 +69,8 @@ every topic of the run from t = 0.
 reference and controller (it drives torque_cmd, ends with zero torque and the arm at rest,
 then exits, which ends the set); with --record the bag is what `rip ident fit` reads.
 
-A node set is a tuple of NodeSpec (name, module); a new set or an optional node is one more
-entry in NODE_SETS or one more NodeSpec.
+A node set is a tuple of the registry's entries (rip_bringup.registry: name, module, role);
+a new set is one more entry in NODE_SETS, a new node one more entry in the registry.
 """
 
 from __future__ import annotations
@@ -95,10 +95,12 @@ from rip_bringup.graphcheck import DomainInUseError, DomainLock, GraphProbe
 from rip_bringup.inputs import (MAX_SIM_DURATION_S, MAX_WALL_DURATION_S, check_duration,
                                 number, writable_dir)
 from rip_bringup.lifecycle_walk import LifecycleWalk
-from rip_bringup.live import LIVE_MODULE, LIVE_NODE, add_live_arguments, live_parameters
-from rip_bringup.paramcheck import (CORE_CHECKS, SPEC_TABLES, check_loop_scheduling,
+from rip_bringup.live import add_live_arguments, live_parameters
+from rip_bringup.paramcheck import (CORE_CHECKS, check_loop_scheduling,
                                     check_parameter, load_params_file)
 from rip_bringup.processes import POLL_S, ProcessSet
+from rip_bringup.registry import (CONTROLLER, DRIVER, IDENT_EXPERIMENT, LIVE, NODES, PLANT,
+                                  RECORDER, REFERENCE, NodeEntry)
 from rip_core import kernel_cache, transport
 from rip_core.scheduling import (CPU_LATENCY_ENV, LOOP_CPU_LATENCY_US, LOOP_CPUS_ENV,
                                  LOOP_PRIORITY, NO_LATENCY_REQUEST, PRIORITY_ENV,
@@ -112,19 +114,8 @@ class NodeSetError(RipToolError):
 
 
 @dataclass(frozen=True)
-class NodeSpec:
-    """One node of a set: its name (also the log prefix) and the module that runs it."""
-
-    name: str
-    module: str
-    clock_source: bool = False   # the node that owns time (publishes /clock in lock-step)
-    loop: bool = False           # a process of the loop, with LoopScheduling parameters
-    publishes: tuple[str, ...] = ()   # its topics a lock-step recording must not miss
-
-
-@dataclass(frozen=True)
 class NodeSet:
-    nodes: tuple[NodeSpec, ...]
+    nodes: tuple[NodeEntry, ...]   # rip_bringup.registry
     params_file: str             # default params file in rip_bringup/params
     lockstep: bool               # whether --lockstep is possible
     backend_node: str | None = None   # the node whose `backend` parameter --backend sets
@@ -132,23 +123,14 @@ class NodeSet:
     managed: str | None = None   # the lifecycle node the launch walks to active (lifecycle_walk)
 
 
-RECORDER = NodeSpec(rip_names.RECORDER_NODE, 'rip_bag.recorder_node')
 COMPOSE_MODULE = compose.__name__
 PRECOMPILE_MODULE = 'rip_controller.precompile'
-LIVE = NodeSpec(LIVE_NODE, LIVE_MODULE)
-_REFERENCE = NodeSpec(rip_names.REFERENCE_NODE, 'rip_controller.reference_node', loop=True,
-                      publishes=(rip_names.REFERENCE,))
-_CONTROLLER = NodeSpec(rip_names.CONTROLLER_NODE, 'rip_controller.controller_node', loop=True,
-                       publishes=(rip_names.TORQUE_CMD, rip_names.MODE,
-                                  *(rip_names.diagnostic_topic(d) for d in rip_names.DIAGNOSTICS)))
 
 # --experiment NAME: these nodes replace everything but the set's first node (plant/driver).
-EXPERIMENTS = {'ident': (NodeSpec(rip_names.IDENT_EXPERIMENT_NODE, 'rip_ident.experiment_node',
-                                  loop=True,
-                                  publishes=(rip_names.TORQUE_CMD, rip_names.IDENT_PHASE)),)}
+EXPERIMENTS = {'ident': (IDENT_EXPERIMENT,)}
 
 
-def lockstep_recording(nodes: tuple[NodeSpec, ...]) -> tuple[str, ...]:
+def lockstep_recording(nodes: tuple[NodeEntry, ...]) -> tuple[str, ...]:
     """
     Return the recorder's arguments in lock-step.
 
@@ -161,13 +143,9 @@ def lockstep_recording(nodes: tuple[NodeSpec, ...]) -> tuple[str, ...]:
 
 
 NODE_SETS = {
-    'sim': NodeSet((NodeSpec(rip_names.PLANT_NODE, 'rip_sim.plant_node', clock_source=True,
-                             loop=True),
-                    _REFERENCE, _CONTROLLER), 'sim.yaml', lockstep=True, composable=True),
-    'rig': NodeSet((NodeSpec(rip_names.DRIVER_NODE, 'rip_driver.driver_node'),
-                    _REFERENCE, _CONTROLLER),
-                   'rig.yaml', lockstep=False, backend_node=rip_names.DRIVER_NODE,
-                   managed=rip_names.DRIVER_NODE),
+    'sim': NodeSet((PLANT, REFERENCE, CONTROLLER), 'sim.yaml', lockstep=True, composable=True),
+    'rig': NodeSet((DRIVER, REFERENCE, CONTROLLER), 'rig.yaml', lockstep=False,
+                   backend_node=DRIVER.name, managed=DRIVER.name),
 }
 
 
@@ -210,7 +188,7 @@ def ros_value(value: object) -> str:
     return repr(value) if isinstance(value, float) else str(value)
 
 
-def compose_command(specs: tuple[NodeSpec, ...], params_file: Path,
+def compose_command(specs: tuple[NodeEntry, ...], params_file: Path,
                     parameters: dict[str, dict[str, object]], scratch: Path) -> list[str]:
     """
     Return the one process of --compose: the nodes' modules and their params files.
@@ -229,7 +207,7 @@ def compose_command(specs: tuple[NodeSpec, ...], params_file: Path,
     return argv
 
 
-def node_command(spec: NodeSpec, params_file: Path, parameters: dict[str, object],
+def node_command(spec: NodeEntry, params_file: Path, parameters: dict[str, object],
                  node_args: tuple[str, ...] = ()) -> list[str]:
     argv = [sys.executable, '-m', spec.module, *node_args, '--ros-args', '--params-file',
             str(params_file)]
@@ -239,7 +217,7 @@ def node_command(spec: NodeSpec, params_file: Path, parameters: dict[str, object
 
 
 def plan(args, loop_parameters: dict[str, object] | None = None) -> tuple[
-        tuple[NodeSpec, ...], Path, dict[str, dict[str, object]], dict[str, tuple[str, ...]]]:
+        tuple[NodeEntry, ...], Path, dict[str, dict[str, object]], dict[str, tuple[str, ...]]]:
     """
     Plan the set for the parsed arguments.
 
@@ -293,13 +271,13 @@ def plan(args, loop_parameters: dict[str, object] | None = None) -> tuple[
     from_file = load_params_file(params_file, names)   # shape, names, types, ranges
     for node, values in node_overrides(args.assignments, names).items():
         for k, v in values.items():   # checked; passed on as typed (the nodes widen ints)
-            if node in SPEC_TABLES:
+            if NODES[node].parameters:
                 check_parameter(node, k, v, f'--set {node}.{k}')
         parameters[node].update(values)
     if hasattr(args, 'live'):
-        live_values = live_parameters(args, parameters.get(LIVE_NODE))
+        live_values = live_parameters(args, parameters.get(LIVE.name))
         if live_values is not None:
-            parameters[LIVE_NODE].update(live_values)
+            parameters[LIVE.name].update(live_values)
     for node, check in CORE_CHECKS.items():
         if node in names:
             check({**from_file.get(node, {}), **parameters[node]}, f'{params_file} with --set')

@@ -26,9 +26,8 @@ import time
 from contextlib import contextmanager
 
 from rip_bringup.errors import RipToolError, UsageError
-from rip_msgs.names import LIVE_NODE
+from rip_bringup.registry import LIVE
 
-LIVE_MODULE = 'rip_live.live_node'
 START_S = 3.0   # `rip bag play --live`: time the view gets to start and subscribe before playing
 
 
@@ -111,10 +110,10 @@ def live_view(args):
     env = dict(os.environ, PYTHONUNBUFFERED='1')
     env.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
     children = ProcessSet(env)
-    argv = [sys.executable, '-m', LIVE_MODULE, '--ros-args']
+    argv = [sys.executable, '-m', LIVE.module, '--ros-args']
     for name, value in parameters.items():
         argv += ['-p', f'{name}:={_ros_value(value)}']
-    child = children.start(LIVE_NODE, argv)
+    child = children.start(LIVE.name, argv)
     try:
         time.sleep(START_S)
         if not child.running():

@@ -7,7 +7,8 @@ The parameter reference's tables, written from the nodes' own tables (rip_core.p
     python -m rip_bringup.param_tables --check [PAGE]   # exit 1 if they are not current
 
 PAGE defaults to docs/reference/parameters.md. The tables stand between BEGIN and END,
-one per node of NODES, each under a line naming the node and its module; everything
+one per node of rip_bringup.registry.NODES with parameters, in its order, each under a line
+naming the node and its module; everything
 outside the markers is left as it is. tests/test_param_tables.py fails when the page's
 tables differ from what this writes.
 """
@@ -15,30 +16,25 @@ tables differ from what this writes.
 from __future__ import annotations
 
 import argparse
-import importlib
 import sys
 from pathlib import Path
 
 from rip_bringup.errors import InputFileError
-from rip_bringup.paramcheck import SPEC_TABLES
+from rip_bringup.registry import NODES
 from rip_core.params import markdown_table
-from rip_msgs import names
 
 BEGIN = '<!-- parameter tables: python -m rip_bringup.param_tables -->'
 END = '<!-- end of parameter tables -->'
 PAGE = Path('docs') / 'reference' / 'parameters.md'   # from the source tree's root
-# node -> module with its SPECS, in the reference's order
-NODES = {node: SPEC_TABLES[node] for node in (
-    names.CONTROLLER_NODE, names.REFERENCE_NODE, names.PLANT_NODE, names.DRIVER_NODE,
-    names.LIVE_NODE, names.IDENT_EXPERIMENT_NODE)}
 
 
 def tables() -> str:
     """Return the text between the markers: every node's table under its name."""
     parts = []
-    for node, module in NODES.items():
-        parts.append(f'Node `{node}` (`{module}`):\n\n'
-                     + markdown_table(importlib.import_module(module).SPECS))
+    for entry in NODES.values():
+        if entry.parameters:
+            parts.append(f'Node `{entry.name}` (`{entry.module}`):\n\n'
+                         + markdown_table(entry.specs()))
     return '\n' + '\n'.join(parts) + '\n'
 
 

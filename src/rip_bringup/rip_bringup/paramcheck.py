@@ -23,26 +23,17 @@ text (1e9) counts as a double, as rcl reads it. A key given twice in one mapping
 from __future__ import annotations
 
 import difflib
-import importlib
 import math
 import re
 
 import yaml
 
 from rip_bringup.errors import InputFileError, UsageError
+from rip_bringup.registry import NODES
 from rip_core.ros_args import flatten
 from rip_msgs import names
 
 # node name -> the module whose SPECS is its {name: ParamSpec} table (None: no parameters)
-SPEC_TABLES = {
-    names.PLANT_NODE: 'rip_sim.plant_node',
-    names.REFERENCE_NODE: 'rip_controller.reference_node',
-    names.CONTROLLER_NODE: 'rip_controller.controller_node',
-    names.DRIVER_NODE: 'rip_driver.driver_node',
-    names.LIVE_NODE: 'rip_live.live_node',
-    names.IDENT_EXPERIMENT_NODE: 'rip_ident.experiment_node',
-    names.RECORDER_NODE: None,
-}
 # Declared by rclpy on every node.
 BUILTIN = {'use_sim_time': False, 'start_type_description_service': True}
 NAME_RE = re.compile(r'^[A-Za-z_][A-Za-z0-9_]*(\.[A-Za-z_][A-Za-z0-9_]*)*$')
@@ -56,9 +47,7 @@ class ParameterCheckError(UsageError):
 def node_specs(node: str) -> dict:
     """{name: ParamSpec} of one of the stack's nodes (short name), builtins included."""
     from rip_core.params import ParamSpec
-    module = SPEC_TABLES[node]
-    table = dict(importlib.import_module(module).SPECS) if module else {}
-    return {**{k: ParamSpec(v, 'rclpy') for k, v in BUILTIN.items()}, **table}
+    return {**{k: ParamSpec(v, 'rclpy') for k, v in BUILTIN.items()}, **NODES[node].specs()}
 
 
 def short_name(node: str) -> str | None:
@@ -69,7 +58,7 @@ def short_name(node: str) -> str | None:
         text = text[len(prefix):]
     elif '/' in text:
         return None
-    return text if text in SPEC_TABLES else None
+    return text if text in NODES else None
 
 
 def _range(spec) -> str:
@@ -196,9 +185,9 @@ def load_params_file(path, nodes: list[str]) -> dict[str, dict[str, object]]:
         wildcard = '*' in key_text
         node = short_name(key_text) if not wildcard else None
         if not wildcard and node is None:
-            guess = suggestion(key_text.strip('/').rsplit('/', 1)[-1], SPEC_TABLES)
+            guess = suggestion(key_text.strip('/').rsplit('/', 1)[-1], NODES)
             raise InputFileError(f'{path}: {key_text}: not a node of the stack (known: '
-                                 + ', '.join(f'{names.NAMESPACE}/{n}' for n in SPEC_TABLES)
+                                 + ', '.join(f'{names.NAMESPACE}/{n}' for n in NODES)
                                  + f'){guess}')
         if not isinstance(section, dict) or 'ros__parameters' not in section:
             raise InputFileError(f'{path}: {key_text}: expected a mapping with ros__parameters, '

@@ -339,10 +339,11 @@ class ControllerNode(Node):
 
 # what `rip launch sim --compose` (rip_bringup.compose) builds in its one process
 NODE, NAME, CONFIG_ERRORS = ControllerNode, names.CONTROLLER_NODE, (RipControllerError,)
+STAGE = LoopStage.ANSWER   # its place in the loop: rip_core.scheduling.LoopStage
 
 
 def main() -> int:
-    return spin_node(names.CONTROLLER_NODE, NODE, CONFIG_ERRORS, stage=LoopStage.ANSWER)
+    return spin_node(names.CONTROLLER_NODE, NODE, CONFIG_ERRORS, stage=STAGE)
 
 
 if __name__ == '__main__':

@@ -127,10 +127,11 @@ class ReferenceNode(Node):
 
 # what `rip launch sim --compose` (rip_bringup.compose) builds in its one process
 NODE, NAME, CONFIG_ERRORS = ReferenceNode, names.REFERENCE_NODE, (RipControllerError,)
+STAGE = LoopStage.FEED   # its place in the loop: rip_core.scheduling.LoopStage
 
 
 def main() -> int:
-    return spin_node(names.REFERENCE_NODE, NODE, CONFIG_ERRORS, stage=LoopStage.FEED)
+    return spin_node(names.REFERENCE_NODE, NODE, CONFIG_ERRORS, stage=STAGE)
 
 
 if __name__ == '__main__':

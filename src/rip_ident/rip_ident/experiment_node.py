@@ -93,9 +93,12 @@ class ExperimentNode(Node):
         self._command.publish(make_float(0.0))
 
 
+STAGE = LoopStage.ANSWER   # its place in the loop: rip_core.scheduling.LoopStage
+
+
 def main() -> int:
     return spin_node(names.IDENT_EXPERIMENT_NODE, ExperimentNode, (IdentError,),
-                     stage=LoopStage.ANSWER)
+                     stage=STAGE)
 
 
 if __name__ == '__main__':

@@ -389,10 +389,11 @@ def _live_settings(p: dict) -> tuple[PlantParams, tuple[float, float]]:
 
 # what `rip launch sim --compose` (rip_bringup.compose) builds in its one process
 NODE, NAME, CONFIG_ERRORS = PlantNode, names.PLANT_NODE, (RipSimError, RipCoreError)
+STAGE = LoopStage.SAMPLE   # its place in the loop: rip_core.scheduling.LoopStage
 
 
 def main() -> int:
-    return spin_node(names.PLANT_NODE, NODE, CONFIG_ERRORS, stage=LoopStage.SAMPLE)
+    return spin_node(names.PLANT_NODE, NODE, CONFIG_ERRORS, stage=STAGE)
 
 
 if __name__ == '__main__':
