@@ -9,7 +9,8 @@ benchmark printed, and beside it `<name>.cmd`, the command as it was typed (one 
 The page DIR.md (docs/results/<date>.md) gets a section per file, in name order: the
 command, the top-level figures as a table, a table for each list of objects (one row an
 object: the soak's runs) and for each object of objects (one row an outer key: the kernel
-identity's digests per output and setting). Nothing on the page is typed by hand, so a
+identity's digests per output and setting), and a subsection, the same way, for each object
+that holds objects or tables (the identification benchmark's sweeps). Nothing on the page is typed by hand, so a
 figure on it is one a benchmark printed. Last line of output: JSON with the page written.
 """
 
@@ -52,21 +53,37 @@ def section(name: str, figures: dict, command: str | None) -> list[str]:
     lines = [f'## {name}' + ('' if benchmark == name else f' ({benchmark})'), '']
     if command:
         lines += ['```', command, '```', '']
+    return lines + body(figures, '###')
+
+
+def is_nested(value) -> bool:
+    """An object with an object or a table inside: a subsection of its own."""
+    return isinstance(value, dict) and any(isinstance(v, dict) or is_table_of_objects(v)
+                                           for v in value.values())
+
+
+def body(figures: dict, heading: str) -> list[str]:
+    """The figures of one object: its scalars as a table, then a block per table or object."""
+    lines = []
     scalars = [[k, v] for k, v in figures.items()
-               if not (is_table_of_objects(v) or is_object_of_objects(v)) and k != 'benchmark']
-    lines += table(['figure', 'value'], scalars)
+               if not (is_table_of_objects(v) or is_object_of_objects(v) or is_nested(v))
+               and k != 'benchmark']
+    if scalars:
+        lines += table(['figure', 'value'], scalars)
     for key, value in figures.items():
         if is_table_of_objects(value):
             columns = list(dict.fromkeys(k for row in value for k in row
                                          if k not in LONG_TEXT))
-            lines += [f'### {key}', '']
+            lines += [f'{heading} {key}', '']
             lines += table(columns, [[row.get(c) for c in columns] for row in value])
         elif is_object_of_objects(value):
             columns = list(dict.fromkeys(k for inner in value.values() for k in inner))
-            lines += [f'### {key}', '']
+            lines += [f'{heading} {key}', '']
             lines += table([key] + columns,
                            [[outer] + [inner.get(c) for c in columns]
                             for outer, inner in value.items()])
+        elif is_nested(value):
+            lines += [f'{heading} {key}', ''] + body(value, heading + '#')
     return lines
 
 

@@ -1,0 +1,1 @@
+source /opt/ros/jazzy/setup.bash && source install/setup.bash && python benchmarks/soak.py --launcher ros2 --runs 10 --duration 60 --keep /tmp/soak_e/keep   # at 9362f60: + Fast DDS housekeeping threads at SCHED_FIFO 1; runs 7-9 beside a 98 s test run of mine
