@@ -1,0 +1,1 @@
+python benchmarks/soak.py --runs 10 --duration 60 --keep /tmp/soak_f/keep   # at 9d6cf3d, inside source scripts/bootstrap: rip launch with the loop priorities by stage and the housekeeping threads at SCHED_FIFO 1
