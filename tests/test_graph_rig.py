@@ -128,22 +128,23 @@ def test_a_driver_fault_stops_the_controller_until_both_are_reset(tmp_path):
     js = probe.subscribe(JointState, names.JOINT_STATES, DEEP)
     mode = probe.subscribe(String, names.MODE, LATCHED_QOS)
     fault = probe.subscribe(String, names.DRIVER_FAULT, LATCHED_QOS)
-    launch = NodeProcess([*RIP, 'launch', 'rig', '--backend', 'sim', '--set',
-                          'controller.stale_timeout=0.5'], tmp_path, 'launch')
+    argv = [*RIP, 'launch', 'rig', '--backend', 'sim', '--set', 'controller.stale_timeout=0.5']
+    launch = NodeProcess(argv, tmp_path, 'launch')
     services = ParameterServices()
     seen = lambda: [m.data for _, m in probe.snapshot(mode)]   # noqa: E731
     try:
         # The subject is the fault chain, not the swing-up (the test above): a starved machine
-        # (CI has shown 10 % missed driver cycles) may lose the first swing-up to SAFE; then
-        # both are reset, as a user would, once.
+        # (CI has shown 10 % missed driver cycles) may lose the first swing-up to SAFE at the
+        # arm limit, where the arm stays (braked to rest beyond it, so a reset goes SAFE
+        # again). Then the set is started once more, as a user would put the arm back.
         for attempt in range(2):
             start = len(seen())
             wait_until(lambda: {'BALANCE', 'SAFE'} & set(seen()[start:]), 20.0)
-            if 'BALANCE' in seen() or attempt:
+            if 'BALANCE' in seen()[start:] or attempt:
                 break
-            assert services.call_trigger('/rip/' + names.DRIVER_RESET).success
-            assert services.call_trigger('/rip/' + names.CONTROLLER_RESET).success
-        assert 'BALANCE' in seen(), (transitions(launch.stderr), launch.stderr[-3000:])
+            launch.stop()   # SIGINT, then the process group killed after 5 s
+            launch = NodeProcess(argv, tmp_path, 'launch_again')
+        assert 'BALANCE' in seen()[start:], (transitions(launch.stderr), launch.stderr[-3000:])
         time.sleep(3.0)
         assert services.set('/rip/driver', 'arm_soft_limit', 0.05).successful
         latched = lambda: [(t, m.data) for t, m in probe.snapshot(fault)   # noqa: E731

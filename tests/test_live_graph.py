@@ -249,7 +249,14 @@ def test_scene_follows_the_simulated_angles_and_the_view_is_read_only(tmp_path):
         # lies (the new periods count from it), and may arrive before the set's answer
         n_set = len(probe.snapshot(copies))
         assert params.set('/rip/plant', PARAMETER, 10.0).successful
-        assert wait_until(lambda: len(probe.snapshot(copies)) >= n_set + 8, 30.0)
+
+        def last_five_slow():   # five copies in a row at least 50 ms apart: the new rate
+            last = [s for _, s, _, _ in states(probe.snapshot(copies)[-5:])]
+            return len(last) == 5 and all(b - a >= 50 * 1_000_000 for a, b in zip(last, last[1:]))
+        # copies taken before the change may still arrive after its answer (a Python probe
+        # lags the fast lock-step loop on a loaded machine): wait for the new rate itself
+        assert wait_until(lambda: len(probe.snapshot(copies)) >= n_set + 8 and last_five_slow(),
+                          30.0), [s for _, s, _, _ in states(probe.snapshot(copies)[-12:])]
         slow = [s for _, s, _, _ in states(probe.snapshot(copies)[-5:])]
     finally:
         launch.send(signal.SIGINT)   # the set stops and the recorder finishes the bag
