@@ -4,8 +4,10 @@
 
     python benchmarks/results_page.py DIR
 
-DIR is docs/results/<date>/ holding one `<name>.json` per benchmark run: the last line the
-benchmark printed, and beside it `<name>.cmd`, the command as it was typed (one line).
+DIR is docs/results/<date>/ holding one `<name>.json` per benchmark run, either as
+benchmarks/record.py writes it ({"run": how, when and where it ran, "figures": the last line
+the benchmark printed}) or that last line alone, with `<name>.cmd` beside it, the command as
+it was typed (one line).
 The page DIR.md (docs/results/<date>.md) gets a section per file, in name order: the
 command, the top-level figures as a table, a table for each list of objects (one row an
 object: the soak's runs) and for each object of objects (one row an outer key: the kernel
@@ -49,10 +51,17 @@ def is_object_of_objects(value) -> bool:
 
 
 def section(name: str, figures: dict, command: str | None) -> list[str]:
+    run = figures.get('run') if set(figures) == {'run', 'figures'} else None
+    if run is not None:
+        figures, command = figures['figures'], run['command']
     benchmark = figures.get('benchmark', name)
     lines = [f'## {name}' + ('' if benchmark == name else f' ({benchmark})'), '']
     if command:
         lines += ['```', command, '```', '']
+    if run is not None:
+        lines += [f'Run {run["date"]} at commit `{run["commit"]}` on {run["machine"]}; load '
+                  f'average {run["load_start"]} -> {run["load_end"]}; {run["wall_s"]} s wall, '
+                  f'exit code {run["exit_code"]}.', '']
     return lines + body(figures, '###')
 
 

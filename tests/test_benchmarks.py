@@ -98,3 +98,24 @@ def test_results_page_is_made_from_the_json_lines(tmp_path):
     assert '| digests | x | y |' in page and '| scenario a | ab | ab |' in page
     assert '| run | falls |' in page and '| 2 | 0 |' in page
     assert 'python benchmarks/soak.py --runs 2' in page and '| floor_met | True |' in page
+
+
+def test_record_keeps_the_figures_with_how_when_and_where_they_ran(tmp_path):
+    folder = tmp_path / '2026-01-03'
+    study = ('import json; print("progress"); '
+             'print(json.dumps({"benchmark": "study", "balanced": 0.98}))')
+    done = final_json('record.py', str(folder / 'study'), '--', sys.executable, '-c', study)
+    kept = json.loads((folder / 'study.json').read_text())
+    assert kept['figures'] == {'benchmark': 'study', 'balanced': 0.98}
+    assert done['written'] == str(folder / 'study.json') and kept['run']['exit_code'] == 0
+    assert kept['run']['command'].endswith(study) and kept['run']['commit']
+    assert f'{os.cpu_count()} CPUs' in kept['run']['machine']
+    final_json('results_page.py', str(folder))
+    page = (tmp_path / '2026-01-03.md').read_text()
+    assert f'at commit `{kept["run"]["commit"]}`' in page and '| balanced | 0.98 |' in page
+    # a command without a JSON line last: nothing written, exit 2
+    silent = subprocess.run([sys.executable, str(BENCHMARKS / 'record.py'), str(folder / 'x'),
+                             '--', sys.executable, '-c', 'print("no json")'],
+                            capture_output=True, text=True, timeout=60)
+    assert silent.returncode == 2 and not (folder / 'x.json').exists()
+    assert 'printed no JSON line last' in silent.stderr
