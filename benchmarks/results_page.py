@@ -23,6 +23,7 @@ import sys
 from pathlib import Path
 
 LONG_TEXT = ('launch_tail',)   # a run's log tail: in its JSON, too long for a table cell
+FOLD_ROWS = 30   # a longer table (one row per run of a study) is folded, its size on the fold
 
 
 def cell(value) -> str:
@@ -84,7 +85,11 @@ def body(figures: dict, heading: str) -> list[str]:
             columns = list(dict.fromkeys(k for row in value for k in row
                                          if k not in LONG_TEXT))
             lines += [f'{heading} {key}', '']
-            lines += table(columns, [[row.get(c) for c in columns] for row in value])
+            rows = table(columns, [[row.get(c) for c in columns] for row in value])
+            if len(value) > FOLD_ROWS:
+                rows = [f'<details><summary>{len(value)} rows</summary>', ''] + rows + [
+                    '</details>', '']
+            lines += rows
         elif is_object_of_objects(value):
             columns = list(dict.fromkeys(k for inner in value.values() for k in inner))
             lines += [f'{heading} {key}', '']
