@@ -176,9 +176,11 @@ def test_scenario_run_exits_1_when_a_floor_is_not_met():
 def test_the_shipped_params_files_pass_the_check():
     from rip_bringup.launch import params_dir
     from rip_bringup.paramcheck import load_params_file
-    for path in sorted(params_dir().glob('*.yaml')):
+    paths = sorted(params_dir().glob('*.yaml'))
+    assert {p.name for p in paths} >= {'sim.yaml', 'rig.yaml', 'paper_rig.yaml'}
+    for path in paths:   # the check raises on a file a node would refuse
         values = load_params_file(path, ['plant', 'driver', 'reference', 'controller'])
-        assert values.get('controller'), path      # every file tunes the controller
+        assert set(values) <= {'plant', 'driver', 'reference', 'controller'}, path
 
 
 def test_wildcard_section_applies_to_the_nodes_that_have_the_parameter(tmp_path):

@@ -7,6 +7,8 @@ parameters, STAGE where it is one of the loop's; its executable is the console s
 package installs for module:main; its name is one of rip_msgs.names. The lists that
 derive from it (the pre-start checks, the parameter reference, the launch plans) hold
 every node and only those.
+The params files the stack ships hold only what differs from the code defaults, so a
+changed default takes effect.
 """
 
 import configparser
@@ -14,9 +16,11 @@ import importlib
 from pathlib import Path
 
 import pytest
+import yaml
 
 from rip_bringup import launch, paramcheck
 from rip_bringup.registry import NODES
+from rip_core.ros_args import flatten
 from rip_core.scheduling import LoopStage
 from rip_msgs import names
 
@@ -63,3 +67,28 @@ def test_every_console_script_of_a_node_is_in_the_registry():
             module = target.split(':')[0]
             if module.endswith('_node'):
                 assert module in modules, f'{package}/{executable} ({module}) not registered'
+
+
+def equal(value, default) -> bool:
+    """A params file's value against a code default, as the node would compare them."""
+    if isinstance(default, (tuple, list)):
+        return isinstance(value, list) and len(value) == len(default) and all(
+            equal(v, d) for v, d in zip(value, default))
+    if isinstance(default, float) and isinstance(value, int) and not isinstance(value, bool):
+        return float(value) == default   # widened by the node
+    return type(value) is type(default) and value == default
+
+
+@pytest.mark.parametrize('path', sorted((ROOT / 'src' / 'rip_bringup' / 'params').glob('*.yaml')),
+                         ids=lambda p: p.name)
+def test_a_shipped_params_file_holds_only_what_differs_from_the_defaults(path):
+    document = yaml.safe_load(path.read_text())
+    restated = []
+    for key, section in document.items():
+        node = paramcheck.short_name(key)
+        specs = NODES[node].specs()
+        for name, value in flatten(section['ros__parameters'] or {}).items():
+            assert name in specs, f'{path.name}: {node}.{name} is no parameter of the node'
+            if equal(value, specs[name].default):
+                restated.append(f'{node}.{name}: {value!r}')
+    assert not restated, f'{path.name} restates code defaults: {restated}'
