@@ -10,7 +10,8 @@ goes to the terminal as it comes; its last line is written to NAME.json as the o
 `figures` beside `run`: the command, the date (UTC), the commit (`git describe --always
 --dirty`), the machine (CPU model, CPUs, OPENBLAS_CORETYPE, Python), the 1-minute load
 average before and after, the wall time and the exit code. benchmarks/results_page.py
-renders both. A command that ends without a JSON line writes nothing and exits 2; otherwise
+renders both. A command that cannot start or ends without a JSON object as its last line
+writes nothing and exits 2; otherwise
 the exit code is the command's, and the last line says what was written, as JSON.
 """
 
@@ -19,6 +20,7 @@ from __future__ import annotations
 import json
 import os
 import platform
+import shlex
 import subprocess
 import sys
 import time
@@ -53,7 +55,7 @@ def main(argv: list[str]) -> int:
         return 2
     target, command = Path(argv[0]), argv[2:]
     target.parent.mkdir(parents=True, exist_ok=True)
-    run = {'command': ' '.join(command),
+    run = {'command': shlex.join(command),
            'date': datetime.now(timezone.utc).strftime('%Y-%m-%d %H:%M UTC'),
            'commit': commit(),
            'machine': f'{cpu_model()}, {os.cpu_count()} CPUs, OPENBLAS_CORETYPE='
@@ -62,7 +64,12 @@ def main(argv: list[str]) -> int:
            'load_start': round(os.getloadavg()[0], 2)}
     started = time.monotonic()
     last = ''
-    with subprocess.Popen(command, stdout=subprocess.PIPE, text=True) as child:
+    try:
+        child = subprocess.Popen(command, stdout=subprocess.PIPE, text=True)
+    except OSError as exc:
+        print(f'record: cannot run {command[0]}: {exc.strerror or exc}', file=sys.stderr)
+        return 2
+    with child:
         for line in child.stdout:
             sys.stdout.write(line)
             if line.strip():
@@ -72,10 +79,12 @@ def main(argv: list[str]) -> int:
     try:
         figures = json.loads(last)
     except ValueError:
+        figures = None
+    if not isinstance(figures, dict):
         print(f'record: {command[0]} printed no JSON line last; nothing written',
               file=sys.stderr)
         return 2
-    written = target.with_suffix('.json')
+    written = target.parent / f'{target.name}.json'
     written.write_text(json.dumps({'run': run, 'figures': figures}) + '\n')
     print(json.dumps({'benchmark': 'record', 'written': str(written), **run}))
     return child.returncode

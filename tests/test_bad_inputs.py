@@ -83,6 +83,8 @@ CASES = [
      'violate condition (18)'),
     ('launch --set reference.frequency=0', ['launch', 'sim', '--set', 'reference.frequency=0'],
      'reference parameters rejected: frequency must be > 0 rad/s'),
+    ('launch --set recorder unknown', ['launch', 'sim', '--record', '--set', 'recorder.depth=5'],
+     '--set recorder.depth: unknown parameter of /rip/recorder'),
     ('launch --set live unknown', ['launch', 'sim', '--live', '--set', 'live.nosuch_param=1'],
      '--set live.nosuch_param: unknown parameter of /rip/live'),
     ('launch --set experiment typo', ['launch', 'sim', '--experiment', 'ident', '--set',

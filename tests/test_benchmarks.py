@@ -10,6 +10,7 @@ import ast
 import importlib.util
 import json
 import os
+import shlex
 import subprocess
 import sys
 from pathlib import Path
@@ -108,7 +109,7 @@ def test_record_keeps_the_figures_with_how_when_and_where_they_ran(tmp_path):
     kept = json.loads((folder / 'study.json').read_text())
     assert kept['figures'] == {'benchmark': 'study', 'balanced': 0.98}
     assert done['written'] == str(folder / 'study.json') and kept['run']['exit_code'] == 0
-    assert kept['run']['command'].endswith(study) and kept['run']['commit']
+    assert shlex.split(kept['run']['command'])[-1] == study and kept['run']['commit']
     assert f'{os.cpu_count()} CPUs' in kept['run']['machine']
     final_json('results_page.py', str(folder))
     page = (tmp_path / '2026-01-03.md').read_text()
@@ -119,3 +120,7 @@ def test_record_keeps_the_figures_with_how_when_and_where_they_ran(tmp_path):
                             capture_output=True, text=True, timeout=60)
     assert silent.returncode == 2 and not (folder / 'x.json').exists()
     assert 'printed no JSON line last' in silent.stderr
+    missing = subprocess.run([sys.executable, str(BENCHMARKS / 'record.py'), str(folder / 'y'),
+                              '--', 'no-such-command-here'], capture_output=True, text=True,
+                             timeout=60)
+    assert missing.returncode == 2 and 'cannot run no-such-command-here' in missing.stderr

@@ -146,8 +146,9 @@ def test_a_driver_fault_stops_the_controller_until_both_are_reset(tmp_path):
             launch = NodeProcess(argv, tmp_path, 'launch_again')
         assert 'BALANCE' in seen()[start:], (transitions(launch.stderr), launch.stderr[-3000:])
         time.sleep(3.0)
+        before = len(probe.snapshot(fault))   # a lost first run's own fault is not this one
         assert services.set('/rip/driver', 'arm_soft_limit', 0.05).successful
-        latched = lambda: [(t, m.data) for t, m in probe.snapshot(fault)   # noqa: E731
+        latched = lambda: [(t, m.data) for t, m in probe.snapshot(fault)[before:]   # noqa: E731
                            if 'soft limit' in m.data]
         assert wait_until(latched, 10.0), [m.data for _, m in probe.snapshot(fault)]
         fault_time = latched()[0][0]

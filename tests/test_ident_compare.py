@@ -50,7 +50,9 @@ def test_a_narrow_region_g_below_zero_gets_angles_inside_it_and_the_controller_t
     params = controller_from(path)
     assert params.fall_angle == pytest.approx(0.9 * edge)
     assert params.catch_angle == pytest.approx(0.45 * edge)
-    assert params.model.as_dict() == values and params.k3 == base['/rip/controller']['ros__parameters']['k3']
+    # the base's own values kept (rig.yaml: its control rate)
+    assert params.model.as_dict() == values
+    assert params.control_rate == base['/rip/controller']['ros__parameters']['control_rate']
     assert f'arccos(P4/P3) = {edge:.3f} rad' in path.read_text()
     # the paper's own P fit the defaults: nothing is added
     plain = write_params(tmp_path / 'paper.yaml', fit_result(PlantParams().as_dict()), base)

@@ -196,7 +196,8 @@ def test_params_file_sets_plant_and_model_on_top_of_a_base(tmp_path):
     text = path.read_text()
     doc = yaml.safe_load(text)
     assert doc['/rip/driver'] == base['/rip/driver']                       # the base kept
-    assert doc['/rip/controller']['ros__parameters']['k3'] == base['/rip/controller']['ros__parameters']['k3']
+    assert (doc['/rip/controller']['ros__parameters']['control_rate']
+            == base['/rip/controller']['ros__parameters']['control_rate'])
     assert doc['/rip/controller']['ros__parameters']['model'] == values
     assert doc['/rip/plant']['ros__parameters'] == values
     assert 'bags/a, bags/b' in text.splitlines()[1] and text.startswith('# Identified')

@@ -90,7 +90,7 @@ def test_the_rig_path_is_fitted_from_the_driver_s_volts(rig_bag):
     assert result['motor']['total_damping'] == pytest.approx(
         truth['P6'] + motor.back_emf_damping, rel=0.1)
     driver = yaml.safe_load(target.read_text())['/rip/driver']['ros__parameters']
-    assert driver['backend'] == 'nidaqmx'                     # the base's, kept
+    assert driver['sample_rate'] == 250.0                     # the base's, kept
     assert driver['torque_constant'] == motor.torque_constant
     assert driver['amplifier_gain'] == motor.amplifier_gain
 

@@ -29,7 +29,8 @@ LOCALHOST = {'ROS_AUTOMATIC_DISCOVERY_RANGE': 'LOCALHOST'}
     LOCALHOST,
     {**LOCALHOST, 'RMW_IMPLEMENTATION': 'rmw_fastrtps_cpp'},
     {**LOCALHOST, 'FASTRTPS_DEFAULT_PROFILES_FILE': str(transport.PROFILE)},  # inherited
-    {**LOCALHOST, 'FASTRTPS_DEFAULT_PROFILES_FILE': str(transport.realtime_profile())},
+    {**LOCALHOST, 'FASTRTPS_DEFAULT_PROFILES_FILE':   # a loop process's realtime copy
+     '/home/u/.cache/rip/fastdds/fastdds_loopback_fifo-0123456789abcdef.xml'},
 ])
 def test_localhost_discovery_gets_the_loopback_profile(env):
     assert transport.loopback_profile_applies(env)

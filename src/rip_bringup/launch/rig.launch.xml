@@ -19,7 +19,7 @@
   <arg name="params_file" default="$(find-pkg-share rip_bringup)/params/rig.yaml"
        description="ros__parameters YAML for the driver, reference and controller"/>
   <arg name="realtime_priority" default="50"
-       description="SCHED_FIFO priority of the loop's processes, 0: the default scheduler"/>
+       description="the loop's SCHED_FIFO priority: the controller runs one and the reference two below it (the driver's cycle thread has its own realtime_priority), 0: the default scheduler"/>
   <arg name="cpus" default="auto"
        description="CPUs of the loop's processes: auto (the last under SCHED_FIFO), all, or e.g. 1 or 0,1"/>
   <arg name="cpu_latency_us" default="0"

@@ -69,7 +69,8 @@ every topic of the run from t = 0.
 reference and controller (it drives torque_cmd, ends with zero torque and the arm at rest,
 then exits, which ends the set); with --record the bag is what `rip ident fit` reads.
 
-A node set is a tuple of the registry's entries (rip_bringup.registry: name, module, role);
+A node set is a tuple of the registry's entries (rip_bringup.registry: name, module, its part
+in the loop);
 a new set is one more entry in NODE_SETS, a new node one more entry in the registry.
 """
 
@@ -99,8 +100,8 @@ from rip_bringup.live import add_live_arguments, live_parameters
 from rip_bringup.paramcheck import (CORE_CHECKS, check_loop_scheduling,
                                     check_parameter, load_params_file)
 from rip_bringup.processes import POLL_S, ProcessSet
-from rip_bringup.registry import (CONTROLLER, DRIVER, IDENT_EXPERIMENT, LIVE, NODES, PLANT,
-                                  RECORDER, REFERENCE, NodeEntry)
+from rip_bringup.registry import (CONTROLLER, DRIVER, IDENT_EXPERIMENT, LIVE, PLANT, RECORDER,
+                                  REFERENCE, NodeEntry)
 from rip_core import kernel_cache, transport
 from rip_core.scheduling import (CPU_LATENCY_ENV, LOOP_CPU_LATENCY_US, LOOP_CPUS_ENV,
                                  LOOP_PRIORITY, NO_LATENCY_REQUEST, PRIORITY_ENV,
@@ -271,8 +272,7 @@ def plan(args, loop_parameters: dict[str, object] | None = None) -> tuple[
     from_file = load_params_file(params_file, names)   # shape, names, types, ranges
     for node, values in node_overrides(args.assignments, names).items():
         for k, v in values.items():   # checked; passed on as typed (the nodes widen ints)
-            if NODES[node].parameters:
-                check_parameter(node, k, v, f'--set {node}.{k}')
+            check_parameter(node, k, v, f'--set {node}.{k}')
         parameters[node].update(values)
     if hasattr(args, 'live'):
         live_values = live_parameters(args, parameters.get(LIVE.name))
@@ -343,7 +343,7 @@ def loop_scheduling(env: dict, lockstep: bool) -> tuple[str, dict[str, object]]:
         refused = fifo_refused(LOOP_PRIORITY)
         if refused is None:
             priority = (f'the loop\'s processes under SCHED_FIFO at priority {LOOP_PRIORITY} on '
-                        'the last CPU, the controller one and the reference two below '
+                        'the last CPU, each a step below the one it answers as processes '
                         '(their realtime_priority and cpus parameters)')
         else:
             passed.update(realtime_priority=0)

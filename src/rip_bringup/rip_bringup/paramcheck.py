@@ -33,7 +33,6 @@ from rip_bringup.registry import NODES
 from rip_core.ros_args import flatten
 from rip_msgs import names
 
-# node name -> the module whose SPECS is its {name: ParamSpec} table (None: no parameters)
 # Declared by rclpy on every node.
 BUILTIN = {'use_sim_time': False, 'start_type_description_service': True}
 NAME_RE = re.compile(r'^[A-Za-z_][A-Za-z0-9_]*(\.[A-Za-z_][A-Za-z0-9_]*)*$')

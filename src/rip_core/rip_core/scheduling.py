@@ -44,7 +44,7 @@ from rip_core.errors import SchedulingError
 from rip_core.params import param, specs
 
 PR_SET_TIMERSLACK = 29  # linux/prctl.h
-LOOP_PRIORITY = 50   # SCHED_FIFO priority of the real-time loop's processes by default
+LOOP_PRIORITY = 50   # realtime_priority by default: the plant's; the others by LoopStage
 PRIORITY_ENV = 'RIP_RT_PRIORITY'   # overrides realtime_priority of the loop's processes
 CPUS_ENV = 'RIP_CPUS'              # every process's CPUs; overrides cpus of the loop's
 LOOP_CPUS_ENV = 'RIP_LOOP_CPUS'    # the loop's processes' CPUs, in place of RIP_CPUS

@@ -32,7 +32,9 @@ housekeeping thread holds a writer's lock while it sends a heartbeat, and the lo
 that publishes next waits for that lock. Under the default scheduler any other job on the
 CPU could preempt the lock's holder for a whole time slice, milliseconds, while the loop
 waited (a priority inversion); at SCHED_FIFO 1 nothing outside the loop preempts it, and it
-still runs below every thread of the loop.
+runs below every thread of the loop as long as realtime_priority is 4 or more (the reference,
+two steps down, then at 2 or more). Where no folder is writable the process keeps the plain
+profile.
 """
 
 from __future__ import annotations
@@ -84,28 +86,37 @@ def realtime_profile_text() -> str:
     return text
 
 
-def realtime_profile() -> Path:
+def realtime_profile() -> Path | None:
     """
-    Return the file of realtime_profile_text(), written once per content.
+    Return the file of realtime_profile_text(), written once per content; None if it cannot be.
 
-    In ~/.cache/rip/fastdds (XDG_CACHE_HOME), else the temporary directory; atomically, so
-    that processes starting together each read a whole file.
+    In ~/.cache/rip/fastdds (XDG_CACHE_HOME), else the temporary directory; through a file of
+    its own in the same folder and an atomic rename, so that processes starting together each
+    read a whole file.
     """
     text = realtime_profile_text()
     name = f'{_REALTIME_PREFIX}{hashlib.sha256(text.encode()).hexdigest()[:16]}.xml'
-    base = Path(os.environ.get('XDG_CACHE_HOME') or Path.home() / '.cache') / 'rip' / 'fastdds'
-    for folder in (base, Path(tempfile.gettempdir())):
+    folders = []
+    try:
+        folders.append(Path(os.environ.get('XDG_CACHE_HOME') or Path.home() / '.cache')
+                       / 'rip' / 'fastdds')
+    except RuntimeError:   # no home directory
+        pass
+    folders.append(Path(tempfile.gettempdir()))
+    for folder in folders:
         path = folder / name
         try:
-            if not (path.is_file() and path.read_text() == text):
-                folder.mkdir(parents=True, exist_ok=True)
-                scratch = folder / f'.{name}.{os.getpid()}'
-                scratch.write_text(text)
-                os.replace(scratch, path)
+            if path.is_file() and path.read_text() == text:
+                return path
+            folder.mkdir(parents=True, exist_ok=True)
+            fd, scratch = tempfile.mkstemp(dir=folder, prefix=f'.{name}.')
+            with os.fdopen(fd, 'w') as f:
+                f.write(text)
+            os.replace(scratch, path)
             return path
         except OSError:
             continue
-    raise OSError(f'no writable directory for {name} ({base}, {tempfile.gettempdir()})')
+    return None
 
 
 def init(**kwargs) -> None:
@@ -119,9 +130,9 @@ def init(**kwargs) -> None:
     if not loopback_profile_applies():
         rclpy.init(**kwargs)
         return
-    realtime = os.sched_getscheduler(0) == os.SCHED_FIFO
-    os.environ['FASTRTPS_DEFAULT_PROFILES_FILE'] = str(realtime_profile() if realtime
-                                                       else PROFILE)
+    realtime = os.sched_getscheduler(0) in (os.SCHED_FIFO, os.SCHED_RR)
+    profile = (realtime_profile() if realtime else None) or PROFILE   # nowhere to write: plain
+    os.environ['FASTRTPS_DEFAULT_PROFILES_FILE'] = str(profile)
     os.environ[RANGE_VARIABLE] = 'SYSTEM_DEFAULT'
     try:
         rclpy.init(**kwargs)
