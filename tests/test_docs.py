@@ -22,12 +22,8 @@ from rip_bringup.registry import NODES
 from rip_msgs import names
 
 ROOT = Path(__file__).resolve().parent.parent
-TOPICS = (names.JOINT_STATES, names.DISPLAY_JOINT_STATES, names.DISPLAY_DIAGNOSTICS,
-          names.TORQUE_CMD, names.REFERENCE, names.DISTURBANCE, names.MODE,
-          names.DRIVER_FAULT, names.DRIVER_TIMING, names.DRIVER_VOLTAGE, names.CLOCK,
-          names.IDENT_PHASE, names.RECORDER_PROGRESS, names.LIVE_SCENE,
-          *(names.diagnostic_topic(d) for d in names.DIAGNOSTICS))
-SERVICES = (names.DRIVER_RESET, names.CONTROLLER_RESET, names.CONTROLLER_START)
+TOPICS = tuple(i.name for i in names.TOPICS)
+SERVICES = tuple(i.name for i in names.SERVICES)
 
 
 @pytest.fixture(scope='module')

@@ -31,6 +31,7 @@ from contextlib import contextmanager, nullcontext
 from rip_bag.errors import BagError
 from rip_bag.options import add_play_arguments, add_record_arguments
 from rip_bringup.errors import InputFileError, UsageError
+from rip_bringup.exit_codes import ExitCode, not_met
 from rip_bringup.live import add_live_arguments, live_view
 from rip_bringup.inputs import non_negative_time, writable_dir
 from rip_msgs import names
@@ -181,7 +182,7 @@ def run_rerun(args) -> int:
     except GainError as exc:
         raise UsageError(f'controller parameters rejected: {exc}') from None
     print(json.dumps(finite_or_none(result.as_dict())) if args.json else result.format())
-    return 0 if result.reproduced else 1
+    return ExitCode.OK if result.reproduced else not_met('bag rerun')
 
 
 def _progress_bar():

@@ -22,6 +22,7 @@ import os
 import sys
 
 from rip_bringup.errors import RipToolError
+from rip_bringup.exit_codes import ExitCode
 from rip_scenarios.errors import RipScenarioError
 
 # Each command's module, with add_parser(subparsers) adding that command; imported only to
@@ -76,9 +77,9 @@ def main(argv: list[str] | None = None) -> int:
         code = int(args.run(args) or 0)
     except (RipToolError, RipScenarioError) as exc:   # e.g. a refused --set of a scenario
         print(f'rip {args.command}: error: {exc}', file=sys.stderr)
-        code = 2
+        code = ExitCode.ERROR
     except KeyboardInterrupt:
-        return 130
+        return ExitCode.INTERRUPTED
     if own_process and getattr(args, 'exit_at_once', False):
         exit_at_once(code)
     return code

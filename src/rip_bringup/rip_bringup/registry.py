@@ -4,7 +4,7 @@
 The stack's nodes, each once: what it is called, where it lives, how it is started.
 
 Everything that lists nodes takes them from NODES: the pre-start parameter checks
-(rip_bringup.paramcheck), the parameter reference (rip_bringup.param_tables), the launch
+(rip_bringup.paramcheck), the parameter reference (rip_bringup.reference_pages), the launch
 plans (rip_bringup.launch: NODE_SETS, EXPERIMENTS, the recorder and the live view). What
 cannot import it is checked against it by the tests: the console scripts of the packages'
 setup.cfg (`ros2 run PACKAGE EXECUTABLE`), the nodes of the launch XML, and each node

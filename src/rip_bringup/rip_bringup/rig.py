@@ -26,6 +26,7 @@ import math
 import sys
 
 from rip_bringup.errors import RipToolError, UsageError
+from rip_bringup.exit_codes import ExitCode, not_met
 from rip_driver import rig_check
 from rip_driver.daq import BACKENDS, DaqBackend, DaqConfig, make_daq
 from rip_driver.encoders import EncoderChannel
@@ -142,4 +143,4 @@ def pulse(daq: DaqBackend, arm: EncoderChannel, pendulum: EncoderChannel, args) 
           f'{daq.last_voltage:g} V')
     verdict = rig_check.judge(response, rig_check.expected_directions())
     print(f'{"ok" if verdict.ok else "FIX"}: {verdict.message}')
-    return 0 if verdict.ok else 1
+    return ExitCode.OK if verdict.ok else not_met('rig check')

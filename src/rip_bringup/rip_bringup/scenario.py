@@ -19,6 +19,7 @@ import sys
 from dataclasses import replace
 
 from rip_bringup.errors import UsageError
+from rip_bringup.exit_codes import ExitCode, not_met
 from rip_bringup.inputs import scenario_run_inputs
 from rip_scenarios.catalogue import SCENARIOS, apply_overrides, evaluate
 
@@ -70,7 +71,7 @@ def run_scenario(args) -> int:
         sys.stdout.write('\n')
     else:
         print_table(result)
-    return 0 if result['passed'] else 1   # a floor not met fails, for scripts and CI
+    return ExitCode.OK if result['passed'] else not_met('scenario run')
 
 
 def print_table(result: dict) -> None:

@@ -54,6 +54,7 @@ from rip_analysis.sweep import (AXES, Condition, condition_grid, condition_label
                                 sensor_seed, summarize, varying_axes)
 from rip_bringup.assignments import parse_assignments
 from rip_bringup.errors import RipToolError, UsageError
+from rip_bringup.exit_codes import ExitCode, not_met
 from rip_controller.errors import RipControllerError
 from rip_controller.reference import REFERENCE_TYPES
 from rip_scenarios.catalogue import SCENARIOS, apply_overrides
@@ -124,7 +125,7 @@ def _quiet_interrupt() -> None:
 
     Ctrl-C is SIGINT to the whole process group; the parent reports the interruption.
     """
-    signal.signal(signal.SIGINT, lambda *_: os._exit(130))
+    signal.signal(signal.SIGINT, lambda *_: os._exit(ExitCode.INTERRUPTED))
 
 
 # --- building the plan ----------------------------------------------------------------------
@@ -581,5 +582,5 @@ def run_sweep(args) -> int:
                       f'{describe(cond)}: {c["balanced_fraction"]:.3g}'
                       for c, cond in zip(result['conditions'], plan.conditions)
                       if c['balanced_fraction'] < required), file=sys.stderr)
-            return 1
-    return 0
+            return not_met('scenario sweep')
+    return ExitCode.OK

@@ -15,7 +15,7 @@ node runs). `specs(Cls)` turns the fields into the node's table {name: ParamSpec
 parameter dataclass giving dotted names (model.P1); `declare` declares a table with
 ParameterDescriptors (description with the unit, range, read-only), so `ros2 param describe`,
 `rip param list`, the checks of rip_bringup.paramcheck and the parameter reference
-(`python -m rip_bringup.param_tables`, from `markdown_table`) show the one description the
+(`python -m rip_bringup.reference_pages`, from `markdown_table`) show the one description the
 code enforces.
 
 Typing: parameters are statically typed by their default. A whole number given for a float

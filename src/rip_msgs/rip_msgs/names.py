@@ -1,51 +1,19 @@
 # SPDX-FileCopyrightText: 2026 RIP stack maintainers
 # SPDX-License-Identifier: Apache-2.0
 """
-Names of the graph: namespace, nodes, topics, joints.
+Names of the graph: namespace, nodes, topics, joints, and what each topic and service carries.
 
-No other module spells a topic.
+No other module spells a topic. TOPICS and SERVICES at the end say the type and content of
+each; the reference page docs/reference/topics.md is written from them
+(rip_bringup.reference_pages).
 
 Topic names are relative; every node of the stack runs in NAMESPACE, so e.g. JOINT_STATES
 resolves to /rip/joint_states. SI units and REP-103 throughout.
-
-| topic             | type                                 | content                              |
-|-------------------|--------------------------------------|--------------------------------------|
-| joint_states      | sensor_msgs/JointState               | [arm, pendulum] position rad,        |
-|                   |                                      | velocity rad/s, effort [applied arm  |
-|                   |                                      | torque N m, 0]                       |
-| _display/         | sensor_msgs/JointState               | the display copy: the first          |
-|   joint_states    |                                      | joint_states sample of each display  |
-|                   |                                      | period, for the live view (hidden;   |
-|                   |                                      | rip_core.display)                    |
-| torque_cmd        | std_msgs/Float64                     | commanded arm torque, N m            |
-| reference         | trajectory_msgs/JointTrajectoryPoint | arm q_d, q_d', q_d'' (rad, rad/s,    |
-|                   |                                      | rad/s^2)                             |
-| disturbance       | std_msgs/Float64                     | torque on the pendulum, N m (sim     |
-|                   |                                      | only)                                |
-| controller/mode   | std_msgs/String (latched)            | IDLE, SWING_UP, BALANCE, SAFE        |
-| controller/<d>    | std_msgs/Float64                     | diagnostics, see DIAGNOSTICS         |
-| _display/         | std_msgs/Float64MultiArray           | the display copy of the diagnostics: |
-|   diagnostics     |                                      | stamp [s] and DIAGNOSTICS of the     |
-|                   |                                      | first control step of each display   |
-|                   |                                      | period, for the live view (hidden;   |
-|                   |                                      | rip_msgs.cdr.DISPLAY_DIAGNOSTICS)    |
-| driver/fault      | std_msgs/String (latched)            | '' when healthy, else the fault      |
-|                   |                                      | reason                               |
-| driver/timing     | std_msgs/String (latched)            | the driver's timing and late-cycle   |
-|                   |                                      | counts                               |
-| driver/voltage    | std_msgs/Float64                     | DAQ output voltage V, one per        |
-|                   |                                      | joint_states sample, published right |
-|                   |                                      | after it: the mean over the period   |
-|                   |                                      | that ended at the sample             |
-|                   |                                      | (effort[0]'s period), polarity       |
-|                   |                                      | included                             |
-| /clock            | rosgraph_msgs/Clock                  | sample time, lock-step simulation    |
-|                   |                                      | only                                 |
-| recorder/progress | std_msgs/Int64                       | lock-step: joint_states taken        |
-|                   |                                      | (sequence)                           |
-
-Services: controller/reset, controller/start and driver/reset (std_srvs/Trigger), see below.
 """
+
+from __future__ import annotations
+
+from dataclasses import dataclass
 
 NAMESPACE = '/rip'
 
@@ -123,13 +91,7 @@ CONTROLLER_START = 'controller/start'   # IDLE -> SWING_UP, for autostart:=false
 ROSOUT = '/rosout'                      # rcl_interfaces/msg/Log
 PARAMETER_EVENTS = '/parameter_events'  # rcl_interfaces/msg/ParameterEvent
 
-# Controller diagnostics, each a std_msgs/Float64 on controller/<name>:
-#   y        filtered tracking error of eq. (17)           [rad/s]
-#   e1, e2   arm and pendulum tracking errors, eq. (11)     [rad]
-#   F_hat    neural estimate of F (eq. 26)                  [rad/s^2]
-#   G_hat    neural estimate of G (eq. 27), after Remark 2  [rad/(s^2 N m)]
-#   Wf_norm  Euclidean norm of the F network output weights
-#   Wg_norm  Euclidean norm of the G network output weights
+# The controller's diagnostics, each a std_msgs/Float64 on controller/<name> (TOPICS).
 DIAGNOSTICS = ('y', 'e1', 'e2', 'F_hat', 'G_hat', 'Wf_norm', 'Wg_norm')
 
 
@@ -143,3 +105,87 @@ def diagnostic_topic(name: str) -> str:
 def qualified(topic: str) -> str:
     """Return the absolute name of a relative topic in NAMESPACE (absolute names pass through)."""
     return topic if topic.startswith('/') else f'{NAMESPACE}/{topic}'
+
+
+@dataclass(frozen=True)
+class Interface:
+    """A topic or service of the graph, for the reference: its name, type and content."""
+
+    name: str      # relative to NAMESPACE unless it starts with '/'
+    type: str      # package/Type, ', latched' for transient-local QoS (rip_msgs.qos)
+    content: str   # what it carries, in which units, and who publishes it
+
+
+_DISPLAY_PERIOD = 'each 1/`display_copy_rate` of sample time'
+TOPICS = (
+    Interface(JOINT_STATES, 'sensor_msgs/JointState',
+              f'`{ARM_JOINT}`, `{PENDULUM_JOINT}`: position rad, velocity rad/s, effort '
+              '[applied arm torque N m, 0]; stamp = the sample time (plant, driver, '
+              '`rip bag play`)'),
+    Interface(DISPLAY_JOINT_STATES, 'sensor_msgs/JointState',
+              f'the display copy for the live view: the first `{JOINT_STATES}` sample of '
+              f'{_DISPLAY_PERIOD}, the same bytes (plant, driver, `rip bag play`; hidden: a '
+              'recorder of every topic leaves it out, `ros2 topic list '
+              '--include-hidden-topics` shows it)'),
+    Interface(TORQUE_CMD, 'std_msgs/Float64', 'commanded arm torque, N m (controller)'),
+    Interface(REFERENCE, 'trajectory_msgs/JointTrajectoryPoint',
+              "the arm's q_d rad, q_d' rad/s, q_d'' rad/s^2; time_from_start = the "
+              "reference's time (reference)"),
+    Interface(DISTURBANCE, 'std_msgs/Float64',
+              'torque on the pendulum, N m, held until the next message (read by the plant '
+              'only)'),
+    Interface(MODE, 'std_msgs/String, latched', f'{", ".join(MODES)} (controller)'),
+    *(Interface(f'controller/{d}', 'std_msgs/Float64',
+                f'{what} (controller, at `diagnostics_rate`; NaN outside BALANCE)')
+      for d, what in (
+        ('y', 'the filtered tracking error y of eq. (17), rad/s'),
+        ('e1', 'the arm tracking error e1 of eq. (11), rad'),
+        ('e2', 'the pendulum tracking error e2 of eq. (11), rad'),
+        ('F_hat', 'the neural estimate of F (eq. 26), rad/s^2'),
+        ('G_hat', 'the neural estimate of G (eq. 27, after Remark 2), rad/(s^2 N m)'),
+        ('Wf_norm', "the Euclidean norm of the F network's output weights"),
+        ('Wg_norm', "the Euclidean norm of the G network's output weights"))),
+    Interface(DISPLAY_DIAGNOSTICS, 'std_msgs/Float64MultiArray',
+              'the display copy of the diagnostics for the live view: the seven of the first '
+              f'control step of {_DISPLAY_PERIOD} in one message, after its stamp [s]; one '
+              f'dimension labelled `stamp,{",".join(DIAGNOSTICS)}` (controller, `rip bag '
+              'play`; hidden)'),
+    Interface(DRIVER_FAULT, 'std_msgs/String, latched',
+              "'' when healthy, else the driver's fault; one that starts with "
+              f"`{WATCHDOG_FAULT_PREFIX}` or `{INACTIVE_FAULT_PREFIX}` clears itself"),
+    Interface(DRIVER_TIMING, 'std_msgs/String, latched',
+              "the driver's timing in force and its counts of cycles, late cycles, missed "
+              'samples, stale commands and late writes (at start, then at most once a second '
+              'when a count changes)'),
+    Interface(DRIVER_VOLTAGE, 'std_msgs/Float64',
+              f'the DAQ output voltage, V, polarity included: its mean over the period that '
+              f'ended at each `{JOINT_STATES}` sample, published right after it (driver only; '
+              'for `rip ident fit`)'),
+    Interface(CLOCK, 'rosgraph_msgs/Clock', 'the sample time, published by the plant in '
+              'lock-step only'),
+    Interface(IDENT_PHASE, 'std_msgs/String, latched',
+              "the identification experiment's phase changes: `<phase> <stamp ns of the "
+              "sample where it begins>`"),
+    Interface(RECORDER_PROGRESS, 'std_msgs/Int64',
+              f'lock-step only: the publication sequence number of the latest `{JOINT_STATES}` '
+              'the recorder has taken; the plant holds the next sample while it is too far '
+              'ahead'),
+    Interface(ROSOUT, 'rcl_interfaces/Log', "every node's log (recorded with the `/rip` "
+              'topics)'),
+    Interface(PARAMETER_EVENTS, 'rcl_interfaces/ParameterEvent',
+              "every node's parameter changes (recorded: `rip bag analyze` shows them)"),
+    Interface(LIVE_SCENE, 'foxglove.SceneUpdate',
+              "the live view's 3D scene, served over the Foxglove WebSocket only, never a ROS "
+              'topic; the view\'s other channels carry the ROS topics\' own names'),
+)
+SERVICES = (
+    Interface(CONTROLLER_RESET, 'std_srvs/Trigger',
+              'weights back to W0 and re-arm: any mode (SAFE too) -> IDLE'),
+    Interface(CONTROLLER_START, 'std_srvs/Trigger', 'IDLE -> SWING_UP when `autostart` is false'),
+    Interface(DRIVER_RESET, 'std_srvs/Trigger', "clear the driver's latched arm-limit fault"),
+    Interface('driver/change_state', 'lifecycle_msgs/ChangeState',
+              'the driver is a lifecycle node, as `ros2 lifecycle` uses it (also '
+              '`driver/get_state`, `driver/get_available_states`, '
+              '`driver/get_available_transitions`, `driver/get_transition_graph` and the '
+              'topic `driver/transition_event`)'),
+)

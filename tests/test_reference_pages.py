@@ -1,12 +1,14 @@
 # SPDX-FileCopyrightText: 2026 RIP stack maintainers
 # SPDX-License-Identifier: Apache-2.0
-"""The parameter tables: one description per parameter, on the dataclass fields.
+"""The reference's generated blocks, and the parameter tables they are written from.
 
-Every node's table comes from `param` fields (rip_core.params.specs); the reference's tables
-are what rip_bringup.param_tables writes from them (the test fails when they are not
-current); the framework and the cores that describe their fields import no rclpy.
+Every node's table comes from `param` fields (rip_core.params.specs); the reference's
+parameter tables, topics, services and exit codes are what rip_bringup.reference_pages
+writes from the code (the test fails when they are not current); the framework and the
+cores that describe their fields import no rclpy.
 """
 
+import ast
 import importlib
 import math
 import re
@@ -17,26 +19,62 @@ from pathlib import Path
 
 import pytest
 
-from rip_bringup import param_tables
+from rip_bringup import exit_codes, reference_pages
 from rip_bringup.registry import NODES
 from rip_controller.gains import ControllerParams
 from rip_core.params import param, specs
+from rip_msgs import names
 from rip_sim.params import PlantParams
 
 ROOT = Path(__file__).resolve().parent.parent
-PAGE = ROOT / param_tables.PAGE
+TABLES = next(b for b in reference_pages.BLOCKS if b.name == 'parameter tables')
+PAGE = ROOT / TABLES.page
 
 
-def test_the_readme_tables_are_what_the_generator_writes():
-    text = PAGE.read_text(encoding='utf-8')
-    assert param_tables.rewrite(text) == text, (
-        'the parameter reference tables are not current: run python -m rip_bringup.param_tables')
+def test_every_generated_block_is_current():
+    assert reference_pages.stale_pages(ROOT, write=False) == [], (
+        'run python -m rip_bringup.reference_pages')
+
+
+def _endpoints():
+    """(type name, names.X, file:line) of every publisher, subscription and service in src/
+    made with a names.X topic."""
+    made = ('create_publisher', 'create_subscription', 'create_service')
+    for path in (ROOT / 'src').rglob('*.py'):
+        for node in ast.walk(ast.parse(path.read_text(encoding='utf-8'))):
+            if (isinstance(node, ast.Call) and getattr(node.func, 'attr', '') in made
+                    and len(node.args) >= 2 and isinstance(node.args[1], ast.Attribute)
+                    and getattr(node.args[1].value, 'id', '') == 'names'
+                    and isinstance(node.args[0], ast.Name)):
+                yield node.args[0].id, node.args[1].attr, f'{path.name}:{node.lineno}'
+
+
+def test_every_topic_and_service_the_nodes_make_is_in_the_catalogue_with_its_type():
+    catalogue = {i.name: i.type.split(',')[0].split('/')[-1]
+                 for i in (*names.TOPICS, *names.SERVICES)}
+    found = list(_endpoints())
+    assert len(found) > 20
+    wrong = [(where, attr, kind, catalogue.get(getattr(names, attr)))
+             for kind, attr, where in found
+             if catalogue.get(getattr(names, attr)) != kind.replace('ClockMsg', 'Clock')]
+    assert wrong == []
+
+
+def test_every_verb_that_returns_not_met_is_in_the_exit_code_table():
+    calls = set()
+    for path in (ROOT / 'src').rglob('*.py'):
+        for node in ast.walk(ast.parse(path.read_text(encoding='utf-8'))):
+            if (isinstance(node, ast.Call) and getattr(node.func, 'id', '') == 'not_met'):
+                calls.add(node.args[0].value)
+    assert calls == set(exit_codes.NOT_MET_WHEN)
+    with pytest.raises(KeyError):
+        exit_codes.not_met('launch')
 
 
 def _readme_rows(node: str) -> dict[str, list[str]]:
     """{name: cells} of one node's table in the parameter reference."""
-    block = PAGE.read_text(encoding='utf-8').split(param_tables.BEGIN, 1)[1]
-    block = block.split(param_tables.END, 1)[0]
+    block = PAGE.read_text(encoding='utf-8').split(TABLES.begin, 1)[1]
+    block = block.split(TABLES.end, 1)[0]
     section = block.split(f'Node `{node}` ', 1)[1].split('\n\nNode `', 1)[0]
     rows = {}
     for line in section.splitlines():
@@ -91,17 +129,21 @@ def test_specs_flatten_nested_fields_and_skip_plain_ones():
     assert [f.name for f in fields(Outer)] == ['b', 'inner', 'plain']
 
 
-def test_the_generator_refuses_a_readme_without_markers_and_check_reports_a_stale_table(
+def test_the_generator_refuses_a_page_without_markers_and_check_reports_a_stale_block(
         tmp_path):
-    with pytest.raises(param_tables.InputFileError):
-        param_tables.rewrite('no markers here')
-    stale = tmp_path / 'README.md'
-    stale.write_text(f'head\n{param_tables.BEGIN}\nold\n{param_tables.END}\ntail\n')
-    assert param_tables.main(['--check', str(stale)]) == 1
-    assert param_tables.main([str(stale)]) == 0
-    assert param_tables.main(['--check', str(stale)]) == 0
-    text = stale.read_text()
-    assert text.startswith('head\n') and text.endswith('tail\n') and '| `k3` | 18 |' in text
+    with pytest.raises(reference_pages.InputFileError):
+        TABLES.rewrite('no markers here')
+    for page in {b.page for b in reference_pages.BLOCKS}:
+        (tmp_path / page).parent.mkdir(parents=True, exist_ok=True)
+        (tmp_path / page).write_text(''.join(
+            f'{b.begin}\nSTALE\n{b.end}\ntail\n' for b in reference_pages.BLOCKS if b.page == page))
+    assert reference_pages.main(['--check', '--root', str(tmp_path)]) == 1
+    assert reference_pages.main(['--root', str(tmp_path)]) == 0
+    assert reference_pages.main(['--check', '--root', str(tmp_path)]) == 0
+    text = (tmp_path / TABLES.page).read_text()
+    assert text.endswith('tail\n') and '| `k3` | 18 |' in text and 'STALE' not in text
+    (tmp_path / TABLES.page).unlink()
+    assert reference_pages.main(['--check', '--root', str(tmp_path)]) == 2
 
 
 def test_the_framework_and_the_described_cores_import_no_rclpy():
