@@ -68,3 +68,19 @@ def test_every_source_file_carries_the_spdx_header():
                          f'shebang, "# {COPYRIGHT}2026 RIP stack maintainers" and "# '
                          f'{LICENSE_ID}" (or the same in an XML or // comment):\n'
                          + '\n'.join(missing))
+
+
+# What a measured figure reads like: a share of a core, a load, a real-time factor, a p99.
+MEASURED = re.compile(r'% of (a|one) core|load average|real-time factor (of|is|was) '
+                      r'|\d ?× (faster|real time)|p99 (of|is|was) \d|\bmeasured (at|on) this',
+                      re.IGNORECASE)
+
+
+def test_no_measured_figure_in_the_code():
+    """Docstrings and comments say what the code does; the results pages say how fast."""
+    hits = [f'{path.relative_to(ROOT)}:{n}: {line.strip()}'
+            for path in (ROOT / 'src').rglob('*.py')
+            for n, line in enumerate(path.read_text(encoding='utf-8').splitlines(), 1)
+            if MEASURED.search(line)]
+    assert hits == [], 'figures belong on docs/results pages:\n' + '\n'.join(hits)
+    assert MEASURED.search('# the three nodes use 36 % of a core')

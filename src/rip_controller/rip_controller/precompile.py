@@ -26,7 +26,7 @@ def main() -> int:
     if not COMPILED or marker.exists():
         return 0
     print('[precompile] compiling the controller and simulation kernels into '
-          f'{marker.parent} (once per version of their source, about 20 s)', file=sys.stderr)
+          f'{marker.parent} (once per version of their source)', file=sys.stderr)
     from rip_controller.closed_loop import ClosedLoopSetup, run_closed_loop
     from rip_controller.gains import ControllerParams
     from rip_controller.supervisor import warm_up
