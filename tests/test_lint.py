@@ -84,3 +84,21 @@ def test_no_measured_figure_in_the_code():
             if MEASURED.search(line)]
     assert hits == [], 'figures belong on docs/results pages:\n' + '\n'.join(hits)
     assert MEASURED.search('# the three nodes use 36 % of a core')
+
+
+def test_every_error_class_derives_from_the_one_root():
+    """rip_msgs.errors.RipError is the root the CLI maps to one line and exit code 2."""
+    import ast
+    import importlib
+
+    from rip_msgs.errors import RipError
+    found = []
+    for path in (ROOT / 'src').rglob('*.py'):
+        if 'setup.py' == path.name:
+            continue
+        for node in ast.parse(path.read_text(encoding='utf-8')).body:
+            if isinstance(node, ast.ClassDef) and node.name.endswith('Error'):
+                module = '.'.join(path.relative_to(ROOT / 'src').with_suffix('').parts[1:])
+                found.append(getattr(importlib.import_module(module), node.name))
+    assert len(found) > 40
+    assert [c.__qualname__ for c in found if not issubclass(c, RipError)] == []

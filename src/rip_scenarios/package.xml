@@ -10,6 +10,7 @@
   <exec_depend>rip_sim</exec_depend>
   <exec_depend>rip_controller</exec_depend>
   <exec_depend>rip_analysis</exec_depend>
+  <exec_depend>rip_msgs</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
 
   <test_depend>python3-pytest</test_depend>

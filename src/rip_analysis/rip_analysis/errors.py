@@ -2,8 +2,10 @@
 # SPDX-License-Identifier: Apache-2.0
 """Exceptions of rip_analysis: one root, specific subclasses."""
 
+from rip_msgs.errors import RipError
 
-class RipAnalysisError(Exception):
+
+class RipAnalysisError(RipError):
     """Root of every error raised by rip_analysis."""
 
 

@@ -6,8 +6,10 @@ Exceptions of rip_bag: one root, specific subclasses.
 Every message is one line a user can act on; the `rip bag` commands print it as is.
 """
 
+from rip_msgs.errors import RipError
 
-class BagError(Exception):
+
+class BagError(RipError):
     """Root of every error raised by rip_bag."""
 
 

@@ -26,11 +26,10 @@ import argparse
 import json
 import os
 import sys
-from contextlib import contextmanager, nullcontext
+from contextlib import nullcontext
 
-from rip_bag.errors import BagError
 from rip_bag.options import add_play_arguments, add_record_arguments
-from rip_bringup.errors import InputFileError, UsageError
+from rip_bringup.errors import UsageError
 from rip_bringup.exit_codes import ExitCode, not_met
 from rip_bringup.live import add_live_arguments, live_view
 from rip_bringup.inputs import non_negative_time, writable_dir
@@ -78,18 +77,17 @@ def add_parser(subparsers) -> None:
 
 def run_record(args) -> int:
     from rip_bag.recorder_node import record
-    with _bag_errors():
-        result = record(args.output, args.topics, args.duration, args.late_ms,
-                        subscribe_last=args.subscribe_last, require=args.require)
+    result = record(args.output, args.topics, args.duration, args.late_ms,
+                    subscribe_last=args.subscribe_last, require=args.require)
     if result is None:      # refused at start, said on stderr
-        return 2
+        return ExitCode.ERROR
     print(result.format())
     return 0
 
 
 def run_play(args) -> int:
     from rip_bag.player import play
-    with _bag_errors(), live_view(args):
+    with live_view(args):
         count = play(args.bag, args.topics, args.rate, args.start, args.loop, args.clock,
                      args.wait_for_subscribers)
     print(f'played {count} messages')
@@ -98,15 +96,13 @@ def run_play(args) -> int:
 
 def run_info(args) -> int:
     from rip_bag.info import bag_info, format_info
-    with _bag_errors():
-        print(format_info(bag_info(args.bag)))
+    print(format_info(bag_info(args.bag)))
     return 0
 
 
 def run_recover(args) -> int:
     from rip_bag.recover import recover
-    with _bag_errors():
-        print(recover(args.bag, args.output).format())
+    print(recover(args.bag, args.output).format())
     return 0
 
 
@@ -122,7 +118,7 @@ def run_analyze(args) -> int:
         writable_dir(args.plot, '--plot')
     if args.csv:
         writable_dir(args.csv, '--csv')
-    with _bag_errors(), BagReader(args.bag) as bag:
+    with BagReader(args.bag) as bag:
         export = (CsvExport(args.csv, {n: t.type for n, t in bag.topics.items()})
                   if args.csv else None)
         with export or nullcontext():
@@ -175,7 +171,7 @@ def run_rerun(args) -> int:
     from rip_bag.rerun import rerun
     from rip_controller.errors import GainError
     overrides = rerun_overrides(args.set)
-    with _bag_errors(), BagReader(args.bag) as bag:
+    with BagReader(args.bag) as bag:
         rec = read_recording(bag, _progress_bar())
     try:
         result = rerun(rec, overrides)
@@ -224,12 +220,3 @@ def _table(result: dict, indent: str = '') -> str:
         else:
             lines.append(f'{indent}{key:<28} {value}')
     return '\n'.join(lines)
-
-
-@contextmanager
-def _bag_errors():
-    """Turn a BagError into the rip command's one-line InputFileError."""
-    try:
-        yield
-    except BagError as exc:
-        raise InputFileError(str(exc)) from None

@@ -21,9 +21,8 @@ import importlib
 import os
 import sys
 
-from rip_bringup.errors import RipToolError
 from rip_bringup.exit_codes import ExitCode
-from rip_scenarios.errors import RipScenarioError
+from rip_msgs.errors import RipError
 
 # Each command's module, with add_parser(subparsers) adding that command; imported only to
 # build the parser, so a module must not import rclpy at import time. `rip COMMAND ...`
@@ -75,7 +74,7 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     try:
         code = int(args.run(args) or 0)
-    except (RipToolError, RipScenarioError) as exc:   # e.g. a refused --set of a scenario
+    except RipError as exc:   # the one root: every error of the stack is one line
         print(f'rip {args.command}: error: {exc}', file=sys.stderr)
         code = ExitCode.ERROR
     except KeyboardInterrupt:

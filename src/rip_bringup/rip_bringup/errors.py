@@ -2,8 +2,10 @@
 # SPDX-License-Identifier: Apache-2.0
 """Exceptions of rip_bringup: one root, specific subclasses. The CLI prints them as one line."""
 
+from rip_msgs.errors import RipError
 
-class RipToolError(Exception):
+
+class RipToolError(RipError):
     """Root of every error the `rip` command reports to the user (exit code 2)."""
 
 

@@ -26,6 +26,8 @@ import tempfile
 import time
 from pathlib import Path
 
+from rip_bringup.errors import RipToolError
+
 DISCOVERY_S = 1.0   # how long the graph is read after joining the domain
 SETTLE_S = 0.3      # after the first taken name is seen, how long to collect the others
 POLL_S = 0.05
@@ -66,7 +68,7 @@ class GraphProbe:
         self._rclpy.try_shutdown(context=self.context)
 
 
-class DomainInUseError(Exception):
+class DomainInUseError(RipToolError):
     """Another launch holds the domain's lock; str() says which."""
 
 

@@ -37,7 +37,7 @@ from rip_bringup.errors import RipToolError
 
 
 class IdentFitError(RipToolError):
-    """The identification failed (bad bag, too little excitation, no valid P)."""
+    """A motor datasheet or polarity given to `rip ident fit` is refused."""
 
 
 def add_parser(subparsers) -> None:
@@ -89,28 +89,24 @@ def add_parser(subparsers) -> None:
 def run_fit(args) -> int:
     from rip_ident import smoothing
     from rip_ident.bagio import read_bag
-    from rip_ident.errors import IdentError
     from rip_ident.fit import identify
     from rip_ident.motor import identify_with_motor
     from rip_ident.paramfile import load_base, write_params
     from rip_sim.regressor import NAMES
 
-    try:
-        base = load_base(args.base) if args.base else None
-        motor, polarity = datasheet(base, args.motor)
-        recordings = [read_bag(b) for b in args.bags]
-        cutoff = args.cutoff or smoothing.DEFAULT_CUTOFF_HZ
-        if all(r.volts is not None for r in recordings):
-            result = identify_with_motor(recordings, motor, polarity, cutoff_hz=cutoff)
-        else:
-            result = identify(recordings, cutoff)
-        written = write_params(args.out, result, base) if args.out else None
-        plots = []
-        if args.plot:
-            from rip_ident.plots import plot_validation
-            plots = plot_validation(result, args.plot)
-    except IdentError as exc:
-        raise IdentFitError(str(exc)) from exc
+    base = load_base(args.base) if args.base else None
+    motor, polarity = datasheet(base, args.motor)
+    recordings = [read_bag(b) for b in args.bags]
+    cutoff = args.cutoff or smoothing.DEFAULT_CUTOFF_HZ
+    if all(r.volts is not None for r in recordings):
+        result = identify_with_motor(recordings, motor, polarity, cutoff_hz=cutoff)
+    else:
+        result = identify(recordings, cutoff)
+    written = write_params(args.out, result, base) if args.out else None
+    plots = []
+    if args.plot:
+        from rip_ident.plots import plot_validation
+        plots = plot_validation(result, args.plot)
     if args.json:
         print(json.dumps({**result.as_json(), 'out': str(written) if written else None,
                           'plots': [str(p) for p in plots]}))
@@ -171,7 +167,6 @@ def run_compare(args) -> int:
     from rip_bringup import ident_compare as ic
     from rip_bringup.errors import UsageError
     from rip_bringup.sweep import default_workers
-    from rip_ident.errors import IdentError
     from rip_ident.paramfile import load_base
 
     if (args.file is None) == (args.plant_class is None):
@@ -180,15 +175,12 @@ def run_compare(args) -> int:
         raise UsageError('--draws must be >= 1, --seed and --delay >= 0, --rate > 0')
     online = {'both': (True, False), 'true': (True,), 'false': (False,)}[args.online_model]
     condition = ic.Condition(args.rate, args.delay)
-    try:
-        if args.file:
-            result = ic.compare_file(load_base(args.file), condition, online, args.seed)
-        else:
-            result = ic.compare_class(ic.PLANT_CLASSES[args.plant_class], args.draws, args.seed,
-                                      condition, online, args.true_model,
-                                      args.workers or default_workers())
-    except IdentError as exc:
-        raise IdentFitError(str(exc)) from exc
+    if args.file:
+        result = ic.compare_file(load_base(args.file), condition, online, args.seed)
+    else:
+        result = ic.compare_class(ic.PLANT_CLASSES[args.plant_class], args.draws, args.seed,
+                                  condition, online, args.true_model,
+                                  args.workers or default_workers())
     if args.json:
         print(json.dumps(result))
         return 0

@@ -30,11 +30,11 @@ from rip_bringup.exit_codes import ExitCode, not_met
 from rip_driver import rig_check
 from rip_driver.daq import BACKENDS, DaqBackend, DaqConfig, make_daq
 from rip_driver.encoders import EncoderChannel
-from rip_driver.errors import DaqDriverMissingError, RipDriverError
+from rip_driver.errors import DaqDriverMissingError
 
 
 class RigError(RipToolError):
-    """The DAQ could not be used (driver missing, unknown channel, I/O error)."""
+    """The DAQ driver is missing: the message says how to run the check without the card."""
 
 
 def add_parser(subparsers) -> None:
@@ -107,8 +107,6 @@ def run(args) -> int:
     except DaqDriverMissingError as exc:
         raise RigError(f'{exc}; to try the check without the card: rip rig check --backend sim'
                        ) from None
-    except RipDriverError as exc:
-        raise RigError(str(exc)) from None
 
 
 def read_live(daq: DaqBackend, arm: EncoderChannel, pendulum: EncoderChannel,

@@ -27,7 +27,7 @@ from rip_bringup.errors import InputFileError, RipToolError, UsageError
 from rip_bringup.inputs import number, writable_file
 from rip_bringup.paramcheck import check_parameter, suggestion
 from rip_msgs.names import PLANT_NODE
-from rip_sim.errors import IntegrationDivergedError, RipSimError
+from rip_sim.errors import IntegrationDivergedError
 from rip_sim.integrate import simulate_open_loop, substeps_per_period
 from rip_sim.params import PlantParams
 
@@ -121,10 +121,7 @@ def run_simulation(params: PlantParams, x0, times, torques, dt: float):
     the step-doubling difference, when RK4 cannot follow the torques at that step.
     """
     period = times[1] - times[0]
-    try:
-        steps = len(torques) * substeps_per_period(period, dt)
-    except RipSimError as exc:
-        raise UsageError(str(exc)) from None
+    steps = len(torques) * substeps_per_period(period, dt)
     if steps > MAX_RK4_STEPS:
         raise UsageError(f'{len(torques)} rows of {period:g} s in RK4 steps of {dt:g} s are '
                          f'{steps:.3g} steps, more than {MAX_RK4_STEPS:.0e}: use a coarser '
@@ -136,8 +133,6 @@ def run_simulation(params: PlantParams, x0, times, torques, dt: float):
             f'the simulation diverged: {exc.what} at t = {times[exc.sample]:g} s (row '
             f'{exc.sample + 2}): {exc.detail} - use a smaller --dt or a smaller torque'
         ) from None
-    except RipSimError as exc:
-        raise UsageError(str(exc)) from None
 
 
 def add_parser(subparsers) -> None:

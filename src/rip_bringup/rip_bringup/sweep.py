@@ -48,7 +48,6 @@ import time
 from dataclasses import dataclass, replace
 from typing import NoReturn
 
-from rip_analysis.errors import SweepError
 from rip_analysis.metrics import finite_or_none
 from rip_analysis.sweep import (AXES, Condition, condition_grid, condition_labels, draw_plant,
                                 sensor_seed, summarize, varying_axes)
@@ -214,10 +213,7 @@ def plan_sweep(args) -> SweepPlan:
             raise UsageError(f'condition ({describe(cond)}): {exc}') from None
     plants, rejected, factors = {}, {}, {}
     for spread in axes['spread']:
-        try:
-            drawn = [draw_plant(base.plant, spread, seed, i) for i in range(draws)]
-        except SweepError as exc:
-            raise UsageError(str(exc)) from None
+        drawn = [draw_plant(base.plant, spread, seed, i) for i in range(draws)]
         plants[spread] = [d.plant for d in drawn]
         rejected[spread] = sum(d.rejected for d in drawn)
         factors[spread] = [d.factors for d in drawn]

@@ -2,8 +2,10 @@
 # SPDX-License-Identifier: Apache-2.0
 """Exceptions of rip_controller: one root, specific subclasses."""
 
+from rip_msgs.errors import RipError
 
-class RipControllerError(Exception):
+
+class RipControllerError(RipError):
     """Root of every error raised by rip_controller."""
 
 

@@ -2,8 +2,10 @@
 # SPDX-License-Identifier: Apache-2.0
 """Exceptions of rip_core: one root, specific subclasses."""
 
+from rip_msgs.errors import RipError
 
-class RipCoreError(Exception):
+
+class RipCoreError(RipError):
     """Root of every error raised by rip_core."""
 
 

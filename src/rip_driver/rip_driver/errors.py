@@ -8,8 +8,10 @@ names, a DAQ that fails mid-run, a bad parameter) is a RipDriverError, so the no
 CLI report it as one line instead of a traceback.
 """
 
+from rip_msgs.errors import RipError
 
-class RipDriverError(Exception):
+
+class RipDriverError(RipError):
     """Root of every error raised by rip_driver."""
 
 

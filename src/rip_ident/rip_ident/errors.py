@@ -2,8 +2,10 @@
 # SPDX-License-Identifier: Apache-2.0
 """Exceptions of rip_ident: one root, specific subclasses; the CLI prints them as one line."""
 
+from rip_msgs.errors import RipError
 
-class IdentError(Exception):
+
+class IdentError(RipError):
     """Root of every error of the identification."""
 
 

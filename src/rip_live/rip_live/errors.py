@@ -2,8 +2,10 @@
 # SPDX-License-Identifier: Apache-2.0
 """Exceptions of rip_live: one root, specific subclasses; every message is one line."""
 
+from rip_msgs.errors import RipError
 
-class LiveViewError(Exception):
+
+class LiveViewError(RipError):
     """Root of every error raised by rip_live."""
 
 
