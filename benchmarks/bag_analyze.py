@@ -46,7 +46,6 @@ from pathlib import Path
 
 from rclpy.serialization import serialize_message
 
-from rip_analysis.recorded_run import CONTROLLER
 from rip_bag import layout
 from rip_bag.bag_metadata import Topic
 from rip_bag.msgdef import message_definition
@@ -56,6 +55,7 @@ from rip_controller.closed_loop import ClosedLoopSetup, run_closed_loop
 from rip_controller.reference import ReferenceGenerator
 from rip_msgs import names
 from rip_msgs.convert import make_float, make_joint_state, make_reference, make_string
+from rip_studies.recorded_run import CONTROLLER
 
 START_NS = 1_800_000_000 * 10**9   # stamps and log times start here [ns since the epoch]
 LATENCY_NS = 200_000               # receive time - stamp [ns]

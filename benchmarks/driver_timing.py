@@ -68,11 +68,11 @@ from rip_core.velocity import VelocityEstimator  # noqa: E402
 from rip_driver.daq import DaqConfig  # noqa: E402
 from rip_driver.driver_loop import DriverLoop  # noqa: E402
 from rip_driver.encoders import EncoderChannel  # noqa: E402
-from rip_driver.motor import MotorParams  # noqa: E402
 from rip_driver.realtime import make_current_thread_realtime  # noqa: E402
 from rip_driver.safety import SafetyLayer, SafetyLimits  # noqa: E402
 from rip_driver.sample_clock import (  # noqa: E402
     WARMUP_EDGES, PeriodStatistics, SampleClock)
+from rip_model.motor import MotorParams  # noqa: E402
 from rip_msgs import names, qos  # noqa: E402
 from rip_msgs.convert import time_to_ns  # noqa: E402
 from sensor_msgs.msg import JointState  # noqa: E402

@@ -32,7 +32,7 @@ import time
 from pathlib import Path
 
 from rip_ident.trials import perturbed_plant, run_motor_trial, run_trial
-from rip_sim.regressor import NAMES
+from rip_model.regressor import NAMES
 
 
 def graph_run(rate: float, seed: int) -> dict:

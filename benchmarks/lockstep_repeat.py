@@ -31,8 +31,8 @@ import tempfile
 import time
 from pathlib import Path
 
-from rip_analysis.metrics import run_metrics
 from rip_controller.closed_loop import ClosedLoopSetup, run_closed_loop
+from rip_studies.metrics import run_metrics
 
 RIP = [sys.executable, '-m', 'rip_bringup.cli']
 SAMPLE_S = 0.001

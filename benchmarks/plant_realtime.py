@@ -11,8 +11,8 @@ import math
 import statistics
 import time
 
-from rip_sim.integrate import simulate_open_loop
-from rip_sim.params import PlantParams
+from rip_model.integrate import simulate_open_loop
+from rip_model.params import PlantParams
 
 
 def main() -> None:

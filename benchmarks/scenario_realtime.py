@@ -18,7 +18,7 @@ from dataclasses import replace
 
 from rip_controller.closed_loop import run_closed_loop
 from rip_core.jit import COMPILED
-from rip_scenarios.catalogue import SCENARIOS
+from rip_studies.scenarios import SCENARIOS
 
 WARM_RUNS = 15
 

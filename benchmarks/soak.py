@@ -16,9 +16,9 @@ error too). Before each run, before the hogs, numba's cache is filled if it is n
 (rip_controller.precompile, as scripts/bootstrap does and `rip launch` would, but beside
 the hogs; an edit of a kernel package starts a fresh cache, rip_core.kernel_cache). Per
 run, after the hogs are gone:
-  falls   from the bag's own samples (rip_bag.loop_topics.read_recording,
-          rip_analysis.recorded_run.series: stamps, states, the mode after each sample):
-          catches (the mode entering BALANCE) after which |wrap(q2)| exceeded the
+  falls   from the bag's own samples (rip_studies.loop_topics.read_recording,
+          rip_studies.recorded_run.series: stamps, states, the mode after each sample):
+          catches (the mode entering BALANCE) after which |q2| (wrapped) exceeded the
           controller's recorded fall_angle before the next catch
   SAFE    entries into SAFE on the recorded controller/mode topic
   misses  the plant's own count, as benchmarks/graph_latency.py reports it
@@ -58,16 +58,17 @@ from pathlib import Path
 import numpy as np
 import yaml
 
-from rip_analysis.metrics import BALANCE, finite_or_none, run_metrics, wrap
-from rip_analysis.recorded_run import CONTROLLER, Recording, loop_timing, series, u_max
 from rip_bag.errors import BagError
-from rip_bag.loop_topics import read_recording
 from rip_bag.reader import BagReader
 from rip_bringup.launch import NODE_SETS, loop_scheduling, params_dir
 from rip_bringup.processes import STOP_STAGES, ProcessSet
 from rip_controller.gains import ControllerParams
+from rip_controller.tracking import wrap_angles
 from rip_core.scheduling import cpu_set, fifo_refused, scheduling_from
 from rip_msgs.names import NAMESPACE, PLANT_NODE
+from rip_studies.loop_topics import read_recording
+from rip_studies.metrics import BALANCE, finite_or_none, run_metrics
+from rip_studies.recorded_run import CONTROLLER, Recording, loop_timing, series, u_max
 
 RIP = [sys.executable, '-m', 'rip_bringup.cli']
 PRECOMPILE = 'rip_controller.precompile'   # fills numba's cache; at once when it is full
@@ -85,10 +86,10 @@ def fall_angle(rec: Recording) -> float:
 
 
 def falls(s: dict[str, np.ndarray], angle: float) -> int:
-    """Catches after which |wrap(q2)| exceeded `angle` before the next catch (module doc)."""
+    """Catches after which |q2| (wrapped) exceeded `angle` before the next catch (module doc)."""
     balance = s['mode'] == BALANCE
     catches = np.flatnonzero(balance & ~np.append(False, balance[:-1]))
-    outside = np.abs(wrap(s['q2'])) > angle
+    outside = np.abs(wrap_angles(s['q2'])) > angle
     exits = np.flatnonzero(outside & ~np.append(False, outside[:-1]))
     if not len(exits):
         return 0

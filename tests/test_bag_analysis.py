@@ -34,16 +34,16 @@ from bag_checks import FIXTURE
 rip = partial(bag_checks.rip, timeout=300)
 from graph_helpers import RIP
 from node_processes import NodeProcess
-from rip_analysis.metrics import run_metrics
-from rip_analysis.recorded_run import events, latest_index, paired_index, series
 from rip_bag import layout, msgdef
-from rip_bag.loop_topics import read_recording
 from rip_bag.bag_metadata import Topic
 from rip_bag.reader import BagReader
 from rip_bag.writer import BagWriter
-from rip_msgs import names
-from rip_bag.rerun import ROUND_OFF, rerun
 from rip_controller.closed_loop import ClosedLoopSetup, run_closed_loop
+from rip_msgs import names
+from rip_studies.loop_topics import read_recording
+from rip_studies.metrics import run_metrics
+from rip_studies.recorded_run import events, latest_index, paired_index, series
+from rip_studies.rerun import ROUND_OFF, rerun
 
 DURATION = 8.0
 METRIC_TOLERANCE = 1e-6

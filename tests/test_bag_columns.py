@@ -35,14 +35,15 @@ from std_msgs.msg import Float64, String
 from trajectory_msgs.msg import JointTrajectoryPoint
 
 from bag_checks import FIXTURE, rip
-from rip_analysis.recorded_run import Recording
-from rip_bag import completeness, layout, loop_topics, msgdef, qos
+from rip_bag import completeness, layout, msgdef, qos
 from rip_bag.bag_metadata import Topic
 from rip_bag.columns import IndexMismatch, TopicRows, read_indexed, read_sequential
 from rip_bag.reader import BagReader
 from rip_bag.writer import BagWriter
 from rip_msgs import cdr, convert, names
 from rip_msgs.qos import CONTROL_PUB_QOS
+from rip_studies import loop_topics
+from rip_studies.recorded_run import Recording
 
 JS, REF, CMD, MODE = (loop_topics.JOINT_STATES, loop_topics.REFERENCE, loop_topics.TORQUE_CMD,
                       loop_topics.MODE)

@@ -18,7 +18,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from rip_analysis.metrics import MODES
+from rip_studies.metrics import MODES
 
 BENCHMARKS = Path(__file__).resolve().parent.parent / 'benchmarks'
 

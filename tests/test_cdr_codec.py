@@ -20,7 +20,8 @@ from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64, Float64MultiArray, MultiArrayDimension
 from trajectory_msgs.msg import JointTrajectoryPoint
 
-from rip_msgs import carry, cdr, convert, names
+from rip_controller import carry
+from rip_msgs import cdr, convert, names
 from rip_msgs.errors import ConversionError
 
 RNG = np.random.default_rng(13)

@@ -17,8 +17,8 @@ from rip_controller.closed_loop import SERIES_FIELDS, run_closed_loop, synchroni
 from rip_controller.reference import evaluate
 from rip_controller.supervisor import Controller
 from rip_core.jit import COMPILED
-from rip_scenarios.catalogue import SCENARIOS
 from rip_sim.plant import PlantSimulator
+from rip_studies.scenarios import SCENARIOS
 
 # swing-up, catch, LQR stage, blend and the adaptive law, with a delay and a noisy encoder
 SETUP = synchronized(replace(

@@ -16,8 +16,8 @@ from rip_controller.neural import (f_features, fit_nominal_weights, fit_region, 
 from rip_controller.tracking import (check_gain_condition, filtered_error, tracking_errors,
                                      wrap_angle)
 from rip_core.jit import COMPILED
-from rip_sim.dynamics import accelerations, lumped_drift_and_gain
-from rip_sim.params import PlantParams
+from rip_model.dynamics import accelerations, lumped_drift_and_gain
+from rip_model.params import PlantParams
 
 PAPER = PlantParams()
 

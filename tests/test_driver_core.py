@@ -10,19 +10,21 @@ import math
 import pytest
 
 from rip_core.velocity import VelocityEstimator
-from rip_driver.daq import DaqConfig, make_daq
+from rip_driver.backends import make_daq
+from rip_driver.daq import DaqConfig
 from rip_driver.driver_loop import DriverLoop
 from rip_driver.encoders import EncoderChannel
 from rip_driver.errors import DaqIOError, DriverParameterError, SimulatedDaqFault
-from rip_driver.motor import MotorParams, torque_for_voltage, voltage_for_torque
 from rip_driver.safety import (BRAKING_FAULT, DISABLED_FAULT, REST_SPEED, Output, SafetyLayer,
                                SafetyLimits)
 from rip_driver.sample_clock import (EmulatedCardClock, HardwareSampleClock, PeriodStatistics,
                                      SampleClock)
 from rip_driver.sim_daq import SimOptions, SimulatedDaq
-from rip_sim.dynamics import accelerations
-from rip_sim.params import PlantParams
-from rip_sim.sensors import angle_to_counts
+from rip_model.dynamics import accelerations
+from rip_model.encoder import angle_to_counts
+from rip_model.errors import ParameterError
+from rip_model.motor import MotorParams, torque_for_voltage, voltage_for_torque
+from rip_model.params import PlantParams
 
 # --- encoders ---------------------------------------------------------------------------
 
@@ -92,7 +94,7 @@ def test_default_motor_matches_the_rated_point():
 
 
 def test_bad_motor_parameter():
-    with pytest.raises(DriverParameterError, match='armature_resistance'):
+    with pytest.raises(ParameterError, match='armature_resistance'):
         MotorParams(armature_resistance=0.0)
 
 

@@ -17,14 +17,15 @@ import nidaqmx.errors
 import pytest
 
 from rip_core.velocity import VelocityEstimator
-from rip_driver.daq import DaqConfig, make_daq
+from rip_driver.backends import make_daq
+from rip_driver.daq import DaqConfig
 from rip_driver.driver_loop import DriverLoop
 from rip_driver.encoders import EncoderChannel
 from rip_driver.errors import DaqConfigurationError, DaqDriverMissingError, DaqIOError
-from rip_driver.motor import MotorParams, voltage_for_torque
 from rip_driver.nidaqmx_daq import NidaqmxDaq
 from rip_driver.safety import SafetyLayer, SafetyLimits
 from rip_driver.sample_clock import WARMUP_EDGES
+from rip_model.motor import MotorParams, voltage_for_torque
 
 HWTSP = c.AcquisitionType.HW_TIMED_SINGLE_POINT
 SOFTWARE = DaqConfig(timing='software')

@@ -8,7 +8,7 @@ import sys
 import pytest
 
 from rip_driver.rig_check import PulseResponse, expected_directions, judge
-from rip_sim.params import PlantParams
+from rip_model.params import PlantParams
 
 
 def rip(*args, stdin=''):

@@ -4,7 +4,7 @@
 numbers. How fast it runs is printed, not asserted: speed depends on the machine's load and
 is a benchmark's business (benchmarks/graph_latency.py).
 
-The set-up is the headless scenario paper-case1 (rip_scenarios.catalogue), handed to the nodes
+The set-up is the headless scenario paper-case1 (rip_studies.scenarios), handed to the nodes
 as `rip launch sim --lockstep --set ...` overrides; once with the nodes as processes, once
 composed in one process (--compose), which must give the same samples. Expected agreement: exact. The nodes run
 the same core code in the same order as rip_controller.closed_loop (sample k -> command ->
@@ -33,15 +33,15 @@ import pytest
 from bag_checks import three_reader_counts
 from graph_helpers import RIP, no_traceback, rip
 from node_processes import NodeProcess
-from rip_analysis.metrics import run_metrics
-from rip_bag.loop_topics import read_recording
 from rip_bag.reader import BagReader
 from rip_controller.closed_loop import run_closed_loop
 from rip_controller.reference import ReferenceGenerator
 from rip_controller.supervisor import Mode
 from rip_msgs import names
 from rip_msgs.names import MODES
-from rip_scenarios.catalogue import SCENARIOS
+from rip_studies.loop_topics import read_recording
+from rip_studies.metrics import run_metrics
+from rip_studies.scenarios import SCENARIOS
 
 SCENARIO = SCENARIOS['paper-case1']
 STATE_TOLERANCE = 1e-12          # rad, rad/s, N m

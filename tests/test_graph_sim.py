@@ -35,7 +35,7 @@ from node_processes import NodeProcess, Probe, wait_until
 from rip_msgs import names
 from rip_msgs.convert import reference_time_ns, reference_to_tuple
 from rip_msgs.qos import LATCHED_QOS
-from rip_scenarios.catalogue import SCENARIOS
+from rip_studies.scenarios import SCENARIOS
 
 CONTROLLER = '/rip/controller'
 LOAD_TOLERANT = ('--set', 'controller.stale_timeout=0.5', '--set', 'plant.command_timeout=0.2')

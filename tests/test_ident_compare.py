@@ -15,14 +15,14 @@ import sys
 import pytest
 import yaml
 
-from rip_bringup import ident_compare as ic
 from rip_bringup.paramcheck import check_controller_gains, load_params_file
 from rip_controller.errors import GainError
 from rip_controller.gains import ControllerParams
 from rip_ident.errors import IdentError
 from rip_ident.fit import FitResult
 from rip_ident.paramfile import load_base, write_params
-from rip_sim.params import PlantParams
+from rip_model.params import PlantParams
+from rip_studies import ident_compare as ic
 
 
 def fit_result(values: dict[str, float]) -> FitResult:
@@ -74,7 +74,7 @@ def test_a_model_the_controller_refuses_is_an_error_and_nothing_is_written(tmp_p
 # balance every draw the nominal P balance, and more.
 @pytest.fixture(scope='module')
 def heavy_arm():
-    return ic.compare_class(ic.PLANT_CLASSES['heavy-arm'], 6, 2024, ic.Condition(100.0, 1),
+    return ic.compare_class(ic.PLANT_CLASSES['heavy-arm'], 6, 2024, ic.ControlLoop(100.0, 1),
                             (True,), with_true=False, workers=1)
 
 

@@ -1,6 +1,6 @@
 # SPDX-FileCopyrightText: 2026 RIP stack maintainers
 # SPDX-License-Identifier: Apache-2.0
-"""rip_ident's pure core: the regressor against rip_sim.dynamics, smoothing, the experiment's
+"""rip_ident's pure core: the regressor against rip_model.dynamics, smoothing, the experiment's
 safety, the fit's floors on seeded perturbed plants and its errors."""
 
 from __future__ import annotations
@@ -16,10 +16,10 @@ from rip_ident.experiment import ExperimentConfig, IdentExperiment
 from rip_ident.fit import identify
 from rip_ident.headless import run_experiment
 from rip_ident.recording import Recording
-from rip_sim.regressor import NAMES, generalized_forces, regressor, regressor_jacobian
 from rip_ident.trials import perturbed_plant, rig_sensors, run_trial
-from rip_sim.dynamics import accelerations, coriolis_matrix, friction_vector, gravity_vector, mass_matrix
-from rip_sim.params import PlantParams
+from rip_model.dynamics import accelerations, coriolis_matrix, friction_vector, gravity_vector, mass_matrix
+from rip_model.params import PlantParams
+from rip_model.regressor import NAMES, generalized_forces, regressor, regressor_jacobian
 from rip_sim.sensors import SensorParams
 
 

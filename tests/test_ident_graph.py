@@ -14,8 +14,8 @@ import pytest
 import yaml
 
 from graph_helpers import rip
-from rip_driver.motor import MotorParams
-from rip_sim.params import PlantParams
+from rip_model.motor import MotorParams
+from rip_model.params import PlantParams
 
 TRUE = {'P1': 0.07, 'P4': 0.0118, 'P5': 0.56, 'P6': 0.01}
 

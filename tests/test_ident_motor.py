@@ -13,7 +13,6 @@ import pytest
 import yaml
 
 from rip_bringup.ident import IdentFitError, datasheet
-from rip_driver.motor import MotorParams
 from rip_ident.bagio import bridge_missed, on_sample_grid, pair_volts
 from rip_ident.errors import FitError, RecordingError
 from rip_ident.fit import identify
@@ -21,7 +20,8 @@ from rip_ident.headless import DriverMotor, run_experiment
 from rip_ident.motor import identify_with_motor
 from rip_ident.paramfile import load_base, write_params
 from rip_ident.trials import perturbed_motor, perturbed_plant, rig_sensors, run_motor_trial
-from rip_sim.regressor import NAMES
+from rip_model.motor import MotorParams
+from rip_model.regressor import NAMES
 
 NOT_P6 = tuple(n for n in NAMES if n != 'P6')
 

@@ -24,9 +24,9 @@ from rip_live.scene import (MODE_COLOURS, Geometry, default_geometry,
                             pendulum_orientation, pendulum_tip, pivot_position, rotate,
                             scene_primitives)
 from rip_live.tuning import split_name
+from rip_model.dynamics import mass_matrix
+from rip_model.params import PlantParams
 from rip_msgs import names
-from rip_sim.dynamics import mass_matrix
-from rip_sim.params import PlantParams
 
 LAYOUT = Path(__file__).resolve().parent.parent / 'src' / 'rip_live' / 'layouts' / 'rip.json'
 ANGLES = [(0.0, 0.0), (0.3, 0.2), (-1.2, 2.5), (2.0, -0.7), (0.5, math.pi), (-3.0, 4.0)]
@@ -50,7 +50,7 @@ def test_upright_and_hanging_follow_the_readme_convention():
 def test_lengths_and_the_sign_of_q2_reproduce_the_models_mass_matrix():
     """The point mass m at the centre of the pendulum (l_p = L/2) on the drawn geometry has
     the coupling M12 = m (dc/dq1 . dc/dq2) = P3 cos q2 and the q2-dependent part of M11
-    m |dc/dq1|^2 - m l_a^2 = P2 sin^2 q2 of rip_sim.dynamics: so the lengths are the model's
+    m |dc/dq1|^2 - m l_a^2 = P2 sin^2 q2 of rip_model.dynamics: so the lengths are the model's
     and a positive q2 leans the way the model says."""
     p = PlantParams()
     g = default_geometry()

@@ -48,13 +48,13 @@ from std_msgs.msg import Float64, Float64MultiArray, String
 from foxglove_ws import FoxgloveClient, decode, descriptors, message_data
 from graph_helpers import DEEP, RIP, ParameterServices, no_traceback, rip, states, wrap
 from node_processes import NodeProcess, Probe, ros_env, wait_until
-from rip_bag.loop_topics import read_recording
 from rip_bag.reader import BagReader
 from rip_core.display import DISPLAY_COPY_RATE, PARAMETER
 from rip_live.live_node import SERVING
 from rip_live.scene import MODE_COLOURS, default_geometry
 from rip_msgs import cdr, names
 from rip_msgs.qos import LATCHED_QOS
+from rip_studies.loop_topics import read_recording
 
 SCENE = names.qualified(names.LIVE_SCENE)
 JS = names.qualified(names.JOINT_STATES)

@@ -10,9 +10,9 @@ import pytest
 from rip_controller.closed_loop import ClosedLoopSetup, run_closed_loop
 from rip_controller.reference import ReferenceGenerator
 from rip_controller.supervisor import Controller
-from rip_sim.errors import ParameterError
+from rip_model.errors import ParameterError
+from rip_model.params import PlantParams
 from rip_sim.loop_timing import LoopTiming, TickGrid
-from rip_sim.params import PlantParams
 from rip_sim.plant import PlantSimulator
 from rip_sim.sensors import SensorParams
 

@@ -9,10 +9,10 @@ import numpy as np
 import pytest
 
 from rip_controller.online_model import OnlineModel, triangle_weights
-from rip_scenarios.catalogue import SCENARIOS, apply_overrides, evaluate
-from rip_sim.integrate import rk4_step
-from rip_sim.params import PlantParams
-from rip_sim.regressor import NAMES
+from rip_model.integrate import rk4_step
+from rip_model.params import PlantParams
+from rip_model.regressor import NAMES
+from rip_studies.scenarios import SCENARIOS, apply_overrides, evaluate
 
 NOMINAL = PlantParams()
 

@@ -35,7 +35,7 @@ def declared(package: str) -> set[str]:
 def readme_arrows() -> set[tuple[str, str]]:
     """Return the `A -> B, C` lines of the README's package drawing (between its markers)."""
     text = (ROOT / 'README.md').read_text()
-    block = text.split('<!-- package graph -->', 2)[1]
+    block = text.split('<!-- package graph: ', 1)[1].split('<!-- end of package graph -->')[0]
     arrows = set()
     for line in block.splitlines():
         m = re.match(r'\s*(rip_\w+)\s+->\s+(.*)$', line)

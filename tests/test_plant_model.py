@@ -8,12 +8,12 @@ import numpy as np
 import pytest
 from numpy.testing import assert_allclose
 
-from rip_sim.dynamics import (accelerations, coriolis_matrix, friction_vector, gravity_vector,
+from rip_model.dynamics import (accelerations, coriolis_matrix, friction_vector, gravity_vector,
                               linearize, lumped_drift_and_gain, affine_terms, mass_matrix,
                               total_energy)
-from rip_sim.errors import ParameterError
-from rip_sim.integrate import rk4_step, simulate_open_loop, substeps_per_period
-from rip_sim.params import PhysicalParams, PlantParams
+from rip_model.errors import ParameterError
+from rip_model.integrate import rk4_step, simulate_open_loop, substeps_per_period
+from rip_model.params import PhysicalParams, PlantParams
 
 PAPER = PlantParams()
 FRICTIONLESS = PAPER.with_values(P6=0.0, P7=0.0)

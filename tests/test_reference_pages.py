@@ -23,8 +23,8 @@ from rip_bringup import exit_codes, reference_pages
 from rip_bringup.registry import NODES
 from rip_controller.gains import ControllerParams
 from rip_core.params import param, specs
+from rip_model.params import PlantParams
 from rip_msgs import names
-from rip_sim.params import PlantParams
 
 ROOT = Path(__file__).resolve().parent.parent
 TABLES = next(b for b in reference_pages.BLOCKS if b.name == 'parameter tables')
@@ -150,8 +150,8 @@ def test_the_framework_and_the_described_cores_import_no_rclpy():
     blocked = ('rclpy', 'rcl_interfaces')
     code = ('import sys\n'
             + ''.join(f'sys.modules[{m!r}] = None\n' for m in blocked)
-            + 'import rip_core.params, rip_sim.params, rip_sim.sensors, rip_controller.gains\n'
-            'import rip_controller.reference, rip_driver.motor, rip_driver.safety\n'
+            + 'import rip_core.params, rip_model.params, rip_sim.sensors, rip_controller.gains\n'
+            'import rip_controller.reference, rip_model.motor, rip_driver.safety\n'
             'import rip_ident.experiment\n'
             'from rip_core.params import specs, markdown_table\n'
             'from rip_controller.gains import ControllerParams\n'

@@ -11,20 +11,20 @@ import math
 import numpy as np
 import pytest
 
-from rip_analysis.metrics import run_metrics
+from rip_controller.closed_loop import run_closed_loop
 from rip_controller.errors import GainError
 from rip_controller.gains import ControllerParams
 from rip_controller.laws import AdaptiveNeuralLaw, lqr_design
 from rip_controller.lqr import discretize, solve_dare
 from rip_controller.predictor import StatePredictor
 from rip_controller.reference import ReferenceParams, evaluate as reference_at
-from rip_controller.closed_loop import run_closed_loop
 from rip_controller.supervisor import BRAKE_RELEASE_HOLD, Controller, Mode
 from rip_controller.swingup import SwingUp
 from rip_controller.tracking import wrap_angle
-from rip_scenarios.catalogue import SCENARIOS, apply_overrides, evaluate
-from rip_sim.integrate import rk4_step
-from rip_sim.params import PlantParams
+from rip_model.integrate import rk4_step
+from rip_model.params import PlantParams
+from rip_studies.metrics import run_metrics
+from rip_studies.scenarios import SCENARIOS, apply_overrides, evaluate
 
 REF = (0.0, 0.0, 0.0)
 UPRIGHT = (0.0, 0.05, 0.0, 0.0)
@@ -287,7 +287,7 @@ def test_rig_100hz_tracks_within_the_floor():
 def test_initial_weights_cover_the_region_the_supervisor_allows():
     from rip_controller.neural import (fit_nominal_weights, fit_region, g_features,
                                        input_weights, network_inputs)
-    from rip_sim.dynamics import lumped_drift_and_gain
+    from rip_model.dynamics import lumped_drift_and_gain
     model = PlantParams()
     v_f, v_g = input_weights(10, 1)
     rng = np.random.default_rng(4)   # anywhere balance may act: |q2| < 0.7, |q2'| < 6

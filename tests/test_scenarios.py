@@ -8,8 +8,8 @@ import sys
 
 import pytest
 
-from rip_scenarios.catalogue import SCENARIOS, apply_overrides, evaluate
-from rip_scenarios.errors import OverrideError
+from rip_studies.errors import OverrideError
+from rip_studies.scenarios import SCENARIOS, apply_overrides, evaluate
 
 
 @pytest.mark.parametrize('name', ['paper-case1', 'paper-case2', 'rig-100hz', 'swing-up',

@@ -8,8 +8,9 @@ import pytest
 
 from rip_core.errors import GuardParameterError
 from rip_core.velocity import VelocityEstimator
-from rip_sim.errors import ParameterError
-from rip_sim.sensors import SensorModel, SensorParams, angle_to_counts, counts_to_angle
+from rip_model.encoder import angle_to_counts, counts_to_angle
+from rip_model.errors import ParameterError
+from rip_sim.sensors import SensorModel, SensorParams
 
 
 def test_counts_angle_round_trip():

@@ -10,10 +10,10 @@ import sys
 
 import pytest
 
-from rip_sim.errors import IntegrationDivergedError, RipSimError
-from rip_sim.integrate import (STEP_DOUBLING_TOLERANCE, rk4_step, rk4_step_checked,
+from rip_model.errors import IntegrationDivergedError, ModelError
+from rip_model.integrate import (STEP_DOUBLING_TOLERANCE, rk4_step, rk4_step_checked,
                                simulate_open_loop)
-from rip_sim.params import PlantParams
+from rip_model.params import PlantParams
 
 HANGING = (0.0, math.pi, 0.0, 0.0)
 
@@ -254,4 +254,4 @@ def test_core_error_carries_the_state_index():
     with pytest.raises(IntegrationDivergedError) as caught:
         simulate_open_loop(PlantParams(), HANGING, [0.0, 1e6, 1e6], 0.001, 0.001, check=True)
     assert caught.value.sample == 2 and caught.value.what == 'RK4 step error above tolerance'
-    assert isinstance(caught.value, RipSimError)
+    assert isinstance(caught.value, ModelError)

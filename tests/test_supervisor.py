@@ -10,10 +10,10 @@ import pytest
 from rip_controller.gains import ControllerParams
 from rip_controller.supervisor import Controller, Mode
 from rip_controller.swingup import SwingUp
+from rip_model.dynamics import pendulum_energy
+from rip_model.integrate import rk4_step
+from rip_model.params import PlantParams
 from rip_msgs.names import MODES
-from rip_sim.dynamics import pendulum_energy
-from rip_sim.integrate import rk4_step
-from rip_sim.params import PlantParams
 
 REF = (0.0, 0.0, 0.0)
 HANGING = (0.0, math.pi, 0.0, 0.0)

@@ -11,14 +11,14 @@ import sys
 import numpy as np
 import pytest
 
-from rip_analysis.sweep import (AXES, Condition, condition_grid, condition_labels, draw_plant,
-                                percentile,
-                                premise_violation, sensor_seed, summarize, uncertain_plants)
 from rip_bringup.cli import build_parser, main
 from rip_bringup.sweep import Progress, execute, plan_sweep
-from rip_scenarios.catalogue import SCENARIOS, UNCERTAINTY_RANGE
-from rip_scenarios.sweep import condition_setup
-from rip_sim.params import PlantParams
+from rip_model.params import PlantParams
+from rip_studies.scenarios import SCENARIOS, UNCERTAINTY_RANGE
+from rip_studies.sweep_plan import (AXES, Condition, condition_grid, condition_labels, draw_plant,
+                                percentile,
+                                premise_violation, sensor_seed, summarize, uncertain_plants)
+from rip_studies.sweep_runs import condition_setup
 
 NOMINAL = PlantParams()
 # Small and fast: starts near upright, 100 Hz control, scored from 1 s of 2 s.
@@ -240,14 +240,14 @@ RMS_RANGES = [(0.0147, 0.73), (0.0316, 0.0474), (6.8e-5, 3.4e-4), (1e-5, 3.0), (
 
 @pytest.mark.parametrize('lo, hi', RMS_RANGES + [(0.0068, 0.034), (0.002, 0.0098)])
 def test_log_ticks_are_in_the_range_and_apart(lo, hi):
-    from rip_analysis.sweep_plots import MAX_LOG_TICKS, log_ticks
+    from rip_studies.sweep_plots import MAX_LOG_TICKS, log_ticks
     ticks = log_ticks(lo, hi)
     assert len(ticks) >= 2 and all(lo <= t <= hi for t in ticks)
     assert np.min(np.diff(np.log10(ticks))) >= np.log10(hi / lo) / MAX_LOG_TICKS
 
 
 def test_log_ticks_take_the_densest_series_that_fits():
-    from rip_analysis.sweep_plots import log_ticks
+    from rip_studies.sweep_plots import log_ticks
     assert log_ticks(0.0147, 0.73) == pytest.approx([0.02, 0.05, 0.1, 0.2, 0.5])
     assert log_ticks(1e-5, 3.0) == pytest.approx([1e-5, 1e-4, 1e-3, 1e-2, 0.1, 1.0])
     assert log_ticks(2e-9, 3e3) == pytest.approx([1e-8, 1e-5, 1e-2, 10.0])  # n-th
@@ -258,7 +258,7 @@ def test_log_ticks_take_the_densest_series_that_fits():
 def test_rms_histogram_labels_are_plain_numbers_apart(lo, hi, tmp_path, monkeypatch):
     """rms_e1.png as written: its x tick labels, rendered, do not overlap."""
     import matplotlib.pyplot as plt
-    from rip_analysis.sweep_plots import write_sweep_figures
+    from rip_studies.sweep_plots import write_sweep_figures
     close, figures = plt.close, []
     monkeypatch.setattr(plt, 'close', figures.append)       # keep the figures to look at
     runs = [run_result(i, True, True, 1.0, float(v), 0.0)

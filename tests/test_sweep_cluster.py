@@ -23,7 +23,7 @@ import time
 
 import pytest
 
-from rip_bringup.sweep import CLUSTER_MAX_CHUNK
+from rip_studies.sweep_engines import CLUSTER_MAX_CHUNK
 
 pytest.importorskip('distributed')
 
@@ -35,13 +35,13 @@ WAIT_S = 3.0            # the sweep's WORKER_WAIT_S here
 LIVENESS_S = 60.0       # the longest any step may take before the test fails
 LOCAL = ['--host', '127.0.0.1', '--dashboard-address', '127.0.0.1:0', '--no-dashboard']
 # the sweep, with a shorter wait for a worker than the command's
-LAUNCH = ('import sys; import rip_bringup.sweep as sweep; sweep.WORKER_WAIT_S = '
+LAUNCH = ('import sys; import rip_studies.sweep_engines as engines; engines.WORKER_WAIT_S = '
           'float(sys.argv.pop(1)); from rip_bringup.cli import main; sys.exit(main())')
 # A worker preload: one line `pid task_id` per run the worker finished, in $RUN_LOG.
 COUNT_RUNS = '''
 import os
 
-import rip_scenarios.sweep as sweep
+import rip_studies.sweep_runs as sweep
 
 
 def dask_setup(worker):

@@ -3,14 +3,12 @@
 <package format="3">
   <name>rip_bag</name>
   <version>0.1.0</version>
-  <description>MCAP (rosbag2-compatible) recorder, player, inspector, recovery and offline analysis.</description>
+  <description>MCAP bags in the rosbag2 layout: the recorder and its node, the player, the reader (messages, tuples or numpy columns), info, completeness, and the recovery of damaged files.</description>
   <maintainer email="maintainers@rip-stack.invalid">RIP stack maintainers</maintainer>
   <license>Apache-2.0</license>
 
   <exec_depend>rip_core</exec_depend>
   <exec_depend>rip_msgs</exec_depend>
-  <exec_depend>rip_analysis</exec_depend>
-  <exec_depend>rip_controller</exec_depend>
   <exec_depend>rclpy</exec_depend>
   <exec_depend>rcl_interfaces</exec_depend>
   <exec_depend>rosgraph_msgs</exec_depend>

@@ -3,11 +3,12 @@
 <package format="3">
   <name>rip_controller</name>
   <version>0.1.0</version>
-  <description>Reference generators, swing-up, the adaptive neural tracking controller and the mode supervisor, with their ROS nodes.</description>
+  <description>References, the filtered error and condition (18), the exact law (20), the adaptive neural law (31), discrete LQR, swing-up, online plant model, state predictor, mode supervisor, the headless closed loop and the reference carry; the reference and controller nodes.</description>
   <maintainer email="maintainers@rip-stack.invalid">RIP stack maintainers</maintainer>
   <license>Apache-2.0</license>
 
   <exec_depend>rip_core</exec_depend>
+  <exec_depend>rip_model</exec_depend>
   <exec_depend>rip_msgs</exec_depend>
   <exec_depend>rip_sim</exec_depend>
   <exec_depend>rclpy</exec_depend>

@@ -3,7 +3,7 @@
 <package format="3">
   <name>rip_core</name>
   <version>0.1.0</version>
-  <description>The node runtime, the parameter framework, the DDS transport and scheduling of the RIP stack.</description>
+  <description>What every node is built from: the node runtime, parameters described once as dataclass fields, the DDS transport (loopback UDP), SCHED_FIFO scheduling and CPU affinity, the display copy; the command guard and the velocity estimator the plant and the driver share; the numba compilation of the kernels.</description>
   <maintainer email="maintainers@rip-stack.invalid">RIP stack maintainers</maintainer>
   <license>Apache-2.0</license>
 

@@ -3,13 +3,13 @@
 <package format="3">
   <name>rip_driver</name>
   <version>0.1.0</version>
-  <description>NI-DAQmx driver for the rig (two quadrature encoders in, motor voltage out), a simulated DAQ backend, and the safety layer.</description>
+  <description>The rig driver: NI-DAQmx and simulated DAQ backends (two quadrature encoders in, motor voltage out), sample clocks, the safety layer, bench sign checks; the daq_driver node.</description>
   <maintainer email="maintainers@rip-stack.invalid">RIP stack maintainers</maintainer>
   <license>Apache-2.0</license>
 
   <exec_depend>rip_core</exec_depend>
+  <exec_depend>rip_model</exec_depend>
   <exec_depend>rip_msgs</exec_depend>
-  <exec_depend>rip_sim</exec_depend>
   <exec_depend>rclpy</exec_depend>
   <exec_depend>rcl_interfaces</exec_depend>
   <exec_depend>sensor_msgs</exec_depend>

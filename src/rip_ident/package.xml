@@ -3,16 +3,16 @@
 <package format="3">
   <name>rip_ident</name>
   <version>0.1.0</version>
-  <description>Identification of the Furuta pendulum's P1..P7 from recorded experiments: smoothing, weighted least squares, validation twin; the experiment node.</description>
+  <description>Identification of the Furuta pendulum's P1..P7 and its motor from recorded experiments: the experiment, smoothing, weighted least squares, the validation twin; the experiment node.</description>
   <maintainer email="maintainers@rip-stack.invalid">RIP stack maintainers</maintainer>
   <license>Apache-2.0</license>
 
+  <exec_depend>rip_bag</exec_depend>
+  <exec_depend>rip_controller</exec_depend>
   <exec_depend>rip_core</exec_depend>
+  <exec_depend>rip_model</exec_depend>
   <exec_depend>rip_msgs</exec_depend>
   <exec_depend>rip_sim</exec_depend>
-  <exec_depend>rip_controller</exec_depend>
-  <exec_depend>rip_bag</exec_depend>
-  <exec_depend>rip_driver</exec_depend>
   <exec_depend>rclpy</exec_depend>
   <exec_depend>sensor_msgs</exec_depend>
   <exec_depend>std_msgs</exec_depend>

@@ -3,13 +3,13 @@
 <package format="3">
   <name>rip_live</name>
   <version>0.1.0</version>
-  <description>Foxglove live view of the RIP stack: 3D scene, plots, mode and live tuning.</description>
+  <description>The Foxglove live view: 3D scene geometry, JSON mirrors of the topics, live tuning, the shipped layout; the live node (foxglove-sdk).</description>
   <maintainer email="maintainers@rip-stack.invalid">RIP stack maintainers</maintainer>
   <license>Apache-2.0</license>
 
   <exec_depend>rip_core</exec_depend>
+  <exec_depend>rip_model</exec_depend>
   <exec_depend>rip_msgs</exec_depend>
-  <exec_depend>rip_sim</exec_depend>
   <exec_depend>rclpy</exec_depend>
   <exec_depend>sensor_msgs</exec_depend>
   <exec_depend>std_msgs</exec_depend>

@@ -3,7 +3,7 @@
 <package format="3">
   <name>rip_msgs</name>
   <version>0.1.0</version>
-  <description>Topic names, joint names, QoS profiles and message conversions: the one interface contract of the RIP stack.</description>
+  <description>The interface contract: topic, node and joint names with each topic's type and content, QoS profiles, message &lt;-&gt; tuple conversions, the messages' CDR layouts read without rclpy; RipError, the root of every error of the stack.</description>
   <maintainer email="maintainers@rip-stack.invalid">RIP stack maintainers</maintainer>
   <license>Apache-2.0</license>
 

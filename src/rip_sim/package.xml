@@ -3,11 +3,12 @@
 <package format="3">
   <name>rip_sim</name>
   <version>0.1.0</version>
-  <description>Furuta pendulum plant model (Lagrangian dynamics, RK4, sensor model) and the simulated plant node.</description>
+  <description>The simulated plant: the sensor model (encoders, noise, delay, the velocity estimate), the headless plant and the plant node.</description>
   <maintainer email="maintainers@rip-stack.invalid">RIP stack maintainers</maintainer>
   <license>Apache-2.0</license>
 
   <exec_depend>rip_core</exec_depend>
+  <exec_depend>rip_model</exec_depend>
   <exec_depend>rip_msgs</exec_depend>
   <exec_depend>rclpy</exec_depend>
   <exec_depend>sensor_msgs</exec_depend>

@@ -12,7 +12,6 @@ Modules (each one topic):
   writer         BagWriter: MCAP file (profile ros2) + metadata.yaml
   reader         BagReader: messages of a finished bag as bytes, ROS messages, tuples or columns
   columns, cdr   topics as numpy columns; the graph's fixed-layout CDR decoded with numpy
-  loop_topics    the loop topics of a bag as a Recording (analysed in rip_analysis.recorded_run)
   player         `rip bag play`: republish with the recorded timing and QoS
   info           `rip bag info`: what a bag holds
   scan, recover  reading damaged files record by record; `rip bag recover`

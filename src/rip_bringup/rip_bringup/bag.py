@@ -13,10 +13,10 @@
 
 BAG is a bag directory or its .mcap file. Bags open in `ros2 bag`, Foxglove, PlotJuggler,
 the `mcap` tools and the `rosbags` library. A bag whose recorder was killed is repaired in
-place by `rip bag recover`. `analyze` computes the run's metrics (rip_analysis) and loop
+place by `rip bag recover`. `analyze` computes the run's metrics (rip_studies) and loop
 timing from a bag, `rerun` steps the recorded controller over the recorded samples and
-compares its commands with the recorded ones (rules: rip_analysis.recorded_run,
-rip_bag.rerun); it exits with code 1 when they are not reproduced. `info` and `analyze` say
+compares its commands with the recorded ones (rules: rip_studies.recorded_run,
+rip_studies.rerun); it exits with code 1 when they are not reproduced. `info` and `analyze` say
 when a recording misses data (rip_bag.completeness).
 """
 
@@ -31,8 +31,8 @@ from contextlib import nullcontext
 from rip_bag.options import add_play_arguments, add_record_arguments
 from rip_bringup.errors import UsageError
 from rip_bringup.exit_codes import ExitCode, not_met
-from rip_bringup.live import add_live_arguments, live_view
 from rip_bringup.inputs import non_negative_time, writable_dir
+from rip_bringup.live import add_live_arguments, live_view
 from rip_msgs import names
 
 PROGRESS_MIN_MESSAGES = 50_000   # a progress bar on stderr for selections this large (or a TTY)
@@ -108,12 +108,12 @@ def run_recover(args) -> int:
 
 def run_analyze(args) -> int:
     _one_blas_thread()
-    from rip_analysis import recorded_run
-    from rip_analysis.metrics import finite_or_none
     from rip_bag import completeness
-    from rip_bag.loop_topics import read_recording
     from rip_bag.csv_export import CsvExport
     from rip_bag.reader import BagReader
+    from rip_studies import recorded_run
+    from rip_studies.loop_topics import read_recording
+    from rip_studies.metrics import finite_or_none
     if args.plot:
         writable_dir(args.plot, '--plot')
     if args.csv:
@@ -127,7 +127,7 @@ def run_analyze(args) -> int:
         problems = completeness.check(bag).problems + recorded_run.recording_problems(rec)
         result['recording'] = {'complete': not problems, 'problems': problems}
         if args.plot and len(rec.stamp_ns):
-            from rip_analysis.plots import write_figures
+            from rip_studies.plots import write_figures
             result['figures'] = [str(p) for p in write_figures(
                 recorded_run.series(rec), args.plot, bag.paths.directory.name,
                 recorded_run.events(rec))]
@@ -165,11 +165,11 @@ def rerun_overrides(items: list[str] | None) -> dict[str, object]:
 
 
 def run_rerun(args) -> int:
-    from rip_analysis.metrics import finite_or_none
-    from rip_bag.loop_topics import read_recording
     from rip_bag.reader import BagReader
-    from rip_bag.rerun import rerun
     from rip_controller.errors import GainError
+    from rip_studies.loop_topics import read_recording
+    from rip_studies.metrics import finite_or_none
+    from rip_studies.rerun import rerun
     overrides = rerun_overrides(args.set)
     with BagReader(args.bag) as bag:
         rec = read_recording(bag, _progress_bar())

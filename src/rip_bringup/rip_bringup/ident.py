@@ -22,7 +22,7 @@ datasheet supplies A Kt N / R and N^2 Kt Ke / R - the /rip/driver motor paramete
 file gets them in /rip/driver next to the P they are consistent with.
 
 `rip ident compare` runs the swing-up and tracking with the paper's nominal P and with the
-identified ones in the controller, side by side (rip_bringup.ident_compare): on the twin of
+identified ones in the controller, side by side (rip_studies.ident_compare): on the twin of
 a params file of `rip ident fit`, or on seeded plants of a class, each identified from a
 simulated experiment.
 """
@@ -60,7 +60,7 @@ def add_parser(subparsers) -> None:
     f.add_argument('--cutoff', type=float, default=None, metavar='HZ',
                    help='cut-off of the fit\'s low-pass [Hz] (default 4.5)')
     f.set_defaults(run=run_fit)
-    from rip_bringup.ident_compare import PLANT_CLASSES
+    from rip_studies.ident_compare import PLANT_CLASSES
     c = sub.add_parser('compare', help='swing-up and tracking with the paper\'s P and with '
                        'the identified P in the controller, side by side')
     c.add_argument('file', nargs='?', metavar='FILE', help='a params file of `rip ident fit`: '
@@ -92,7 +92,7 @@ def run_fit(args) -> int:
     from rip_ident.fit import identify
     from rip_ident.motor import identify_with_motor
     from rip_ident.paramfile import load_base, write_params
-    from rip_sim.regressor import NAMES
+    from rip_model.regressor import NAMES
 
     base = load_base(args.base) if args.base else None
     motor, polarity = datasheet(base, args.motor)
@@ -141,10 +141,10 @@ def datasheet(base: dict | None, items: list[str] | None):
     The driver's defaults, then the /rip/driver motor parameters of the base file, then
     --motor NAME=VALUE.
     """
-    from rip_driver.errors import DriverParameterError
-    from rip_driver.motor import MotorParams
     from rip_ident.motor import MOTOR_NAMES
     from rip_ident.paramfile import DRIVER_KEY
+    from rip_model.errors import ParameterError
+    from rip_model.motor import MotorParams
 
     known = (*MOTOR_NAMES, 'motor_polarity')
     section = ((base or {}).get(DRIVER_KEY) or {}).get('ros__parameters') or {}
@@ -159,22 +159,22 @@ def datasheet(base: dict | None, items: list[str] | None):
         raise IdentFitError(f'motor_polarity must be 1 or -1, got {polarity!r}')
     try:
         return MotorParams(**values), polarity
-    except (DriverParameterError, TypeError) as exc:
+    except (ParameterError, TypeError) as exc:
         raise IdentFitError(f'motor datasheet: {exc}') from None
 
 
 def run_compare(args) -> int:
-    from rip_bringup import ident_compare as ic
     from rip_bringup.errors import UsageError
     from rip_bringup.sweep import default_workers
     from rip_ident.paramfile import load_base
+    from rip_studies import ident_compare as ic
 
     if (args.file is None) == (args.plant_class is None):
         raise UsageError('rip ident compare: give a params FILE or --class NAME (one of them)')
     if args.draws < 1 or args.seed < 0 or args.delay < 0 or not args.rate > 0:
         raise UsageError('--draws must be >= 1, --seed and --delay >= 0, --rate > 0')
     online = {'both': (True, False), 'true': (True,), 'false': (False,)}[args.online_model]
-    condition = ic.Condition(args.rate, args.delay)
+    condition = ic.ControlLoop(args.rate, args.delay)
     if args.file:
         result = ic.compare_file(load_base(args.file), condition, online, args.seed)
     else:
@@ -212,5 +212,5 @@ def run_compare(args) -> int:
 
 
 def _percent(share: float | None) -> str:
-    from rip_bringup.ident_compare import fmt
+    from rip_studies.ident_compare import fmt
     return '-' if share is None else f'{fmt(100 * share)}%'

@@ -106,7 +106,7 @@ from rip_core import kernel_cache, transport
 from rip_core.scheduling import (CPU_LATENCY_ENV, LOOP_CPU_LATENCY_US, LOOP_CPUS_ENV,
                                  LOOP_PRIORITY, NO_LATENCY_REQUEST, PRIORITY_ENV,
                                  LoopScheduling, cpu_latency_refused, fifo_refused)
-from rip_driver.daq import BACKENDS
+from rip_driver.backends import BACKENDS
 from rip_msgs import names as rip_names
 
 

@@ -8,7 +8,8 @@ The generated parts of the reference pages, written from the code.
 
 Each block stands between two markers on its page (BLOCKS: the parameter tables from the
 nodes' own tables in rip_bringup.registry, the topics and services from rip_msgs.names, the
-exit codes from rip_bringup.exit_codes); everything outside the markers is left as it is.
+exit codes from rip_bringup.exit_codes, the package graph from the packages' package.xml);
+everything outside the markers is left as it is.
 DIR is the source tree's root (the current directory by default). scripts/docs checks the
 blocks first, and tests/test_reference_pages.py fails when one is stale.
 """
@@ -16,7 +17,10 @@ blocks first, and tests/test_reference_pages.py fails when one is stale.
 from __future__ import annotations
 
 import argparse
+import html
+import re
 import sys
+import textwrap
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable
@@ -28,9 +32,42 @@ from rip_core.params import markdown_table
 from rip_msgs import names
 
 REFERENCE = Path('docs') / 'reference'   # from the source tree's root
+GRAPH_INDENT = 17    # where the package descriptions start under their names
+GRAPH_WIDTH = 92
 
 
-def parameter_tables() -> str:
+def packages(root: Path) -> dict[str, tuple[list[str], str]]:
+    """Return {package: (its rip_* dependencies, its description)} from src/*/package.xml."""
+    out = {}
+    for xml in sorted((root / 'src').glob('*/package.xml')):
+        text = xml.read_text(encoding='utf-8')
+        name = re.search(r'<name>(.*?)</name>', text).group(1)
+        deps = sorted(set(re.findall(r'<(?:exec_|build_)?depend>(rip_\w+)</', text)))
+        about = re.search(r'<description>(.*?)</description>', text, re.S).group(1)
+        out[name] = deps, html.unescape(' '.join(about.split()))
+    return out
+
+
+def package_graph(root: Path) -> str:
+    """Return the drawing of the packages, each after all it depends on, with its description."""
+    known, done, lines = packages(root), [], []
+    while len(done) < len(known):
+        ready = sorted(p for p, (deps, _) in known.items()
+                       if p not in done and all(d in done for d in deps))
+        if not ready:
+            raise InputFileError('the packages depend on each other in a cycle: '
+                                 + ', '.join(sorted(set(known) - set(done))))
+        for name in ready:
+            deps, about = known[name]
+            lines.append(f'{name:<{GRAPH_INDENT - 2}}'
+                         + (f'-> {", ".join(deps)}' if deps else '(depends on nothing)'))
+            lines += textwrap.wrap(about, GRAPH_WIDTH, initial_indent=' ' * GRAPH_INDENT,
+                                   subsequent_indent=' ' * GRAPH_INDENT)
+        done += ready
+    return '```\n' + '\n'.join(lines) + '\n```\n'
+
+
+def parameter_tables(root: Path) -> str:
     """Return every node's parameter table under a line naming the node and its module."""
     return '\n'.join(f'Node `{entry.name}` (`{entry.module}`):\n\n'
                      + markdown_table(entry.specs())
@@ -44,18 +81,18 @@ def _rows(head: str, interfaces) -> str:
     return '\n'.join(rows) + '\n'
 
 
-def topics() -> str:
+def topics(root: Path) -> str:
     """Return the table of rip_msgs.names.TOPICS."""
     return _rows(f'| topic (relative ones in `{names.NAMESPACE}`) | type | content |',
                  names.TOPICS)
 
 
-def services() -> str:
+def services(root: Path) -> str:
     """Return the table of rip_msgs.names.SERVICES."""
     return _rows(f'| service (in `{names.NAMESPACE}`) | type | what it does |', names.SERVICES)
 
 
-def exit_codes() -> str:
+def exit_codes(root: Path) -> str:
     """Return the exit codes of `rip`, then the verbs that end with NOT_MET and when."""
     rows = ['| code | name | meaning |', '|---|---|---|']
     rows += [f'| {code.value} | `{code.name}` | {text} |' for code, text in MEANING.items()]
@@ -70,7 +107,7 @@ class Block:
 
     name: str
     page: Path
-    write: Callable[[], str]
+    write: Callable[[Path], str]   # of the source tree's root
 
     @property
     def begin(self) -> str:
@@ -80,13 +117,13 @@ class Block:
     def end(self) -> str:
         return f'<!-- end of {self.name} -->'
 
-    def rewrite(self, text: str) -> str:
+    def rewrite(self, text: str, root: Path = Path('.')) -> str:
         """Return `text` with this block's part replaced by what it writes now."""
         head, sep, rest = text.partition(self.begin)
         _, sep2, tail = rest.partition(self.end)
         if not sep or not sep2:
             raise InputFileError(f'{self.page}: no {self.begin} ... {self.end} block')
-        return f'{head}{self.begin}\n\n{self.write()}\n{self.end}{tail}'
+        return f'{head}{self.begin}\n\n{self.write(root)}\n{self.end}{tail}'
 
 
 BLOCKS = (
@@ -94,6 +131,8 @@ BLOCKS = (
     Block('topics', REFERENCE / 'topics.md', topics),
     Block('services', REFERENCE / 'topics.md', services),
     Block('exit codes', REFERENCE / 'bad-inputs.md', exit_codes),
+    Block('package graph', Path('README.md'), package_graph),
+    Block('package graph', Path('docs') / 'concepts' / 'architecture.md', package_graph),
 )
 
 
@@ -109,7 +148,7 @@ def stale_pages(root: Path, write: bool) -> list[Path]:
         new = text
         for block in BLOCKS:
             if block.page == page:
-                new = block.rewrite(new)
+                new = block.rewrite(new, root)
         if new != text:
             stale.append(page)
             if write:

@@ -28,7 +28,8 @@ import sys
 from rip_bringup.errors import RipToolError, UsageError
 from rip_bringup.exit_codes import ExitCode, not_met
 from rip_driver import rig_check
-from rip_driver.daq import BACKENDS, DaqBackend, DaqConfig, make_daq
+from rip_driver.backends import BACKENDS, make_daq
+from rip_driver.daq import DaqBackend, DaqConfig
 from rip_driver.encoders import EncoderChannel
 from rip_driver.errors import DaqDriverMissingError
 

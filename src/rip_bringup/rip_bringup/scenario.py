@@ -7,7 +7,7 @@ The plant runs with RK4 at 1 kHz; the controller runs at its own rate through th
 model (rip_controller.closed_loop). `--set KEY=VALUE` takes the ROS parameter names of the
 nodes: plant P1..P7 and sensor parameters (plant node), reference parameters (reference
 node), controller parameters including the nominal model as model.P1..model.P7
-(controller node). Metrics are defined in rip_analysis.metrics.
+(controller node). Metrics are defined in rip_studies.metrics.
 """
 
 from __future__ import annotations
@@ -21,7 +21,7 @@ from dataclasses import replace
 from rip_bringup.errors import UsageError
 from rip_bringup.exit_codes import ExitCode, not_met
 from rip_bringup.inputs import scenario_run_inputs
-from rip_scenarios.catalogue import SCENARIOS, apply_overrides, evaluate
+from rip_studies.scenarios import SCENARIOS, apply_overrides, evaluate
 
 
 def add_parser(subparsers) -> None:

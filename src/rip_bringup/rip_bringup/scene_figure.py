@@ -11,7 +11,7 @@ samples of a real recording.
 
 draws one panel per time (seconds after the first sample) with the q1, q2, reference q_d
 and controller mode of that sample: from a bag, or from a headless scenario run
-(rip_scenarios.catalogue, the same run as `rip scenario run NAME`).
+(rip_studies.scenarios, the same run as `rip scenario run NAME`).
 """
 
 from __future__ import annotations
@@ -90,8 +90,8 @@ def render(states: list[tuple[float, float, float, float | None, str | None]], p
 
 def states_from_bag(bag_path: str, times: list[float]):
     """(t, q1, q2, q_d, mode) at the samples nearest `times` (s after the first sample)."""
-    from rip_bag.loop_topics import read_recording
     from rip_bag.reader import BagReader
+    from rip_studies.loop_topics import read_recording
     with BagReader(bag_path) as bag:
         rec = read_recording(bag)
     if not len(rec.stamp_ns):
@@ -111,9 +111,9 @@ def states_from_bag(bag_path: str, times: list[float]):
 
 def states_from_scenario(name: str, times: list[float]):
     """(t, q1, q2, q_d, mode) of a headless scenario run at the samples nearest `times`."""
-    from rip_scenarios.catalogue import SCENARIOS
     from rip_controller.closed_loop import run_closed_loop
     from rip_msgs.names import MODES
+    from rip_studies.scenarios import SCENARIOS
     series = run_closed_loop(SCENARIOS[name].setup).series
     out = []
     for want in times:

@@ -8,7 +8,7 @@ Output CSV: `time,arm_angle,pendulum_angle,arm_velocity,pendulum_velocity`, one 
 row: the state at that row's time, before its torque is applied. Floats are written in
 shortest round-trip form, so the file holds exactly the numbers the integrator computed.
 
-Every RK4 step is checked against two steps of half its length (rip_sim.integrate,
+Every RK4 step is checked against two steps of half its length (rip_model.integrate,
 step doubling); where they differ by more than 1 % of the state scale, or the state is not
 finite, RK4 cannot follow that torque at that --dt: the command then writes nothing, says
 at which time and by how much (exit code 2), and a smaller --dt or torque is needed.
@@ -26,10 +26,10 @@ from rip_bringup.assignments import parse_assignments
 from rip_bringup.errors import InputFileError, RipToolError, UsageError
 from rip_bringup.inputs import number, writable_file
 from rip_bringup.paramcheck import check_parameter, suggestion
+from rip_model.errors import IntegrationDivergedError
+from rip_model.integrate import simulate_open_loop, substeps_per_period
+from rip_model.params import PlantParams
 from rip_msgs.names import PLANT_NODE
-from rip_sim.errors import IntegrationDivergedError
-from rip_sim.integrate import simulate_open_loop, substeps_per_period
-from rip_sim.params import PlantParams
 
 MAX_RK4_STEPS = 20_000_000   # about a minute of integration here
 

@@ -8,7 +8,7 @@ P spread, angle noise, encoder counts, torque limit, reference type, balance law
 not given keeps the scenario's value. Every condition runs the same `--draws` plants: draw i
 scales each P_k of the (possibly --set) nominal plant by a factor in [1 - spread,
 1 + spread], seeded from (--seed, i) alone, so draw i is the same plant under every condition
-of that spread (rip_analysis.sweep). Draws that break the method's premises (singular M,
+of that spread (rip_studies.sweep_plan). Draws that break the method's premises (singular M,
 P3 <= P4) are redrawn and counted per condition. The controller keeps the nominal model.
 
 Sensors per condition, mirroring the scenarios' choices:
@@ -25,54 +25,38 @@ Sensors per condition, mirroring the scenarios' choices:
 The torque-limit axis sets u_max and caps swing_u_max at it.
 
 Runs go to a process pool on all cores (--workers N), or with --cluster ADDRESS to a Dask
-distributed scheduler whose workers have the rip packages installed; each run is a pure
-function of its set-up, so identical seeds give identical results on either engine. On a
-cluster the runs go in small chunks, and the scheduler forgets each chunk once its results
-arrived: a worker's death costs only its unfinished chunks, which the other workers run
-again. A lost scheduler, or no worker for as long as --cluster's help states, ends the
-sweep with one line (how many runs had finished) and exit code 2.
+distributed scheduler (rip_studies.sweep_engines: identical seeds give identical results on
+either engine; a worker's death costs only its unfinished chunks). A lost scheduler, or no
+worker for as long as --cluster's help states, ends the sweep with one line (how many runs
+had finished) and exit code 2.
 Exit code 1 when --require-balanced F is given and a condition balances less than F.
 """
 
 from __future__ import annotations
 
 import argparse
-import asyncio
 import json
-import logging
 import math
-import os
-import signal
 import sys
 import time
 from dataclasses import dataclass, replace
-from typing import NoReturn
 
-from rip_analysis.metrics import finite_or_none
-from rip_analysis.sweep import (AXES, Condition, condition_grid, condition_labels, draw_plant,
-                                sensor_seed, summarize, varying_axes)
 from rip_bringup.assignments import parse_assignments
-from rip_bringup.errors import RipToolError, UsageError
+from rip_bringup.errors import UsageError
 from rip_bringup.exit_codes import ExitCode, not_met
 from rip_controller.errors import RipControllerError
 from rip_controller.reference import REFERENCE_TYPES
-from rip_scenarios.catalogue import SCENARIOS, apply_overrides
-from rip_scenarios.sweep import SweepTask, condition_setup, run_chunk
-from rip_sim.errors import RipSimError
+from rip_model.errors import ModelError
+from rip_studies.scenarios import SCENARIOS, apply_overrides
+from rip_studies.sweep_engines import WORKER_WAIT_S, SweepPlan, default_workers, execute
+from rip_studies.sweep_plan import (AXES, Condition, condition_grid, condition_labels,
+                                    draw_plant, sensor_seed, varying_axes)
+from rip_studies.sweep_runs import SweepTask, condition_setup
 
 DEFAULT_SCENARIO = 'swing-up'
 DEFAULT_DRAWS = 20
 DEFAULT_SPREAD = 0.2
 DEFAULT_SEED = 2024
-BLAS_THREAD_VARIABLES = ('OPENBLAS_NUM_THREADS', 'OMP_NUM_THREADS', 'MKL_NUM_THREADS')
-MAX_CHUNK = 8                # runs per task sent to a worker
-CLUSTER_MAX_CHUNK = 2        # on a cluster: a worker's death loses at most this many per thread
-CHUNKS_PER_SLOT = 4          # load balance: at least this many chunks per worker
-CONNECT_TIMEOUT_S = 10.0
-WORKER_WAIT_S = 60.0         # the longest wait for a worker [s], at the start or when none is left
-POLL_S = 1.0                 # the workers are looked at after this long without a result [s]
-LOST_SCHEDULER = 'lost the connection to the scheduler'
-# Parameters the axes own; a --set of one of them is refused (use the axis option).
 AXIS_KEYS = {'sample_rate': '--rates', 'delay_samples': '--delays',
              'angle_noise_std': '--noise', 'counts_per_rev': '--counts', 'u_max': '--u-max',
              'type': '--reference', 'law': '--law', 'seed': '--seed'}
@@ -99,32 +83,6 @@ AXIS_OPTIONS = {
                             f'one of {", ".join(REFERENCE_TYPES)}'),
     'law': AxisOption('--law', str, lambda v: True, 'a balance law'),
 }
-
-
-class ClusterError(RipToolError):
-    """The Dask cluster stopped a sweep: the scheduler lost, no worker left, workers killed."""
-
-
-@dataclass
-class SweepPlan:
-    scenario: str
-    conditions: list[Condition]
-    tasks: list[SweepTask]
-    rejected: dict[float, int]                       # spread -> rejected attempts
-    factors: dict[float, list[tuple[float, ...]]]    # spread -> factors of draw i
-    draws: int
-    seed: int
-    duration: float
-    score_from: float
-
-
-def _quiet_interrupt() -> None:
-    """
-    Start a pool worker that ends at once and silently on Ctrl-C.
-
-    Ctrl-C is SIGINT to the whole process group; the parent reports the interruption.
-    """
-    signal.signal(signal.SIGINT, lambda *_: os._exit(ExitCode.INTERRUPTED))
 
 
 # --- building the plan ----------------------------------------------------------------------
@@ -209,7 +167,7 @@ def plan_sweep(args) -> SweepPlan:
     for cond in conditions:
         try:
             setups.append(condition_setup(base, cond, set(overrides)))
-        except (RipSimError, RipControllerError) as exc:
+        except (ModelError, RipControllerError) as exc:
             raise UsageError(f'condition ({describe(cond)}): {exc}') from None
     plants, rejected, factors = {}, {}, {}
     for spread in axes['spread']:
@@ -225,163 +183,6 @@ def plan_sweep(args) -> SweepPlan:
             tasks.append(SweepTask(len(tasks), ci, i, task_setup, score_from))
     return SweepPlan(name, conditions, tasks, rejected, factors, draws, seed, base.duration,
                      score_from)
-
-
-# --- engines -------------------------------------------------------------------------------
-
-def chunked(tasks: list[SweepTask], slots: int,
-            max_chunk: int = MAX_CHUNK) -> list[list[SweepTask]]:
-    size = max(1, min(max_chunk, math.ceil(len(tasks) / (max(1, slots) * CHUNKS_PER_SLOT))))
-    return [tasks[i:i + size] for i in range(0, len(tasks), size)]
-
-
-def default_workers() -> int:
-    try:
-        return len(os.sched_getaffinity(0))
-    except AttributeError:   # pragma: no cover - not on Linux
-        return os.cpu_count() or 1
-
-
-def run_local(tasks, workers: int, progress) -> list[dict]:
-    """In this process (workers == 1) or on a pool of `workers` processes."""
-    # imported here: every `rip` command builds this module's parser, few need a pool
-    from concurrent.futures import ProcessPoolExecutor, as_completed
-    from multiprocessing import get_context
-    if workers == 1:
-        results = []
-        for chunk in chunked(tasks, 1):
-            results.extend(run_chunk(chunk))
-            progress.advance(len(chunk))
-        return results
-    chunks = chunked(tasks, workers)
-    # one BLAS thread per worker: the runs are single-threaded, and a worker's idle BLAS
-    # threads spin after each small solve, taking the cores the other workers need
-    for name in BLAS_THREAD_VARIABLES:
-        os.environ.setdefault(name, '1')
-    pool = ProcessPoolExecutor(max_workers=min(workers, len(chunks)),
-                               mp_context=get_context('spawn'), initializer=_quiet_interrupt)
-    results = []
-    try:
-        futures = {pool.submit(run_chunk, chunk): len(chunk) for chunk in chunks}
-        for future in as_completed(futures):
-            results.extend(future.result())
-            progress.advance(futures[future])
-    except BaseException:
-        pool.shutdown(wait=False, cancel_futures=True)
-        raise
-    pool.shutdown()
-    return results
-
-
-def run_dask(tasks, address: str, progress) -> list[dict]:
-    """
-    On the Dask distributed scheduler at `address`; its workers need the rip packages.
-
-    ClusterError when the scheduler is lost, or no worker is connected for WORKER_WAIT_S s.
-    """
-    try:
-        from distributed import Client
-    except ImportError:
-        raise UsageError(
-            '--cluster needs the dask distributed package (requirements.txt)') from None
-    # the sweep reports the cluster's failures itself, in one line: distributed's client
-    # logs them too, as warnings and tracebacks (a result lost with its worker, the
-    # reconnection cancelled when the client closes)
-    client_log = logging.getLogger('distributed.client')
-    level = client_log.level
-    client_log.setLevel(logging.CRITICAL)
-    try:
-        return asyncio.run(_on_cluster(Client, tasks, address, progress))
-    finally:
-        client_log.setLevel(level)
-
-
-async def _on_cluster(client_type, tasks, address: str, progress) -> list[dict]:
-    """run_dask's work, with a client of `client_type` (distributed.Client)."""
-    try:
-        client = await client_type(address, asynchronous=True, timeout=CONNECT_TIMEOUT_S)
-    except (OSError, TimeoutError, ValueError) as exc:
-        raise UsageError(f'--cluster {address}: cannot reach a Dask scheduler ({exc})') from None
-    async with client:
-        await _wait_for_worker(client, address, progress)
-        slots = sum((await client.nthreads()).values())
-        return await _collect(client, chunked(tasks, slots, CLUSTER_MAX_CHUNK), address,
-                              progress)
-
-
-async def _collect(client, chunks, address: str, progress) -> list[dict]:
-    """
-    Run `chunks` on the cluster; return their runs' results in the order they arrive.
-
-    A chunk's future is released once its result is read (_fetch), so that the scheduler
-    forgets it: a worker's death costs only the chunks whose results had not arrived. After
-    POLL_S s without a result, the workers are looked at (_wait_for_worker).
-    """
-    fetches = {asyncio.ensure_future(_fetch(client.submit(run_chunk, chunk, pure=False)))
-               for chunk in chunks}
-    results = []
-    while fetches:
-        done, fetches = await asyncio.wait(fetches, timeout=POLL_S,
-                                           return_when=asyncio.FIRST_COMPLETED)
-        if not done:
-            await _wait_for_worker(client, address, progress)
-        for fetch in done:
-            runs = fetch.result()
-            if isinstance(runs, Exception):
-                _reraise(runs, address, progress)
-            results.extend(runs)
-            progress.advance(len(runs))
-    return results
-
-
-async def _fetch(future) -> list[dict] | Exception:
-    """
-    Return a chunk's results, or the exception reading them raised; release its future.
-
-    Returned, not raised: _collect raises the first it reads (_reraise), and a task's
-    exception nobody reads, as the other fetches' when the sweep stops, would be logged.
-    """
-    try:
-        return await future
-    except Exception as exc:
-        return exc
-    finally:
-        future.release()
-
-
-def _reraise(exc: Exception, address: str, progress) -> NoReturn:
-    """Raise what reading a chunk's result raised: a ClusterError if the cluster failed."""
-    from distributed import KilledWorker
-    from distributed.client import FutureCancelledError
-    if isinstance(exc, FutureCancelledError):
-        what = (LOST_SCHEDULER if exc.reason == 'scheduler-connection-lost'
-                else f'the runs were cancelled ({exc.reason})')
-    elif isinstance(exc, KilledWorker):
-        what = ('each worker that ran a chunk of runs died (the scheduler\'s allowed-failures: '
-                f'{exc.allowed_failures})')
-    elif isinstance(exc, OSError):
-        what = LOST_SCHEDULER
-    else:
-        raise exc
-    raise _stopped(address, progress, what) from None
-
-
-async def _wait_for_worker(client, address: str, progress) -> None:
-    """Return once a worker is connected; ClusterError after WORKER_WAIT_S s without one."""
-    if client.status != 'running':
-        raise _stopped(address, progress, LOST_SCHEDULER)
-    try:
-        await client.wait_for_workers(1, timeout=WORKER_WAIT_S)
-    except TimeoutError:
-        raise _stopped(address, progress, f'no worker for {WORKER_WAIT_S:g} s') from None
-    except OSError:
-        raise _stopped(address, progress, LOST_SCHEDULER) from None
-
-
-def _stopped(address: str, progress, what: str) -> ClusterError:
-    """Return the error that ends a sweep on the cluster: `what`, after how many runs."""
-    return ClusterError(f'--cluster {address}: {what}; {progress.done} of {progress.total} '
-                        'runs had finished')
 
 
 class Progress:
@@ -423,42 +224,6 @@ class Progress:
 
 
 # --- the command ----------------------------------------------------------------------------
-
-def execute(plan: SweepPlan, workers: int, cluster: str | None, progress: Progress) -> dict:
-    """Run the plan; the JSON-ready result (with per-draw results under '_runs')."""
-    start = time.perf_counter()
-    if cluster:
-        results = run_dask(plan.tasks, cluster, progress)
-    else:
-        results = run_local(plan.tasks, workers, progress)
-    wall = time.perf_counter() - start
-    results.sort(key=lambda r: r['task_id'])
-    per_condition = [[] for _ in plan.conditions]
-    for r in results:
-        per_condition[r['condition']].append(r)
-    conditions = []
-    for cond, runs in zip(plan.conditions, per_condition):
-        entry = cond.as_dict()
-        entry.update(summarize(runs, plan.rejected[cond.spread]))
-        entry['failed_draws'] = [{'draw': i, 'factors': [round(f, 4) for f in
-                                                         plan.factors[cond.spread][i]]}
-                                 for i in entry['failed_draws']]
-        conditions.append(entry)
-    sim = sum(r['sim_time_s'] for r in results)
-    return finite_or_none({
-        'scenario': plan.scenario,
-        'seed': plan.seed,
-        'draws_per_condition': plan.draws,
-        'duration_s': plan.duration,
-        'score_from_s': plan.score_from,
-        'engine': f'dask {cluster}' if cluster else f'processes x{workers}',
-        'conditions': conditions,
-        'runs': len(results),
-        'sim_time_s': sim,
-        'sim_s_per_wall_s': sim / wall if wall > 0 else None,
-        'wall_time_s': wall,
-    }), per_condition
-
 
 def _fmt(v, scale=1.0, digits=3, none='-') -> str:
     if v is None:
@@ -557,7 +322,7 @@ def run_sweep(args) -> int:
     progress = Progress(len(plan.tasks))
     result, per_condition = execute(plan, workers, args.cluster, progress)
     if args.plot:
-        from rip_analysis.sweep_plots import write_sweep_figures
+        from rip_studies.sweep_plots import write_sweep_figures
         labels = condition_labels(plan.conditions)
         result['figures'] = [str(p) for p in write_sweep_figures(
             result['conditions'], per_condition, labels, args.plot,

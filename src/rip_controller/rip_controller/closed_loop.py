@@ -26,15 +26,15 @@ from rip_controller.reference import ReferenceParams, trajectory_table
 from rip_controller.supervisor import (EVENT_COLUMNS, EVENTS, STEP_EVENT_ROWS, Controller,
                                        Transition, controller_step)
 from rip_core.jit import njit
+from rip_model.dynamics import rk4_kernel
+from rip_model.params import PlantParams
 from rip_msgs.names import DIAGNOSTICS
-from rip_sim.dynamics import rk4_kernel
-from rip_sim.params import PlantParams
 from rip_sim.plant import PlantSimulator
 from rip_sim.sensors import SensorParams, sample_kernel
 
 HANGING = (0.0, math.pi, 0.0, 0.0)
 
-# Recorded per control tick under the names rip_analysis.metrics and the bag analysis use:
+# Recorded per control tick under the names rip_studies.metrics and the bag analysis use:
 # q1..dq2 are the true plant state at the tick, 'mode' the index into rip_msgs.names.MODES,
 # the controller's diagnostics (rip_msgs.names.DIAGNOSTICS, rows 8.. in that order) are NaN
 # outside BALANCE.

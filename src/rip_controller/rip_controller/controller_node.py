@@ -32,7 +32,7 @@ Timing: the supervisor's time is the sample stamp [s]; dt of the adaptation is t
 difference to the previous sample (the plant's model time step; 0 for the very first
 sample, which therefore adapts nothing). Real time: the latest reference point, carried
 forward to the sample along its own derivatives by the time from its arrival to the
-sample's (rip_msgs.carry.carry_reference: the reference node publishes at a rate of its
+sample's (rip_controller.carry.carry_reference: the reference node publishes at a rate of its
 own, below the loop's; a zero reference until the first point arrives). Sim time
 (use_sim_time:=true, lock-step): the reference node publishes points for the /clock times
 (one tick ahead), the last REFERENCE_BUFFER are kept here, and a sample waits until the
@@ -70,6 +70,7 @@ from std_msgs.msg import Float64, Float64MultiArray, String
 from std_srvs.srv import Trigger
 from trajectory_msgs.msg import JointTrajectoryPoint
 
+from rip_controller.carry import carry_reference
 from rip_controller.errors import GainError, RipControllerError
 from rip_controller.gains import ControllerParams
 from rip_controller.supervisor import Controller, Mode, warm_up
@@ -78,7 +79,6 @@ from rip_core.params import accept, declare, names_of, param, reject, specs, val
 from rip_core.runtime import after_queued, spin_node
 from rip_core.scheduling import LoopScheduling, LoopStage
 from rip_msgs import names
-from rip_msgs.carry import carry_reference
 from rip_msgs.cdr import pack_display_diagnostics, pack_float64
 from rip_msgs.convert import (ConversionError, joint_state_from_cdr, make_string,
                               reference_from_cdr)

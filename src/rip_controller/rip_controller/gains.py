@@ -31,7 +31,7 @@ from dataclasses import asdict, dataclass, fields, replace
 from rip_controller.errors import GainError
 from rip_controller.tracking import check_gain_condition
 from rip_core.params import param
-from rip_sim.params import PlantParams
+from rip_model.params import PlantParams
 
 BALANCE_LAWS = ('adaptive', 'exact', 'lqr')
 WEIGHT_INITS = ('nominal', 'zero')

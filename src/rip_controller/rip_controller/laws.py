@@ -36,8 +36,8 @@ from rip_controller.kernels import adaptive_step
 from rip_controller.neural import fit_nominal_weights, fit_region, input_weights
 from rip_controller.tracking import error_kernel, wrap_angle
 from rip_core.jit import njit
-from rip_sim.dynamics import affine_kernel
-from rip_sim.params import PlantParams
+from rip_model.dynamics import affine_kernel
+from rip_model.params import PlantParams
 
 
 @dataclass

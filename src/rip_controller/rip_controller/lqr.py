@@ -4,7 +4,7 @@
 Discrete LQR around upright, designed for the sampled loop (the catch and `law: lqr`).
 
 The nominal model is linearised at upright rest, x = (q1, q2, q1', q2') = 0, u = 0
-(rip_sim.dynamics.linearize), and discretised for a zero-order hold of one control period
+(rip_model.dynamics.linearize), and discretised for a zero-order hold of one control period
 T:  x[k+1] = A_d x[k] + B_d u[k],  A_d = e^{A T},  B_d = int_0^T e^{A s} ds B.
 The gain K of u = -K (x - x_ref) minimises sum x' Q x + R u^2 over that discrete model,
 from the discrete algebraic Riccati equation (solved by doubling). A transport
@@ -41,8 +41,8 @@ import numpy as np
 from rip_controller.errors import GainError
 from rip_core import linalg
 from rip_core.jit import njit
-from rip_sim.dynamics import linearize, rk4_kernel
-from rip_sim.params import PlantParams
+from rip_model.dynamics import linearize, rk4_kernel
+from rip_model.params import PlantParams
 
 UPRIGHT = (0.0, 0.0, 0.0, 0.0)
 MAX_ROLLOUT_STEP = 0.002   # s, RK4 step of the catch rollout

@@ -28,8 +28,8 @@ from __future__ import annotations
 import numpy as np
 
 from rip_core import libm, linalg
-from rip_sim.dynamics import lumped_drift_and_gain
-from rip_sim.params import PlantParams
+from rip_model.dynamics import lumped_drift_and_gain
+from rip_model.params import PlantParams
 
 INPUTS = 4  # q2, dq1, dq2, bias
 

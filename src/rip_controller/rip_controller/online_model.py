@@ -16,7 +16,7 @@ With the coupling weak, the nominal model overstates how hard the arm can brake 
 pendulum, and a catch test on it accepts a pendulum that will fall. Both need the plant's
 own P, and the swing-up itself excites every one of them.
 
-Equations: eq. (1) is linear in P (rip_sim.regressor), Y(q, q', q'') P = [u, 0]. The
+Equations: eq. (1) is linear in P (rip_model.regressor), Y(q, q', q'') P = [u, 0]. The
 derivatives come from the measured angles by central differences over +-H (H =
 STENCIL_S, rounded to whole periods h = H / T), centred on sample m - h:
     q'  = (q[m] - q[m - 2h]) / (2H),   q'' = (q[m] - 2 q[m - h] + q[m - 2h]) / H^2.
@@ -57,8 +57,8 @@ import math
 import numpy as np
 
 from rip_core.jit import njit
-from rip_sim.params import PlantParams
-from rip_sim.regressor import regressor_into
+from rip_model.params import PlantParams
+from rip_model.regressor import regressor_into
 
 STENCIL_S = 0.04         # H, half-width of the difference stencil [s]
 RESIDUAL_STD = 0.2       # sigma_r, assumed residual of one row [N m]

@@ -30,8 +30,8 @@ def main() -> int:
     from rip_controller.closed_loop import ClosedLoopSetup, run_closed_loop
     from rip_controller.gains import ControllerParams
     from rip_controller.supervisor import warm_up
-    from rip_sim.integrate import simulate_open_loop
-    from rip_sim.params import PlantParams
+    from rip_model.integrate import simulate_open_loop
+    from rip_model.params import PlantParams
     warm_up(ControllerParams())
     run_closed_loop(ClosedLoopSetup(duration=0.01))
     square = np.eye(2)     # the identification's fixed-order algebra (rip_core.linalg)

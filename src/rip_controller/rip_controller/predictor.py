@@ -22,8 +22,8 @@ import math
 import numpy as np
 
 from rip_core.jit import njit
-from rip_sim.dynamics import rk4_kernel
-from rip_sim.params import PlantParams
+from rip_model.dynamics import rk4_kernel
+from rip_model.params import PlantParams
 
 MAX_PREDICTION_STEP = 0.002   # s, RK4 step of the prediction
 

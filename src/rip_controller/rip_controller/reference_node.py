@@ -49,7 +49,7 @@ from rip_msgs.convert import time_to_ns
 from rip_msgs.qos import CONTROL_PUB_QOS, PAIRED_SUB_QOS
 
 # Real time: points per second. The controller carries the latest point forward to each of
-# its samples along the point's own derivatives (rip_msgs.carry.carry_reference), which is
+# its samples along the point's own derivatives (rip_controller.carry.carry_reference), which is
 # exact to third order: over 10 ms the default sine is off by A w^3 dt^3 / 6 = 8e-8 rad, the
 # default step edge by 8e-6 rad - at a tenth of the publishing cost of one point per 1 kHz
 # sample (docs/results/1khz-loop.md).

@@ -83,8 +83,8 @@ from rip_controller.predictor import StatePredictor, predict_state, record_comma
 from rip_controller.swingup import SwingUp, reset_swing_up, swing_up_torque
 from rip_controller.tracking import wrap_angle
 from rip_core.jit import njit
+from rip_model.dynamics import affine_kernel
 from rip_msgs.names import MODES
-from rip_sim.dynamics import affine_kernel
 
 DT_MAX_PERIODS = 2.0          # dt of one step is at most this many control periods
 STALL_PERIODS = 5.0           # a gap of more than this many periods is a stall

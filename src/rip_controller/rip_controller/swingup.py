@@ -53,7 +53,7 @@ import numpy as np
 from rip_controller.gains import ControllerParams
 from rip_controller.tracking import wrap_angle
 from rip_core.jit import njit
-from rip_sim.params import PlantParams
+from rip_model.params import PlantParams
 
 # A pendulum slower than RESTING_SPEED [rad/s] with normalised energy below RESTING_ENERGY
 # (within about 18 degrees of hanging), on an arm slower than RESTING_SPEED, counts as

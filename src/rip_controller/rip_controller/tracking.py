@@ -19,7 +19,7 @@ import numpy as np
 from dataclasses import dataclass
 
 from rip_core.jit import njit
-from rip_sim.params import PlantParams
+from rip_model.params import PlantParams
 
 
 @njit
@@ -29,6 +29,12 @@ def wrap_angle(angle: float) -> float:
     if wrapped <= 0.0:
         wrapped += 2.0 * math.pi
     return wrapped - math.pi
+
+
+def wrap_angles(angles) -> np.ndarray:
+    """wrap_angle of every element: angles wrapped to (-pi, pi] [rad], as an array."""
+    wrapped = np.fmod(np.asarray(angles, dtype=float) + math.pi, 2.0 * math.pi)
+    return np.where(wrapped <= 0.0, wrapped + 2.0 * math.pi, wrapped) - math.pi
 
 
 @dataclass(frozen=True)

@@ -20,7 +20,7 @@ with on-demand reads. A backend that cannot time in hardware falls back to softw
 at open() and says why in `timing_note`; `clock.timing` is the timing in force. Either way
 the voltage is written on demand (at once), and late cycles are counted by the clock.
 
-Voltages are DAQ output volts before the amplifier (rip_driver.motor). `write_voltage`
+Voltages are DAQ output volts before the amplifier (rip_model.motor). `write_voltage`
 refuses values outside +-output_range (the channel's configured range): clamping is the
 safety layer's job, a value outside the range here is a bug. After close() nothing is
 written any more.
@@ -35,7 +35,6 @@ from dataclasses import dataclass
 from rip_driver.errors import DaqIOError, DriverParameterError
 from rip_driver.sample_clock import HardwareSampleClock, SampleClock, SampleTick
 
-BACKENDS = ('sim', 'nidaqmx')
 TIMINGS = ('hardware', 'software')
 
 
@@ -140,19 +139,3 @@ class DaqBackend(abc.ABC):
     @abc.abstractmethod
     def _release(self) -> None:
         """Release the channels (after 0 V has been written)."""
-
-
-def make_daq(backend: str, config: DaqConfig, **options) -> DaqBackend:
-    """
-    Return the backend named `backend` ('sim' or 'nidaqmx'), not yet opened.
-
-    `options` go to the backend's constructor: rip_driver.sim_daq.SimOptions fields for
-    'sim', `task_factory`/`system_factory` (test stand-ins) for 'nidaqmx'.
-    """
-    if backend == 'sim':
-        from rip_driver.sim_daq import SimOptions, SimulatedDaq
-        return SimulatedDaq(config, SimOptions(**options))
-    if backend == 'nidaqmx':
-        from rip_driver.nidaqmx_daq import NidaqmxDaq
-        return NidaqmxDaq(config, **options)
-    raise DriverParameterError(f'unknown backend {backend!r}; known: {", ".join(BACKENDS)}')

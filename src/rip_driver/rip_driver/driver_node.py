@@ -97,14 +97,15 @@ from rip_core.display import PARAMETER as DISPLAY_PARAMETER, DisplayCopy, Displa
 from rip_core.params import accept, declare, names_of, param, reject, specs, values
 from rip_core.runtime import spin_node
 from rip_core.velocity import VelocityEstimator
-from rip_driver.daq import BACKENDS, DaqConfig, make_daq
+from rip_driver.backends import BACKENDS, make_daq
+from rip_driver.daq import DaqConfig
 from rip_driver.driver_loop import DriverLoop
 from rip_driver.encoders import EncoderChannel
 from rip_driver.errors import (DaqDriverMissingError, DriverParameterError, DriverStartError,
                                RipDriverError)
-from rip_driver.motor import MotorParams
 from rip_driver.realtime import make_current_thread_realtime
 from rip_driver.safety import MAX_WATCHDOG_TIMEOUT, SafetyLayer, SafetyLimits
+from rip_model.motor import MotorParams
 from rip_msgs import names, qos
 from rip_msgs.convert import make_float, make_joint_state, make_string
 

@@ -8,7 +8,7 @@ DAQ counters decode them X4 (every edge of A and B), i.e. 4000 counts per revolu
 count = 2 pi / 4000 = 1.571 mrad. A counter reads 0 when its task starts, so each joint has
 an initial angle: the arm reads 0 where it stands at start-up and the pendulum, which must
 hang at rest when the driver starts, reads pi (q2 = 0 upright, pi hanging; see
-rip_sim.dynamics). `direction` is -1 when an encoder is mounted or wired so that it counts
+rip_model.dynamics). `direction` is -1 when an encoder is mounted or wired so that it counts
 down while its joint turns positively (REP-103: counter-clockwise seen from above for the
 arm); `rip rig check` tells which one to flip.
 
@@ -21,7 +21,7 @@ import math
 from dataclasses import dataclass
 
 from rip_driver.errors import DriverParameterError
-from rip_sim.sensors import counts_to_angle
+from rip_model.encoder import counts_to_angle
 
 X4_COUNTS_PER_PULSE = 4
 

@@ -5,7 +5,7 @@ Bench bring-up checks on an opened DAQ backend: live encoder readings and a moto
 
 The pulse test applies a short, small voltage that should give positive arm torque (motor
 polarity included) to the pendulum hanging at rest and watches which way each joint moves
-first. The expected directions come from the plant model (rip_sim.dynamics.accelerations at
+first. The expected directions come from the plant model (rip_model.dynamics.accelerations at
 hanging with u > 0): the arm accelerates in +q1 and, at hanging, the pendulum in +q2 too
 (q2'' = P3 u / det M > 0 because cos q2 = -1). Comparing the two first motions tells which
 sign is wrong:
@@ -28,8 +28,8 @@ from dataclasses import dataclass
 
 from rip_driver.daq import DaqBackend
 from rip_driver.encoders import EncoderChannel
-from rip_sim.dynamics import accelerations
-from rip_sim.params import PlantParams
+from rip_model.dynamics import accelerations
+from rip_model.params import PlantParams
 
 MOVE_THRESHOLD_COUNTS = 2  # counts a joint must move before its direction counts as seen
 MAX_PULSE_VOLTS = 3.0      # DAQ output volts; a bench check needs no more

@@ -15,7 +15,7 @@ Each cycle `SafetyLayer.output` decides, in this order of precedence:
 5. watchdog: no command within `watchdog_timeout` -> 0 V (rip_core.command_guard.CommandGuard,
    the same guard the simulated plant uses);
 6. otherwise the command clamped to +-torque_limit, turned into a voltage through the motor
-   model (rip_driver.motor), clamped to +-voltage_limit, times `motor_polarity`.
+   model (rip_model.motor), clamped to +-voltage_limit, times `motor_polarity`.
 
 "0 V" is the output's safe state: the amplifier then drives nothing and the motor's back-EMF
 brakes the arm. The reported applied torque is the torque the driver drives the arm with:
@@ -36,7 +36,7 @@ from dataclasses import dataclass, fields
 from rip_core.command_guard import CommandGuard
 from rip_core.params import param
 from rip_driver.errors import DriverParameterError
-from rip_driver.motor import MotorParams, torque_for_voltage, voltage_for_torque
+from rip_model.motor import MotorParams, torque_for_voltage, voltage_for_torque
 from rip_msgs.names import INACTIVE_FAULT_PREFIX, WATCHDOG_FAULT_PREFIX
 
 MAX_WATCHDOG_TIMEOUT = 0.05  # s; a longer silence from the controller is never tolerated

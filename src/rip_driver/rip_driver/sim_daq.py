@@ -4,9 +4,9 @@
 The `sim` backend: the plant model behind the DAQ interface, paced in real time.
 
 What the card would see on a correctly wired rig: the counters report the simulated joint
-angles as X4 counts since open() (rip_sim.sensors.angle_to_counts: quantized like the real
+angles as X4 counts since open() (rip_model.encoder.angle_to_counts: quantized like the real
 encoders), and the voltage written is turned into arm torque by the motor model
-(rip_driver.motor.torque_for_voltage, back-EMF from the true arm speed) and held until the
+(rip_model.motor.torque_for_voltage, back-EMF from the true arm speed) and held until the
 next write.
 
 Plant time runs with the sample clock: sample instant k is plant time k T. With timing
@@ -18,7 +18,7 @@ T, whatever the host's count of the edges says; with 'software' it is the softwa
 SampleClock, plant time (index) T. A voltage takes
 effect at the moment it is written - the driver writes once per sample and again whenever a
 torque_cmd arrives between samples - so the plant is first integrated up to that moment
-with the voltage held before. Integration is rip_sim.integrate.rk4_step in equal steps of at
+with the voltage held before. Integration is rip_model.integrate.rk4_step in equal steps of at
 most `max_step`, the motor torque re-evaluated at each step. A late cycle advances the
 plant by all the time that passed, as real time would. Like the NI driver, the backend is
 thread-safe: writes may come from another thread than the sample loop.
@@ -42,12 +42,12 @@ from dataclasses import dataclass, field
 from rip_driver.daq import DaqBackend, DaqConfig
 from rip_driver.encoders import X4_COUNTS_PER_PULSE
 from rip_driver.errors import DaqConfigurationError, DriverParameterError, SimulatedDaqFault
-from rip_driver.motor import MotorParams, torque_for_voltage
 from rip_driver.sample_clock import EmulatedCardClock, HardwareSampleClock
-from rip_sim.dynamics import State
-from rip_sim.integrate import rk4_step
-from rip_sim.params import PlantParams
-from rip_sim.sensors import angle_to_counts
+from rip_model.dynamics import State
+from rip_model.encoder import angle_to_counts
+from rip_model.integrate import rk4_step
+from rip_model.motor import MotorParams, torque_for_voltage
+from rip_model.params import PlantParams
 
 HANGING_AT_REST: State = (0.0, math.pi, 0.0, 0.0)
 VOLTAGE_LOG_LINE = 32  # bytes per voltage_log record, newline included

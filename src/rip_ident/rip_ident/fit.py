@@ -49,10 +49,10 @@ from rip_ident import smoothing
 from rip_ident.errors import ExcitationError, FitError, RecordingError
 from rip_ident.experiment import FIT_PHASES, HELD_OUT_PHASE, wrap_hanging
 from rip_ident.recording import Recording
-from rip_sim.regressor import NAMES, regressor, regressor_jacobian
-from rip_sim.errors import ParameterError
-from rip_sim.integrate import rk4_step
-from rip_sim.params import PlantParams
+from rip_model.errors import ParameterError
+from rip_model.integrate import rk4_step
+from rip_model.params import PlantParams
+from rip_model.regressor import NAMES, regressor, regressor_jacobian
 
 FIT_RATE_HZ = 200.0       # rows per second kept per recording
 OUTLIER_SIGMAS = 5.0

@@ -20,10 +20,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from rip_driver.motor import MotorParams, torque_for_voltage, voltage_for_torque
 from rip_ident.experiment import ExperimentConfig, IdentExperiment
 from rip_ident.recording import Recording
-from rip_sim.params import PlantParams
+from rip_model.motor import MotorParams, torque_for_voltage, voltage_for_torque
+from rip_model.params import PlantParams
 from rip_sim.plant import PlantSimulator
 from rip_sim.sensors import SensorParams
 

@@ -4,13 +4,13 @@
 The motor from the driver's recorded volts: what volts and angles can tell, and the fit.
 
 On the rig the arm torque is not measured: joint_states' effort is the driver's own model
-(rip_driver.motor) of the torque it meant to apply. What the card really puts out is the
+(rip_model.motor) of the torque it meant to apply. What the card really puts out is the
 voltage V (driver/voltage), and the motor turns it into
 
     tau = A Kt N / R * V  -  Kt Ke N^2 / R * q1'  =  a V - b q1'
 
 (amplifier gain A, torque constant Kt, back-EMF constant Ke, resistance R, gear ratio N).
-With the regressor of rip_sim.regressor the equations of motion become
+With the regressor of rip_model.regressor the equations of motion become
 
     arm       Y_a(q) P + P6 q1' = a V - b q1'
     pendulum  Y_p(q) P          = 0
@@ -42,10 +42,10 @@ from dataclasses import dataclass, fields
 
 import numpy as np
 
-from rip_driver.motor import MotorParams
 from rip_ident.errors import FitError, RecordingError
 from rip_ident.fit import FitResult, identify
 from rip_ident.recording import Recording
+from rip_model.motor import MotorParams
 
 MIN_VOLTS_FRACTION = 0.9   # at least this share of the samples must have their voltage
 MOTOR_NAMES = tuple(f.name for f in fields(MotorParams))  # = the driver's parameter names

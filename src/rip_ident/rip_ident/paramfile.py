@@ -32,7 +32,7 @@ from rip_controller.errors import RipControllerError
 from rip_controller.gains import ControllerParams
 from rip_ident.errors import IdentError
 from rip_ident.motor import MOTOR_NAMES
-from rip_sim.regressor import NAMES
+from rip_model.regressor import NAMES
 from rip_msgs import names
 
 PLANT_KEY = f'{names.NAMESPACE}/{names.PLANT_NODE}'

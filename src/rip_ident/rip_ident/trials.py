@@ -13,13 +13,13 @@ from __future__ import annotations
 
 import numpy as np
 
-from rip_driver.motor import MotorParams
 from rip_ident.fit import identify
 from rip_ident.headless import DriverMotor, run_experiment
 from rip_ident.motor import identify_with_motor
-from rip_sim.regressor import NAMES
-from rip_sim.errors import ParameterError
-from rip_sim.params import PlantParams
+from rip_model.errors import ParameterError
+from rip_model.motor import MotorParams
+from rip_model.params import PlantParams
+from rip_model.regressor import NAMES
 from rip_sim.sensors import SensorParams
 
 SCALE = (0.7, 1.3)

@@ -8,7 +8,7 @@ and rip_bringup.scene_figure draws the same primitives with matplotlib.
 
 Frame `world`, REP-103: x forward, y left, z up, metres; the motor axis is the z axis and the
 arm turns in the plane z = base_height. Angles as everywhere in the stack
-(docs/concepts/architecture.md, rip_sim.dynamics): q1 positive counter-clockwise seen from
+(docs/concepts/architecture.md, rip_model.dynamics): q1 positive counter-clockwise seen from
 above (a right-handed turn about +z), q2 = 0 upright and +-pi hanging.
 
 Forward kinematics. With the arm's radial unit vector e_r = (cos q1, sin q1, 0) and its
@@ -36,7 +36,7 @@ from dataclasses import dataclass
 
 from rip_msgs.names import MODES
 
-STANDARD_GRAVITY = 9.80665   # m/s^2, as rip_sim.params
+STANDARD_GRAVITY = 9.80665   # m/s^2, as rip_model.params
 
 # RGBA per controller mode; the pendulum takes the colour of the mode.
 MODE_COLOURS = {
@@ -77,7 +77,7 @@ class Geometry:
 
 
 def default_geometry() -> Geometry:
-    from rip_sim.params import PlantParams
+    from rip_model.params import PlantParams
     p = PlantParams()
     return Geometry.from_plant(p.P2, p.P3, p.P5)
 

@@ -50,7 +50,7 @@ REFERENCE = 'reference'
 MATCH_TOLERANCE_NS = 1000
 # Real time: the reference node publishes at its own rate (below the loop's); the controller
 # carries the latest point forward to each sample along its own derivatives, by the time from
-# the point's arrival to the sample's, at most this long (rip_msgs.carry.carry_reference;
+# the point's arrival to the sample's, at most this long (rip_controller.carry.carry_reference;
 # the bag analysis does the same with the recorder's receive times).
 REFERENCE_CARRY_MAX_NS = 50_000_000
 DISTURBANCE = 'disturbance'

@@ -13,9 +13,9 @@ from __future__ import annotations
 
 import math
 
-from rip_sim.errors import ParameterError
-from rip_sim.integrate import rk4_step, substeps_per_period
-from rip_sim.params import PlantParams
+from rip_model.errors import ParameterError
+from rip_model.integrate import rk4_step, substeps_per_period
+from rip_model.params import PlantParams
 from rip_sim.sensors import SensorModel, SensorParams
 
 

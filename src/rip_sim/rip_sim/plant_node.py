@@ -83,13 +83,13 @@ from rip_core.errors import RipCoreError
 from rip_core.params import accept, declare, names_of, param, reject, specs, values
 from rip_core.runtime import spin_node
 from rip_core.scheduling import LoopScheduling, LoopStage
+from rip_model.errors import ModelError
+from rip_model.params import PlantParams
 from rip_msgs import names
 from rip_msgs.cdr import pack_clock, pack_joint_state
 from rip_msgs.convert import ConversionError, float_from_cdr
 from rip_msgs.qos import CONTROL_PUB_QOS, CONTROL_SUB_QOS
-from rip_sim.errors import RipSimError
 from rip_sim.loop_timing import LoopTiming, TickGrid
-from rip_sim.params import PlantParams
 from rip_sim.plant import PlantSimulator
 from rip_sim.sensors import SensorParams
 
@@ -171,7 +171,7 @@ class PlantNode(Node):
     def _validate_parameters(self, parameters):
         try:
             _live_settings({**values(self.get_parameters(_LIVE)), **values(parameters)})
-        except (RipSimError, RipCoreError) as exc:
+        except (ModelError, RipCoreError) as exc:
             return reject(exc)
         return accept()
 
@@ -388,7 +388,7 @@ def _live_settings(p: dict) -> tuple[PlantParams, tuple[float, float]]:
 
 
 # what `rip launch sim --compose` (rip_bringup.compose) builds in its one process
-NODE, NAME, CONFIG_ERRORS = PlantNode, names.PLANT_NODE, (RipSimError, RipCoreError)
+NODE, NAME, CONFIG_ERRORS = PlantNode, names.PLANT_NODE, (ModelError, RipCoreError)
 STAGE = LoopStage.SAMPLE   # its place in the loop: rip_core.scheduling.LoopStage
 
 

@@ -20,33 +20,8 @@ import numpy as np
 from rip_core.jit import njit
 from rip_core.params import param
 from rip_core.velocity import estimate_velocity, velocity_filter_alpha
-from rip_sim.errors import ParameterError
-
-TWO_PI = 2.0 * math.pi
-
-
-def counts_to_angle(counts: int, counts_per_rev: int, offset: float = 0.0) -> float:
-    """Convert encoder counts to angle [rad]: offset + 2 pi counts / counts_per_rev."""
-    return offset + TWO_PI * counts / counts_per_rev
-
-
-def angle_to_counts(angle: float, counts_per_rev: int, offset: float = 0.0) -> int:
-    """
-    Return the count an ideal incremental encoder shows at `angle` [rad].
-
-    Floor: the last edge passed.
-    """
-    return math.floor((angle - offset) * counts_per_rev / TWO_PI + 1e-9)
-
-
-@njit
-def quantized(angle, counts_per_rev):
-    """
-    Return the angle an ideal incremental encoder with `counts_per_rev` counts reports [rad].
-
-    That is counts_to_angle of angle_to_counts, zero offset.
-    """
-    return TWO_PI * math.floor(angle * counts_per_rev / TWO_PI + 1e-9) / counts_per_rev
+from rip_model.encoder import quantized
+from rip_model.errors import ParameterError
 
 
 @dataclass(frozen=True)

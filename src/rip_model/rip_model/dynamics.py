@@ -38,7 +38,7 @@ import numpy as np
 
 from rip_core import linalg
 from rip_core.jit import njit
-from rip_sim.params import PlantParams
+from rip_model.params import PlantParams
 
 State = tuple[float, float, float, float]
 

@@ -4,7 +4,7 @@
 `rip ident compare`: the identified P against the paper's nominal P in the controller.
 
 Every run is the swing-up scenario under the rig's conditions as the robustness sweep sets
-them (rip_scenarios.sweep): start hanging, 4000-count encoders with velocities differenced
+them (rip_studies.sweep_runs): start hanging, 4000-count encoders with velocities differenced
 from the counts (30 Hz low-pass from 250 Hz on, unfiltered below), control at `rate_hz` with
 `delay_samples` of delay, u_max 1 N m, then q_d = 0.5 sin(0.5 t); 30 s, scored for
 t >= 10 s (the swing-up and the catch must be done by then and the pendulum held after).
@@ -30,14 +30,15 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from rip_analysis.metrics import BALANCE, run_metrics
-from rip_analysis.sweep import draw_plant, sensor_seed
 from rip_controller.closed_loop import run_closed_loop
 from rip_controller.gains import ControllerParams
 from rip_controller.supervisor import Mode
-from rip_scenarios.catalogue import SCENARIOS, apply_overrides
-from rip_scenarios.sweep import FILTER_CUTOFF_HZ, FILTER_FROM_HZ
-from rip_sim.params import PlantParams
+from rip_model.params import PlantParams
+from rip_studies.errors import StudyInputError
+from rip_studies.metrics import BALANCE, run_metrics
+from rip_studies.scenarios import SCENARIOS, apply_overrides
+from rip_studies.sweep_plan import draw_plant, percentile, sensor_seed
+from rip_studies.sweep_runs import FILTER_CUTOFF_HZ, FILTER_FROM_HZ
 
 DURATION_S = 30.0
 SCORE_FROM_S = 10.0
@@ -85,7 +86,9 @@ PLANT_CLASSES = {c.name: c for c in (
 
 
 @dataclass(frozen=True)
-class Condition:
+class ControlLoop:
+    """The loop every run of a comparison shares: its rate and its delay."""
+
     rate_hz: float = 100.0
     delay_samples: int = 1
 
@@ -99,7 +102,7 @@ class Run:
     online_model: bool
     plant: PlantParams
     model: dict[str, float]
-    condition: Condition
+    condition: ControlLoop
     noise_seed: int
     controller: dict              # further controller parameters (a file's gains)
 
@@ -131,7 +134,7 @@ def run_setup(run: Run):
 
 
 def run_one(run: Run) -> dict:
-    """Return the run's metrics (rip_analysis.metrics) and the arm's excursion, falls, catches."""
+    """Return the run's metrics (rip_studies.metrics) and the arm's excursion, falls, catches."""
     start = time.perf_counter()
     setup = run_setup(run)
     closed = run_closed_loop(setup)
@@ -173,10 +176,6 @@ def _map(fn, items: list, workers: int) -> list:
         return list(pool.map(fn, items, chunksize=max(1, len(items) // (4 * workers))))
 
 
-def _pct(values: list[float], q: float) -> float | None:
-    return float(np.percentile(values, q)) if values else None
-
-
 def summarize(rows: list[dict]) -> list[dict]:
     """Per (model, online_model): counts and percentiles (e1 over the balanced runs)."""
     out = []
@@ -190,10 +189,11 @@ def summarize(rows: list[dict]) -> list[dict]:
             'model': key[0], 'online_model': key[1], 'runs': len(rs), 'balanced': len(held),
             'never_caught': sum(not r['caught'] for r in rs),
             'falls': sum(r['falls'] for r in rs), 'safe': sum(r['safe'] for r in rs),
-            'swing_up_time_p50_s': _pct(swing, 50), 'swing_up_time_p95_s': _pct(swing, 95),
-            'rms_e1_p50_rad': _pct(e1, 50), 'rms_e1_p95_rad': _pct(e1, 95),
-            'max_abs_q1_p95_rad': _pct([r['max_abs_q1_rad'] for r in rs], 95),
-            'saturation_p50': _pct([r['saturation_fraction'] for r in held], 50),
+            'swing_up_time_p50_s': percentile(swing, 50),
+            'swing_up_time_p95_s': percentile(swing, 95),
+            'rms_e1_p50_rad': percentile(e1, 50), 'rms_e1_p95_rad': percentile(e1, 95),
+            'max_abs_q1_p95_rad': percentile([r['max_abs_q1_rad'] for r in rs], 95),
+            'saturation_p50': percentile([r['saturation_fraction'] for r in held], 50),
             'not_balanced_draws': [r['draw'] for r in rs if not r['balanced']]})
     return out
 
@@ -214,7 +214,7 @@ def paired(rows: list[dict], against: str = 'identified') -> dict:
     return out
 
 
-def compare_class(cls: PlantClass, draws: int, seed: int, condition: Condition,
+def compare_class(cls: PlantClass, draws: int, seed: int, condition: ControlLoop,
                   online: tuple[bool, ...], with_true: bool, workers: int) -> dict:
     start = time.perf_counter()
     plants = [cls.draw(seed, i) for i in range(draws)]
@@ -240,18 +240,18 @@ def compare_class(cls: PlantClass, draws: int, seed: int, condition: Condition,
             'wall_time_s': time.perf_counter() - start}
 
 
-def compare_file(doc: dict, condition: Condition, online: tuple[bool, ...], seed: int) -> dict:
+def compare_file(doc: dict, condition: ControlLoop, online: tuple[bool, ...], seed: int) -> dict:
     """`doc` (a params file): its twin with the paper's P and with its own model.P*."""
     from rip_ident.paramfile import CONTROLLER_KEY, PLANT_KEY, controller_values
-    from rip_bringup.errors import UsageError
     plant_values = ((doc.get(PLANT_KEY) or {}).get('ros__parameters') or {})
     section = ((doc.get(CONTROLLER_KEY) or {}).get('ros__parameters') or {})
     names = list(NOMINAL.as_dict())
     values = controller_values(section)
     missing = [n for n in names if n not in plant_values or f'model.{n}' not in values]
     if missing:
-        raise UsageError(f'the file has no {PLANT_KEY} {missing[0]} or no {CONTROLLER_KEY} '
-                         f'model.{missing[0]}: not a file of `rip ident fit`')
+        raise StudyInputError(f'the file has no {PLANT_KEY} {missing[0]} or no '
+                              f'{CONTROLLER_KEY} model.{missing[0]}: not a file of '
+                              '`rip ident fit`')
     plant = PlantParams(**{n: float(plant_values[n]) for n in names})
     identified = {n: float(values[f'model.{n}']) for n in names}
     gains = {k: v for k, v in values.items()

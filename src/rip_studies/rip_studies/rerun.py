@@ -8,12 +8,12 @@ Steps the core (rip_controller.supervisor.Controller) exactly as the controller 
              (a key given there ignores recorded changes to it); recorded /parameter_events
              of the controller after its rip_params record take effect at the first sample
              received (log time) after them, as the node applies a set at the next step
-  samples    joint_states in log-time order (resends dropped by rip_bag.loop_topics);
+  samples    joint_states in log-time order (resends dropped by rip_studies.loop_topics);
              t = stamp [s], dt = stamp difference [s] (0 for the first)
-  reference  as rip_analysis.recorded_run.reference_indices (paired by stamp under sim
+  reference  as rip_studies.recorded_run.reference_indices (paired by stamp under sim
              time, else the latest by log time; zero before the first)
   modes      per sample: the rerun's mode after it against the recorded one
-             (rip_analysis.recorded_run.mode_after_samples: exact in lock-step; otherwise the
+             (rip_studies.recorded_run.mode_after_samples: exact in lock-step; otherwise the
              mode message may arrive a sample or two late and agreement just under 100 % is
              normal); and the whole transition sequence
   start      with autostart off, controller.start(t of the previous sample, 0 before any)
@@ -40,9 +40,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from rip_analysis.recorded_run import (CONTROLLER, PLANT, Recording, mode_after_samples,
-                                       mode_indices, reference_indices)
 from rip_msgs.names import MODES
+from rip_studies.recorded_run import (CONTROLLER, PLANT, Recording, mode_after_samples,
+                                      mode_indices, reference_indices)
 
 ROUND_OFF = 1e-9   # N m: commands closer than this count as equal
 

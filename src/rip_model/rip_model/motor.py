@@ -38,7 +38,7 @@ import math
 from dataclasses import dataclass, fields
 
 from rip_core.params import param
-from rip_driver.errors import DriverParameterError
+from rip_model.errors import ParameterError
 
 
 @dataclass(frozen=True)
@@ -60,7 +60,7 @@ class MotorParams:
         for f in fields(self):
             value = getattr(self, f.name)
             if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0.0):
-                raise DriverParameterError(f'{f.name} must be a finite number > 0, got {value!r}')
+                raise ParameterError(f'{f.name} must be a finite number > 0, got {value!r}')
 
     @property
     def torque_per_volt(self) -> float:

@@ -16,9 +16,9 @@ from __future__ import annotations
 import math
 
 from rip_core.jit import njit
-from rip_sim.dynamics import State, rk4_kernel
-from rip_sim.errors import IntegrationDivergedError, ParameterError
-from rip_sim.params import PlantParams
+from rip_model.dynamics import State, rk4_kernel
+from rip_model.errors import IntegrationDivergedError, ParameterError
+from rip_model.params import PlantParams
 
 # Largest step-doubling difference a checked step may have, as a fraction of the state scale
 # (rk4_doubling_kernel). Ordinary inputs stay far below it: 5 s of sines, square waves and a

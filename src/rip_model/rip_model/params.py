@@ -25,7 +25,7 @@ import math
 from dataclasses import asdict, dataclass, fields, replace
 
 from rip_core.params import param
-from rip_sim.errors import ParameterError
+from rip_model.errors import ParameterError
 
 STANDARD_GRAVITY = 9.81  # m/s^2
 

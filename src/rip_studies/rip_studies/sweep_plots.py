@@ -1,7 +1,7 @@
 # SPDX-FileCopyrightText: 2026 RIP stack maintainers
 # SPDX-License-Identifier: Apache-2.0
 """
-Figures of a robustness sweep (rip_analysis.sweep), written as PNG files.
+Figures of a robustness sweep (rip_studies.sweep_plan), written as PNG files.
 
 balanced_fraction.png   balanced fraction per condition (bars, with the draws' count)
 swing_up_time.png       histogram of the swing-up time per condition (draws that never caught

@@ -3,7 +3,7 @@
 """
 A recorded run as the analysis core sees it: series, events, loop timing, metrics.
 
-A Recording holds the loop topics of one run as arrays (rip_bag.loop_topics.read_recording
+A Recording holds the loop topics of one run as arrays (rip_studies.loop_topics.read_recording
 reads them from a bag); everything here is numpy on it, no ROS. Alignment rules, all on the
 joint_states samples (one row per sample, in log-time order; a sample whose stamp is not
 newer than an earlier one - a lock-step resend - is not in the Recording, as the controller
@@ -15,7 +15,7 @@ node ignores it):
              within names.MATCH_TOLERANCE_NS of the stamp; otherwise, and for a stamp without a
              point, the latest reference by log time at the sample's log time (0 before the
              first), in real time carried forward from its log time to the sample's
-             (rip_msgs.carry.carry_reference) - the controller node's own rules
+             (rip_controller.carry.carry_reference) - the controller node's own rules
   mode       the mode after the controller's step on the sample (mode_after_samples:
              exact in lock-step, else the latest mode received before the next sample)
   y .. Wg_norm   the latest diagnostic by log time, NaN before the first
@@ -32,9 +32,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from rip_analysis.metrics import run_metrics
+from rip_controller.carry import carry_reference
 from rip_msgs import names
-from rip_msgs.carry import carry_reference
+from rip_studies.metrics import run_metrics
 
 CONTROLLER = f'{names.NAMESPACE}/{names.CONTROLLER_NODE}'
 PLANT = f'{names.NAMESPACE}/{names.PLANT_NODE}'

@@ -21,7 +21,7 @@ matplotlib.use(os.environ.get('MPLBACKEND', 'Agg'))
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from rip_analysis.metrics import wrap  # noqa: E402
+from rip_controller.tracking import wrap_angles  # noqa: E402
 from rip_msgs.names import MODES  # noqa: E402
 
 MODE_COLOURS = {'IDLE': '#bbbbbb', 'SWING_UP': '#f2c14e', 'BALANCE': '#5fad56', 'SAFE': '#d1495b'}
@@ -73,7 +73,7 @@ def plot_tracking(series: dict, path: Path, title: str, events=()) -> Path:
     axes[0].plot(t, series['q1'], 'C0', lw=1.2, label='q1 (arm)')
     axes[0].set_ylabel('arm angle [rad]')
     axes[0].legend(fontsize=8, loc='upper right')
-    axes[1].plot(t, wrap(series['q2']), 'C3', lw=1.0)
+    axes[1].plot(t, wrap_angles(series['q2']), 'C3', lw=1.0)
     axes[1].set_ylabel('pendulum q2 [rad]\n(0 = upright)')
     axes[2].plot(t, series['torque'], 'C2', lw=0.8)
     axes[2].set_ylabel('torque u [N m]')

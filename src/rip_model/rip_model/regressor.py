@@ -1,11 +1,11 @@
 # SPDX-FileCopyrightText: 2026 RIP stack maintainers
 # SPDX-License-Identifier: Apache-2.0
 """
-The equations of motion of rip_sim.dynamics written linear in P = (P1, ..., P7).
+The equations of motion of rip_model.dynamics written linear in P = (P1, ..., P7).
 
     M(q) q'' + C(q, q') q' + g(q) + f_v(q') = [u, d]
 
-with s = sin q2, c = cos q2, row by row (the entries of M, C, g, f_v of rip_sim.dynamics
+with s = sin q2, c = cos q2, row by row (the entries of M, C, g, f_v of rip_model.dynamics
 collected per parameter):
 
     arm       u = P1 q1'' + P2 (s^2 q1'' + 2 s c q1' q2') + P3 (c q2'' - s q2'^2) + P6 q1'

@@ -3,10 +3,11 @@
 """
 The work of a robustness sweep: one condition's set-up and the closed-loop runs of its draws.
 
-condition_setup applies a condition (rip_analysis.sweep.Condition) to a scenario's set-up
-with the sensor rules `rip scenario sweep --help` states (rip_bringup.sweep: the command,
-its plan and engines); run_task is one run and its metrics, a pure function of its set-up,
-so a process pool or a Dask worker gives the same result for the same task.
+condition_setup applies a condition (rip_studies.sweep_plan.Condition) to a scenario's set-up
+with the sensor rules `rip scenario sweep --help` states (rip_bringup.sweep: the command
+and its plan; rip_studies.sweep_engines: where the runs go); run_task is one run and its
+metrics, a pure function of its set-up, so a process pool or a Dask worker gives the same
+result for the same task.
 """
 
 from __future__ import annotations
@@ -15,10 +16,10 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from rip_analysis.metrics import BALANCE, run_metrics
-from rip_analysis.sweep import Condition
 from rip_controller.closed_loop import ClosedLoopSetup, run_closed_loop
-from rip_sim.integrate import substeps_per_period
+from rip_model.integrate import substeps_per_period
+from rip_studies.metrics import BALANCE, run_metrics
+from rip_studies.sweep_plan import Condition
 
 FILTER_FROM_HZ = 250.0       # differenced velocities are low-passed from this rate on
 FILTER_CUTOFF_HZ = 30.0

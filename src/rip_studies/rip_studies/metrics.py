@@ -12,7 +12,7 @@ Scoring window: samples with time >= score_from. Definitions:
                         catch on, the mode never left BALANCE
     swing_up_time_s     time of the first catch; None when the run starts in BALANCE
     rms_e1_rad          sqrt(mean((q_d - q1)^2)) over the window
-    max_abs_q2_rad      max |wrap(q2)| over the window
+    max_abs_q2_rad      max |q2| wrapped to (-pi, pi] over the window
     max_abs_u_Nm, rms_u_Nm, saturation_fraction (|u| >= 0.999 u_max) over the window
     time_in_mode_s      total time spent in each mode over the whole run
     weight_convergence_time_s   first time after which both weight norms stay within
@@ -25,15 +25,11 @@ import math
 
 import numpy as np
 
+from rip_controller.tracking import wrap_angles
 from rip_msgs.names import MODES
 
 BALANCE = MODES.index('BALANCE')
 CONVERGENCE_BAND = 0.05
-
-
-def wrap(angles: np.ndarray) -> np.ndarray:
-    """Angles wrapped to [-pi, pi)."""
-    return np.mod(np.asarray(angles) + np.pi, 2.0 * np.pi) - np.pi
 
 
 def _rms(x: np.ndarray) -> float | None:
@@ -78,7 +74,7 @@ def run_metrics(series: dict[str, np.ndarray], score_from: float, u_max: float) 
     balanced = caught and bool(np.all(mode[first:] == BALANCE))
     swing_up_time = None if not caught or first == 0 else float(time[first] - time[0])
     e1 = np.asarray(series['q_d'])[window] - np.asarray(series['q1'])[window]
-    q2 = wrap(np.asarray(series['q2'])[window])
+    q2 = wrap_angles(np.asarray(series['q2'])[window])
     u = np.asarray(series['torque'])[window]
     held = sample_durations(time)
     time_in_mode = {name: float(held[mode == i].sum()) for i, name in enumerate(MODES)}

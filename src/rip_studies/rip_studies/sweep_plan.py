@@ -3,9 +3,9 @@
 """
 Robustness sweep core: seeded plant draws, the grid of conditions, per-condition statistics.
 
-Numbers in, numbers out; no ROS and no controller in here (rip_scenarios.sweep turns a
-condition and a draw into a closed-loop run; rip_bringup.sweep calls `summarize` on the
-results).
+Numbers in, numbers out; no ROS and no controller in here (rip_studies.sweep_runs turns a
+condition and a draw into a closed-loop run; rip_studies.sweep_engines calls `summarize`
+on the results).
 
 Plant draws. Draw i of a sweep with seed S has its own generator, numpy's
 default_rng([S, i]); each attempt takes seven uniforms u_k in [0, 1) and scales the nominal
@@ -36,9 +36,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from rip_analysis.errors import SweepError
-from rip_sim.errors import ParameterError
-from rip_sim.params import PlantParams
+from rip_model.errors import ParameterError
+from rip_model.params import PlantParams
+from rip_studies.errors import SweepError
 
 MAX_ATTEMPTS = 1000          # attempts per draw before the premises are declared unreachable
 

@@ -17,10 +17,10 @@ from typing import Callable, NamedTuple
 
 import numpy as np
 
-from rip_analysis.recorded_run import ParameterChange, Recording
 from rip_bag.errors import MessageContentError
 from rip_bag.yamlio import load_yaml
 from rip_msgs import cdr, names
+from rip_studies.recorded_run import ParameterChange, Recording
 
 JOINT_STATES = names.qualified(names.JOINT_STATES)
 TORQUE_CMD = names.qualified(names.TORQUE_CMD)

@@ -1,19 +1,19 @@
 # SPDX-FileCopyrightText: 2026 RIP stack maintainers
 # SPDX-License-Identifier: Apache-2.0
-"""Exceptions of rip_sim: one root, specific subclasses."""
+"""Exceptions of rip_model: one root, specific subclasses."""
 
 from rip_msgs.errors import RipError
 
 
-class RipSimError(RipError):
-    """Root of every error raised by rip_sim."""
+class ModelError(RipError):
+    """Root of every error raised by the plant model, its sensors and its motor."""
 
 
-class ParameterError(RipSimError, ValueError):
-    """A plant or sensor parameter is out of its valid range."""
+class ParameterError(ModelError, ValueError):
+    """A plant, sensor or motor parameter is out of its valid range."""
 
 
-class IntegrationDivergedError(RipSimError):
+class IntegrationDivergedError(ModelError):
     """
     The integrator could not follow the dynamics: a step failed its check, or went non-finite.
 

@@ -5,7 +5,7 @@ The headless closed-loop scenarios that reproduce the paper, and how one is run 
 
 A Scenario is a set-up (rip_controller.closed_loop.ClosedLoopSetup: plant, sensor profile,
 reference, controller, initial state, pushes), a scoring window and floors on the metrics of
-rip_analysis.metrics. apply_overrides routes KEY=VALUE under the nodes' ROS parameter names
+rip_studies.metrics. apply_overrides routes KEY=VALUE under the nodes' ROS parameter names
 (plant P1..P7 and sensor parameters, reference parameters, controller parameters with the
 nominal model as model.P1..model.P7) to the part of the set-up that takes it; evaluate runs a
 set-up (RK4 at 1 kHz, the controller at its own rate through the sensor model) and checks
@@ -19,17 +19,17 @@ from dataclasses import dataclass, fields, replace
 
 import numpy as np
 
-from rip_analysis.metrics import finite_or_none, run_metrics
-from rip_analysis.sweep import uncertain_plants
 from rip_controller.closed_loop import (ClosedLoopSetup, PendulumPush, run_closed_loop,
                                         synchronized)
 from rip_controller.errors import RipControllerError
 from rip_controller.gains import ControllerParams
 from rip_controller.reference import ReferenceParams
-from rip_scenarios.errors import OverrideError
-from rip_sim.errors import RipSimError
-from rip_sim.params import PlantParams
+from rip_model.errors import ModelError
+from rip_model.params import PlantParams
 from rip_sim.sensors import SensorParams
+from rip_studies.errors import OverrideError
+from rip_studies.metrics import finite_or_none, run_metrics
+from rip_studies.sweep_plan import uncertain_plants
 
 IDEAL_1KHZ = SensorParams(sample_rate=1000.0)
 RIG_100HZ = SensorParams(counts_per_rev=4000, sample_rate=100.0, velocity_from_angles=True)
@@ -128,7 +128,7 @@ def apply_overrides(setup: ClosedLoopSetup, overrides: dict[str, object]) -> Clo
         sensors = replace(setup.sensors, **groups['sensors'])
         reference = replace(setup.reference, **groups['reference'])
         controller = setup.controller.with_values(**groups['controller'])
-    except (RipSimError, RipControllerError, TypeError, ValueError) as exc:
+    except (ModelError, RipControllerError, TypeError, ValueError) as exc:
         raise OverrideError(f'--set: {exc}') from None
     return synchronized(replace(setup, plant=plant, sensors=sensors, reference=reference,
                                 controller=controller))
@@ -147,7 +147,7 @@ def evaluate(scenario: Scenario, setup: ClosedLoopSetup, plot_dir: str | None = 
              'reason': tr.reason}
             for tr in run.transitions]
         if plot_dir:
-            from rip_analysis.plots import write_figures
+            from rip_studies.plots import write_figures
             result['figures'] = [str(p) for p in write_figures(run.series, plot_dir,
                                                                f'rip scenario {scenario.name}')]
     else:
@@ -161,7 +161,7 @@ def evaluate(scenario: Scenario, setup: ClosedLoopSetup, plot_dir: str | None = 
             m['factors'] = [round(float(f), 4) for f in factors]
             draws.append(m)
             if plot_dir and i == 0:
-                from rip_analysis.plots import write_figures
+                from rip_studies.plots import write_figures
                 write_figures(run.series, plot_dir, f'rip scenario {scenario.name}, draw 0')
         rms = [d['rms_e1_rad'] for d in draws]
         result = {

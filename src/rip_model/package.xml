@@ -1,15 +1,13 @@
 <?xml version="1.0"?>
 <?xml-model href="http://download.ros.org/schema/package_format3.xsd" schematypens="http://www.w3.org/2001/XMLSchema"?>
 <package format="3">
-  <name>rip_scenarios</name>
+  <name>rip_model</name>
   <version>0.1.0</version>
-  <description>The headless closed-loop scenarios that reproduce the paper (set-ups, sensor profiles, floors), how they are run and judged, and the sweep's per-condition set-up and runs.</description>
+  <description>The Furuta pendulum model the simulation, the driver, the controller and the identification share: parameters P1..P7, Lagrangian dynamics, the regressor linear in P, RK4, the encoder, the DC motor.</description>
   <maintainer email="maintainers@rip-stack.invalid">RIP stack maintainers</maintainer>
   <license>Apache-2.0</license>
 
-  <exec_depend>rip_sim</exec_depend>
-  <exec_depend>rip_controller</exec_depend>
-  <exec_depend>rip_analysis</exec_depend>
+  <exec_depend>rip_core</exec_depend>
   <exec_depend>rip_msgs</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
 
