@@ -73,7 +73,7 @@ def main() -> int:
     parser.add_argument('--branch', help='the branch to clone (default: REPO\'s HEAD)')
     args = parser.parse_args()
     headless = run_metrics(run_closed_loop(ClosedLoopSetup(duration=args.duration)).series,
-                           0.0, 1.0)
+                           0.0, 1.0).as_dict()
     root = Path(args.keep) if args.keep else Path(tempfile.mkdtemp(prefix='lockstep_'))
     counts = {'runs': args.runs, 'launch_ok': 0, 'complete': 0, 'coverage_1': 0,
               'reproduced': 0, 'modes_within_one_sample': 0}

@@ -113,8 +113,8 @@ def bag_figures(bag: Path) -> dict:
         return {'samples': 0, 'safe': safe_entries(rec.mode), 'error': 'no samples in the bag'}
     s = series(rec)
     metrics = run_metrics(s, 0.0, u_max(rec))
-    return {'caught': metrics['time_in_mode_s']['BALANCE'] > 0.0,
-            'swing_up_time_s': metrics['swing_up_time_s'], 'falls': falls(s, fall_angle(rec)),
+    return {'caught': metrics.time_in_mode_s['BALANCE'] > 0.0,
+            'swing_up_time_s': metrics.swing_up_time_s, 'falls': falls(s, fall_angle(rec)),
             'safe': safe_entries(rec.mode), 'samples': len(rec.stamp_ns),
             'gaps': loop_timing(rec).get('gaps')}
 

@@ -63,7 +63,8 @@ def run(tmp_path_factory):
     finally:
         launch.stop()
     assert code == 0, launch.stderr[-3000:]
-    headless = run_metrics(run_closed_loop(ClosedLoopSetup(duration=DURATION)).series, 0.0, 1.0)
+    headless = run_metrics(run_closed_loop(ClosedLoopSetup(duration=DURATION)).series, 0.0,
+                           1.0).as_dict()
     return tmp / 'run', headless
 
 

@@ -121,11 +121,11 @@ def test_lockstep_run_equals_the_headless_run(tmp_path, compose):
               'q_d': np.array([generator.sample(k * period_ns / 1e9)[0] for k in used]),
               'torque': np.array([index[k + 1][3] for k in used]),
               'mode': np.full(len(used), MODES.index(Mode.BALANCE.value))}
-    over_ros = run_metrics(series, SCENARIO.score_from, setup.controller.u_max)
+    over_ros = run_metrics(series, SCENARIO.score_from, setup.controller.u_max).as_dict()
     same_samples = run_metrics({**{f: headless[f][used] for f in ('time', 'q1', 'q2', 'q_d',
                                                                   'torque')},
                                 'mode': headless['mode'][used]},
-                               SCENARIO.score_from, setup.controller.u_max)
+                               SCENARIO.score_from, setup.controller.u_max).as_dict()
     result = rip('scenario', 'run', SCENARIO.name, '--json')
     assert result.returncode == 0, result.stderr
     reference = json.loads(result.stdout)

@@ -238,7 +238,7 @@ def test_a_near_singular_plant_swings_up_and_balances_with_the_nominal_model(rat
         frequency=0.5))
     run = run_closed_loop(setup)
     metrics = run_metrics(run.series, scenario.score_from, setup.controller.u_max)
-    assert metrics['balanced'] and metrics['swing_up_time_s'] < 5.0, run.transitions
+    assert metrics.balanced and metrics.swing_up_time_s < 5.0, run.transitions
     assert np.max(np.abs(run.series['q1'])) < ControllerParams().arm_limit
 
 

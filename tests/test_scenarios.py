@@ -72,3 +72,13 @@ def test_cli_unknown_scenario_is_one_line():
                             capture_output=True, text=True, timeout=60)
     assert result.returncode == 2 and 'unknown scenario' in result.stderr
     assert 'Traceback' not in result.stderr
+
+
+def test_a_floor_names_a_metric_of_the_run_record():
+    from rip_studies.metrics import RunMetrics
+    from rip_studies.scenarios import Floor
+    assert {f.metric for s in SCENARIOS.values() for f in s.floors} <= set(RunMetrics.names())
+    with pytest.raises(ValueError, match="'rms_e1': not a metric"):
+        Floor('rms_e1', '<=', 0.05)
+    with pytest.raises(ValueError, match='not'):
+        Floor('rms_e1_rad', '<', 0.05)

@@ -18,7 +18,7 @@ from rip_studies.scenarios import SCENARIOS, UNCERTAINTY_RANGE
 from rip_studies.sweep_plan import (AXES, Condition, condition_grid, condition_labels, draw_plant,
                                 percentile,
                                 premise_violation, sensor_seed, summarize, uncertain_plants)
-from rip_studies.sweep_runs import condition_setup
+from rip_studies.sweep_runs import SweepRun, condition_setup
 
 NOMINAL = PlantParams()
 # Small and fast: starts near upright, 100 Hz control, scored from 1 s of 2 s.
@@ -46,9 +46,9 @@ def without_wall_times(result):
 # --- statistics ---------------------------------------------------------------------------
 
 def run_result(draw, balanced, caught, swing, rms, sat, q1=1.0):
-    return {'draw': draw, 'balanced': balanced, 'caught': caught, 'swing_up_time_s': swing,
-            'rms_e1_rad': rms, 'saturation_fraction': sat, 'max_abs_q1_rad': q1,
-            'sim_time_s': 10.0, 'wall_time_s': 0.5}
+    return SweepRun(task_id=draw, condition=0, draw=draw, balanced=balanced, caught=caught,
+                    swing_up_time_s=swing, rms_e1_rad=rms, saturation_fraction=sat,
+                    max_abs_q1_rad=q1, sim_time_s=10.0, wall_time_s=0.5)
 
 
 def test_summary_against_hand_computed_numbers():

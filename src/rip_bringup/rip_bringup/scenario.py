@@ -21,6 +21,7 @@ from dataclasses import replace
 from rip_bringup.errors import UsageError
 from rip_bringup.exit_codes import ExitCode, not_met
 from rip_bringup.inputs import scenario_run_inputs
+from rip_studies.metrics import RunMetrics
 from rip_studies.scenarios import SCENARIOS, apply_overrides, evaluate
 
 
@@ -81,9 +82,9 @@ def print_table(result: dict) -> None:
         if isinstance(v, float):
             return f'{v:.4g}'
         return str(v)
-    keys = ('balanced', 'swing_up_time_s', 'rms_e1_rad', 'max_abs_q2_rad', 'max_abs_u_Nm',
-            'rms_u_Nm', 'saturation_fraction', 'weight_convergence_time_s', 'sim_time_s',
-            'wall_time_s')
+    # every scalar metric of the run record, then the run's own wall time
+    keys = [k for k in RunMetrics.names() if k not in ('score_from_s', 'time_in_mode_s')]
+    keys.append('wall_time_s')
     print(f'scenario {result["scenario"]}  (scored for t >= {result["score_from_s"]:g} s)')
     for k in keys:
         if k in result:

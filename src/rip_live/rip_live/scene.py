@@ -34,22 +34,18 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from rip_msgs.names import MODES
+from rip_msgs import names
 
 STANDARD_GRAVITY = 9.80665   # m/s^2, as rip_model.params
 
-# RGBA per controller mode; the pendulum takes the colour of the mode.
-MODE_COLOURS = {
-    'IDLE': (0.55, 0.55, 0.6, 1.0),
-    'SWING_UP': (1.0, 0.6, 0.1, 1.0),
-    'BALANCE': (0.15, 0.75, 0.3, 1.0),
-    'SAFE': (0.9, 0.15, 0.15, 1.0),
-}
+# RGBA per controller mode (names.MODE_COLOURS); the pendulum takes the colour of the mode.
+MODE_COLOURS = {mode: tuple(int(hex_[i:i + 2], 16) / 255.0 for i in (1, 3, 5)) + (1.0,)
+                for mode, hex_ in names.MODE_COLOURS.items()}
 UNKNOWN_MODE_COLOUR = (0.3, 0.5, 0.9, 1.0)   # no mode heard yet (e.g. a bag without it)
 ARM_COLOUR = (0.75, 0.75, 0.8, 1.0)
 GHOST_COLOUR = (0.4, 0.7, 1.0, 0.35)          # the reference arm angle q_d
 BASE_COLOUR = (0.25, 0.25, 0.3, 1.0)
-assert set(MODE_COLOURS) == set(MODES)
+assert set(MODE_COLOURS) == set(names.MODES)
 
 Vec3 = tuple[float, float, float]
 Quat = tuple[float, float, float, float]      # (x, y, z, w)

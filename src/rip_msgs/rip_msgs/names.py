@@ -29,6 +29,9 @@ LIVE_SAMPLER_NODE = '_live_sampler'  # its subscriptions at the display rate; hi
 
 # Controller modes as published on controller/mode; recorded series store the index.
 MODES = ('IDLE', 'SWING_UP', 'BALANCE', 'SAFE')
+# How every view shows them (the figures, the live view's scene, the Foxglove layout), sRGB.
+MODE_COLOURS = {'IDLE': '#bbbbbb', 'SWING_UP': '#f2c14e', 'BALANCE': '#5fad56',
+                'SAFE': '#d1495b'}
 
 ARM_JOINT = 'arm_joint'
 PENDULUM_JOINT = 'pendulum_joint'

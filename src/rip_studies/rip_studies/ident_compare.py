@@ -26,7 +26,7 @@ from __future__ import annotations
 
 import math
 import time
-from dataclasses import dataclass, replace
+from dataclasses import asdict, dataclass, replace
 
 import numpy as np
 
@@ -133,23 +133,48 @@ def run_setup(run: Run):
     return replace(apply_overrides(SCENARIOS['swing-up'].setup, overrides), duration=DURATION_S)
 
 
-def run_one(run: Run) -> dict:
-    """Return the run's metrics (rip_studies.metrics) and the arm's excursion, falls, catches."""
+@dataclass(frozen=True)
+class ComparisonRun:
+    """
+    One run of a comparison: which model the controller had and what the run gave.
+
+    caught: the mode reached BALANCE at all; falls: catches the supervisor called a fall; safe:
+    the run went SAFE; max_abs_q1_rad over the whole run; the other metrics as
+    rip_studies.metrics.RunMetrics defines them.
+    """
+
+    draw: int
+    model: str                   # 'nominal', 'identified' or 'true'
+    online_model: bool
+    balanced: bool
+    caught: bool
+    swing_up_time_s: float | None
+    rms_e1_rad: float | None
+    max_abs_q1_rad: float
+    max_abs_q2_rad: float | None
+    saturation_fraction: float | None
+    falls: int
+    safe: bool
+    fall_angle_rad: float
+    wall_time_s: float
+
+
+def run_one(run: Run) -> ComparisonRun:
+    """Run one closed loop of the comparison and return its record."""
     start = time.perf_counter()
     setup = run_setup(run)
     closed = run_closed_loop(setup)
     m = run_metrics(closed.series, SCORE_FROM_S, setup.controller.u_max)
     mode = np.asarray(closed.series['mode'])
-    return {'draw': run.draw, 'model': run.model_name, 'online_model': run.online_model,
-            'balanced': m['balanced'], 'caught': bool(np.any(mode == BALANCE)),
-            'swing_up_time_s': m['swing_up_time_s'], 'rms_e1_rad': m['rms_e1_rad'],
-            'max_abs_q1_rad': float(np.max(np.abs(closed.series['q1']))),
-            'max_abs_q2_rad': m['max_abs_q2_rad'],
-            'saturation_fraction': m['saturation_fraction'],
-            'falls': sum(tr.fell for tr in closed.transitions),
-            'safe': any(tr.target is Mode.SAFE for tr in closed.transitions),
-            'fall_angle_rad': setup.controller.fall_angle,
-            'wall_time_s': time.perf_counter() - start}
+    return ComparisonRun(
+        draw=run.draw, model=run.model_name, online_model=run.online_model,
+        balanced=m.balanced, caught=bool(np.any(mode == BALANCE)),
+        swing_up_time_s=m.swing_up_time_s, rms_e1_rad=m.rms_e1_rad,
+        max_abs_q1_rad=float(np.max(np.abs(closed.series['q1']))),
+        max_abs_q2_rad=m.max_abs_q2_rad, saturation_fraction=m.saturation_fraction,
+        falls=sum(tr.fell for tr in closed.transitions),
+        safe=any(tr.target is Mode.SAFE for tr in closed.transitions),
+        fall_angle_rad=setup.controller.fall_angle, wall_time_s=time.perf_counter() - start)
 
 
 def identify_draw(args: tuple[PlantParams, int]) -> dict:
@@ -176,37 +201,37 @@ def _map(fn, items: list, workers: int) -> list:
         return list(pool.map(fn, items, chunksize=max(1, len(items) // (4 * workers))))
 
 
-def summarize(rows: list[dict]) -> list[dict]:
+def summarize(rows: list[ComparisonRun]) -> list[dict]:
     """Per (model, online_model): counts and percentiles (e1 over the balanced runs)."""
     out = []
-    for key in sorted({(r['model'], r['online_model']) for r in rows},
+    for key in sorted({(r.model, r.online_model) for r in rows},
                       key=lambda k: (('nominal', 'identified', 'true').index(k[0]), not k[1])):
-        rs = [r for r in rows if (r['model'], r['online_model']) == key]
-        held = [r for r in rs if r['balanced']]
-        swing = [r['swing_up_time_s'] for r in rs if r['swing_up_time_s'] is not None]
-        e1 = [r['rms_e1_rad'] for r in held]
+        rs = [r for r in rows if (r.model, r.online_model) == key]
+        held = [r for r in rs if r.balanced]
+        swing = [r.swing_up_time_s for r in rs if r.swing_up_time_s is not None]
+        e1 = [r.rms_e1_rad for r in held]
         out.append({
             'model': key[0], 'online_model': key[1], 'runs': len(rs), 'balanced': len(held),
-            'never_caught': sum(not r['caught'] for r in rs),
-            'falls': sum(r['falls'] for r in rs), 'safe': sum(r['safe'] for r in rs),
+            'never_caught': sum(not r.caught for r in rs),
+            'falls': sum(r.falls for r in rs), 'safe': sum(r.safe for r in rs),
             'swing_up_time_p50_s': percentile(swing, 50),
             'swing_up_time_p95_s': percentile(swing, 95),
             'rms_e1_p50_rad': percentile(e1, 50), 'rms_e1_p95_rad': percentile(e1, 95),
-            'max_abs_q1_p95_rad': percentile([r['max_abs_q1_rad'] for r in rs], 95),
-            'saturation_p50': percentile([r['saturation_fraction'] for r in held], 50),
-            'not_balanced_draws': [r['draw'] for r in rs if not r['balanced']]})
+            'max_abs_q1_p95_rad': percentile([r.max_abs_q1_rad for r in rs], 95),
+            'saturation_p50': percentile([r.saturation_fraction for r in held], 50),
+            'not_balanced_draws': [r.draw for r in rs if not r.balanced]})
     return out
 
 
-def paired(rows: list[dict], against: str = 'identified') -> dict:
+def paired(rows: list[ComparisonRun], against: str = 'identified') -> dict:
     """
     Return, per online_model, the draws rescued and lost.
 
     Rescued: `against` balances them and the nominal P do not; lost: the reverse.
     """
     out = {}
-    for online in sorted({r['online_model'] for r in rows}, reverse=True):
-        by = {(r['model'], r['draw']): r['balanced'] for r in rows if r['online_model'] == online}
+    for online in sorted({r.online_model for r in rows}, reverse=True):
+        by = {(r.model, r.draw): r.balanced for r in rows if r.online_model == online}
         draws = sorted({d for (m, d) in by if m == 'nominal'})
         out[online] = {
             'rescued': [d for d in draws if by.get((against, d)) and not by[('nominal', d)]],
@@ -236,7 +261,7 @@ def compare_class(cls: PlantClass, draws: int, seed: int, condition: ControlLoop
             'rate_hz': condition.rate_hz, 'delay_samples': condition.delay_samples,
             'identification_failed': [i for i, f in enumerate(fits) if 'error' in f],
             'worst_identification_error': errors, 'summary': summarize(rows),
-            'paired': paired(rows), 'runs': rows,
+            'paired': paired(rows), 'runs': [asdict(r) for r in rows],
             'wall_time_s': time.perf_counter() - start}
 
 
@@ -264,7 +289,8 @@ def compare_file(doc: dict, condition: ControlLoop, online: tuple[bool, ...], se
             for o in online]
     return {'plant': plant.as_dict(), 'identified': identified, 'rate_hz': condition.rate_hz,
             'delay_samples': condition.delay_samples, 'summary': summarize(rows),
-            'paired': paired(rows), 'runs': rows, 'wall_time_s': time.perf_counter() - start}
+            'paired': paired(rows), 'runs': [asdict(r) for r in rows],
+            'wall_time_s': time.perf_counter() - start}
 
 
 def fmt(value, digits: int = 3) -> str:

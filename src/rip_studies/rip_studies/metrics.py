@@ -22,6 +22,7 @@ Scoring window: samples with time >= score_from. Definitions:
 from __future__ import annotations
 
 import math
+from dataclasses import asdict, dataclass, fields
 
 import numpy as np
 
@@ -30,6 +31,31 @@ from rip_msgs.names import MODES
 
 BALANCE = MODES.index('BALANCE')
 CONVERGENCE_BAND = 0.05
+
+
+@dataclass(frozen=True)
+class RunMetrics:
+    """The metrics of one run (the module doc defines each); `as_dict()` is its JSON form."""
+
+    balanced: bool
+    swing_up_time_s: float | None
+    score_from_s: float
+    rms_e1_rad: float | None
+    max_abs_q2_rad: float | None
+    max_abs_u_Nm: float | None
+    rms_u_Nm: float | None
+    saturation_fraction: float | None
+    time_in_mode_s: dict[str, float]
+    weight_convergence_time_s: float | None
+    sim_time_s: float
+
+    @classmethod
+    def names(cls) -> tuple[str, ...]:
+        """Return the metric names, the keys of `as_dict()`."""
+        return tuple(f.name for f in fields(cls))
+
+    def as_dict(self) -> dict:
+        return asdict(self)
 
 
 def _rms(x: np.ndarray) -> float | None:
@@ -63,8 +89,8 @@ def convergence_time(time: np.ndarray, values: np.ndarray,
     return float(t[last + 1]) if last + 1 < len(t) else None
 
 
-def run_metrics(series: dict[str, np.ndarray], score_from: float, u_max: float) -> dict:
-    """Return the metrics above as a JSON-ready dict."""
+def run_metrics(series: dict[str, np.ndarray], score_from: float, u_max: float) -> RunMetrics:
+    """Return the metrics above of one run's `series`."""
     time = np.asarray(series['time'])
     mode = np.asarray(series['mode'])
     window = time >= score_from
@@ -85,19 +111,19 @@ def run_metrics(series: dict[str, np.ndarray], score_from: float, u_max: float) 
         tg = convergence_time(time[sel], np.asarray(series['Wg_norm'])[sel])
         if tf is not None and tg is not None:
             convergence = max(tf, tg) - float(time[first])
-    return {
-        'balanced': balanced,
-        'swing_up_time_s': swing_up_time,
-        'score_from_s': score_from,
-        'rms_e1_rad': _rms(e1),
-        'max_abs_q2_rad': _max_abs(q2),
-        'max_abs_u_Nm': _max_abs(u),
-        'rms_u_Nm': _rms(u),
-        'saturation_fraction': float(np.mean(np.abs(u) >= 0.999 * u_max)) if len(u) else None,
-        'time_in_mode_s': time_in_mode,
-        'weight_convergence_time_s': convergence,
-        'sim_time_s': float(time[-1] - time[0] + held[-1]) if len(time) else 0.0,
-    }
+    return RunMetrics(
+        balanced=balanced,
+        swing_up_time_s=swing_up_time,
+        score_from_s=score_from,
+        rms_e1_rad=_rms(e1),
+        max_abs_q2_rad=_max_abs(q2),
+        max_abs_u_Nm=_max_abs(u),
+        rms_u_Nm=_rms(u),
+        saturation_fraction=float(np.mean(np.abs(u) >= 0.999 * u_max)) if len(u) else None,
+        time_in_mode_s=time_in_mode,
+        weight_convergence_time_s=convergence,
+        sim_time_s=float(time[-1] - time[0] + held[-1]) if len(time) else 0.0,
+    )
 
 
 def finite_or_none(value):

@@ -22,9 +22,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from rip_controller.tracking import wrap_angles  # noqa: E402
-from rip_msgs.names import MODES  # noqa: E402
-
-MODE_COLOURS = {'IDLE': '#bbbbbb', 'SWING_UP': '#f2c14e', 'BALANCE': '#5fad56', 'SAFE': '#d1495b'}
+from rip_msgs.names import MODE_COLOURS, MODES  # noqa: E402
 
 
 def _mark_events(axes, events) -> None:

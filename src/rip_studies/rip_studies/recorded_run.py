@@ -223,6 +223,6 @@ def analyze(rec: Recording, score_from: float = 0.0) -> dict:
     """run_metrics of the series plus the loop timing block (JSON-ready but for NaN)."""
     if not len(rec.stamp_ns):
         return {'loop_timing': loop_timing(rec)}
-    return {**run_metrics(series(rec), score_from, u_max(rec)), 'u_max_Nm': u_max(rec),
+    return {**run_metrics(series(rec), score_from, u_max(rec)).as_dict(), 'u_max_Nm': u_max(rec),
             'loop_timing': loop_timing(rec),
             'parameter_changes': [{'time_s': t, 'change': label} for t, label in events(rec)]}

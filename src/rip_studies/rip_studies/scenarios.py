@@ -28,7 +28,7 @@ from rip_model.errors import ModelError
 from rip_model.params import PlantParams
 from rip_sim.sensors import SensorParams
 from rip_studies.errors import OverrideError
-from rip_studies.metrics import finite_or_none, run_metrics
+from rip_studies.metrics import RunMetrics, finite_or_none, run_metrics
 from rip_studies.sweep_plan import uncertain_plants
 
 IDEAL_1KHZ = SensorParams(sample_rate=1000.0)
@@ -47,9 +47,16 @@ UNCERTAINTY_RANGE = (0.7, 1.3)
 class Floor:
     """A requirement on a metric: `metric op value` (op is '<=' or '==')."""
 
-    metric: str
+    metric: str                   # one of rip_studies.metrics.RunMetrics.names()
     op: str
     value: object
+
+    def __post_init__(self) -> None:
+        if self.metric not in RunMetrics.names():
+            raise ValueError(f'a floor on {self.metric!r}: not a metric '
+                             f'({", ".join(RunMetrics.names())})')
+        if self.op not in ('<=', '=='):
+            raise ValueError(f'a floor compares with <= or ==, not {self.op!r}')
 
     def check(self, metrics: dict) -> bool:
         got = metrics.get(self.metric)
@@ -140,7 +147,7 @@ def evaluate(scenario: Scenario, setup: ClosedLoopSetup, plot_dir: str | None = 
     if not scenario.uncertainty_draws:
         run = run_closed_loop(setup)
         result = {'scenario': scenario.name}
-        result.update(run_metrics(run.series, scenario.score_from, u_max))
+        result.update(run_metrics(run.series, scenario.score_from, u_max).as_dict())
         result['wall_time_s'] = run.wall_time_s
         result['transitions'] = [
             {'time_s': tr.time, 'from': tr.source.value, 'to': tr.target.value,
@@ -152,31 +159,30 @@ def evaluate(scenario: Scenario, setup: ClosedLoopSetup, plot_dir: str | None = 
                                                                f'rip scenario {scenario.name}')]
     else:
         plants, rejected = uncertain_plants(setup.plant, scenario.uncertainty_draws)
-        draws = []
+        metrics, draws = [], []
         for i, (plant, factors) in enumerate(plants):
             run = run_closed_loop(replace(setup, plant=plant))
             m = run_metrics(run.series, scenario.score_from, u_max)
-            m['wall_time_s'] = run.wall_time_s
-            m['draw'] = i
-            m['factors'] = [round(float(f), 4) for f in factors]
-            draws.append(m)
+            metrics.append(m)
+            draws.append({**m.as_dict(), 'wall_time_s': run.wall_time_s, 'draw': i,
+                          'factors': [round(float(f), 4) for f in factors]})
             if plot_dir and i == 0:
                 from rip_studies.plots import write_figures
                 write_figures(run.series, plot_dir, f'rip scenario {scenario.name}, draw 0')
-        rms = [d['rms_e1_rad'] for d in draws]
+        rms = [m.rms_e1_rad for m in metrics]
         result = {
             'scenario': scenario.name,
-            'balanced': all(d['balanced'] for d in draws),
-            'balanced_draws': sum(d['balanced'] for d in draws),
+            'balanced': all(m.balanced for m in metrics),
+            'balanced_draws': sum(m.balanced for m in metrics),
             'swing_up_time_s': None,
             'score_from_s': scenario.score_from,
             'rms_e1_rad': max(rms),
             'worst_rms_e1_rad': max(rms),
             'median_rms_e1_rad': float(np.median(rms)),
-            'max_abs_q2_rad': max(d['max_abs_q2_rad'] for d in draws),
-            'max_abs_u_Nm': max(d['max_abs_u_Nm'] for d in draws),
-            'rms_u_Nm': max(d['rms_u_Nm'] for d in draws),
-            'sim_time_s': sum(d['sim_time_s'] for d in draws),
+            'max_abs_q2_rad': max(m.max_abs_q2_rad for m in metrics),
+            'max_abs_u_Nm': max(m.max_abs_u_Nm for m in metrics),
+            'rms_u_Nm': max(m.rms_u_Nm for m in metrics),
+            'sim_time_s': sum(m.sim_time_s for m in metrics),
             'wall_time_s': sum(d['wall_time_s'] for d in draws),
             'rejected_draws': rejected,
             'draws': draws,

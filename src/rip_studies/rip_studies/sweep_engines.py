@@ -222,17 +222,17 @@ def _stopped(address: str, progress, what: str) -> ClusterError:
 
 
 def execute(plan: SweepPlan, workers: int, cluster: str | None, progress) -> dict:
-    """Run the plan; the JSON-ready result (with per-draw results under '_runs')."""
+    """Run the plan; return the JSON-ready result and each condition's runs (SweepRun)."""
     start = time.perf_counter()
     if cluster:
         results = run_dask(plan.tasks, cluster, progress)
     else:
         results = run_local(plan.tasks, workers, progress)
     wall = time.perf_counter() - start
-    results.sort(key=lambda r: r['task_id'])
+    results.sort(key=lambda r: r.task_id)
     per_condition = [[] for _ in plan.conditions]
     for r in results:
-        per_condition[r['condition']].append(r)
+        per_condition[r.condition].append(r)
     conditions = []
     for cond, runs in zip(plan.conditions, per_condition):
         entry = cond.as_dict()
@@ -241,7 +241,7 @@ def execute(plan: SweepPlan, workers: int, cluster: str | None, progress) -> dic
                                                          plan.factors[cond.spread][i]]}
                                  for i in entry['failed_draws']]
         conditions.append(entry)
-    sim = sum(r['sim_time_s'] for r in results)
+    sim = sum(r.sim_time_s for r in results)
     return finite_or_none({
         'scenario': plan.scenario,
         'seed': plan.seed,

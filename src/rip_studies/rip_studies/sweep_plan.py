@@ -159,33 +159,32 @@ def percentile(values, q: float) -> float | None:
     return v[lo] + frac * (v[hi] - v[lo])
 
 
-def summarize(results: list[dict], rejected: int = 0) -> dict:
+def summarize(results: list, rejected: int = 0) -> dict:
     """
-    Statistics of one condition from its per-draw results.
+    Statistics of one condition from its runs (rip_studies.sweep_runs.SweepRun).
 
-    Each result holds: draw (index), balanced, caught (bool), swing_up_time_s (s, None when
-    the run started in BALANCE or never caught), rms_e1_rad, saturation_fraction,
-    max_abs_q1_rad, sim_time_s, wall_time_s.
+    Swing-up times count a run never caught as infinite, and leave out runs that started in
+    BALANCE (no swing-up time); rms e1, saturation and |q1| leave out runs without a value.
     """
     n = len(results)
-    swing = [r['swing_up_time_s'] if r['caught'] else math.inf for r in results
-             if not (r['caught'] and r['swing_up_time_s'] is None)]
-    rms = [r['rms_e1_rad'] for r in results if r['rms_e1_rad'] is not None]
-    sat = [r['saturation_fraction'] for r in results if r['saturation_fraction'] is not None]
-    q1 = [r['max_abs_q1_rad'] for r in results if r['max_abs_q1_rad'] is not None]
+    swing = [r.swing_up_time_s if r.caught else math.inf for r in results
+             if not (r.caught and r.swing_up_time_s is None)]
+    rms = [r.rms_e1_rad for r in results if r.rms_e1_rad is not None]
+    sat = [r.saturation_fraction for r in results if r.saturation_fraction is not None]
+    q1 = [r.max_abs_q1_rad for r in results if r.max_abs_q1_rad is not None]
     return {
         'draws': n,
-        'balanced_fraction': sum(bool(r['balanced']) for r in results) / n if n else None,
+        'balanced_fraction': sum(bool(r.balanced) for r in results) / n if n else None,
         'swing_up_time_p50_s': percentile(swing, 50),
         'swing_up_time_p95_s': percentile(swing, 95),
-        'never_caught_draws': sum(not r['caught'] for r in results),
+        'never_caught_draws': sum(not r.caught for r in results),
         'rms_e1_p50_rad': percentile(rms, 50),
         'rms_e1_p95_rad': percentile(rms, 95),
         'saturation_fraction_p50': percentile(sat, 50),
         'saturation_fraction_p95': percentile(sat, 95),
         'max_abs_q1_rad': max(q1) if q1 else None,
         'rejected_draws': rejected,
-        'failed_draws': sorted(r['draw'] for r in results if not r['balanced']),
-        'sim_time_s': float(sum(r['sim_time_s'] for r in results)),
-        'wall_time_s': float(sum(r['wall_time_s'] for r in results)),
+        'failed_draws': sorted(r.draw for r in results if not r.balanced),
+        'sim_time_s': float(sum(r.sim_time_s for r in results)),
+        'wall_time_s': float(sum(r.wall_time_s for r in results)),
     }

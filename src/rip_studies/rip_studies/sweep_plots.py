@@ -53,7 +53,8 @@ def log_ticks(lo: float, hi: float) -> list[float]:
 
 
 def _histograms(ax, per_condition, labels, key, log: bool) -> None:
-    series = [[r[key] for r in runs if r[key] is not None and math.isfinite(r[key])]
+    series = [[getattr(r, key) for r in runs
+               if getattr(r, key) is not None and math.isfinite(getattr(r, key))]
               for runs in per_condition]
     values = [v for s in series for v in s]
     if not values:
@@ -70,7 +71,7 @@ def _histograms(ax, per_condition, labels, key, log: bool) -> None:
     else:
         bins = np.linspace(lo, hi if hi > lo else lo + 1.0, 30)
     for s, label, runs in zip(series, labels, per_condition):
-        missing = sum(not r['caught'] for r in runs)
+        missing = sum(not r.caught for r in runs)
         extra = f' ({missing} never)' if key == 'swing_up_time_s' and missing else ''
         ax.hist(np.clip(s, bins[0], bins[-1]), bins=bins, histtype='step', lw=1.2,
                 label=label + extra)
@@ -79,12 +80,12 @@ def _histograms(ax, per_condition, labels, key, log: bool) -> None:
         ax.legend(fontsize=6)
 
 
-def write_sweep_figures(conditions: list[dict], per_condition: list[list[dict]],
+def write_sweep_figures(conditions: list[dict], per_condition: list[list],
                         labels: list[str], directory, title: str = '') -> list[Path]:
     """
     Return the three figures above.
 
-    `per_condition[i]` are the draw results of `conditions[i]`.
+    `per_condition[i]` are the runs (rip_studies.sweep_runs.SweepRun) of `conditions[i]`.
     """
     out = Path(directory)
     out.mkdir(parents=True, exist_ok=True)
