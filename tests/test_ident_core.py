@@ -16,7 +16,7 @@ from rip_ident.experiment import ExperimentConfig, IdentExperiment
 from rip_ident.fit import identify
 from rip_ident.headless import run_experiment
 from rip_ident.recording import Recording
-from rip_ident.trials import perturbed_plant, rig_sensors, run_trial
+from rip_ident.trials import perturbed_plant, run_trial, trial_sensors
 from rip_model.dynamics import accelerations, coriolis_matrix, friction_vector, gravity_vector, mass_matrix
 from rip_model.params import PlantParams
 from rip_model.regressor import NAMES, generalized_forces, regressor, regressor_jacobian
@@ -71,7 +71,7 @@ def test_smoothing_differentiates_a_sine_without_lag(rate):
 
 def test_experiment_respects_torque_limit_and_ends_at_rest_with_zero_torque():
     cfg = ExperimentConfig()
-    rec, exp, truth = run_experiment(perturbed_plant(7), rig_sensors(250.0, 7), cfg)
+    rec, exp, truth = run_experiment(perturbed_plant(7), trial_sensors(250.0, 7), cfg)
     assert exp.done and not exp.aborted
     assert [n for n, _ in exp.events] == ['settle', 'pump', 'free_swing', 'arm_excitation',
                                           'damp', 'validation', 'stop', 'done']
@@ -151,7 +151,7 @@ def test_floors_at_100hz(trials_100hz):
 
 def test_lost_samples_are_fitted_around(trials_1khz):
     true = perturbed_plant(21)
-    rec, _, _ = run_experiment(true, rig_sensors(250.0, 21))
+    rec, _, _ = run_experiment(true, trial_sensors(250.0, 21))
     keep = np.ones(len(rec), dtype=bool)
     rng = np.random.default_rng(0)
     for start in rng.integers(0, len(rec) - 30, 40):     # 40 holes of up to 25 samples
@@ -165,7 +165,7 @@ def test_lost_samples_are_fitted_around(trials_1khz):
 
 def test_an_outlier_burst_does_not_move_the_fit():
     true = perturbed_plant(5)
-    rec, _, _ = run_experiment(true, rig_sensors(250.0, 5))
+    rec, _, _ = run_experiment(true, trial_sensors(250.0, 5))
     clean = identify([rec])
     spoiled = Recording(rec.t, rec.q1.copy(), rec.q2, rec.effort.copy(), rec.phases)
     for start in np.flatnonzero(rec.phase_mask(['arm_excitation']))[500::2000]:

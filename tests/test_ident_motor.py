@@ -19,7 +19,7 @@ from rip_ident.fit import identify
 from rip_ident.headless import DriverMotor, run_experiment
 from rip_ident.motor import identify_with_motor
 from rip_ident.paramfile import load_base, write_params
-from rip_ident.trials import perturbed_motor, perturbed_plant, rig_sensors, run_motor_trial
+from rip_ident.trials import perturbed_motor, perturbed_plant, run_motor_trial, trial_sensors
 from rip_model.motor import MotorParams
 from rip_model.regressor import NAMES
 
@@ -30,7 +30,7 @@ NOT_P6 = tuple(n for n in NAMES if n != 'P6')
 def recorded():
     """One experiment with the driver in the loop; the rig's motor is not the driver's."""
     true, motor = perturbed_plant(7), perturbed_motor(7)
-    rec, _, _ = run_experiment(true, rig_sensors(250.0, 7),
+    rec, _, _ = run_experiment(true, trial_sensors(250.0, 7),
                                motor=DriverMotor(motor, MotorParams()))
     return true, motor, rec
 
@@ -176,7 +176,7 @@ def volts_100hz():
     out = []
     for seed in VOLTS_100HZ_SEEDS:
         true, motor = perturbed_plant(seed), perturbed_motor(seed)
-        rec, _, _ = run_experiment(true, rig_sensors(100.0, seed),
+        rec, _, _ = run_experiment(true, trial_sensors(100.0, seed),
                                    motor=DriverMotor(motor, MotorParams()))
         out.append((seed, true.as_dict(), motor, rec, identify_with_motor([rec], motor)))
     return out

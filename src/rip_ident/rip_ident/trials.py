@@ -20,7 +20,7 @@ from rip_model.errors import ParameterError
 from rip_model.motor import MotorParams
 from rip_model.params import PlantParams
 from rip_model.regressor import NAMES
-from rip_sim.sensors import SensorParams
+from rip_sim.sensors import SensorParams, rig_sensors
 
 SCALE = (0.7, 1.3)
 MOTOR_SCALE = (0.8, 1.2)
@@ -38,15 +38,18 @@ def perturbed_plant(seed: int, nominal: PlantParams | None = None) -> PlantParam
             continue
 
 
-def rig_sensors(sample_rate: float, seed: int, angle_noise_std: float = 0.001) -> SensorParams:
-    return SensorParams(counts_per_rev=4000, angle_noise_std=angle_noise_std,
-                        sample_rate=sample_rate, velocity_from_angles=True,
-                        velocity_cutoff_hz=min(30.0, 0.3 * sample_rate), seed=seed)
+TRIAL_NOISE_STD = 0.001   # angle noise of a trial's encoders beside their counts [rad]
+
+
+def trial_sensors(sample_rate: float, seed: int,
+                  angle_noise_std: float = TRIAL_NOISE_STD) -> SensorParams:
+    """Return a trial's sensors: the rig's at `sample_rate` (rip_sim.sensors) with noise."""
+    return rig_sensors(sample_rate, angle_noise_std=angle_noise_std, seed=seed)
 
 
 def run_trial(seed: int, sample_rate: float, angle_noise_std: float = 0.001) -> dict:
     true = perturbed_plant(seed)
-    rec, experiment, _ = run_experiment(true, rig_sensors(sample_rate, seed, angle_noise_std))
+    rec, experiment, _ = run_experiment(true, trial_sensors(sample_rate, seed, angle_noise_std))
     result = identify([rec])
     truth = true.as_dict()
     return {'seed': seed, 'sample_rate': sample_rate, 'aborted': experiment.aborted,
@@ -66,7 +69,7 @@ def perturbed_motor(seed: int, nominal: MotorParams | None = None) -> MotorParam
 
 def run_motor_trial(seed: int, sample_rate: float, angle_noise_std: float = 0.001) -> dict:
     true, motor, driver = perturbed_plant(seed), perturbed_motor(seed), MotorParams()
-    rec, experiment, _ = run_experiment(true, rig_sensors(sample_rate, seed, angle_noise_std),
+    rec, experiment, _ = run_experiment(true, trial_sensors(sample_rate, seed, angle_noise_std),
                                         motor=DriverMotor(motor, driver))
     truth = true.as_dict()
     fits = {'effort': identify([rec]), 'volts, true datasheet': identify_with_motor([rec], motor),

@@ -66,6 +66,28 @@ class SensorParams:
 LAST_ARM, LAST_PENDULUM, VELOCITY_ARM, VELOCITY_PENDULUM, PRIMED, QUEUED = range(6)
 
 
+# The rig's sensors at a sample rate: 1000-pulse encoders decoded X4, velocities differenced
+# from the counts; from RIG_FILTER_FROM_HZ on, where one count per sample is >= 0.39 rad/s,
+# the difference is low-passed at RIG_VELOCITY_CUTOFF_HZ, below it is taken as it is.
+RIG_COUNTS_PER_REV = 4000
+RIG_FILTER_FROM_HZ = 250.0
+RIG_VELOCITY_CUTOFF_HZ = 30.0
+
+
+def rig_velocity_cutoff_hz(sample_rate: float) -> float:
+    """Return the rig's velocity low-pass cut-off at `sample_rate` [Hz] (0: unfiltered)."""
+    return RIG_VELOCITY_CUTOFF_HZ if sample_rate >= RIG_FILTER_FROM_HZ else 0.0
+
+
+def rig_sensors(sample_rate: float, *, delay_samples: int = 0, angle_noise_std: float = 0.0,
+                seed: int = 0) -> SensorParams:
+    """Return the rig's sensors sampled at `sample_rate` [Hz] (the rules above)."""
+    return SensorParams(counts_per_rev=RIG_COUNTS_PER_REV, angle_noise_std=angle_noise_std,
+                        sample_rate=sample_rate, velocity_from_angles=True,
+                        velocity_cutoff_hz=rig_velocity_cutoff_hz(sample_rate),
+                        delay_samples=delay_samples, seed=seed)
+
+
 class SensorModel:
     """Turns true plant states into the measurements (angles, velocities) a controller gets."""
 

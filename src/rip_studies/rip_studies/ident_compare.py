@@ -34,11 +34,11 @@ from rip_controller.closed_loop import run_closed_loop
 from rip_controller.gains import ControllerParams
 from rip_controller.supervisor import Mode
 from rip_model.params import PlantParams
+from rip_sim.sensors import rig_sensors, rig_velocity_cutoff_hz
 from rip_studies.errors import StudyInputError
 from rip_studies.metrics import BALANCE, run_metrics
 from rip_studies.scenarios import SCENARIOS, apply_overrides
 from rip_studies.sweep_plan import draw_plant, percentile, sensor_seed
-from rip_studies.sweep_runs import FILTER_CUTOFF_HZ, FILTER_FROM_HZ
 
 DURATION_S = 30.0
 SCORE_FROM_S = 10.0
@@ -126,7 +126,7 @@ def run_setup(run: Run):
     c = run.condition
     overrides = {**run.controller, 'sample_rate': float(c.rate_hz),
                  'delay_samples': c.delay_samples, 'frequency': FREQUENCY, 'seed': run.noise_seed,
-                 'velocity_cutoff_hz': FILTER_CUTOFF_HZ if c.rate_hz >= FILTER_FROM_HZ else 0.0,
+                 'velocity_cutoff_hz': rig_velocity_cutoff_hz(c.rate_hz),
                  'online_model': run.online_model,
                  **run.plant.as_dict(), **{f'model.{k}': v for k, v in run.model.items()},
                  **model_angles(run.model, run.controller)}
@@ -182,10 +182,11 @@ def identify_draw(args: tuple[PlantParams, int]) -> dict:
     from rip_ident.errors import IdentError
     from rip_ident.fit import identify
     from rip_ident.headless import run_experiment
-    from rip_ident.trials import rig_sensors
+    from rip_ident.trials import TRIAL_NOISE_STD
     plant, seed = args
     try:
-        rec, _, _ = run_experiment(plant, rig_sensors(IDENT_RATE_HZ, seed))
+        sensors = rig_sensors(IDENT_RATE_HZ, angle_noise_std=TRIAL_NOISE_STD, seed=seed)
+        rec, _, _ = run_experiment(plant, sensors)
         return {'P': identify([rec]).P}
     except IdentError as exc:
         return {'error': str(exc)}

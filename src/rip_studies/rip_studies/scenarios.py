@@ -26,17 +26,14 @@ from rip_controller.gains import ControllerParams
 from rip_controller.reference import ReferenceParams
 from rip_model.errors import ModelError
 from rip_model.params import PlantParams
-from rip_sim.sensors import SensorParams
+from rip_sim.sensors import SensorParams, rig_sensors
 from rip_studies.errors import OverrideError
 from rip_studies.metrics import RunMetrics, finite_or_none, run_metrics
 from rip_studies.sweep_plan import uncertain_plants
 
 IDEAL_1KHZ = SensorParams(sample_rate=1000.0)
-RIG_100HZ = SensorParams(counts_per_rev=4000, sample_rate=100.0, velocity_from_angles=True)
-# At 1 kHz one encoder count per sample is 1.57 rad/s, so the rig profile at 1 kHz filters
-# the differenced velocity (30 Hz first-order low-pass).
-RIG_1KHZ = SensorParams(counts_per_rev=4000, sample_rate=1000.0, velocity_from_angles=True,
-                        velocity_cutoff_hz=30.0)
+RIG_100HZ = rig_sensors(100.0)
+RIG_1KHZ = rig_sensors(1000.0)     # the differenced velocity low-passed (rip_sim.sensors)
 NEAR_UPRIGHT = (0.0, 0.1, 0.0, 0.0)
 NEAR_HANGING = (0.0, math.pi - 0.01, 0.0, 0.0)
 UNCERTAINTY_DRAWS = 20

@@ -18,11 +18,9 @@ import numpy as np
 
 from rip_controller.closed_loop import ClosedLoopSetup, run_closed_loop
 from rip_model.integrate import substeps_per_period
+from rip_sim.sensors import rig_velocity_cutoff_hz
 from rip_studies.metrics import BALANCE, run_metrics
 from rip_studies.sweep_plan import Condition
-
-FILTER_FROM_HZ = 250.0       # differenced velocities are low-passed from this rate on
-FILTER_CUTOFF_HZ = 30.0
 
 
 @dataclass(frozen=True)
@@ -83,8 +81,7 @@ def condition_setup(base: ClosedLoopSetup, cond: Condition,
     if 'velocity_from_angles' not in user_keys and cond.counts_per_rev > 0:
         sensors = replace(sensors, velocity_from_angles=True)
     if 'velocity_cutoff_hz' not in user_keys and sensors.velocity_from_angles:
-        sensors = replace(sensors, velocity_cutoff_hz=(
-            FILTER_CUTOFF_HZ if cond.rate_hz >= FILTER_FROM_HZ else 0.0))
+        sensors = replace(sensors, velocity_cutoff_hz=rig_velocity_cutoff_hz(cond.rate_hz))
     changes = {'u_max': cond.u_max_Nm, 'swing_u_max': min(base.controller.swing_u_max,
                                                           cond.u_max_Nm), 'law': cond.law,
                'control_rate': float(cond.rate_hz), 'delay_samples': cond.delay_samples}
