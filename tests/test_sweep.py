@@ -2,6 +2,7 @@
 # SPDX-License-Identifier: Apache-2.0
 """`rip scenario sweep` (issue 9, item 5): draws, conditions, statistics, engines, the CLI."""
 
+import dataclasses
 import io
 import json
 import math
@@ -15,10 +16,11 @@ from rip_bringup.cli import build_parser, main
 from rip_bringup.sweep import Progress, execute, plan_sweep
 from rip_model.params import PlantParams
 from rip_studies.scenarios import SCENARIOS, UNCERTAINTY_RANGE
-from rip_studies.sweep_plan import (AXES, Condition, condition_grid, condition_labels, draw_plant,
-                                percentile,
-                                premise_violation, sensor_seed, summarize, uncertain_plants)
-from rip_studies.sweep_runs import SweepRun, condition_setup
+from rip_studies.sweep_axes import (AXES, AXES_LIST, Condition, condition_grid, condition_labels,
+                                    condition_setup)
+from rip_studies.sweep_plan import (draw_plant, percentile, premise_violation, sensor_seed,
+                                    summarize, uncertain_plants)
+from rip_studies.sweep_runs import SweepRun
 
 NOMINAL = PlantParams()
 # Small and fast: starts near upright, 100 Hz control, scored from 1 s of 2 s.
@@ -347,3 +349,16 @@ def test_unknown_scenario_from_the_command_line():
     r = run_cli(['nope'])
     assert r.returncode == 2 and 'unknown scenario' in r.stderr
     assert len(r.stderr.strip().splitlines()) == 1 and 'Traceback' not in r.stderr
+
+
+def test_every_axis_is_an_option_a_condition_field_and_a_refused_set_name(capsys):
+    """An axis added to AXES_LIST is known to the command, the grid and the --set check."""
+    assert [f.name for f in dataclasses.fields(Condition)] == list(AXES)
+    with pytest.raises(SystemExit):
+        main(['scenario', 'sweep', '--help'])
+    usage = capsys.readouterr().out
+    assert [a.flag for a in AXES_LIST if a.flag not in usage] == []
+    for axis in AXES_LIST:
+        for key in axis.owns:
+            assert main(['scenario', 'sweep', 'paper-case1', '--set', f'{key}=1']) == 2
+            assert axis.flag in capsys.readouterr().err, key

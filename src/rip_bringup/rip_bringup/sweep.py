@@ -11,18 +11,9 @@ scales each P_k of the (possibly --set) nominal plant by a factor in [1 - spread
 of that spread (rip_studies.sweep_plan). Draws that break the method's premises (singular M,
 P3 <= P4) are redrawn and counted per condition. The controller keeps the nominal model.
 
-Sensors per condition, mirroring the scenarios' choices:
-  sample_rate      the rate axis (also the control rate)
-  delay_samples    the delay axis, on the plant's sensor model and on the controller (which
-                   knows its own loop's delay and compensates it)
-  counts_per_rev   the counts axis; with encoders (counts > 0) velocities are differenced
-                   from the counts (velocity_from_angles), as on the rig
-  velocity_cutoff_hz  where velocities are differenced: 30 Hz first-order low-pass at
-                   rates >= 250 Hz (one count per sample is >= 0.39 rad/s there; rig.yaml and
-                   the swing-up scenario), unfiltered below (rig-100hz). A --set of
-                   velocity_from_angles or velocity_cutoff_hz wins over this rule.
-  seed             the noise generator of draw i, from (--seed, i)
-The torque-limit axis sets u_max and caps swing_u_max at it.
+Each axis (rip_studies.sweep_axes: one entry each, with how a condition's set-up takes its
+value and the rules that couple them, e.g. the rig's velocity low-pass at the rate) has an
+option listing its values; the noise generator of draw i is seeded from (--seed, i).
 
 Runs go to a process pool on all cores (--workers N), or with --cluster ADDRESS to a Dask
 distributed scheduler (rip_studies.sweep_engines: identical seeds give identical results on
@@ -39,50 +30,26 @@ import json
 import math
 import sys
 import time
-from dataclasses import dataclass, replace
+from dataclasses import replace
 
 from rip_bringup.assignments import parse_assignments
 from rip_bringup.errors import UsageError
 from rip_bringup.exit_codes import ExitCode, not_met
 from rip_controller.errors import RipControllerError
-from rip_controller.reference import REFERENCE_TYPES
 from rip_model.errors import ModelError
 from rip_studies.scenarios import SCENARIOS, apply_overrides
 from rip_studies.sweep_engines import WORKER_WAIT_S, SweepPlan, default_workers, execute
-from rip_studies.sweep_plan import (AXES, Condition, condition_grid, condition_labels,
-                                    draw_plant, sensor_seed, varying_axes)
-from rip_studies.sweep_runs import SweepTask, condition_setup
+from rip_studies.sweep_axes import (AXES, AXES_LIST, SWEEP_AXES, Condition, condition_grid,
+                                    condition_label, condition_labels, condition_setup,
+                                    varying_axes)
+from rip_studies.sweep_plan import draw_plant, sensor_seed
+from rip_studies.sweep_runs import SweepTask
 
 DEFAULT_SCENARIO = 'swing-up'
 DEFAULT_DRAWS = 20
-DEFAULT_SPREAD = 0.2
 DEFAULT_SEED = 2024
-AXIS_KEYS = {'sample_rate': '--rates', 'delay_samples': '--delays',
-             'angle_noise_std': '--noise', 'counts_per_rev': '--counts', 'u_max': '--u-max',
-             'type': '--reference', 'law': '--law', 'seed': '--seed'}
-
-
-@dataclass(frozen=True)
-class AxisOption:
-    flag: str
-    kind: type
-    ok: object            # predicate on the converted value
-    expects: str
-
-
-AXIS_OPTIONS = {
-    'spread': AxisOption('--spread', float, lambda v: 0.0 <= v < 1.0, 'in [0, 1)'),
-    'rate_hz': AxisOption('--rates', float, lambda v: v > 0.0, '> 0 Hz'),
-    'delay_samples': AxisOption('--delays', int, lambda v: 0 <= v <= 1000,
-                                'a whole number of samples in [0, 1000]'),
-    'noise_std_rad': AxisOption('--noise', float, lambda v: v >= 0.0, '>= 0 rad'),
-    'counts_per_rev': AxisOption('--counts', int, lambda v: v >= 0,
-                                 'a whole number >= 0 (0: continuous angles)'),
-    'u_max_Nm': AxisOption('--u-max', float, lambda v: v > 0.0, '> 0 N m'),
-    'reference': AxisOption('--reference', str, lambda v: v in REFERENCE_TYPES,
-                            f'one of {", ".join(REFERENCE_TYPES)}'),
-    'law': AxisOption('--law', str, lambda v: True, 'a balance law'),
-}
+# the --set names the sweep sets per condition -> the option to use instead
+AXIS_KEYS = {**{key: axis.flag for axis in AXES_LIST for key in axis.owns}, 'seed': '--seed'}
 
 
 # --- building the plan ----------------------------------------------------------------------
@@ -90,7 +57,7 @@ AXIS_OPTIONS = {
 def _parse_axis(name: str, texts: list[str] | None, default) -> list:
     if texts is None:
         return [default]
-    option = AXIS_OPTIONS[name]
+    option = SWEEP_AXES[name]
     values = []
     for text in texts:
         try:
@@ -124,12 +91,6 @@ def _scalar(text: str | None, flag: str, kind=float, minimum=None):
     return value
 
 
-def describe(cond: Condition) -> str:
-    return (f'{cond.rate_hz:g} Hz, delay {cond.delay_samples}, spread {cond.spread:g}, '
-            f'noise {cond.noise_std_rad:g}, counts {cond.counts_per_rev}, '
-            f'u_max {cond.u_max_Nm:g}, {cond.reference}, {cond.law}')
-
-
 def plan_sweep(args) -> SweepPlan:
     name = args.scenario
     scenario = SCENARIOS.get(name)
@@ -151,15 +112,11 @@ def plan_sweep(args) -> SweepPlan:
     if not score_from < base.duration:
         raise UsageError(f'the runs end at {base.duration:g} s, before the scoring window '
                          f'(t >= {score_from:g} s); give a longer --duration or a --score-from')
-    s, c = base.sensors, base.controller
-    defaults = {'spread': DEFAULT_SPREAD, 'rate_hz': s.sample_rate,
-                'delay_samples': s.delay_samples, 'noise_std_rad': s.angle_noise_std,
-                'counts_per_rev': s.counts_per_rev, 'u_max_Nm': c.u_max,
-                'reference': base.reference.type, 'law': c.law}
-    axes = {name: _parse_axis(name, getattr(args, name), defaults[name]) for name in AXES}
+    axes = {a.name: _parse_axis(a.name, getattr(args, a.name), a.default(base))
+            for a in AXES_LIST}
     for law in axes['law']:
         try:
-            c.with_values(law=law)
+            base.controller.with_values(law=law)
         except RipControllerError as exc:
             raise UsageError(f'--law {law}: {exc}') from None
     conditions = condition_grid(axes)
@@ -168,7 +125,7 @@ def plan_sweep(args) -> SweepPlan:
         try:
             setups.append(condition_setup(base, cond, set(overrides)))
         except (ModelError, RipControllerError) as exc:
-            raise UsageError(f'condition ({describe(cond)}): {exc}') from None
+            raise UsageError(f'condition ({condition_label(cond)}): {exc}') from None
     plants, rejected, factors = {}, {}, {}
     for spread in axes['spread']:
         drawn = [draw_plant(base.plant, spread, seed, i) for i in range(draws)]
@@ -235,9 +192,7 @@ def print_table(result: dict) -> None:
     conds = result['conditions']
     varying = varying_axes([Condition(**{a: c[a] for a in AXES}) for c in conds])
     fixed = [a for a in AXES if a not in varying]
-    heads = {'law': 'law', 'reference': 'ref', 'u_max_Nm': 'u_max', 'counts_per_rev': 'counts',
-             'noise_std_rad': 'noise', 'spread': 'spread', 'rate_hz': 'rate Hz',
-             'delay_samples': 'delay'}
+    heads = {a.name: a.head for a in AXES_LIST}
     print(f'sweep {result["scenario"]}: {result["draws_per_condition"]} draws per condition, '
           f'seed {result["seed"]}, {result["duration_s"]:g} s per run, scored for '
           f't >= {result["score_from_s"]:g} s; '
@@ -280,16 +235,10 @@ def add_parser(subparsers) -> None:
                    help=f'base scenario (default {DEFAULT_SCENARIO})')
     p.add_argument('--draws', default=str(DEFAULT_DRAWS), metavar='N',
                    help=f'seeded plant draws per condition (default {DEFAULT_DRAWS})')
-    axis_help = {
-        'spread': f'each P_i scaled in [1-S, 1+S] (default {DEFAULT_SPREAD})',
-        'rate_hz': 'control and sensor rates [Hz]', 'delay_samples': 'sensor delays [samples]',
-        'noise_std_rad': 'angle noise std [rad]', 'counts_per_rev': 'encoder counts per rev',
-        'u_max_Nm': 'torque limits [N m]', 'reference': 'reference types',
-        'law': 'balance laws'}
-    for name, option in AXIS_OPTIONS.items():
-        p.add_argument(option.flag, dest=name, nargs='+', action='extend', metavar='V',
-                       help=axis_help[name] + ('' if name == 'spread'
-                                               else " (default: the scenario's)"))
+    for axis in AXES_LIST:
+        p.add_argument(axis.flag, dest=axis.name, nargs='+', action='extend', metavar='V',
+                       help=axis.help + ('' if axis.apply is None
+                                         else " (default: the scenario's)"))
     p.add_argument('--duration', metavar='S', help="simulated time per run [s] (default: the "
                                                    "scenario's)")
     p.add_argument('--score-from', metavar='S', help="start of the scoring window [s] (default: "
@@ -340,7 +289,7 @@ def run_sweep(args) -> int:
         if low:
             print(f'rip scenario sweep: {len(low)} condition(s) balanced in less than '
                   f'{required:g}: ' + '; '.join(
-                      f'{describe(cond)}: {c["balanced_fraction"]:.3g}'
+                      f'{condition_label(cond)}: {c["balanced_fraction"]:.3g}'
                       for c, cond in zip(result['conditions'], plan.conditions)
                       if c['balanced_fraction'] < required), file=sys.stderr)
             return not_met('scenario sweep')

@@ -30,7 +30,8 @@ from typing import NoReturn
 
 from rip_studies.errors import ClusterError
 from rip_studies.metrics import finite_or_none
-from rip_studies.sweep_plan import Condition, summarize
+from rip_studies.sweep_axes import Condition
+from rip_studies.sweep_plan import summarize
 from rip_studies.sweep_runs import SweepTask, run_chunk
 
 BLAS_THREAD_VARIABLES = ('OPENBLAS_NUM_THREADS', 'OMP_NUM_THREADS', 'MKL_NUM_THREADS')

@@ -1,11 +1,11 @@
 # SPDX-FileCopyrightText: 2026 RIP stack maintainers
 # SPDX-License-Identifier: Apache-2.0
 """
-Robustness sweep core: seeded plant draws, the grid of conditions, per-condition statistics.
+Robustness sweep core: seeded plant draws and per-condition statistics.
 
-Numbers in, numbers out; no ROS and no controller in here (rip_studies.sweep_runs turns a
-condition and a draw into a closed-loop run; rip_studies.sweep_engines calls `summarize`
-on the results).
+Numbers in, numbers out; no ROS and no controller in here (rip_studies.sweep_axes spans the
+conditions, rip_studies.sweep_runs turns a condition and a draw into a closed-loop run;
+rip_studies.sweep_engines calls `summarize` on the results).
 
 Plant draws. Draw i of a sweep with seed S has its own generator, numpy's
 default_rng([S, i]); each attempt takes seven uniforms u_k in [0, 1) and scales the nominal
@@ -18,9 +18,6 @@ So draw i is the same plant under every condition that shares the spread (paired
 comparison), and - when its first attempt is accepted - the same direction of error under
 every spread. The sensor noise of draw i is seeded from (S, i) too (`sensor_seed`).
 
-Conditions. One point of the cartesian product of the axes in AXES order (the last axis
-varies fastest).
-
 Statistics of one condition over its draws (`summarize`): percentiles by linear
 interpolation between the order statistics (numpy's default, "type 7"), where +inf sorts
 last and an interpolation that touches +inf is +inf. A draw that never caught the pendulum
@@ -30,7 +27,6 @@ that starts in BALANCE has none and is left out of the swing-up percentiles.
 
 from __future__ import annotations
 
-import itertools
 import math
 from dataclasses import dataclass
 
@@ -42,10 +38,6 @@ from rip_studies.errors import SweepError
 
 MAX_ATTEMPTS = 1000          # attempts per draw before the premises are declared unreachable
 
-# Axis name, as a Condition field, in the order of the grid (the last varies fastest).
-AXES = ('law', 'reference', 'u_max_Nm', 'counts_per_rev', 'noise_std_rad', 'spread',
-        'rate_hz', 'delay_samples')
-
 
 @dataclass(frozen=True)
 class PlantDraw:
@@ -53,23 +45,6 @@ class PlantDraw:
     plant: PlantParams
     factors: tuple[float, ...]    # P_k(true) / P_k(nominal), k = 1..7
     rejected: int                 # attempts refused before this one
-
-
-@dataclass(frozen=True)
-class Condition:
-    """One point of the grid: the value of every axis."""
-
-    law: str
-    reference: str
-    u_max_Nm: float
-    counts_per_rev: int
-    noise_std_rad: float
-    spread: float
-    rate_hz: float
-    delay_samples: int
-
-    def as_dict(self) -> dict:
-        return {name: getattr(self, name) for name in AXES}
 
 
 def premise_violation(values: dict[str, float]) -> str | None:
@@ -115,33 +90,6 @@ def uncertain_plants(nominal: PlantParams, draws: int, seed: int = 2024, spread:
 def sensor_seed(seed: int, index: int) -> int:
     """Seed of the sensor noise generator for draw `index` (independent of the plant draw)."""
     return int(np.random.SeedSequence([seed, index, 1]).generate_state(1)[0])
-
-
-def condition_grid(axes: dict[str, list]) -> list[Condition]:
-    """Return the cartesian product of the axis values, in AXES order."""
-    missing = [a for a in AXES if a not in axes]
-    if missing:
-        raise SweepError(f'missing axis value(s): {", ".join(missing)}')
-    return [Condition(**dict(zip(AXES, point)))
-            for point in itertools.product(*(axes[a] for a in AXES))]
-
-
-ALWAYS_SHOWN = ('spread', 'rate_hz', 'delay_samples')
-LABEL_FORMATS = {'law': '{}', 'reference': '{}', 'u_max_Nm': '{:g} N m',
-                 'counts_per_rev': '{} cpr', 'noise_std_rad': 'noise {:g}',
-                 'spread': '+-{:g}', 'rate_hz': '{:g} Hz', 'delay_samples': 'delay {}'}
-
-
-def varying_axes(conditions: list[Condition]) -> list[str]:
-    """Return the axes that differ between `conditions`, plus ALWAYS_SHOWN, in AXES order."""
-    return [a for a in AXES if a in ALWAYS_SHOWN
-            or len({getattr(c, a) for c in conditions}) > 1]
-
-
-def condition_labels(conditions: list[Condition]) -> list[str]:
-    """Short labels naming only the axes that vary (and ALWAYS_SHOWN)."""
-    axes = varying_axes(conditions)
-    return [', '.join(LABEL_FORMATS[a].format(getattr(c, a)) for a in axes) for c in conditions]
 
 
 def percentile(values, q: float) -> float | None:
