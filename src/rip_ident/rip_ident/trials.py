@@ -11,6 +11,8 @@ P lies inside its interval, and the twin's validation errors.
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 
 from rip_ident.fit import identify
@@ -20,7 +22,7 @@ from rip_model.errors import ParameterError
 from rip_model.motor import MotorParams
 from rip_model.params import PlantParams
 from rip_model.regressor import NAMES
-from rip_sim.sensors import SensorParams, rig_sensors
+from rip_sim.sensors import RIG_VELOCITY_CUTOFF_HZ, SensorParams, rig_sensors
 
 SCALE = (0.7, 1.3)
 MOTOR_SCALE = (0.8, 1.2)
@@ -41,10 +43,23 @@ def perturbed_plant(seed: int, nominal: PlantParams | None = None) -> PlantParam
 TRIAL_NOISE_STD = 0.001   # angle noise of a trial's encoders beside their counts [rad]
 
 
+def experiment_velocity_cutoff_hz(sample_rate: float) -> float:
+    """
+    Return the velocity low-pass of an identification experiment at `sample_rate` [Hz].
+
+    The experiment filters at every rate (30 Hz, at most 0.3 of the rate), where the rig's
+    rule for balance leaves velocities unfiltered below 250 Hz (rip_sim.sensors): there the
+    filter's lag costs a balance loop more than it gains, while the fit of P2 at 100 Hz is
+    better with it (benchmarks/ident.py).
+    """
+    return min(RIG_VELOCITY_CUTOFF_HZ, 0.3 * sample_rate)
+
+
 def trial_sensors(sample_rate: float, seed: int,
                   angle_noise_std: float = TRIAL_NOISE_STD) -> SensorParams:
-    """Return a trial's sensors: the rig's at `sample_rate` (rip_sim.sensors) with noise."""
-    return rig_sensors(sample_rate, angle_noise_std=angle_noise_std, seed=seed)
+    """Return a trial's sensors: the rig's, with noise and the experiment's low-pass."""
+    return replace(rig_sensors(sample_rate, angle_noise_std=angle_noise_std, seed=seed),
+                   velocity_cutoff_hz=experiment_velocity_cutoff_hz(sample_rate))
 
 
 def run_trial(seed: int, sample_rate: float, angle_noise_std: float = 0.001) -> dict:

@@ -34,7 +34,7 @@ from rip_controller.closed_loop import run_closed_loop
 from rip_controller.gains import ControllerParams
 from rip_controller.supervisor import Mode
 from rip_model.params import PlantParams
-from rip_sim.sensors import rig_sensors, rig_velocity_cutoff_hz
+from rip_sim.sensors import rig_velocity_cutoff_hz
 from rip_studies.errors import StudyInputError
 from rip_studies.metrics import BALANCE, run_metrics
 from rip_studies.scenarios import SCENARIOS, apply_overrides
@@ -182,11 +182,10 @@ def identify_draw(args: tuple[PlantParams, int]) -> dict:
     from rip_ident.errors import IdentError
     from rip_ident.fit import identify
     from rip_ident.headless import run_experiment
-    from rip_ident.trials import TRIAL_NOISE_STD
+    from rip_ident.trials import trial_sensors
     plant, seed = args
     try:
-        sensors = rig_sensors(IDENT_RATE_HZ, angle_noise_std=TRIAL_NOISE_STD, seed=seed)
-        rec, _, _ = run_experiment(plant, sensors)
+        rec, _, _ = run_experiment(plant, trial_sensors(IDENT_RATE_HZ, seed))
         return {'P': identify([rec]).P}
     except IdentError as exc:
         return {'error': str(exc)}
