@@ -102,3 +102,14 @@ def test_every_error_class_derives_from_the_one_root():
                 found.append(getattr(importlib.import_module(module), node.name))
     assert len(found) > 40
     assert [c.__qualname__ for c in found if not issubclass(c, RipError)] == []
+
+
+def test_every_package_with_compiled_kernels_is_in_the_kernel_cache_digest():
+    """numba checks a cached kernel against its own file only: rip_core.kernel_cache digests
+    the source of every package that holds a kernel, so that an edit anywhere recompiles."""
+    from rip_core.kernel_cache import KERNEL_PACKAGES
+    with_kernels = {path.relative_to(ROOT / 'src').parts[0]
+                    for path in (ROOT / 'src').rglob('*.py')
+                    if re.search(r'^@njit', path.read_text(encoding='utf-8'), re.MULTILINE)}
+    assert 'rip_model' in with_kernels
+    assert with_kernels <= set(KERNEL_PACKAGES)

@@ -19,7 +19,7 @@ import importlib.util
 import os
 from pathlib import Path
 
-KERNEL_PACKAGES = ('rip_core', 'rip_sim', 'rip_controller')
+KERNEL_PACKAGES = ('rip_core', 'rip_model', 'rip_sim', 'rip_controller')
 FILLED_MARKER = 'precompiled'
 
 

@@ -105,6 +105,7 @@ from rip_driver.errors import (DaqDriverMissingError, DriverParameterError, Driv
                                RipDriverError)
 from rip_driver.realtime import make_current_thread_realtime
 from rip_driver.safety import MAX_WATCHDOG_TIMEOUT, SafetyLayer, SafetyLimits
+from rip_model.errors import ModelError
 from rip_model.motor import MotorParams
 from rip_msgs import names, qos
 from rip_msgs.convert import make_float, make_joint_state, make_string
@@ -449,7 +450,7 @@ def main(args=None) -> int:
     """Exit codes: 0 stopped (Ctrl-C, SIGTERM), 1 the cycle failed, 2 refused to start."""
     sys.setswitchinterval(SWITCH_INTERVAL_S)
     try:
-        return spin_node(names.DRIVER_NODE, DriverNode, (RipDriverError,), args)
+        return spin_node(names.DRIVER_NODE, DriverNode, (RipDriverError, ModelError), args)
     except RipDriverError as exc:   # the cycle failed; finish() has zeroed the output
         rclpy.logging.get_logger(f'{names.NAMESPACE[1:]}.{names.DRIVER_NODE}').fatal(
             f'stopped, output at 0 V: {exc}')

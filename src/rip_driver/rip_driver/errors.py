@@ -4,8 +4,9 @@
 Exceptions of rip_driver: one root, specific subclasses.
 
 Every error the driver or `rip rig check` can meet on a rig (missing driver, wrong channel
-names, a DAQ that fails mid-run, a bad parameter) is a RipDriverError, so the node and the
-CLI report it as one line instead of a traceback.
+names, a DAQ that fails mid-run, a bad parameter) is a RipDriverError - a refused motor
+parameter is rip_model's ParameterError - so the node and the CLI report it as one line
+instead of a traceback.
 """
 
 from rip_msgs.errors import RipError

@@ -6,7 +6,7 @@ Least-squares identification of P1..P7 and its validation on a held-out part.
 For every recording (uniformly sampled):
   1. the angles are lightly smoothed without phase (a band that passes all of the motion)
      and differentiated (rip_ident.smoothing);
-  2. each sample gives two equations of the regressor (rip_ident.regressor): the arm row
+  2. each sample gives two equations of the regressor (rip_model.regressor): the arm row
      Y_a P = u and the pendulum row Y_p P = 0; every column of Y and the torque about each
      sample instant are then low-passed by one zero-phase filter (cut-off 4.5 Hz by
      default): the identity is linear in P, so it holds exactly after the filter, while the

@@ -3,7 +3,7 @@
 """
 The experiment on the simulated plant without ROS.
 
-rip_sim.PlantSimulator and its sensor model in a loop with the same IdentExperiment the node
+rip_sim.plant.PlantSimulator and its sensor model in a loop with the same IdentExperiment the node
 runs, in the plant node's ordering (sample k measured at t_k, the command then held over (t_k,
 t_k+1], and joint_states' effort at sample k+1 reporting it).
 

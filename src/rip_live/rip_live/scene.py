@@ -24,7 +24,7 @@ the pendulum the way the arm tip moves for positive q1'.
 
 Orientations: the arm box is yawed by q1 about z; the pendulum cylinder (its axis is its
 local z) is that yaw followed by a roll of -q2 about the arm's own x axis (e_r), which takes
-z to d. Lengths default to those the paper's P1..P7 imply (rip_sim PlantParams): the
+z to d. Lengths default to those the paper's P1..P7 imply (rip_model.params.PlantParams): the
 pendulum's centre of mass l_p = g P2 / P5 is at half its length, the arm l_a = P3 / (m l_p)
 with m = P5 / (g l_p).
 """

@@ -4,7 +4,7 @@
 `rip ident compare`: the identified P against the paper's nominal P in the controller.
 
 Every run is the swing-up scenario under the rig's conditions as the robustness sweep sets
-them (rip_studies.sweep_runs): start hanging, 4000-count encoders with velocities differenced
+them (rip_studies.sweep_axes): start hanging, 4000-count encoders with velocities differenced
 from the counts (30 Hz low-pass from 250 Hz on, unfiltered below), control at `rate_hz` with
 `delay_samples` of delay, u_max 1 N m, then q_d = 0.5 sin(0.5 t); 30 s, scored for
 t >= 10 s (the swing-up and the catch must be done by then and the pendulum held after).

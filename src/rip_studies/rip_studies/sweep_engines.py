@@ -32,7 +32,7 @@ from rip_studies.errors import ClusterError
 from rip_studies.metrics import finite_or_none
 from rip_studies.sweep_axes import Condition
 from rip_studies.sweep_plan import summarize
-from rip_studies.sweep_runs import SweepTask, run_chunk
+from rip_studies.sweep_runs import SweepRun, SweepTask, run_chunk
 
 BLAS_THREAD_VARIABLES = ('OPENBLAS_NUM_THREADS', 'OMP_NUM_THREADS', 'MKL_NUM_THREADS')
 MAX_CHUNK = 8                # runs per task sent to a worker
@@ -42,7 +42,6 @@ CONNECT_TIMEOUT_S = 10.0
 WORKER_WAIT_S = 60.0         # the longest wait for a worker [s], at the start or when none is left
 POLL_S = 1.0                 # the workers are looked at after this long without a result [s]
 LOST_SCHEDULER = 'lost the connection to the scheduler'
-# Parameters the axes own; a --set of one of them is refused (use the axis option).
 
 
 @dataclass
@@ -80,7 +79,7 @@ def default_workers() -> int:
         return os.cpu_count() or 1
 
 
-def run_local(tasks, workers: int, progress) -> list[dict]:
+def run_local(tasks, workers: int, progress) -> list[SweepRun]:
     """In this process (workers == 1) or on a pool of `workers` processes."""
     # imported here: every `rip` command builds this module's parser, few need a pool
     from concurrent.futures import ProcessPoolExecutor, as_completed
@@ -111,7 +110,7 @@ def run_local(tasks, workers: int, progress) -> list[dict]:
     return results
 
 
-def run_dask(tasks, address: str, progress) -> list[dict]:
+def run_dask(tasks, address: str, progress) -> list[SweepRun]:
     """
     On the Dask distributed scheduler at `address`; its workers need the rip packages.
 
@@ -134,7 +133,7 @@ def run_dask(tasks, address: str, progress) -> list[dict]:
         client_log.setLevel(level)
 
 
-async def _on_cluster(client_type, tasks, address: str, progress) -> list[dict]:
+async def _on_cluster(client_type, tasks, address: str, progress) -> list[SweepRun]:
     """run_dask's work, with a client of `client_type` (distributed.Client)."""
     try:
         client = await client_type(address, asynchronous=True, timeout=CONNECT_TIMEOUT_S)
@@ -147,7 +146,7 @@ async def _on_cluster(client_type, tasks, address: str, progress) -> list[dict]:
                               progress)
 
 
-async def _collect(client, chunks, address: str, progress) -> list[dict]:
+async def _collect(client, chunks, address: str, progress) -> list[SweepRun]:
     """
     Run `chunks` on the cluster; return their runs' results in the order they arrive.
 
@@ -172,7 +171,7 @@ async def _collect(client, chunks, address: str, progress) -> list[dict]:
     return results
 
 
-async def _fetch(future) -> list[dict] | Exception:
+async def _fetch(future) -> list[SweepRun] | Exception:
     """
     Return a chunk's results, or the exception reading them raised; release its future.
 
