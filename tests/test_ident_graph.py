@@ -68,8 +68,11 @@ def rig_bag(tmp_path_factory):
     out = tmp_path_factory.mktemp('ident_rig')
     bag = out / 'bag'
     # 100 Hz (the paper's rate): a real-time loop on a loaded 2-core machine misses fewer
-    # samples at 10 ms than at rig.yaml's 4 ms
-    record_experiment('rig', bag, '--backend', 'sim', '--set', 'driver.sample_rate=100.0')
+    # samples at 10 ms than at rig.yaml's 4 ms. A shorter experiment than the default (it runs
+    # in real time): half the free swing and the chirp (the fit needs the held-out part).
+    record_experiment('rig', bag, '--backend', 'sim', '--set', 'driver.sample_rate=100.0',
+                      '--set', 'experiment.free_swing_time=7.5',
+                      '--set', 'experiment.excitation_time=15.0')
     return out, bag
 
 
