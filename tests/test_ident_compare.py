@@ -120,3 +120,17 @@ def test_rip_ident_compare_runs_a_files_twin_with_both_models(tmp_path):
     bad = subprocess.run([sys.executable, '-m', 'rip_bringup.cli', 'ident', 'compare'],
                          capture_output=True, text=True, timeout=60)
     assert bad.returncode == 2 and 'FILE or --class' in bad.stderr
+
+
+def test_a_run_that_goes_safe_is_counted_safe():
+    """The SAFE transitions come from the supervisor's own transitions, not from text."""
+    plant = PlantParams()
+    run = ic.Run(0, 'nominal', False, plant, plant.as_dict(), ic.ControlLoop(100.0, 1), 3,
+                 {'arm_limit': 0.3})     # the swing-up moves the arm further: SAFE
+    record = ic.run_one(run)
+    assert record.safe and not record.balanced
+    calm = ic.run_one(ic.Run(0, 'nominal', False, plant, plant.as_dict(),
+                             ic.ControlLoop(100.0, 1), 3, {}))
+    assert not calm.safe and calm.balanced
+    (summary,) = ic.summarize([record, calm])
+    assert summary['safe'] == 1 and summary['runs'] == 2 and summary['balanced'] == 1
