@@ -399,6 +399,26 @@ def test_sim_backend_turns_voltage_into_motor_torque():
     assert pendulum_counts == angle_to_counts(daq.state[1] - math.pi, 4000)
 
 
+def test_each_joint_counts_with_its_own_encoder():
+    """A 240-pulse arm encoder beside a 1000-pulse pendulum one (rigs mix encoders)."""
+    t = FakeTime()
+    config = DaqConfig(sample_rate=1000.0, arm_pulses_per_rev=240, pendulum_pulses_per_rev=1000)
+    daq = SimulatedDaq(config, SimOptions())
+    daq.clock = SampleClock(1.0 / 1000.0, now_ns=t.now, sleep_s=t.sleep)
+    arm, pendulum = EncoderChannel(240), EncoderChannel(1000, math.pi)
+    with daq:
+        daq.wait_for_next_sample()
+        daq.write_voltage(2.0)
+        for _ in range(50):
+            daq.wait_for_next_sample()
+        arm_counts, pendulum_counts = daq.read_counts()
+    assert arm_counts == angle_to_counts(daq.state[0], 960) != angle_to_counts(daq.state[0], 4000)
+    assert pendulum_counts == angle_to_counts(daq.state[1] - math.pi, 4000)
+    # each channel turns its own counts back into the angle, within one of its counts
+    assert abs(arm.angle(arm_counts) - daq.state[0]) <= 2.0 * math.pi / 960
+    assert abs(pendulum.angle(pendulum_counts) - daq.state[1]) <= 2.0 * math.pi / 4000
+
+
 def test_sim_voltage_acts_from_the_moment_it_is_written():
     t, daq = fake_clocked_sim()
     with daq:

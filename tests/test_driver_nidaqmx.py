@@ -195,8 +195,8 @@ def calls(log, task_number):
 def test_channel_configuration_and_software_timing():
     log = []
     config = DaqConfig(arm_counter='Dev1/ctr1', pendulum_counter='Dev1/ctr0',
-                       motor_output='Dev1/ao1', pulses_per_rev=1000, output_range=5.0,
-                       timing='software')
+                       motor_output='Dev1/ao1', arm_pulses_per_rev=240,
+                       pendulum_pulses_per_rev=1000, output_range=5.0, timing='software')
     daq, tasks = backend(log, config)
     daq.open()
     assert len(tasks) == 3
@@ -209,12 +209,12 @@ def test_channel_configuration_and_software_timing():
         ('write', (0.0,), {}),          # the output is at 0 V before the counters exist
         ('write', (0.0,), {}),          # and again by open() once everything is configured
     ]
-    for task, counter in ((arm, 'Dev1/ctr1'), (pendulum, 'Dev1/ctr0')):
+    for task, counter, pulses in ((arm, 'Dev1/ctr1', 240), (pendulum, 'Dev1/ctr0', 1000)):
         assert calls(log, task) == [
             ('created', (), {}),
             ('add_ci_ang_encoder_chan', (counter,),
              dict(decoding_type=c.EncoderType.X_4, zidx_enable=False, units=c.AngleUnits.TICKS,
-                  pulses_per_rev=1000, initial_angle=0.0)),
+                  pulses_per_rev=pulses, initial_angle=0.0)),
             ('start', (), {}),
         ]
     assert not [entry for entry in log if entry[1] == 'cfg_samp_clk_timing']
@@ -245,6 +245,7 @@ def test_hardware_timed_single_point_on_the_ai_sample_clock():
     for task, counter in ((arm, 'Dev1/ctr0'), (pendulum, 'Dev1/ctr1')):
         assert [call for call, _, _ in calls(log, task)] == [
             'created', 'add_ci_ang_encoder_chan', 'cfg_samp_clk_timing', 'start']
+        assert calls(log, task)[1][2]['pulses_per_rev'] == 1000
         assert calls(log, task)[2] == (
             'cfg_samp_clk_timing', (RATE,), dict(source='/Dev1/ai/SampleClock', sample_mode=HWTSP))
     starts = [number for number, call, _, _ in log if call == 'start']

@@ -85,7 +85,8 @@ def test_missing_ni_driver_is_one_line():
 @pytest.mark.parametrize('args, message', [
     (['--pulse-voltage', '5'], '--pulse-voltage must be in (0, 3.0] V'),
     (['--pulse-time', '0'], '--pulse-time must be in (0, 1.0] s'),
-    (['--pulses-per-rev', '0'], 'pulses_per_rev must be a positive integer'),
+    (['--arm-pulses-per-rev', '0'], 'arm_pulses_per_rev must be a positive integer'),
+    (['--pendulum-pulses-per-rev', '-1'], 'pendulum_pulses_per_rev must be a positive integer'),
 ])
 def test_bad_options(args, message):
     result = rip('rig', 'check', '--backend', 'sim', '--yes', *args)

@@ -53,8 +53,10 @@ def add_parser(subparsers) -> None:
     p.add_argument('--arm-counter', default='Dev1/ctr0', help='arm encoder counter')
     p.add_argument('--pendulum-counter', default='Dev1/ctr1', help='pendulum encoder counter')
     p.add_argument('--motor-output', default='Dev1/ao0', help='analog output to the amplifier')
-    p.add_argument('--pulses-per-rev', type=int, default=1000,
-                   help='encoder pulses per revolution (default 1000)')
+    for joint in ('arm', 'pendulum'):
+        p.add_argument(f'--{joint}-pulses-per-rev', type=int, default=1000,
+                       help=f'the driver parameter {joint}_encoder_pulses_per_rev: {joint} '
+                            'encoder pulses per revolution (default 1000)')
     for name in ('arm-encoder-direction', 'pendulum-encoder-direction', 'motor-polarity'):
         p.add_argument(f'--{name}', type=int, choices=(1, -1), default=1,
                        help=f'the driver parameter {name.replace("-", "_")} to check (default 1)')
@@ -88,10 +90,12 @@ def run(args) -> int:
         raise UsageError(f'--read-time must be >= 0 s, got {args.read_time:g}')
     try:
         config = DaqConfig(arm_counter=args.arm_counter, pendulum_counter=args.pendulum_counter,
-                           motor_output=args.motor_output, pulses_per_rev=args.pulses_per_rev,
+                           motor_output=args.motor_output,
+                           arm_pulses_per_rev=args.arm_pulses_per_rev,
+                           pendulum_pulses_per_rev=args.pendulum_pulses_per_rev,
                            sample_rate=args.sample_rate)
-        arm = EncoderChannel(args.pulses_per_rev, 0.0, args.arm_encoder_direction)
-        pendulum = EncoderChannel(args.pulses_per_rev, math.pi,
+        arm = EncoderChannel(args.arm_pulses_per_rev, 0.0, args.arm_encoder_direction)
+        pendulum = EncoderChannel(args.pendulum_pulses_per_rev, math.pi,
                                   args.pendulum_encoder_direction)
         daq = make_daq(args.backend, config)
         devices = daq.describe_devices()

@@ -45,7 +45,8 @@ class DaqConfig:
     arm_counter: str = 'Dev1/ctr0'       # counter input of the arm encoder
     pendulum_counter: str = 'Dev1/ctr1'  # counter input of the pendulum encoder
     motor_output: str = 'Dev1/ao0'       # analog output to the motor amplifier
-    pulses_per_rev: int = 1000           # encoder pulses per revolution (X4: 4x counts)
+    arm_pulses_per_rev: int = 1000       # arm encoder pulses per revolution (X4: 4x counts)
+    pendulum_pulses_per_rev: int = 1000  # pendulum encoder pulses per revolution
     output_range: float = 10.0           # analog output range +-                     [V]
     sample_rate: float = 100.0           # sample (and control) rate                  [Hz]
     timing: str = 'hardware'             # 'hardware' (the card's sample clock) or 'software'
@@ -57,10 +58,10 @@ class DaqConfig:
         for name in ('arm_counter', 'pendulum_counter', 'motor_output'):
             if not getattr(self, name).strip():
                 raise DriverParameterError(f'{name} must name a channel, e.g. Dev1/ctr0')
-        if isinstance(self.pulses_per_rev, bool) or not isinstance(self.pulses_per_rev, int) \
-                or self.pulses_per_rev <= 0:
-            raise DriverParameterError(
-                f'pulses_per_rev must be a positive integer, got {self.pulses_per_rev!r}')
+        for name in ('arm_pulses_per_rev', 'pendulum_pulses_per_rev'):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, int) or value <= 0:
+                raise DriverParameterError(f'{name} must be a positive integer, got {value!r}')
         if not (math.isfinite(self.output_range) and self.output_range > 0.0):
             raise DriverParameterError(f'output_range must be > 0 V, got {self.output_range!r}')
         if not (math.isfinite(self.sample_rate) and self.sample_rate > 0.0):

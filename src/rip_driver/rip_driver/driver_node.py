@@ -134,8 +134,11 @@ class DriverParams:
                         'with a warning where unavailable) or software', read_only=True)
     output_range: float = param(10.0, 'analog output channel range +-', 'V', 0.1, 10.0,
                                 read_only=True)
-    encoder_pulses_per_rev: int = param(1000, 'encoder pulses per revolution (X4: 4x counts)',
-                                        '1', 1, 1_000_000, read_only=True)
+    arm_encoder_pulses_per_rev: int = param(1000, 'arm encoder pulses per revolution (X4: 4x '
+                                            'counts)', '1', 1, 1_000_000, read_only=True)
+    pendulum_encoder_pulses_per_rev: int = param(1000, 'pendulum encoder pulses per revolution '
+                                                 '(X4: 4x counts)', '1', 1, 1_000_000,
+                                                 read_only=True)
     arm_initial_angle: float = param(0.0, 'arm angle q1 at start-up', 'rad', -10.0, 10.0,
                                      read_only=True)
     pendulum_initial_angle: float = param(math.pi, 'pendulum angle q2 at start-up, hanging = pi',
@@ -183,7 +186,8 @@ class DriverNode(LifecycleNode):
         self.config = DaqConfig(arm_counter=p['arm_counter'],
                                 pendulum_counter=p['pendulum_counter'],
                                 motor_output=p['motor_output'],
-                                pulses_per_rev=p['encoder_pulses_per_rev'],
+                                arm_pulses_per_rev=p['arm_encoder_pulses_per_rev'],
+                                pendulum_pulses_per_rev=p['pendulum_encoder_pulses_per_rev'],
                                 output_range=p['output_range'], sample_rate=p['sample_rate'],
                                 timing=p['timing'])
         self.motor = MotorParams(torque_constant=p['torque_constant'],
@@ -226,9 +230,9 @@ class DriverNode(LifecycleNode):
         self.daq = make_daq(self.backend, config, **sim_options)
         self.loop = DriverLoop(
             self.daq,
-            EncoderChannel(config.pulses_per_rev, p['arm_initial_angle'],
+            EncoderChannel(config.arm_pulses_per_rev, p['arm_initial_angle'],
                            p['arm_encoder_direction']),
-            EncoderChannel(config.pulses_per_rev, p['pendulum_initial_angle'],
+            EncoderChannel(config.pendulum_pulses_per_rev, p['pendulum_initial_angle'],
                            p['pendulum_encoder_direction']),
             VelocityEstimator(config.sample_period, p['velocity_cutoff_hz']),
             self.safety,

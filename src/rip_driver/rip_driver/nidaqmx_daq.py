@@ -250,8 +250,10 @@ class NidaqmxDaq(DaqBackend):
                                                'running with software timing')
             if self._arm_task is None:
                 with translated_errors(nidaqmx, 'configuring the channels'):
-                    self._arm_task = self._encoder_task(task_factory, c.arm_counter)
-                    self._pendulum_task = self._encoder_task(task_factory, c.pendulum_counter)
+                    self._arm_task = self._encoder_task(task_factory, c.arm_counter,
+                                                        c.arm_pulses_per_rev)
+                    self._pendulum_task = self._encoder_task(task_factory, c.pendulum_counter,
+                                                             c.pendulum_pulses_per_rev)
                     self._arm_task.start()
                     self._pendulum_task.start()
         except BaseException:
@@ -296,8 +298,9 @@ class NidaqmxDaq(DaqBackend):
                     device.ai_physical_chans.channel_names[0])
                 clock_task.timing.cfg_samp_clk_timing(c.sample_rate, sample_mode=hwtsp)
                 source = f'/{device.name}/ai/SampleClock'
-                for counter in (c.arm_counter, c.pendulum_counter):
-                    tasks.append(self._encoder_task(task_factory, counter, source))
+                for counter, pulses in ((c.arm_counter, c.arm_pulses_per_rev),
+                                        (c.pendulum_counter, c.pendulum_pulses_per_rev)):
+                    tasks.append(self._encoder_task(task_factory, counter, pulses, source))
                 wait = library_sample_clock_waiter(
                     tasks[1], WAIT_TIMEOUT_PERIODS * c.sample_period, self._library)
                 for task in tasks[1:] + tasks[:1]:   # the counters wait for the clock's start
@@ -317,14 +320,15 @@ class NidaqmxDaq(DaqBackend):
         with translated_errors(self._module, 'waiting for the sample clock', DaqIOError):
             return self._wait_for_edge()
 
-    def _encoder_task(self, task_factory, counter: str, clock_source: str = ''):
+    def _encoder_task(self, task_factory, counter: str, pulses_per_rev: int,
+                      clock_source: str = ''):
         """Return a counter task for `counter` (not started), on `clock_source` if one is given."""
         constants = self._module.constants
         task = task_factory()
         try:
             task.ci_channels.add_ci_ang_encoder_chan(
                 counter, decoding_type=constants.EncoderType.X_4, zidx_enable=False,
-                units=constants.AngleUnits.TICKS, pulses_per_rev=self.config.pulses_per_rev,
+                units=constants.AngleUnits.TICKS, pulses_per_rev=pulses_per_rev,
                 initial_angle=0.0)
             if clock_source:
                 task.timing.cfg_samp_clk_timing(

@@ -79,7 +79,8 @@ class SimulatedDaq(DaqBackend):
         self.options = options
         self.state: State = tuple(float(v) for v in options.initial_state)  # true [rad, rad/s]
         self.time_s = 0.0            # plant time; sample instant k is k T  [s]
-        self._counts_per_rev = X4_COUNTS_PER_PULSE * config.pulses_per_rev
+        self._counts_per_rev = (X4_COUNTS_PER_PULSE * config.arm_pulses_per_rev,
+                                X4_COUNTS_PER_PULSE * config.pendulum_pulses_per_rev)
         self._volts = 0.0
         self._lock = threading.Lock()
         self._log_fd: int | None = None
@@ -131,8 +132,8 @@ class SimulatedDaq(DaqBackend):
         with self._lock:
             q1, q2 = self.state[0], self.state[1]
         q1_0, q2_0 = self.options.initial_state[:2]
-        return (angle_to_counts(q1 - q1_0, self._counts_per_rev),
-                angle_to_counts(q2 - q2_0, self._counts_per_rev))
+        return (angle_to_counts(q1 - q1_0, self._counts_per_rev[0]),
+                angle_to_counts(q2 - q2_0, self._counts_per_rev[1]))
 
     def _write(self, volts: float) -> None:
         with self._lock:
