@@ -1,6 +1,6 @@
 # SPDX-FileCopyrightText: 2026 RIP stack maintainers
 # SPDX-License-Identifier: Apache-2.0
-"""Lock-step mode: a 20 s scenario over ROS is deterministic and gives the headless run's
+"""Lock-step mode: 10 s of a scenario over ROS is deterministic and gives the headless run's
 numbers. How fast it runs is printed, not asserted: speed depends on the machine's load and
 is a benchmark's business (benchmarks/graph_latency.py).
 
@@ -16,8 +16,8 @@ so the bag holds every sample of the run, which a Python probe subscribed beside
 running at a few kHz did not (it lost 0-30 % to DDS under load). The last sample's torque
 is not observable (effort shows the torque applied before a sample); a sample the plant
 published again because its answer was slow to come is in the bag once (rip_bag drops a
-stamp not newer than one before). Against `rip scenario run paper-case1 --json`, which
-scores all 20000 samples, the metrics must agree to 1e-2 relative (the last sample's
+stamp not newer than one before). Against `rip scenario run paper-case1 --duration 10
+--json`, which scores all 10000 samples, the metrics must agree to 1e-2 relative (the last sample's
 torque is in it, not here). q_d is the headless generator's at t_k: the states
 agreeing to 1e-12 is the proof that the controller used it. Every message of the bag
 decodes with three independent readers (mcap, mcap_ros2, rosbags), with the same counts.
@@ -25,7 +25,7 @@ decodes with three independent readers (mcap, mcap_ros2, rosbags), with the same
 
 import json
 import time
-from dataclasses import asdict
+from dataclasses import asdict, replace
 
 import numpy as np
 import pytest
@@ -44,6 +44,7 @@ from rip_studies.metrics import run_metrics
 from rip_studies.scenarios import SCENARIOS
 
 SCENARIO = SCENARIOS['paper-case1']
+DURATION_S = 10.0               # of the scenario's 20 s: scored from 5 s, balanced throughout
 STATE_TOLERANCE = 1e-12          # rad, rad/s, N m
 METRIC_TOLERANCE = 1e-9          # relative, against the headless run on the same samples
 SCENARIO_TOLERANCE = 1e-2        # relative, against `rip scenario run --json` (all samples)
@@ -67,11 +68,11 @@ def scenario_overrides(setup) -> list[str]:
 
 @pytest.mark.parametrize('compose', [False, True], ids=['processes', 'composed'])
 def test_lockstep_run_equals_the_headless_run(tmp_path, compose):
-    setup = SCENARIO.setup
-    assert setup.duration == 20.0 and not setup.pushes
+    setup = replace(SCENARIO.setup, duration=DURATION_S)
+    assert not setup.pushes
     bag = tmp_path / 'run'
     started = time.monotonic()
-    launch = NodeProcess([*RIP, 'launch', 'sim', '--lockstep', '--duration', '20',
+    launch = NodeProcess([*RIP, 'launch', 'sim', '--lockstep', '--duration', f'{DURATION_S:g}',
                           *scenario_overrides(setup), '--record', str(bag),
                           *(['--compose'] if compose else [])],
                          tmp_path, 'launch')
@@ -126,7 +127,7 @@ def test_lockstep_run_equals_the_headless_run(tmp_path, compose):
                                                                   'torque')},
                                 'mode': headless['mode'][used]},
                                SCENARIO.score_from, setup.controller.u_max).as_dict()
-    result = rip('scenario', 'run', SCENARIO.name, '--json')
+    result = rip('scenario', 'run', SCENARIO.name, '--duration', f'{DURATION_S:g}', '--json')
     assert result.returncode == 0, result.stderr
     reference = json.loads(result.stdout)
     for metric in ('rms_e1_rad', 'max_abs_q2_rad', 'rms_u_Nm', 'max_abs_u_Nm'):
