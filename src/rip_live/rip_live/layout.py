@@ -21,14 +21,10 @@ import json
 
 import foxglove.layouts as fl
 
-from rip_live.scene import MODE_COLOURS, default_geometry
+from rip_live.scene import default_geometry
 from rip_msgs import names
 
 q = names.qualified
-
-
-def _hex(rgba) -> str:
-    return '#' + ''.join(f'{round(255 * c):02x}' for c in rgba[:3])
 
 
 def _plot(title: str, series: list[tuple[str, str]]) -> fl.PlotPanel:
@@ -49,8 +45,8 @@ def build_layout() -> fl.Layout:
                                      target=(0.0, 0.0, default_geometry().base_height))))
     mode = fl.IndicatorPanel(title='controller mode', config=fl.IndicatorConfig(
         path=q(names.MODE) + '.data', style='background', fallback_label='no mode yet',
-        rules=[fl.IndicatorRule(raw_value=m, operator='=', color=_hex(c), label=m)
-               for m, c in MODE_COLOURS.items()]))
+        rules=[fl.IndicatorRule(raw_value=m, operator='=', color=c, label=m)
+               for m, c in names.MODE_COLOURS.items()]))
     plots = [
         _plot('angles [rad]', [(js + '.position[0]', 'q1 arm'),
                                (js + '.position[1]', 'q2 pendulum'),
