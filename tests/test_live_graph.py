@@ -246,16 +246,19 @@ def test_scene_follows_the_simulated_angles_and_the_view_is_read_only(tmp_path):
         # the plant's display copy is live-tunable: 10 Hz puts it on a 100 ms grid
         assert not params.set('/rip/plant', PARAMETER, -1.0).successful   # out of range
         # counted before the set: the first sample after it is copied wherever its stamp
-        # lies (the new periods count from it), and may arrive before the set's answer
+        # lies (the periods of 100 ms stay those of stamp // period), and may arrive before
+        # the set's answer
         n_set = len(probe.snapshot(copies))
         assert params.set('/rip/plant', PARAMETER, 10.0).successful
 
-        def last_five_slow():   # five copies in a row at least 50 ms apart: the new rate
-            last = [s for _, s, _, _ in states(probe.snapshot(copies)[-5:])]
-            return len(last) == 5 and all(b - a >= 50 * 1_000_000 for a, b in zip(last, last[1:]))
+        def last_six_slow():   # six copies in a row at least 50 ms apart: the new rate
+            last = [s for _, s, _, _ in states(probe.snapshot(copies)[-6:])]
+            return len(last) == 6 and all(b - a >= 50 * 1_000_000 for a, b in zip(last, last[1:]))
         # copies taken before the change may still arrive after its answer (a Python probe
-        # lags the fast lock-step loop on a loaded machine): wait for the new rate itself
-        assert wait_until(lambda: len(probe.snapshot(copies)) >= n_set + 8 and last_five_slow(),
+        # lags the fast lock-step loop on a loaded machine): wait for the new rate itself. The
+        # first of the six may be the off-grid first copy after the set; the five after it
+        # must be on the 100 ms grid
+        assert wait_until(lambda: len(probe.snapshot(copies)) >= n_set + 8 and last_six_slow(),
                           30.0), [s for _, s, _, _ in states(probe.snapshot(copies)[-12:])]
         slow = [s for _, s, _, _ in states(probe.snapshot(copies)[-5:])]
     finally:

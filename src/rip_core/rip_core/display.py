@@ -67,7 +67,7 @@ class DisplayDecimator:
         self.set_rate(rate_hz)
 
     def set_rate(self, rate_hz: float) -> None:
-        """Take a new rate [Hz]; the next sample is copied and the new periods count from it."""
+        """Take a new rate [Hz]: the next sample is copied, then one per period stamp // period."""
         # (capped: a rate too small for a float period copies the first sample only)
         self.period_ns = round(min(1e9 / rate_hz, 2.0 ** 62)) if rate_hz > 0 else 0
         self._last: int | None = None   # the display period of the last copy
