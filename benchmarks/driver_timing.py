@@ -8,7 +8,7 @@
                                        [--overrun-every N] [--baseline-duration S] [--no-sim]
 
 Part 1, the nidaqmx backend against the stand-ins of the nidaqmx API (tests/
-test_driver_nidaqmx.py) on a card whose clock runs in real time (RealTimeCard: the stand-in's
+ni_standin.py) on a card whose clock runs in real time (RealTimeCard: the stand-in's
 edges on the monotonic clock, its Wait For Next Sample Clock sleeping to the next edge). The
 driver loop (rip_driver.driver_loop) runs in a thread at `--realtime-priority`; a controller
 thread answers every sample `--answer-ms` after the cycle published it, and every
@@ -62,7 +62,7 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / 'tests'))
 from node_processes import NodeProcess, Probe, wait_until  # noqa: E402
-from test_driver_nidaqmx import PCI_6221, StandInCard, backend  # noqa: E402
+from ni_standin import PCI_6221, StandInCard, backend  # noqa: E402
 
 from rip_core.velocity import VelocityEstimator  # noqa: E402
 from rip_driver.daq import DaqConfig  # noqa: E402
@@ -91,12 +91,12 @@ class RealTimeCard(StandInCard):
     def __init__(self, period_ns: int) -> None:
         self.late: list[bool] = []   # each wait: did it return late, as the card saw it
         self.edges: list[int] = []   # the edge each wait returned on
-        self.sampled: list[int] = []  # each cycle: the edge the arm counter's read latched on
+        self.sampled: list[int] = []  # each wait: the edge the arm counter's read latched on
         super().__init__(period_ns)
 
-    def latched(self, task) -> float:
+    def value(self, task, edge) -> float:
         if task.channel == DaqConfig.arm_counter:
-            self.sampled.append(self.edge())
+            self.sampled.append(edge)
         return 0.0                   # the rig at rest: no soft limit, the motor model at 0 rad/s
 
     @property
@@ -169,9 +169,12 @@ def standin_run(timing: str, rate: float, duration: float, priority: int, answer
         for thread in threads:
             thread.join()
         summary = loop.timing_summary()
+    # the arm counter is read after every wait: sample 0 is the clock's last warm-up wait
+    first_sample = WARMUP_EDGES if timing == 'hardware' else 0
+
     def cycle_end_ns(n: int) -> int:
         if timing == 'hardware':   # the edge after the one the sample was latched on
-            return card.t0_ns + (card.sampled[n] + 1) * period_ns
+            return card.t0_ns + (card.sampled[first_sample + n] + 1) * period_ns
         return ticks[n].deadline_ns + period_ns                   # the next host instant
 
     cycle_of = {id(tick): n for n, tick in enumerate(ticks)}
@@ -195,8 +198,8 @@ def standin_run(timing: str, rate: float, duration: float, priority: int, answer
     # the waits from sample 0 on: the clock's first wait and its warm-up count nothing
     run_late, run_edges = card.late[1 + WARMUP_EDGES:], card.edges[WARMUP_EDGES:]
     if timing == 'hardware':   # the host's estimate of each edge against the card's edge
-        lag = [(tick.deadline_ns - card.t0_ns - card.sampled[n] * period_ns) * 1e-3
-               for n, tick, _, _ in answers]
+        lag = [(tick.deadline_ns - card.t0_ns - card.sampled[first_sample + n] * period_ns)
+               * 1e-3 for n, tick, _, _ in answers]
         edge_lag_us = {f'edge_lag_{k}_us': round(float(v), 1) for k, v in zip(
             ('p50', 'p99', 'max'), (*np.percentile(lag, [50, 99]), max(lag)))}
     else:

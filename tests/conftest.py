@@ -29,7 +29,7 @@ LANES = {
         'test_compiled_loop', 'test_control_laws', 'test_driver_core', 'test_driver_nidaqmx',
         'test_driver_rig_check', 'test_ident_core', 'test_ident_motor', 'test_launch_plan',
         'test_linalg', 'test_live_core', 'test_loop_timing', 'test_online_model',
-        'test_package_graph', 'test_reference_pages', 'test_plant_model', 'test_reference',
+        'test_output_guard', 'test_package_graph', 'test_reference_pages', 'test_plant_model', 'test_reference',
         'test_registry',
         'test_rig_control', 'test_scenarios', 'test_sensors', 'test_simulate_cli',
         'test_supervisor', 'test_sweep',

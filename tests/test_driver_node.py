@@ -155,6 +155,24 @@ def test_watchdog_zeroes_when_the_controller_is_killed(probe, driver, tmp_path):
         commander.stop()
 
 
+def test_the_output_guard_zeroes_the_card_when_the_driver_is_killed(probe, driver, tmp_path):
+    """SIGKILL of the driver while it holds a voltage: the card's output register (the sim
+    voltage log, which outlives the driver) is at 0 V soon after, and the guard said so."""
+    proc = driver(FREE_ARM)
+    joint_states = probe.subscribe(JointState, names.JOINT_STATES, DEEP)
+    Commander(probe, 0.05)
+    wait_for_effort(probe, joint_states, 0.05)
+    assert last_voltage(tmp_path) > 0.1
+    proc.send(signal.SIGKILL)
+    killed = time.monotonic()
+    assert wait_until(lambda: last_voltage(tmp_path) == 0.0, 5.0, interval=0.005)
+    took = time.monotonic() - killed
+    print(f'0 V {took * 1e3:.0f} ms after the SIGKILL')
+    assert wait_until(lambda: 'output guard: the driver (pid' in proc.stderr_path.read_text(), 2.0)
+    assert took < 2.0
+    assert proc.proc.wait(5.0) == -signal.SIGKILL
+
+
 def call(probe, future_factory, timeout=5.0, attempts=2):
     """Call a service (the calls here are idempotent); ask again once when no answer came:
     Fast DDS drops a response sent before the client's response reader has matched
@@ -305,7 +323,7 @@ def test_bad_timing_is_refused_with_one_line(tmp_path):
     finally:
         proc.stop()
     assert proc.stderr_path.read_text().strip() == (
-        "driver: configuration refused: timing must be one of hardware, software, got 'wallclock'")
+        "driver: configuration refused: timing must be one of hardware, auto, software, got 'wallclock'")
 
 
 def test_missing_ni_driver_exits_with_one_line(tmp_path):

@@ -1,12 +1,17 @@
 # SPDX-FileCopyrightText: 2026 RIP stack maintainers
 # SPDX-License-Identifier: Apache-2.0
-"""`rip rig check`: the sign verdicts, and the command as a user runs it on the sim backend."""
+"""`rip rig check`: the verdicts, the first-contact checks on the stand-in card, and the
+command as a user runs it on the sim backend."""
 
+import math
 import subprocess
 import sys
 
 import pytest
+from ni_standin import StandInCard, backend
 
+from rip_driver import rig_check
+from rip_driver.daq import DaqConfig
 from rip_driver.rig_check import PulseResponse, expected_directions, judge
 from rip_model.params import PlantParams
 
@@ -92,3 +97,100 @@ def test_bad_options(args, message):
     result = rip('rig', 'check', '--backend', 'sim', '--yes', *args)
     assert result.returncode == 2
     assert message in result.stderr
+
+
+@pytest.mark.parametrize('turns, pulses, status, advice', [
+    (1.0, 1000, 'pass', ''),
+    (1.015, 1000, 'pass', ''),
+    (-1.0, 1000, 'fail', 'flip arm_encoder_direction'),
+    (0.24, 1000, 'fail', 'the encoder has about 240 pulses per rev'),
+    (4.1667, 240, 'fail', 'the encoder has about 1000 pulses per rev'),
+    (0.0, 1000, 'fail', 'the arm encoder did not count'),
+])
+def test_revolution_verdicts(turns, pulses, status, advice):
+    result = rig_check.revolution_check('arm', 2 * math.pi * turns, pulses)
+    assert result.status == status and advice in result.advice
+
+
+def standin_daq(rate, **card_options):
+    card = StandInCard(round(1e9 / rate), **card_options)
+    daq, _ = backend([], DaqConfig(sample_rate=rate, loopback_input='Dev1/ai1'), card=card)
+    return daq, card
+
+
+def test_timing_check_on_the_standin_card():
+    cards = []
+
+    def open_daq(rate, stall_every=0):
+        daq, card = standin_daq(rate)
+        if stall_every:      # a wake-up 1.5 periods late every `stall_every` waits
+            card.stalls = {n: card.period_ns * 3 // 2 for n in range(10, 10_000, stall_every)}
+        cards.append(card)
+        return daq
+    result = rig_check.timing_check(open_daq, [100.0, 1000.0], 2.0)
+    assert result.status == 'pass'
+    assert result.found == ('100 Hz: 200 cycles, 0 late, 0 missed; 1000 Hz: 2000 cycles, 0 late, '
+                            '0 missed')
+    late = rig_check.timing_check(lambda rate: open_daq(rate, stall_every=50), [250.0], 2.0)
+    assert late.status == 'fail' and '250 Hz: 10 late cycles of 500' in late.found
+    assert 'lower sample_rate' in late.advice
+
+    def failing(rate):
+        daq = open_daq(rate)
+        cards[-1].fail_with = -200279
+        return daq
+    error = rig_check.timing_check(failing, [100.0], 1.0)
+    assert error.status == 'fail'
+    assert ('100 Hz: after 0 cycles: NI-DAQmx error while waiting for the sample clock: '
+            'Onboard device memory overflow. (NI-DAQmx error -200279)') in error.found
+
+
+@pytest.mark.parametrize('semantics, three', [('newest', False), ('oldest', False),
+                                              ('oldest', True)])
+def test_skipped_edge_check_tells_the_semantics_and_passes_either_way(semantics, three):
+    daq, card = standin_daq(250.0, semantics=semantics, loopback='Dev1/ai1',
+                            read_reports_three_missed=three)
+
+    def sleep(seconds):
+        card.now_ns += round(seconds * 1e9)
+    with daq:
+        result = rig_check.skipped_edge_check(daq, -0.1, 0.1, sleep_s=sleep)
+    assert result.status == 'pass', result
+    name = 'newest' if semantics == 'newest' else 'oldest unread'
+    said = 'three or more missed sample clocks' if three else f'returns the {name} sample'
+    assert said in result.found and 'the last +0.100 V' in result.found
+
+
+def test_output_zero_check_fails_when_the_output_stays_after_the_kill():
+    register = [0.0]
+
+    def hold(end):
+        register[0] = 0.0 if end == 'close' else 1.5     # no guard: the voltage stays
+    result = rig_check.output_zero_check(lambda: register[0], hold)
+    assert result.status == 'fail' and 'after a SIGKILL +1.500 V' in result.found
+    assert 'do not run the rig' in result.advice
+    register[0] = 0.7
+    result = rig_check.output_zero_check(lambda: register[0],
+                                         lambda end: register.__setitem__(0, 0.0))
+    assert result.status == 'fail' and 'before the driver opened the card' in result.advice
+
+
+def test_first_contact_on_the_sim_rig():
+    """Every check on the sim: the revolution fails (no hand turns a simulated joint)."""
+    result = rip('rig', 'check', '--backend', 'sim', '--yes', '--first-contact', '--read-time',
+                 '0.1', '--timing-rates', '100,500', '--timing-seconds', '0.5',
+                 '--loopback-input', 'Dev1/ai1', stdin='\n\n\n\n')
+    out = result.stdout
+    assert result.returncode == 1, result.stderr
+    for line in ('PASS    output-zero: at start +0.000 V, after an orderly close +0.000 V, after '
+                 'a SIGKILL +0.000 V',
+                 'FAIL    revolution (arm): arm: +0.0000 rad = +0.000 revolutions',
+                 'PASS    skipped-edges: after ',
+                 'PASS    timing: 100 Hz: 50 cycles, 0 late, 0 missed; 500 Hz: 250 cycles'):
+        assert line in out, out
+    assert 'output guard: the driver (pid' in out and 'exited without its safe stop' in out
+    passing = rip('rig', 'check', '--backend', 'sim', '--yes', '--checks', 'output-zero',
+                  '--read-time', '0')
+    assert passing.returncode == 0 and 'PASS    output-zero' in passing.stdout
+    bogus = rip('rig', 'check', '--backend', 'sim', '--checks', 'timing,bogus')
+    assert bogus.returncode == 2 and '--checks: unknown bogus' in bogus.stderr

@@ -41,8 +41,9 @@ NOT_MET_WHEN = {
                       'than the fraction F of its runs',
     'bag rerun': 'the recorded commands, the count of compared samples or the mode '
                  'transitions were not reproduced',
-    'rig check': 'the motor pulse moved the arm or the pendulum the wrong way (the motor '
-                 'polarity or an encoder sign is to fix)',
+    'rig check': 'a check failed: the motor pulse moved the arm or the pendulum the wrong way '
+                 '(the motor polarity or an encoder sign is to fix), or a first-contact check '
+                 '(output-zero, timing, revolution, skipped-edges) failed',
 }
 
 

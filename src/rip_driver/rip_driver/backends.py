@@ -24,3 +24,17 @@ def make_daq(backend: str, config: DaqConfig, **options) -> DaqBackend:
         from rip_driver.nidaqmx_daq import NidaqmxDaq
         return NidaqmxDaq(config, **options)
     raise DriverParameterError(f'unknown backend {backend!r}; known: {", ".join(BACKENDS)}')
+
+
+def read_output_loopback(backend: str, config: DaqConfig, voltage_log: str = '') -> float:
+    """
+    Read the motor output's voltage on its loopback, with no DAQ open [V].
+
+    'nidaqmx': one read of `config.loopback_input` (an AI wired to the motor output);
+    'sim': the card's output register, the voltage log.
+    """
+    if backend == 'sim':
+        from rip_driver.voltage_log import read_voltage_log
+        return read_voltage_log(voltage_log)
+    from rip_driver.nidaqmx_daq import read_loopback
+    return read_loopback(config)

@@ -16,9 +16,15 @@ Timing (`DaqConfig.timing`, rip_driver.sample_clock): 'hardware' (the default) l
 card's sample clock pace the loop - the encoders are latched on its edges and the loop waits
 for each edge (NI-DAQmx hardware-timed single point, rip_driver.nidaqmx_daq; the sim backend
 emulates it); 'software' paces the loop on absolute instants of the host's monotonic clock
-with on-demand reads. A backend that cannot time in hardware falls back to software timing
-at open() and says why in `timing_note`; `clock.timing` is the timing in force. Either way
-the voltage is written on demand (at once), and late cycles are counted by the clock.
+with on-demand reads. A backend that cannot time in hardware refuses to open with the reason
+under 'hardware', and under 'auto' falls back to software timing and says why in
+`timing_note`; `clock.timing` is the timing in force and `sample_rate` the rate the clock
+runs at (the card's timebase may coerce it). Either way the voltage is written on demand
+(at once), and late cycles are counted by the clock.
+
+The amplifier enable line (`enable_line`, a digital output; '' = none) is low from open() to
+`enable_amplifier(True)`, and low again after `enable_amplifier(False)` and at close(): the
+driver raises it only while it is active.
 
 Voltages are DAQ output volts before the amplifier (rip_model.motor). `write_voltage`
 refuses values outside +-output_range (the channel's configured range): clamping is the
@@ -35,7 +41,8 @@ from dataclasses import dataclass
 from rip_driver.errors import DaqIOError, DriverParameterError
 from rip_driver.sample_clock import HardwareSampleClock, SampleClock, SampleTick
 
-TIMINGS = ('hardware', 'software')
+TIMINGS = ('hardware', 'auto', 'software')
+WAIT_MODES = ('interrupt', 'poll', 'yield', 'sleep')  # NI-DAQmx's, for the card's clock
 
 
 @dataclass(frozen=True)
@@ -49,12 +56,19 @@ class DaqConfig:
     pendulum_pulses_per_rev: int = 1000  # pendulum encoder pulses per revolution
     output_range: float = 10.0           # analog output range +-                     [V]
     sample_rate: float = 100.0           # sample (and control) rate                  [Hz]
-    timing: str = 'hardware'             # 'hardware' (the card's sample clock) or 'software'
+    timing: str = 'hardware'             # 'hardware' (the card's sample clock), 'auto' or
+    #                                      'software' (module docstring)
+    hardware_wait_mode: str = 'interrupt'  # how the card's clock is waited on (WAIT_MODES)
+    enable_line: str = ''                # digital output enabling the amplifier; '' = none
+    loopback_input: str = ''             # analog input wired to the motor output (rig check)
 
     def __post_init__(self) -> None:
         if self.timing not in TIMINGS:
             raise DriverParameterError(
                 f"timing must be one of {', '.join(TIMINGS)}, got {self.timing!r}")
+        if self.hardware_wait_mode not in WAIT_MODES:
+            raise DriverParameterError(f"hardware_wait_mode must be one of "
+                                       f"{', '.join(WAIT_MODES)}, got {self.hardware_wait_mode!r}")
         for name in ('arm_counter', 'pendulum_counter', 'motor_output'):
             if not getattr(self, name).strip():
                 raise DriverParameterError(f'{name} must name a channel, e.g. Dev1/ctr0')
@@ -79,6 +93,11 @@ class DaqBackend(abc.ABC):
         self.config = config
         self.clock: SampleClock | HardwareSampleClock = SampleClock(config.sample_period)
         self.timing_note = ''  # why the timing in force is not the one asked for
+        self.sample_rate = config.sample_rate  # the rate the clock runs at  [Hz]
+        self.amplifier_enabled = False
+        # with loopback_input (an AI wired to the motor output), the (first, newest) value
+        # its reads gave after the latest edge [V] (hardware timing; rip_driver.rig_check)
+        self.loopback_reads: tuple[float | None, float] | None = None
         self.last_voltage: float | None = None
         self._is_open = False
 
@@ -114,14 +133,31 @@ class DaqBackend(abc.ABC):
         self._write(float(volts))
         self.last_voltage = float(volts)
 
+    @property
+    def left_safe(self) -> bool:
+        """Tell whether it is closed, 0 V its last write (or none) and the enable line low."""
+        return (not self._is_open and self.last_voltage in (None, 0.0)
+                and not self.amplifier_enabled)
+
+    def enable_amplifier(self, on: bool) -> None:
+        """Raise (True) or lower the amplifier enable line, if there is one."""
+        if not self._is_open:
+            raise DaqIOError('the DAQ is closed: the enable line stays low after close()')
+        self._write_enable(on)
+        self.amplifier_enabled = bool(on)
+
     def close(self) -> None:
-        """Write 0 V and release; safe to call twice and after a failed open()."""
+        """Lower the enable line, write 0 V, release; safe twice and after a failed open()."""
         if not self._is_open:
             return
         self._is_open = False
         try:
-            self._write(0.0)
-            self.last_voltage = 0.0
+            try:
+                self._write_enable(False)
+                self.amplifier_enabled = False
+            finally:
+                self._write(0.0)
+                self.last_voltage = 0.0
         finally:
             self._release()
 
@@ -136,6 +172,9 @@ class DaqBackend(abc.ABC):
     @abc.abstractmethod
     def _write(self, volts: float) -> None:
         """Put `volts` on the analog output."""
+
+    def _write_enable(self, on: bool) -> None:
+        """Drive the amplifier enable line (backends without one: nothing to do)."""
 
     @abc.abstractmethod
     def _release(self) -> None:

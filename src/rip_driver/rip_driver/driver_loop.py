@@ -161,6 +161,11 @@ class DriverLoop:
                 self.late_writes += 1
         return fault
 
+    def enable_amplifier(self, on: bool) -> None:
+        """Raise or lower the DAQ's amplifier enable line, never in the middle of a close."""
+        with self._lock:
+            self.daq.enable_amplifier(on)
+
     def close(self) -> None:
         """Close the DAQ (0 V), never in the middle of a command's write."""
         with self._lock:

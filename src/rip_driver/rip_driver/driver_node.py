@@ -46,10 +46,10 @@ limits, and 0 while the output is held at 0 V by the watchdog, a non-finite comm
 latched arm soft limit. Faults are published on driver/fault (and logged) when they change.
 
 Timing (`timing`): hardware (default) - the card's sample clock paces the cycle
-(rip_driver.nidaqmx_daq; emulated by the sim backend) - or software (the host's clock); where
-hardware timing is unavailable the driver runs software-timed and logs why. Late cycles,
-stale commands and late writes (rip_driver.driver_loop) are logged, published on
-driver/timing and in the summary at exit.
+(rip_driver.nidaqmx_daq; emulated by the sim backend), and where the card cannot, configure
+fails with the reason - auto (hardware, else software-timed with a warning that says why) or
+software (the host's clock). Late cycles, stale commands and late writes
+(rip_driver.driver_loop) are logged, published on driver/timing and in the summary at exit.
 
 Threads: the node runs in rip_core.runtime like every node (its start() and finish()
 hooks). configure opens the DAQ and starts the cycle in its own thread on the sample clock, at
@@ -63,7 +63,10 @@ completes the node's `done` future, which ends the process.
 Zero output on every exit path: the cycle thread closes the DAQ (0 V) when it ends for any
 reason - stop request, cleanup, exception inside the cycle - and finish() (after Ctrl-C,
 SIGTERM, a failed cycle, a refused start, any error) stops the thread and closes the DAQ
-again, which is a no-op when it is already closed; it then logs a timing summary.
+again, which is a no-op when it is already closed; it then logs a timing summary. When the
+process dies without any of this (SIGKILL, a segfault), the output guard started at
+configure writes 0 V (rip_driver.output_guard; `output_guard`, default true). The amplifier
+enable line (`amplifier_enable_line`), if wired, is high only while the node is active.
 Exit codes: 0 stopped by Ctrl-C or SIGTERM; 1 the cycle failed (one FATAL line with the
 reason, output at 0 V); 2 refused to start (one line `driver: configuration refused: ...`,
 e.g. no NI-DAQmx driver, a bad parameter).
@@ -103,6 +106,7 @@ from rip_driver.driver_loop import DriverLoop
 from rip_driver.encoders import EncoderChannel
 from rip_driver.errors import (DaqDriverMissingError, DriverParameterError, DriverStartError,
                                RipDriverError)
+from rip_driver.output_guard import OutputGuard
 from rip_driver.realtime import make_current_thread_realtime
 from rip_driver.safety import MAX_WATCHDOG_TIMEOUT, SafetyLayer, SafetyLimits
 from rip_model.errors import ModelError
@@ -130,8 +134,18 @@ class DriverParams:
                                   read_only=True)
     motor_output: str = param('Dev1/ao0', 'NI-DAQmx analog output to the motor amplifier',
                               read_only=True)
-    timing: str = param('hardware', "loop timing: hardware (the card's sample clock; software "
-                        'with a warning where unavailable) or software', read_only=True)
+    timing: str = param('hardware', "loop timing: hardware (the card's sample clock, or refuse "
+                        'to start), auto (hardware, else software with a warning) or software',
+                        read_only=True)
+    hardware_wait_mode: str = param('interrupt', "how the card's clock is waited on: interrupt, "
+                                    'poll, yield or sleep (NI-DAQmx real-time wait modes)',
+                                    read_only=True)
+    amplifier_enable_line: str = param('', 'NI-DAQmx digital output line enabling the '
+                                       "amplifier, high only while active; '' = none",
+                                       read_only=True)
+    output_guard: bool = param(True, 'start the output guard, a process that writes 0 V when '
+                               'the driver dies without its safe stop (rip_driver.output_guard)',
+                               read_only=True)
     output_range: float = param(10.0, 'analog output channel range +-', 'V', 0.1, 10.0,
                                 read_only=True)
     arm_encoder_pulses_per_rev: int = param(1000, 'arm encoder pulses per revolution (X4: 4x '
@@ -189,7 +203,8 @@ class DriverNode(LifecycleNode):
                                 arm_pulses_per_rev=p['arm_encoder_pulses_per_rev'],
                                 pendulum_pulses_per_rev=p['pendulum_encoder_pulses_per_rev'],
                                 output_range=p['output_range'], sample_rate=p['sample_rate'],
-                                timing=p['timing'])
+                                timing=p['timing'], hardware_wait_mode=p['hardware_wait_mode'],
+                                enable_line=p['amplifier_enable_line'])
         self.motor = MotorParams(torque_constant=p['torque_constant'],
                                  back_emf_constant=p['back_emf_constant'],
                                  armature_resistance=p['armature_resistance'],
@@ -221,6 +236,7 @@ class DriverNode(LifecycleNode):
         self._transition_error = ''        # why the last transition failed, for the log
         self._starting = False             # inside start(): failures are raised, not logged
         self.done = Future()   # completed by a failed cycle or the shutdown (rip_core.runtime)
+        self.guard: OutputGuard | None = None   # from configure to the DAQ's close
 
     def _make_loop(self) -> None:
         """Build the DAQ (not opened) and the cycle: fresh encoders, estimator and counts."""
@@ -320,6 +336,10 @@ class DriverNode(LifecycleNode):
         inversion, stalls of tens of ms on a loaded machine).
         """
         try:
+            if self._values['output_guard']:
+                self.guard = OutputGuard(self.backend, self.config,
+                                         self._values['sim_voltage_log'])
+                self.guard.start()
             self.daq.open()
         except DaqDriverMissingError as exc:
             return self._failed(f'{exc}; {SIM_HINT}')
@@ -337,7 +357,11 @@ class DriverNode(LifecycleNode):
         return TransitionCallbackReturn.SUCCESS
 
     def on_activate(self, state: LifecycleState) -> TransitionCallbackReturn:
-        """Let torque commands through to the motor."""
+        """Raise the amplifier enable line (if any); let torque commands through to the motor."""
+        try:
+            self.loop.enable_amplifier(True)
+        except RipDriverError as exc:
+            return self._failed(str(exc))
         self.safety.enable()
         self.get_logger().info('active: torque_cmd drives the motor')
         return TransitionCallbackReturn.SUCCESS
@@ -348,6 +372,10 @@ class DriverNode(LifecycleNode):
         deadline = time.monotonic() + self.safety.limits.brake_timeout + 0.5
         while self.safety.braking and time.monotonic() < deadline and self._running():
             time.sleep(0.01)
+        try:
+            self.loop.enable_amplifier(False)
+        except RipDriverError as exc:
+            return self._failed(str(exc))
         self.get_logger().info('inactive: arm braked, output 0 V until activate')
         return TransitionCallbackReturn.SUCCESS
 
@@ -391,7 +419,12 @@ class DriverNode(LifecycleNode):
         self._stop.set()
         if self._thread is not None:
             self._thread.join(timeout=2.0)
-        self.loop.close()
+        try:
+            self.loop.close()
+        finally:   # safe: the DAQ closed, its last write 0 V, the enable line low
+            if self.guard is not None:
+                self.guard.stop(safe=self.daq.left_safe)
+                self.guard = None
         if self._thread is not None:
             self.get_logger().info(self.loop.timing_summary())
         self._thread = None
@@ -401,9 +434,12 @@ class DriverNode(LifecycleNode):
             warning = make_current_thread_realtime(self.realtime_priority)
             if warning:
                 self.get_logger().warning(warning)
+            clock = self.daq.clock
+            wait = (f', wait mode {self.config.hardware_wait_mode}'
+                    if clock.timing == 'hardware' and self.backend == 'nidaqmx' else '')
             self.get_logger().info(
                 f'driving the rig through the {self.backend} backend at '
-                f'{self.config.sample_rate:g} Hz, {self.daq.clock.timing} timing')
+                f'{self.daq.sample_rate:.9g} Hz, {clock.timing} timing{wait}')
             while not self._stop.is_set():
                 self._publish(self.loop.cycle())
         except BaseException as exc:

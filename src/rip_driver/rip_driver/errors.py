@@ -36,5 +36,9 @@ class DaqIOError(RipDriverError):
     """A read or write on a configured DAQ failed while running."""
 
 
+class OutputGuardError(RipDriverError):
+    """The output guard (rip_driver.output_guard) did not start: the DAQ is not opened."""
+
+
 class SimulatedDaqFault(DaqIOError):
     """Raised by the sim backend on request (test-only fault injection, `sim_raise_in_cycle`)."""

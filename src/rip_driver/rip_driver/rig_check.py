@@ -1,7 +1,7 @@
 # SPDX-FileCopyrightText: 2026 RIP stack maintainers
 # SPDX-License-Identifier: Apache-2.0
 """
-Bench bring-up checks on an opened DAQ backend: live encoder readings and a motor pulse.
+Bench bring-up checks on the DAQ: live encoder readings, a motor pulse, first contact.
 
 The pulse test applies a short, small voltage that should give positive arm torque (motor
 polarity included) to the pendulum hanging at rest and watches which way each joint moves
@@ -19,21 +19,45 @@ sign is wrong:
 A mirror-image rig (both encoders and the motor reversed) passes this test: only turning the
 arm by hand tells the absolute direction (REP-103: counter-clockwise seen from above is +q1),
 which is why the live reading comes first.
+
+First-contact checks, each a CheckResult (pass, fail or skipped; what was found; what to do):
+
+    timing         the card's clock at each rate for a while (2 minutes by default), the loop
+                   the driver runs (wait, read, write 0 V): hardware timing granted, no
+                   NI-DAQmx error, late cycles at most LATE_SHARE of the cycles
+    revolution     a joint turned one revolution by hand reads 2 pi (within REVOLUTION_TOLERANCE):
+                   the encoder's pulses per rev and direction, from what it read
+    skipped-edges  with the motor output looped back to an analog input (the clock task's
+                   channel, so each edge latches the output): two voltages written over a
+                   skipped stretch of edges; the first read after it tells whether a HWTSP
+                   read returns the oldest unread sample or the newest, and the driver's reads
+                   must end on the newest either way
+    output-zero    the loopback reads 0 V (within ZERO_TOLERANCE) before the driver opens the
+                   card, after a holder process closes it orderly, and after it is SIGKILLed
+                   with a voltage on the output (the output guard's 0 V)
 """
 
 from __future__ import annotations
 
 import math
+import time
 from dataclasses import dataclass
+
+from typing import Callable
 
 from rip_driver.daq import DaqBackend
 from rip_driver.encoders import EncoderChannel
+from rip_driver.errors import RipDriverError
 from rip_model.dynamics import accelerations
 from rip_model.params import PlantParams
 
 MOVE_THRESHOLD_COUNTS = 2  # counts a joint must move before its direction counts as seen
 MAX_PULSE_VOLTS = 3.0      # DAQ output volts; a bench check needs no more
 MAX_PULSE_SECONDS = 1.0
+LATE_SHARE = 1e-3             # late cycles a rate may have and still pass, of all cycles
+REVOLUTION_TOLERANCE = 0.02   # of a revolution: where a hand puts a joint back to its mark
+ZERO_TOLERANCE = 0.02         # V: AI noise and offset of a loopback at 0 V
+SKIP_PERIODS = 3              # edges without a wait in the skipped-edge check, per voltage
 
 
 @dataclass(frozen=True)
@@ -127,3 +151,124 @@ def judge(response: PulseResponse, expected: tuple[int, int]) -> Verdict:
                               'the pendulum')
     return Verdict(False, 'flip pendulum_encoder_direction: the pendulum reads the opposite '
                           'way to the arm')
+
+
+@dataclass(frozen=True)
+class CheckResult:
+    name: str
+    status: str      # 'pass', 'fail' or 'skipped'
+    found: str       # what the check measured
+    advice: str = ''  # what to do about it ('' when nothing)
+
+
+def timing_check(open_daq: Callable[[float], DaqBackend], rates: list[float],
+                 seconds: float) -> CheckResult:
+    """Run the driver's cycle (wait, read, write 0 V) on the card's clock at each rate."""
+    lines, failed = [], []
+    for rate in rates:
+        cycles = late = missed = 0
+        try:
+            with open_daq(rate) as daq:
+                if daq.clock.timing != 'hardware':
+                    failed.append(f'{rate:g} Hz: {daq.clock.timing} timing'
+                                  + (f' ({daq.timing_note})' if daq.timing_note else ''))
+                    continue
+                for _ in range(max(1, round(seconds * rate))):
+                    daq.wait_for_next_sample()
+                    daq.read_counts()
+                    daq.write_voltage(0.0)
+                    cycles += 1
+                late, missed = daq.clock.late_cycles, daq.clock.missed_samples
+        except RipDriverError as exc:
+            failed.append(f'{rate:g} Hz: after {cycles} cycles: {exc}')
+            continue
+        lines.append(f'{rate:g} Hz: {cycles} cycles, {late} late, {missed} missed')
+        if late > LATE_SHARE * cycles:
+            failed.append(f'{rate:g} Hz: {late} late cycles of {cycles}')
+    found = '; '.join(lines + failed)
+    if failed:
+        return CheckResult('timing', 'fail', found,
+                           'a DAQmx error: read its text (NI MAX, the card seated and seen); '
+                           'late cycles: run the driver at a lower sample_rate, give it '
+                           'SCHED_FIFO (realtime_priority, an rtprio limit), unload the PC')
+    return CheckResult('timing', 'pass', found)
+
+
+def revolution_check(joint: str, travel: float, pulses_per_rev: int) -> CheckResult:
+    """Judge `travel` [rad] of `joint` turned one revolution counter-clockwise by hand."""
+    turns = travel / (2.0 * math.pi)
+    found = f'{joint}: {travel:+.4f} rad = {turns:+.3f} revolutions'
+    name = f'revolution ({joint})'
+    if abs(turns - 1.0) <= REVOLUTION_TOLERANCE:
+        return CheckResult(name, 'pass', found)
+    if abs(turns + 1.0) <= REVOLUTION_TOLERANCE:
+        return CheckResult(name, 'fail', found, f'flip {joint}_encoder_direction (if it '
+                           'was turned counter-clockwise)')
+    if abs(turns) < 0.5 / pulses_per_rev:
+        return CheckResult(name, 'fail', found, f'the {joint} encoder did not count: check '
+                           'its supply and its A / B wiring to the counter')
+    actual = round(pulses_per_rev * abs(turns))
+    return CheckResult(name, 'fail', found,
+                       f'with {joint}_encoder_pulses_per_rev {pulses_per_rev} one revolution '
+                       f'reads {abs(turns):.3f}: the encoder has about {actual} pulses per rev '
+                       f'(set {joint}_encoder_pulses_per_rev) - or turn it exactly once')
+
+
+def skipped_edge_check(daq: DaqBackend, low: float, high: float,
+                       sleep_s: Callable[[float], None] = time.sleep) -> CheckResult:
+    """
+    Write `low`, skip SKIP_PERIODS edges, write `high`, skip as many; read (module doc).
+
+    `daq` is open, hardware-timed, with its loopback input wired to the motor output.
+    """
+    if daq.clock.timing != 'hardware' or not daq.config.loopback_input:
+        return CheckResult('skipped-edges', 'skipped', 'needs hardware timing and a loopback',
+                           'wire the motor output to an analog input and pass --loopback-input')
+    period = daq.config.sample_period
+    daq.wait_for_next_sample()
+    daq.write_voltage(low)
+    sleep_s(SKIP_PERIODS * period)
+    daq.write_voltage(high)
+    sleep_s(SKIP_PERIODS * period)
+    tick = daq.wait_for_next_sample()
+    daq.write_voltage(0.0)
+    first, newest = daq.loopback_reads
+    if first is None:
+        what = 'the first read reported three or more missed sample clocks (-201027)'
+    else:
+        semantics = 'oldest unread' if abs(first - low) < abs(first - high) else 'newest'
+        what = (f'the first read gave {first:+.3f} V (a HWTSP read returns the {semantics} '
+                'sample)')
+    found = f'after {tick.missed} skipped edges {what}, the last {newest:+.3f} V'
+    if not tick.late or abs(newest - high) > ZERO_TOLERANCE:
+        return CheckResult('skipped-edges', 'fail', found,
+                           'the reads after a late cycle did not end on the newest sample: run '
+                           'with timing:=software and report it with this output')
+    return CheckResult('skipped-edges', 'pass', found)
+
+
+def output_zero_check(read_output: Callable[[], float],
+                      hold: Callable[[str], None]) -> CheckResult:
+    """
+    Check the loopback at 0 V at start, after an orderly close and a SIGKILL (module doc).
+
+    `read_output()` reads the loopback with no DAQ open; `hold(end)` runs a process that
+    opens the DAQ with its output guard, holds a voltage, and ends by `end` ('close' or
+    'kill'), and returns once it and its guard are gone.
+    """
+    readings = [('at start', read_output())]
+    for end, when in (('close', 'after an orderly close'), ('kill', 'after a SIGKILL')):
+        hold(end)
+        readings.append((when, read_output()))
+    found = ', '.join(f'{when} {volts:+.3f} V' for when, volts in readings)
+    bad = [when for when, volts in readings if abs(volts) > ZERO_TOLERANCE]
+    if not bad:
+        return CheckResult('output-zero', 'pass', found)
+    if bad == ['at start']:
+        return CheckResult('output-zero', 'fail', found,
+                           'the output held a voltage before the driver opened the card (left '
+                           'by another program): the driver writes 0 V at open, but find what '
+                           'wrote it')
+    return CheckResult('output-zero', 'fail', found,
+                       'the motor output is not at 0 V after the driver is gone: do not run '
+                       'the rig; keep the hardware e-stop at hand and report this output')

@@ -157,23 +157,30 @@ class HardwareSampleClock(_Clock):
     The first call waits `warmup_edges` edges more before it returns sample 0 (counting
     nothing): a first wake-up held up by the start of the process would otherwise be the
     estimate the first cycle ends by.
+
+    `after_edge(late)`, if given, runs after every wait - the warm-up's included - once the
+    wake-up time is taken: the card's reads (rip_driver.nidaqmx_daq), which so do not delay
+    the estimate.
     """
 
     timing = 'hardware'
 
     def __init__(self, period_s: float, wait_for_edge: Callable[[], bool],
                  now_ns: Callable[[], int] = time.monotonic_ns,
-                 warmup_edges: int = WARMUP_EDGES) -> None:
+                 warmup_edges: int = WARMUP_EDGES,
+                 after_edge: Callable[[bool], None] | None = None) -> None:
         super().__init__(period_s, now_ns)
         self._wait_for_edge = wait_for_edge
+        self._after_edge = after_edge or (lambda late: None)
         self._edge_ns = 0
         self._warmup_edges = warmup_edges
 
     def wait(self) -> SampleTick:
         if self._t0_ns is not None:
             return self._next()
-        self._wait_for_edge()
+        late = bool(self._wait_for_edge())
         self._t0_ns = self._edge_ns = self._now_ns()
+        self._after_edge(late)
         tick = SampleTick(0, self._t0_ns, self._t0_ns, False, 0)
         for _ in range(self._warmup_edges):
             tick = self._next()
@@ -184,6 +191,7 @@ class HardwareSampleClock(_Clock):
     def _next(self) -> SampleTick:
         late = bool(self._wait_for_edge())
         now = self._now_ns()
+        self._after_edge(late)
         steps, ahead = 1, False
         if late:
             steps = max(2, int((now - self._edge_ns) / self.period_ns + LATE_WAKE_SHARE))

@@ -25,8 +25,9 @@ thread-safe: writes may come from another thread than the sample loop.
 
 For tests in other processes, `voltage_log` names a file the backend rewrites in place
 with every voltage written (one line, `repr` of the float padded to a fixed width, so a
-reader never sees a half-written value); after the driver exits it holds the last voltage
-the "card" was left at.
+reader never sees a half-written value): the card's output register, which outlives the
+driver. After the driver exits it holds the last voltage the "card" was left at, and the
+output guard (rip_driver.output_guard) zeroes it when the driver dies (rip_driver.voltage_log).
 
 Test-only fault injection: `raise_in_next_cycle()` makes the next read_counts() raise
 SimulatedDaqFault, to exercise the driver's exit path on an exception inside the cycle.
@@ -41,8 +42,9 @@ from dataclasses import dataclass, field
 
 from rip_driver.daq import DaqBackend, DaqConfig
 from rip_driver.encoders import X4_COUNTS_PER_PULSE
-from rip_driver.errors import DaqConfigurationError, DriverParameterError, SimulatedDaqFault
+from rip_driver.errors import DriverParameterError, SimulatedDaqFault
 from rip_driver.sample_clock import EmulatedCardClock, HardwareSampleClock
+from rip_driver.voltage_log import open_voltage_log, write_voltage_record
 from rip_model.dynamics import State
 from rip_model.encoder import angle_to_counts
 from rip_model.integrate import rk4_step
@@ -50,7 +52,6 @@ from rip_model.motor import MotorParams, torque_for_voltage
 from rip_model.params import PlantParams
 
 HANGING_AT_REST: State = (0.0, math.pi, 0.0, 0.0)
-VOLTAGE_LOG_LINE = 32  # bytes per voltage_log record, newline included
 
 
 @dataclass(frozen=True)
@@ -87,7 +88,7 @@ class SimulatedDaq(DaqBackend):
         self._raise_next = False
         self._card: EmulatedCardClock | None = None
         self._first_edge = 0      # the card's edge of sample 0
-        if config.timing == 'hardware':
+        if config.timing in ('hardware', 'auto'):   # the emulated card always can
             self._card = EmulatedCardClock(config.sample_period)
             self.clock = HardwareSampleClock(config.sample_period, self._card)
 
@@ -106,13 +107,7 @@ class SimulatedDaq(DaqBackend):
         # Compile (or load from numba's cache) the integrator now, not in the first period.
         rk4_step(self.options.plant, self.state, 0.0, 0.0, self.options.max_step)
         if self.options.voltage_log:
-            try:
-                self._log_fd = os.open(self.options.voltage_log,
-                                       os.O_WRONLY | os.O_CREAT | os.O_TRUNC, 0o644)
-            except OSError as exc:
-                raise DaqConfigurationError(
-                    f'cannot open the sim voltage log {self.options.voltage_log}: {exc.strerror}'
-                ) from None
+            self._log_fd = open_voltage_log(self.options.voltage_log)
 
     def wait_for_next_sample(self):
         tick = super().wait_for_next_sample()
@@ -123,6 +118,8 @@ class SimulatedDaq(DaqBackend):
             sample = self._card.last_edge - self._first_edge
         with self._lock:
             self._advance_to(sample * self.config.sample_period)
+            if self.config.loopback_input:   # the output at the edge; no FIFO to lag
+                self.loopback_reads = (self._volts, self._volts)
         return tick
 
     def read_counts(self) -> tuple[int, int]:
@@ -142,8 +139,7 @@ class SimulatedDaq(DaqBackend):
                 self._advance_to(elapsed * 1e-9)
             self._volts = volts
             if self._log_fd is not None:
-                os.pwrite(self._log_fd,
-                          (repr(volts).ljust(VOLTAGE_LOG_LINE - 1) + '\n').encode(), 0)
+                write_voltage_record(self._log_fd, volts)
 
     def _release(self) -> None:
         if self._log_fd is not None:
