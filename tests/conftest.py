@@ -5,15 +5,19 @@ The suite's lanes: every test module is in exactly one, named here (LANES).
 
 - unit: the pure core, in this process (and short CLI processes): the edit loop's lane,
   `scripts/test -m unit` (the fast lane of CONTRIBUTING.md);
-- lockstep: node graphs in simulated time (separate processes, deterministic);
-- realtime: node graphs on the wall clock, the scheduling and the teardown;
+- lockstep: node graphs in simulated time only (separate processes, deterministic: a loaded
+  machine makes them slower, never different);
+- realtime: node graphs on the wall clock (or a module with one such test), the scheduling
+  and the teardown;
 - slow: long headless comparisons and the whole-tree checks (lint, colcon, bootstrap,
   the benchmarks' smoke runs, the BLAS kernels' identity).
 
-`scripts/test` runs all four (CI). A new module must be placed here: collection fails
-otherwise, so no test falls outside every lane.
+`scripts/test` runs all four (CI): unit and lockstep on every core first (pytest-xdist),
+then realtime and slow one test at a time. A new module must be placed here: collection
+fails otherwise, so no test falls outside every lane.
 """
 
+import os
 import sys
 from pathlib import Path
 
@@ -21,6 +25,13 @@ import pytest
 
 # tests/node_processes.py is imported as a plain helper module by the graph tests.
 sys.path.insert(0, str(Path(__file__).parent))
+
+# Under pytest-xdist (scripts/test runs the unit lane on every core), each worker's DDS
+# traffic gets a domain of its own, so that two tests' nodes never see each other.
+_WORKER = os.environ.get('PYTEST_XDIST_WORKER', '')
+if _WORKER.startswith('gw') and 'ROS_DOMAIN_ID' in os.environ:
+    os.environ['ROS_DOMAIN_ID'] = str(
+        (int(os.environ['ROS_DOMAIN_ID']) + int(_WORKER[2:])) % 100 + 1)
 
 LANES = {
     'unit': (
@@ -35,12 +46,11 @@ LANES = {
         'test_supervisor', 'test_sweep',
     ),
     'lockstep': (
-        'test_bag_cli', 'test_bag_graph', 'test_graph_lockstep', 'test_ident_graph',
-        'test_launch_files',
+        'test_bag_cli', 'test_bag_graph', 'test_graph_lockstep', 'test_launch_files',
     ),
     'realtime': (
         'test_driver_lifecycle', 'test_driver_node', 'test_graph_rig', 'test_graph_sim',
-        'test_graph_watchdog',
+        'test_graph_watchdog', 'test_ident_graph',
         'test_launch_faults', 'test_launch_isolation', 'test_launch_scheduling',
         'test_live_graph', 'test_runtime_lifecycle', 'test_runtime_scheduling',
         'test_transport', 'test_cdr_wire', 'test_ros_args',

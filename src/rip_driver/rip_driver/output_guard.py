@@ -84,7 +84,10 @@ class OutputGuard:
         said = process.stdout.readline() if ready else b''
         process.stdout.close()
         if said != READY:
-            exited = process.poll()
+            try:      # at its end of file the guard has exited, or is about to
+                exited = process.wait(EXIT_TIMEOUT_S) if ready else None
+            except subprocess.TimeoutExpired:
+                exited = None
             process.kill()
             process.wait()
             why = (f'it exited with code {exited}' if exited is not None
