@@ -17,6 +17,8 @@ from rip_controller.closed_loop import SERIES_FIELDS, run_closed_loop, synchroni
 from rip_controller.reference import evaluate
 from rip_controller.supervisor import Controller
 from rip_core.jit import COMPILED
+from rip_model.effects import PlantEffects
+from rip_model.pushes import PushParams
 from rip_sim.plant import PlantSimulator
 from rip_studies.scenarios import SCENARIOS
 
@@ -38,7 +40,8 @@ json.dump({k: v.tolist() for k, v in run.series.items()}, sys.stdout)
 
 def stepwise(setup) -> dict[str, np.ndarray]:
     """The loop as the node graph runs it: Controller.step once per sample from Python."""
-    plant = PlantSimulator(setup.plant, setup.sensors, setup.initial_state, setup.plant_dt)
+    plant = PlantSimulator(setup.plant, setup.sensors, setup.initial_state, setup.plant_dt,
+                           setup.effects, setup.random_pushes)
     controller = Controller(setup.controller)
     rows, applied = [], None
     for k in range(int(round(setup.duration / plant.period))):
@@ -60,9 +63,18 @@ def test_the_run_catches_so_that_every_stage_is_compared():
     assert {1.0, 2.0} <= set(np.unique(modes))
 
 
-def test_the_stepwise_controller_equals_the_compiled_loop():
-    loop = run_closed_loop(SETUP).series
-    steps = stepwise(SETUP)
+# every effect of a real rig on (rip_model.effects, .pushes, the sensors' zero offsets)
+RIG_EFFECTS = replace(
+    SETUP, effects=PlantEffects(coulomb_arm=0.05, coulomb_pendulum=0.002, stiction_ratio=1.5,
+                                deadzone=0.03, arm_spring=0.01),
+    random_pushes=PushParams(push_rate=2.0, push_torque=0.05, push_duration=0.1),
+    sensors=replace(SETUP.sensors, arm_zero_offset=0.1, pendulum_zero_offset=-0.03))
+
+
+@pytest.mark.parametrize('setup', [SETUP, RIG_EFFECTS], ids=['paper', 'rig-effects'])
+def test_the_stepwise_controller_equals_the_compiled_loop(setup):
+    loop = run_closed_loop(setup).series
+    steps = stepwise(setup)
     for name in SERIES_FIELDS:
         np.testing.assert_array_equal(steps[name], loop[name], err_msg=name)
 

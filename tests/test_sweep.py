@@ -176,7 +176,7 @@ def test_condition_grid_is_the_cartesian_product_in_axis_order():
 
 def test_condition_sensors_mirror_the_scenarios():
     base = SCENARIOS['paper-case1'].setup
-    cond = Condition('adaptive', 'square', 0.6, 4000, 0.001, 0.2, 100.0, 1)
+    cond = Condition('adaptive', 'square', 0.6, 4000, 0.001, 0.2, 100.0, 1, 'none')
     s100 = condition_setup(base, cond, set())
     assert s100.sensors.velocity_from_angles and s100.sensors.velocity_cutoff_hz == 0.0
     assert s100.sensors.sample_rate == 100.0 and s100.sensors.delay_samples == 1

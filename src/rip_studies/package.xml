@@ -9,6 +9,7 @@
 
   <exec_depend>rip_bag</exec_depend>
   <exec_depend>rip_controller</exec_depend>
+  <exec_depend>rip_core</exec_depend>
   <exec_depend>rip_ident</exec_depend>
   <exec_depend>rip_model</exec_depend>
   <exec_depend>rip_msgs</exec_depend>

@@ -26,8 +26,10 @@ from rip_controller.reference import ReferenceParams, trajectory_table
 from rip_controller.supervisor import (EVENT_COLUMNS, EVENTS, STEP_EVENT_ROWS, Controller,
                                        Transition, controller_step)
 from rip_core.jit import njit
-from rip_model.dynamics import rk4_kernel
+from rip_model.dynamics import plant_rk4_kernel
+from rip_model.effects import PlantEffects
 from rip_model.params import PlantParams
+from rip_model.pushes import PushParams, PushTrain
 from rip_msgs.names import DIAGNOSTICS
 from rip_sim.plant import PlantSimulator
 from rip_sim.sensors import SensorParams, sample_kernel
@@ -63,6 +65,8 @@ class ClosedLoopSetup:
     duration: float = 20.0                         # s
     plant_dt: float = 0.001                        # s, RK4 step
     pushes: tuple[PendulumPush, ...] = ()
+    effects: PlantEffects = PlantEffects()          # the rig's effects on the true plant
+    random_pushes: PushParams = PushParams()        # seeded by sensors.seed
 
 
 @dataclass
@@ -71,6 +75,13 @@ class ClosedLoopRun:
     series: dict[str, np.ndarray]
     transitions: list[Transition] = field(default_factory=list)
     wall_time_s: float = 0.0
+
+
+def all_pushes(setup: ClosedLoopSetup) -> list[PendulumPush]:
+    """Return the set-up's own pushes and its seeded random ones (rip_model.pushes)."""
+    drawn = PushTrain(setup.random_pushes, setup.sensors.seed).schedule(setup.duration)
+    return [*setup.pushes, *(PendulumPush(start, setup.random_pushes.push_duration, torque)
+                             for start, torque in drawn)]
 
 
 def synchronized(setup: ClosedLoopSetup) -> ClosedLoopSetup:
@@ -97,14 +108,15 @@ def run_closed_loop(setup: ClosedLoopSetup) -> ClosedLoopRun:
     if setup.controller.control_rate != setup.sensors.sample_rate:
         raise GainError(f'controller control_rate {setup.controller.control_rate:g} Hz differs '
                         f'from the loop\'s sample_rate {setup.sensors.sample_rate:g} Hz')
-    plant = PlantSimulator(setup.plant, setup.sensors, setup.initial_state, setup.plant_dt)
+    plant = PlantSimulator(setup.plant, setup.sensors, setup.initial_state, setup.plant_dt,
+                           setup.effects)
     period = plant.period
     ticks = int(round(setup.duration / period))
     controller = Controller(setup.controller)
     times = plant.time_of(np.arange(ticks))
     references = trajectory_table(setup.reference, times)
     pushes = np.zeros(ticks)
-    for push in setup.pushes:
+    for push in all_pushes(setup):
         pushes += np.where((push.start <= times) & (times < push.start + push.duration),
                            push.torque, 0.0)
     noise = plant.sensor.noise(ticks)
@@ -117,11 +129,13 @@ def run_closed_loop(setup: ClosedLoopSetup) -> ClosedLoopRun:
     start = time.perf_counter()
     while k < ticks:
         k, applied = run_ticks(k, ticks, period, plant.period_ns, columns, x,
-                               np.array(setup.plant.as_tuple()), plant.substeps,
+                               np.array(setup.plant.as_tuple() + setup.effects.as_tuple()),
+                               plant.substeps,
                                plant.period / plant.substeps, plant.sensor.state,
                                plant.sensor.queue, noise, sensors.counts_per_rev,
                                sensors.velocity_from_angles,
-                               plant.sensor.alpha, 1.0 / sensors.sample_period, references,
+                               plant.sensor.alpha, 1.0 / sensors.sample_period,
+                               sensors.arm_zero_offset, sensors.pendulum_zero_offset, references,
                                pushes, applied, *controller.arrays(events))
         controller.drain_events(events)
     wall = time.perf_counter() - start
@@ -134,9 +148,9 @@ LOOP_EVENT_ROWS = 256   # events the compiled loop collects before handing them 
 
 @njit
 def run_ticks(k, ticks, period, period_ns, columns, x, plant, substeps, h, sensor, queue, noise,
-              counts_per_rev, velocity_from_angles, alpha, inverse_period, references,
-              pushes, applied, gains, state, events, sent, commands, swing, online, weights,
-              gain, cost, model):
+              counts_per_rev, velocity_from_angles, alpha, inverse_period, arm_offset,
+              pendulum_offset, references, pushes, applied, gains, state, events, sent,
+              commands, swing, online, weights, gain, cost, model):
     """
     Run ticks k.. of the loop (the module docstring's timing).
 
@@ -146,11 +160,13 @@ def run_ticks(k, ticks, period, period_ns, columns, x, plant, substeps, h, senso
     state[EVENTS] = 0.0
     P1, P2, P3, P4, P5, P6, P7 = (plant[0], plant[1], plant[2], plant[3], plant[4], plant[5],
                                   plant[6])
+    coulomb_arm, coulomb_pendulum, stiction, deadzone, spring = (plant[7], plant[8], plant[9],
+                                                                 plant[10], plant[11])
     while k < ticks and state[EVENTS] <= events.shape[0] - STEP_EVENT_ROWS:
         t = k * period_ns / 1e9
         m1, m2, m3, m4 = sample_kernel(sensor, queue, x[0], x[1], x[2], x[3], noise[k, 0],
                                        noise[k, 1], counts_per_rev, velocity_from_angles,
-                                       alpha, inverse_period)
+                                       alpha, inverse_period, arm_offset, pendulum_offset)
         ref = references[k]
         out = controller_step(gains, state, events, sent, commands, swing, online, weights,
                               gain, cost, model, t, m1, m2, m3, m4, ref[0], ref[1], ref[2],
@@ -165,8 +181,9 @@ def run_ticks(k, ticks, period, period_ns, columns, x, plant, substeps, h, senso
         applied = out[0]
         q1, q2, w1, w2 = x[0], x[1], x[2], x[3]
         for _ in range(substeps):
-            q1, q2, w1, w2 = rk4_kernel(P1, P2, P3, P4, P5, P6, P7, q1, q2, w1, w2, applied,
-                                        pushes[k], h)
+            q1, q2, w1, w2 = plant_rk4_kernel(P1, P2, P3, P4, P5, P6, P7, coulomb_arm,
+                                              coulomb_pendulum, stiction, deadzone, spring,
+                                              q1, q2, w1, w2, applied, pushes[k], h)
         x[0], x[1], x[2], x[3] = q1, q2, w1, w2
         k += 1
     return k, applied

@@ -38,6 +38,7 @@ import numpy as np
 
 from rip_core import linalg
 from rip_core.jit import njit
+from rip_model.effects import deadzone_torque, dry_friction
 from rip_model.params import PlantParams
 
 State = tuple[float, float, float, float]
@@ -92,6 +93,45 @@ def rk4_kernel(P1, P2, P3, P4, P5, P6, P7, q1, q2, w1, w2, u, d, dt):
     a3, b3 = _accelerations(P1, P2, P3, P4, P5, P6, P7, q2 + h * w2b, w1c, w2c, u, d)
     w1d, w2d = w1 + dt * a3, w2 + dt * b3
     a4, b4 = _accelerations(P1, P2, P3, P4, P5, P6, P7, q2 + dt * w2c, w1d, w2d, u, d)
+    k = dt / 6.0
+    return (q1 + k * (w1 + 2.0 * w1b + 2.0 * w1c + w1d),
+            q2 + k * (w2 + 2.0 * w2b + 2.0 * w2c + w2d),
+            w1 + k * (a1 + 2.0 * a2 + 2.0 * a3 + a4),
+            w2 + k * (b1 + 2.0 * b2 + 2.0 * b3 + b4))
+
+
+@njit
+def _plant_accelerations(P1, P2, P3, P4, P5, P6, P7, coulomb_arm, coulomb_pendulum,
+                         stiction_ratio, arm_spring, q1, q2, w1, w2, u, d):
+    """Eq. (1) with dry friction and the cable as torques on the joints (rip_model.effects)."""
+    return _accelerations(P1, P2, P3, P4, P5, P6, P7, q2, w1, w2,
+                          u - dry_friction(coulomb_arm, stiction_ratio, w1) - arm_spring * q1,
+                          d - dry_friction(coulomb_pendulum, stiction_ratio, w2))
+
+
+@njit
+def plant_rk4_kernel(P1, P2, P3, P4, P5, P6, P7, coulomb_arm, coulomb_pendulum, stiction_ratio,
+                     deadzone, arm_spring, q1, q2, w1, w2, u, d, dt):
+    """
+    One RK4 step of the true plant: eq. (1) and the rig's effects (rip_model.effects).
+
+    The command u goes through the dead-zone once for the step; dry friction and the cable
+    enter as torques on the joints at each stage. With every effect zero it is rk4_kernel's
+    step to the bit (the same operations, each effect adding an exact 0).
+    """
+    u = deadzone_torque(u, deadzone)
+    e = (coulomb_arm, coulomb_pendulum, stiction_ratio, arm_spring)
+    h = 0.5 * dt
+    a1, b1 = _plant_accelerations(P1, P2, P3, P4, P5, P6, P7, *e, q1, q2, w1, w2, u, d)
+    w1b, w2b = w1 + h * a1, w2 + h * b1
+    a2, b2 = _plant_accelerations(P1, P2, P3, P4, P5, P6, P7, *e, q1 + h * w1, q2 + h * w2,
+                                  w1b, w2b, u, d)
+    w1c, w2c = w1 + h * a2, w2 + h * b2
+    a3, b3 = _plant_accelerations(P1, P2, P3, P4, P5, P6, P7, *e, q1 + h * w1b, q2 + h * w2b,
+                                  w1c, w2c, u, d)
+    w1d, w2d = w1 + dt * a3, w2 + dt * b3
+    a4, b4 = _plant_accelerations(P1, P2, P3, P4, P5, P6, P7, *e, q1 + dt * w1c, q2 + dt * w2c,
+                                  w1d, w2d, u, d)
     k = dt / 6.0
     return (q1 + k * (w1 + 2.0 * w1b + 2.0 * w1c + w1d),
             q2 + k * (w2 + 2.0 * w2b + 2.0 * w2c + w2d),

@@ -16,7 +16,8 @@ from __future__ import annotations
 import math
 
 from rip_core.jit import njit
-from rip_model.dynamics import State, rk4_kernel
+from rip_model.dynamics import State, plant_rk4_kernel, rk4_kernel
+from rip_model.effects import PlantEffects
 from rip_model.errors import IntegrationDivergedError, ParameterError
 from rip_model.params import PlantParams
 
@@ -37,6 +38,14 @@ def rk4_step(p: PlantParams, state: State, torque: float, disturbance: float,
     return rk4_kernel(p.P1, p.P2, p.P3, p.P4, p.P5, p.P6, p.P7, float(state[0]),
                       float(state[1]), float(state[2]), float(state[3]), float(torque),
                       float(disturbance), float(dt))
+
+
+def plant_rk4_step(p: PlantParams, effects: PlantEffects, state: State, torque: float,
+                   disturbance: float, dt: float) -> State:
+    """`rk4_step` of the true plant, with the rig's effects (rip_model.effects)."""
+    return plant_rk4_kernel(p.P1, p.P2, p.P3, p.P4, p.P5, p.P6, p.P7, *effects.as_tuple(),
+                            float(state[0]), float(state[1]), float(state[2]),
+                            float(state[3]), float(torque), float(disturbance), float(dt))
 
 
 @njit

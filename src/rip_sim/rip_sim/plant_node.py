@@ -84,7 +84,9 @@ from rip_core.params import accept, declare, names_of, param, reject, specs, val
 from rip_core.runtime import spin_node
 from rip_core.scheduling import LoopScheduling, LoopStage
 from rip_model.errors import ModelError
+from rip_model.effects import PlantEffects
 from rip_model.params import PlantParams
+from rip_model.pushes import PushParams
 from rip_msgs import names
 from rip_msgs.cdr import pack_clock, pack_joint_state
 from rip_msgs.convert import ConversionError, float_from_cdr
@@ -126,7 +128,8 @@ class PlantNodeParams:
                                '(JSON); empty = log only', read_only=True)
 
 
-SPECS = {**specs(PlantParams), **specs(SensorParams), **specs(PlantNodeParams),
+SPECS = {**specs(PlantParams), **specs(PlantEffects), **specs(PushParams),
+         **specs(SensorParams), **specs(PlantNodeParams),
          **specs(DisplayCopyParams), **specs(LoopScheduling)}
 _LIVE = tuple(name for name, spec in SPECS.items() if not spec.read_only)
 
@@ -138,8 +141,10 @@ class PlantNode(Node):
         super().__init__(names.PLANT_NODE, namespace=names.NAMESPACE)
         p = declare(self, SPECS)
         sensors = SensorParams(**{k: p[k] for k in names_of(SensorParams)})
-        plant, limits = _live_settings(p)
-        self.sim = PlantSimulator(plant, sensors, p['initial_state'], p['plant_dt'])
+        plant, effects, limits = _live_settings(p)
+        pushes = PushParams(**{k: p[k] for k in names_of(PushParams)})
+        self.sim = PlantSimulator(plant, sensors, p['initial_state'], p['plant_dt'], effects,
+                                  pushes)
         self.guard = CommandGuard(*limits)
         self.timing = LoopTiming(p['timing_warmup'])
         self._report_path = p['timing_report']
@@ -176,7 +181,8 @@ class PlantNode(Node):
         return accept()
 
     def _apply_parameters(self, parameters) -> None:
-        self.sim.plant, limits = _live_settings(values(self.get_parameters(_LIVE)))
+        self.sim.plant, self.sim.effects, limits = _live_settings(
+            values(self.get_parameters(_LIVE)))
         self.guard.set_limits(*limits)
 
     # -- inputs -----------------------------------------------------------------------
@@ -380,11 +386,12 @@ class LockStep:
         node.state_pub.publish(node.message)
 
 
-def _live_settings(p: dict) -> tuple[PlantParams, tuple[float, float]]:
-    """Return the model and the guard's (timeout, limit) of parameter values; raise if invalid."""
+def _live_settings(p: dict) -> tuple[PlantParams, PlantEffects, tuple[float, float]]:
+    """Return the model, its effects, the guard's (timeout, limit); raise if invalid."""
     limits = (p['command_timeout'], p['torque_limit'])
     CommandGuard(*limits)  # validates them
-    return PlantParams(**{k: p[k] for k in names_of(PlantParams)}), limits
+    return (PlantParams(**{k: p[k] for k in names_of(PlantParams)}),
+            PlantEffects(**{k: p[k] for k in names_of(PlantEffects)}), limits)
 
 
 # what `rip launch sim --compose` (rip_bringup.compose) builds in its one process

@@ -41,7 +41,14 @@ class SensorParams:
                                       'unfiltered', 'Hz', 0.0, None, read_only=True)
     delay_samples: int = param(0, 'transport delay of the samples', 'samples', 0, 10000,
                                read_only=True)
-    seed: int = param(0, 'seed of the angle noise', '1', 0, 2**31 - 1, read_only=True)
+    seed: int = param(0, 'seed of the angle noise (and of the random pushes)', '1', 0,
+                      2**31 - 1, read_only=True)
+    arm_zero_offset: float = param(0.0, 'what the arm encoder reads at the true zero (a '
+                                   'mis-zeroed encoder; the controller is not told)', 'rad',
+                                   -math.pi, math.pi, read_only=True)
+    pendulum_zero_offset: float = param(0.0, 'what the pendulum encoder reads at the true '
+                                        'upright (a mis-zeroed encoder; the controller is not '
+                                        'told)', 'rad', -math.pi, math.pi, read_only=True)
 
     def __post_init__(self) -> None:
         if self.counts_per_rev < 0:
@@ -114,8 +121,10 @@ class SensorModel:
     def measure_angles(self, state) -> list[float]:
         """Sample the angles [rad] of (arm, pendulum): noise, then encoder quantization."""
         noise = self.noise(1)[0]
+        p = self.params
         return list(sampled_angles(float(state[0]), float(state[1]), noise[0], noise[1],
-                                   self.params.counts_per_rev))
+                                   p.counts_per_rev, p.arm_zero_offset,
+                                   p.pendulum_zero_offset))
 
     def sample(self, state) -> tuple[float, float, float, float]:
         """One sample: (q1, q2, dq1, dq2) as measured, `delay_samples` samples old."""
@@ -124,17 +133,22 @@ class SensorModel:
         return sample_kernel(self.state, self.queue, float(state[0]), float(state[1]),
                              float(state[2]), float(state[3]), noise[0], noise[1],
                              p.counts_per_rev, p.velocity_from_angles, self.alpha,
-                             1.0 / p.sample_period)
+                             1.0 / p.sample_period, p.arm_zero_offset,
+                             p.pendulum_zero_offset)
 
 
 @njit
-def sampled_angles(q1, q2, noise1, noise2, counts_per_rev):
+def sampled_angles(q1, q2, noise1, noise2, counts_per_rev, arm_offset, pendulum_offset):
     """
     Return the (arm, pendulum) angles as sampled [rad].
 
-    Noise added, then quantized (0 counts: continuous).
+    The encoders' zero offsets and the noise added, then quantized (0 counts: continuous).
     """
     arm, pendulum = q1 + noise1, q2 + noise2
+    if arm_offset != 0.0:       # an offset of 0 adds nothing, not even a -0.0 made +0.0
+        arm += arm_offset
+    if pendulum_offset != 0.0:
+        pendulum += pendulum_offset
     if counts_per_rev:
         return quantized(arm, counts_per_rev), quantized(pendulum, counts_per_rev)
     return arm, pendulum
@@ -142,7 +156,7 @@ def sampled_angles(q1, q2, noise1, noise2, counts_per_rev):
 
 @njit
 def sample_kernel(sensor, queue, q1, q2, dq1, dq2, noise1, noise2, counts_per_rev,
-                  velocity_from_angles, alpha, inverse_period):
+                  velocity_from_angles, alpha, inverse_period, arm_offset, pendulum_offset):
     """
     SensorModel.sample on its state arrays.
 
@@ -150,7 +164,8 @@ def sample_kernel(sensor, queue, q1, q2, dq1, dq2, noise1, noise2, counts_per_re
     then encoder quantization, then velocities from the angles (or the true ones), then the
     delay.
     """
-    arm, pendulum = sampled_angles(q1, q2, noise1, noise2, counts_per_rev)
+    arm, pendulum = sampled_angles(q1, q2, noise1, noise2, counts_per_rev, arm_offset,
+                                   pendulum_offset)
     if not velocity_from_angles:
         v1, v2 = dq1, dq2
     elif sensor[PRIMED] == 0.0:

@@ -25,7 +25,9 @@ from rip_controller.errors import RipControllerError
 from rip_controller.gains import ControllerParams
 from rip_controller.reference import ReferenceParams
 from rip_model.errors import ModelError
+from rip_model.effects import PlantEffects
 from rip_model.params import PlantParams
+from rip_model.pushes import PushParams
 from rip_sim.sensors import SensorParams, rig_sensors
 from rip_studies.errors import OverrideError
 from rip_studies.metrics import RunMetrics, finite_or_none, run_metrics
@@ -110,10 +112,13 @@ SCENARIOS = {s.name: replace(s, setup=synchronized(s.setup)) for s in (
 
 
 def apply_overrides(setup: ClosedLoopSetup, overrides: dict[str, object]) -> ClosedLoopSetup:
-    """Route each KEY=VALUE to the plant, sensor, reference or controller parameters."""
-    groups = {'plant': {}, 'sensors': {}, 'reference': {}, 'controller': {}}
+    """Route each KEY=VALUE to the plant, effects, pushes, sensor, reference or controller."""
+    groups = {'plant': {}, 'effects': {}, 'pushes': {}, 'sensors': {}, 'reference': {},
+              'controller': {}}
     names = {
         'plant': {f.name for f in fields(PlantParams)},
+        'effects': {f.name for f in fields(PlantEffects)},
+        'pushes': {f.name for f in fields(PushParams)},
         'sensors': {f.name for f in fields(SensorParams)},
         'reference': {f.name for f in fields(ReferenceParams)},
         'controller': {f.name for f in fields(ControllerParams)} - {'model'},
@@ -123,19 +128,22 @@ def apply_overrides(setup: ClosedLoopSetup, overrides: dict[str, object]) -> Clo
         if not targets and key.startswith('model.'):
             targets = ['controller']
         if not targets:
-            raise OverrideError(f'unknown parameter {key!r}: not a plant, sensor, reference or '
-                                'controller parameter')
+            raise OverrideError(f'unknown parameter {key!r}: not a plant, plant effect, push, '
+                                'sensor, reference or controller parameter')
         for target in targets:   # delay_samples: the plant's delay and the controller's
             groups[target][key] = value
     try:
         plant = setup.plant.with_values(**{k: float(v) for k, v in groups['plant'].items()})
+        effects = replace(setup.effects, **{k: float(v) for k, v in groups['effects'].items()})
+        pushes = replace(setup.random_pushes,
+                         **{k: float(v) for k, v in groups['pushes'].items()})
         sensors = replace(setup.sensors, **groups['sensors'])
         reference = replace(setup.reference, **groups['reference'])
         controller = setup.controller.with_values(**groups['controller'])
     except (ModelError, RipControllerError, TypeError, ValueError) as exc:
         raise OverrideError(f'--set: {exc}') from None
-    return synchronized(replace(setup, plant=plant, sensors=sensors, reference=reference,
-                                controller=controller))
+    return synchronized(replace(setup, plant=plant, effects=effects, random_pushes=pushes,
+                                sensors=sensors, reference=reference, controller=controller))
 
 
 def evaluate(scenario: Scenario, setup: ClosedLoopSetup, plot_dir: str | None = None) -> dict:

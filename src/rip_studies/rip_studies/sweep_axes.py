@@ -21,6 +21,9 @@ set-up, which is how the rules that couple them hold:
   delay_samples    on the plant's sensor model and on the controller (which knows its own
                    loop's delay and compensates it)
   u_max_Nm         the torque limit, and the swing-up's limit capped at it
+  effects          the rig's effects of the condition, 'none' or NAME=VALUE joined by '+'
+                   (rip_model.effects, rip_model.pushes, the encoders' zero offsets), on
+                   top of the base set-up: `--effects none coulomb_arm=0.05 deadzone=0.03`
 A `--set` of velocity_from_angles or velocity_cutoff_hz wins over these rules. The spread is
 not applied to the set-up: it scales the draws (rip_studies.sweep_plan.draw_plant).
 """
@@ -33,9 +36,13 @@ from typing import Callable
 
 from rip_controller.closed_loop import ClosedLoopSetup
 from rip_controller.reference import REFERENCE_TYPES
+from rip_core.params import names_of
+from rip_model.effects import PlantEffects
 from rip_model.integrate import substeps_per_period
+from rip_model.pushes import PushParams
 from rip_sim.sensors import rig_velocity_cutoff_hz
-from rip_studies.errors import SweepError
+from rip_studies.errors import OverrideError, SweepError
+from rip_studies.scenarios import apply_overrides
 
 DEFAULT_SPREAD = 0.2
 
@@ -64,6 +71,39 @@ def _rate(setup: ClosedLoopSetup, rate: float, user_keys: set[str]) -> ClosedLoo
 
 def _delay(setup: ClosedLoopSetup, delay: int, user_keys: set[str]) -> ClosedLoopSetup:
     return _controller(_sensors(setup, delay_samples=delay), delay_samples=delay)
+
+
+NO_EFFECTS = 'none'
+EFFECT_KEYS = (*names_of(PlantEffects), *names_of(PushParams), 'arm_zero_offset',
+               'pendulum_zero_offset')
+
+
+def parse_effects(spec: str) -> dict[str, float]:
+    """{name: value} of an effects value: 'none', or NAME=VALUE joined by '+'; SweepError."""
+    if spec == NO_EFFECTS:
+        return {}
+    effects = {}
+    for item in spec.split('+'):
+        name, sep, value = item.partition('=')
+        if not sep or name not in EFFECT_KEYS:
+            raise SweepError(f'{item!r}: not NAME=VALUE with NAME one of {", ".join(EFFECT_KEYS)}')
+        try:
+            effects[name] = float(value)
+        except ValueError:
+            raise SweepError(f'{item!r}: {value!r} is not a number') from None
+    return effects
+
+
+def _effects_ok(spec: str) -> bool:
+    try:
+        apply_overrides(ClosedLoopSetup(), parse_effects(spec))
+    except (SweepError, OverrideError):
+        return False
+    return True
+
+
+def _effects(setup: ClosedLoopSetup, spec: str, user_keys: set[str]) -> ClosedLoopSetup:
+    return apply_overrides(setup, parse_effects(spec)) if spec != NO_EFFECTS else setup
 
 
 def _u_max(setup: ClosedLoopSetup, u_max: float, user_keys: set[str]) -> ClosedLoopSetup:
@@ -121,6 +161,12 @@ AXES_LIST = (
          expects='a whole number of samples in [0, 1000]', help='sensor delays [samples]',
          label='delay {}', head='delay', default=lambda s: s.sensors.delay_samples,
          apply=_delay, owns=('delay_samples',), always_shown=True),
+    Axis(name='effects', flag='--effects', kind=str, ok=_effects_ok,
+         expects=f"'{NO_EFFECTS}' or NAME=VALUE joined by '+', NAME one of "
+                 f"{', '.join(EFFECT_KEYS)}, each value in its range",
+         help="the rig's effects on top of the base set-up, e.g. none coulomb_arm=0.05 "
+              'deadzone=0.03+arm_spring=0.01', label='{}', head='effects',
+         default=lambda s: NO_EFFECTS, apply=_effects, owns=EFFECT_KEYS),
 )
 SWEEP_AXES = {axis.name: axis for axis in AXES_LIST}
 AXES = tuple(SWEEP_AXES)   # the grid's order: the last varies fastest
