@@ -175,6 +175,11 @@ def test_where_the_friction_is_too_stiff_for_plant_dt_the_plant_takes_shorter_st
     sim = PlantSimulator(PLANT, sensors, HANGING, 1e-3, heavy)
     assert sim.substeps == math.ceil(0.01 / limit) and 0.01 / sim.substeps <= limit
     assert friction_step_limit(PLANT, PlantEffects()) == math.inf
+    live = PlantSimulator(PLANT, sensors, HANGING, 1e-3)
+    live.set_model(PLANT, heavy)           # a live change of the friction: steps follow
+    assert live.substeps == sim.substeps
+    live.set_model(PLANT, PlantEffects())
+    assert live.substeps == 10
     x = (0.0, math.pi, 1.0, 0.0)            # and it coasts to a stop without chatter
     sim.state = x
     speeds = []

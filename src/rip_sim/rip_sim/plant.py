@@ -34,20 +34,25 @@ class PlantSimulator:
         if len(state) != 4 or not all(math.isfinite(v) for v in state):
             raise ParameterError('initial_state must be four finite numbers [q1, q2, dq1, dq2] '
                                  f'(rad, rad/s), got {list(initial_state)}')
-        self.plant, self.effects = plant, effects
         self.pushes = PushTrain(pushes, sensors.seed)   # seeded random pushes, if any
         self.sensor = SensorModel(sensors)
         self.period = sensors.sample_period
         # the sample stamps are whole nanoseconds, k period_ns: sample k's time is
         # k period_ns / 1e9 s in the node graph (a stamp) and in the headless loop alike
         self.period_ns = round(1e9 / sensors.sample_rate)
-        self.substeps = substeps_per_period(self.period, plant_dt)
-        limit = friction_step_limit(plant, effects)
-        if self.period / self.substeps > limit:   # shorter steps where dry friction needs them
-            self.substeps = math.ceil(self.period / limit)
-        self._h = self.period / self.substeps
+        self._plant_dt_substeps = substeps_per_period(self.period, plant_dt)
+        self.set_model(plant, effects)
         self.state = state
         self.ticks = 0   # sample periods integrated so far: the true state is at ticks * period
+
+    def set_model(self, plant: PlantParams, effects: PlantEffects) -> None:
+        """Take a new true plant (a live parameter change): its RK4 steps follow from it."""
+        substeps = self._plant_dt_substeps
+        limit = friction_step_limit(plant, effects)
+        if self.period / substeps > limit:   # shorter steps where dry friction needs them
+            substeps = math.ceil(self.period / limit)
+        self.plant, self.effects, self.substeps = plant, effects, substeps
+        self._h = self.period / substeps
 
     def advance(self, torque: float, disturbance: float = 0.0) -> None:
         """

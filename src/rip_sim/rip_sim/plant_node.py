@@ -181,8 +181,8 @@ class PlantNode(Node):
         return accept()
 
     def _apply_parameters(self, parameters) -> None:
-        self.sim.plant, self.sim.effects, limits = _live_settings(
-            values(self.get_parameters(_LIVE)))
+        plant, effects, limits = _live_settings(values(self.get_parameters(_LIVE)))
+        self.sim.set_model(plant, effects)
         self.guard.set_limits(*limits)
 
     # -- inputs -----------------------------------------------------------------------
