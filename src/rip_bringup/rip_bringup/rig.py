@@ -15,15 +15,15 @@
 First contact with a card (--first-contact, or some of them with --checks), each with what
 it found and what to do (rip_driver.rig_check):
 
-  output-zero    with the motor output wired to an analog input (--loopback-input): 0 V at
-                 start, after a holder process closed the card, and after it was killed
-                 with a voltage on (the output guard); asks first, as the pulse does
-  timing         the card's clock at each --timing-rates for --timing-seconds (2 minutes):
-                 hardware timing granted, no clock error, late cycles counted
-  revolution     turn each joint one revolution by hand (counter-clockwise seen from above
-                 for the arm, from the front for the pendulum) to its mark: reads 2 pi
-  skipped-edges  with the loopback: what a read returns after skipped edges, and that the
-                 driver's reads end on the newest sample
+- output-zero: with the motor output wired to an analog input (--loopback-input), 0 V at
+  start, after a holder process closed the card, and after it was killed with a voltage
+  on (the output guard); asks first, as the pulse does;
+- timing: the card's clock at each --timing-rates for --timing-seconds (2 minutes):
+  hardware timing granted, no clock error, late cycles counted;
+- revolution: turn each joint one revolution by hand (counter-clockwise seen from above
+  for the arm, from the front for the pendulum) to its mark: it reads 2 pi;
+- skipped-edges: with the loopback, what a read returns after skipped edges, and that the
+  driver's reads end on the newest sample.
 
 Start with the pendulum hanging at rest and the arm away from its end stops. The direction
 options take the values you intend to give the driver (arm_encoder_direction,
