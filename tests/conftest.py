@@ -47,11 +47,11 @@ LANES = {
         'test_supervisor', 'test_sweep',
     ),
     'lockstep': (
-        'test_bag_cli', 'test_bag_graph', 'test_graph_lockstep', 'test_launch_files',
+        'test_bag_cli', 'test_graph_lockstep', 'test_launch_files',
     ),
     'realtime': (
-        'test_driver_lifecycle', 'test_driver_node', 'test_graph_rig', 'test_graph_sim',
-        'test_graph_watchdog', 'test_ident_graph',
+        'test_bag_graph', 'test_driver_lifecycle', 'test_driver_node', 'test_graph_rig',
+        'test_graph_sim', 'test_graph_watchdog', 'test_ident_graph',
         'test_launch_faults', 'test_launch_isolation', 'test_launch_scheduling',
         'test_live_graph', 'test_runtime_lifecycle', 'test_runtime_scheduling',
         'test_transport', 'test_cdr_wire', 'test_ros_args',
