@@ -10,6 +10,7 @@ discontinuous Coulomb/Stribeck law with Karnopp sticking, integrated in small Eu
 """
 
 import math
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -40,7 +41,7 @@ def test_with_every_effect_off_it_is_the_paper_plant_to_the_bit():
 
 def test_energy_falls_by_the_work_of_every_friction_and_the_cable_holds_its_own():
     """E(t) + 1/2 k q1^2 + (work of viscous and dry friction) = E(0), u = d = 0."""
-    effects = replace_effects(DRY, arm_spring=0.05)
+    effects = replace(DRY, arm_spring=0.05)
     x, dt = (0.3, math.pi - 1.0, 2.0, 0.0), 1e-4
     start = total_energy(PLANT, x) + 0.5 * effects.arm_spring * x[0] ** 2
     work, power = 0.0, friction_power(effects, x)
@@ -51,10 +52,6 @@ def test_energy_falls_by_the_work_of_every_friction_and_the_cable_holds_its_own(
         power = new_power
     end = total_energy(PLANT, x) + 0.5 * effects.arm_spring * x[0] ** 2
     assert work > 0.01 and start - end == pytest.approx(work, rel=1e-4)
-
-
-def replace_effects(effects, **changes):
-    return PlantEffects(**{**effects.as_dict(), **changes})
 
 
 def friction_power(effects, x):

@@ -234,30 +234,34 @@ def zero_output(config: DaqConfig, task_factory: Callable | None = None,
     task_factory = task_factory or nidaqmx.Task
     reserved = (-200022, -50103)
     deadline = time.monotonic() + retry_s
-    while True:
-        try:
-            with translated_errors(nidaqmx, f'writing 0 V to {config.motor_output}', DaqIOError):
-                task = task_factory()
-                try:
-                    task.ao_channels.add_ao_voltage_chan(
-                        config.motor_output, min_val=-config.output_range,
-                        max_val=config.output_range, units=nidaqmx.constants.VoltageUnits.VOLTS)
-                    task.write(0.0)
-                    if config.enable_line:
-                        enable = task_factory()
-                        try:
-                            enable.do_channels.add_do_chan(config.enable_line)
-                            enable.write(False)
-                        finally:
-                            enable.close()
-                finally:
-                    task.close()
-            return
-        except DaqIOError as exc:
-            if not any(f'error {code})' in str(exc) for code in reserved) \
-                    or time.monotonic() > deadline:
-                raise
+    with translated_errors(nidaqmx, f'writing 0 V to {config.motor_output}', DaqIOError):
+        while True:
+            try:
+                _write_zero(nidaqmx, task_factory, config)
+                return
+            except nidaqmx.errors.DaqError as exc:
+                if exc.error_code not in reserved or time.monotonic() > deadline:
+                    raise
             sleep_s(0.05)
+
+
+def _write_zero(nidaqmx, task_factory: Callable, config: DaqConfig) -> None:
+    """One attempt of zero_output: 0 V on the motor output, the enable line low."""
+    task = task_factory()
+    try:
+        task.ao_channels.add_ao_voltage_chan(
+            config.motor_output, min_val=-config.output_range, max_val=config.output_range,
+            units=nidaqmx.constants.VoltageUnits.VOLTS)
+        task.write(0.0)
+        if config.enable_line:
+            enable = task_factory()
+            try:
+                enable.do_channels.add_do_chan(config.enable_line)
+                enable.write(False)
+            finally:
+                enable.close()
+    finally:
+        task.close()
 
 
 def read_loopback(config: DaqConfig, task_factory: Callable | None = None) -> float:
