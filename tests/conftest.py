@@ -44,7 +44,7 @@ LANES = {
         'test_plant_model', 'test_reference',
         'test_registry',
         'test_rig_control', 'test_scenarios', 'test_sensors', 'test_simulate_cli',
-        'test_supervisor', 'test_sweep',
+        'test_rig_losses', 'test_supervisor', 'test_sweep',
     ),
     'lockstep': (
         'test_bag_cli', 'test_graph_lockstep', 'test_launch_files',

@@ -150,7 +150,7 @@ LOOP_EVENT_ROWS = 256   # events the compiled loop collects before handing them 
 def run_ticks(k, ticks, period, period_ns, columns, x, plant, substeps, h, sensor, queue, noise,
               counts_per_rev, velocity_from_angles, alpha, inverse_period, arm_offset,
               pendulum_offset, references, pushes, applied, gains, state, events, sent,
-              commands, swing, online, weights, gain, cost, model):
+              commands, swing, online, weights, gain, cost, model, zero_offset):
     """
     Run ticks k.. of the loop (the module docstring's timing).
 
@@ -169,8 +169,8 @@ def run_ticks(k, ticks, period, period_ns, columns, x, plant, substeps, h, senso
                                        alpha, inverse_period, arm_offset, pendulum_offset)
         ref = references[k]
         out = controller_step(gains, state, events, sent, commands, swing, online, weights,
-                              gain, cost, model, t, m1, m2, m3, m4, ref[0], ref[1], ref[2],
-                              period, applied)
+                              gain, cost, model, zero_offset, t, m1, m2, m3, m4, ref[0],
+                              ref[1], ref[2], period, applied)
         columns[0, k], columns[1, k], columns[2, k], columns[3, k], columns[4, k] = (
             t, x[0], x[1], x[2], x[3])
         columns[5, k], columns[6, k], columns[7, k] = ref[0], out[0], out[1]

@@ -107,6 +107,8 @@ class ControllerParams:
                                's', 0.0, 1e6)
     catch_torque_fraction: float = param(0.7, 'share of u_max the catch rollout may use, a '
                                          'margin for model error', '1', 0.0, 1.0)
+    catch_arm_margin: float = param(0.8, 'the catch rollout\'s arm must be able to stop this '
+                                    'far inside arm_limit under the brake', 'rad', 0.0, 100.0)
     handover_level: float = param(0.1, 'LQR cost below which the LQR hands over to the law',
                                   's', 0.0, 1e6)
     handover_time: float = param(1.0, 'LQR -> balance law blend duration', 's', 0.0, 60.0)
@@ -138,6 +140,24 @@ class ControllerParams:
                                'from the run; false: the nominal model')
     online_model_prior: float = param(0.3, "relative std of the nominal P as the online "
                                       "estimate's prior", '1', 0.0, 10.0)
+    # feed-forward of the rig's torque losses (rip_controller.compensation)
+    arm_friction_compensation: float = param(0.0, "the arm's Coulomb friction torque the "
+                                             "command makes up for (rip ident fit)", 'N m',
+                                             0.0, 10.0)
+    deadzone_compensation: float = param(0.0, "the motor dead-zone the command makes up for",
+                                         'N m', 0.0, 10.0)
+    friction_velocity: float = param(0.05, 'arm speed over which the friction compensation '
+                                     'turns from the direction pushed to the direction moved',
+                                     'rad/s', 0.0, 100.0)
+    # the pendulum encoder's zero (rip_controller.zero_offset)
+    pendulum_offset: float = param(0.0, 'what the pendulum encoder reads with the pendulum '
+                                   'truly upright (rip ident fit); the online estimate '
+                                   'starts here', 'rad', -0.5, 0.5)
+    pendulum_offset_time: float = param(2.0, 'time constant of the online estimate of the '
+                                        'pendulum zero offset while balanced; 0 = keep '
+                                        'pendulum_offset', 's', 0.0, 1000.0)
+    pendulum_offset_limit: float = param(0.1, 'the offset estimate stays within +-this', 'rad',
+                                         0.0, 0.5)
     # nominal model used by the exact law, the weight initialisation and condition (18)
     model: PlantParams = param(PlantParams(), 'nominal model (W0, exact law, LQR, predictor, '
                                'condition 18, prior of the online model)', read_only=True)
@@ -150,7 +170,7 @@ class ControllerParams:
         positive = ('k1', 'k2', 'k3', 'G_min', 'robust_width', 'u_max', 'swing_u_max',
                     'catch_angle', 'catch_velocity', 'fall_angle', 'arm_limit', 'control_rate',
                     'lqr_r', 'lqr_arm_error_max', 'catch_horizon', 'catch_level',
-                    'handover_level', 'online_model_prior')
+                    'handover_level', 'online_model_prior', 'friction_velocity')
         for name in positive:
             if not getattr(self, name) > 0.0:
                 raise GainError(f'{name} must be > 0, got {getattr(self, name)!r}')
@@ -162,9 +182,17 @@ class ControllerParams:
         for name in ('k_wf', 'k_wg', 'eta', 'swing_gain', 'swing_energy_margin',
                      'swing_arm_kp', 'swing_arm_kd', 'lqr_q_arm', 'lqr_q_pendulum',
                      'lqr_q_arm_velocity', 'lqr_q_pendulum_velocity', 'handover_time',
-                     'brake_gain'):
+                     'brake_gain', 'catch_arm_margin', 'pendulum_offset_time',
+                     'arm_friction_compensation', 'deadzone_compensation',
+                     'pendulum_offset_limit'):
             if getattr(self, name) < 0.0:
                 raise GainError(f'{name} must be >= 0, got {getattr(self, name)!r}')
+        if abs(self.pendulum_offset) > self.pendulum_offset_limit:
+            raise GainError(f'|pendulum_offset| {abs(self.pendulum_offset)!r} rad '
+                            f'exceeds pendulum_offset_limit {self.pendulum_offset_limit!r} rad')
+        if not self.catch_arm_margin < self.arm_limit:
+            raise GainError(f'catch_arm_margin {self.catch_arm_margin!r} rad must be less than '
+                            f'arm_limit {self.arm_limit!r} rad')
         if not 0.0 < self.catch_torque_fraction <= 1.0:
             raise GainError('catch_torque_fraction must be in (0, 1], got '
                             f'{self.catch_torque_fraction!r}')

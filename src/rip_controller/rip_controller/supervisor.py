@@ -26,7 +26,9 @@ adaptive law is the paper's answer to its error).
 Catch test on the whole state: |q2| < catch_angle, |q2'| < catch_velocity, and a rollout
 of the saturated, sampled LQR (designed on the nominal model, rip_controller.lqr) on the
 plant model over catch_horizon from the predicted state ends below catch_level without
-falling on the way (LQR costs are rip_controller.lqr's `value`, the arm position left out).
+falling on the way, and with the arm able to stop catch_arm_margin inside arm_limit under
+the brake at every step of it (the arm-limit rule below, with a margin for model error).
+LQR costs are rip_controller.lqr's `value`, the arm position left out.
 With lqr_catch the LQR designed for the sampled loop holds the pendulum first; once the LQR
 cost is below handover_level the torque blends linearly into the balance law over
 handover_time. The adaptive law adapts only once the blend is complete and only
@@ -34,6 +36,11 @@ in periods where its torque is the torque applied: not saturated, and not clippe
 replaced downstream (the applied torque the plant or driver reports for the last period,
 `applied_torque`, matches none of the last delay_samples + 1 commands to within
 APPLIED_TOLERANCE u_max).
+
+The torque losses of the rig: the swing-up's and the balance law's torques go out through
+rip_controller.compensation (the dead-zone's inverse and the arm friction's feed-forward,
+zero by default). The pendulum angle measured is corrected for the encoder's zero offset
+first (rip_controller.zero_offset), estimated online while the pendulum balances.
 
 Arm limit: SAFE when |q1| > arm_limit, and in BALANCE already when the arm moving as it is
 would stop beyond arm_limit under the full brake (q1 + q1' |q1'| / (2 g1 swing_u_max), g1 of
@@ -73,6 +80,7 @@ from enum import Enum
 
 import numpy as np
 
+from rip_controller.compensation import compensated_torque
 from rip_controller.gains import ControllerParams
 from rip_controller.laws import (AdaptiveNeuralLaw, LawOutput, LqrLaw, adaptive_law,
                                  exact_law, lqr_error_kernel, lqr_law, make_law,
@@ -82,6 +90,8 @@ from rip_controller.online_model import OnlineModel, model_gap, model_observe, m
 from rip_controller.predictor import StatePredictor, predict_state, record_command
 from rip_controller.swingup import SwingUp, reset_swing_up, swing_up_torque
 from rip_controller.tracking import wrap_angle
+from rip_controller.zero_offset import (zero_offset_pause, zero_offset_reset, zero_offset_state,
+                                        zero_offset_update)
 from rip_core.jit import njit
 from rip_model.dynamics import affine_kernel
 from rip_msgs.names import MODES
@@ -131,11 +141,14 @@ STEP_EVENT_ROWS = 8          # more than one step can raise (autostart + catch +
 StepGains = namedtuple('StepGains', (
     'k1', 'k2', 'k3', 'K_f', 'K_g', 'k_wf', 'k_wg', 'G_min', 'eta', 'robust_width',
     'hidden_neurons', 'law', 'u_max', 'period', 'lqr_catch', 'lqr_arm_error_max',
-    'catch_steps', 'catch_level', 'catch_torque_fraction', 'handover_level',
+    'catch_steps', 'catch_level', 'catch_torque_fraction', 'catch_arm_margin',
+    'handover_level',
     'handover_time', 'handback_level', 'swing_gain', 'swing_energy_margin', 'swing_arm_kp',
     'swing_arm_kd', 'swing_u_max', 'swing_apex_gain', 'catch_angle', 'catch_velocity',
     'fall_angle', 'max_falls', 'arm_limit', 'brake_gain', 'online_model', 'lqr_period',
-    'arm_feedforward', 'om_span', 'om_stride'))
+    'arm_feedforward', 'om_span', 'om_stride', 'pendulum_offset_time',
+    'pendulum_offset_limit', 'arm_friction_compensation', 'deadzone_compensation',
+    'friction_velocity'))
 
 
 def step_gains(p: ControllerParams, catch_law: LqrLaw, online: OnlineModel) -> StepGains:
@@ -144,11 +157,14 @@ def step_gains(p: ControllerParams, catch_law: LqrLaw, online: OnlineModel) -> S
         p.k1, p.k2, p.k3, p.K_f, p.K_g, p.k_wf, p.k_wg, p.G_min, p.eta, p.robust_width,
         p.hidden_neurons, LAW_CODES[p.law], p.u_max, p.period, p.lqr_catch,
         p.lqr_arm_error_max, max(1, round(p.catch_horizon / design.period)), p.catch_level,
-        p.catch_torque_fraction, p.handover_level, p.handover_time, p.handback_level,
+        p.catch_torque_fraction, p.catch_arm_margin, p.handover_level, p.handover_time,
+        p.handback_level,
         p.swing_gain, p.swing_energy_margin, p.swing_arm_kp, p.swing_arm_kd, p.swing_u_max,
         p.swing_apex_gain, p.catch_angle, p.catch_velocity, p.fall_angle, p.max_falls,
         p.arm_limit, p.brake_gain, p.online_model, design.period,
-        float(design.arm_feedforward), online.span, online.stride)
+        float(design.arm_feedforward), online.span, online.stride, p.pendulum_offset_time,
+        p.pendulum_offset_limit, p.arm_friction_compensation, p.deadzone_compensation,
+        p.friction_velocity)
 
 
 @dataclass(frozen=True)
@@ -209,6 +225,7 @@ class Controller:
         self.predictor = StatePredictor(self.params.delay_samples)
         self.online_model = _online_model(self.params)
         self.sent = np.zeros(self.params.delay_samples + 1)
+        self.zero_offset = zero_offset_state(self.params.pendulum_offset)
         self._rebuilt()
 
     # -- the state kept in `state`, by name ----------------------------------------------
@@ -227,6 +244,11 @@ class Controller:
     @autostart.setter
     def autostart(self, value: bool) -> None:
         self.state[AUTOSTART] = float(bool(value))
+
+    @property
+    def pendulum_zero_offset(self) -> float:
+        """Return the pendulum encoder's zero offset the controller corrects for [rad]."""
+        return float(self.zero_offset[0])
 
     @property
     def plant_model(self):
@@ -250,7 +272,8 @@ class Controller:
         return (self.gains, self.state, self.events if events is None else events,
                 self.sent, self.predictor.commands,
                 self.swing_up.state, self.online_model.arrays, self.weights,
-                self.catch_law.design.gain, self.catch_law.design.cost, self.model)
+                self.catch_law.design.gain, self.catch_law.design.cost, self.model,
+                self.zero_offset)
 
     def set_params(self, params: ControllerParams) -> None:
         """
@@ -259,6 +282,8 @@ class Controller:
         A new network structure or law re-initialises the weights.
         """
         rebuild = _structure(params) != _structure(self.params)
+        if params.pendulum_offset != self.params.pendulum_offset:
+            zero_offset_reset(self.zero_offset, params.pendulum_offset)
         if _estimator_key(params) != _estimator_key(self.params):
             self.online_model = _online_model(params)
         if params.delay_samples != self.params.delay_samples:
@@ -302,6 +327,7 @@ class Controller:
         self.swing_up.reset(self.params)
         self.predictor.reset()
         self.online_model.reset()
+        zero_offset_reset(self.zero_offset, self.params.pendulum_offset)
         self.state[FALLS] = 0.0
         self.state[BRAKING] = 0.0
         self.state[SLOW_SINCE] = math.nan
@@ -471,10 +497,13 @@ def _supervise(g, state, events, swing, online, weights, gain, cost, model, t, q
     if mode == SWING_UP and abs(wrapped) < g.catch_angle and abs(dq2) < g.catch_velocity:
         m = p_hat if g.online_model else model
         e = lqr_error_kernel(g.lqr_arm_error_max, q1, q2, dq1, dq2, q_d, dq_d)
+        brake_accel = g.swing_u_max * affine_kernel(m[0], m[1], m[2], m[3], m[4], m[5],
+                                                    m[6], wrapped, dq1, 0.0)[2]
         value = rollout_cost(m[0], m[1], m[2], m[3], m[4], m[5], m[6], gain, cost,
                              g.lqr_arm_error_max, g.catch_torque_fraction * g.u_max,
-                             g.lqr_period, g.catch_steps, g.fall_angle, q_d, g.arm_limit, e[0],
-                             e[1], e[2], e[3])
+                             g.lqr_period, g.catch_steps, g.fall_angle, q_d,
+                             g.arm_limit - g.catch_arm_margin, brake_accel, q1 - q_d, e[1],
+                             e[2], e[3])
         if value < g.catch_level:
             if g.law == ADAPTIVE:
                 x, v, w, w0, phi = weights
@@ -504,9 +533,12 @@ def _arm_stop(m, brake_torque, q1, q2, dq1):
 
 @njit
 def controller_step(g, state, events, sent, commands, swing, online, weights, gain, cost,
-                    model, t, m1, m2, m3, m4, q_d, dq_d, ddq_d, dt, applied):
+                    model, offset, t, m1, m2, m3, m4, q_d, dq_d, ddq_d, dt, applied):
     """
     Controller.step on its arrays (see `Controller.arrays`); `applied` NaN when unknown.
+
+    m2 is the pendulum angle as measured; the step corrects it for the zero offset
+    (rip_controller.zero_offset) before anything else sees it.
 
     Returns (torque, mode index, has law output, y, e1, e2, F_hat, G_hat, u_raw, |W_f|,
     |W_g|).
@@ -519,6 +551,8 @@ def controller_step(g, state, events, sent, commands, swing, online, weights, ga
     if abs(dt - period) > UNIFORM_TOLERANCE * period:
         model_gap(counters)
     dt = min(max(dt, 0.0), DT_MAX_PERIODS * period)
+    m2_measured = m2
+    m2 = m2 - offset[0]
     sent_count = int(state[SENT_COUNT])
     if math.isfinite(applied) and sent_count:     # the actuator check
         ok = 0.0
@@ -540,6 +574,8 @@ def controller_step(g, state, events, sent, commands, swing, online, weights, ga
             if abs(stop) > g.arm_limit:
                 state[BRAKING] = 1.0
                 _go(state, events, t, SAFE, EVENT_ARM_STOP, m1, m3, stop)
+    if state[MODE] != BALANCE:
+        zero_offset_pause(offset)
     if state[MODE] != SAFE:
         q1, q2, dq1, dq2 = predict_state(model, commands, period, m1, m2, m3, m4)
     else:
@@ -559,11 +595,18 @@ def controller_step(g, state, events, sent, commands, swing, online, weights, ga
         torque = swing_up_torque(swing, m, g.swing_apex_gain, g.swing_energy_margin,
                                  g.swing_gain, g.swing_arm_kp, g.swing_arm_kd, g.swing_u_max,
                                  q1, q2, dq1, dq2)
+        torque = compensated_torque(torque, dq1, g.arm_friction_compensation,
+                                    g.deadzone_compensation, g.friction_velocity,
+                                    g.swing_u_max)
     elif mode == BALANCE:
         law = _balance(g, state, events, weights, gain, cost, model, t, q1, q2, dq1, dq2,
                        q_d, dq_d, ddq_d, dt)
         has_law = True
-        torque = law[0]
+        torque = compensated_torque(law[0], dq1, g.arm_friction_compensation,
+                                    g.deadzone_compensation, g.friction_velocity, g.u_max)
+        m = p_hat if g.online_model else model
+        zero_offset_update(offset, g.pendulum_offset_time, g.pendulum_offset_limit, m[2],
+                           m[3], m[4], m[6], wrap_angle(m2_measured), m3, m4, period)
     elif mode == SAFE and state[BRAKING] != 0.0:
         if abs(m3) > BRAKE_RELEASE_SPEED:
             state[SLOW_SINCE] = math.nan

@@ -36,7 +36,7 @@ from rip_controller.supervisor import Mode
 from rip_model.params import PlantParams
 from rip_sim.sensors import rig_velocity_cutoff_hz
 from rip_studies.errors import StudyInputError
-from rip_studies.metrics import BALANCE, run_metrics
+from rip_studies.metrics import BALANCE, closed_loop_metrics
 from rip_studies.scenarios import SCENARIOS, apply_overrides
 from rip_studies.sweep_plan import draw_plant, percentile, sensor_seed
 
@@ -164,7 +164,7 @@ def run_one(run: Run) -> ComparisonRun:
     start = time.perf_counter()
     setup = run_setup(run)
     closed = run_closed_loop(setup)
-    m = run_metrics(closed.series, SCORE_FROM_S, setup.controller.u_max)
+    m = closed_loop_metrics(closed, SCORE_FROM_S)
     mode = np.asarray(closed.series['mode'])
     return ComparisonRun(
         draw=run.draw, model=run.model_name, online_model=run.online_model,

@@ -11,7 +11,10 @@ Scoring window: samples with time >= score_from. Definitions:
     balanced            the pendulum was caught (mode BALANCE reached) and, from the first
                         catch on, the mode never left BALANCE
     swing_up_time_s     time of the first catch; None when the run starts in BALANCE
-    rms_e1_rad          sqrt(mean((q_d - q1)^2)) over the window
+    rms_e1_rad          sqrt(mean((q_d - q1)^2)) over the window, q1 in the frame the
+                        reference is given in: the arm encoder's (a headless run's q1 is
+                        the true angle, so its arm_zero_offset is added back; the arm has
+                        no physical zero of its own, only the encoder's)
     max_abs_q2_rad      max |q2| wrapped to (-pi, pi] over the window
     max_abs_u_Nm, rms_u_Nm, saturation_fraction (|u| >= 0.999 u_max) over the window
     time_in_mode_s      total time spent in each mode over the whole run
@@ -89,8 +92,13 @@ def convergence_time(time: np.ndarray, values: np.ndarray,
     return float(t[last + 1]) if last + 1 < len(t) else None
 
 
-def run_metrics(series: dict[str, np.ndarray], score_from: float, u_max: float) -> RunMetrics:
-    """Return the metrics above of one run's `series`."""
+def run_metrics(series: dict[str, np.ndarray], score_from: float, u_max: float,
+                arm_zero_offset: float = 0.0) -> RunMetrics:
+    """
+    Return the metrics above of one run's `series`.
+
+    arm_zero_offset [rad]: what the arm encoder read at the series' q1 = 0.
+    """
     time = np.asarray(series['time'])
     mode = np.asarray(series['mode'])
     window = time >= score_from
@@ -99,7 +107,8 @@ def run_metrics(series: dict[str, np.ndarray], score_from: float, u_max: float) 
     first = int(in_balance[0]) if caught else None
     balanced = caught and bool(np.all(mode[first:] == BALANCE))
     swing_up_time = None if not caught or first == 0 else float(time[first] - time[0])
-    e1 = np.asarray(series['q_d'])[window] - np.asarray(series['q1'])[window]
+    e1 = (np.asarray(series['q_d'])[window] - np.asarray(series['q1'])[window]
+          - arm_zero_offset)
     q2 = wrap_angles(np.asarray(series['q2'])[window])
     u = np.asarray(series['torque'])[window]
     held = sample_durations(time)
@@ -124,6 +133,13 @@ def run_metrics(series: dict[str, np.ndarray], score_from: float, u_max: float) 
         weight_convergence_time_s=convergence,
         sim_time_s=float(time[-1] - time[0] + held[-1]) if len(time) else 0.0,
     )
+
+
+def closed_loop_metrics(run, score_from: float) -> RunMetrics:
+    """run_metrics of a headless run (rip_controller.closed_loop.ClosedLoopRun)."""
+    setup = run.setup
+    return run_metrics(run.series, score_from, setup.controller.u_max,
+                       setup.sensors.arm_zero_offset)
 
 
 def finite_or_none(value):

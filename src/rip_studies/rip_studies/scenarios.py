@@ -30,7 +30,7 @@ from rip_model.params import PlantParams
 from rip_model.pushes import PushParams
 from rip_sim.sensors import SensorParams, rig_sensors
 from rip_studies.errors import OverrideError
-from rip_studies.metrics import RunMetrics, finite_or_none, run_metrics
+from rip_studies.metrics import RunMetrics, closed_loop_metrics, finite_or_none
 from rip_studies.sweep_plan import uncertain_plants
 
 IDEAL_1KHZ = SensorParams(sample_rate=1000.0)
@@ -148,11 +148,10 @@ def apply_overrides(setup: ClosedLoopSetup, overrides: dict[str, object]) -> Clo
 
 def evaluate(scenario: Scenario, setup: ClosedLoopSetup, plot_dir: str | None = None) -> dict:
     """Run the scenario with `setup`; the JSON-ready result."""
-    u_max = setup.controller.u_max
     if not scenario.uncertainty_draws:
         run = run_closed_loop(setup)
         result = {'scenario': scenario.name}
-        result.update(run_metrics(run.series, scenario.score_from, u_max).as_dict())
+        result.update(closed_loop_metrics(run, scenario.score_from).as_dict())
         result['wall_time_s'] = run.wall_time_s
         result['transitions'] = [
             {'time_s': tr.time, 'from': tr.source.value, 'to': tr.target.value,
@@ -167,7 +166,7 @@ def evaluate(scenario: Scenario, setup: ClosedLoopSetup, plot_dir: str | None = 
         metrics, draws = [], []
         for i, (plant, factors) in enumerate(plants):
             run = run_closed_loop(replace(setup, plant=plant))
-            m = run_metrics(run.series, scenario.score_from, u_max)
+            m = closed_loop_metrics(run, scenario.score_from)
             metrics.append(m)
             draws.append({**m.as_dict(), 'wall_time_s': run.wall_time_s, 'draw': i,
                           'factors': [round(float(f), 4) for f in factors]})

@@ -16,7 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from rip_controller.closed_loop import ClosedLoopSetup, run_closed_loop
-from rip_studies.metrics import BALANCE, run_metrics
+from rip_studies.metrics import BALANCE, closed_loop_metrics
 
 
 @dataclass(frozen=True)
@@ -53,7 +53,7 @@ class SweepRun:
 def run_task(task: SweepTask) -> SweepRun:
     """Run one closed loop and return its record."""
     run = run_closed_loop(task.setup)
-    metrics = run_metrics(run.series, task.score_from, task.setup.controller.u_max)
+    metrics = closed_loop_metrics(run, task.score_from)
     q1 = np.asarray(run.series['q1'])
     return SweepRun(
         task_id=task.task_id, condition=task.condition, draw=task.draw,

@@ -1,0 +1,166 @@
+# SPDX-FileCopyrightText: 2026 RIP stack maintainers
+# SPDX-License-Identifier: Apache-2.0
+"""
+The controller against the rig's effects: the pendulum zero's estimate, the feed-forward of
+the torque losses and the catch test's arm margin (rip_controller.zero_offset,
+rip_controller.compensation, rip_controller.supervisor).
+
+The references are closed forms: the arm's equilibrium under an uncorrected offset is
+e1 = (k2 / k1) delta; the dead-zone's and the friction's inverses compose to the identity
+for commands well away from zero; an arm that cannot stop inside the margin is refused.
+"""
+
+import math
+from dataclasses import replace
+
+import numpy as np
+import pytest
+
+from rip_controller.closed_loop import ClosedLoopSetup, run_closed_loop
+from rip_controller.compensation import TORQUE_SCALE, compensated_torque
+from rip_controller.errors import GainError
+from rip_controller.gains import ControllerParams
+from rip_controller.reference import ReferenceParams
+from rip_controller.supervisor import Controller, Mode
+from rip_controller.zero_offset import WARM_UP, zero_offset_state, zero_offset_update
+from rip_model.effects import deadzone_torque
+from rip_sim.sensors import SensorParams, rig_sensors
+
+STILL = ReferenceParams(type='constant', amplitude=0.0)
+LOSSES = dict(coulomb_arm=0.05, stiction_ratio=1.5, deadzone=0.03)
+
+
+def _balance(offset: float, controller: ControllerParams, sensors: SensorParams,
+             duration: float = 40.0) -> dict:
+    setup = ClosedLoopSetup(
+        sensors=replace(sensors, pendulum_zero_offset=offset), duration=duration,
+        controller=controller.with_values(control_rate=sensors.sample_rate,
+                                          delay_samples=sensors.delay_samples),
+        reference=STILL, initial_state=(0.0, 0.05, 0.0, 0.0))
+    run = run_closed_loop(setup)
+    assert all(t.target is Mode.BALANCE for t in run.transitions[1:]), run.transitions
+    return run.series
+
+
+RIGS = {'ideal 1 kHz': SensorParams(sample_rate=1000.0),
+        'rig 100 Hz, one sample late': rig_sensors(100.0, delay_samples=1, seed=3)}
+
+
+@pytest.mark.parametrize('offset', [0.03, -0.03])
+@pytest.mark.parametrize('sensors', RIGS.values(), ids=RIGS)
+def test_an_uncorrected_offset_moves_the_arm_by_k2_over_k1_times_it(sensors, offset):
+    p = ControllerParams(pendulum_offset_time=0.0)
+    s = _balance(offset, p, sensors, duration=30.0)
+    late = s['time'] >= 20.0
+    # y -> 0 with the pendulum truly upright (e2 = -delta): e1 = (k2 / k1) delta, q1 = -e1;
+    # the adaptive law's y settles near 0 only as far as its leakage lets it
+    expected = -(p.k2 / p.k1) * offset
+    assert np.mean(s['q1'][late]) == pytest.approx(expected, rel=0.25)
+    assert abs(np.mean(s['q2'][late])) < 0.1 * abs(offset)   # the pendulum truly upright
+
+
+@pytest.mark.parametrize('offset', [0.03, -0.03, 0.08])
+@pytest.mark.parametrize('sensors', RIGS.values(), ids=RIGS)
+def test_the_estimated_offset_brings_the_arm_back_to_its_reference(sensors, offset):
+    p = ControllerParams()
+    s = _balance(offset, p, sensors)
+    late = s['time'] >= 30.0
+    arm = np.mean(s['q1'][late])
+    # the arm's mean is -(k2 / k1) (delta - delta_hat): within 2 mrad of delta
+    assert abs(arm) * p.k1 / p.k2 < 0.002, arm
+
+
+def test_the_estimate_starts_from_the_configured_offset_and_a_reset_returns_there():
+    c = Controller(ControllerParams(pendulum_offset=0.02))
+    assert c.pendulum_zero_offset == 0.02
+    c.zero_offset[0] = 0.05
+    c.reset(0.0)
+    assert c.pendulum_zero_offset == 0.02
+    c.set_params(c.params.with_values(pendulum_offset=-0.01))
+    assert c.pendulum_zero_offset == -0.01
+    with pytest.raises(GainError, match='pendulum_offset_limit'):
+        ControllerParams(pendulum_offset=0.2, pendulum_offset_limit=0.1)
+
+
+def test_the_estimator_holds_during_warm_up_and_clips_to_its_limit():
+    state = zero_offset_state(0.0)
+    period, tau, limit = 0.01, 0.5, 0.04
+    steps_warm = int(WARM_UP * tau / period) - 1
+    for _ in range(steps_warm):
+        zero_offset_update(state, tau, limit, 0.02, 0.01, 0.5, 0.001, 0.3, 0.0, 0.0, period)
+    assert state[0] == 0.0
+    for _ in range(20 * steps_warm):
+        zero_offset_update(state, tau, limit, 0.02, 0.01, 0.5, 0.001, 0.3, 0.0, 0.0, period)
+    assert state[0] == limit
+    zero_offset_update(state, 0.0, limit, 0.02, 0.01, 0.5, 0.001, -0.3, 0.0, 0.0, period)
+    assert state[0] == limit   # tau 0: kept
+
+
+@pytest.mark.parametrize('u', [-0.6, -0.07, 0.04, 0.1, 0.5])
+@pytest.mark.parametrize('velocity', [-1.0, 1.0])
+def test_the_compensation_inverts_the_dead_zone_and_the_friction(u, velocity):
+    c, d = 0.05, 0.03
+    sent = compensated_torque(u, velocity, c, d, 0.05, 10.0)
+    friction = c * math.copysign(1.0, velocity)        # the arm moving: kinetic friction
+    delivered = deadzone_torque(sent, d) - friction
+    # u exactly, but for the smoothing of the inverse: d (1 - tanh(|u_f| / u_s)) short
+    motor = u + friction
+    short = d * (1.0 - math.tanh(abs(motor) / TORQUE_SCALE))
+    assert delivered == pytest.approx(u - math.copysign(short, motor), abs=1e-6)
+    assert compensated_torque(u, velocity, 0.0, 0.0, 0.05, 10.0) == u
+    assert compensated_torque(u, velocity, c, d, 0.05, 0.2) == pytest.approx(
+        max(-0.2, min(0.2, sent)))
+
+
+def test_an_arm_at_rest_gets_the_friction_in_the_direction_pushed():
+    c = 0.05
+    for u in (-0.01, 0.01):
+        sent = compensated_torque(u, 0.0, c, 0.0, 0.05, 10.0)
+        motor = u + c * math.tanh(u / TORQUE_SCALE)
+        assert sent == pytest.approx(motor)
+        assert abs(motor) > abs(u) and motor * u > 0
+    assert not math.isfinite(compensated_torque(math.nan, 0.0, c, 0.03, 0.05, 10.0))
+
+
+RATES = {'1 kHz': rig_sensors(1000.0, seed=1),
+         '100 Hz, one sample late': rig_sensors(100.0, delay_samples=1, seed=1)}
+
+
+def _cycle(sensors: SensorParams, **controller) -> tuple[float, float]:
+    """Peak-to-peak arm and pendulum [rad] after 10 s of balancing with the losses."""
+    from rip_model.effects import PlantEffects
+    setup = ClosedLoopSetup(
+        sensors=sensors, duration=30.0, reference=STILL, effects=PlantEffects(**LOSSES),
+        controller=ControllerParams(control_rate=sensors.sample_rate,
+                                    delay_samples=sensors.delay_samples, **controller),
+        initial_state=(0.0, 0.1, 0.0, 0.0))
+    s = run_closed_loop(setup).series
+    late = s['time'] >= 10.0
+    assert np.all(s['mode'][late] == Mode.BALANCE.index)
+    return float(np.ptp(s['q1'][late])), float(np.ptp(s['q2'][late]))
+
+
+@pytest.mark.parametrize('law', ['adaptive', 'exact'])
+@pytest.mark.parametrize('sensors', RATES.values(), ids=RATES)
+def test_the_fed_in_losses_shrink_the_stick_slip_cycle_below_the_floor(sensors, law):
+    arm, pendulum = _cycle(sensors, law=law, arm_friction_compensation=LOSSES['coulomb_arm'],
+                           deadzone_compensation=LOSSES['deadzone'])
+    assert arm <= 0.08 and pendulum <= 0.012, (arm, pendulum)
+
+
+def test_without_the_feed_forward_the_exact_law_cycles_beyond_the_floor():
+    arm, pendulum = _cycle(RATES['1 kHz'], law='exact')
+    assert arm > 0.08 or pendulum > 0.012, (arm, pendulum)
+
+
+def test_a_catch_whose_arm_cannot_stop_inside_the_margin_is_refused():
+    # pendulum near upright and slow, the arm running at the limit: the rollout's arm cannot
+    # brake inside arm_limit - catch_arm_margin
+    state = (1.2, 0.05, 3.0, 0.0)
+    for margin, caught in ((0.0, True), (1.0, False)):
+        c = Controller(ControllerParams(catch_arm_margin=margin, online_model=False))
+        c.start(0.0)
+        c.step(0.0, state, (0.0, 0.0, 0.0), 0.001)
+        assert (c.mode is Mode.BALANCE) is caught, (margin, c.transitions)
+    with pytest.raises(GainError, match='catch_arm_margin'):
+        ControllerParams(catch_arm_margin=3.0, arm_limit=2.5)
