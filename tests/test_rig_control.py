@@ -333,3 +333,10 @@ def test_the_lqr_takes_back_over_when_the_balance_law_loses_the_pendulum():
     assert all(t['reason'].startswith('handed back to the LQR')
                for t in result['transitions'][2:])
     assert result['rms_e1_rad'] < 0.1
+    # the LQR hands over again after a hand-back, max_handbacks times, then keeps it
+    limit = scenario.setup.controller.max_handbacks
+    counted = [t['reason'].endswith(f'(hand-back {i} of max_handbacks {limit})')
+               for i, t in enumerate(result['transitions'][2:], 1)]
+    assert all(counted) and len(counted) <= limit + 1, result['transitions']
+    once = evaluate(scenario, apply_overrides(scenario.setup, {**overrides, 'max_handbacks': 0}))
+    assert [t['to'] for t in once['transitions']] == ['SWING_UP', 'BALANCE', 'BALANCE']

@@ -114,6 +114,9 @@ class ControllerParams:
     handover_time: float = param(1.0, 'LQR -> balance law blend duration', 's', 0.0, 60.0)
     handback_level: float = param(1.0, 'LQR cost above which the LQR takes back over from the '
                                   'law; 0 = never', 's', 0.0, 1e6)
+    max_handbacks: int = param(1, 'hand-backs after which the LQR keeps the pendulum until '
+                               'the next catch; before that it hands over again once '
+                               'settled', '1', 0, 1000)
     # swing-up (energy pumping with arm centring) and mode supervision
     swing_gain: float = param(50.0, 'swing-up pumping gain: torque per unit of e b',
                               'N m s/rad', 0.0, 10000.0)
@@ -153,7 +156,7 @@ class ControllerParams:
     pendulum_offset: float = param(0.0, 'what the pendulum encoder reads with the pendulum '
                                    'truly upright (rip ident fit); the online estimate '
                                    'starts here', 'rad', -0.5, 0.5)
-    pendulum_offset_time: float = param(2.0, 'time constant of the online estimate of the '
+    pendulum_offset_time: float = param(1.0, 'time constant of the online estimate of the '
                                         'pendulum zero offset while balanced; 0 = keep '
                                         'pendulum_offset', 's', 0.0, 1000.0)
     pendulum_offset_limit: float = param(0.1, 'the offset estimate stays within +-this', 'rad',
@@ -198,7 +201,7 @@ class ControllerParams:
                             f'{self.catch_torque_fraction!r}')
         if not 0.0 <= self.swing_apex_gain <= 1.0:
             raise GainError(f'swing_apex_gain must be in [0, 1], got {self.swing_apex_gain!r}')
-        for name, high in (('delay_samples', 10), ('max_falls', 1000)):
+        for name, high in (('delay_samples', 10), ('max_falls', 1000), ('max_handbacks', 1000)):
             if not 0 <= getattr(self, name) <= high:
                 raise GainError(f'{name} must be in [0, {high}], got {getattr(self, name)}')
         if self.catch_horizon > 5.0:

@@ -56,10 +56,13 @@ the arm still carries momentum; braking on damps the swing too). A stale state, 
 non-finite state and an external fault (the driver's) give 0 at once.
 
 Hand-back: once the blend is complete, a state whose LQR cost rises above handback_level
-(it has left the region the catch test vouched for) is handed back to the LQR, which keeps
-the pendulum until the next catch (a BALANCE -> BALANCE transition with the reason). A
-law that lost the pendulum once on this plant would lose it again: handing over again and
-again only shakes the arm towards its limit.
+(it has left the region the catch test vouched for) is handed back to the LQR (a BALANCE ->
+BALANCE transition with the reason), which hands over again once its cost is below
+handover_level. After max_handbacks hand-backs since the catch, the LQR keeps the pendulum
+until the next catch: a law that keeps losing the pendulum on this plant would lose it
+again, and handing over again and again only shakes the arm towards its limit. Most
+hand-backs come from a transient (the arm far from its reference just after a catch, a
+push), which the law, handed over again from a settled state, does not repeat.
 
 q2 is wrapped to (-pi, pi] for all angle tests. Torque in IDLE is exactly 0.
 
@@ -126,9 +129,10 @@ ADAPTIVE, EXACT, LQR = 0, 1, 2
 # slow while braking (NaN: not slow), the balance stage (NaN the LQR catch stage, -inf no
 # LQR stage, a time [s] the hand-over blend started at, +inf handed back to the LQR),
 # whether the last torque was applied (0/1), how many commands `sent` holds, autostart
-# (0/1), and how many events the step left in the event array.
+# (0/1), the hand-backs since the catch, and how many events the step left in the event
+# array.
 (MODE, FALLS, BRAKING, SLOW_SINCE, STAGE, ACTUATOR_OK, SENT_COUNT, AUTOSTART,
- EVENTS) = range(9)
+ HANDBACKS, EVENTS) = range(10)
 
 # Events of a step, one row each: time, source mode, target mode, code, then the numbers
 # its reason needs (see `_reason`).
@@ -142,8 +146,8 @@ StepGains = namedtuple('StepGains', (
     'k1', 'k2', 'k3', 'K_f', 'K_g', 'k_wf', 'k_wg', 'G_min', 'eta', 'robust_width',
     'hidden_neurons', 'law', 'u_max', 'period', 'lqr_catch', 'lqr_arm_error_max',
     'catch_steps', 'catch_level', 'catch_torque_fraction', 'catch_arm_margin',
-    'handover_level',
-    'handover_time', 'handback_level', 'swing_gain', 'swing_energy_margin', 'swing_arm_kp',
+    'handover_level', 'handover_time', 'handback_level', 'max_handbacks', 'swing_gain',
+    'swing_energy_margin', 'swing_arm_kp',
     'swing_arm_kd', 'swing_u_max', 'swing_apex_gain', 'catch_angle', 'catch_velocity',
     'fall_angle', 'max_falls', 'arm_limit', 'brake_gain', 'online_model', 'lqr_period',
     'arm_feedforward', 'om_span', 'om_stride', 'pendulum_offset_time',
@@ -158,7 +162,7 @@ def step_gains(p: ControllerParams, catch_law: LqrLaw, online: OnlineModel) -> S
         p.hidden_neurons, LAW_CODES[p.law], p.u_max, p.period, p.lqr_catch,
         p.lqr_arm_error_max, max(1, round(p.catch_horizon / design.period)), p.catch_level,
         p.catch_torque_fraction, p.catch_arm_margin, p.handover_level, p.handover_time,
-        p.handback_level,
+        p.handback_level, p.max_handbacks,
         p.swing_gain, p.swing_energy_margin, p.swing_arm_kp, p.swing_arm_kd, p.swing_u_max,
         p.swing_apex_gain, p.catch_angle, p.catch_velocity, p.fall_angle, p.max_falls,
         p.arm_limit, p.brake_gain, p.online_model, design.period,
@@ -394,7 +398,8 @@ class Controller:
             return f'{reason} (fall {int(v[1])})'
         if code == EVENT_HANDED_BACK:
             return (f'handed back to the LQR: cost {v[0]:.3g} > handback_level '
-                    f'{p.handback_level:g} under law {p.law}')
+                    f'{p.handback_level:g} under law {p.law} (hand-back {int(v[1])} of '
+                    f'max_handbacks {p.max_handbacks})')
         return f'non-finite torque {float(v[0])!r} in {MODE_LIST[int(v[1])].value}'
 
 
@@ -462,7 +467,7 @@ def _lqr_value(g, cost, q1, q2, dq1, dq2, q_d, dq_d):
 def _balance(g, state, events, weights, gain, cost, model, t, q1, q2, dq1, dq2, q_d, dq_d,
              ddq_d, dt):
     """Run the balance stage: the LQR catch, the blend, the law, the hand-back."""
-    if state[STAGE] == math.inf:     # handed back: the LQR until the next catch
+    if state[STAGE] == math.inf:     # handed back for good: the LQR until the next catch
         return _lqr(g, gain, q1, q2, dq1, dq2, q_d, dq_d, ddq_d)
     if math.isnan(state[STAGE]):
         catch = _lqr(g, gain, q1, q2, dq1, dq2, q_d, dq_d, ddq_d)
@@ -475,8 +480,10 @@ def _balance(g, state, events, weights, gain, cost, model, t, q1, q2, dq1, dq2, 
         if g.lqr_catch and g.law != LQR and g.handback_level > 0.0:
             value = _lqr_value(g, cost, q1, q2, dq1, dq2, q_d, dq_d)
             if value > g.handback_level:
-                state[STAGE] = math.inf
-                _event(state, events, t, BALANCE, EVENT_HANDED_BACK, value)
+                state[HANDBACKS] += 1.0
+                # the LQR's catch stage hands over again once settled, max_handbacks times
+                state[STAGE] = math.nan if state[HANDBACKS] <= g.max_handbacks else math.inf
+                _event(state, events, t, BALANCE, EVENT_HANDED_BACK, value, state[HANDBACKS])
                 return _lqr(g, gain, q1, q2, dq1, dq2, q_d, dq_d, ddq_d)
         return _law(g, state, weights, gain, model, g.law, q1, q2, dq1, dq2, q_d, dq_d,
                     ddq_d, dt, state[ACTUATOR_OK] != 0.0)
@@ -509,6 +516,7 @@ def _supervise(g, state, events, swing, online, weights, gain, cost, model, t, q
                 x, v, w, w0, phi = weights
                 reset_weights(w, w0, x, phi)
             state[STAGE] = math.nan if (g.lqr_catch and g.law != LQR) else -math.inf
+            state[HANDBACKS] = 0.0
             row = _event(state, events, t, BALANCE, EVENT_CAUGHT, abs(wrapped), abs(dq2),
                          value)
             p0 = online[7]
