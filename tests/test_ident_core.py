@@ -18,6 +18,7 @@ from rip_ident.headless import run_experiment
 from rip_ident.recording import Recording
 from rip_ident.trials import perturbed_plant, run_trial, trial_sensors
 from rip_model.dynamics import accelerations, coriolis_matrix, friction_vector, gravity_vector, mass_matrix
+from rip_model.effects import PlantEffects
 from rip_model.params import PlantParams
 from rip_model.regressor import NAMES, generalized_forces, regressor, regressor_jacobian
 from rip_sim.sensors import SensorParams
@@ -147,6 +148,30 @@ def test_floors_at_1khz(trials_1khz):
 
 def test_floors_at_100hz(trials_100hz):
     _check_floors(trials_100hz)
+
+
+# The rig's effects, a different size on each seed (stiction too, which the fit does not
+# model): each dry friction within 10 % + 0.002 N m, the pendulum offset within 0.002 rad
+# (the encoder's quantization is part of what it reads); the dead-zone, which a stuck arm's
+# static friction inflates, within 10 % + 0.012 N m, and P1..P5 within 6 %.
+EFFECT_CASES = [(PlantEffects(coulomb_arm=0.05, coulomb_pendulum=0.002, stiction_ratio=1.5),
+                 0.03),
+                (PlantEffects(coulomb_arm=0.02, coulomb_pendulum=0.004, deadzone=0.03), -0.03),
+                (PlantEffects(coulomb_arm=0.08, stiction_ratio=1.2, deadzone=0.01), 0.06)]
+
+
+@pytest.mark.parametrize('rate', [100.0, 1000.0])
+def test_the_dry_friction_dead_zone_and_pendulum_offset_are_identified(rate):
+    for seed, (effects, offset) in enumerate(EFFECT_CASES, start=30):
+        r = run_trial(seed, rate, effects=effects, pendulum_zero_offset=offset)
+        got, true = r['effects'], r['true_effects']
+        for name, slack in (('coulomb_arm', 0.002), ('coulomb_pendulum', 0.002),
+                            ('deadzone', 0.012)):
+            assert abs(got[name] - true[name]) <= 0.1 * true[name] + slack, (seed, name, got)
+        assert abs(got['pendulum_zero_offset'] - offset) <= 0.002, (seed, got)
+        for n in ('P1', 'P2', 'P3', 'P4', 'P5'):
+            assert abs(r['rel_error'][n]) <= 0.06, (seed, n, r['rel_error'][n])
+        assert max(r['validation_rms_rad'].values()) <= 0.05, (seed, r['validation_rms_rad'])
 
 
 def test_lost_samples_are_fitted_around(trials_1khz):

@@ -153,14 +153,14 @@ def test_without_the_feed_forward_the_exact_law_cycles_beyond_the_floor():
     assert arm > 0.08 or pendulum > 0.012, (arm, pendulum)
 
 
-def test_a_catch_whose_arm_cannot_stop_inside_the_margin_is_refused():
-    # pendulum near upright and slow, the arm running at the limit: the rollout's arm cannot
-    # brake inside arm_limit - catch_arm_margin
+def test_a_catch_whose_arm_cannot_stop_inside_the_reach_is_refused():
+    # pendulum near upright and slow, the arm running towards the limit: the rollout's arm
+    # cannot brake within catch_arm_reach arm_limit
     state = (1.2, 0.05, 3.0, 0.0)
-    for margin, caught in ((0.0, True), (1.0, False)):
-        c = Controller(ControllerParams(catch_arm_margin=margin, online_model=False))
+    for reach, caught in ((1.0, True), (0.6, False)):
+        c = Controller(ControllerParams(catch_arm_reach=reach, online_model=False))
         c.start(0.0)
         c.step(0.0, state, (0.0, 0.0, 0.0), 0.001)
-        assert (c.mode is Mode.BALANCE) is caught, (margin, c.transitions)
-    with pytest.raises(GainError, match='catch_arm_margin'):
-        ControllerParams(catch_arm_margin=3.0, arm_limit=2.5)
+        assert (c.mode is Mode.BALANCE) is caught, (reach, c.transitions)
+    with pytest.raises(GainError, match='catch_arm_reach'):
+        ControllerParams(catch_arm_reach=0.0)

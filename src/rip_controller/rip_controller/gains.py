@@ -107,8 +107,9 @@ class ControllerParams:
                                's', 0.0, 1e6)
     catch_torque_fraction: float = param(0.7, 'share of u_max the catch rollout may use, a '
                                          'margin for model error', '1', 0.0, 1.0)
-    catch_arm_margin: float = param(0.8, 'the catch rollout\'s arm must be able to stop this '
-                                    'far inside arm_limit under the brake', 'rad', 0.0, 100.0)
+    catch_arm_reach: float = param(0.7, 'share of arm_limit within which the catch '
+                                   'rollout\'s arm must be able to stop under the brake', '1',
+                                   0.0, 1.0)
     handover_level: float = param(0.1, 'LQR cost below which the LQR hands over to the law',
                                   's', 0.0, 1e6)
     handover_time: float = param(1.0, 'LQR -> balance law blend duration', 's', 0.0, 60.0)
@@ -185,7 +186,7 @@ class ControllerParams:
         for name in ('k_wf', 'k_wg', 'eta', 'swing_gain', 'swing_energy_margin',
                      'swing_arm_kp', 'swing_arm_kd', 'lqr_q_arm', 'lqr_q_pendulum',
                      'lqr_q_arm_velocity', 'lqr_q_pendulum_velocity', 'handover_time',
-                     'brake_gain', 'catch_arm_margin', 'pendulum_offset_time',
+                     'brake_gain', 'pendulum_offset_time',
                      'arm_friction_compensation', 'deadzone_compensation',
                      'pendulum_offset_limit'):
             if getattr(self, name) < 0.0:
@@ -193,12 +194,9 @@ class ControllerParams:
         if abs(self.pendulum_offset) > self.pendulum_offset_limit:
             raise GainError(f'|pendulum_offset| {abs(self.pendulum_offset)!r} rad '
                             f'exceeds pendulum_offset_limit {self.pendulum_offset_limit!r} rad')
-        if not self.catch_arm_margin < self.arm_limit:
-            raise GainError(f'catch_arm_margin {self.catch_arm_margin!r} rad must be less than '
-                            f'arm_limit {self.arm_limit!r} rad')
-        if not 0.0 < self.catch_torque_fraction <= 1.0:
-            raise GainError('catch_torque_fraction must be in (0, 1], got '
-                            f'{self.catch_torque_fraction!r}')
+        for name in ('catch_torque_fraction', 'catch_arm_reach'):
+            if not 0.0 < getattr(self, name) <= 1.0:
+                raise GainError(f'{name} must be in (0, 1], got {getattr(self, name)!r}')
         if not 0.0 <= self.swing_apex_gain <= 1.0:
             raise GainError(f'swing_apex_gain must be in [0, 1], got {self.swing_apex_gain!r}')
         for name, high in (('delay_samples', 10), ('max_falls', 1000), ('max_handbacks', 1000)):

@@ -1,7 +1,10 @@
 # SPDX-FileCopyrightText: 2026 RIP stack maintainers
 # SPDX-License-Identifier: Apache-2.0
 """
-Least-squares identification of P1..P7 and its validation on a held-out part.
+Least-squares identification of P1..P7 and the rig's effects, validated on a held-out part.
+
+The effects are the dry friction of both joints, the motor's dead-zone and the pendulum
+encoder's zero offset (below).
 
 For every recording (uniformly sampled):
   1. the angles are lightly smoothed without phase (a band that passes all of the motion)
@@ -28,6 +31,23 @@ For every recording (uniformly sampled):
      quadrature with CORRECTION_DOUBT x the shift the noise correction made (the noise is
      modelled as white, which quantization only roughly is: a systematic doubt).
 
+The rig's effects in the same fit (rip_model.effects): four more columns,
+    arm row       + coulomb_arm      tanh(q1' / SIGN_VELOCITY)
+                  + deadzone         sign(u)
+    pendulum row  + coulomb_pendulum tanh(q2' / SIGN_VELOCITY)
+                  + P5 delta_r cos(q2_m - delta)
+the dry friction torques [N m] opposing each joint's motion, the motor's dead-zone [N m]
+(the torque a command u loses, d sign(u); the few samples with |u| < d, where it loses u
+instead, are a small error), and the pendulum encoder's zero offset delta [rad] (it reads
+q2_m = q2 + delta): the regressor is evaluated at q2_m - delta,
+and the gravity term -P5 sin(q2_m - delta - delta_r) ~ -P5 sin(q2_m - delta)
++ P5 delta_r cos(q2_m - delta) leaves a column whose coefficient, over P5, corrects delta
+(OFFSET_ITERATIONS rounds from 0; the other terms of Y depend on delta at second order).
+The hanging pendulum's gravity term makes delta a constant torque on the pendulum joint,
+which nothing else in the model produces. Static friction above the Coulomb torque is not
+modelled: an arm held by it loses the whole of a small command, which the fit reads as
+dead-zone (tests/test_ident_core: up to 0.01 N m high with stiction 1.2 on 0.08 N m).
+
 Validation: the identified model is integrated (RK4, steps <= 1 ms) over the held-out part
 (after its first VALIDATION_SKIP_S) from the state there - the smoothed state refined to
 match the first STATE_FIT_S of the recorded angles (see initial_state) - with the recorded
@@ -50,7 +70,8 @@ from rip_ident.errors import ExcitationError, FitError, RecordingError
 from rip_ident.experiment import FIT_PHASES, HELD_OUT_PHASE, wrap_hanging
 from rip_ident.recording import Recording
 from rip_model.errors import ParameterError
-from rip_model.integrate import rk4_step
+from rip_model.effects import PlantEffects, friction_step_limit
+from rip_model.integrate import plant_rk4_step
 from rip_model.params import PlantParams
 from rip_model.regressor import NAMES, regressor, regressor_jacobian
 
@@ -72,6 +93,11 @@ MIN_MOTION_RAD = 0.02     # excitation checks
 MIN_SAMPLES = 200
 MIN_STRETCH_S = 1.0       # validation: shorter stretches between lost samples are skipped
 GAP_FACTOR = 1.5          # a step longer than this many periods is a gap (lost samples)
+SIGN_VELOCITY = 0.01      # rad/s, the smoothing of sign(q') in the dry friction's columns
+OFFSET_ITERATIONS = 3     # rounds of the pendulum offset (the module docstring)
+EFFECT_NAMES = ('coulomb_arm', 'coulomb_pendulum', 'pendulum_zero_offset', 'deadzone')
+# columns: P1..P7, the two dry frictions, P5 times the offset's correction, the dead-zone
+COLUMNS = len(NAMES) + len(EFFECT_NAMES)
 
 
 @dataclass
@@ -90,12 +116,14 @@ class Validation:
 class FitResult:
     P: dict[str, float]
     ci: dict[str, float]                 # half-width of the 95 % interval, same units as P
+    #                                      and as the effects
     residual_rms: dict[str, float]       # arm [N m], pendulum [N m], of the kept rows
     rows: int
     outliers: int
     sources: list[str]
     validation: list[Validation] = field(default_factory=list)
     motor: object = None                 # rip_ident.motor.MotorResult of a fit from volts
+    effects: dict[str, float] = field(default_factory=dict)   # EFFECT_NAMES: N m, N m, rad
 
     @property
     def validation_rms(self) -> dict[str, float]:
@@ -108,7 +136,7 @@ class FitResult:
         return PlantParams(**self.P)
 
     def as_json(self) -> dict:
-        return {**{n: self.P[n] for n in NAMES}, 'ci': dict(self.ci),
+        return {**{n: self.P[n] for n in NAMES}, **self.effects, 'ci': dict(self.ci),
                 'residual_rms': dict(self.residual_rms),
                 'validation_rms_rad': self.validation_rms, 'rows': self.rows,
                 'outliers': self.outliers, 'bags': list(self.sources),
@@ -216,9 +244,20 @@ def _smoothed(rec: Recording, period: float, cutoff_hz: float):
     return taps, light, tuple(raw), tuple(strong), torque, valid
 
 
-def _rows(rec: Recording, cutoff_hz: float) -> _Rows:
+def extended_regressor(q2, dq1, dq2, ddq1, ddq2, torque) -> np.ndarray:
+    """Y of rip_model.regressor with the effects' columns (module docstring): (n, 2, 11)."""
+    y = np.zeros(np.shape(q2) + (2, COLUMNS))
+    y[..., :len(NAMES)] = regressor(q2, dq1, dq2, ddq1, ddq2)
+    y[..., 0, 7] = np.tanh(np.asarray(dq1) / SIGN_VELOCITY)
+    y[..., 1, 8] = np.tanh(np.asarray(dq2) / SIGN_VELOCITY)
+    y[..., 1, 9] = np.cos(q2)
+    y[..., 0, 10] = np.sign(torque)   # scale-free: a torque per volt scales it with u
+    return y
+
+
+def _rows(rec: Recording, cutoff_hz: float, pendulum_offset: float = 0.0) -> _Rows:
     """
-    Return the regressor rows of one recording.
+    Return the regressor rows of one recording, its pendulum angles less `pendulum_offset`.
 
     Built from the lightly smoothed signals and then, columns and torque alike, low-passed by
     the same filter (the identity Y P = u is linear in P, so filtering both sides keeps it
@@ -229,19 +268,22 @@ def _rows(rec: Recording, cutoff_hz: float) -> _Rows:
     check_excitation(rec, mask)
     taps, light, (_, q2, dq1, dq2, ddq1, ddq2), strong, torque, valid = _smoothed(
         rec, period, cutoff_hz)
-    y = regressor(q2, dq1, dq2, ddq1, ddq2).reshape(len(rec), 14)
+    y = extended_regressor(q2 - pendulum_offset, dq1, dq2, ddq1, ddq2, torque).reshape(
+        len(rec), 2 * COLUMNS)
     yf = np.zeros_like(y)
     uf = np.zeros(len(rec))
     for a, b in segments(rec, period):
         if valid[a:b].any():
-            for col in range(14):
+            for col in range(2 * COLUMNS):
                 yf[a:b, col] = smoothing.lowpass(y[a:b, col], taps)
             uf[a:b] = smoothing.lowpass(torque[a:b], taps)
-    yf = yf.reshape(len(rec), 2, 7)
+    yf = yf.reshape(len(rec), 2, COLUMNS)
     step = max(1, int(round(1.0 / (period * FIT_RATE_HZ))))
-    keep = np.flatnonzero(mask & valid)[::step]
     _, sq2, sdq1, sdq2, _, _ = strong
-    j = regressor_jacobian(sq2[keep], sdq1[keep], sdq2[keep])
+    keep = np.flatnonzero(mask & valid)[::step]
+    j = np.zeros((len(keep), 2, 4, COLUMNS))   # the effects' columns carry no noise bias
+    j[..., :len(NAMES)] = regressor_jacobian(sq2[keep] - pendulum_offset, sdq1[keep],
+                                             sdq2[keep])
     noise = derivative_noise(rec, period, linalg.convolve(taps, light), valid)
     return _Rows(yf[keep, 0, :], uf[keep], yf[keep, 1, :], j[:, 0], j[:, 1], noise, step,
                  max(1, int(math.ceil(len(taps) / step))))
@@ -320,9 +362,9 @@ def _solve(classes, weights, inliers, scale, correct: bool = True) -> np.ndarray
 
     (X^T W X - sum w^2 E[N^T N]) P = X^T W y, in columns scaled to unit norm.
     """
-    a = np.zeros((7, 7))
-    noise = np.zeros((7, 7))
-    b = np.zeros(7)
+    a = np.zeros((COLUMNS, COLUMNS))
+    noise = np.zeros((COLUMNS, COLUMNS))
+    b = np.zeros(COLUMNS)
     for c, w, k in zip(classes, weights, inliers):
         x, y, wk = c[0][k], c[1][k], w[k]
         xw = (x * (wk ** 2)[:, None]).T
@@ -357,7 +399,7 @@ def least_squares(blocks: list[_Rows]):
     x_all = np.vstack([c[0] for c in classes])
     scale = np.linalg.norm(x_all, axis=0)
     if np.any(scale == 0.0):
-        missing = [NAMES[i] for i in np.flatnonzero(scale == 0.0)]
+        missing = [(*NAMES, *EFFECT_NAMES)[i] for i in np.flatnonzero(scale == 0.0)]
         raise ExcitationError(f'the recordings do not excite {", ".join(missing)} at all')
     weights = [np.ones(len(c[1])) for c in classes]
     inliers = [np.ones(len(c[1]), dtype=bool) for c in classes]
@@ -399,21 +441,28 @@ def least_squares(blocks: list[_Rows]):
     return p, cov, resid, kept, int(sum((~k).sum() for k in inliers)), shift
 
 
-def simulate(plant: PlantParams, state0, torques, period: float, max_dt: float = 0.001):
-    """States (n, 4) at t_0 + k T, the torque torques[k] held over (t_k, t_k+1]."""
-    n_sub = max(1, int(math.ceil(period / max_dt - 1e-9)))
+def simulate(plant: PlantParams, state0, torques, period: float, max_dt: float = 0.001,
+             effects: PlantEffects = PlantEffects()):
+    """
+    States (n, 4) at t_0 + k T, the torque torques[k] held over (t_k, t_k+1].
+
+    The plant with the rig's `effects`, in steps short enough for its dry friction.
+    """
+    n_sub = max(1, int(math.ceil(period / max_dt - 1e-9)),
+                int(math.ceil(period / friction_step_limit(plant, effects))))
     h = period / n_sub
     x = tuple(float(v) for v in state0)
     out = np.empty((len(torques), 4))
     for k, u in enumerate(torques):
         out[k] = x
         for _ in range(n_sub):
-            x = rk4_step(plant, x, float(u), 0.0, h)
+            x = plant_rk4_step(plant, effects, x, float(u), 0.0, h)
     return out
 
 
 def initial_state(plant: PlantParams, guess, torques, recorded: np.ndarray, period: float,
-                  seconds: float = STATE_FIT_S, iterations: int = 3) -> tuple:
+                  seconds: float = STATE_FIT_S, iterations: int = 3,
+                  effects: PlantEffects = PlantEffects()) -> tuple:
     """
     Return the twin's initial state.
 
@@ -429,12 +478,12 @@ def initial_state(plant: PlantParams, guess, torques, recorded: np.ndarray, peri
     target = recorded[:n].ravel()
     steps = np.array([1e-4, 1e-4, 1e-3, 1e-3])
     for _ in range(iterations):
-        base = simulate(plant, x, torques[:n], period)[:, :2].ravel()
+        base = simulate(plant, x, torques[:n], period, effects=effects)[:, :2].ravel()
         jac = np.empty((len(base), 4))
         for i in range(4):
             dx = np.zeros(4)
             dx[i] = steps[i]
-            moved = simulate(plant, x + dx, torques[:n], period)[:, :2].ravel()
+            moved = simulate(plant, x + dx, torques[:n], period, effects=effects)[:, :2].ravel()
             jac[:, i] = (moved - base) / steps[i]
         try:
             delta = linalg.lstsq(jac, target - base)
@@ -445,8 +494,14 @@ def initial_state(plant: PlantParams, guess, torques, recorded: np.ndarray, peri
 
 
 def validate(plant: PlantParams, rec: Recording, cutoff_hz: float = smoothing.DEFAULT_CUTOFF_HZ,
-             seconds: float = VALIDATION_S) -> Validation:
-    """Simulate `plant` over the held-out part of `rec` with the recorded torque."""
+             seconds: float = VALIDATION_S, effects: PlantEffects = PlantEffects(),
+             pendulum_offset: float = 0.0) -> Validation:
+    """
+    Simulate `plant` over the held-out part of `rec` with the recorded torque.
+
+    The twin has the rig's dry friction (`effects`) and reads its pendulum angle
+    `pendulum_offset` [rad] off, as the rig's encoder does.
+    """
     period = _period(rec)
     idx = np.flatnonzero(held_out_mask(rec))
     _, _, _, (q1, q2, dq1, dq2, *_), _, valid = _smoothed(rec, period, cutoff_hz)
@@ -467,9 +522,11 @@ def validate(plant: PlantParams, rec: Recording, cutoff_hz: float = smoothing.DE
         n_left -= len(run)
         k0 = run[0]
         applied = rec.effort[np.minimum(run + 1, len(rec) - 1)]
-        recorded = np.column_stack([rec.q1[run], np.unwrap(rec.q2)[run]])
-        x0 = initial_state(plant, (q1[k0], q2[k0], dq1[k0], dq2[k0]), applied, recorded, period)
-        parts.append((run, simulate(plant, x0, applied, period)))
+        recorded = np.column_stack([rec.q1[run], np.unwrap(rec.q2)[run] - pendulum_offset])
+        x0 = initial_state(plant, (q1[k0], q2[k0] - pendulum_offset, dq1[k0], dq2[k0]),
+                           applied, recorded, period, effects=effects)
+        parts.append((run, simulate(plant, x0, applied, period, effects=effects)
+                      + np.array([0.0, pendulum_offset, 0.0, 0.0])))
     covered = sum(len(r) for r, _ in parts) * period
     if covered < 0.5 * seconds:
         raise RecordingError(f'{rec.source}: the held-out part has {covered:.1f} s without lost '
@@ -486,15 +543,24 @@ def validate(plant: PlantParams, rec: Recording, cutoff_hz: float = smoothing.DE
 def identify(recordings: list[Recording], cutoff_hz: float = smoothing.DEFAULT_CUTOFF_HZ,
              validate_model: bool = True) -> FitResult:
     """
-    Fit P1..P7 to all recordings together.
+    Fit P1..P7 and the effects to all recordings together.
 
     FitError / ExcitationError / RecordingError on failure (nothing is half-returned).
     """
     if not recordings:
         raise RecordingError('no recordings given')
-    blocks = [_rows(rec, cutoff_hz) for rec in recordings]
-    p, cov, resid, kept, outliers, shift = least_squares(blocks)
+    offset = 0.0
+    for _ in range(OFFSET_ITERATIONS):
+        blocks = [_rows(rec, cutoff_hz, offset) for rec in recordings]
+        p, cov, resid, kept, outliers, shift = least_squares(blocks)
+        if not p[4] > 0.0:
+            raise FitError(f'the identified P5 {p[4]:.3g} is not positive: the recordings '
+                           'are too poor or the model does not fit the rig')
+        offset += float(p[9] / p[4])   # delta_r = (P5 delta_r) / P5
     half = np.hypot(CI_Z * np.sqrt(np.maximum(np.diag(cov), 0.0)), CORRECTION_DOUBT * shift)
+    half[9] /= p[4]
+    effects = {'coulomb_arm': max(float(p[7]), 0.0), 'coulomb_pendulum': max(float(p[8]), 0.0),
+               'pendulum_zero_offset': offset, 'deadzone': max(float(p[10]), 0.0)}
     values = {n: float(v) for n, v in zip(NAMES, p)}
     try:
         plant = PlantParams(**{n: max(v, 0.0) if n in ('P6', 'P7') else v
@@ -503,9 +569,13 @@ def identify(recordings: list[Recording], cutoff_hz: float = smoothing.DEFAULT_C
         raise FitError(f'the identified P is not a valid plant ({exc}); '
                        'the recordings are too poor or the model does not fit the rig') from exc
     values = plant.as_dict()
-    result = FitResult(values, {n: float(h) for n, h in zip(NAMES, half)}, resid, kept,
-                       outliers, [r.source for r in recordings])
+    result = FitResult(values, {n: float(h) for n, h in zip((*NAMES, *EFFECT_NAMES), half)},
+                       resid, kept, outliers, [r.source for r in recordings], effects=effects)
     if validate_model:
-        result.validation = [validate(plant, rec, cutoff_hz) for rec in recordings
-                             if held_out_mask(rec).any()]
+        twin = PlantEffects(coulomb_arm=effects['coulomb_arm'],
+                            coulomb_pendulum=effects['coulomb_pendulum'],
+                            deadzone=effects['deadzone'])
+        result.validation = [validate(plant, rec, cutoff_hz, effects=twin,
+                                      pendulum_offset=offset)
+                             for rec in recordings if held_out_mask(rec).any()]
     return result

@@ -22,6 +22,7 @@ import numpy as np
 
 from rip_ident.experiment import ExperimentConfig, IdentExperiment
 from rip_ident.recording import Recording
+from rip_model.effects import PlantEffects
 from rip_model.motor import MotorParams, torque_for_voltage, voltage_for_torque
 from rip_model.params import PlantParams
 from rip_sim.plant import PlantSimulator
@@ -50,17 +51,18 @@ class DriverMotor:
 def run_experiment(plant: PlantParams, sensors: SensorParams,
                    config: ExperimentConfig | None = None, plant_dt: float = 0.001,
                    torque_limit: float = 1.0, initial_state=HANGING,
-                   tail_s: float = 0.5, motor: DriverMotor | None = None
+                   tail_s: float = 0.5, motor: DriverMotor | None = None,
+                   effects: PlantEffects = PlantEffects()
                    ) -> tuple[Recording, IdentExperiment, np.ndarray]:
     """
-    Run the whole experiment.
+    Run the whole experiment, on the plant with the rig's `effects`.
 
     Returns the recording, the finished experiment and the true states (n, 4) at the samples.
     `tail_s` of zero torque is recorded after the end.
     """
     if motor is not None:
         plant = plant.with_values(P6=plant.P6 + motor.true.back_emf_damping)
-    sim = PlantSimulator(plant, sensors, initial_state, plant_dt)
+    sim = PlantSimulator(plant, sensors, initial_state, plant_dt, effects)
     experiment = IdentExperiment(config)
     period = sim.period
     limit = experiment.config.nominal_duration + 60.0

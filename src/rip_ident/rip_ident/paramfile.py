@@ -4,8 +4,11 @@
 The identified P as a ros__parameters file for `rip launch ... --params`.
 
 It sets the simulated plant's P1..P7 (the twin of your rig) and the controller's nominal
-model model.P1..model.P7, and, for a fit from the driver's volts (rip_ident.motor), the
-driver's motor parameters and motor_polarity the P are consistent with, optionally on top of
+model model.P1..model.P7; the identified effects as the twin's (coulomb_arm,
+coulomb_pendulum, deadzone, pendulum_zero_offset) and as what the controller makes up for
+(arm_friction_compensation, deadzone_compensation, and pendulum_offset, where its online
+estimate of the offset starts); and, for a fit from the driver's volts (rip_ident.motor),
+the driver's motor parameters and motor_polarity the P are consistent with, optionally on top of
 a base params file (e.g. rig.yaml), with the date, the bags and the intervals in a comment.
 Written to a temporary file and renamed, so a failure leaves nothing behind.
 
@@ -87,7 +90,12 @@ def params_document(result, base: dict | None = None) -> tuple[dict, dict[str, f
     for key in (PLANT_KEY, CONTROLLER_KEY):
         doc.setdefault(key, {}).setdefault('ros__parameters', {})
     doc[PLANT_KEY]['ros__parameters'].update(values)
+    doc[PLANT_KEY]['ros__parameters'].update(result.effects)
     controller = doc[CONTROLLER_KEY]['ros__parameters']
+    if result.effects:
+        controller['arm_friction_compensation'] = result.effects['coulomb_arm']
+        controller['pendulum_offset'] = result.effects['pendulum_zero_offset']
+        controller['deadzone_compensation'] = result.effects['deadzone']
     for n in NAMES:
         controller.pop(f'model.{n}', None)
     controller.setdefault('model', {}).update(values)
@@ -111,6 +119,9 @@ def header(result, when: datetime.datetime | None = None,
              f'# from: {", ".join(result.sources)}',
              '# P (95 % half-width): ' + ', '.join(
                  f'{n} {result.P[n]:.5g} +- {result.ci[n]:.2g}' for n in NAMES),
+             *(['# effects (95 % half-width): ' + ', '.join(
+                 f'{n} {v:.4g} +- {result.ci[n]:.2g}' for n, v in result.effects.items())]
+               if result.effects else []),
              f'# twin on the held-out part: rms arm {result.validation_rms["arm"]:.4f} rad, '
              f'pendulum {result.validation_rms["pendulum"]:.4f} rad',
              '# /rip/plant: the simulation twin; /rip/controller model.*: the nominal model']

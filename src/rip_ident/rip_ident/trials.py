@@ -6,7 +6,9 @@ Seeded identification trials on the simulated plant (the floors' test and benchm
 A trial: P_i scaled by factors drawn from U[0.7, 1.3] (redrawn while the plant is invalid),
 the rig's sensors (4000 counts/rev, Gaussian angle noise, velocities differenced from the
 counts), the headless experiment, the fit; it reports the relative errors, whether each true
-P lies inside its interval, and the twin's validation errors.
+P lies inside its interval, and the twin's validation errors. With `effects` the plant has the
+rig's dry friction and dead-zone and its pendulum encoder reads `pendulum_zero_offset` off;
+the trial then reports the identified effects beside the true ones.
 """
 
 from __future__ import annotations
@@ -18,6 +20,7 @@ import numpy as np
 from rip_ident.fit import identify
 from rip_ident.headless import DriverMotor, run_experiment
 from rip_ident.motor import identify_with_motor
+from rip_model.effects import PlantEffects
 from rip_model.errors import ParameterError
 from rip_model.motor import MotorParams
 from rip_model.params import PlantParams
@@ -62,12 +65,19 @@ def trial_sensors(sample_rate: float, seed: int,
                    velocity_cutoff_hz=experiment_velocity_cutoff_hz(sample_rate))
 
 
-def run_trial(seed: int, sample_rate: float, angle_noise_std: float = 0.001) -> dict:
+def run_trial(seed: int, sample_rate: float, angle_noise_std: float = 0.001,
+              effects: PlantEffects = PlantEffects(), pendulum_zero_offset: float = 0.0) -> dict:
     true = perturbed_plant(seed)
-    rec, experiment, _ = run_experiment(true, trial_sensors(sample_rate, seed, angle_noise_std))
+    sensors = replace(trial_sensors(sample_rate, seed, angle_noise_std),
+                      pendulum_zero_offset=pendulum_zero_offset)
+    rec, experiment, _ = run_experiment(true, sensors, effects=effects)
     result = identify([rec])
     truth = true.as_dict()
+    true_effects = {'coulomb_arm': effects.coulomb_arm,
+                    'coulomb_pendulum': effects.coulomb_pendulum,
+                    'pendulum_zero_offset': pendulum_zero_offset, 'deadzone': effects.deadzone}
     return {'seed': seed, 'sample_rate': sample_rate, 'aborted': experiment.aborted,
+            'effects': result.effects, 'true_effects': true_effects,
             'duration_s': float(rec.t[-1]),
             'rel_error': {n: (result.P[n] - truth[n]) / truth[n] for n in NAMES},
             'inside': {n: abs(result.P[n] - truth[n]) <= result.ci[n] for n in NAMES},
