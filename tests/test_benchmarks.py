@@ -51,6 +51,16 @@ def test_bag_analyze_on_a_two_second_bag():
     assert figures['benchmark'] == 'bag_analyze' and figures['samples'] == 2000   # 2 s, 1 kHz
 
 
+def test_effects_floors_on_two_draws():
+    figures = final_json('effects_floors.py', '--draws', '2', '--laws', 'adaptive', '--told',
+                         '--workers', '1')
+    rows = figures['conditions']
+    assert len(rows) == 12 and rows[0]['effects'] == 'none'
+    assert 'arm_friction_compensation=0.045' in rows[1]['effects']
+    assert all(0.0 <= r['balanced_fraction'] <= 1.0 for r in rows)
+    assert all('tracking_failed_draws' in r for r in rows[1:])
+
+
 def test_driver_timing_against_the_stand_ins_briefly():
     figures = final_json('driver_timing.py', '--no-sim', '--standin-duration', '0.2',
                          '--rates', '250', '--timings', 'hardware,software')

@@ -115,6 +115,9 @@ def run_fit(args) -> int:
     for n in NAMES:
         rel = result.ci[n] / abs(result.P[n]) * 100 if result.P[n] else float('inf')
         print(f'{n:4s} {result.P[n]:11.5g} {result.ci[n]:10.2g} {rel:6.2f}%')
+    units = {'pendulum_zero_offset': 'rad'}
+    for n, value in result.effects.items():
+        print(f'{n} {value:.4g} +- {result.ci[n]:.2g} {units.get(n, "N m")}')
     r, v = result.residual_rms, result.validation_rms
     print(f'residual rms: arm {r["arm"]:.4g} N m, pendulum {r["pendulum"]:.4g} N m '
           f'({result.rows} rows, {result.outliers} outliers dropped)')

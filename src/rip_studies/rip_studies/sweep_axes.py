@@ -74,8 +74,10 @@ def _delay(setup: ClosedLoopSetup, delay: int, user_keys: set[str]) -> ClosedLoo
 
 
 NO_EFFECTS = 'none'
+# the rig's effects, and what the controller is told of them (as `rip ident fit` tells it)
+TOLD_KEYS = ('arm_friction_compensation', 'deadzone_compensation', 'pendulum_offset')
 EFFECT_KEYS = (*names_of(PlantEffects), *names_of(PushParams), 'arm_zero_offset',
-               'pendulum_zero_offset')
+               'pendulum_zero_offset', *TOLD_KEYS)
 
 
 def parse_effects(spec: str) -> dict[str, float]:
@@ -164,8 +166,9 @@ AXES_LIST = (
     Axis(name='effects', flag='--effects', kind=str, ok=_effects_ok,
          expects=f"'{NO_EFFECTS}' or NAME=VALUE joined by '+', NAME one of "
                  f"{', '.join(EFFECT_KEYS)}, each value in its range",
-         help="the rig's effects on top of the base set-up, e.g. none coulomb_arm=0.05 "
-              'deadzone=0.03+arm_spring=0.01', label='{}', head='effects',
+         help="the rig's effects on top of the base set-up, and what the controller is told "
+              'of them, e.g. none coulomb_arm=0.05 deadzone=0.03+arm_spring=0.01 '
+              'coulomb_arm=0.05+arm_friction_compensation=0.05', label='{}', head='effects',
          default=lambda s: NO_EFFECTS, apply=_effects, owns=EFFECT_KEYS),
 )
 SWEEP_AXES = {axis.name: axis for axis in AXES_LIST}
