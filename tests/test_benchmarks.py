@@ -61,6 +61,14 @@ def test_effects_floors_on_two_draws():
     assert all('tracking_failed_draws' in r for r in rows[1:])
 
 
+def test_limit_cycle_on_the_paper_plant_and_one_draw():
+    figures = final_json('limit_cycle.py', '--draws', '1', '--laws', 'exact')
+    cycles = figures['cycles']
+    assert [(c['fed_forward'], c['rate_hz']) for c in cycles] == [
+        (False, 1000.0), (False, 100.0), (True, 1000.0), (True, 100.0)]
+    assert all(c['floor_met'] for c in cycles if c['fed_forward'])   # tests/test_rig_losses
+
+
 def test_driver_timing_against_the_stand_ins_briefly():
     figures = final_json('driver_timing.py', '--no-sim', '--standin-duration', '0.2',
                          '--rates', '250', '--timings', 'hardware,software')
