@@ -227,3 +227,35 @@ def test_params_file_sets_plant_and_model_on_top_of_a_base(tmp_path):
     assert doc['/rip/plant']['ros__parameters'] == values
     assert 'bags/a, bags/b' in text.splitlines()[1] and text.startswith('# Identified')
     assert [p.name for p in tmp_path.iterdir()] == ['my_rig.yaml']          # no temporary left
+
+
+def _with_effects(effects: dict, ci: dict):
+    from rip_ident.fit import FitResult
+    values = PlantParams().as_dict()
+    return FitResult(values, {**{n: 0.01 * v for n, v in values.items()}, **ci},
+                     {'arm': 0.01, 'pendulum': 0.001}, 100, 0, ['bags/a'], effects=effects)
+
+
+def test_params_file_tells_the_controller_only_the_losses_the_fit_is_sure_of(tmp_path):
+    import yaml
+    from rip_controller.gains import ControllerParams
+    from rip_ident.errors import IdentError
+    from rip_ident.paramfile import controller_values, write_params
+    ci = {'coulomb_arm': 0.002, 'coulomb_pendulum': 0.001, 'pendulum_zero_offset': 0.001,
+          'deadzone': 0.004}
+    effects = {'coulomb_arm': 0.05, 'coulomb_pendulum': 0.002, 'pendulum_zero_offset': 0.15,
+               'deadzone': 0.003}                            # the dead-zone within its interval
+    doc = yaml.safe_load(write_params(tmp_path / 'rig.yaml', _with_effects(effects, ci))
+                         .read_text())
+    plant = doc['/rip/plant']['ros__parameters']
+    assert {k: plant[k] for k in effects} == effects          # the twin gets all of them
+    controller = doc['/rip/controller']['ros__parameters']
+    assert controller['arm_friction_compensation'] == 0.05
+    assert controller['deadzone_compensation'] == 0.0
+    assert controller['pendulum_offset'] == 0.15              # beyond the default limit ...
+    told = ControllerParams().with_values(**controller_values(controller))
+    assert told.pendulum_offset_limit == pytest.approx(0.225)   # ... which the file widens
+    with pytest.raises(IdentError, match='hanging still'):
+        write_params(tmp_path / 'bad.yaml',
+                     _with_effects({**effects, 'pendulum_zero_offset': 0.7}, ci))
+    assert not (tmp_path / 'bad.yaml').exists()

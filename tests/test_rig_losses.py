@@ -164,3 +164,27 @@ def test_a_catch_whose_arm_cannot_stop_inside_the_reach_is_refused():
         assert (c.mode is Mode.BALANCE) is caught, (reach, c.transitions)
     with pytest.raises(GainError, match='catch_arm_reach'):
         ControllerParams(catch_arm_reach=0.0)
+
+
+def test_the_predictor_and_the_online_model_get_the_torque_the_arm_gets():
+    state, ref = (0.0, 0.01, 0.3, 0.0), (0.0, 0.0, 0.0)
+    plain, fed = (Controller(ControllerParams(lqr_catch=False, delay_samples=1, **told))
+                  for told in ({}, {'arm_friction_compensation': 0.05,
+                                    'deadzone_compensation': 0.03}))
+    a, b = (c.step(0.0, state, ref, 0.001) for c in (plain, fed))
+    assert a.mode is b.mode is Mode.BALANCE and abs(a.torque) < 0.9   # b not clipped
+    assert b.torque == pytest.approx(compensated_torque(a.torque, 0.3, 0.05, 0.03, 0.05, 1.0),
+                                     abs=0.02)   # dq1 of the predicted state, not 0.3 exactly
+    assert abs(b.torque - a.torque) > 0.05
+    np.testing.assert_array_equal(fed.predictor.commands, plain.predictor.commands)
+    assert fed.predictor.commands[-1] == a.torque
+
+
+def test_the_offset_time_must_span_the_loop_and_a_lower_limit_holds_at_once():
+    with pytest.raises(GainError, match='pendulum_offset_time'):
+        ControllerParams(control_rate=100.0, pendulum_offset_time=0.1)
+    ControllerParams(control_rate=100.0, pendulum_offset_time=0.0)     # no estimate: fine
+    c = Controller(ControllerParams())
+    c.zero_offset[0] = 0.08
+    c.set_params(c.params.with_values(pendulum_offset_limit=0.05))
+    assert c.pendulum_zero_offset == 0.05

@@ -271,6 +271,11 @@ class ControllerNode(Node):
         for tr in transitions:
             self.get_logger().info(f'{tr.source.value} -> {tr.target.value} at t = '
                                    f'{tr.time:.3f} s: {tr.reason}')
+            if tr.source is Mode.BALANCE and tr.target is not Mode.BALANCE:
+                self.get_logger().info(
+                    'pendulum zero offset estimated while balanced: '
+                    f'{self.controller.pendulum_zero_offset:+.4f} rad (pendulum_offset '
+                    'starts the estimate there)')
         if transitions:
             self._mode_pub.publish(make_string(self.controller.mode.value))
 

@@ -42,11 +42,17 @@ WEIGHT_INITS = ('nominal', 'zero')
 MAX_K3_PERIOD = 1.0         # k3 T: the sampled y-decay y[k+1] = (1 - k3 T) y[k] stays monotone
 LEAKAGE_Y = 10.0            # rad/s, the |y| at which the leakage factor is checked
 MIN_LEAKAGE_FACTOR = 0.5    # 1 - T |K| k_w |y| at that |y| must stay above this
+MIN_OFFSET_PERIODS = 20     # the zero offset's time constant spans at least this many periods
 
 
 def check_sampled_gains(p: 'ControllerParams') -> None:
     """Refuse gains that the sampled loop cannot realise at T = 1 / control_rate."""
     t = 1.0 / p.control_rate
+    if 0.0 < p.pendulum_offset_time < MIN_OFFSET_PERIODS * t:
+        raise GainError(f'pendulum_offset_time {p.pendulum_offset_time:g} s is under '
+                        f'{MIN_OFFSET_PERIODS} periods at {p.control_rate:g} Hz: the estimate '
+                        'low-passes the balance loop\'s own motion, use at least '
+                        f'{MIN_OFFSET_PERIODS * t:g} s (or 0: no estimate)')
     if p.k3 * t > MAX_K3_PERIOD:
         raise GainError(f'k3 T = {p.k3 * t:.3g} exceeds {MAX_K3_PERIOD} at control_rate '
                         f'{p.control_rate:g} Hz: the sampled decay of y overshoots; use k3 <= '
@@ -158,8 +164,9 @@ class ControllerParams:
                                    'truly upright (rip ident fit); the online estimate '
                                    'starts here', 'rad', -0.5, 0.5)
     pendulum_offset_time: float = param(1.0, 'time constant of the online estimate of the '
-                                        'pendulum zero offset while balanced; 0 = keep '
-                                        'pendulum_offset', 's', 0.0, 1000.0)
+                                        'pendulum zero offset while balanced, at least 20 '
+                                        'control periods; 0 = the estimate stays where it is',
+                                        's', 0.0, 1000.0)
     pendulum_offset_limit: float = param(0.1, 'the offset estimate stays within +-this', 'rad',
                                          0.0, 0.5)
     # nominal model used by the exact law, the weight initialisation and condition (18)

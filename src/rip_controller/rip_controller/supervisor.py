@@ -93,8 +93,8 @@ from rip_controller.online_model import OnlineModel, model_gap, model_observe, m
 from rip_controller.predictor import StatePredictor, predict_state, record_command
 from rip_controller.swingup import SwingUp, reset_swing_up, swing_up_torque
 from rip_controller.tracking import wrap_angle
-from rip_controller.zero_offset import (zero_offset_pause, zero_offset_reset, zero_offset_state,
-                                        zero_offset_update)
+from rip_controller.zero_offset import (ESTIMATE, zero_offset_pause, zero_offset_reset,
+                                        zero_offset_state, zero_offset_update)
 from rip_core.jit import njit
 from rip_model.dynamics import affine_kernel
 from rip_msgs.names import MODES
@@ -252,7 +252,7 @@ class Controller:
     @property
     def pendulum_zero_offset(self) -> float:
         """Return the pendulum encoder's zero offset the controller corrects for [rad]."""
-        return float(self.zero_offset[0])
+        return float(self.zero_offset[ESTIMATE])
 
     @property
     def plant_model(self):
@@ -288,6 +288,8 @@ class Controller:
         rebuild = _structure(params) != _structure(self.params)
         if params.pendulum_offset != self.params.pendulum_offset:
             zero_offset_reset(self.zero_offset, params.pendulum_offset)
+        limit = params.pendulum_offset_limit   # a lower limit holds at once
+        self.zero_offset[ESTIMATE] = max(-limit, min(limit, self.zero_offset[ESTIMATE]))
         if _estimator_key(params) != _estimator_key(self.params):
             self.online_model = _online_model(params)
         if params.delay_samples != self.params.delay_samples:
@@ -481,8 +483,12 @@ def _balance(g, state, events, weights, gain, cost, model, t, q1, q2, dq1, dq2, 
             value = _lqr_value(g, cost, q1, q2, dq1, dq2, q_d, dq_d)
             if value > g.handback_level:
                 state[HANDBACKS] += 1.0
-                # the LQR's catch stage hands over again once settled, max_handbacks times
+                # the LQR's catch stage hands over again once settled, max_handbacks times,
+                # to the law from W0 as at a catch (its weights may have learnt the loss)
                 state[STAGE] = math.nan if state[HANDBACKS] <= g.max_handbacks else math.inf
+                if g.law == ADAPTIVE:
+                    x, v, w, w0, phi = weights
+                    reset_weights(w, w0, x, phi)
                 _event(state, events, t, BALANCE, EVENT_HANDED_BACK, value, state[HANDBACKS])
                 return _lqr(g, gain, q1, q2, dq1, dq2, q_d, dq_d, ddq_d)
         return _law(g, state, weights, gain, model, g.law, q1, q2, dq1, dq2, q_d, dq_d,
@@ -560,7 +566,7 @@ def controller_step(g, state, events, sent, commands, swing, online, weights, ga
         model_gap(counters)
     dt = min(max(dt, 0.0), DT_MAX_PERIODS * period)
     m2_measured = m2
-    m2 = m2 - offset[0]
+    m2 = m2 - offset[ESTIMATE]
     sent_count = int(state[SENT_COUNT])
     if math.isfinite(applied) and sent_count:     # the actuator check
         ok = 0.0
@@ -597,21 +603,19 @@ def controller_step(g, state, events, sent, commands, swing, online, weights, ga
     has_law = False
     law = (0.0, math.nan, math.nan, math.nan, math.nan, math.nan, math.nan)
     torque = 0.0
+    limit = g.swing_u_max
     mode = state[MODE]
     if mode == SWING_UP:
         m = p_hat if g.online_model else model
         torque = swing_up_torque(swing, m, g.swing_apex_gain, g.swing_energy_margin,
                                  g.swing_gain, g.swing_arm_kp, g.swing_arm_kd, g.swing_u_max,
                                  q1, q2, dq1, dq2)
-        torque = compensated_torque(torque, dq1, g.arm_friction_compensation,
-                                    g.deadzone_compensation, g.friction_velocity,
-                                    g.swing_u_max)
     elif mode == BALANCE:
         law = _balance(g, state, events, weights, gain, cost, model, t, q1, q2, dq1, dq2,
                        q_d, dq_d, ddq_d, dt)
         has_law = True
-        torque = compensated_torque(law[0], dq1, g.arm_friction_compensation,
-                                    g.deadzone_compensation, g.friction_velocity, g.u_max)
+        torque = law[0]
+        limit = g.u_max
         m = p_hat if g.online_model else model
         zero_offset_update(offset, g.pendulum_offset_time, g.pendulum_offset_limit, m[2],
                            m[3], m[4], m[6], wrap_angle(m2_measured), m3, m4, period)
@@ -629,7 +633,13 @@ def controller_step(g, state, events, sent, commands, swing, online, weights, ga
         state[BRAKING] = 0.0
         _go(state, events, t, SAFE, EVENT_NON_FINITE_TORQUE, torque, state[MODE])
         torque = 0.0
-    record_command(commands, torque)
+    # the torque the arm gets (the predictor's and the online model's, whose models have no
+    # losses) and the command that makes up for the losses on the way (sent)
+    net = torque
+    if state[MODE] == SWING_UP or state[MODE] == BALANCE:   # not after a non-finite torque
+        torque = compensated_torque(net, dq1, g.arm_friction_compensation,
+                                    g.deadzone_compensation, g.friction_velocity, limit)
+    record_command(commands, net)
     n = sent.shape[0]
     if sent_count < n:
         sent[sent_count] = torque
@@ -639,7 +649,7 @@ def controller_step(g, state, events, sent, commands, swing, online, weights, ga
             sent[i] = sent[i + 1]
         sent[n - 1] = torque
     model_record(counters, angles, om_sent, pending, normal, rhs, p_hat, p0, prior, tri,
-                 g.om_span, g.om_stride, torque, state[ACTUATOR_OK] != 0.0)
+                 g.om_span, g.om_stride, net, state[ACTUATOR_OK] != 0.0)
     w = weights[2]   # the norms of the weights as they are (none: (0, 0))
     wf_norm, wg_norm = weight_norm_pair(w, w.shape[0] // 2)
     return (torque, int(state[MODE]), has_law, law[1], law[2], law[3], law[4], law[5],

@@ -5,9 +5,9 @@ Online estimate of the pendulum encoder's zero offset while the pendulum balance
 
 The offset delta [rad] is what the pendulum encoder reads with the pendulum truly upright:
 q2_measured = q2 + delta. Every law takes q2 = 0 for upright, so an uncorrected delta moves
-the equilibrium of y = k1 e1 + k2 e2 + e1' + e2' to e1 = -(k2 / k1) delta (the arm stands
-off its reference by five times the offset with the default gains), and the LQR's by
-K_q2 / K_q1 delta.
+the equilibrium of y = k1 e1 + k2 e2 + e1' + e2' (e2 = -delta with the pendulum truly
+upright) to e1 = (k2 / k1) delta: the arm stands off its reference by five times the offset
+with the default gains, and the LQR's by K_q2 / K_q1 delta.
 
 Why the pendulum's mean angle gives it away: a balanced pendulum at rest stands truly
 upright, whatever the arm does on average. The pendulum row of eq. (1) near upright is
@@ -28,7 +28,8 @@ rad/s^2); d averages out where pushes and friction have no preferred direction.
 Runs only while the controller balances (BALANCE); the filters start again at each catch
 and the estimate moves only after WARM_UP time constants (until then the filters still
 carry the catch's transient). The estimate is kept across falls (it is the encoder's, not
-the episode's), clipped to +-limit, and starts from the configured pendulum_offset.
+the episode's), clipped to +-limit, and starts from the configured pendulum_offset; with
+tau = 0 it stays where it is.
 
 Units: angles rad, velocities rad/s, tau s, P as rip_model.params.
 """

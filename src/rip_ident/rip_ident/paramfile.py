@@ -33,6 +33,7 @@ import yaml
 
 from rip_controller.errors import RipControllerError
 from rip_controller.gains import ControllerParams
+from rip_core.params import specs
 from rip_ident.errors import IdentError
 from rip_ident.motor import MOTOR_NAMES
 from rip_model.regressor import NAMES
@@ -78,6 +79,30 @@ def checked_controller(section: dict) -> ControllerParams:
         raise IdentError(f'the controller would refuse the identified model: {exc}') from None
 
 
+def controller_effects(result) -> dict[str, float]:
+    """
+    Return what the controller is told of the identified effects.
+
+    A loss smaller than its 95 % half-width is not told (0): a wrong feed-forward is worse
+    than none. The pendulum offset is, with pendulum_offset_limit widened to 1.5 times it
+    where it exceeds the default; an offset beyond the controller's range is an IdentError.
+    """
+    effects, ci = result.effects, result.ci
+    offset = effects['pendulum_zero_offset']
+    largest = specs(ControllerParams)['pendulum_offset'].high
+    if abs(offset) > largest:
+        raise IdentError(f'the pendulum encoder reads {offset:+.3f} rad at upright, beyond '
+                         f'+-{largest:g} rad: start the experiment with the pendulum hanging '
+                         'still, so that the encoder is zeroed there')
+    told = {'pendulum_offset': offset,
+            'pendulum_offset_limit': max(ControllerParams().pendulum_offset_limit,
+                                         min(largest, 1.5 * abs(offset)))}
+    for loss, name in (('coulomb_arm', 'arm_friction_compensation'),
+                       ('deadzone', 'deadzone_compensation')):
+        told[name] = effects[loss] if effects[loss] > ci[loss] else 0.0
+    return told
+
+
 def params_document(result, base: dict | None = None) -> tuple[dict, dict[str, float] | None]:
     """
     Return the YAML document and the catch and fall angles it had to set.
@@ -93,9 +118,7 @@ def params_document(result, base: dict | None = None) -> tuple[dict, dict[str, f
     doc[PLANT_KEY]['ros__parameters'].update(result.effects)
     controller = doc[CONTROLLER_KEY]['ros__parameters']
     if result.effects:
-        controller['arm_friction_compensation'] = result.effects['coulomb_arm']
-        controller['pendulum_offset'] = result.effects['pendulum_zero_offset']
-        controller['deadzone_compensation'] = result.effects['deadzone']
+        controller.update(controller_effects(result))
     for n in NAMES:
         controller.pop(f'model.{n}', None)
     controller.setdefault('model', {}).update(values)

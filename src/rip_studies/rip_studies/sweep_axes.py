@@ -169,7 +169,8 @@ AXES_LIST = (
          help="the rig's effects on top of the base set-up, and what the controller is told "
               'of them, e.g. none coulomb_arm=0.05 deadzone=0.03+arm_spring=0.01 '
               'coulomb_arm=0.05+arm_friction_compensation=0.05', label='{}', head='effects',
-         default=lambda s: NO_EFFECTS, apply=_effects, owns=EFFECT_KEYS),
+         default=lambda s: NO_EFFECTS, apply=_effects,
+         owns=tuple(k for k in EFFECT_KEYS if k not in TOLD_KEYS)),
 )
 SWEEP_AXES = {axis.name: axis for axis in AXES_LIST}
 AXES = tuple(SWEEP_AXES)   # the grid's order: the last varies fastest
