@@ -53,7 +53,11 @@ def test_fit_of_the_recorded_experiment_finds_the_plant(ident_bag):
         assert result[n] == pytest.approx(truth[n], rel=0.03), n
     for n in ('P6', 'P7'):
         assert result[n] == pytest.approx(truth[n], rel=0.2), n
-    assert set(result['ci']) == set(truth) and all(v > 0 for v in result['ci'].values())
+    effects = ('coulomb_arm', 'coulomb_pendulum', 'pendulum_zero_offset', 'deadzone')
+    assert set(result['ci']) == {*truth, *effects} and all(v > 0 for v in result['ci'].values())
+    # the simulated plant has none of the rig's effects: the fit finds about none
+    assert abs(result['pendulum_zero_offset']) <= 0.002, result
+    assert all(result[n] <= 0.005 for n in ('coulomb_arm', 'coulomb_pendulum', 'deadzone'))
     assert result['validation_rms_rad']['arm'] <= 0.05
     assert result['validation_rms_rad']['pendulum'] <= 0.05
     doc = yaml.safe_load(target.read_text())
