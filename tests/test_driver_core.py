@@ -399,6 +399,24 @@ def test_sim_backend_turns_voltage_into_motor_torque():
     assert pendulum_counts == angle_to_counts(daq.state[1] - math.pi, 4000)
 
 
+def test_the_sim_backend_s_rig_loses_torque_to_its_dead_zone_and_friction():
+    from rip_model.effects import PlantEffects
+    effects = PlantEffects(coulomb_arm=0.02, stiction_ratio=1.5, deadzone=0.03)
+    held = 0.03 + 0.03 - 0.005   # stall torque below dead-zone + static friction (0.03 N m)
+    for torque, moves in ((held, False), (0.12, True)):
+        t, daq = fake_clocked_sim(rate=1000.0, effects=effects, pendulum_zero_offset=0.02)
+        with daq:
+            daq.wait_for_next_sample()
+            daq.write_voltage(torque / STALL_GAIN)
+            for _ in range(200):
+                daq.wait_for_next_sample()
+            arm_counts, pendulum_counts = daq.read_counts()
+        # the smooth friction creeps (rip_model.effects): held means within a few mrad
+        assert (abs(daq.state[0]) > 0.01) is moves, (torque, daq.state)
+        # the pendulum counter reads the offset on top of the pendulum's motion
+        assert pendulum_counts == angle_to_counts(daq.state[1] - math.pi + 0.02, 4000)
+
+
 def test_each_joint_counts_with_its_own_encoder():
     """A 240-pulse arm encoder beside a 1000-pulse pendulum one (rigs mix encoders)."""
     t = FakeTime()

@@ -97,7 +97,7 @@ from std_msgs.msg import Float64, String
 from std_srvs.srv import Trigger
 
 from rip_core.display import PARAMETER as DISPLAY_PARAMETER, DisplayCopy, DisplayCopyParams
-from rip_core.params import accept, declare, names_of, param, reject, specs, values
+from rip_core.params import ParamSpec, accept, declare, names_of, param, reject, specs, values
 from rip_core.runtime import spin_node
 from rip_core.velocity import VelocityEstimator
 from rip_driver.backends import BACKENDS, make_daq
@@ -109,6 +109,7 @@ from rip_driver.errors import (DaqDriverMissingError, DriverParameterError, Driv
 from rip_driver.output_guard import OutputGuard
 from rip_driver.realtime import make_current_thread_realtime
 from rip_driver.safety import MAX_WATCHDOG_TIMEOUT, SafetyLayer, SafetyLimits
+from rip_model.effects import PlantEffects
 from rip_model.errors import ModelError
 from rip_model.motor import MotorParams
 from rip_msgs import names, qos
@@ -177,8 +178,15 @@ class DriverParams:
                                      'cycle raise, to check the zero-output exit path')
 
 
+# the sim backend's rig: the plant's effects (rip_model.effects) as sim_<name>, fixed at start
+SIM_EFFECTS = {f'sim_{name}': replace(spec, description=f'sim backend: {spec.description}',
+                                      read_only=True)
+               for name, spec in specs(PlantEffects).items()}
+SIM_EFFECTS['sim_pendulum_zero_offset'] = ParamSpec(
+    0.0, 'sim backend: what the pendulum counter reads with the pendulum truly hanging (an '
+    'encoder zeroed off hanging)', -0.5, 0.5, read_only=True, unit='rad')
 SPECS = {**specs(DriverParams), **specs(MotorParams), **specs(SafetyLimits),
-         **specs(DisplayCopyParams)}
+         **specs(DisplayCopyParams), **SIM_EFFECTS}
 LIMIT_PARAMETERS = names_of(SafetyLimits)
 
 
@@ -241,7 +249,10 @@ class DriverNode(LifecycleNode):
     def _make_loop(self) -> None:
         """Build the DAQ (not opened) and the cycle: fresh encoders, estimator and counts."""
         p, config = self._values, self.config
-        sim_options = ({'motor': self.motor, 'voltage_log': p['sim_voltage_log']}
+        sim_options = ({'motor': self.motor, 'voltage_log': p['sim_voltage_log'],
+                        'effects': PlantEffects(**{n: p[f'sim_{n}']
+                                                   for n in names_of(PlantEffects)}),
+                        'pendulum_zero_offset': p['sim_pendulum_zero_offset']}
                        if self.backend == 'sim' else {})
         self.daq = make_daq(self.backend, config, **sim_options)
         self.loop = DriverLoop(

@@ -18,8 +18,12 @@ T, whatever the host's count of the edges says; with 'software' it is the softwa
 SampleClock, plant time (index) T. A voltage takes
 effect at the moment it is written - the driver writes once per sample and again whenever a
 torque_cmd arrives between samples - so the plant is first integrated up to that moment
-with the voltage held before. Integration is rip_model.integrate.rk4_step in equal steps of at
-most `max_step`, the motor torque re-evaluated at each step. A late cycle advances the
+with the voltage held before. Integration is rip_model.integrate.plant_rk4_step in equal
+steps of at most `max_step` (shorter where the dry friction needs it,
+rip_model.effects.friction_step_limit), the motor torque re-evaluated at each step. The
+rig's effects (`effects`: dry friction, dead-zone, cable) act on the true plant, and the
+pendulum counter reads `pendulum_zero_offset` off, as an encoder zeroed a little away from
+hanging does. A late cycle advances the
 plant by all the time that passed, as real time would. Like the NI driver, the backend is
 thread-safe: writes may come from another thread than the sample loop.
 
@@ -46,8 +50,9 @@ from rip_driver.errors import DriverParameterError, SimulatedDaqFault
 from rip_driver.sample_clock import EmulatedCardClock, HardwareSampleClock
 from rip_driver.voltage_log import open_voltage_log, write_voltage_record
 from rip_model.dynamics import State
+from rip_model.effects import PlantEffects, friction_step_limit
 from rip_model.encoder import angle_to_counts
-from rip_model.integrate import rk4_step
+from rip_model.integrate import plant_rk4_step
 from rip_model.motor import MotorParams, torque_for_voltage
 from rip_model.params import PlantParams
 
@@ -63,10 +68,15 @@ class SimOptions:
     initial_state: State = HANGING_AT_REST  # true (q1, q2, q1', q2') at open()  [rad, rad/s]
     max_step: float = 0.001                 # longest RK4 step  [s]
     voltage_log: str = ''                   # file rewritten with each voltage; '' = none
+    effects: PlantEffects = field(default_factory=PlantEffects)   # the rig's, on the plant
+    pendulum_zero_offset: float = 0.0       # what the pendulum counter reads off  [rad]
 
     def __post_init__(self) -> None:
         if not (math.isfinite(self.max_step) and self.max_step > 0.0):
             raise DriverParameterError(f'sim max_step must be > 0 s, got {self.max_step!r}')
+        if not math.isfinite(self.pendulum_zero_offset):
+            raise DriverParameterError('sim pendulum_zero_offset must be finite, got '
+                                       f'{self.pendulum_zero_offset!r}')
         if len(self.initial_state) != 4 or not all(math.isfinite(v) for v in self.initial_state):
             raise DriverParameterError(
                 f'sim initial_state must be four finite numbers, got {self.initial_state!r}')
@@ -83,6 +93,7 @@ class SimulatedDaq(DaqBackend):
         self._counts_per_rev = (X4_COUNTS_PER_PULSE * config.arm_pulses_per_rev,
                                 X4_COUNTS_PER_PULSE * config.pendulum_pulses_per_rev)
         self._volts = 0.0
+        self._step = min(options.max_step, friction_step_limit(options.plant, options.effects))
         self._lock = threading.Lock()
         self._log_fd: int | None = None
         self._raise_next = False
@@ -105,7 +116,8 @@ class SimulatedDaq(DaqBackend):
         self.state = tuple(float(v) for v in self.options.initial_state)
         self.time_s = 0.0
         # Compile (or load from numba's cache) the integrator now, not in the first period.
-        rk4_step(self.options.plant, self.state, 0.0, 0.0, self.options.max_step)
+        plant_rk4_step(self.options.plant, self.options.effects, self.state, 0.0, 0.0,
+                       self.options.max_step)
         if self.options.voltage_log:
             self._log_fd = open_voltage_log(self.options.voltage_log)
 
@@ -130,7 +142,8 @@ class SimulatedDaq(DaqBackend):
             q1, q2 = self.state[0], self.state[1]
         q1_0, q2_0 = self.options.initial_state[:2]
         return (angle_to_counts(q1 - q1_0, self._counts_per_rev[0]),
-                angle_to_counts(q2 - q2_0, self._counts_per_rev[1]))
+                angle_to_counts(q2 - q2_0 + self.options.pendulum_zero_offset,
+                                self._counts_per_rev[1]))
 
     def _write(self, volts: float) -> None:
         with self._lock:
@@ -151,10 +164,12 @@ class SimulatedDaq(DaqBackend):
         span = time_s - self.time_s
         if span <= 0.0:
             return
-        steps = math.ceil(span / self.options.max_step - 1e-9)
+        steps = math.ceil(span / self._step - 1e-9)
         h = span / steps
-        plant, motor, volts, x = self.options.plant, self.options.motor, self._volts, self.state
+        o = self.options
+        plant, effects, motor, volts, x = o.plant, o.effects, o.motor, self._volts, self.state
         for _ in range(steps):
-            x = rk4_step(plant, x, torque_for_voltage(motor, volts, x[2]), 0.0, h)
+            x = plant_rk4_step(plant, effects, x, torque_for_voltage(motor, volts, x[2]), 0.0,
+                               h)
         self.state = x
         self.time_s = time_s
