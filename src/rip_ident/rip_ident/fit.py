@@ -255,38 +255,65 @@ def extended_regressor(q2, dq1, dq2, ddq1, ddq2, torque) -> np.ndarray:
     return y
 
 
-def _rows(rec: Recording, cutoff_hz: float, pendulum_offset: float = 0.0) -> _Rows:
-    """
-    Return the regressor rows of one recording, its pendulum angles less `pendulum_offset`.
+# the columns of extended_regressor's (n, 2 * COLUMNS) layout that depend on q2, and so on
+# the pendulum offset: the arm row's P2 and P3 terms, the pendulum row's P2, P3, P5 and delta
+ANGLE_COLUMNS = (1, 2, COLUMNS + 1, COLUMNS + 2, COLUMNS + 4, COLUMNS + 9)
 
-    Built from the lightly smoothed signals and then, columns and torque alike, low-passed by
-    the same filter (the identity Y P = u is linear in P, so filtering both sides keeps it
-    exact, also for the terms nonlinear in q).
-    """
-    period = _period(rec)
-    mask = fit_mask(rec)
-    check_excitation(rec, mask)
-    taps, light, (_, q2, dq1, dq2, ddq1, ddq2), strong, torque, valid = _smoothed(
-        rec, period, cutoff_hz)
-    y = extended_regressor(q2 - pendulum_offset, dq1, dq2, ddq1, ddq2, torque).reshape(
-        len(rec), 2 * COLUMNS)
-    yf = np.zeros_like(y)
-    uf = np.zeros(len(rec))
-    for a, b in segments(rec, period):
-        if valid[a:b].any():
-            for col in range(2 * COLUMNS):
-                yf[a:b, col] = smoothing.lowpass(y[a:b, col], taps)
-            uf[a:b] = smoothing.lowpass(torque[a:b], taps)
-    yf = yf.reshape(len(rec), 2, COLUMNS)
-    step = max(1, int(round(1.0 / (period * FIT_RATE_HZ))))
-    _, sq2, sdq1, sdq2, _, _ = strong
-    keep = np.flatnonzero(mask & valid)[::step]
-    j = np.zeros((len(keep), 2, 4, COLUMNS))   # the effects' columns carry no noise bias
-    j[..., :len(NAMES)] = regressor_jacobian(sq2[keep] - pendulum_offset, sdq1[keep],
-                                             sdq2[keep])
-    noise = derivative_noise(rec, period, linalg.convolve(taps, light), valid)
-    return _Rows(yf[keep, 0, :], uf[keep], yf[keep, 1, :], j[:, 0], j[:, 1], noise, step,
-                 max(1, int(math.ceil(len(taps) / step))))
+
+class _Recording:
+    """One recording's smoothed signals and masks, and its low-passed columns that keep."""
+
+    def __init__(self, rec: Recording, cutoff_hz: float) -> None:
+        self.rec, self.period = rec, _period(rec)
+        mask = fit_mask(rec)
+        check_excitation(rec, mask)
+        self.taps, light, self.signals, strong, self.torque, self.valid = _smoothed(
+            rec, self.period, cutoff_hz)
+        self.step = max(1, int(round(1.0 / (self.period * FIT_RATE_HZ))))
+        self.keep = np.flatnonzero(mask & self.valid)[::self.step]
+        _, sq2, sdq1, sdq2, _, _ = strong
+        self.strong = (sq2[self.keep], sdq1[self.keep], sdq2[self.keep])
+        self.noise = derivative_noise(rec, self.period, linalg.convolve(self.taps, light),
+                                      self.valid)
+        self.torque_filtered = self._lowpass(self.torque)
+        self.fixed: dict[int, np.ndarray] = {}   # the columns free of q2, filtered once
+
+    def _lowpass(self, column: np.ndarray) -> np.ndarray:
+        out = np.zeros(len(self.rec))
+        if np.any(column):
+            for a, b in segments(self.rec, self.period):
+                if self.valid[a:b].any():
+                    out[a:b] = smoothing.lowpass(column[a:b], self.taps)
+        return out
+
+    def rows(self, pendulum_offset: float) -> _Rows:
+        """
+        Return the regressor rows, the pendulum angles less `pendulum_offset`.
+
+        Built from the lightly smoothed signals and then, columns and torque alike,
+        low-passed by the same filter (the identity Y P = u is linear in P, so filtering both
+        sides keeps it exact, also for the terms nonlinear in q).
+        """
+        _, q2, dq1, dq2, ddq1, ddq2 = self.signals
+        n = len(self.rec)
+        y = extended_regressor(q2 - pendulum_offset, dq1, dq2, ddq1, ddq2,
+                               self.torque).reshape(n, 2 * COLUMNS)
+        yf = np.zeros_like(y)
+        for col in range(2 * COLUMNS):
+            if col in ANGLE_COLUMNS:
+                yf[:, col] = self._lowpass(y[:, col])
+            else:
+                if col not in self.fixed:
+                    self.fixed[col] = self._lowpass(y[:, col])
+                yf[:, col] = self.fixed[col]
+        yf = yf.reshape(n, 2, COLUMNS)
+        keep = self.keep
+        sq2, sdq1, sdq2 = self.strong
+        j = np.zeros((len(keep), 2, 4, COLUMNS))   # the effects' columns carry no noise bias
+        j[..., :len(NAMES)] = regressor_jacobian(sq2 - pendulum_offset, sdq1, sdq2)
+        return _Rows(yf[keep, 0, :], self.torque_filtered[keep], yf[keep, 1, :], j[:, 0],
+                     j[:, 1], self.noise, self.step,
+                     max(1, int(math.ceil(len(self.taps) / self.step))))
 
 
 def angle_noise(rec: Recording, period: float, valid: np.ndarray) -> tuple[float, float]:
@@ -549,9 +576,10 @@ def identify(recordings: list[Recording], cutoff_hz: float = smoothing.DEFAULT_C
     """
     if not recordings:
         raise RecordingError('no recordings given')
+    prepared = [_Recording(rec, cutoff_hz) for rec in recordings]
     offset = 0.0
     for _ in range(OFFSET_ITERATIONS):
-        blocks = [_rows(rec, cutoff_hz, offset) for rec in recordings]
+        blocks = [r.rows(offset) for r in prepared]
         p, cov, resid, kept, outliers, shift = least_squares(blocks)
         if not p[4] > 0.0:
             raise FitError(f'the identified P5 {p[4]:.3g} is not positive: the recordings '
