@@ -42,7 +42,8 @@ instead, are a small error), and the pendulum encoder's zero offset delta [rad] 
 q2_m = q2 + delta): the regressor is evaluated at q2_m - delta,
 and the gravity term -P5 sin(q2_m - delta - delta_r) ~ -P5 sin(q2_m - delta)
 + P5 delta_r cos(q2_m - delta) leaves a column whose coefficient, over P5, corrects delta
-(OFFSET_ITERATIONS rounds from 0; the other terms of Y depend on delta at second order).
+(at most OFFSET_ITERATIONS rounds from 0; the other terms of Y depend on delta at second
+order).
 The hanging pendulum's gravity term makes delta a constant torque on the pendulum joint,
 which nothing else in the model produces. Static friction above the Coulomb torque is not
 modelled: an arm held by it loses the whole of a small command, which the fit reads as
@@ -69,9 +70,9 @@ from rip_ident import smoothing
 from rip_ident.errors import ExcitationError, FitError, RecordingError
 from rip_ident.experiment import FIT_PHASES, HELD_OUT_PHASE, wrap_hanging
 from rip_ident.recording import Recording
-from rip_model.errors import ParameterError
+from rip_model.dynamics import plant_rk4_kernel
 from rip_model.effects import PlantEffects, friction_step_limit
-from rip_model.integrate import plant_rk4_step
+from rip_model.errors import ParameterError
 from rip_model.params import PlantParams
 from rip_model.regressor import NAMES, regressor, regressor_jacobian
 
@@ -94,7 +95,8 @@ MIN_SAMPLES = 200
 MIN_STRETCH_S = 1.0       # validation: shorter stretches between lost samples are skipped
 GAP_FACTOR = 1.5          # a step longer than this many periods is a gap (lost samples)
 SIGN_VELOCITY = 0.01      # rad/s, the smoothing of sign(q') in the dry friction's columns
-OFFSET_ITERATIONS = 3     # rounds of the pendulum offset (the module docstring)
+OFFSET_ITERATIONS = 3     # rounds of the pendulum offset at most (the module docstring) ...
+OFFSET_TOLERANCE = 1e-5   # rad: ... fewer where the correction falls below this
 EFFECT_NAMES = ('coulomb_arm', 'coulomb_pendulum', 'pendulum_zero_offset', 'deadzone')
 # columns: P1..P7, the two dry frictions, P5 times the offset's correction, the dead-zone
 COLUMNS = len(NAMES) + len(EFFECT_NAMES)
@@ -410,12 +412,13 @@ def _solve(classes, weights, inliers, scale, correct: bool = True) -> np.ndarray
     return linalg.solve(a - alpha * noise, b / scale) / scale
 
 
-def least_squares(blocks: list[_Rows]):
+def least_squares(blocks: list[_Rows], uncertainty: bool = True):
     """
     Solve the weighted, outlier-pruned stacked problem.
 
     Returns (P, covariance, residual rms, rows kept, outliers, shift by the noise correction);
-    the pendulum rows' right-hand side is zero.
+    the pendulum rows' right-hand side is zero. Without `uncertainty`, P alone (the rest
+    None): the rounds of the pendulum offset need no interval.
     """
     classes = []   # (X, y, lag, kind, noise covariance of each row (n, 7, 7))
     for b in blocks:
@@ -447,6 +450,8 @@ def least_squares(blocks: list[_Rows]):
             inliers[i] = new
         if not changed and not first:
             break
+    if not uncertainty:
+        return p, None, None, None, None, None
     shift = p - _solve(classes, weights, inliers, scale, correct=False)
     xs = [c[0][k] * w[k, None] for c, w, k in zip(classes, weights, inliers)]
     rs = [(c[1][k] - linalg.matmul(c[0][k], p)) * w[k]
@@ -478,12 +483,13 @@ def simulate(plant: PlantParams, state0, torques, period: float, max_dt: float =
     n_sub = max(1, int(math.ceil(period / max_dt - 1e-9)),
                 int(math.ceil(period / friction_step_limit(plant, effects))))
     h = period / n_sub
-    x = tuple(float(v) for v in state0)
+    model = (*plant.as_tuple(), *effects.as_tuple())
+    q1, q2, w1, w2 = (float(v) for v in state0)
     out = np.empty((len(torques), 4))
     for k, u in enumerate(torques):
-        out[k] = x
+        out[k] = q1, q2, w1, w2
         for _ in range(n_sub):
-            x = plant_rk4_step(plant, effects, x, float(u), 0.0, h)
+            q1, q2, w1, w2 = plant_rk4_kernel(*model, q1, q2, w1, w2, float(u), 0.0, h)
     return out
 
 
@@ -578,13 +584,18 @@ def identify(recordings: list[Recording], cutoff_hz: float = smoothing.DEFAULT_C
         raise RecordingError('no recordings given')
     prepared = [_Recording(rec, cutoff_hz) for rec in recordings]
     offset = 0.0
-    for _ in range(OFFSET_ITERATIONS):
+    for round_ in range(OFFSET_ITERATIONS):
         blocks = [r.rows(offset) for r in prepared]
-        p, cov, resid, kept, outliers, shift = least_squares(blocks)
+        p = least_squares(blocks, uncertainty=False)[0]
         if not p[4] > 0.0:
             raise FitError(f'the identified P5 {p[4]:.3g} is not positive: the recordings '
                            'are too poor or the model does not fit the rig')
-        offset += float(p[9] / p[4])   # delta_r = (P5 delta_r) / P5
+        correction = float(p[9] / p[4])   # delta_r = (P5 delta_r) / P5
+        if abs(correction) < OFFSET_TOLERANCE or round_ == OFFSET_ITERATIONS - 1:
+            break
+        offset += correction
+    p, cov, resid, kept, outliers, shift = least_squares(blocks)
+    offset += correction
     half = np.hypot(CI_Z * np.sqrt(np.maximum(np.diag(cov), 0.0)), CORRECTION_DOUBT * shift)
     half[9] /= p[4]
     effects = {'coulomb_arm': max(float(p[7]), 0.0), 'coulomb_pendulum': max(float(p[8]), 0.0),
