@@ -10,7 +10,7 @@ discontinuous Coulomb/Stribeck law with Karnopp sticking, integrated in small Eu
 """
 
 import math
-from dataclasses import replace
+from dataclasses import fields, replace
 
 import numpy as np
 import pytest
@@ -37,6 +37,14 @@ def test_with_every_effect_off_it_is_the_paper_plant_to_the_bit():
         u, d = rng.uniform(-1.0, 1.0), rng.uniform(-0.1, 0.1)
         assert plant_rk4_step(PLANT, PlantEffects(), x, u, d, 1e-3) == \
             rk4_step(PLANT, x, u, d, 1e-3)
+
+
+def test_the_kernels_get_the_effects_in_the_order_of_their_fields():
+    effects = PlantEffects(coulomb_arm=1, coulomb_pendulum=2.0, stiction_ratio=3.0, deadzone=4.0,
+                           arm_spring=5.0)
+    values = effects.as_tuple()
+    assert values == tuple(float(getattr(effects, f.name)) for f in fields(effects))
+    assert all(type(v) is float for v in values)
 
 
 def test_energy_falls_by_the_work_of_every_friction_and_the_cable_holds_its_own():

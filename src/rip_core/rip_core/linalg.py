@@ -304,13 +304,15 @@ def polyfit(x, y, degree: int) -> np.ndarray:
 
 @njit
 def _convolve_full_kernel(a, v):
+    # out[i] = sum of a[k] v[i - k] over k ascending, from 0.0: taken one v[j] at a time
+    # (j = i - k descending), each output gets the same terms in the same order, and the
+    # inner loop runs over outputs independent of each other
     n, m = len(a), len(v)
-    out = np.empty(n + m - 1)
-    for i in range(n + m - 1):
-        s = 0.0
-        for k in range(max(0, i - m + 1), min(i, n - 1) + 1):
-            s += a[k] * v[i - k]
-        out[i] = s
+    out = np.zeros(n + m - 1)
+    for j in range(m - 1, -1, -1):
+        w = v[j]
+        for k in range(n):
+            out[k + j] += a[k] * w
     return out
 
 

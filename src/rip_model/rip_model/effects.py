@@ -71,7 +71,9 @@ class PlantEffects:
                                  f'got {self.stiction_ratio!r}')
 
     def as_tuple(self) -> tuple[float, ...]:
-        return tuple(float(getattr(self, f.name)) for f in fields(self))
+        """Return the fields in their order (the kernels' arguments) as floats."""
+        return (float(self.coulomb_arm), float(self.coulomb_pendulum),
+                float(self.stiction_ratio), float(self.deadzone), float(self.arm_spring))
 
     def as_dict(self) -> dict[str, float]:
         return {k: float(v) for k, v in asdict(self).items()}
