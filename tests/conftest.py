@@ -7,14 +7,14 @@ The suite's lanes: every test module is in exactly one, named here (LANES).
   `scripts/test -m unit` (the fast lane of CONTRIBUTING.md);
 - lockstep: node graphs in simulated time only (separate processes, deterministic: a loaded
   machine makes them slower, never different);
-- realtime: node graphs on the wall clock (or a module with one such test), the scheduling
-  and the teardown;
+- realtime: node graphs, clusters and stand-ins on the wall clock (or a module with one such
+  test), the scheduling and the teardown;
 - slow: long headless comparisons and the whole-tree checks (lint, colcon, bootstrap,
-  the benchmarks' smoke runs, the BLAS kernels' identity).
+  the BLAS kernels' identity): long, but no wall-clock floor.
 
-`scripts/test` runs all four (CI): unit and lockstep on every core first (pytest-xdist),
-then realtime and slow one test at a time. A new module must be placed here: collection
-fails otherwise, so no test falls outside every lane.
+`scripts/test` runs all four (CI): unit, lockstep and slow on every core first
+(pytest-xdist), then realtime one test at a time. A new module must be placed here:
+collection fails otherwise, so no test falls outside every lane.
 """
 
 import os
@@ -47,18 +47,19 @@ LANES = {
         'test_rig_losses', 'test_supervisor', 'test_sweep',
     ),
     'lockstep': (
-        'test_bag_cli', 'test_graph_lockstep', 'test_launch_files',
+        'test_bag_cli', 'test_graph_lockstep', 'test_ident_graph', 'test_launch_files',
     ),
     'realtime': (
         'test_bag_graph', 'test_driver_lifecycle', 'test_driver_node', 'test_graph_rig',
-        'test_graph_sim', 'test_graph_watchdog', 'test_ident_graph',
+        'test_graph_sim', 'test_graph_watchdog', 'test_ident_rig',
         'test_launch_faults', 'test_launch_isolation', 'test_launch_scheduling',
         'test_live_graph', 'test_runtime_lifecycle', 'test_runtime_scheduling',
-        'test_transport', 'test_cdr_wire', 'test_ros_args',
+        'test_transport', 'test_cdr_wire', 'test_ros_args', 'test_benchmarks',
+        'test_sweep_cluster',
     ),
     'slow': (
-        'test_benchmarks', 'test_bootstrap', 'test_colcon', 'test_docs', 'test_ident_compare',
-        'test_kernel_identity', 'test_lint', 'test_sweep_cluster',
+        'test_bootstrap', 'test_colcon', 'test_docs', 'test_ident_compare',
+        'test_kernel_identity', 'test_lint',
     ),
 }
 LANE_OF = {module: lane for lane, modules in LANES.items() for module in modules}

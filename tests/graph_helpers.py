@@ -25,6 +25,14 @@ def rip(*args: str, timeout: float = 60.0) -> subprocess.CompletedProcess:
                           env=ros_env())
 
 
+def record_experiment(node_set: str, bag, *args: str) -> None:
+    """`rip launch NODE_SET --experiment ident --record BAG ARGS...`, which must end well."""
+    run = rip('launch', node_set, '--experiment', 'ident', '--record', str(bag), *args,
+              timeout=400)
+    assert run.returncode == 0, run.stdout[-3000:] + run.stderr[-3000:]
+    assert 'experiment exited with code 0' in run.stdout
+
+
 def launched_pids(launch_stdout: str) -> dict[str, int]:
     """{node: pid} from the `[launch] started NODE (pid N)` lines."""
     return {m.group(1): int(m.group(2))

@@ -2,9 +2,8 @@
 # SPDX-License-Identifier: Apache-2.0
 """The identification end to end over ROS: `rip launch sim --experiment ident --lockstep
 --record` (plant, experiment node and recorder as processes), then `rip ident fit` on the bag;
-the same on the rig path, `rip launch rig --backend sim --experiment ident --record` (the
-driver with its simulated card, in real time), fitted from the driver's volts; and the CLI's
-one-line errors with nothing written."""
+and the CLI's one-line errors with nothing written. The rig path, in real time, is
+test_ident_rig."""
 
 from __future__ import annotations
 
@@ -13,19 +12,10 @@ import json
 import pytest
 import yaml
 
-from graph_helpers import rip
-from rip_model.motor import MotorParams
+from graph_helpers import record_experiment, rip
 from rip_model.params import PlantParams
 
 TRUE = {'P1': 0.07, 'P4': 0.0118, 'P5': 0.56, 'P6': 0.01}
-
-
-def record_experiment(node_set: str, bag, *args: str) -> None:
-    """`rip launch NODE_SET --experiment ident --record BAG ARGS...`, which must end well."""
-    run = rip('launch', node_set, '--experiment', 'ident', '--record', str(bag), *args,
-              timeout=400)
-    assert run.returncode == 0, run.stdout[-3000:] + run.stderr[-3000:]
-    assert 'experiment exited with code 0' in run.stdout
 
 
 @pytest.fixture(scope='module')
@@ -65,41 +55,6 @@ def test_fit_of_the_recorded_experiment_finds_the_plant(ident_bag):
     assert doc['/rip/controller']['ros__parameters']['model']['P1'] == pytest.approx(result['P1'])
     assert str(bag) in target.read_text().splitlines()[1]
     assert (out / 'plots' / 'validation_0.png').stat().st_size > 10000
-
-
-@pytest.fixture(scope='module')
-def rig_bag(tmp_path_factory):
-    out = tmp_path_factory.mktemp('ident_rig')
-    bag = out / 'bag'
-    # 100 Hz (the paper's rate): a real-time loop on a loaded 2-core machine misses fewer
-    # samples at 10 ms than at rig.yaml's 4 ms. A shorter experiment than the default (it runs
-    # in real time): half the free swing and the chirp (the fit needs the held-out part).
-    record_experiment('rig', bag, '--backend', 'sim', '--set', 'driver.sample_rate=100.0',
-                      '--set', 'experiment.free_swing_time=7.5',
-                      '--set', 'experiment.excitation_time=15.0')
-    return out, bag
-
-
-def test_the_rig_path_is_fitted_from_the_driver_s_volts(rig_bag):
-    out, bag = rig_bag
-    target = out / 'my_rig.yaml'
-    fit = rip('ident', 'fit', str(bag), '--base', 'src/rip_bringup/params/rig.yaml',
-              '--out', str(target), '--json', timeout=120)
-    assert fit.returncode == 0, fit.stderr
-    result = json.loads(fit.stdout.strip().splitlines()[-1])
-    truth = PlantParams().as_dict()   # the sim card's plant; its motor is the driver's model
-    for n in ('P1', 'P2', 'P3', 'P4', 'P5'):
-        assert result[n] == pytest.approx(truth[n], rel=0.03), n
-    for n in ('P6', 'P7'):
-        assert result[n] == pytest.approx(truth[n], rel=0.2), n
-    assert max(result['validation_rms_rad'].values()) <= 0.05
-    motor = MotorParams()
-    assert result['motor']['total_damping'] == pytest.approx(
-        truth['P6'] + motor.back_emf_damping, rel=0.1)
-    driver = yaml.safe_load(target.read_text())['/rip/driver']['ros__parameters']
-    assert driver['sample_rate'] == 250.0                     # the base's, kept
-    assert driver['torque_constant'] == motor.torque_constant
-    assert driver['amplifier_gain'] == motor.amplifier_gain
 
 
 def test_bag_without_the_topics_is_one_line_exit_2_and_nothing_written(tmp_path):
