@@ -141,6 +141,18 @@ def design(model: PlantParams, period: float, weights: tuple[float, float, float
     return out
 
 
+@njit(inline=True)
+def arm_stop(q1, dq1, brake_accel):
+    """
+    Return where the arm comes to rest [rad] under a constant deceleration.
+
+    From q1 [rad] moving at dq1 [rad/s], decelerated at brake_accel [rad/s^2]:
+    q1 + dq1 |dq1| / (2 brake_accel). The supervisor's arm-limit rule and the catch test's
+    rollout both use it.
+    """
+    return q1 + dq1 * abs(dq1) / (2.0 * brake_accel)
+
+
 @njit
 def rollout_cost(P1, P2, P3, P4, P5, P6, P7, gain, cost, q1_error_max, u_max, period,
                  steps, fall_angle, arm_offset, arm_reach, brake_accel, q1, q2, w1, w2):
@@ -149,9 +161,9 @@ def rollout_cost(P1, P2, P3, P4, P5, P6, P7, gain, cost, q1_error_max, u_max, pe
 
     The rollout starts from (q1 - q_d, q2, q1' - q_d', q2') with a still reference; the arm
     position is left out of the cost. Inf when |q2| passed fall_angle on the way, or when
-    the arm could not stop within `arm_reach` [rad]: the arm angle (the error plus
-    `arm_offset`, the reference at the start) plus its braking distance q1'^2 /
-    (2 brake_accel) [rad], brake_accel [rad/s^2] the arm's deceleration under the brake.
+    the arm could not stop within `arm_reach` [rad] (`arm_stop` from the arm angle, the error
+    plus `arm_offset`, the reference at the start), brake_accel [rad/s^2] the arm's
+    deceleration under the brake.
     """
     substeps = max(1, int(math.ceil(period / MAX_ROLLOUT_STEP - 1e-9)))
     h = period / substeps
@@ -161,7 +173,7 @@ def rollout_cost(P1, P2, P3, P4, P5, P6, P7, gain, cost, q1_error_max, u_max, pe
         u = max(-u_max, min(u_max, u))
         for _ in range(substeps):
             q1, q2, w1, w2 = rk4_kernel(P1, P2, P3, P4, P5, P6, P7, q1, q2, w1, w2, u, 0.0, h)
-        stop = q1 + arm_offset + w1 * abs(w1) / (2.0 * brake_accel)
+        stop = arm_stop(q1 + arm_offset, w1, brake_accel)
         if abs(q2) > fall_angle or abs(stop) > arm_reach or not math.isfinite(q2):
             return math.inf
     return cost_to_go(cost, period, 0.0, q2, w1, w2)

@@ -88,7 +88,7 @@ from rip_controller.gains import ControllerParams
 from rip_controller.laws import (AdaptiveNeuralLaw, LawOutput, LqrLaw, adaptive_law,
                                  exact_law, lqr_error_kernel, lqr_law, make_law,
                                  reset_weights, weight_norm_pair)
-from rip_controller.lqr import cost_to_go, rollout_cost
+from rip_controller.lqr import arm_stop, cost_to_go, rollout_cost
 from rip_controller.online_model import OnlineModel, model_gap, model_observe, model_record
 from rip_controller.predictor import StatePredictor, predict_state, record_command
 from rip_controller.swingup import SwingUp, reset_swing_up, swing_up_torque
@@ -501,6 +501,19 @@ def _balance(g, state, events, weights, gain, cost, model, t, q1, q2, dq1, dq2, 
 
 
 @njit(inline=True)
+def _brake_accel(m, brake_torque, q2, dq1):
+    """Return the arm's deceleration [rad/s^2] under a brake of brake_torque [N m] (g1, eq. 4)."""
+    return brake_torque * affine_kernel(m[0], m[1], m[2], m[3], m[4], m[5], m[6], q2, dq1,
+                                        0.0)[2]
+
+
+@njit(inline=True)
+def _arm_stop(m, brake_torque, q1, q2, dq1):
+    """Where the arm [rad] comes to rest under a full brake, the pendulum's reaction left out."""
+    return arm_stop(q1, dq1, _brake_accel(m, brake_torque, q2, dq1))
+
+
+@njit(inline=True)
 def _supervise(g, state, events, swing, online, weights, gain, cost, model, t, q1, q2, dq1,
                dq2, q_d, dq_d):
     """Run the catch test in SWING_UP, the fall test in BALANCE."""
@@ -510,8 +523,7 @@ def _supervise(g, state, events, swing, online, weights, gain, cost, model, t, q
     if mode == SWING_UP and abs(wrapped) < g.catch_angle and abs(dq2) < g.catch_velocity:
         m = p_hat if g.online_model else model
         e = lqr_error_kernel(g.lqr_arm_error_max, q1, q2, dq1, dq2, q_d, dq_d)
-        brake_accel = g.swing_u_max * affine_kernel(m[0], m[1], m[2], m[3], m[4], m[5],
-                                                    m[6], wrapped, dq1, 0.0)[2]
+        brake_accel = _brake_accel(m, g.swing_u_max, wrapped, dq1)
         value = rollout_cost(m[0], m[1], m[2], m[3], m[4], m[5], m[6], gain, cost,
                              g.lqr_arm_error_max, g.catch_torque_fraction * g.u_max,
                              g.lqr_period, g.catch_steps, g.fall_angle, q_d,
@@ -536,13 +548,6 @@ def _supervise(g, state, events, swing, online, weights, gain, cost, model, t, q
         else:
             reset_swing_up(swing)
             _event(state, events, t, SWING_UP, EVENT_FELL, abs(wrapped), state[FALLS])
-
-
-@njit(inline=True)
-def _arm_stop(m, brake_torque, q1, q2, dq1):
-    """Where the arm [rad] comes to rest under a full brake, the pendulum's reaction left out."""
-    g1 = affine_kernel(m[0], m[1], m[2], m[3], m[4], m[5], m[6], q2, dq1, 0.0)[2]
-    return q1 + dq1 * abs(dq1) / (2.0 * brake_torque * g1)   # g1 of eq. (4): rad/s^2 per N m
 
 
 @njit
