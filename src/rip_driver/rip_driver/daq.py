@@ -42,7 +42,9 @@ from rip_driver.errors import DaqIOError, DriverParameterError
 from rip_driver.sample_clock import HardwareSampleClock, SampleClock, SampleTick
 
 TIMINGS = ('hardware', 'auto', 'software')
-WAIT_MODES = ('interrupt', 'poll', 'yield', 'sleep')  # NI-DAQmx's, for the card's clock
+# hardware_wait_mode: how the card's clock is waited on -> its nidaqmx.constants.WaitMode
+WAIT_MODES = {'interrupt': 'WAIT_FOR_INTERRUPT', 'poll': 'POLL', 'yield': 'YIELD',
+              'sleep': 'SLEEP'}
 
 
 @dataclass(frozen=True)

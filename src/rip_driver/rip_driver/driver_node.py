@@ -101,7 +101,7 @@ from rip_core.params import ParamSpec, accept, declare, names_of, param, reject,
 from rip_core.runtime import spin_node
 from rip_core.velocity import VelocityEstimator
 from rip_driver.backends import BACKENDS, make_daq
-from rip_driver.daq import DaqConfig
+from rip_driver.daq import WAIT_MODES, DaqConfig
 from rip_driver.driver_loop import DriverLoop
 from rip_driver.encoders import EncoderChannel
 from rip_driver.errors import (DaqDriverMissingError, DriverParameterError, DriverStartError,
@@ -138,8 +138,8 @@ class DriverParams:
     timing: str = param('hardware', "loop timing: hardware (the card's sample clock, or refuse "
                         'to start), auto (hardware, else software with a warning) or software',
                         read_only=True)
-    hardware_wait_mode: str = param('interrupt', "how the card's clock is waited on: interrupt, "
-                                    'poll, yield or sleep (NI-DAQmx real-time wait modes)',
+    hardware_wait_mode: str = param('interrupt', "how the card's clock is waited on: "
+                                    f"{', '.join(WAIT_MODES)} (NI-DAQmx real-time wait modes)",
                                     read_only=True)
     amplifier_enable_line: str = param('', 'NI-DAQmx digital output line enabling the '
                                        "amplifier, high only while active; '' = none",

@@ -105,7 +105,7 @@ import time
 import warnings
 from typing import Callable
 
-from rip_driver.daq import DaqBackend, DaqConfig
+from rip_driver.daq import WAIT_MODES, DaqBackend, DaqConfig
 from rip_driver.errors import DaqConfigurationError, DaqDriverMissingError, DaqIOError
 from rip_driver.sample_clock import HardwareSampleClock
 
@@ -118,9 +118,6 @@ WAIT_TIMEOUT_PERIODS = 10
 READ_TIMEOUT_PERIODS = 2
 # Reads of one task after a late wait, at most (the AI FIFO holds 4095 samples).
 READ_BACKLOG_LIMIT = 4096
-# hardware_wait_mode -> nidaqmx.constants.WaitMode member
-WAIT_MODES = {'interrupt': 'WAIT_FOR_INTERRUPT', 'poll': 'POLL', 'yield': 'YIELD',
-              'sleep': 'SLEEP'}
 
 
 def import_nidaqmx():
