@@ -9,8 +9,8 @@ The suite's lanes: every test module is in exactly one, named here (LANES).
   machine makes them slower, never different);
 - realtime: node graphs, clusters and stand-ins on the wall clock (or a module with one such
   test), the scheduling and the teardown;
-- slow: long headless comparisons and the whole-tree checks (lint, colcon, bootstrap,
-  the BLAS kernels' identity): long, but no wall-clock floor.
+- slow: long headless comparisons and the whole-tree checks (lint, colcon, the docs build,
+  bootstrap, the BLAS kernels' identity): long, but no wall-clock floor.
 
 `scripts/test` runs all four (CI): unit, lockstep and slow on every core first
 (pytest-xdist), then realtime one test at a time. A new module must be placed here:
@@ -36,7 +36,7 @@ if _WORKER.startswith('gw') and 'ROS_DOMAIN_ID' in os.environ:
 LANES = {
     'unit': (
         'test_assignments', 'test_bad_inputs', 'test_bag_analysis', 'test_bag_columns',
-        'test_bag_faults', 'test_bag_format', 'test_bag_write_errors', 'test_cdr_codec',
+        'test_bag_format', 'test_bag_write_errors', 'test_cdr_codec',
         'test_compiled_loop', 'test_control_laws', 'test_driver_core', 'test_driver_nidaqmx',
         'test_driver_rig_check', 'test_ident_core', 'test_ident_motor', 'test_launch_plan',
         'test_linalg', 'test_live_core', 'test_loop_timing', 'test_online_model',
@@ -50,7 +50,7 @@ LANES = {
         'test_bag_cli', 'test_graph_lockstep', 'test_ident_graph', 'test_launch_files',
     ),
     'realtime': (
-        'test_bag_graph', 'test_driver_lifecycle', 'test_driver_node', 'test_graph_rig',
+        'test_bag_faults', 'test_bag_graph', 'test_driver_lifecycle', 'test_driver_node', 'test_graph_rig',
         'test_graph_sim', 'test_graph_watchdog', 'test_ident_rig',
         'test_launch_faults', 'test_launch_isolation', 'test_launch_scheduling',
         'test_live_graph', 'test_runtime_lifecycle', 'test_runtime_scheduling',

@@ -65,7 +65,9 @@ def test_rip_launch_fills_an_empty_kernel_cache_before_it_starts_the_nodes(tmp_p
     # compiling (seconds, not half a minute) and still says so and leaves the marker
     subprocess.run([sys.executable, '-m', 'rip_controller.precompile'], check=True, timeout=300)
     cache = tmp_path / 'numba'
-    shutil.copytree(kernel_cache.cache_dir(), cache)
+    # (numba writes a compiled file as <name>.tmp.<id> and renames it: another worker's
+    # half-written file is left out)
+    shutil.copytree(kernel_cache.cache_dir(), cache, ignore=shutil.ignore_patterns('*.tmp.*'))
     (cache / kernel_cache.FILLED_MARKER).unlink()
     env = {**os.environ, 'NUMBA_CACHE_DIR': str(cache),
            'ROS_AUTOMATIC_DISCOVERY_RANGE': 'LOCALHOST'}

@@ -187,21 +187,32 @@ def test_a_catch_an_unknown_encoder_zero_would_lose_is_left_to_the_next_swing():
         ControllerParams(catch_offset_margin=-0.01)
 
 
-@pytest.mark.parametrize('margin, held', [(0.0, False), (0.03, True)])
-def test_the_margin_keeps_the_sweeps_draws_with_the_zero_off_at_1khz(margin, held):
+def test_the_margin_keeps_the_sweeps_edge_catches_with_the_zero_off_at_1khz():
     # `rip scenario sweep swing-up` at 1 kHz, 4000 counts, P within 20 %, the pendulum's zero
-    # 0.03 rad off: draws 6 and 58 of seed 2024 are caught at the edge (the true angle beyond
-    # catch_angle) and, without the margin, lost when the LQR runs the arm to its limit
+    # 0.03 rad off: draws 6 and 58 of seed 2024 are caught at the window's edge (the true
+    # angle beyond catch_angle), and without the margin the LQR runs the arm to its limit.
+    # Whether one plant is lost is marginal, so the statement is over each draw's
+    # neighbourhood: the draw and four plants with each P within +-0.5 % of it
     from rip_bringup.cli import build_parser
     from rip_bringup.sweep import plan_sweep
-    plan = plan_sweep(build_parser().parse_args([
-        'scenario', 'sweep', 'swing-up', '--draws', '59', '--seed', '2024', '--rates', '1000',
-        '--delays', '0', '--counts', '4000', '--spread', '0.2', '--duration', '12',
-        '--score-from', '6', '--set', 'frequency=0.5',
-        '--set', f'catch_offset_margin={margin}', '--effects', 'pendulum_zero_offset=-0.03']))
-    for task in (t for t in plan.tasks if t.draw in (6, 58)):
-        run = run_closed_loop(task.setup)
-        assert (run.transitions[-1].target is Mode.BALANCE) is held, (task.draw, run.transitions)
+    lost = {}
+    for margin in (0.0, 0.03):
+        plan = plan_sweep(build_parser().parse_args([
+            'scenario', 'sweep', 'swing-up', '--draws', '59', '--seed', '2024', '--rates',
+            '1000', '--delays', '0', '--counts', '4000', '--spread', '0.2', '--duration', '12',
+            '--score-from', '6', '--set', 'frequency=0.5',
+            '--set', f'catch_offset_margin={margin}', '--effects', 'pendulum_zero_offset=-0.03']))
+        lost[margin] = 0
+        for task in (t for t in plan.tasks if t.draw in (6, 58)):
+            rng = np.random.default_rng(task.draw)
+            for i in range(5):
+                plant = task.setup.plant if i == 0 else replace(task.setup.plant, **{
+                    n: getattr(task.setup.plant, n) * (1.0 + rng.uniform(-0.005, 0.005))
+                    for n in ('P1', 'P2', 'P3', 'P4', 'P5', 'P6', 'P7')})
+                run = run_closed_loop(replace(task.setup, plant=plant))
+                lost[margin] += run.transitions[-1].target is not Mode.BALANCE
+    # measured: 6 of the 10 lost without the margin, none with it
+    assert lost[0.03] == 0 and lost[0.0] >= 3, lost
 
 
 def test_the_predictor_and_the_online_model_get_the_torque_the_arm_gets():
