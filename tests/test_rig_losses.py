@@ -2,7 +2,7 @@
 # SPDX-License-Identifier: Apache-2.0
 """
 The controller against the rig's effects: the pendulum zero's estimate, the feed-forward of
-the torque losses and the catch test's arm and encoder-zero margins (rip_controller.zero_offset,
+the torque losses and the catch test's arm margin (rip_controller.zero_offset,
 rip_controller.compensation, rip_controller.supervisor).
 
 The references are closed forms: the arm's equilibrium under an uncorrected offset is
@@ -158,61 +158,12 @@ def test_a_catch_whose_arm_cannot_stop_inside_the_reach_is_refused():
     # cannot brake within catch_arm_reach arm_limit
     state = (1.2, 0.05, 3.0, 0.0)
     for reach, caught in ((1.0, True), (0.6, False)):
-        c = Controller(ControllerParams(catch_arm_reach=reach, catch_offset_margin=0.0,
-                                        online_model=False))
+        c = Controller(ControllerParams(catch_arm_reach=reach, online_model=False))
         c.start(0.0)
         c.step(0.0, state, (0.0, 0.0, 0.0), 0.001)
         assert (c.mode is Mode.BALANCE) is caught, (reach, c.transitions)
     with pytest.raises(GainError, match='catch_arm_reach'):
         ControllerParams(catch_arm_reach=0.0)
-
-
-def _caught(state, **params) -> bool:
-    c = Controller(ControllerParams(online_model=False, **params))
-    c.start(0.0)
-    c.step(0.0, state, (0.0, 0.0, 0.0), 0.001)
-    return c.mode is Mode.BALANCE
-
-
-def test_a_catch_an_unknown_encoder_zero_would_lose_is_left_to_the_next_swing():
-    # the pendulum 0.2 rad out, swinging up at 4 rad/s: the LQR holds it as measured, not
-    # with the pendulum 0.03 rad further out or nearer in and the LQR misled by as much
-    state = (0.0, 0.2, 0.0, -4.0)
-    assert _caught(state, catch_offset_margin=0.0)
-    assert not _caught(state)
-    assert ControllerParams().catch_offset_margin == 0.03
-    # a slow pendulum near upright is caught with the margin too
-    assert _caught((0.0, 0.05, 0.0, -0.2))
-    with pytest.raises(GainError, match='catch_offset_margin'):
-        ControllerParams(catch_offset_margin=-0.01)
-
-
-def test_the_margin_keeps_the_sweeps_edge_catches_with_the_zero_off_at_1khz():
-    # `rip scenario sweep swing-up` at 1 kHz, 4000 counts, P within 20 %, the pendulum's zero
-    # 0.03 rad off: draws 6 and 58 of seed 2024 are caught at the window's edge (the true
-    # angle beyond catch_angle), and without the margin the LQR runs the arm to its limit.
-    # Whether one plant is lost is marginal, so the statement is over each draw's
-    # neighbourhood: the draw and four plants with each P within +-0.5 % of it
-    from rip_bringup.cli import build_parser
-    from rip_bringup.sweep import plan_sweep
-    lost = {}
-    for margin in (0.0, 0.03):
-        plan = plan_sweep(build_parser().parse_args([
-            'scenario', 'sweep', 'swing-up', '--draws', '59', '--seed', '2024', '--rates',
-            '1000', '--delays', '0', '--counts', '4000', '--spread', '0.2', '--duration', '12',
-            '--score-from', '6', '--set', 'frequency=0.5',
-            '--set', f'catch_offset_margin={margin}', '--effects', 'pendulum_zero_offset=-0.03']))
-        lost[margin] = 0
-        for task in (t for t in plan.tasks if t.draw in (6, 58)):
-            rng = np.random.default_rng(task.draw)
-            for i in range(5):
-                plant = task.setup.plant if i == 0 else replace(task.setup.plant, **{
-                    n: getattr(task.setup.plant, n) * (1.0 + rng.uniform(-0.005, 0.005))
-                    for n in ('P1', 'P2', 'P3', 'P4', 'P5', 'P6', 'P7')})
-                run = run_closed_loop(replace(task.setup, plant=plant))
-                lost[margin] += run.transitions[-1].target is not Mode.BALANCE
-    # measured: 6 of the 10 lost without the margin, none with it
-    assert lost[0.03] == 0 and lost[0.0] >= 3, lost
 
 
 def test_the_predictor_and_the_online_model_get_the_torque_the_arm_gets():

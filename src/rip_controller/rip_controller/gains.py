@@ -116,9 +116,6 @@ class ControllerParams:
     catch_arm_reach: float = param(0.7, 'share of arm_limit within which the catch '
                                    'rollout\'s arm must be able to stop under the brake', '1',
                                    0.0, 1.0)
-    catch_offset_margin: float = param(0.03, 'pendulum encoder zero offset the catch rollout '
-                                       'must also hold with, either way (0: none)', 'rad', 0.0,
-                                       0.5)
     handover_level: float = param(0.1, 'LQR cost below which the LQR hands over to the law',
                                   's', 0.0, 1e6)
     handover_time: float = param(1.0, 'LQR -> balance law blend duration', 's', 0.0, 60.0)
@@ -196,7 +193,7 @@ class ControllerParams:
         for name in ('k_wf', 'k_wg', 'eta', 'swing_gain', 'swing_energy_margin',
                      'swing_arm_kp', 'swing_arm_kd', 'lqr_q_arm', 'lqr_q_pendulum',
                      'lqr_q_arm_velocity', 'lqr_q_pendulum_velocity', 'handover_time',
-                     'brake_gain', 'pendulum_offset_time', 'catch_offset_margin',
+                     'brake_gain', 'pendulum_offset_time',
                      'arm_friction_compensation', 'deadzone_compensation',
                      'pendulum_offset_limit'):
             if getattr(self, name) < 0.0:

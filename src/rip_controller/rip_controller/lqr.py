@@ -155,33 +155,28 @@ def arm_stop(q1, dq1, brake_accel):
 
 @njit
 def rollout_cost(P1, P2, P3, P4, P5, P6, P7, gain, cost, q1_error_max, u_max, period,
-                 steps, fall_angle, arm_offset, arm_reach, brake_accel, pendulum_bias, q1,
-                 q2, w1, w2):
+                 steps, fall_angle, arm_offset, arm_reach, brake_accel, q1, q2, w1, w2):
     """
     Return T x' P x after `steps` periods of the saturated LQR on the nominal model.
 
     The rollout starts from (q1 - q_d, q2, q1' - q_d', q2') with a still reference; the arm
-    position is left out of the cost. With `pendulum_bias` [rad] the pendulum stands that
-    much further than the LQR sees it (an encoder zero off by -pendulum_bias): the plant
-    starts at q2 + pendulum_bias, the LQR and the cost see its angle minus the bias, the
-    fall test the plant's. Inf when |q2| passed fall_angle on the way, or when
+    position is left out of the cost. Inf when |q2| passed fall_angle on the way, or when
     the arm could not stop within `arm_reach` [rad] (`arm_stop` from the arm angle, the error
     plus `arm_offset`, the reference at the start), brake_accel [rad/s^2] the arm's
     deceleration under the brake.
     """
     substeps = max(1, int(math.ceil(period / MAX_ROLLOUT_STEP - 1e-9)))
     h = period / substeps
-    q2 = q2 + pendulum_bias
     for _ in range(steps):
         e1 = max(-q1_error_max, min(q1_error_max, q1))
-        u = -(gain[0] * e1 + gain[1] * (q2 - pendulum_bias) + gain[2] * w1 + gain[3] * w2)
+        u = -(gain[0] * e1 + gain[1] * q2 + gain[2] * w1 + gain[3] * w2)
         u = max(-u_max, min(u_max, u))
         for _ in range(substeps):
             q1, q2, w1, w2 = rk4_kernel(P1, P2, P3, P4, P5, P6, P7, q1, q2, w1, w2, u, 0.0, h)
         stop = arm_stop(q1 + arm_offset, w1, brake_accel)
         if abs(q2) > fall_angle or abs(stop) > arm_reach or not math.isfinite(q2):
             return math.inf
-    return cost_to_go(cost, period, 0.0, q2 - pendulum_bias, w1, w2)
+    return cost_to_go(cost, period, 0.0, q2, w1, w2)
 
 
 @njit

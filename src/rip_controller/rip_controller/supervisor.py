@@ -27,10 +27,7 @@ Catch test on the whole state: |q2| < catch_angle, |q2'| < catch_velocity, and a
 of the saturated, sampled LQR (designed on the nominal model, rip_controller.lqr) on the
 plant model over catch_horizon from the predicted state ends below catch_level without
 falling on the way, and with the arm able to stop within catch_arm_reach arm_limit under
-the brake at every step of it (the arm-limit rule below, with a margin for model error);
-the same again with the pendulum catch_offset_margin further from and nearer to upright
-than measured (the first catch comes before any estimate of the encoder's zero:
-rip_controller.zero_offset), the largest of the costs counting.
+the brake at every step of it (the arm-limit rule below, with a margin for model error).
 LQR costs are rip_controller.lqr's `value`, the arm position left out.
 With lqr_catch the LQR designed for the sampled loop holds the pendulum first; once the LQR
 cost is below handover_level the torque blends linearly into the balance law over
@@ -149,7 +146,6 @@ StepGains = namedtuple('StepGains', (
     'k1', 'k2', 'k3', 'K_f', 'K_g', 'k_wf', 'k_wg', 'G_min', 'eta', 'robust_width',
     'hidden_neurons', 'law', 'u_max', 'period', 'lqr_catch', 'lqr_arm_error_max',
     'catch_steps', 'catch_level', 'catch_torque_fraction', 'catch_arm_reach',
-    'catch_offset_margin',
     'handover_level', 'handover_time', 'handback_level', 'max_handbacks', 'swing_gain',
     'swing_energy_margin', 'swing_arm_kp',
     'swing_arm_kd', 'swing_u_max', 'swing_apex_gain', 'catch_angle', 'catch_velocity',
@@ -165,8 +161,7 @@ def step_gains(p: ControllerParams, catch_law: LqrLaw, online: OnlineModel) -> S
         p.k1, p.k2, p.k3, p.K_f, p.K_g, p.k_wf, p.k_wg, p.G_min, p.eta, p.robust_width,
         p.hidden_neurons, LAW_CODES[p.law], p.u_max, p.period, p.lqr_catch,
         p.lqr_arm_error_max, max(1, round(p.catch_horizon / design.period)), p.catch_level,
-        p.catch_torque_fraction, p.catch_arm_reach, p.catch_offset_margin,
-        p.handover_level, p.handover_time,
+        p.catch_torque_fraction, p.catch_arm_reach, p.handover_level, p.handover_time,
         p.handback_level, p.max_handbacks,
         p.swing_gain, p.swing_energy_margin, p.swing_arm_kp, p.swing_arm_kd, p.swing_u_max,
         p.swing_apex_gain, p.catch_angle, p.catch_velocity, p.fall_angle, p.max_falls,
@@ -519,15 +514,6 @@ def _arm_stop(m, brake_torque, q1, q2, dq1):
 
 
 @njit(inline=True)
-def _catch_rollout(g, gain, cost, m, brake_accel, bias, q_d, arm_error, e):
-    """Return the cost of the catch test's LQR rollout (lqr.rollout_cost), pendulum bias [rad]."""
-    return rollout_cost(m[0], m[1], m[2], m[3], m[4], m[5], m[6], gain, cost,
-                        g.lqr_arm_error_max, g.catch_torque_fraction * g.u_max, g.lqr_period,
-                        g.catch_steps, g.fall_angle, q_d, g.catch_arm_reach * g.arm_limit,
-                        brake_accel, bias, arm_error, e[1], e[2], e[3])
-
-
-@njit(inline=True)
 def _supervise(g, state, events, swing, online, weights, gain, cost, model, t, q1, q2, dq1,
                dq2, q_d, dq_d):
     """Run the catch test in SWING_UP, the fall test in BALANCE."""
@@ -538,12 +524,11 @@ def _supervise(g, state, events, swing, online, weights, gain, cost, model, t, q
         m = p_hat if g.online_model else model
         e = lqr_error_kernel(g.lqr_arm_error_max, q1, q2, dq1, dq2, q_d, dq_d)
         brake_accel = _brake_accel(m, g.swing_u_max, wrapped, dq1)
-        value = _catch_rollout(g, gain, cost, m, brake_accel, 0.0, q_d, q1 - q_d, e)
-        if g.catch_offset_margin > 0.0:   # the worst of the encoder zero either way
-            for bias in (g.catch_offset_margin, -g.catch_offset_margin):
-                if value < g.catch_level:
-                    value = max(value, _catch_rollout(g, gain, cost, m, brake_accel, bias,
-                                                      q_d, q1 - q_d, e))
+        value = rollout_cost(m[0], m[1], m[2], m[3], m[4], m[5], m[6], gain, cost,
+                             g.lqr_arm_error_max, g.catch_torque_fraction * g.u_max,
+                             g.lqr_period, g.catch_steps, g.fall_angle, q_d,
+                             g.catch_arm_reach * g.arm_limit, brake_accel, q1 - q_d, e[1],
+                             e[2], e[3])
         if value < g.catch_level:
             if g.law == ADAPTIVE:
                 x, v, w, w0, phi = weights
