@@ -259,3 +259,22 @@ def test_params_file_tells_the_controller_only_the_losses_the_fit_is_sure_of(tmp
         write_params(tmp_path / 'bad.yaml',
                      _with_effects({**effects, 'pendulum_zero_offset': 0.7}, ci))
     assert not (tmp_path / 'bad.yaml').exists()
+
+
+def test_the_offset_rounds_refilter_every_column_that_moves_with_q2():
+    # the fit filters the columns free of q2 once and only those that depend on q2 again per
+    # offset round (fit.ANGLE_COLUMNS): rows at an offset after rows at 0 are the rows a fresh
+    # recording gives at that offset, and a column outside ANGLE_COLUMNS does not move
+    from rip_ident import fit
+    rec, _, _ = run_experiment(perturbed_plant(3), trial_sensors(100.0, 3))
+    reused = fit._Recording(rec, smoothing.DEFAULT_CUTOFF_HZ)
+    at_zero = reused.rows(0.0)
+    again = reused.rows(0.02)
+    fresh = fit._Recording(rec, smoothing.DEFAULT_CUTOFF_HZ).rows(0.02)
+    for name in ('arm_x', 'arm_y', 'pend_x'):
+        np.testing.assert_array_equal(getattr(again, name), getattr(fresh, name))
+    moved = {c for c in range(fit.COLUMNS)
+             if not np.array_equal(at_zero.arm_x[:, c], again.arm_x[:, c])}
+    moved |= {fit.COLUMNS + c for c in range(fit.COLUMNS)
+              if not np.array_equal(at_zero.pend_x[:, c], again.pend_x[:, c])}
+    assert moved == set(fit.ANGLE_COLUMNS)
