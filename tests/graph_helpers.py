@@ -4,6 +4,7 @@
 
 from __future__ import annotations
 
+import bisect
 import math
 import os
 import re
@@ -13,7 +14,8 @@ import sys
 from node_processes import ros_env
 
 from rip_core import transport
-from rip_msgs.convert import joint_state_from_cdr, joint_state_to_tuple
+from rip_msgs.convert import (joint_state_from_cdr, joint_state_to_tuple, reference_time_ns,
+                              reference_to_tuple)
 
 RIP = [sys.executable, '-m', 'rip_bringup.cli']
 # A deep probe queue: the probe's Python executor may lag the 1-2 kHz topics for a moment.
@@ -56,6 +58,29 @@ def states(records) -> list[tuple[float, int, tuple, float]]:
                             else joint_state_to_tuple(msg))
         out.append((t, stamp, x, effort))
     return out
+
+
+def stamp_offset(samples) -> float:
+    """The plant's clock on the probe's [s]: the smallest receive-minus-stamp time of
+    `states` samples (the quickest delivery, well under a millisecond here)."""
+    return min(t - stamp / 1e9 for t, stamp, _, _ in samples)
+
+
+def arm_errors(window, samples, reference_records) -> list[float]:
+    """q_d - q1 of each `states` sample of `window`, with the q_d in force at the sample's own
+    stamp. The reference counts t from its node's start, so its clock too is put on the
+    probe's by its smallest receive-minus-own time; `samples` (a superset of `window`) gives
+    the plant's."""
+    refs = sorted((reference_time_ns(m) / 1e9, reference_to_tuple(m)[0], t)
+                  for t, m in reference_records)
+    shift = stamp_offset(samples) - min(t - own for own, _, t in refs)
+    times = [own for own, _, _ in refs]
+    errors = []
+    for _, stamp, x, _ in window:
+        i = bisect.bisect_right(times, stamp / 1e9 + shift) - 1
+        assert i >= 0, 'a sample before the first reference point'
+        errors.append(refs[i][1] - x[0])
+    return errors
 
 
 def wrap(angle: float) -> float:

@@ -9,21 +9,21 @@ it sees the hanging pendulum, and the controller's stale timeout is relaxed for 
 machine (the driver's own watchdog keeps its default).
 """
 
-import bisect
 import math
 import re
 import signal
 import time
 
 import numpy as np
+import pytest
 from sensor_msgs.msg import JointState
 from std_msgs.msg import String
 from trajectory_msgs.msg import JointTrajectoryPoint
 
-from graph_helpers import DEEP, RIP, ParameterServices, no_traceback, states, transitions, wrap
+from graph_helpers import (DEEP, RIP, ParameterServices, arm_errors, no_traceback,
+                           stamp_offset, states, transitions, wrap)
 from node_processes import NodeProcess, Probe, wait_until
 from rip_msgs import names
-from rip_msgs.convert import reference_to_tuple
 from rip_msgs.qos import LATCHED_QOS
 
 
@@ -91,18 +91,23 @@ def test_rig_set_on_the_sim_backend_swings_up_balances_and_tracks(tmp_path):
             assert launch.wait(30) == 0, launch.stderr[-2000:]
             assert no_traceback(launch.stdout, launch.stderr)
             return
-        caught = next(t for t, m in probe.snapshot(mode) if m.data == 'BALANCE')
-        time.sleep(max(0.0, caught + 8.0 - time.monotonic()))
+        caught_arrival = next(t for t, m in probe.snapshot(mode) if m.data == 'BALANCE')
+        time.sleep(max(0.0, caught_arrival + 8.5 - time.monotonic()))
         # BALANCE only (a repeated BALANCE is a hand-back to the LQR, still balancing)
-        assert {m.data for t, m in probe.snapshot(mode) if t >= caught} == {'BALANCE'}, (
+        assert {m.data for t, m in probe.snapshot(mode) if t >= caught_arrival} == {'BALANCE'}, (
             transitions(launch.stderr))
-        window = [s for s in states(probe.snapshot(js)) if s[0] >= caught + 3.0]
-        assert len(window) > 0.8 * 250 * 5, 'joint_states at about 250 Hz'
+        # judged on the driver's stamps: from 3 s to 8 s after the catch (at the latest when
+        # its mode message arrived), in the driver's time
+        samples = states(probe.snapshot(js))
+        caught = int((caught_arrival - stamp_offset(samples)) * 1e9)
+        window = [s for s in samples if caught + 3_000_000_000 <= s[1] <= caught + 8_000_000_000]
+        # the loop ran at 250 Hz in the driver's time (its stamps are the clock read at each
+        # cycle's encoder read, so they jitter; the median spacing says the loop's rate, not
+        # how many samples a busy probe missed)
+        assert np.median(np.diff([s[1] for s in window])) == pytest.approx(1e9 / RATE_HZ,
+                                                                           rel=0.05)
         assert max(abs(wrap(s[2][1])) for s in window) < 0.15
-        points = probe.snapshot(refs)
-        ref_times = [t for t, _ in points]
-        errors = [reference_to_tuple(points[bisect.bisect_right(ref_times, t) - 1][1])[0] - x[0]
-                  for t, _, x, _ in window]
+        errors = arm_errors(window, samples, probe.snapshot(refs))
         assert float(np.sqrt(np.mean(np.square(errors)))) < 0.15, 'arm does not follow q_d'
         # watchdog trips of a loaded machine come and go; a latched fault would end the run
         faults = [m.data for _, m in probe.snapshot(fault)]

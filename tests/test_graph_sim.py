@@ -15,7 +15,6 @@ cores, a 1 kHz Python loop sees stalls of 50-60 ms (measured), which the default
 50 ms timeouts rightly treat as a fault. test_graph_watchdog.py tests the defaults.
 """
 
-import bisect
 import math
 import signal
 import time
@@ -29,8 +28,8 @@ from sensor_msgs.msg import JointState
 from std_msgs.msg import String
 from trajectory_msgs.msg import JointTrajectoryPoint
 
-from graph_helpers import (DEEP, RIP, ParameterServices, alive, launched_pids, no_traceback,
-                           rip, states, wrap)
+from graph_helpers import (DEEP, RIP, ParameterServices, alive, arm_errors, launched_pids,
+                           no_traceback, rip, stamp_offset, states, wrap)
 from node_processes import NodeProcess, Probe, wait_until
 from rip_msgs import names
 from rip_msgs.convert import reference_time_ns, reference_to_tuple
@@ -78,19 +77,15 @@ def test_swings_up_from_hanging_balances_and_tracks(sim):
         f'no BALANCE: modes {modes(sim)}\n{sim.launch.stderr[-3000:]}'
     caught_arrival = next(t for t, m in modes(sim) if m == 'BALANCE')
     assert [m for _, m in modes(sim)] == ['IDLE', 'SWING_UP', 'BALANCE']
-    # the plant's clock on the probe's: their smallest receive-minus-stamp time (the
-    # quickest delivery, well under a millisecond here); the catch at the latest when its
-    # mode message arrived, in plant time
+    # the catch at the latest when its mode message arrived, in plant time
     samples = states(sim.probe.snapshot(sim.rec.states))
-    state_offset = min(t - stamp / 1e9 for t, stamp, _, _ in samples)
-    caught = int((caught_arrival - state_offset) * 1e9)
+    caught = int((caught_arrival - stamp_offset(samples)) * 1e9)
     pushed = next((s[1] for s in samples if s[3] != 0.0), None)   # the swing-up's first torque
     assert pushed is not None and pushed < caught, 'no torque before the catch'
     assert caught - pushed < SWING_UP_FLOOR_NS, 'the swing-up took longer than its floor'
     assert wait_until(lambda: states(sim.probe.snapshot(sim.rec.states))[-1][1]
                       >= caught + 6_500_000_000, 60.0), 'the plant stopped publishing'
     samples = states(sim.probe.snapshot(sim.rec.states))
-    state_offset = min(t - stamp / 1e9 for t, stamp, _, _ in samples)
 
     # a repeated BALANCE is a hand-back to the LQR: still balancing
     assert {m for t, m in modes(sim) if t >= caught_arrival} == {'BALANCE'}, 'balance was not held'
@@ -101,18 +96,8 @@ def test_swings_up_from_hanging_balances_and_tracks(sim):
     assert np.median(np.diff([s[1] for s in window])) == pytest.approx(1e6, rel=1e-3)
     q2 = np.array([wrap(s[2][1]) for s in window])
     assert np.max(np.abs(q2)) < 0.1
-    # q_d in force at each sample's own time: the reference counts t from its node's start,
-    # so its clock too is put on the probe's by its smallest receive-minus-own time
-    refs = sorted((reference_time_ns(m) / 1e9, reference_to_tuple(m)[0], t)
-                  for t, m in sim.probe.snapshot(sim.rec.reference))
-    ref_offset = min(t - own for own, _, t in refs)
-    ref_times = [own for own, _, _ in refs]
-    errors, arm = [], []
-    for _, stamp, x, _ in window:
-        i = bisect.bisect_right(ref_times, stamp / 1e9 + state_offset - ref_offset) - 1
-        assert i >= 0, 'a sample before the first reference point'
-        errors.append(refs[i][1] - x[0])
-        arm.append(x[0])
+    errors = arm_errors(window, samples, sim.probe.snapshot(sim.rec.reference))
+    arm = [x[0] for _, _, x, _ in window]
     assert float(np.sqrt(np.mean(np.square(errors)))) < 0.1, 'arm does not follow q_d'
     assert np.ptp(arm) > 0.4, 'the arm should swing with the 0.5 rad sine'
 
