@@ -9,8 +9,8 @@ separate processes - joint_states, torque_cmd, reference, disturbance and the se
 controller diagnostics at HZ, plus the latched mode and fault - for S seconds, stops the
 recorder with SIGINT and reads the bag back. Prints per-topic published / recorded counts,
 the recorder's CPU share while the graph published (utime + stime from /proc/<pid>/stat over
-wall time, in % of one core), its longest flush pause and the largest receive latency; the same figures as a final JSON
-line.
+wall time, in % of one core), its longest flush pause and the largest receive latency; the
+same figures as a final JSON line.
 The issue's figure is --duration 60. Uses LOCALHOST discovery and a domain id of its own.
 """
 

@@ -2,7 +2,7 @@
 # SPDX-License-Identifier: Apache-2.0
 """How long each lane of the test suite takes here, and whether it passes.
 
-    python benchmarks/suite_lanes.py [--lanes unit lockstep realtime slow] [--hogs N]
+    python benchmarks/suite_lanes.py [--lanes unit lockstep realtime wallclock slow] [--hogs N]
                                      [--env NAME=VALUE ...]
 
 Each lane is `scripts/test -q -m LANE` (tests/conftest.py names the lanes), run one after
@@ -25,7 +25,7 @@ import time
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
-LANES = ('unit', 'lockstep', 'realtime', 'slow')
+LANES = ('unit', 'lockstep', 'realtime', 'wallclock', 'slow')
 FAST_LANE_FLOOR_S = 120.0
 HOG = 'while True:\n    pass\n'
 SUMMARY = re.compile(r'^=* ?(\d+ (passed|failed).*) in [\d.]+s')

@@ -7,14 +7,19 @@ The suite's lanes: every test module is in exactly one, named here (LANES).
   `scripts/test -m unit` (the fast lane of CONTRIBUTING.md);
 - lockstep: node graphs in simulated time only (separate processes, deterministic: a loaded
   machine makes them slower, never different);
-- realtime: node graphs, clusters and stand-ins on the wall clock (or a module with one such
-  test), the scheduling and the teardown;
+- realtime: the loop's own rate and latency on the wall clock: node graphs whose control
+  must keep up (swing-up, balance, the driver's cycle and watchdog), the scheduling,
+  identification on the rig path;
+- wallclock: processes on the wall clock judged on their messages, files and exit codes,
+  not on a loop's rate: launch faults and isolation, teardown, bags recorded and killed,
+  the live view, the Dask cluster, the benchmarks' smoke runs;
 - slow: long headless comparisons and the whole-tree checks (lint, colcon, the docs build,
   bootstrap, the BLAS kernels' identity): long, but no wall-clock floor.
 
-`scripts/test` runs all four (CI): unit, lockstep and slow on every core first
-(pytest-xdist), then realtime one test at a time. A new module must be placed here:
-collection fails otherwise, so no test falls outside every lane.
+`scripts/test` runs all five (CI): unit, lockstep and slow on every core first
+(pytest-xdist), then wallclock on every core, then realtime one test at a time. A new
+module must be placed here: collection fails otherwise, so no test falls outside every
+lane.
 """
 
 import os
@@ -50,12 +55,14 @@ LANES = {
         'test_bag_cli', 'test_graph_lockstep', 'test_ident_graph', 'test_launch_files',
     ),
     'realtime': (
-        'test_bag_faults', 'test_bag_graph', 'test_driver_lifecycle', 'test_driver_node', 'test_graph_rig',
-        'test_graph_sim', 'test_graph_watchdog', 'test_ident_rig',
-        'test_launch_faults', 'test_launch_isolation', 'test_launch_scheduling',
-        'test_live_graph', 'test_runtime_lifecycle', 'test_runtime_scheduling',
-        'test_transport', 'test_cdr_wire', 'test_ros_args', 'test_benchmarks',
-        'test_sweep_cluster',
+        'test_driver_node', 'test_graph_rig', 'test_graph_sim', 'test_graph_watchdog',
+        'test_ident_rig', 'test_launch_scheduling', 'test_runtime_scheduling',
+    ),
+    'wallclock': (
+        'test_bag_faults', 'test_bag_graph', 'test_benchmarks', 'test_cdr_wire',
+        'test_driver_lifecycle', 'test_launch_faults', 'test_launch_isolation',
+        'test_live_graph', 'test_ros_args', 'test_runtime_lifecycle', 'test_sweep_cluster',
+        'test_transport',
     ),
     'slow': (
         'test_bootstrap', 'test_colcon', 'test_docs', 'test_ident_compare',
