@@ -62,7 +62,9 @@ def states(records) -> list[tuple[float, int, tuple, float]]:
 
 def stamp_offset(samples) -> float:
     """The plant's clock on the probe's [s]: the smallest receive-minus-stamp time of
-    `states` samples (the quickest delivery, well under a millisecond here)."""
+    `states` samples. It is the difference of the two clocks (the probe's monotonic one and
+    the plant's: simulated time, or the driver's system clock) plus the quickest delivery,
+    which is well under a millisecond here."""
     return min(t - stamp / 1e9 for t, stamp, _, _ in samples)
 
 

@@ -92,15 +92,17 @@ def test_rig_set_on_the_sim_backend_swings_up_balances_and_tracks(tmp_path):
             assert no_traceback(launch.stdout, launch.stderr)
             return
         caught_arrival = next(t for t, m in probe.snapshot(mode) if m.data == 'BALANCE')
-        time.sleep(max(0.0, caught_arrival + 8.5 - time.monotonic()))
+        # judged on the driver's stamps: from 3 s to 8 s after the catch (at the latest when
+        # its mode message arrived), in the driver's time
+        caught = int((caught_arrival - stamp_offset(states(probe.snapshot(js)))) * 1e9)
+        assert wait_until(lambda: states(probe.snapshot(js))[-1][1] >= caught + 8_000_000_000,
+                          30.0), 'the driver stopped publishing'
         # BALANCE only (a repeated BALANCE is a hand-back to the LQR, still balancing)
         assert {m.data for t, m in probe.snapshot(mode) if t >= caught_arrival} == {'BALANCE'}, (
             transitions(launch.stderr))
-        # judged on the driver's stamps: from 3 s to 8 s after the catch (at the latest when
-        # its mode message arrived), in the driver's time
         samples = states(probe.snapshot(js))
-        caught = int((caught_arrival - stamp_offset(samples)) * 1e9)
         window = [s for s in samples if caught + 3_000_000_000 <= s[1] <= caught + 8_000_000_000]
+        assert window and window[-1][1] - window[0][1] > 4.9e9, 'joint_states over the window'
         # the loop ran at 250 Hz in the driver's time (its stamps are the clock read at each
         # cycle's encoder read, so they jitter; the median spacing says the loop's rate, not
         # how many samples a busy probe missed)
