@@ -5,10 +5,12 @@
     python benchmarks/suite_lanes.py [--lanes unit lockstep realtime wallclock slow] [--hogs N]
                                      [--env NAME=VALUE ...]
 
-Each lane is `scripts/test -q -m LANE` (tests/conftest.py names the lanes), run one after
-another as a user runs it; --hogs N keeps N busy-loop processes running beside the whole
-measurement, --env sets a variable for the runs (e.g. OPENBLAS_CORETYPE=Haswell, or
-GLIBC_TUNABLES=glibc.cpu.hwcaps=-FMA,-AVX2 for the libm of a CPU without FMA). Per lane:
+Each lane is `scripts/test -q -m LANE` (tests/conftest.py names the lanes): one pytest run
+of one lane, one test at a time, as a user runs a lane (the whole suite's `scripts/test`
+runs all but realtime on every core instead), the lanes one after another. --hogs N keeps
+N busy-loop processes running beside the whole measurement, --env sets a variable for the
+runs (e.g. OPENBLAS_CORETYPE=Haswell, or GLIBC_TUNABLES=glibc.cpu.hwcaps=-FMA,-AVX2 for
+the libm of a CPU without FMA). Per lane:
 wall time, pytest's own closing line, the exit code. The fast lane's floor is the unit
 lane within 120 s. Last line: JSON with the figures.
 """

@@ -7,12 +7,13 @@ The suite's lanes: every test module is in exactly one, named here (LANES).
   `scripts/test -m unit` (the fast lane of CONTRIBUTING.md);
 - lockstep: node graphs in simulated time only (separate processes, deterministic: a loaded
   machine makes them slower, never different);
-- realtime: the loop's own rate and latency on the wall clock: node graphs whose control
-  must keep up (swing-up, balance, the driver's cycle and watchdog), the scheduling,
-  identification on the rig path;
+- realtime: processes on the wall clock that must keep up: node graphs whose control loop
+  does (swing-up, balance, the driver's cycle, lifecycle and watchdog), a recorder that
+  must miss nothing of a 1 kHz graph (and the bags it leaves when killed or frozen), the
+  scheduling, identification on the rig path;
 - wallclock: processes on the wall clock judged on their messages, files and exit codes,
-  not on a loop's rate: launch faults and isolation, teardown, bags recorded and killed,
-  the live view, the Dask cluster, the benchmarks' smoke runs;
+  with nothing that must keep up: launch faults and isolation, teardown, the transport and
+  the wire bytes, the live view, the Dask cluster, the benchmarks' smoke runs;
 - slow: long headless comparisons and the whole-tree checks (lint, colcon, the docs build,
   bootstrap, the BLAS kernels' identity): long, but no wall-clock floor.
 
@@ -31,7 +32,7 @@ import pytest
 # tests/node_processes.py is imported as a plain helper module by the graph tests.
 sys.path.insert(0, str(Path(__file__).parent))
 
-# Under pytest-xdist (scripts/test runs the unit lane on every core), each worker's DDS
+# Under pytest-xdist (scripts/test runs every lane but realtime on every core), each worker's DDS
 # traffic gets a domain of its own, so that two tests' nodes never see each other.
 _WORKER = os.environ.get('PYTEST_XDIST_WORKER', '')
 if _WORKER.startswith('gw') and 'ROS_DOMAIN_ID' in os.environ:
@@ -55,12 +56,12 @@ LANES = {
         'test_bag_cli', 'test_graph_lockstep', 'test_ident_graph', 'test_launch_files',
     ),
     'realtime': (
-        'test_driver_node', 'test_graph_rig', 'test_graph_sim', 'test_graph_watchdog',
-        'test_ident_rig', 'test_launch_scheduling', 'test_runtime_scheduling',
+        'test_bag_faults', 'test_bag_graph', 'test_driver_lifecycle', 'test_driver_node',
+        'test_graph_rig', 'test_graph_sim', 'test_graph_watchdog', 'test_ident_rig',
+        'test_launch_scheduling', 'test_runtime_scheduling',
     ),
     'wallclock': (
-        'test_bag_faults', 'test_bag_graph', 'test_benchmarks', 'test_cdr_wire',
-        'test_driver_lifecycle', 'test_launch_faults', 'test_launch_isolation',
+        'test_benchmarks', 'test_cdr_wire', 'test_launch_faults', 'test_launch_isolation',
         'test_live_graph', 'test_ros_args', 'test_runtime_lifecycle', 'test_sweep_cluster',
         'test_transport',
     ),
