@@ -16,10 +16,13 @@ and the sweep's simulated seconds per wall second with the effects on (floor: 20
 
 With --told the controller is told the effects as `rip ident fit` would (a params file's
 arm_friction_compensation, deadzone_compensation and pendulum_offset), TOLD_SHARE of each
-true value: an identification at the edge of its floor, 10 % low.
+true value: an identification at the edge of its floor, 10 % low. --set KEY=VALUE (the
+sweep's own, repeatable) changes a parameter for every condition, e.g. a gain (k3=40): the
+tracking check then compares each draw with its own run at that gain without the effect.
 
     python benchmarks/effects_floors.py [--rate 100] [--delay 1] [--draws 100]
                                         [--laws adaptive exact lqr] [--told] [--workers N]
+                                        [--set KEY=VALUE ...]
 """
 
 import argparse
@@ -80,12 +83,14 @@ def main() -> None:
     ap.add_argument('--told', action='store_true',
                     help='tell the controller the effects as identification would')
     ap.add_argument('--workers', type=int, default=default_workers())
+    ap.add_argument('--set', action='append', default=[], metavar='KEY=VALUE',
+                    help='a parameter for every condition (the sweep\'s --set)')
     args = ap.parse_args()
     effects = [told(e) for e in EFFECTS] if args.told else list(EFFECTS)
     argv = ['scenario', 'sweep', 'swing-up', '--draws', args.draws, '--seed', args.seed,
             '--rates', args.rate, '--delays', args.delay, '--counts', '4000',
             '--spread', '0.2', '--set', 'frequency=0.5', '--law', *args.laws,
-            '--effects', *effects]
+            '--effects', *effects, *(w for s in args.set for w in ('--set', s))]
     plan = plan_sweep(build_parser().parse_args(argv))
     load_before = os.getloadavg()
     result, per_condition = execute(plan, args.workers, None, Progress(len(plan.tasks)))
@@ -126,6 +131,7 @@ def main() -> None:
         'rate_hz': float(args.rate), 'delay_samples': int(args.delay),
         'draws': int(args.draws), 'seed': int(args.seed), 'reference': '0.5 sin(0.5 t)',
         'controller_told': TOLD_SHARE if args.told else None,
+        'set': ' '.join(args.set),
         'conditions': rows,
         'sim_s_per_wall_s': rate, 'effects_sim_s_per_loop_s': sim / busy,
         'throughput_floor': FLOOR_THROUGHPUT, 'workers': args.workers,

@@ -61,6 +61,14 @@ def test_effects_floors_on_two_draws():
     assert all('tracking_failed_draws' in r for r in rows[1:])
 
 
+def test_effects_floors_sets_a_parameter_for_every_condition():
+    # no pumping: the pendulum starts hanging at rest and is never caught, under any effect
+    figures = final_json('effects_floors.py', '--draws', '1', '--laws', 'lqr', '--workers', '1',
+                         '--set', 'swing_gain=0')
+    assert figures['set'] == 'swing_gain=0'
+    assert [r['balanced_fraction'] for r in figures['conditions']] == [0.0] * 12
+
+
 def test_limit_cycle_on_the_paper_plant_and_one_draw():
     figures = final_json('limit_cycle.py', '--draws', '1', '--laws', 'exact')
     cycles = figures['cycles']
