@@ -333,10 +333,34 @@ def test_the_lqr_takes_back_over_when_the_balance_law_loses_the_pendulum():
     assert all(t['reason'].startswith('handed back to the LQR')
                for t in result['transitions'][2:])
     assert result['rms_e1_rad'] < 0.1
-    # the LQR hands over again after a hand-back, max_handbacks times, then keeps it
+    # the LQR hands over again after a hand-back, max_handbacks times, then keeps it (for
+    # good with handback_memory 0: test_hand_backs_older_than_the_memory_are_forgotten)
     limit = scenario.setup.controller.max_handbacks
     counted = [t['reason'].endswith(f'(hand-back {i} of max_handbacks {limit})')
                for i, t in enumerate(result['transitions'][2:], 1)]
     assert all(counted) and len(counted) <= limit + 1, result['transitions']
-    once = evaluate(scenario, apply_overrides(scenario.setup, {**overrides, 'max_handbacks': 0}))
+    once = evaluate(scenario, apply_overrides(scenario.setup, {**overrides, 'max_handbacks': 0,
+                                                               'handback_memory': 0.0}))
     assert [t['to'] for t in once['transitions']] == ['SWING_UP', 'BALANCE', 'BALANCE']
+
+
+def test_hand_backs_older_than_the_memory_are_forgotten():
+    # the plant whose law keeps losing the pendulum: after max_handbacks + 1 hand-backs the
+    # LQR keeps it, but only until handback_memory has passed since the last one; then it
+    # hands over again and the count starts afresh
+    scenario = SCENARIOS['swing-up']
+    memory = 5.0
+    overrides = dict(WEAK_PLANT, sample_rate=100.0, delay_samples=1, velocity_cutoff_hz=0.0,
+                     frequency=0.5, handback_memory=memory)
+    result = evaluate(scenario, apply_overrides(scenario.setup, overrides))
+    limit = scenario.setup.controller.max_handbacks
+    backs = [(t['time_s'], int(t['reason'].rsplit('hand-back ', 1)[1].split()[0]))
+             for t in result['transitions'][2:]]
+    assert len(backs) > limit + 1, result['transitions']
+    assert backs[0][1] == 1
+    for (before, n_before), (at, n) in zip(backs, backs[1:]):
+        if n_before == limit + 1:        # kept by the LQR: for the memory, then handed over
+            assert at - before > memory and n == 1
+        else:
+            assert n == (1 if at - before > memory else n_before + 1)
+

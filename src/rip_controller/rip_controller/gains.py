@@ -124,6 +124,9 @@ class ControllerParams:
     max_handbacks: int = param(1, 'hand-backs after which the LQR keeps the pendulum until '
                                'the next catch; before that it hands over again once '
                                'settled', '1', 0, 1000)
+    handback_memory: float = param(10.0, 'time after which a hand-back no longer counts towards '
+                                   'max_handbacks (the LQR then hands over again once '
+                                   'settled); 0 = until the next catch', 's', 0.0, 1e6)
     # swing-up (energy pumping with arm centring) and mode supervision
     swing_gain: float = param(50.0, 'swing-up pumping gain: torque per unit of e b',
                               'N m s/rad', 0.0, 10000.0)

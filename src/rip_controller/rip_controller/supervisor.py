@@ -58,11 +58,14 @@ non-finite state and an external fault (the driver's) give 0 at once.
 Hand-back: once the blend is complete, a state whose LQR cost rises above handback_level
 (it has left the region the catch test vouched for) is handed back to the LQR (a BALANCE ->
 BALANCE transition with the reason), which hands over again once its cost is below
-handover_level. After max_handbacks hand-backs since the catch, the LQR keeps the pendulum
-until the next catch: a law that keeps losing the pendulum on this plant would lose it
-again, and handing over again and again only shakes the arm towards its limit. Most
-hand-backs come from a transient (the arm far from its reference just after a catch, a
-push), which the law, handed over again from a settled state, does not repeat.
+handover_level. After max_handbacks hand-backs, the LQR keeps the pendulum: a law that
+keeps losing the pendulum on this plant would lose it again, and handing over again and
+again only shakes the arm towards its limit. Most hand-backs come from a transient (the arm
+far from its reference just after a catch, a push), which the law, handed over again from a
+settled state, does not repeat. A hand-back counts for handback_memory [s] (0: until the
+next catch): once that has passed since the last one, the count starts afresh and an LQR
+that kept the pendulum hands over again once settled, so that a rig pushed now and then
+does not end on the LQR for good.
 
 q2 is wrapped to (-pi, pi] for all angle tests. Torque in IDLE is exactly 0.
 
@@ -132,7 +135,7 @@ ADAPTIVE, EXACT, LQR = 0, 1, 2
 # (0/1), the hand-backs since the catch, and how many events the step left in the event
 # array.
 (MODE, FALLS, BRAKING, SLOW_SINCE, STAGE, ACTUATOR_OK, SENT_COUNT, AUTOSTART,
- HANDBACKS, EVENTS) = range(10)
+ HANDBACKS, HANDBACK_TIME, EVENTS) = range(11)
 
 # Events of a step, one row each: time, source mode, target mode, code, then the numbers
 # its reason needs (see `_reason`).
@@ -146,7 +149,8 @@ StepGains = namedtuple('StepGains', (
     'k1', 'k2', 'k3', 'K_f', 'K_g', 'k_wf', 'k_wg', 'G_min', 'eta', 'robust_width',
     'hidden_neurons', 'law', 'u_max', 'period', 'lqr_catch', 'lqr_arm_error_max',
     'catch_steps', 'catch_level', 'catch_torque_fraction', 'catch_arm_reach',
-    'handover_level', 'handover_time', 'handback_level', 'max_handbacks', 'swing_gain',
+    'handover_level', 'handover_time', 'handback_level', 'max_handbacks', 'handback_memory',
+    'swing_gain',
     'swing_energy_margin', 'swing_arm_kp',
     'swing_arm_kd', 'swing_u_max', 'swing_apex_gain', 'catch_angle', 'catch_velocity',
     'fall_angle', 'max_falls', 'arm_limit', 'brake_gain', 'online_model', 'lqr_period',
@@ -162,7 +166,7 @@ def step_gains(p: ControllerParams, catch_law: LqrLaw, online: OnlineModel) -> S
         p.hidden_neurons, LAW_CODES[p.law], p.u_max, p.period, p.lqr_catch,
         p.lqr_arm_error_max, max(1, round(p.catch_horizon / design.period)), p.catch_level,
         p.catch_torque_fraction, p.catch_arm_reach, p.handover_level, p.handover_time,
-        p.handback_level, p.max_handbacks,
+        p.handback_level, p.max_handbacks, p.handback_memory,
         p.swing_gain, p.swing_energy_margin, p.swing_arm_kp, p.swing_arm_kd, p.swing_u_max,
         p.swing_apex_gain, p.catch_angle, p.catch_velocity, p.fall_angle, p.max_falls,
         p.arm_limit, p.brake_gain, p.online_model, design.period,
@@ -469,8 +473,12 @@ def _lqr_value(g, cost, q1, q2, dq1, dq2, q_d, dq_d):
 def _balance(g, state, events, weights, gain, cost, model, t, q1, q2, dq1, dq2, q_d, dq_d,
              ddq_d, dt):
     """Run the balance stage: the LQR catch, the blend, the law, the hand-back."""
+    forgotten = g.handback_memory > 0.0 and t - state[HANDBACK_TIME] > g.handback_memory
     if state[STAGE] == math.inf:     # handed back for good: the LQR until the next catch
-        return _lqr(g, gain, q1, q2, dq1, dq2, q_d, dq_d, ddq_d)
+        if not forgotten:
+            return _lqr(g, gain, q1, q2, dq1, dq2, q_d, dq_d, ddq_d)
+        state[HANDBACKS] = 0.0       # ... or until its hand-backs are forgotten
+        state[STAGE] = math.nan
     if math.isnan(state[STAGE]):
         catch = _lqr(g, gain, q1, q2, dq1, dq2, q_d, dq_d, ddq_d)
         if _lqr_value(g, cost, q1, q2, dq1, dq2, q_d, dq_d) < g.handover_level:
@@ -482,7 +490,10 @@ def _balance(g, state, events, weights, gain, cost, model, t, q1, q2, dq1, dq2, 
         if g.lqr_catch and g.law != LQR and g.handback_level > 0.0:
             value = _lqr_value(g, cost, q1, q2, dq1, dq2, q_d, dq_d)
             if value > g.handback_level:
+                if forgotten:
+                    state[HANDBACKS] = 0.0
                 state[HANDBACKS] += 1.0
+                state[HANDBACK_TIME] = t
                 # the LQR's catch stage hands over again once settled, max_handbacks times,
                 # to the law from W0 as at a catch (its weights may have learnt the loss)
                 state[STAGE] = math.nan if state[HANDBACKS] <= g.max_handbacks else math.inf
