@@ -323,7 +323,7 @@ def test_the_lqr_takes_back_over_when_the_balance_law_loses_the_pendulum():
     # hand-back is a transition with its reason
     scenario = SCENARIOS['swing-up']
     overrides = dict(WEAK_PLANT, sample_rate=100.0, delay_samples=1, velocity_cutoff_hz=0.0,
-                     frequency=0.5)
+                     frequency=0.5, handback_memory=0.0)
     result = evaluate(scenario, apply_overrides(scenario.setup, overrides))
     assert result['balanced'], result['transitions']
     # how often the law hands back is a marginal count; that it does, and only that, is not
@@ -334,33 +334,35 @@ def test_the_lqr_takes_back_over_when_the_balance_law_loses_the_pendulum():
                for t in result['transitions'][2:])
     assert result['rms_e1_rad'] < 0.1
     # the LQR hands over again after a hand-back, max_handbacks times, then keeps it (for
-    # good with handback_memory 0: test_hand_backs_older_than_the_memory_are_forgotten)
+    # good with handback_memory 0; the memory: test_hand_backs_older_than_the_memory_...)
     limit = scenario.setup.controller.max_handbacks
     counted = [t['reason'].endswith(f'(hand-back {i} of max_handbacks {limit})')
                for i, t in enumerate(result['transitions'][2:], 1)]
     assert all(counted) and len(counted) <= limit + 1, result['transitions']
-    once = evaluate(scenario, apply_overrides(scenario.setup, {**overrides, 'max_handbacks': 0,
-                                                               'handback_memory': 0.0}))
+    once = evaluate(scenario, apply_overrides(scenario.setup, {**overrides, 'max_handbacks': 0}))
     assert [t['to'] for t in once['transitions']] == ['SWING_UP', 'BALANCE', 'BALANCE']
 
 
 def test_hand_backs_older_than_the_memory_are_forgotten():
     # the plant whose law keeps losing the pendulum: after max_handbacks + 1 hand-backs the
-    # LQR keeps it, but only until handback_memory has passed since the last one; then it
-    # hands over again and the count starts afresh
+    # LQR keeps it, for good with handback_memory 0, else until that long has passed since
+    # the last hand-back; then it hands over again. The law's F_hat is NaN while the LQR
+    # alone balances and finite from the hand-over's blend on.
     scenario = SCENARIOS['swing-up']
-    memory = 5.0
-    overrides = dict(WEAK_PLANT, sample_rate=100.0, delay_samples=1, velocity_cutoff_hz=0.0,
-                     frequency=0.5, handback_memory=memory)
-    result = evaluate(scenario, apply_overrides(scenario.setup, overrides))
     limit = scenario.setup.controller.max_handbacks
-    backs = [(t['time_s'], int(t['reason'].rsplit('hand-back ', 1)[1].split()[0]))
-             for t in result['transitions'][2:]]
-    assert len(backs) > limit + 1, result['transitions']
-    assert backs[0][1] == 1
-    for (before, n_before), (at, n) in zip(backs, backs[1:]):
-        if n_before == limit + 1:        # kept by the LQR: for the memory, then handed over
-            assert at - before > memory and n == 1
+    overrides = dict(WEAK_PLANT, sample_rate=100.0, delay_samples=1, velocity_cutoff_hz=0.0,
+                     frequency=0.5)
+    for memory in (0.0, 10.0):
+        run = run_closed_loop(apply_overrides(scenario.setup,
+                                              {**overrides, 'handback_memory': memory}))
+        backs = [tr.time for tr in run.transitions if tr.reason.startswith('handed back')]
+        assert len(backs) == limit + 1, run.transitions   # the LQR keeps it at the last
+        kept = backs[-1]
+        t, law = run.series['time'], np.isfinite(run.series['F_hat'])
+        after = t > kept + 0.05
+        if memory == 0.0:
+            assert not law[after].any()
         else:
-            assert n == (1 if at - before > memory else n_before + 1)
-
+            back_on = t[after & law][0]
+            assert kept + memory <= back_on < kept + memory + 0.05
+            assert not law[after & (t < kept + memory)].any()

@@ -121,9 +121,10 @@ class ControllerParams:
     handover_time: float = param(1.0, 'LQR -> balance law blend duration', 's', 0.0, 60.0)
     handback_level: float = param(1.0, 'LQR cost above which the LQR takes back over from the '
                                   'law; 0 = never', 's', 0.0, 1e6)
-    max_handbacks: int = param(1, 'hand-backs after which the LQR keeps the pendulum until '
-                               'the next catch; before that it hands over again once '
-                               'settled', '1', 0, 1000)
+    max_handbacks: int = param(1, 'times the LQR hands over again once settled after a '
+                               'hand-back; at the next hand-back it keeps the pendulum (until '
+                               'handback_memory has passed, with 0 until the next catch)',
+                               '1', 0, 1000)
     handback_memory: float = param(10.0, 'time after which a hand-back no longer counts towards '
                                    'max_handbacks (the LQR then hands over again once '
                                    'settled); 0 = until the next catch', 's', 0.0, 1e6)
@@ -196,6 +197,7 @@ class ControllerParams:
         for name in ('k_wf', 'k_wg', 'eta', 'swing_gain', 'swing_energy_margin',
                      'swing_arm_kp', 'swing_arm_kd', 'lqr_q_arm', 'lqr_q_pendulum',
                      'lqr_q_arm_velocity', 'lqr_q_pendulum_velocity', 'handover_time',
+                     'handback_memory',
                      'brake_gain', 'pendulum_offset_time',
                      'arm_friction_compensation', 'deadzone_compensation',
                      'pendulum_offset_limit'):

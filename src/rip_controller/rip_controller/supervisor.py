@@ -58,14 +58,14 @@ non-finite state and an external fault (the driver's) give 0 at once.
 Hand-back: once the blend is complete, a state whose LQR cost rises above handback_level
 (it has left the region the catch test vouched for) is handed back to the LQR (a BALANCE ->
 BALANCE transition with the reason), which hands over again once its cost is below
-handover_level. After max_handbacks hand-backs, the LQR keeps the pendulum: a law that
-keeps losing the pendulum on this plant would lose it again, and handing over again and
-again only shakes the arm towards its limit. Most hand-backs come from a transient (the arm
-far from its reference just after a catch, a push), which the law, handed over again from a
-settled state, does not repeat. A hand-back counts for handback_memory [s] (0: until the
-next catch): once that has passed since the last one, the count starts afresh and an LQR
-that kept the pendulum hands over again once settled, so that a rig pushed now and then
-does not end on the LQR for good.
+handover_level, max_handbacks times; at the hand-back after those, the LQR keeps the
+pendulum: a law that keeps losing the pendulum on this plant would lose it again, and
+handing over again and again only shakes the arm towards its limit. Most hand-backs come
+from a transient (the arm far from its reference just after a catch, a push), which the
+law, handed over again from a settled state, does not repeat. A hand-back counts for
+handback_memory [s] (0: until the next catch): once that has passed since the last one,
+the count starts afresh and an LQR that kept the pendulum hands over again once settled,
+so that a rig pushed now and then does not end on the LQR for good.
 
 q2 is wrapped to (-pi, pi] for all angle tests. Torque in IDLE is exactly 0.
 
@@ -132,8 +132,8 @@ ADAPTIVE, EXACT, LQR = 0, 1, 2
 # slow while braking (NaN: not slow), the balance stage (NaN the LQR catch stage, -inf no
 # LQR stage, a time [s] the hand-over blend started at, +inf handed back to the LQR),
 # whether the last torque was applied (0/1), how many commands `sent` holds, autostart
-# (0/1), the hand-backs since the catch, and how many events the step left in the event
-# array.
+# (0/1), the hand-backs counted (since the catch, or since the last was forgotten), the time
+# [s] of the last hand-back, and how many events the step left in the event array.
 (MODE, FALLS, BRAKING, SLOW_SINCE, STAGE, ACTUATOR_OK, SENT_COUNT, AUTOSTART,
  HANDBACKS, HANDBACK_TIME, EVENTS) = range(11)
 
@@ -474,7 +474,7 @@ def _balance(g, state, events, weights, gain, cost, model, t, q1, q2, dq1, dq2, 
              ddq_d, dt):
     """Run the balance stage: the LQR catch, the blend, the law, the hand-back."""
     forgotten = g.handback_memory > 0.0 and t - state[HANDBACK_TIME] > g.handback_memory
-    if state[STAGE] == math.inf:     # handed back for good: the LQR until the next catch
+    if state[STAGE] == math.inf:     # kept: the LQR until handback_memory or the next catch
         if not forgotten:
             return _lqr(g, gain, q1, q2, dq1, dq2, q_d, dq_d, ddq_d)
         state[HANDBACKS] = 0.0       # ... or until its hand-backs are forgotten
