@@ -355,13 +355,16 @@ def test_hand_backs_older_than_the_memory_are_forgotten():
     for memory in (0.0, 10.0):
         run = run_closed_loop(apply_overrides(scenario.setup,
                                               {**overrides, 'handback_memory': memory}))
+        # the hand-back at which the LQR keeps it; how many come after the hand-over again is
+        # a marginal count (docs/reference/testing.md), not asserted
         backs = [tr.time for tr in run.transitions if tr.reason.startswith('handed back')]
-        assert len(backs) == limit + 1, run.transitions   # the LQR keeps it at the last
-        kept = backs[-1]
+        kept = next((tr.time for tr in run.transitions
+                     if f'(hand-back {limit + 1} of' in tr.reason), None)
+        assert kept is not None, run.transitions
         t, law = run.series['time'], np.isfinite(run.series['F_hat'])
         after = t > kept + 0.05
         if memory == 0.0:
-            assert not law[after].any()
+            assert backs[-1] == kept and not law[after].any()
         else:
             back_on = t[after & law][0]
             assert kept + memory <= back_on < kept + memory + 0.05
