@@ -343,6 +343,48 @@ def test_the_lqr_takes_back_over_when_the_balance_law_loses_the_pendulum():
     assert [t['to'] for t in once['transitions']] == ['SWING_UP', 'BALANCE', 'BALANCE']
 
 
+# draw 75 of the 100 Hz robustness study (seed 2024, spread 0.2): P1 P4 close to P3^2, so G at
+# upright is about five times the nominal one
+COUPLED_PLANT = {'P1': 0.0503, 'P2': 0.0127, 'P3': 0.0199, 'P4': 0.0112, 'P5': 0.583,
+                 'P6': 0.0070, 'P7': 0.00064}
+
+
+def _upright_gain(plant: dict | None = None) -> float:
+    from rip_model.dynamics import lumped_drift_and_gain
+    return lumped_drift_and_gain(PlantParams(**(plant or {})), (0.0, 0.0, 0.0, 0.0))[1]
+
+
+def test_a_catch_fits_the_initial_weights_to_the_model_with_the_larger_G():
+    # at 100 Hz with one sample of delay, W0 fitted to the nominal model leaves G_hat five
+    # times too small on the coupled plant: the law's loop gain is five times too high, it
+    # oscillates and is handed back. Fitted at the catch to the online model, which has
+    # learnt the larger |G| in the swing-up, the law keeps the pendulum. The weak plant's
+    # |G| is below the nominal one's: its W0 stays fitted to the nominal model.
+    scenario = SCENARIOS['swing-up']
+    loop = dict(sample_rate=100.0, delay_samples=1, velocity_cutoff_hz=0.0, frequency=0.5,
+                counts_per_rev=4000)
+    nominal, coupled = _upright_gain(), _upright_gain(COUPLED_PLANT)
+    assert coupled < 4.0 * nominal < 0.0
+    runs = {init: run_closed_loop(apply_overrides(
+        scenario.setup, {**loop, **COUPLED_PLANT, 'weight_init': init}))
+        for init in ('online', 'nominal')}
+    caught = [tr.reason for tr in runs['online'].transitions if tr.reason.startswith('caught')]
+    fitted = float(caught[0].split('W0 fitted to G ')[1])
+    assert 2.0 * abs(nominal) < abs(fitted) <= 1.1 * abs(coupled), caught[0]
+    t, g_hat = runs['online'].series['time'], runs['online'].series['G_hat']
+    first = np.flatnonzero(np.isfinite(g_hat))[0]   # the blend's first step: W = W0
+    assert g_hat[first] == pytest.approx(fitted, rel=0.3)
+    handed_back = {init: [tr for tr in run.transitions if tr.reason.startswith('handed back')]
+                   for init, run in runs.items()}
+    assert handed_back['nominal'] and not handed_back['online'], handed_back
+    metrics = {init: run_metrics(run.series, 20.0, 1.0) for init, run in runs.items()}
+    assert metrics['online'].rms_e1_rad < 0.5 * metrics['nominal'].rms_e1_rad
+    weak = run_closed_loop(apply_overrides(scenario.setup, {**loop, **WEAK_PLANT}))
+    reason = next(tr.reason for tr in weak.transitions if tr.reason.startswith('caught'))
+    assert abs(_upright_gain(WEAK_PLANT)) < abs(nominal)
+    assert reason.endswith(f'W0 fitted to G {nominal:.3g}'), reason
+
+
 def test_hand_backs_older_than_the_memory_are_forgotten():
     # the plant whose law keeps losing the pendulum: after max_handbacks + 1 hand-backs the
     # LQR keeps it, for good with handback_memory 0, else until that long has passed since

@@ -34,7 +34,7 @@ from rip_core.params import param
 from rip_model.params import PlantParams
 
 BALANCE_LAWS = ('adaptive', 'exact', 'lqr')
-WEIGHT_INITS = ('nominal', 'zero')
+WEIGHT_INITS = ('online', 'nominal', 'zero')
 
 
 # Sampled-loop bounds (check_sampled_gains): forward Euler of y' = -k3 y and of the
@@ -88,8 +88,10 @@ class ControllerParams:
     hidden_neurons: int = param(10, 'hidden neurons per network', '1', 1, 1000, read_only=True)
     nn_seed: int = param(1, 'seed of the fixed input weights V in [-1, 1]', '1', 0, 2**31 - 1,
                          read_only=True)
-    weight_init: str = param('nominal', f'initial output weights: {", ".join(WEIGHT_INITS)} '
-                             '(W0 fitted to the nominal model, or 0)', read_only=True)
+    weight_init: str = param('online', f'initial output weights: {", ".join(WEIGHT_INITS)} '
+                             '(W0 fitted at each catch to the nominal model or the online '
+                             "model's estimate, whichever has the larger |G|; to the nominal "
+                             'model; or 0)', read_only=True)
     law: str = param('adaptive', f'balance law: {", ".join(BALANCE_LAWS)} (eq. 31 / eq. 20 / '
                      'discrete LQR)', read_only=True)
     u_max: float = param(1.0, 'torque saturation of the balance law', 'N m', 0.0, 100.0)

@@ -33,7 +33,7 @@ import numpy as np
 from rip_controller import lqr
 from rip_controller.gains import ControllerParams
 from rip_controller.kernels import adaptive_step
-from rip_controller.neural import fit_nominal_weights, fit_region, input_weights
+from rip_controller.neural import fit_output_weights, fit_region, input_weights, weight_fit
 from rip_controller.tracking import error_kernel, wrap_angle
 from rip_core.jit import njit
 from rip_model.dynamics import affine_kernel
@@ -167,11 +167,14 @@ class AdaptiveNeuralLaw:
         if structure != self._structure:
             m = params.hidden_neurons
             v_f, v_g = input_weights(m, params.nn_seed)
-            if params.weight_init == 'nominal':
-                w_f0, w_g0 = nominal_weights(params.model, m, params.nn_seed,
-                                             params.fall_angle, params.catch_velocity)
-            else:
+            fit = (m, params.nn_seed, params.fall_angle, params.catch_velocity)
+            if params.weight_init == 'zero':
                 w_f0, w_g0 = np.zeros(m), np.zeros(m)
+            else:
+                w_f0, w_g0 = nominal_weights(params.model, *fit)
+            # what a catch refits W0 with (weight_init online; none otherwise)
+            self._fit = (weight_fit_arrays(*fit) if params.weight_init == 'online'
+                         else (np.zeros((0, 4)), np.zeros((0, 0))))
             self.v_f, self.v_g = v_f, v_g
             self._v = np.ascontiguousarray(np.hstack([v_f, v_g]))
             self._w0 = np.concatenate([w_f0, w_g0])
@@ -186,6 +189,11 @@ class AdaptiveNeuralLaw:
     def arrays(self) -> tuple:
         """(x, V, W, W0, phi): the law's state as the compiled step takes it."""
         return self._x, self._v, self._w, self._w0, self._phi
+
+    @property
+    def fit_arrays(self) -> tuple:
+        """(states, fit_map) of `neural.weight_fit` for a catch's refit; empty unless online."""
+        return self._fit
 
     @property
     def weight_norms(self) -> tuple[float, float]:
@@ -226,15 +234,32 @@ class AdaptiveNeuralLaw:
 
 
 @lru_cache(maxsize=16)
+def weight_fit_arrays(hidden: int, seed: int, fall_angle: float,
+                      catch_velocity: float) -> tuple[np.ndarray, np.ndarray]:
+    """
+    Return `neural.weight_fit` of the law's networks and fit region, as read-only arrays.
+
+    Cached: every controller of a sweep shares them.
+    """
+    v_f, v_g = input_weights(hidden, seed)
+    fit = weight_fit(v_f, v_g, fit_region(fall_angle, catch_velocity))
+    for a in fit:
+        a.flags.writeable = False
+    return fit
+
+
+@lru_cache(maxsize=16)
 def nominal_weights(model: PlantParams, hidden: int, seed: int, fall_angle: float,
                     catch_velocity: float) -> tuple[np.ndarray, np.ndarray]:
     """
-    Return W0 fitted to `model`, as read-only arrays.
+    Return W0 = (W_f0, W_g0) fitted to `model`, as read-only arrays.
 
     Cached: every controller of a sweep shares its nominal model.
     """
-    v_f, v_g = input_weights(hidden, seed)
-    fitted = fit_nominal_weights(model, v_f, v_g, fit_region(fall_angle, catch_velocity))
+    states, fit_map = weight_fit_arrays(hidden, seed, fall_angle, catch_velocity)
+    w0 = np.zeros(2 * hidden)
+    fit_output_weights(w0, states, fit_map, *model.as_tuple())
+    fitted = (w0[:hidden].copy(), w0[hidden:].copy())
     for w in fitted:
         w.flags.writeable = False
     return fitted

@@ -20,7 +20,10 @@ F and G over the whole region the supervisor lets the balance law act in (|q2| u
 fall_angle, |q2'| up to catch_velocity, |q1'| up to FIT_ARM_SPEED), so that G_hat starts
 near the true G (about -11.5 at upright) instead of at the projection bound -G_min: with
 100 Hz quantized sensors, 1/G_hat multiplies the measurement noise and an 11x gain error at
-the start destabilises the loop. 'zero' starts from W = 0 as the paper does.
+the start destabilises the loop. 'online' starts from the same fit and refits W0 at every
+catch to a plant model the supervisor chooses (rip_controller.supervisor); the fit is linear
+in the model's F and G at fixed sample states (`weight_fit`), so a refit is one product.
+'zero' starts from W = 0 as the paper does.
 """
 
 from __future__ import annotations
@@ -28,7 +31,8 @@ from __future__ import annotations
 import numpy as np
 
 from rip_core import libm, linalg
-from rip_model.dynamics import lumped_drift_and_gain
+from rip_core.jit import njit
+from rip_model.dynamics import affine_kernel
 from rip_model.params import PlantParams
 
 INPUTS = 4  # q2, dq1, dq2, bias
@@ -65,10 +69,16 @@ def fit_region(pendulum_angle: float, pendulum_speed: float) -> tuple[tuple[floa
             (-pendulum_speed, pendulum_speed))
 
 
-def fit_nominal_weights(model: PlantParams, v_f: np.ndarray, v_g: np.ndarray,
-                        region: tuple[tuple[float, float], ...], seed: int = 0
-                        ) -> tuple[np.ndarray, np.ndarray]:
-    """(W_f0, W_g0) fitting the nominal F and G over `region` (ridge least squares)."""
+def weight_fit(v_f: np.ndarray, v_g: np.ndarray, region: tuple[tuple[float, float], ...],
+               seed: int = 0) -> tuple[np.ndarray, np.ndarray]:
+    """
+    Return (states, fit_map) of the ridge least-squares fit of W0 over `region`.
+
+    states (FIT_SAMPLES, 4): the sample states (q1, q2, dq1, dq2) [rad, rad/s]; fit_map
+    (2m, FIT_SAMPLES): its first m rows take the samples' F [rad/s^2] to W_f0, its last m
+    their G [rad/(s^2 N m)] to W_g0. The fit is linear in the targets, so W0 of any plant
+    model is one product (`fit_output_weights`), cheap enough for the step at a catch.
+    """
     rng = np.random.default_rng(seed)
     lo = np.array([r[0] for r in region])
     hi = np.array([r[1] for r in region])
@@ -78,11 +88,35 @@ def fit_nominal_weights(model: PlantParams, v_f: np.ndarray, v_g: np.ndarray,
     inner = rng.uniform(INNER_FRACTION * lo, INNER_FRACTION * hi, (FIT_SAMPLES // 2, 4))
     states = np.vstack([outer, inner])
     states[0] = 0.0  # the upright rest point itself
-    targets = np.array([lumped_drift_and_gain(model, tuple(s)) for s in states])
     x = network_inputs(states)
 
-    def ridge(phi: np.ndarray, target: np.ndarray) -> np.ndarray:
+    def ridge_map(phi: np.ndarray) -> np.ndarray:
         a = linalg.matmul(phi.T, phi) + FIT_RIDGE * len(phi) * np.eye(phi.shape[1])
-        return linalg.solve(a, linalg.matmul(phi.T, target))
+        return linalg.solve(a, np.ascontiguousarray(phi.T))
 
-    return ridge(f_features(v_f, x), targets[:, 0]), ridge(g_features(v_g, x), targets[:, 1])
+    fit_map = np.vstack([ridge_map(f_features(v_f, x)), ridge_map(g_features(v_g, x))])
+    return states, np.ascontiguousarray(fit_map)
+
+
+@njit
+def fit_output_weights(w0, states, fit_map, P1, P2, P3, P4, P5, P6, P7):
+    """Write into w0 = [W_f0, W_g0] the fit (`weight_fit`) of the model P's F and G."""
+    m = fit_map.shape[0] // 2
+    w0[:] = 0.0
+    for i in range(states.shape[0]):
+        f1, f2, g1, g2 = affine_kernel(P1, P2, P3, P4, P5, P6, P7, states[i, 1],
+                                       states[i, 2], states[i, 3])
+        for j in range(m):
+            w0[j] += fit_map[j, i] * (f1 + f2)
+            w0[m + j] += fit_map[m + j, i] * (g1 + g2)
+
+
+def fit_nominal_weights(model: PlantParams, v_f: np.ndarray, v_g: np.ndarray,
+                        region: tuple[tuple[float, float], ...], seed: int = 0
+                        ) -> tuple[np.ndarray, np.ndarray]:
+    """(W_f0, W_g0) fitting the model's F and G over `region` (ridge least squares)."""
+    states, fit_map = weight_fit(v_f, v_g, region, seed)
+    w0 = np.zeros(fit_map.shape[0])
+    fit_output_weights(w0, states, fit_map, *model.as_tuple())
+    m = len(w0) // 2
+    return w0[:m], w0[m:]

@@ -20,8 +20,14 @@ plant's watchdog has meanwhile replaced by zero.
 
 The plant model of the swing-up and the catch test: with online_model, the estimate of
 rip_controller.online_model, learnt from every step's angles and torque (reset with the
-controller); the nominal model otherwise. The balance laws keep the nominal model (the
-adaptive law is the paper's answer to its error).
+controller); the nominal model otherwise. The exact law, the LQR and the predictor keep
+the nominal model (the adaptive law is the paper's answer to its error). With weight_init
+`online` the adaptive law's initial weights W0 are fitted at every catch to the plant model
+or the nominal model, whichever has the larger |G| at upright (`_refit_weights`): the
+networks start from the plant's own G where the nominal model understates it (a strongly
+coupled plant, P1 P4 close to P3^2, has a |G| several times the nominal one, and the law's
+loop gain, which scales with G / G_hat, would be as many times too high), and from the
+nominal model where the estimate would make the loop gain larger.
 
 Catch test on the whole state: |q2| < catch_angle, |q2'| < catch_velocity, and a rollout
 of the saturated, sampled LQR (designed on the nominal model, rip_controller.lqr) on the
@@ -92,6 +98,7 @@ from rip_controller.laws import (AdaptiveNeuralLaw, LawOutput, LqrLaw, adaptive_
                                  exact_law, lqr_error_kernel, lqr_law, make_law,
                                  reset_weights, weight_norm_pair)
 from rip_controller.lqr import arm_stop, cost_to_go, rollout_cost
+from rip_controller.neural import fit_output_weights
 from rip_controller.online_model import OnlineModel, model_gap, model_observe, model_record
 from rip_controller.predictor import StatePredictor, predict_state, record_command
 from rip_controller.swingup import SwingUp, reset_swing_up, swing_up_torque
@@ -141,7 +148,7 @@ ADAPTIVE, EXACT, LQR = 0, 1, 2
 # its reason needs (see `_reason`).
 (EVENT_NON_FINITE_STATE, EVENT_ARM_LIMIT, EVENT_AUTOSTART, EVENT_CAUGHT, EVENT_FELL,
  EVENT_FELL_SAFE, EVENT_HANDED_BACK, EVENT_NON_FINITE_TORQUE, EVENT_ARM_STOP) = range(1, 10)
-EVENT_COLUMNS = 14
+EVENT_COLUMNS = 15
 STEP_EVENT_ROWS = 8          # more than one step can raise (autostart + catch + ...)
 
 # The numbers of ControllerParams the step reads (plus what is derived from them).
@@ -156,7 +163,7 @@ StepGains = namedtuple('StepGains', (
     'fall_angle', 'max_falls', 'arm_limit', 'brake_gain', 'online_model', 'lqr_period',
     'arm_feedforward', 'om_span', 'om_stride', 'pendulum_offset_time',
     'pendulum_offset_limit', 'arm_friction_compensation', 'deadzone_compensation',
-    'friction_velocity'))
+    'friction_velocity', 'refit_weights'))
 
 
 def step_gains(p: ControllerParams, catch_law: LqrLaw, online: OnlineModel) -> StepGains:
@@ -172,7 +179,7 @@ def step_gains(p: ControllerParams, catch_law: LqrLaw, online: OnlineModel) -> S
         p.arm_limit, p.brake_gain, p.online_model, design.period,
         float(design.arm_feedforward), online.span, online.stride, p.pendulum_offset_time,
         p.pendulum_offset_limit, p.arm_friction_compensation, p.deadzone_compensation,
-        p.friction_velocity)
+        p.friction_velocity, p.weight_init == 'online')
 
 
 @dataclass(frozen=True)
@@ -207,11 +214,12 @@ def _estimator_key(p: ControllerParams):
 
 def _no_weights() -> tuple:
     """
-    Return (x, V, W, W0, phi) of no network: the step's argument for the exact and LQR laws.
+    Return (x, V, W, W0, phi, fit states, fit map) of no network, for the exact and LQR laws.
 
     Empty arrays of the adaptive law's types, so that one compiled step serves every law.
     """
-    return np.ones(4), np.zeros((4, 0)), np.zeros(0), np.zeros(0), np.zeros(0)
+    return (np.ones(4), np.zeros((4, 0)), np.zeros(0), np.zeros(0), np.zeros(0),
+            np.zeros((0, 4)), np.zeros((0, 0)))
 
 
 class Controller:
@@ -268,8 +276,8 @@ class Controller:
         self.catch_law.reset(self.params)
         self.gains = step_gains(self.params, self.catch_law, self.online_model)
         self.model = np.array(self.params.model.as_tuple())
-        self.weights = (self.law.arrays if isinstance(self.law, AdaptiveNeuralLaw)
-                        else _no_weights())
+        self.weights = ((*self.law.arrays, *self.law.fit_arrays)
+                        if isinstance(self.law, AdaptiveNeuralLaw) else _no_weights())
 
     def arrays(self, events: np.ndarray | None = None) -> tuple:
         """
@@ -395,8 +403,9 @@ class Controller:
         if code == EVENT_CAUGHT:
             model = (', plant model P/P0 ' + ' '.join(f'{f:.2f}' for f in v[3:10])
                      if p.online_model else '')
+            fit = f', W0 fitted to G {v[10]:.3g}' if math.isfinite(v[10]) else ''
             return (f'caught: |q2|={v[0]:.3f} rad, |dq2|={v[1]:.2f} rad/s, LQR rollout ends '
-                    f'at cost {v[2]:.3g} < catch_level {p.catch_level:g}{model}')
+                    f'at cost {v[2]:.3g} < catch_level {p.catch_level:g}{model}{fit}')
         if code in (EVENT_FELL, EVENT_FELL_SAFE):
             reason = f'fell: |q2|={v[0]:.3f} > fall_angle {p.fall_angle} rad'
             if code == EVENT_FELL_SAFE:
@@ -445,7 +454,7 @@ def _go(state, events, t, target, code, v0=0.0, v1=0.0, v2=0.0, v3=0.0):
 def _law(g, state, weights, gain, model, law, q1, q2, dq1, dq2, q_d, dq_d, ddq_d, dt, adapt):
     """One step of the balance law `law`: (u, y, e1, e2, F, G, u_raw)."""
     if law == ADAPTIVE:
-        x, v, w, w0, phi = weights
+        x, v, w, w0, phi, _, _ = weights
         u, y, e1, e2, f, gg, raw, _, _ = adaptive_law(
             x, v, w, w0, phi, g.hidden_neurons, g.k1, g.k2, g.k3, g.K_f, g.K_g, g.k_wf,
             g.k_wg, g.G_min, g.eta, g.robust_width, g.u_max, q1, q2, dq1, dq2, q_d, dq_d,
@@ -498,7 +507,7 @@ def _balance(g, state, events, weights, gain, cost, model, t, q1, q2, dq1, dq2, 
                 # to the law from W0 as at a catch (its weights may have learnt the loss)
                 state[STAGE] = math.nan if state[HANDBACKS] <= g.max_handbacks else math.inf
                 if g.law == ADAPTIVE:
-                    x, v, w, w0, phi = weights
+                    x, v, w, w0, phi, _, _ = weights
                     reset_weights(w, w0, x, phi)
                 _event(state, events, t, BALANCE, EVENT_HANDED_BACK, value, state[HANDBACKS])
                 return _lqr(g, gain, q1, q2, dq1, dq2, q_d, dq_d, ddq_d)
@@ -525,6 +534,31 @@ def _arm_stop(m, brake_torque, q1, q2, dq1):
 
 
 @njit(inline=True)
+def _upright_gain(m):
+    """G of eq. (19) at upright and rest [rad/(s^2 N m)] of the model m (P1..P7)."""
+    _, _, g1, g2 = affine_kernel(m[0], m[1], m[2], m[3], m[4], m[5], m[6], 0.0, 0.0, 0.0)
+    return g1 + g2
+
+
+@njit(inline=True)
+def _refit_weights(w0, fit_states, fit_map, estimate, model):
+    """
+    Fit W0 to the estimate of the plant or to the nominal model, whichever has the larger |G|.
+
+    Returns the G at upright [rad/(s^2 N m)] of the model W0 was fitted to. The law's loop
+    gain scales with G / G_hat: a |G_hat| too small multiplies it (with a sample of delay at
+    100 Hz, an oscillation that the hand-back ends), one too large only slows the law until
+    the G network has adapted. The estimate is taken where it says the plant's |G| is the
+    larger.
+    """
+    g_estimate, g_model = _upright_gain(estimate), _upright_gain(model)
+    take = abs(g_estimate) > abs(g_model)
+    m = estimate if take else model
+    fit_output_weights(w0, fit_states, fit_map, m[0], m[1], m[2], m[3], m[4], m[5], m[6])
+    return g_estimate if take else g_model
+
+
+@njit(inline=True)
 def _supervise(g, state, events, swing, online, weights, gain, cost, model, t, q1, q2, dq1,
                dq2, q_d, dq_d):
     """Run the catch test in SWING_UP, the fall test in BALANCE."""
@@ -541,8 +575,11 @@ def _supervise(g, state, events, swing, online, weights, gain, cost, model, t, q
                              g.catch_arm_reach * g.arm_limit, brake_accel, q1 - q_d, e[1],
                              e[2], e[3])
         if value < g.catch_level:
+            fit_gain = math.nan
             if g.law == ADAPTIVE:
-                x, v, w, w0, phi = weights
+                x, v, w, w0, phi, fit_states, fit_map = weights
+                if g.refit_weights:
+                    fit_gain = _refit_weights(w0, fit_states, fit_map, m, model)
                 reset_weights(w, w0, x, phi)
             state[STAGE] = math.nan if (g.lqr_catch and g.law != LQR) else -math.inf
             state[HANDBACKS] = 0.0
@@ -551,6 +588,7 @@ def _supervise(g, state, events, swing, online, weights, gain, cost, model, t, q
             p0 = online[7]
             for i in range(7):
                 row[7 + i] = p_hat[i] / p0[i]
+            row[14] = fit_gain
     elif mode == BALANCE and abs(wrapped) > g.fall_angle:
         state[FALLS] += 1.0
         if g.max_falls and state[FALLS] >= g.max_falls:
