@@ -20,6 +20,7 @@ from rip_controller.closed_loop import ClosedLoopSetup, run_closed_loop
 from rip_controller.compensation import TORQUE_SCALE, compensated_torque
 from rip_controller.errors import GainError
 from rip_controller.gains import ControllerParams
+from rip_controller.laws import LqrLaw
 from rip_controller.reference import ReferenceParams
 from rip_controller.supervisor import Controller, Mode
 from rip_controller.zero_offset import WARM_UP, zero_offset_state, zero_offset_update
@@ -30,14 +31,19 @@ STILL = ReferenceParams(type='constant', amplitude=0.0)
 LOSSES = dict(coulomb_arm=0.05, stiction_ratio=1.5, deadzone=0.03)
 
 
-def _balance(offset: float, controller: ControllerParams, sensors: SensorParams,
-             duration: float = 40.0) -> dict:
-    setup = ClosedLoopSetup(
+def _hold(offset: float, controller: ControllerParams, sensors: SensorParams,
+          duration: float = 40.0):
+    """The closed loop holding a constant reference from near upright."""
+    return run_closed_loop(ClosedLoopSetup(
         sensors=replace(sensors, pendulum_zero_offset=offset), duration=duration,
         controller=controller.with_values(control_rate=sensors.sample_rate,
                                           delay_samples=sensors.delay_samples),
-        reference=STILL, initial_state=(0.0, 0.05, 0.0, 0.0))
-    run = run_closed_loop(setup)
+        reference=STILL, initial_state=(0.0, 0.05, 0.0, 0.0)))
+
+
+def _balance(offset: float, controller: ControllerParams, sensors: SensorParams,
+             duration: float = 40.0) -> dict:
+    run = _hold(offset, controller, sensors, duration)
     assert all(t.target is Mode.BALANCE for t in run.transitions[1:]), run.transitions
     return run.series
 
@@ -57,6 +63,35 @@ def test_an_uncorrected_offset_moves_the_arm_by_k2_over_k1_times_it(sensors, off
     expected = -(p.k2 / p.k1) * offset
     assert np.mean(s['q1'][late]) == pytest.approx(expected, rel=0.25)
     assert abs(np.mean(s['q2'][late])) < 0.1 * abs(offset)   # the pendulum truly upright
+
+
+@pytest.mark.parametrize('offset', [0.03, -0.03])
+@pytest.mark.parametrize('sensors', RIGS.values(), ids=RIGS)
+def test_the_lqr_holds_an_uncorrected_offset_where_its_arm_clip_allows(sensors, offset):
+    # u = -K (e1, q2, e1', q2') = 0 with the pendulum truly upright (the encoder reads
+    # delta): e1 = q1 - q_d = -(K_q2 / K_q1) delta, an equilibrium only if the clip of e1 is
+    # wider. 0.03 rad needs about 0.56 rad: the default clip holds it, a clip of 0.5 rad
+    # leaves the LQR none and the arm runs to its limit.
+    # With a quantised pendulum angle the torque dithers between counts (at 100 Hz one count
+    # in a period is 0.16 rad/s of velocity) and the arm rests where the dither's mean torque
+    # is zero: within about three counts of q2, times K_q2 / K_q1, of the exact point.
+    p = ControllerParams(law='lqr', pendulum_offset_time=0.0).with_values(
+        control_rate=sensors.sample_rate, delay_samples=sensors.delay_samples)
+    gain = LqrLaw(p).design.gain
+    lean = -(gain[1] / gain[0]) * offset
+    assert 0.5 < abs(lean) < p.lqr_arm_error_max
+    counts = sensors.counts_per_rev
+    band = 3.0 * abs(gain[1] / gain[0]) * 2.0 * math.pi / counts if counts else 0.0
+    s = _balance(offset, p, sensors, duration=30.0)
+    late = s['time'] >= 20.0
+    assert np.mean(s['q1'][late]) == pytest.approx(lean, rel=0.01, abs=band)
+    assert np.ptp(s['q1'][late]) < 0.01        # at rest
+    # with the clip at 0.5 rad the arm term cannot cancel K_q2 delta: the arm drifts on, to
+    # its limit or on its way there
+    clipped = _hold(offset, p.with_values(lqr_arm_error_max=0.5), sensors, duration=30.0)
+    arm = clipped.series['q1'][clipped.series['time'] >= 20.0]
+    assert (clipped.transitions[-1].target is Mode.SAFE
+            and 'arm' in clipped.transitions[-1].reason) or np.ptp(arm) > 0.2
 
 
 @pytest.mark.parametrize('offset', [0.03, -0.03, 0.08])
@@ -154,13 +189,13 @@ def test_without_the_feed_forward_the_exact_law_cycles_beyond_the_floor():
 
 
 def test_a_catch_whose_arm_cannot_stop_inside_the_reach_is_refused():
-    # pendulum near upright and slow, the arm running towards the limit: the rollout's arm
-    # cannot brake within catch_arm_reach arm_limit
-    state = (1.2, 0.05, 3.0, 0.0)
+    # pendulum near upright and slow, the arm at its reference but running towards the
+    # limit: the rollout's arm cannot brake within catch_arm_reach arm_limit
+    state = (1.2, 0.05, 1.5, 0.0)
     for reach, caught in ((1.0, True), (0.6, False)):
         c = Controller(ControllerParams(catch_arm_reach=reach, online_model=False))
         c.start(0.0)
-        c.step(0.0, state, (0.0, 0.0, 0.0), 0.001)
+        c.step(0.0, state, (1.2, 0.0, 0.0), 0.001)
         assert (c.mode is Mode.BALANCE) is caught, (reach, c.transitions)
     with pytest.raises(GainError, match='catch_arm_reach'):
         ControllerParams(catch_arm_reach=0.0)

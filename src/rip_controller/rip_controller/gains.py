@@ -108,8 +108,9 @@ class ControllerParams:
     lqr_q_arm_velocity: float = param(0.2, "LQR Q weight of q1' - q_d'", 's^2/rad^2', 0.0, 1e6)
     lqr_q_pendulum_velocity: float = param(1.0, "LQR Q weight of q2'", 's^2/rad^2', 0.0, 1e6)
     lqr_r: float = param(20.0, 'LQR R weight of u', '1/(N m)^2', 0.0, 1e6)
-    lqr_arm_error_max: float = param(0.5, '|q1 - q_d| seen by the LQR is clipped to this', 'rad',
-                                     0.0, 100.0)
+    lqr_arm_error_max: float = param(1.0, '|q1 - q_d| seen by the LQR is clipped to this; it '
+                                     'holds a pendulum zero offset delta only where K_q2 / K_q1 '
+                                     '|delta| is less', 'rad', 0.0, 100.0)
     catch_horizon: float = param(1.0, 'rollout length of the catch test', 's', 0.0, 5.0)
     catch_level: float = param(0.3, 'LQR cost (lqr.value) the catch rollout must end below',
                                's', 0.0, 1e6)

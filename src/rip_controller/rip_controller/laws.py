@@ -101,7 +101,11 @@ def lqr_error(params: ControllerParams, state, reference) -> tuple[float, float,
     LQR error state (q1 - q_d, q2, q1' - q_d', q2').
 
     The arm part is clipped to +-lqr_arm_error_max so that an arm far from its reference cannot
-    saturate the catch.
+    saturate the catch. The clip bounds what the arm term can hold against a constant lean:
+    with the pendulum encoder reading delta at true upright the LQR's equilibrium is
+    q1 - q_d = -(K_q2 / K_q1) delta (about 19 delta with the default weights), which exists
+    only inside the clip; beyond it the arm drifts on until the offset estimate or the arm
+    limit stops it.
     """
     return lqr_error_kernel(params.lqr_arm_error_max, *_numbers(state, reference)[:6])
 
