@@ -171,6 +171,24 @@ def test_fit_reproduces_G_over_the_balance_region():
     assert np.sqrt(np.mean((g_fit - g_true) ** 2)) < 1.5
 
 
+def test_the_linear_fit_map_is_the_ridge_solve_of_each_model():
+    # W0 = fit_map^T [F; G] at the sample states must be the ridge least squares of the
+    # features on that model's F and G, whatever the model
+    from rip_controller.neural import FIT_RIDGE, fit_output_weights, weight_fit
+    v_f, v_g = input_weights(10, 1)
+    states, fit_map = weight_fit(v_f, v_g, fit_region(0.7, 6.0))
+    x = network_inputs(states)
+    for model in (PAPER, PlantParams(P1=0.0503, P3=0.0199, P4=0.0112, P5=0.583)):
+        targets = np.array([lumped_drift_and_gain(model, tuple(s)) for s in states])
+        w0 = np.zeros(20)
+        fit_output_weights(w0, states, fit_map, *model.as_tuple())
+        for k, phi in enumerate((f_features(v_f, x), g_features(v_g, x))):
+            a = phi.T @ phi + FIT_RIDGE * len(phi) * np.eye(10)
+            direct = np.linalg.solve(a, phi.T @ targets[:, k])
+            np.testing.assert_allclose(w0[10 * k:10 * (k + 1)], direct, rtol=1e-8,
+                                       atol=1e-8 * np.max(np.abs(direct)))
+
+
 @pytest.mark.skipif(not COMPILED, reason='numba not installed')
 def test_compiled_kernel_equals_the_interpreted_source():
     m = 10

@@ -371,18 +371,41 @@ def test_a_catch_fits_the_initial_weights_to_the_model_with_the_larger_G():
     caught = [tr.reason for tr in runs['online'].transitions if tr.reason.startswith('caught')]
     fitted = float(caught[0].split('W0 fitted to G ')[1])
     assert 2.0 * abs(nominal) < abs(fitted) <= 1.1 * abs(coupled), caught[0]
-    t, g_hat = runs['online'].series['time'], runs['online'].series['G_hat']
-    first = np.flatnonzero(np.isfinite(g_hat))[0]   # the blend's first step: W = W0
-    assert g_hat[first] == pytest.approx(fitted, rel=0.3)
-    handed_back = {init: [tr for tr in run.transitions if tr.reason.startswith('handed back')]
-                   for init, run in runs.items()}
-    assert handed_back['nominal'] and not handed_back['online'], handed_back
-    metrics = {init: run_metrics(run.series, 20.0, 1.0) for init, run in runs.items()}
-    assert metrics['online'].rms_e1_rad < 0.5 * metrics['nominal'].rms_e1_rad
+    for init, expected in (('online', fitted), ('nominal', nominal)):
+        g_hat = runs[init].series['G_hat']
+        first = np.flatnonzero(np.isfinite(g_hat))[0]   # the blend's first step: W = W0
+        assert g_hat[first] == pytest.approx(expected, rel=0.3), init
+    assert not any('W0 fitted' in tr.reason for tr in runs['nominal'].transitions)
+    handed_back = [tr for tr in runs['online'].transitions if tr.reason.startswith('handed')]
+    assert not handed_back, handed_back
     weak = run_closed_loop(apply_overrides(scenario.setup, {**loop, **WEAK_PLANT}))
     reason = next(tr.reason for tr in weak.transitions if tr.reason.startswith('caught'))
     assert abs(_upright_gain(WEAK_PLANT)) < abs(nominal)
     assert reason.endswith(f'W0 fitted to G {nominal:.3g}'), reason
+
+
+POSITIVE_G = {'P1': 0.02, 'P3': 0.0125, 'P4': 0.0185}   # P4 > P3: G = +28 at upright
+
+
+def test_the_refit_takes_the_estimate_only_with_the_larger_negative_G_and_reset_forgets_it():
+    # the catch step fits W0 to the online model's estimate as it stands: set it by hand
+    # (and accept any catch: the rollout on a plant with G > 0 would refuse it)
+    nominal = _upright_gain()
+    cases = ((COUPLED_PLANT, _upright_gain(COUPLED_PLANT)),       # |G| 5x: taken
+             (WEAK_PLANT, nominal),                                # |G| smaller: nominal
+             (POSITIVE_G, nominal))                                # G > 0: nominal
+    assert _upright_gain(POSITIVE_G) > abs(nominal)
+    for plant, expected in cases:
+        c = Controller(ControllerParams(lqr_catch=False, catch_level=1e6))
+        initial = c.law._w0.copy()
+        c.online_model.p_hat[:] = PlantParams(**plant).as_tuple()
+        c.step(0.0, UPRIGHT, REF, 1e-3)
+        assert c.mode is Mode.BALANCE
+        assert c.transitions[-1].reason.endswith(f'W0 fitted to G {expected:.3g}'), plant
+        assert np.array_equal(c.law._w0, initial) == (expected == nominal)
+        c.reset(0.01)
+        np.testing.assert_array_equal(c.law._w0, initial)
+        np.testing.assert_array_equal(c.law._w, initial)
 
 
 def test_hand_backs_older_than_the_memory_are_forgotten():

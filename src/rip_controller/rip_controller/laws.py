@@ -103,7 +103,7 @@ def lqr_error(params: ControllerParams, state, reference) -> tuple[float, float,
     The arm part is clipped to +-lqr_arm_error_max so that an arm far from its reference cannot
     saturate the catch. The clip bounds what the arm term can hold against a constant lean:
     with the pendulum encoder reading delta at true upright the LQR's equilibrium is
-    q1 - q_d = -(K_q2 / K_q1) delta (about 19 delta with the default weights), which exists
+    q1 - q_d = -(K_q2 / K_q1) delta (about -19 delta with the default weights), which exists
     only inside the clip; beyond it the arm drifts on until the offset estimate or the arm
     limit stops it.
     """
@@ -177,16 +177,17 @@ class AdaptiveNeuralLaw:
             else:
                 w_f0, w_g0 = nominal_weights(params.model, *fit)
             # what a catch refits W0 with (weight_init online; none otherwise)
-            self._fit = (weight_fit_arrays(*fit) if params.weight_init == 'online'
-                         else (np.zeros((0, 4)), np.zeros((0, 0))))
+            self._fit = weight_fit_arrays(*fit) if params.weight_init == 'online' else NO_FIT
             self.v_f, self.v_g = v_f, v_g
             self._v = np.ascontiguousarray(np.hstack([v_f, v_g]))
-            self._w0 = np.concatenate([w_f0, w_g0])
+            self._initial = np.concatenate([w_f0, w_g0])
+            self._w0 = self._initial.copy()
             self._m = m
             self._structure = structure
             self._w = self._w0.copy()
             self._x = np.ones(len(self._v))
             self._phi = np.zeros(2 * self._m)
+        self._w0[:] = self._initial     # a catch's refit (weight_init online) is forgotten
         reset_weights(self._w, self._w0, self._x, self._phi)
 
     @property
@@ -196,7 +197,7 @@ class AdaptiveNeuralLaw:
 
     @property
     def fit_arrays(self) -> tuple:
-        """(states, fit_map) of `neural.weight_fit` for a catch's refit; empty unless online."""
+        """(states, fit_map) of `neural.weight_fit` for a catch's refit; NO_FIT unless online."""
         return self._fit
 
     @property
@@ -237,6 +238,17 @@ class AdaptiveNeuralLaw:
         return LawOutput(*out[:7])
 
 
+def _read_only(*arrays: np.ndarray) -> tuple[np.ndarray, ...]:
+    for a in arrays:
+        a.flags.writeable = False
+    return arrays
+
+
+# no refit (weight_init nominal or zero, the exact and LQR laws): empty and read-only like
+# weight_fit_arrays, so that one compiled step serves every law
+NO_FIT = _read_only(np.zeros((0, 4)), np.zeros((0, 0)))
+
+
 @lru_cache(maxsize=16)
 def weight_fit_arrays(hidden: int, seed: int, fall_angle: float,
                       catch_velocity: float) -> tuple[np.ndarray, np.ndarray]:
@@ -246,10 +258,7 @@ def weight_fit_arrays(hidden: int, seed: int, fall_angle: float,
     Cached: every controller of a sweep shares them.
     """
     v_f, v_g = input_weights(hidden, seed)
-    fit = weight_fit(v_f, v_g, fit_region(fall_angle, catch_velocity))
-    for a in fit:
-        a.flags.writeable = False
-    return fit
+    return _read_only(*weight_fit(v_f, v_g, fit_region(fall_angle, catch_velocity)))
 
 
 @lru_cache(maxsize=16)
@@ -263,10 +272,7 @@ def nominal_weights(model: PlantParams, hidden: int, seed: int, fall_angle: floa
     states, fit_map = weight_fit_arrays(hidden, seed, fall_angle, catch_velocity)
     w0 = np.zeros(2 * hidden)
     fit_output_weights(w0, states, fit_map, *model.as_tuple())
-    fitted = (w0[:hidden].copy(), w0[hidden:].copy())
-    for w in fitted:
-        w.flags.writeable = False
-    return fitted
+    return _read_only(w0[:hidden].copy(), w0[hidden:].copy())
 
 
 @njit

@@ -75,9 +75,10 @@ def weight_fit(v_f: np.ndarray, v_g: np.ndarray, region: tuple[tuple[float, floa
     Return (states, fit_map) of the ridge least-squares fit of W0 over `region`.
 
     states (FIT_SAMPLES, 4): the sample states (q1, q2, dq1, dq2) [rad, rad/s]; fit_map
-    (2m, FIT_SAMPLES): its first m rows take the samples' F [rad/s^2] to W_f0, its last m
-    their G [rad/(s^2 N m)] to W_g0. The fit is linear in the targets, so W0 of any plant
-    model is one product (`fit_output_weights`), cheap enough for the step at a catch.
+    (FIT_SAMPLES, 2m): row i holds what sample i's F [rad/s^2] adds to W_f0 (its first m
+    entries) and its G [rad/(s^2 N m)] to W_g0 (its last m). The fit is linear in the
+    targets, so W0 of any plant model is one product (`fit_output_weights`), cheap enough
+    for the step at a catch.
     """
     rng = np.random.default_rng(seed)
     lo = np.array([r[0] for r in region])
@@ -95,20 +96,20 @@ def weight_fit(v_f: np.ndarray, v_g: np.ndarray, region: tuple[tuple[float, floa
         return linalg.solve(a, np.ascontiguousarray(phi.T))
 
     fit_map = np.vstack([ridge_map(f_features(v_f, x)), ridge_map(g_features(v_g, x))])
-    return states, np.ascontiguousarray(fit_map)
+    return states, np.ascontiguousarray(fit_map.T)
 
 
 @njit
 def fit_output_weights(w0, states, fit_map, P1, P2, P3, P4, P5, P6, P7):
     """Write into w0 = [W_f0, W_g0] the fit (`weight_fit`) of the model P's F and G."""
-    m = fit_map.shape[0] // 2
+    m = fit_map.shape[1] // 2
     w0[:] = 0.0
     for i in range(states.shape[0]):
         f1, f2, g1, g2 = affine_kernel(P1, P2, P3, P4, P5, P6, P7, states[i, 1],
                                        states[i, 2], states[i, 3])
         for j in range(m):
-            w0[j] += fit_map[j, i] * (f1 + f2)
-            w0[m + j] += fit_map[m + j, i] * (g1 + g2)
+            w0[j] += fit_map[i, j] * (f1 + f2)
+            w0[m + j] += fit_map[i, m + j] * (g1 + g2)
 
 
 def fit_nominal_weights(model: PlantParams, v_f: np.ndarray, v_g: np.ndarray,
@@ -116,7 +117,7 @@ def fit_nominal_weights(model: PlantParams, v_f: np.ndarray, v_g: np.ndarray,
                         ) -> tuple[np.ndarray, np.ndarray]:
     """(W_f0, W_g0) fitting the model's F and G over `region` (ridge least squares)."""
     states, fit_map = weight_fit(v_f, v_g, region, seed)
-    w0 = np.zeros(fit_map.shape[0])
+    w0 = np.zeros(fit_map.shape[1])
     fit_output_weights(w0, states, fit_map, *model.as_tuple())
     m = len(w0) // 2
     return w0[:m], w0[m:]

@@ -94,7 +94,7 @@ import numpy as np
 
 from rip_controller.compensation import compensated_torque
 from rip_controller.gains import ControllerParams
-from rip_controller.laws import (AdaptiveNeuralLaw, LawOutput, LqrLaw, adaptive_law,
+from rip_controller.laws import (NO_FIT, AdaptiveNeuralLaw, LawOutput, LqrLaw, adaptive_law,
                                  exact_law, lqr_error_kernel, lqr_law, make_law,
                                  reset_weights, weight_norm_pair)
 from rip_controller.lqr import arm_stop, cost_to_go, rollout_cost
@@ -218,8 +218,7 @@ def _no_weights() -> tuple:
 
     Empty arrays of the adaptive law's types, so that one compiled step serves every law.
     """
-    return (np.ones(4), np.zeros((4, 0)), np.zeros(0), np.zeros(0), np.zeros(0),
-            np.zeros((0, 4)), np.zeros((0, 0)))
+    return np.ones(4), np.zeros((4, 0)), np.zeros(0), np.zeros(0), np.zeros(0), *NO_FIT
 
 
 class Controller:
@@ -549,10 +548,10 @@ def _refit_weights(w0, fit_states, fit_map, estimate, model):
     gain scales with G / G_hat: a |G_hat| too small multiplies it (with a sample of delay at
     100 Hz, an oscillation that the hand-back ends), one too large only slows the law until
     the G network has adapted. The estimate is taken where it says the plant's |G| is the
-    larger.
+    larger, and only with the sign of Remark 1 (G < 0 at upright).
     """
     g_estimate, g_model = _upright_gain(estimate), _upright_gain(model)
-    take = abs(g_estimate) > abs(g_model)
+    take = g_estimate < 0.0 and abs(g_estimate) > abs(g_model)
     m = estimate if take else model
     fit_output_weights(w0, fit_states, fit_map, m[0], m[1], m[2], m[3], m[4], m[5], m[6])
     return g_estimate if take else g_model
