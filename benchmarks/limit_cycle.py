@@ -5,11 +5,13 @@
 Balancing a still reference (q_d = 0) from q2 = 0.1 rad for 30 s, with the arm's Coulomb
 friction 0.05 N m, stiction 1.5 and a motor dead-zone of 0.03 N m on the true plant and
 4000-count encoders, at 1 kHz and at 100 Hz with one sample of delay. Prints, per law and
-with or without the losses fed forward (rip_controller.compensation, the values identified
-exactly), the peak-to-peak arm and pendulum angles after 10 s: on the paper's P, and the
-worst over --draws drawn plants (each P in [0.8, 1.2], seed 2024), with the draws that did
-not stay balanced. Floor on the paper's P, fed forward: arm <= 0.08 rad, pendulum <= 0.012
-rad peak to peak. A final JSON line with the figures.
+told the losses or not (`fed`: both fed forward, rip_controller.compensation, the values
+identified exactly; not told: the controller's defaults, which learn the arm's friction
+online and feed that forward), the peak-to-peak arm and pendulum angles after 10 s: on the
+paper's P, and the worst over --draws drawn plants (each P in [0.8, 1.2], seed 2024), with
+the draws that did not stay balanced. Floor on the paper's P, with the friction learnt or
+identified and fed in: arm <= 0.08 rad, pendulum <= 0.012 rad peak to peak. A final JSON
+line with the figures.
 
     python benchmarks/limit_cycle.py [--draws 20] [--laws adaptive exact lqr]
 """

@@ -129,3 +129,18 @@ def test_the_online_model_swings_up_and_catches_where_the_nominal_model_does_not
             assert 'plant model P/P0' in online['transitions'][1]['reason']
     # the nominal model fails on 4 of the 8 (and on 4 with the libm of a CPU without FMA)
     assert nominal_failures >= 2
+
+
+@pytest.mark.parametrize('rate, delay', [(100.0, 1), (1000.0, 0)])
+def test_the_swing_up_teaches_the_online_model_the_arm_friction(rate, delay):
+    # the catch's reason prints the estimate; the swing-up's reversals of the arm tell the
+    # Coulomb torque from the viscous P6, with stiction too
+    scenario = SCENARIOS['swing-up']
+    for coulomb in (0.0, 0.05, 0.1):
+        overrides = dict(sample_rate=rate, delay_samples=delay, counts_per_rev=4000,
+                         coulomb_arm=coulomb, stiction_ratio=1.5)
+        result = evaluate(scenario, apply_overrides(scenario.setup, overrides))
+        caught = next(t['reason'] for t in result['transitions']
+                      if t['reason'].startswith('caught'))
+        learnt = float(caught.split('arm friction ')[1].split(' N m')[0])
+        assert learnt == pytest.approx(coulomb, abs=0.15 * coulomb + 0.01), caught

@@ -398,7 +398,7 @@ def test_the_refit_takes_the_estimate_only_with_the_larger_negative_G_and_reset_
     for plant, expected in cases:
         c = Controller(ControllerParams(lqr_catch=False, catch_level=1e6))
         initial = c.law._w0.copy()
-        c.online_model.p_hat[:] = PlantParams(**plant).as_tuple()
+        c.online_model.p_hat[:7] = PlantParams(**plant).as_tuple()
         c.step(0.0, UPRIGHT, REF, 1e-3)
         assert c.mode is Mode.BALANCE
         assert c.transitions[-1].reason.endswith(f'W0 fitted to G {expected:.3g}'), plant

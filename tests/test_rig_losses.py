@@ -101,8 +101,12 @@ def test_the_estimated_offset_brings_the_arm_back_to_its_reference(sensors, offs
     s = _balance(offset, p, sensors)
     late = s['time'] >= 30.0
     arm = np.mean(s['q1'][late])
-    # the arm's mean is -(k2 / k1) (delta - delta_hat): within 2 mrad of delta
-    assert abs(arm) * p.k1 / p.k2 < 0.002, arm
+    # the arm's mean is -(k2 / k1) (delta - delta_hat): delta_hat within 2 mrad of delta, or
+    # within two counts of a quantised pendulum angle (the arm rests where the torque's
+    # dither between counts averages out, test_the_lqr_holds_an_uncorrected_offset_...)
+    counts = sensors.counts_per_rev
+    tolerance = max(0.002, 2.0 * 2.0 * math.pi / counts) if counts else 0.002
+    assert abs(arm) * p.k1 / p.k2 < tolerance, arm
 
 
 def test_the_estimate_starts_from_the_configured_offset_and_a_reset_returns_there():
@@ -183,8 +187,17 @@ def test_the_fed_in_losses_shrink_the_stick_slip_cycle_below_the_floor(sensors, 
     assert arm <= 0.08 and pendulum <= 0.012, (arm, pendulum)
 
 
+@pytest.mark.parametrize('law', ['adaptive', 'exact'])
+@pytest.mark.parametrize('sensors', RATES.values(), ids=RATES)
+def test_the_learnt_friction_shrinks_the_stick_slip_cycle_below_the_floor(sensors, law):
+    # told nothing: the online model learns the arm's friction while the pendulum balances
+    # and the command makes up for it
+    arm, pendulum = _cycle(sensors, law=law)
+    assert arm <= 0.08 and pendulum <= 0.012, (arm, pendulum)
+
+
 def test_without_the_feed_forward_the_exact_law_cycles_beyond_the_floor():
-    arm, pendulum = _cycle(RATES['1 kHz'], law='exact')
+    arm, pendulum = _cycle(RATES['1 kHz'], law='exact', arm_friction_learning=False)
     assert arm > 0.08 or pendulum > 0.012, (arm, pendulum)
 
 

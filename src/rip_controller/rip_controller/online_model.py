@@ -1,7 +1,7 @@
 # SPDX-FileCopyrightText: 2026 RIP stack maintainers
 # SPDX-License-Identifier: Apache-2.0
 """
-Online estimate of the plant's P1..P7 from the angles received and the torques sent.
+Online estimate of the plant's P1..P7 and the arm's Coulomb friction from angles and torques.
 
 The estimate uses the angles the controller receives and the torques it sends: the swing-up
 and the catch test work with the plant as it is, not as the nominal model says.
@@ -43,8 +43,15 @@ Estimate: ridge regression towards the nominal model,
     P_hat = argmin  sum_rows |Y P - tau|^2 / sigma_r^2 + sum_i ((P_i - P0_i) / (prior P0_i))^2
 with sigma_r = RESIDUAL_STD [N m] the assumed residual per row and `prior` the relative
 standard deviation of the nominal values (online_model_prior): with no data, P_hat = P0;
-with a few hundred rows of swing-up the data decide. Solved every SOLVE_EVERY rows (a 7 x 7
-system, every 50 ms). The estimate is clipped into [P0 / BOUND, BOUND P0] entry by entry,
+with a few hundred rows of swing-up the data decide.
+
+The arm's dry friction c [N m] is an eighth unknown: the arm row reads
+u = Y_1 P + c tanh(q1' / v_s) (v_s = friction_velocity, the shape the compensation makes up
+for, rip_controller.compensation), u the motor's torque (the law's plus the friction made up
+for: the estimate is of the whole friction, not of what is left of it). Its prior is 0 with
+std FRICTION_PRIOR_STD; a swing-up's reversals of the arm tell c from the viscous P6 (c does
+not grow with the speed). Solved every SOLVE_EVERY rows (an 8 x 8 system, every 50 ms); c
+stays within [0, FRICTION_MAX]. The estimate is clipped into [P0 / BOUND, BOUND P0] entry by entry,
 and P3 is lowered where needed to keep M positive definite at every angle, P1 P4 >= P3^2
 (1 + SINGULAR_MARGIN) (a plant near that edge has an arm that a torque moves almost
 without inertia at hanging; the estimate must be able to get close to it).
@@ -61,6 +68,9 @@ from rip_model.params import PlantParams
 from rip_model.regressor import regressor_into
 
 STENCIL_S = 0.04         # H, half-width of the difference stencil [s]
+FRICTION = 7             # index of the arm's Coulomb friction c [N m] in the estimate
+FRICTION_PRIOR_STD = 0.05  # N m, the prior's std of c (its mean: 0)
+FRICTION_MAX = 0.3       # N m, c stays within [0, this]
 RESIDUAL_STD = 0.2       # sigma_r, assumed residual of one row [N m]
 ROW_SPACING_S = 0.01     # a row every this many seconds (rows closer are nearly the same)
 SOLVE_EVERY = 5          # rows between two solves
@@ -96,7 +106,7 @@ class OnlineModel:
     """
 
     def __init__(self, nominal: PlantParams, period: float, delay_samples: int,
-                 prior: float) -> None:
+                 prior: float, friction_velocity: float = 0.05) -> None:
         self.nominal = nominal
         p0 = np.array(nominal.as_tuple())
         h = max(1, round(STENCIL_S / period))
@@ -105,12 +115,15 @@ class OnlineModel:
         self.counters = np.zeros(6)
         self.angles = np.zeros((2 * h + 1, 2))   # the stencil's angles, oldest first
         self.sent = np.zeros(2 * h + delay_samples + 1)   # the torques sent, oldest first
-        self.pending = np.zeros((SOLVE_EVERY, 6))
-        self.normal = np.zeros((7, 7))
-        self.rhs = np.zeros(7)
+        self.pending = np.zeros((SOLVE_EVERY, 7))
+        p0 = np.append(p0, 0.0)                  # P1..P7 and c
+        self.normal = np.zeros((8, 8))
+        self.rhs = np.zeros(8)
         self.p_hat = p0.copy()
         self.p0 = p0
-        self.prior = np.diag((RESIDUAL_STD / (prior * p0)) ** 2)
+        scale = np.append(prior * p0[:7], FRICTION_PRIOR_STD)
+        self.prior = np.diag((RESIDUAL_STD / scale) ** 2)
+        self.friction_velocity = friction_velocity
         self.weights = triangle_weights(h)
         self._estimate = (None, nominal)
         self.reset()
@@ -137,9 +150,14 @@ class OnlineModel:
         return int(self.counters[ROWS])
 
     @property
+    def arm_friction(self) -> float:
+        """Return the estimate of the arm's Coulomb friction c [N m]."""
+        return float(self.p_hat[FRICTION])
+
+    @property
     def estimate(self) -> PlantParams:
         """P_hat as plant parameters."""
-        key = tuple(self.p_hat)
+        key = tuple(self.p_hat[:7])
         if key != self._estimate[0]:
             self._estimate = (key, PlantParams(*key))
         return self._estimate[1]
@@ -154,11 +172,12 @@ class OnlineModel:
 
         `applied` False when the plant is known not to apply what was sent.
         """
-        model_record(*self.arrays, self.span, self.stride, float(torque), bool(applied))
+        model_record(*self.arrays, self.span, self.stride, self.friction_velocity,
+                     float(torque), bool(applied))
 
     def factors(self) -> tuple[float, ...]:
         """P_hat_i / P0_i [1]."""
-        return tuple(float(v) for v in self.p_hat / self.p0)
+        return tuple(float(v) for v in self.p_hat[:7] / self.p0[:7])
 
 
 @njit
@@ -201,7 +220,7 @@ def model_observe(counters, angles, arm_angle, pendulum_angle):
 
 @njit
 def model_record(counters, angles, sent, pending, normal, rhs, p_hat, p0, prior, weights,
-                 span, stride, torque, applied):
+                 span, stride, friction_velocity, torque, applied):
     """
     OnlineModel.record on its arrays.
 
@@ -224,6 +243,7 @@ def model_record(counters, angles, sent, pending, normal, rhs, p_hat, p0, prior,
     row = pending[int(counters[PENDING])]
     row[0], row[1], row[2] = c2, (b1 - a1) / (2 * span), (b2 - a2) / (2 * span)
     row[3], row[4], row[5] = (b1 - 2 * c1 + a1) / span ** 2, (b2 - 2 * c2 + a2) / span ** 2, tau
+    row[6] = math.tanh(row[1] / friction_velocity)   # the friction's direction
     counters[PENDING] += 1.0
     if counters[PENDING] >= SOLVE_EVERY:
         _update(counters, pending, normal, rhs, p_hat, p0, prior)
@@ -231,24 +251,27 @@ def model_record(counters, angles, sent, pending, normal, rhs, p_hat, p0, prior,
 
 @njit
 def _update(counters, pending, normal, rhs, p_hat, p0, prior):
-    y = np.zeros((2, 7))
+    n_p = normal.shape[0]
+    y = np.zeros((2, n_p))
     for n in range(int(counters[PENDING])):
         row = pending[n]
         regressor_into(y, row[0], row[1], row[2], row[3], row[4])
-        for i in range(7):
-            for j in range(7):
+        y[0, FRICTION] = row[6]                     # arm row: u = Y P + c tanh(q1' / v_s)
+        for i in range(n_p):
+            for j in range(n_p):
                 normal[i, j] += y[0, i] * y[0, j] + y[1, i] * y[1, j]
             rhs[i] += y[0, i] * row[5]              # pendulum row: right-hand side 0
     counters[ROWS] += counters[PENDING]
     counters[PENDING] = 0.0
     target = rhs.copy()
-    for i in range(7):
-        for j in range(7):
+    for i in range(n_p):
+        for j in range(n_p):
             target[i] += prior[i, j] * p0[j]
     p = _solve_spd(normal + prior, target)
     for i in range(7):
         p[i] = min(max(p[i], p0[i] / BOUND), p0[i] * BOUND)
     p[2] = min(p[2], math.sqrt(p[0] * p[3] / (1.0 + SINGULAR_MARGIN)))
+    p[FRICTION] = min(max(p[FRICTION], 0.0), FRICTION_MAX)
     if _plausible(p):
         p_hat[:] = p
 
@@ -256,7 +279,7 @@ def _update(counters, pending, normal, rhs, p_hat, p0, prior):
 @njit
 def _plausible(p):
     """Return whether PlantParams accepts p: finite, P1..P5 > 0, P6, P7 >= 0, P1 P4 > P3^2."""
-    for i in range(7):
+    for i in range(p.shape[0]):
         if not math.isfinite(p[i]) or p[i] < 0.0 or (i < 5 and p[i] == 0.0):
             return False
     return p[0] * p[3] > p[2] ** 2

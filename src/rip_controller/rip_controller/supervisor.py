@@ -92,14 +92,15 @@ from enum import Enum
 
 import numpy as np
 
-from rip_controller.compensation import compensated_torque
+from rip_controller.compensation import compensated_torque, motor_torque
 from rip_controller.gains import ControllerParams
 from rip_controller.laws import (NO_FIT, AdaptiveNeuralLaw, LawOutput, LqrLaw, adaptive_law,
                                  exact_law, lqr_error_kernel, lqr_law, make_law,
                                  reset_weights, weight_norm_pair)
 from rip_controller.lqr import arm_stop, cost_to_go, rollout_cost
 from rip_controller.neural import fit_output_weights
-from rip_controller.online_model import OnlineModel, model_gap, model_observe, model_record
+from rip_controller.online_model import (FRICTION, OnlineModel, model_gap, model_observe,
+                                         model_record)
 from rip_controller.predictor import StatePredictor, predict_state, record_command
 from rip_controller.swingup import SwingUp, reset_swing_up, swing_up_torque
 from rip_controller.tracking import wrap_angle
@@ -148,7 +149,7 @@ ADAPTIVE, EXACT, LQR = 0, 1, 2
 # its reason needs (see `_reason`).
 (EVENT_NON_FINITE_STATE, EVENT_ARM_LIMIT, EVENT_AUTOSTART, EVENT_CAUGHT, EVENT_FELL,
  EVENT_FELL_SAFE, EVENT_HANDED_BACK, EVENT_NON_FINITE_TORQUE, EVENT_ARM_STOP) = range(1, 10)
-EVENT_COLUMNS = 15
+EVENT_COLUMNS = 16
 STEP_EVENT_ROWS = 8          # more than one step can raise (autostart + catch + ...)
 
 # The numbers of ControllerParams the step reads (plus what is derived from them).
@@ -163,7 +164,7 @@ StepGains = namedtuple('StepGains', (
     'fall_angle', 'max_falls', 'arm_limit', 'brake_gain', 'online_model', 'lqr_period',
     'arm_feedforward', 'om_span', 'om_stride', 'pendulum_offset_time',
     'pendulum_offset_limit', 'arm_friction_compensation', 'deadzone_compensation',
-    'friction_velocity', 'refit_weights'))
+    'friction_velocity', 'refit_weights', 'arm_friction_learning'))
 
 
 def step_gains(p: ControllerParams, catch_law: LqrLaw, online: OnlineModel) -> StepGains:
@@ -179,7 +180,7 @@ def step_gains(p: ControllerParams, catch_law: LqrLaw, online: OnlineModel) -> S
         p.arm_limit, p.brake_gain, p.online_model, design.period,
         float(design.arm_feedforward), online.span, online.stride, p.pendulum_offset_time,
         p.pendulum_offset_limit, p.arm_friction_compensation, p.deadzone_compensation,
-        p.friction_velocity, p.weight_init == 'online')
+        p.friction_velocity, p.weight_init == 'online', p.arm_friction_learning)
 
 
 @dataclass(frozen=True)
@@ -205,7 +206,8 @@ def _structure(p: ControllerParams):
 
 
 def _online_model(p: ControllerParams) -> OnlineModel:
-    return OnlineModel(p.model, p.period, p.delay_samples, p.online_model_prior)
+    return OnlineModel(p.model, p.period, p.delay_samples, p.online_model_prior,
+                       p.friction_velocity)
 
 
 def _estimator_key(p: ControllerParams):
@@ -401,7 +403,7 @@ class Controller:
             return 'autostart'
         if code == EVENT_CAUGHT:
             model = (', plant model P/P0 ' + ' '.join(f'{f:.2f}' for f in v[3:10])
-                     if p.online_model else '')
+                     + f', arm friction {v[11]:.3g} N m' if p.online_model else '')
             fit = f', W0 fitted to G {v[10]:.3g}' if math.isfinite(v[10]) else ''
             return (f'caught: |q2|={v[0]:.3f} rad, |dq2|={v[1]:.2f} rad/s, LQR rollout ends '
                     f'at cost {v[2]:.3g} < catch_level {p.catch_level:g}{model}{fit}')
@@ -588,6 +590,7 @@ def _supervise(g, state, events, swing, online, weights, gain, cost, model, t, q
             for i in range(7):
                 row[7 + i] = p_hat[i] / p0[i]
             row[14] = fit_gain
+            row[15] = p_hat[FRICTION]
     elif mode == BALANCE and abs(wrapped) > g.fall_angle:
         state[FALLS] += 1.0
         if g.max_falls and state[FALLS] >= g.max_falls:
@@ -686,12 +689,18 @@ def controller_step(g, state, events, sent, commands, swing, online, weights, ga
         state[BRAKING] = 0.0
         _go(state, events, t, SAFE, EVENT_NON_FINITE_TORQUE, torque, state[MODE])
         torque = 0.0
-    # the torque the arm gets (the predictor's and the online model's, whose models have no
-    # losses) and the command that makes up for the losses on the way (sent)
+    # the torque the arm gets (the predictor's, whose model has no losses), the motor's (the
+    # online model's, which learns the arm's friction) and the command that makes up for
+    # the losses on the way (sent)
     net = torque
+    motor = torque
     if state[MODE] == SWING_UP or state[MODE] == BALANCE:   # not after a non-finite torque
-        torque = compensated_torque(net, dq1, g.arm_friction_compensation,
-                                    g.deadzone_compensation, g.friction_velocity, limit)
+        coulomb = g.arm_friction_compensation
+        if coulomb == 0.0 and g.arm_friction_learning and state[MODE] == BALANCE:
+            coulomb = p_hat[FRICTION]
+        motor = max(-limit, min(limit, motor_torque(net, dq1, coulomb, g.friction_velocity)))
+        torque = compensated_torque(net, dq1, coulomb, g.deadzone_compensation,
+                                    g.friction_velocity, limit)
     record_command(commands, net)
     n = sent.shape[0]
     if sent_count < n:
@@ -702,7 +711,8 @@ def controller_step(g, state, events, sent, commands, swing, online, weights, ga
             sent[i] = sent[i + 1]
         sent[n - 1] = torque
     model_record(counters, angles, om_sent, pending, normal, rhs, p_hat, p0, prior, tri,
-                 g.om_span, g.om_stride, net, state[ACTUATOR_OK] != 0.0)
+                 g.om_span, g.om_stride, g.friction_velocity, motor,
+                 state[ACTUATOR_OK] != 0.0)
     w = weights[2]   # the norms of the weights as they are (none: (0, 0))
     wf_norm, wg_norm = weight_norm_pair(w, w.shape[0] // 2)
     return (torque, int(state[MODE]), has_law, law[1], law[2], law[3], law[4], law[5],
