@@ -97,16 +97,14 @@ def test_the_lqr_holds_an_uncorrected_offset_where_its_arm_clip_allows(sensors, 
 @pytest.mark.parametrize('offset', [0.03, -0.03, 0.08])
 @pytest.mark.parametrize('sensors', RIGS.values(), ids=RIGS)
 def test_the_estimated_offset_brings_the_arm_back_to_its_reference(sensors, offset):
-    p = ControllerParams()
+    # no friction on this plant and none learnt: the at-rest part of a friction fed forward
+    # (a few mN m the online model reads into a plant without any) moves where the arm rests
+    p = ControllerParams(arm_friction_learning=False)
     s = _balance(offset, p, sensors)
     late = s['time'] >= 30.0
     arm = np.mean(s['q1'][late])
-    # the arm's mean is -(k2 / k1) (delta - delta_hat): delta_hat within 2 mrad of delta, or
-    # within two counts of a quantised pendulum angle (the arm rests where the torque's
-    # dither between counts averages out, test_the_lqr_holds_an_uncorrected_offset_...)
-    counts = sensors.counts_per_rev
-    tolerance = max(0.002, 2.0 * 2.0 * math.pi / counts) if counts else 0.002
-    assert abs(arm) * p.k1 / p.k2 < tolerance, arm
+    # the arm's mean is -(k2 / k1) (delta - delta_hat): within 2 mrad of delta
+    assert abs(arm) * p.k1 / p.k2 < 0.002, arm
 
 
 def test_the_estimate_starts_from_the_configured_offset_and_a_reset_returns_there():
@@ -214,7 +212,7 @@ def test_a_catch_whose_arm_cannot_stop_inside_the_reach_is_refused():
         ControllerParams(catch_arm_reach=0.0)
 
 
-def test_the_predictor_and_the_online_model_get_the_torque_the_arm_gets():
+def test_the_predictor_gets_the_torque_the_arm_gets():
     state, ref = (0.0, 0.01, 0.3, 0.0), (0.0, 0.0, 0.0)
     plain, fed = (Controller(ControllerParams(lqr_catch=False, delay_samples=1, **told))
                   for told in ({}, {'arm_friction_compensation': 0.05,
@@ -226,6 +224,40 @@ def test_the_predictor_and_the_online_model_get_the_torque_the_arm_gets():
     assert abs(b.torque - a.torque) > 0.05
     np.testing.assert_array_equal(fed.predictor.commands, plain.predictor.commands)
     assert fed.predictor.commands[-1] == a.torque
+
+
+def test_the_friction_made_up_for_is_the_told_one_else_the_learnt_one_in_balance():
+    # the online model's estimate set by hand: fed forward in BALANCE unless a value is told,
+    # or learning or the online model is off; never in the swing-up. The online model gets
+    # the motor's torque (the law's plus the friction made up for) only while it learns.
+    from rip_controller.compensation import motor_torque
+    from rip_controller.online_model import FRICTION
+    state, ref, learnt = (0.0, 0.01, 0.3, 0.0), (0.0, 0.0, 0.0), 0.2
+    cases = (({}, learnt), ({'arm_friction_compensation': 0.05}, 0.05),
+             ({'arm_friction_learning': False}, 0.0), ({'online_model': False}, 0.0))
+    plain = Controller(ControllerParams(lqr_catch=False, delay_samples=1,
+                                        arm_friction_learning=False))
+    net = plain.step(0.0, state, ref, 0.001).torque
+    for extra, coulomb in cases:
+        c = Controller(ControllerParams(lqr_catch=False, delay_samples=1, **extra))
+        c.online_model.p_hat[FRICTION] = learnt
+        out = c.step(0.0, state, ref, 0.001)
+        assert out.mode is Mode.BALANCE and c.predictor.commands[-1] == net, extra
+        expected = compensated_torque(net, 0.3, coulomb, 0.0, 0.05, 1.0)
+        assert out.torque == pytest.approx(expected, abs=0.02), extra
+        learning = extra.get('arm_friction_learning', True) and extra.get('online_model', True)
+        recorded = c.online_model.sent[0]
+        assert recorded == (pytest.approx(motor_torque(net, 0.3, coulomb, 0.05), abs=0.02)
+                            if learning else net), extra
+    hanging, swing = (0.0, math.pi - 0.2, 1.0, 0.0), []
+    for learning in (True, False):
+        c = Controller(ControllerParams(arm_friction_learning=learning))
+        c.online_model.p_hat[FRICTION] = learnt
+        c.start(0.0)
+        out = c.step(0.0, hanging, ref, 0.001)
+        assert out.mode is Mode.SWING_UP
+        swing.append(out.torque)
+    assert swing[0] == swing[1] != 0.0                  # nothing made up for in the swing-up
 
 
 def test_the_offset_time_must_span_the_loop_and_a_lower_limit_holds_at_once():

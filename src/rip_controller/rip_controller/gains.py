@@ -161,9 +161,9 @@ class ControllerParams:
     arm_friction_compensation: float = param(0.0, "the arm's Coulomb friction torque the "
                                              "command makes up for (rip ident fit)", 'N m',
                                              0.0, 10.0)
-    arm_friction_learning: bool = param(True, "where arm_friction_compensation is 0, make up "
-                                        "for the online model's estimate of the arm's "
-                                        'Coulomb friction')
+    arm_friction_learning: bool = param(True, "learn the arm's Coulomb friction in the online "
+                                        'model and, where arm_friction_compensation is 0, '
+                                        'make up for it in balance (with online_model)')
     deadzone_compensation: float = param(0.0, "the motor dead-zone the command makes up for",
                                          'N m', 0.0, 10.0)
     friction_velocity: float = param(0.05, 'arm speed over which the friction compensation '

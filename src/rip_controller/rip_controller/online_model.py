@@ -3,8 +3,9 @@
 """
 Online estimate of the plant's P1..P7 and the arm's Coulomb friction from angles and torques.
 
-The estimate uses the angles the controller receives and the torques it sends: the swing-up
-and the catch test work with the plant as it is, not as the nominal model says.
+The estimate uses the angles the controller receives and the motor torques it commands
+(the law's plus the friction the command makes up for; the dead-zone's inverse left out):
+the swing-up and the catch test work with the plant as it is, not as the nominal model says.
 
 Why: a Furuta pendulum's swing-up and catch depend on its model far more than the balance
 law does. With the arm-pendulum coupling strong (P3^2 close to P1 P4, so M is nearly
@@ -23,7 +24,7 @@ STENCIL_S, rounded to whole periods h = H / T), centred on sample m - h:
 The second difference is the acceleration averaged with the triangle (H - |s|) / H^2 over
 +-H, so the torque on the right-hand side is the torques of the 2h periods in between
 averaged with the same triangle (`triangle_weights`; exact for a piecewise-constant
-acceleration), and Y is evaluated at the centre. A 2 x 7 block every ROW_SPACING_S
+acceleration), and Y is evaluated at the centre. A 2 x 8 block every ROW_SPACING_S
 (every sample at 100 Hz, every tenth at 1 kHz: rows closer than that repeat each other); with
 4000-count encoders the quantisation noise of q'' is about 0.7 rad/s^2 at H = 40 ms,
 whatever the control rate. H trades that noise against the stencil's own error (the terms
@@ -96,9 +97,9 @@ APPLIED_RUN, STEPS, ANGLES, SENT, PENDING, ROWS = range(6)
 
 class OnlineModel:
     """
-    Online estimate of P1..P7; `estimate` is the current P_hat.
+    Online estimate of P1..P7 and c; `estimate` is the current P_hat, `arm_friction` c.
 
-    Call `observe` with each step's received angles, then `record` with the torque sent (and
+    Call `observe` with each step's received angles, then `record` with the motor torque (and
     whether it is the torque applied).
 
     The state is a handful of arrays (`arrays`, in the order the kernels take them) so
@@ -107,6 +108,7 @@ class OnlineModel:
 
     def __init__(self, nominal: PlantParams, period: float, delay_samples: int,
                  prior: float, friction_velocity: float = 0.05) -> None:
+        """friction_velocity v_s [rad/s] of the friction column; 0: no friction unknown."""
         self.nominal = nominal
         p0 = np.array(nominal.as_tuple())
         h = max(1, round(STENCIL_S / period))
@@ -168,7 +170,7 @@ class OnlineModel:
 
     def record(self, torque: float, applied: bool = True) -> None:
         """
-        Record the torque [N m] sent this step.
+        Record the motor torque [N m] commanded this step.
 
         `applied` False when the plant is known not to apply what was sent.
         """
@@ -221,6 +223,8 @@ def model_observe(counters, angles, arm_angle, pendulum_angle):
 @njit
 def model_record(counters, angles, sent, pending, normal, rhs, p_hat, p0, prior, weights,
                  span, stride, friction_velocity, torque, applied):
+    # friction_velocity 0: no friction column (c stays 0 and P1..P7 are those of the
+    # seven-unknown fit, bit for bit)
     """
     OnlineModel.record on its arrays.
 
@@ -243,7 +247,7 @@ def model_record(counters, angles, sent, pending, normal, rhs, p_hat, p0, prior,
     row = pending[int(counters[PENDING])]
     row[0], row[1], row[2] = c2, (b1 - a1) / (2 * span), (b2 - a2) / (2 * span)
     row[3], row[4], row[5] = (b1 - 2 * c1 + a1) / span ** 2, (b2 - 2 * c2 + a2) / span ** 2, tau
-    row[6] = math.tanh(row[1] / friction_velocity)   # the friction's direction
+    row[6] = math.tanh(row[1] / friction_velocity) if friction_velocity > 0.0 else 0.0
     counters[PENDING] += 1.0
     if counters[PENDING] >= SOLVE_EVERY:
         _update(counters, pending, normal, rhs, p_hat, p0, prior)

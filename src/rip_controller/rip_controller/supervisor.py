@@ -44,9 +44,11 @@ replaced downstream (the applied torque the plant or driver reports for the last
 APPLIED_TOLERANCE u_max).
 
 The torque losses of the rig: the swing-up's and the balance law's torques go out through
-rip_controller.compensation (the dead-zone's inverse and the arm friction's feed-forward,
-zero by default). The pendulum angle measured is corrected for the encoder's zero offset
-first (rip_controller.zero_offset), estimated online while the pendulum balances.
+rip_controller.compensation (the dead-zone's inverse and the arm friction's feed-forward:
+the identified values where set, and in BALANCE otherwise the online model's estimate of
+the arm's friction, with arm_friction_learning and online_model). The pendulum angle
+measured is corrected for the encoder's zero offset first (rip_controller.zero_offset),
+estimated online while the pendulum balances.
 
 Arm limit: SAFE when |q1| > arm_limit, and in BALANCE already when the arm moving as it is
 would stop beyond arm_limit under the full brake (q1 + q1' |q1'| / (2 g1 swing_u_max), g1 of
@@ -207,7 +209,7 @@ def _structure(p: ControllerParams):
 
 def _online_model(p: ControllerParams) -> OnlineModel:
     return OnlineModel(p.model, p.period, p.delay_samples, p.online_model_prior,
-                       p.friction_velocity)
+                       p.friction_velocity if p.arm_friction_learning else 0.0)
 
 
 def _estimator_key(p: ControllerParams):
@@ -305,6 +307,8 @@ class Controller:
         self.zero_offset[ESTIMATE] = max(-limit, min(limit, self.zero_offset[ESTIMATE]))
         if _estimator_key(params) != _estimator_key(self.params):
             self.online_model = _online_model(params)
+        self.online_model.friction_velocity = (params.friction_velocity
+                                               if params.arm_friction_learning else 0.0)
         if params.delay_samples != self.params.delay_samples:
             self.predictor = StatePredictor(params.delay_samples)
             self.sent = np.zeros(params.delay_samples + 1)
@@ -696,9 +700,12 @@ def controller_step(g, state, events, sent, commands, swing, online, weights, ga
     motor = torque
     if state[MODE] == SWING_UP or state[MODE] == BALANCE:   # not after a non-finite torque
         coulomb = g.arm_friction_compensation
-        if coulomb == 0.0 and g.arm_friction_learning and state[MODE] == BALANCE:
+        if (coulomb == 0.0 and g.arm_friction_learning and g.online_model
+                and state[MODE] == BALANCE):
             coulomb = p_hat[FRICTION]
-        motor = max(-limit, min(limit, motor_torque(net, dq1, coulomb, g.friction_velocity)))
+        motor_limit = max(limit - g.deadzone_compensation, 0.0)   # what the motor can give
+        motor = max(-motor_limit, min(motor_limit,
+                                      motor_torque(net, dq1, coulomb, g.friction_velocity)))
         torque = compensated_torque(net, dq1, coulomb, g.deadzone_compensation,
                                     g.friction_velocity, limit)
     record_command(commands, net)
@@ -710,9 +717,10 @@ def controller_step(g, state, events, sent, commands, swing, online, weights, ga
         for i in range(n - 1):
             sent[i] = sent[i + 1]
         sent[n - 1] = torque
+    learn = g.arm_friction_learning and g.online_model
     model_record(counters, angles, om_sent, pending, normal, rhs, p_hat, p0, prior, tri,
-                 g.om_span, g.om_stride, g.friction_velocity, motor,
-                 state[ACTUATOR_OK] != 0.0)
+                 g.om_span, g.om_stride, g.friction_velocity if learn else 0.0,
+                 motor if learn else net, state[ACTUATOR_OK] != 0.0)
     w = weights[2]   # the norms of the weights as they are (none: (0, 0))
     wf_norm, wg_norm = weight_norm_pair(w, w.shape[0] // 2)
     return (torque, int(state[MODE]), has_law, law[1], law[2], law[3], law[4], law[5],
