@@ -33,7 +33,7 @@ import numpy as np
 from rip_controller import lqr
 from rip_controller.gains import ControllerParams
 from rip_controller.kernels import adaptive_step
-from rip_controller.neural import fit_output_weights, fit_region, input_weights, weight_fit
+from rip_controller.neural import fit_region, fitted_weights, input_weights, weight_fit
 from rip_controller.tracking import error_kernel, wrap_angle
 from rip_core.jit import njit
 from rip_model.dynamics import affine_kernel
@@ -269,10 +269,8 @@ def nominal_weights(model: PlantParams, hidden: int, seed: int, fall_angle: floa
 
     Cached: every controller of a sweep shares its nominal model.
     """
-    states, fit_map = weight_fit_arrays(hidden, seed, fall_angle, catch_velocity)
-    w0 = np.zeros(2 * hidden)
-    fit_output_weights(w0, states, fit_map, *model.as_tuple())
-    return _read_only(w0[:hidden].copy(), w0[hidden:].copy())
+    return _read_only(*fitted_weights(
+        model, *weight_fit_arrays(hidden, seed, fall_angle, catch_velocity)))
 
 
 @njit

@@ -112,12 +112,17 @@ def fit_output_weights(w0, states, fit_map, P1, P2, P3, P4, P5, P6, P7):
             w0[m + j] += fit_map[i, m + j] * (g1 + g2)
 
 
+def fitted_weights(model: PlantParams, states: np.ndarray,
+                   fit_map: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(W_f0, W_g0) of the model with the fit (states, fit_map) of `weight_fit`."""
+    w0 = np.zeros(fit_map.shape[1])
+    fit_output_weights(w0, states, fit_map, *model.as_tuple())
+    m = len(w0) // 2
+    return w0[:m].copy(), w0[m:].copy()
+
+
 def fit_nominal_weights(model: PlantParams, v_f: np.ndarray, v_g: np.ndarray,
                         region: tuple[tuple[float, float], ...], seed: int = 0
                         ) -> tuple[np.ndarray, np.ndarray]:
     """(W_f0, W_g0) fitting the model's F and G over `region` (ridge least squares)."""
-    states, fit_map = weight_fit(v_f, v_g, region, seed)
-    w0 = np.zeros(fit_map.shape[1])
-    fit_output_weights(w0, states, fit_map, *model.as_tuple())
-    m = len(w0) // 2
-    return w0[:m], w0[m:]
+    return fitted_weights(model, *weight_fit(v_f, v_g, region, seed))

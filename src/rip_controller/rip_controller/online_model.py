@@ -97,7 +97,7 @@ APPLIED_RUN, STEPS, ANGLES, SENT, PENDING, ROWS = range(6)
 
 class OnlineModel:
     """
-    Online estimate of P1..P7 and c; `estimate` is the current P_hat, `arm_friction` c.
+    Online estimate of P1..P7 and c; `estimate` is the current P_hat (c: p_hat[FRICTION]).
 
     Call `observe` with each step's received angles, then `record` with the motor torque (and
     whether it is the torque applied).
@@ -150,11 +150,6 @@ class OnlineModel:
     def rows(self) -> int:
         """Rows in the estimate so far."""
         return int(self.counters[ROWS])
-
-    @property
-    def arm_friction(self) -> float:
-        """Return the estimate of the arm's Coulomb friction c [N m]."""
-        return float(self.p_hat[FRICTION])
 
     @property
     def estimate(self) -> PlantParams:

@@ -166,7 +166,7 @@ StepGains = namedtuple('StepGains', (
     'fall_angle', 'max_falls', 'arm_limit', 'brake_gain', 'online_model', 'lqr_period',
     'arm_feedforward', 'om_span', 'om_stride', 'pendulum_offset_time',
     'pendulum_offset_limit', 'arm_friction_compensation', 'deadzone_compensation',
-    'friction_velocity', 'refit_weights', 'arm_friction_learning'))
+    'friction_velocity', 'refit_weights', 'model_friction_velocity'))
 
 
 def step_gains(p: ControllerParams, catch_law: LqrLaw, online: OnlineModel) -> StepGains:
@@ -182,7 +182,7 @@ def step_gains(p: ControllerParams, catch_law: LqrLaw, online: OnlineModel) -> S
         p.arm_limit, p.brake_gain, p.online_model, design.period,
         float(design.arm_feedforward), online.span, online.stride, p.pendulum_offset_time,
         p.pendulum_offset_limit, p.arm_friction_compensation, p.deadzone_compensation,
-        p.friction_velocity, p.weight_init == 'online', p.arm_friction_learning)
+        p.friction_velocity, p.weight_init == 'online', _model_friction_velocity(p))
 
 
 @dataclass(frozen=True)
@@ -207,9 +207,14 @@ def _structure(p: ControllerParams):
     return (p.law, p.hidden_neurons, p.nn_seed, p.weight_init, p.model)
 
 
+def _model_friction_velocity(p: ControllerParams) -> float:
+    """v_s of the online model's friction column [rad/s]; 0 where the friction is not learnt."""
+    return p.friction_velocity if p.arm_friction_learning and p.online_model else 0.0
+
+
 def _online_model(p: ControllerParams) -> OnlineModel:
     return OnlineModel(p.model, p.period, p.delay_samples, p.online_model_prior,
-                       p.friction_velocity if p.arm_friction_learning else 0.0)
+                       _model_friction_velocity(p))
 
 
 def _estimator_key(p: ControllerParams):
@@ -307,8 +312,7 @@ class Controller:
         self.zero_offset[ESTIMATE] = max(-limit, min(limit, self.zero_offset[ESTIMATE]))
         if _estimator_key(params) != _estimator_key(self.params):
             self.online_model = _online_model(params)
-        self.online_model.friction_velocity = (params.friction_velocity
-                                               if params.arm_friction_learning else 0.0)
+        self.online_model.friction_velocity = _model_friction_velocity(params)
         if params.delay_samples != self.params.delay_samples:
             self.predictor = StatePredictor(params.delay_samples)
             self.sent = np.zeros(params.delay_samples + 1)
@@ -700,8 +704,7 @@ def controller_step(g, state, events, sent, commands, swing, online, weights, ga
     motor = torque
     if state[MODE] == SWING_UP or state[MODE] == BALANCE:   # not after a non-finite torque
         coulomb = g.arm_friction_compensation
-        if (coulomb == 0.0 and g.arm_friction_learning and g.online_model
-                and state[MODE] == BALANCE):
+        if coulomb == 0.0 and g.model_friction_velocity > 0.0 and state[MODE] == BALANCE:
             coulomb = p_hat[FRICTION]
         motor_limit = max(limit - g.deadzone_compensation, 0.0)   # what the motor can give
         motor = max(-motor_limit, min(motor_limit,
@@ -717,10 +720,9 @@ def controller_step(g, state, events, sent, commands, swing, online, weights, ga
         for i in range(n - 1):
             sent[i] = sent[i + 1]
         sent[n - 1] = torque
-    learn = g.arm_friction_learning and g.online_model
     model_record(counters, angles, om_sent, pending, normal, rhs, p_hat, p0, prior, tri,
-                 g.om_span, g.om_stride, g.friction_velocity if learn else 0.0,
-                 motor if learn else net, state[ACTUATOR_OK] != 0.0)
+                 g.om_span, g.om_stride, g.model_friction_velocity,
+                 motor if g.model_friction_velocity > 0.0 else net, state[ACTUATOR_OK] != 0.0)
     w = weights[2]   # the norms of the weights as they are (none: (0, 0))
     wf_norm, wg_norm = weight_norm_pair(w, w.shape[0] // 2)
     return (torque, int(state[MODE]), has_law, law[1], law[2], law[3], law[4], law[5],
